@@ -114,7 +114,7 @@ PARAMETER_INFO = {
 
 PARAMETER_NAMES = tuple(PARAMETER_INFO)
 TABLES = ("geometry", "inertia", "suspension", "seat", "cab", "calibrated")
-MODEL_OPTIONS = {"payload": ("distributed", "trailer_only")}
+MODEL_OPTIONS = {"payload": ("distributed", "trailer_only"), "tractor_inertia": ("about_cg", "uniform_frame")}
 
 
 @dataclass(frozen=True)
@@ -125,6 +125,22 @@ class TruckParameters:
     arguments.  ``payload`` selects how the trailer load enters the dynamic model:
     ``"distributed"`` (default, DESIGN.md: the payload is spread along the trailer, so
     the trailer body mass is ``m_tr + m_load``) or ``"trailer_only"``.
+
+    ``tractor_inertia`` selects the rigid-body heave-pitch coupling of the frames' mass
+    matrices (see :func:`ride_opt.models.truck.frame_first_moment`):
+
+    * ``"about_cg"`` (default): ``m_t`` and ``I_t`` (Table A.2) describe the rigid part of the
+      tractor frame *about its CG* (B.37-B.38), so its first moment of mass about the CG,
+      the ``z_t``-``theta_t`` entry of B.32/B.39, is zero by definition - the CG the static
+      model (G.1-G.2) puts at ``b_a1 + a`` is also the dynamic mass centre;
+    * ``"uniform_frame"``: the literal uniform-mass integral of B.9/B.12,
+      ``M[z_t, theta_t] = mu_t int_0^L_t (x_cg - x) dx = m_t (L_t/2 - (b_a1 + a))``
+      (2080.65 kg m for the baseline: the mass centre 0.55 m behind the CG).
+
+    The trailer gets the same treatment (``mu_tr int (l - x) dx = m (L_tr/2 - l)``, zero for
+    the thesis geometry ``l = L_tr/2`` under both readings).  The flexible-mode terms
+    (``int X``, ``int (x_cg - x) X``, ``int X^2``, ``EI int X''^2``) use the uniform mass per
+    length under both readings.
     """
 
     a: float; b: float; d: float; e: float; f: float; j: float; l: float  # noqa: E702
@@ -142,6 +158,7 @@ class TruckParameters:
     ct_1: float; ct_2: float; ct_3: float; ct_4: float; ct_5: float  # noqa: E702
     k_fw: float; c_fw: float; EI_t: float; EI_tr: float  # noqa: E702
     payload: str = "distributed"
+    tractor_inertia: str = "about_cg"
     name: str = "truck"
 
     def __post_init__(self):
@@ -157,6 +174,7 @@ class TruckParameters:
                 v = val.finite(field, value)
             object.__setattr__(self, key, v)
         val.one_of("model.payload", self.payload, MODEL_OPTIONS["payload"])
+        val.one_of("model.tractor_inertia", self.tractor_inertia, MODEL_OPTIONS["tractor_inertia"])
         self._check_geometry()
 
     def _check_geometry(self):
@@ -215,7 +233,7 @@ class TruckParameters:
 
     def replace(self, **changes):
         """Copy with some fields changed (validated again)."""
-        unknown = sorted(set(changes) - set(PARAMETER_NAMES) - {"payload", "name"})
+        unknown = sorted(set(changes) - set(PARAMETER_NAMES) - {"payload", "tractor_inertia", "name"})
         if unknown:
             raise ParameterError("parameter", unknown[0], "a field of TruckParameters: " + ", ".join(PARAMETER_NAMES))
         return dataclasses.replace(self, **changes)
@@ -223,6 +241,7 @@ class TruckParameters:
     def to_dict(self):
         out = {k: getattr(self, k) for k in PARAMETER_NAMES}
         out["payload"] = self.payload
+        out["tractor_inertia"] = self.tractor_inertia
         out["name"] = self.name
         return out
 
@@ -317,7 +336,8 @@ def parameters_from_mapping(data, source="<mapping>"):
     extra = sorted(set(model) - set(MODEL_OPTIONS))
     if extra:
         raise ProblemFileError(f"{source}: unknown key model.{extra[0]!r}; allowed: {', '.join(MODEL_OPTIONS)}")
-    return TruckParameters(**values, payload=model.get("payload", "distributed"), name=str(data.get("name", "truck")))
+    return TruckParameters(**values, payload=model.get("payload", "distributed"),
+                           tractor_inertia=model.get("tractor_inertia", "about_cg"), name=str(data.get("name", "truck")))
 
 
 def load_truck(name_or_path=DEFAULT_TRUCK):

@@ -78,3 +78,16 @@ def test_vector_round_trip():
     rear = load_truck()
     again = rear.with_vector(rear.to_vector())
     assert again == rear
+
+
+def test_tractor_inertia_option_is_validated_with_its_name():
+    data = _baseline_mapping()
+    data["model"]["tractor_inertia"] = "lumped"
+    with pytest.raises(ParameterError) as err:
+        parameters_from_mapping(data)
+    msg = str(err.value)
+    assert "model.tractor_inertia" in msg and "'lumped'" in msg and "about_cg" in msg and "uniform_frame" in msg
+    data["model"]["tractor_inertia"] = "uniform_frame"
+    assert parameters_from_mapping(data).tractor_inertia == "uniform_frame"
+    del data["model"]["tractor_inertia"]
+    assert parameters_from_mapping(data).tractor_inertia == "about_cg"

@@ -104,3 +104,35 @@ def test_gradients_match_finite_differences(name):
     pm[k] -= h
     fd = float(Jf(pp) - Jf(pm)) / (2 * h)
     assert ad == pytest.approx(fd, rel=1e-5, abs=1e-8 * (abs(float(Jf(p0))) / abs(p0[k])))
+
+
+def test_tractor_inertia_about_cg_has_no_heave_pitch_coupling():
+    # model.tractor_inertia = "about_cg" (default): m_t, I_t about the frame CG (B.37-B.38), so the
+    # first moment of mass about the CG (B.31-B.32) is 0 for both frames; exact zero.
+    P = load_truck()
+    assert P.tractor_inertia == "about_cg"
+    M = TruckModel(P).matrices()[0]
+    zt, tt, zr, tr = (DOF_NAMES.index(n) for n in ("z_t", "theta_t", "z_tr", "theta_tr"))
+    assert M[zt, tt] == 0.0 and M[tt, zt] == 0.0
+    assert M[zr, tr] == 0.0
+
+
+def test_tractor_inertia_uniform_frame_is_the_literal_integral():
+    # "uniform_frame": mu_t int_0^L_t (x - x_cg) dx (B.9/B.12), here by scipy quadrature of the
+    # uniform mass per length, independent of the model code; = m_t (L_t/2 - (b_a1 + a)) = 2080.65 kg m.
+    import scipy.integrate
+
+    P = load_truck().replace(tractor_inertia="uniform_frame")
+    M = TruckModel(P).matrices()[0]
+    mu = P.m_t / P.L_t
+    ref = scipy.integrate.quad(lambda x: mu * (x - (P.b_a1 + P.a)), 0.0, P.L_t)[0]
+    assert ref == pytest.approx(2080.65, abs=0.01)
+    zt, tt = DOF_NAMES.index("z_t"), DOF_NAMES.index("theta_t")
+    assert M[zt, tt] == pytest.approx(ref, rel=1e-12) and M[tt, zt] == pytest.approx(ref, rel=1e-12)
+    # the trailer's CG is at mid-length (l = L_tr/2), so its literal term vanishes too
+    assert P.l == pytest.approx(P.L_tr / 2)
+    assert abs(M[DOF_NAMES.index("z_tr"), DOF_NAMES.index("theta_tr")]) < 1e-9
+    # only that entry differs between the readings: the beaming terms keep uniform mu
+    M0 = TruckModel(load_truck()).matrices()[0]
+    diff = np.argwhere(np.abs(M - M0) > 0)
+    assert sorted(map(tuple, diff)) == [(zt, tt), (tt, zt)]

@@ -15,7 +15,10 @@ B.21).  The equations are derived from the energies of app. B rather than copied
 (several printed equations carry sign typos, DESIGN.md): every spring/damper pair is a
 *connection* between two points, contributing ``k g g^T`` to K and ``c g g^T`` to C,
 where ``g`` is the gradient of its deflection with respect to the 15 coordinates.  The
-frames' mass matrices follow eq. B.9/B.21 with uniform mass per length (B.6, B.18).
+frames' mass matrices follow eq. B.9/B.21 with uniform mass per length (B.6, B.18) for the
+beaming terms; their rigid-body heave-pitch coupling is zero by default (``model.tractor_inertia
+= "about_cg"``: ``m_t``, ``I_t`` about the frame CG, B.37-B.38) or the literal uniform-mass
+integral of B.12 (``"uniform_frame"``), see :func:`frame_first_moment`.
 
 Everything is a CasADi function of the parameter vector ``p`` (see
 :mod:`ride_opt.params`), so gradients with respect to mount positions, spring and
@@ -106,10 +109,42 @@ def connections(P, include_seat=True):
     return out, seat_g
 
 
-def _frame_mass_block(mass, inertia, length, x_cg, shape, d2shape, EI):
+def frame_first_moment(mass, length, x_cg, uniform_frame):
+    """Rigid-body heave-pitch entry ``M[z, theta]`` of a frame's mass matrix.
+
+    With the kinetic energy of eq. B.9, ``T = 1/2 int_0^L mu (zdot - (x_cg - x) thdot + X qdot)^2 dx``,
+    the entry is ``-mu int_0^L (x_cg - x) dx = mass (L/2 - x_cg)`` (B.12, B.32): minus the first
+    moment of the frame's mass about the point ``x_cg``.
+
+    * ``uniform_frame = 0`` (``model.tractor_inertia = "about_cg"``, default): ``mass`` and the pitch
+      inertia are those of the whole frame *about its CG* (Table A.2, B.37-B.38), and the first
+      moment of mass about the CG vanishes by definition, so the entry is 0 and the dynamic mass
+      centre is the CG of the static model (G.1-G.2).
+    * ``uniform_frame = 1`` (``"uniform_frame"``): the literal uniform-mass integral,
+      ``mass (L/2 - x_cg)``: ``+2080.65 kg m`` for the baseline tractor
+      (``m_t = 3783 kg``, ``L_t/2 - (b_a1 + a) = 3.935 - 3.385 = 0.55 m``); 0 for the trailer, whose
+      CG ``l = 5.725 m`` is at mid-length of ``L_tr = 11.45 m``.
+
+    Parameters
+    ----------
+    mass, length, x_cg : float or CasADi expression
+        Frame mass, length, CG from the frame's front (tractor) or pinned end (trailer).
+    uniform_frame : 0/1 or CasADi expression
+        Selector (the trailing flag of the parameter vector).
+    """
+    return uniform_frame * mass * (length / 2 - x_cg)
+
+
+def _frame_mass_block(mass, inertia, length, x_cg, shape, d2shape, EI, uniform_frame):
+    """3x3 frame block of M (eq. B.12-B.14 / B.39) and the beaming stiffness ``EI int X''^2``.
+
+    The flexible-mode entries ``mu int X``, ``-mu int (x_cg - x) X`` and ``mu int X^2`` use the
+    uniform mass per length ``mu = mass / length`` (B.6, B.18); the rigid-body heave-pitch entry
+    is :func:`frame_first_moment`.
+    """
     ints = beam.modal_integrals(shape, d2shape, length, x_cg)
     mu = mass / length
-    m_zt = -mu * ints["int_r"]          # from (zdot - (x_cg - x) thdot + X qdot)^2
+    m_zt = frame_first_moment(mass, length, x_cg, uniform_frame)   # = -mu int (x_cg - x) dx if uniform
     m_zq = mu * ints["int_X"]
     m_tq = -mu * ints["int_rX"]
     m_qq = mu * ints["int_X2"]
@@ -125,10 +160,10 @@ def _assemble(p, include_seat=True):
                        ("z_1", P.m_1), ("z_2", P.m_2), ("z_3", P.m_3), ("z_4", P.m_4), ("z_5", P.m_5)):
         M[IDX[name], IDX[name]] = mass
     Xt, d2Xt = _tractor_shape(P)
-    Mt, kqt, _ = _frame_mass_block(P.m_t, P.I_t, P.L_t, P.b_a1 + P.a, Xt, d2Xt, P.EI_t)
+    Mt, kqt, _ = _frame_mass_block(P.m_t, P.I_t, P.L_t, P.b_a1 + P.a, Xt, d2Xt, P.EI_t, _inertia_flag(p))
     Xr, d2Xr = _trailer_shape(P)
     m_trailer = P.m_tr + P.m_load * _payload_flag(p)
-    Mr, kqr, _ = _frame_mass_block(m_trailer, P.I_tr, P.L_tr, P.l, Xr, d2Xr, P.EI_tr)
+    Mr, kqr, _ = _frame_mass_block(m_trailer, P.I_tr, P.L_tr, P.l, Xr, d2Xr, P.EI_tr, _inertia_flag(p))
     it = [IDX["z_t"], IDX["theta_t"], IDX["q_t"]]
     ir = [IDX["z_tr"], IDX["theta_tr"], IDX["q_tr"]]
     M[it, it] = Mt
@@ -154,20 +189,26 @@ def _assemble(p, include_seat=True):
     return P, M, C, K, Kr, Cr, seat_g
 
 
-# The payload option is a string; it enters p through an extra trailing flag.
-_PAYLOAD_FLAG = ca.SX.sym("payload_distributed")
+# The model options are strings; they enter p through trailing flags:
+# p[len(PARAMETER_NAMES)] = 1 if model.payload == "distributed",
+# p[len(PARAMETER_NAMES) + 1] = 1 if model.tractor_inertia == "uniform_frame".
 
 
 def _payload_flag(p):
     return p[len(PARAMETER_NAMES)]
 
 
-N_P = len(PARAMETER_NAMES) + 1
+def _inertia_flag(p):
+    return p[len(PARAMETER_NAMES) + 1]
+
+
+N_P = len(PARAMETER_NAMES) + 2
 
 
 def parameter_vector(params: TruckParameters):
-    """The numeric CasADi parameter vector ``p`` for ``params`` (fields + payload flag)."""
-    return np.concatenate([params.to_vector(), [1.0 if params.payload == "distributed" else 0.0]])
+    """The numeric CasADi parameter vector ``p`` for ``params`` (fields, payload flag, tractor-inertia flag)."""
+    return np.concatenate([params.to_vector(), [1.0 if params.payload == "distributed" else 0.0,
+                                                1.0 if params.tractor_inertia == "uniform_frame" else 0.0]])
 
 
 def _block_inverse(M):
