@@ -10,6 +10,11 @@ region reflective) from the fixed starting point and bounds stored in the truck 
 * the 15 damping ratios of Table 4.1 (residual: % difference, weight ``damping_weight``),
 * the Matlab column of Table 3.5 (residual: % difference, weight ``static_weight``).
 
+The default weights express every residual in units of its tolerance (1.5 % on a frequency,
+10 % on a damping ratio, 0.05 % on a load): ``1 : 1.5/10 : 1.5/0.05 = 1 : 0.15 : 30``.
+
+Identical tyres share one damping (:data:`TIES`): 12 free values for 36 targets.
+
 Modes are matched to Table 4.1 by :func:`ride_opt.modal.match_thesis_modes`.  The fit is
 deterministic: the same file gives the same values.  The values written to
 ``problems/trucks/*.toml`` were produced by ``ride-opt calibrate --write``.
@@ -34,6 +39,13 @@ START = {"kt_1": 1.9e6, "kt_2": 3.8e6, "kt_3": 3.8e6, "kt_4": 3.8e6, "kt_5": 3.8
 
 CALIBRATED = ("kt_1", "kt_2", "kt_3", "kt_4", "kt_5", "ct_1", "ct_2", "ct_3", "ct_4", "ct_5",
               "k_fw", "c_fw", "EI_t", "EI_tr")
+
+#: Parameters tied to another one (``follower: leader``): one tyre damping per tyre type - steer
+#: (axle 1, 2 tyres), drive (axles 2-3, 4 tyres each), trailer (axles 4-5, 4 tyres each).  Fitted
+#: separately, one damper of each identical pair went to ~0 N s/m while its twin took all the damping
+#: (ct_2 = 0.004, ct_5 = 6e-6 N s/m): the twin axles' hop modes (8.96/9.54 Hz, 11.92/11.51 Hz) are
+#: damped mostly by the suspension dampers c_2..c_5, so Table 4.1 does not separate the two tyres.
+TIES = {"ct_3": "ct_2", "ct_5": "ct_4"}
 
 
 @dataclass(frozen=True)
@@ -66,11 +78,26 @@ class CalibrationResult:
     cost: float
     status: str
     wall_s: float
+    ties: dict = None
+    nfev: int = 0
+
+    def at_bounds(self, rel=1e-3):
+        """``{name: "lower" | "upper"}`` of the fitted values within ``rel`` of the bound range of a bound."""
+        out = {}
+        for name, v in self.values.items():
+            lo, hi = self.bounds[name]
+            span = (hi - lo) if np.isfinite(hi) else max(abs(lo), abs(v), 1.0)
+            if v - lo <= rel * span:
+                out[name] = "lower"
+            elif np.isfinite(hi) and hi - v <= rel * span:
+                out[name] = "upper"
+        return out
 
     def to_dict(self):
         return {"values": self.values, "start": self.start, "bounds": {k: list(v) for k, v in self.bounds.items()},
+                "ties": dict(self.ties or {}), "at_bounds": self.at_bounds(),
                 "modes": self.modes, "static": self.static, "cost": self.cost, "status": self.status,
-                "wall_s": self.wall_s}
+                "nfev": self.nfev, "wall_s": self.wall_s}
 
 
 def _residuals(params, damping_weight, static_weight):
@@ -83,38 +110,52 @@ def _residuals(params, damping_weight, static_weight):
     return np.array(r_f + r_z + r_s), rows, st
 
 
-def calibrate(truck=None, names=CALIBRATED, damping_weight=0.2, static_weight=5.0, max_nfev=400):
+def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=30.0, max_nfev=400, ties=TIES):
     """Fit the unknown parameters of ``truck`` (a name or TOML path) to Table 4.1 and Table 3.5.
 
     The fit starts from :data:`START` (not from the file's current values), within the
-    bounds of the file's ``[calibrated]`` table, so it is reproducible.
+    bounds of the file's ``[calibrated]`` table, so it is reproducible.  A parameter in
+    ``ties`` (``follower: leader``, both in ``names``) is not fitted: it takes its leader's value.
 
     Returns
     -------
     CalibrationResult
+        ``values`` holds every name in ``names`` (followers with their leader's value).
     """
     truck = truck or "baseline_rear_cab"
     base = load_truck(truck)
     info = calibration_bounds(truck_file(truck))
+    ties = {f: l for f, l in (ties or {}).items() if f in names and l in names}
+    free = [n for n in names if n not in ties]
     start = {n: float(START[n]) for n in names}
-    lo = np.array([info[n][1] if info[n][1] is not None else 0.0 for n in names], dtype=float)
-    hi = np.array([info[n][2] if info[n][2] is not None else np.inf for n in names], dtype=float)
-    scale = np.array([max(abs(start[n]), 1e-3 * hi[k] if np.isfinite(hi[k]) else 1.0) for k, n in enumerate(names)])
-    x0 = np.clip(np.array([start[n] for n in names]) / scale, lo / scale, hi / scale)
+    lo = np.array([info[n][1] if info[n][1] is not None else 0.0 for n in free], dtype=float)
+    hi = np.array([info[n][2] if info[n][2] is not None else np.inf for n in free], dtype=float)
+    for f, l in ties.items():
+        if info[f][1:3] != info[l][1:3]:
+            raise ValueError(f"calibrated.{f} is tied to calibrated.{l} but their bounds differ: "
+                             f"{info[f][1:3]} vs {info[l][1:3]}")
+    scale = np.array([max(abs(start[n]), 1e-3 * hi[k] if np.isfinite(hi[k]) else 1.0) for k, n in enumerate(free)])
+    x0 = np.clip(np.array([start[n] for n in free]) / scale, lo / scale, hi / scale)
+
+    def expand(x):
+        vals = {n: float(v * s) for n, v, s in zip(free, x, scale)}
+        vals.update({f: vals[l] for f, l in ties.items()})
+        return {n: vals[n] for n in names}
 
     def fun(x):
-        p = base.replace(**{n: float(v * s) for n, v, s in zip(names, x, scale)})
-        return _residuals(p, damping_weight, static_weight)[0]
+        return _residuals(base.replace(**expand(x)), damping_weight, static_weight)[0]
 
     t0 = time.perf_counter()
     sol = scipy.optimize.least_squares(fun, x0, bounds=(lo / scale, hi / scale), method="trf",
                                        x_scale="jac", max_nfev=max_nfev, diff_step=1e-4)
-    values = {n: float(v * s) for n, v, s in zip(names, sol.x, scale)}
+    values = expand(sol.x)
     fitted = base.replace(**values)
     _, rows, st = _residuals(fitted, damping_weight, static_weight)
-    return CalibrationResult(values=values, start=start, bounds={n: (float(a), float(b)) for n, a, b in zip(names, lo, hi)},
-                             modes=rows, static=st, cost=float(sol.cost), status=str(sol.message),
-                             wall_s=time.perf_counter() - t0)
+    bounds = {n: (float(a), float(b)) for n, a, b in zip(free, lo, hi)}
+    bounds.update({f: bounds[l] for f, l in ties.items()})
+    return CalibrationResult(values=values, start=start, bounds={n: bounds[n] for n in names}, modes=rows, static=st,
+                             cost=float(sol.cost), status=str(sol.message), wall_s=time.perf_counter() - t0,
+                             ties=dict(ties), nfev=int(sol.nfev))
 
 
 def write_calibration(result, path):
@@ -122,14 +163,20 @@ def write_calibration(result, path):
     import re
 
     text = open(path).read()
+    ties = result.ties or {}
     for name, value in result.values.items():
         pattern = re.compile(rf"^({name}\s*=\s*\{{\s*value\s*=\s*)([^,]+)(,.*method\s*=\s*\")([^\"]*)(\".*)$", re.M)
         method = "ride-opt calibrate (Table 4.1 modes, Table 3.5 loads)"
-        text, n = pattern.subn(lambda m: f"{m.group(1)}{value:.6g}{m.group(3)}{method}{m.group(5)}", text)
+        if name in ties:
+            method += f"; = {ties[name]} (one damping per tyre type)"
+        number = f"{value:.6g}"
+        if not any(ch in number for ch in ".en"):
+            number += ".0"            # keep a TOML float
+        text, n = pattern.subn(lambda m: f"{m.group(1)}{number}{m.group(3)}{method}{m.group(5)}", text)
         if n != 1:
             raise ValueError(f"{path}: could not find calibrated.{name} as an inline table")
     with open(path, "w") as fh:
         fh.write(text)
 
 
-__all__ = ["CALIBRATED", "CalibrationResult", "calibrate", "write_calibration", "thesis_data"]
+__all__ = ["CALIBRATED", "TIES", "CalibrationResult", "calibrate", "write_calibration", "thesis_data"]

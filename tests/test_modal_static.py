@@ -12,14 +12,12 @@ from ride_opt.params import load_truck
 from ride_opt.static import static_loads
 from ride_opt import thesis_data
 
-# Modes whose frequency misses the 3 % target, with the measured deviation (see issue note):
-# mode 13 (tractor pitch about the fifth wheel, 1.36 Hz) comes out ~4 % high: the steer-axle tyre
-# stiffness sits at its lower plausible bound (1.2e6 N/m for two tyres) and cannot lower it further
-# without pushing the steer-axle hop (mode 8) below Table 4.1.
-FREQUENCY_MISSES = {13: 5.0}
-# Damping misses of the 10 % target: mode 2 (54 Hz cab pitch about the rear mount) with the
-# c_cf = 2270 reading gives zeta = 0.0095 vs 0.008 printed.
-DAMPING_MISSES = {2: 20.0}
+# Fit tolerances (ride_opt.calibrate scales its residuals by them): 1.5 % on a frequency, 10 % on a
+# damping ratio, 0.05 % on a static load.  The fit has 12 free values for 36 targets, so it cannot
+# reach the printed precision (two decimals: up to 0.65 % at 0.77 Hz, 6 % at zeta = 0.008).
+FREQUENCY_TOL_PCT = 1.5
+DAMPING_TOL_PCT = 10.0
+STATIC_TOL_PCT = 0.05
 
 
 @pytest.fixture(scope="module")
@@ -33,16 +31,37 @@ def test_fifteen_modes_each_matched_once(baseline_modes):
     assert sorted(res.thesis_match) == list(range(15))
 
 
-def test_frequencies_within_3_percent_of_table_4_1(baseline_modes):
+def test_frequencies_within_1_5_percent_of_table_4_1(baseline_modes):
     for row in baseline_modes:
-        tol = FREQUENCY_MISSES.get(row["mode"], 3.0)
-        assert abs(row["diff_pct"]) <= tol, row
+        assert abs(row["diff_pct"]) <= FREQUENCY_TOL_PCT, row
+
+
+def test_frequencies_within_1_5_percent_by_frequency_alone():
+    # the same bar with the modes assigned to Table 4.1 by log-frequency only (Hungarian), i.e.
+    # without the Table A.7 shapes that match_thesis_modes also uses
+    import scipy.optimize
+
+    f = np.array([m.frequency_hz for m in modal_analysis(load_truck()).modes])
+    ref = np.array([r[0] for r in thesis_data.TABLE_4_1])
+    _, col = scipy.optimize.linear_sum_assignment(np.abs(np.log(f[None, :] / ref[:, None])))
+    assert np.max(np.abs(f[col] / ref - 1)) * 100 <= FREQUENCY_TOL_PCT
 
 
 def test_damping_ratios_within_10_percent_of_table_4_1(baseline_modes):
     for row in baseline_modes:
-        tol = DAMPING_MISSES.get(row["mode"], 10.0)
-        assert abs(row["damping_diff_pct"]) <= tol, row
+        assert abs(row["damping_diff_pct"]) <= DAMPING_TOL_PCT, row
+
+
+def test_mode_13_follows_the_tractor_inertia_reading():
+    # Mode 13 (tractor pitch about the fifth wheel, 1.36 Hz) with the literal uniform-frame coupling
+    # M[z_t, theta_t] = 2080.65 kg m (B.12) moves by more than the fit tolerance: that coupling, not the
+    # steer tyre, is what kept it 4 % high before.  Physical bound: the coupling puts the dynamic mass
+    # centre 0.55 m behind the CG, which changes the pitch mode by ~m_t e^2 / I_t ~ 2.5 % of inertia
+    # and more through the heave-pitch coupling; we ask only for > 1.5 %.
+    P = load_truck()
+    f0 = modal_analysis(P).matched()[12].frequency_hz
+    f1 = modal_analysis(P.replace(tractor_inertia="uniform_frame")).matched()[12].frequency_hz
+    assert abs(f1 / f0 - 1) * 100 > FREQUENCY_TOL_PCT
 
 
 def test_mode_characters_match_table_a_7(baseline_modes):
@@ -66,9 +85,9 @@ def test_printed_c_cf_damps_mode_2_heavily():
     assert res.matched()[1].damping_ratio > 0.3
 
 
-def test_static_loads_match_matlab_column_within_0_1_percent():
+def test_static_loads_match_matlab_column_within_0_05_percent():
     for row in static_loads(load_truck()).comparison():
-        assert abs(row["diff_pct"]) < 0.1, row
+        assert abs(row["diff_pct"]) <= STATIC_TOL_PCT, row
     # and TruckSim within the thesis' own 1 %
     for row in static_loads(load_truck()).comparison(thesis_data.TABLE_3_5_TRUCKSIM):
         assert abs(row["diff_pct"]) < 1.0, row
@@ -85,9 +104,15 @@ def test_calibration_is_reproducible_and_produced_the_file_values():
     res = calibrate("baseline_rear_cab")
     P = load_truck()
     for name, value in res.values.items():
-        # the file stores 6 significant digits; near-zero tyre dampings are compared absolutely
-        assert value == pytest.approx(getattr(P, name), rel=2e-4, abs=1.0), name
+        # the file stores 6 significant digits (rel 5e-6); the fit stops at xtol ~1e-8 relative
+        assert value == pytest.approx(getattr(P, name), rel=1e-4), name
     assert len(res.modes) == 15 and len(res.static) == 6
+    # one tyre damping per tyre type
+    assert res.values["ct_3"] == res.values["ct_2"] and res.values["ct_5"] == res.values["ct_4"]
+    # the full-cab truck carries the baseline's calibration (Table 4.1 is the baseline truck)
+    full = load_truck("full_cab")
+    for name in res.values:
+        assert getattr(full, name) == getattr(P, name), name
 
 
 def test_cli_modes_json(capsys):

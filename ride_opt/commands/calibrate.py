@@ -23,10 +23,13 @@ def run(args):
         print_json(result.to_dict())
         return 0
     print(f"calibration of {args.truck}: {result.status} (cost {result.cost:.3g}, {result.wall_s:.2f} s)")
-    print(f"{'parameter':10s} {'start':>12s} {'fitted':>12s} {'bounds':>24s}")
+    at = result.at_bounds()
+    print(f"{'parameter':10s} {'start':>12s} {'fitted':>12s} {'bounds':>24s}  note")
     for k, v in result.values.items():
         lo, hi = result.bounds[k]
-        print(f"{k:10s} {result.start[k]:12.4g} {v:12.4g} {f'[{lo:.3g}, {hi:.3g}]':>24s}")
+        note = (f"at its {at[k]} bound" if k in at else "") + (f" = {result.ties[k]}" if k in (result.ties or {}) else "")
+        print(f"{k:10s} {result.start[k]:12.4g} {v:12.4g} {f'[{lo:.3g}, {hi:.3g}]':>24s}  {note}")
+    print(f"{len(at)} of {len(result.values)} values at a bound" + (f": {', '.join(at)}" if at else ""))
     print("\nresiduals, Table 4.1:")
     for r in result.modes:
         print(f"  mode {r['mode']:2d} {r['thesis_hz']:7.2f} Hz -> {r['frequency_hz']:7.2f} ({r['diff_pct']:+.2f} %),"
