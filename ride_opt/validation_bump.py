@@ -6,7 +6,9 @@ then drove over a 1 cm x 50 cm half-sine bump at 60 mph.  :func:`stiffened_model
 builds that parameter set; :func:`bump_run` simulates the traverse.
 """
 
-from ride_opt.modal import modal_analysis
+import numpy as np
+
+from ride_opt import beam
 from ride_opt.road import HalfSineBump
 from ride_opt.simulate import simulate
 
@@ -15,17 +17,47 @@ TABLE_G_1 = {"k_e": 1e9, "c_e": 13300.0, "k_s": 2.5e8, "c_s": 230976.0, "k_cf": 
 BEAMING_HZ = 150.0
 
 
+def _frame_rayleigh(params):
+    """``{frame: (int X''^2, mu int X^2)}`` of the tractor and trailer assumed modes (B.12-B.14, B.24-B.26)."""
+    l_pin = params.b_a1 + params.a + params.j
+    xt = lambda x: beam.free_pinned_shape(x, l_pin)
+    xt2 = lambda x: beam.free_pinned_shape(x, l_pin, 2)
+    xr = lambda x: beam.pinned_free_shape(x, params.L_tr)
+    xr2 = lambda x: beam.pinned_free_shape(x, params.L_tr, 2)
+    it = beam.modal_integrals(xt, xt2, params.L_t, params.x_cg_tractor)
+    ir = beam.modal_integrals(xr, xr2, params.L_tr, params.l)
+    return {"tractor": (float(it["int_d2X2"]), params.m_t / params.L_t * float(it["int_X2"])),
+            "trailer": (float(ir["int_d2X2"]), params.trailer_body_mass / params.L_tr * float(ir["int_X2"]))}
+
+
+def frame_beaming_hz(params):
+    """Beaming natural frequencies of the frames on their own, Hz: ``sqrt(EI int X''^2 / (mu int X^2)) / 2 pi``.
+
+    This is the frame's Euler-Bernoulli beaming frequency of eq. C.1 (for the trailer's
+    pinned-free mode exactly ``(beta l)^2 / l^2 sqrt(EI / mu)``), the quantity Table G.1 sets to
+    150 Hz; the coupled modes of the full model also carry the mounts and suspensions.
+
+    Returns
+    -------
+    dict
+        ``{"tractor": Hz, "trailer": Hz}``.
+    """
+    ray = _frame_rayleigh(params)
+    return {"tractor": float(np.sqrt(params.EI_t * ray["tractor"][0] / ray["tractor"][1]) / (2 * np.pi)),
+            "trailer": float(np.sqrt(params.EI_tr * ray["trailer"][0] / ray["trailer"][1]) / (2 * np.pi))}
+
+
 def stiffened_model(params, beaming_hz=BEAMING_HZ):
     """Table G.1 parameter set: stiff cab/seat/engine mounts, both frames' beaming at ``beaming_hz``.
 
-    The frame EIs are scaled by ``(beaming_hz / f_beam)^2`` from the frequencies of the
-    frames' modes in the nominal model (modes 9 and 10 of Table 4.1), then refined once
-    so the beaming modes of the stiffened model sit at ``beaming_hz`` within a few %.
+    The mounts take the Table G.1 values; the frame EIs are set so that each frame's own
+    beaming frequency (:func:`frame_beaming_hz`, eq. C.1) is ``beaming_hz``:
+    ``EI = (2 pi f)^2 mu int X^2 / int X''^2``.
     """
     stiff = params.replace(**TABLE_G_1)
-    matched = modal_analysis(params).matched()
-    f_tr, f_t = matched[8].frequency_hz, matched[9].frequency_hz
-    return stiff.replace(EI_t=params.EI_t * (beaming_hz / f_t) ** 2, EI_tr=params.EI_tr * (beaming_hz / f_tr) ** 2,
+    ray = _frame_rayleigh(stiff)
+    w2 = (2 * np.pi * beaming_hz) ** 2
+    return stiff.replace(EI_t=w2 * ray["tractor"][1] / ray["tractor"][0], EI_tr=w2 * ray["trailer"][1] / ray["trailer"][0],
                          name=params.name + "_stiffened_table_G1")
 
 

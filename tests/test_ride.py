@@ -124,14 +124,33 @@ def test_bad_simulation_input_names_the_field(truck):
 
 
 def test_stiffened_model_has_table_g1_frequencies(truck):
-    from ride_opt.modal import modal_analysis
+    # Table G.1: the listed mount values, and both frames' beaming natural frequency at 150 Hz, in the
+    # sense of eq. C.1 (the frame as an Euler-Bernoulli beam). Checked independently of the model code:
+    # the trailer by the closed form of C.1 for its exact pinned-free mode, (beta l)^2 / L^2 sqrt(EI/mu)
+    # with the frequency equation's root found here by scipy; the tractor (mode continued over the
+    # overhang behind the fifth wheel) by scipy quadrature of its Rayleigh quotient.
+    import scipy.integrate
+    import scipy.optimize
+
+    from ride_opt.validation_bump import TABLE_G_1
 
     stiff = stiffened_model(truck)
-    freqs = [m.frequency_hz for m in modal_analysis(stiff, match=False).modes]
-    # no beaming or cab mode left in the ride band below 25 Hz except the rigid-body and
-    # axle modes: the seat and cab modes moved far up
-    assert stiff.k_s == 2.5e8 and stiff.k_cf == 1e9
-    assert max(freqs) > 140.0
+    for key, value in TABLE_G_1.items():
+        assert getattr(stiff, key) == value, key
+    bl = scipy.optimize.brentq(lambda x: np.tan(x) - np.tanh(x), 3.5, 4.5, xtol=1e-14)
+    mu_tr = (stiff.m_tr + stiff.m_load) / stiff.L_tr          # payload spread along the trailer
+    f_tr = bl**2 / stiff.L_tr**2 * np.sqrt(stiff.EI_tr / mu_tr) / (2 * np.pi)
+    assert f_tr == pytest.approx(150.0, rel=1e-6)              # Table G.1 prints 150 Hz
+    l_pin = stiff.b_a1 + stiff.a + stiff.j
+    s = (np.cos(bl) + np.cosh(bl)) / (np.sin(bl) + np.sinh(bl))
+    beta = bl / l_pin
+    X = lambda x: np.cos(beta * x) + np.cosh(beta * x) - s * (np.sin(beta * x) + np.sinh(beta * x))
+    d2X = lambda x: beta**2 * (-np.cos(beta * x) + np.cosh(beta * x) - s * (-np.sin(beta * x) + np.sinh(beta * x)))
+    num = stiff.EI_t * scipy.integrate.quad(lambda x: d2X(x) ** 2, 0.0, stiff.L_t)[0]
+    den = stiff.m_t / stiff.L_t * scipy.integrate.quad(lambda x: X(x) ** 2, 0.0, stiff.L_t)[0]
+    assert np.sqrt(num / den) / (2 * np.pi) == pytest.approx(150.0, rel=1e-6)
+    # the unstiffened model fails this check: its beaming sits at ~7-8 Hz (Table 4.1 modes 9-10)
+    assert truck.EI_tr < 0.01 * stiff.EI_tr and truck.EI_t < 0.01 * stiff.EI_t
 
 
 def test_bump_response_is_causal_and_decays(truck):
