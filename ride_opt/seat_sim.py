@@ -28,10 +28,14 @@ class SeatRunResult:
     t : ndarray
         Control-step times, s.
     stroke, stroke_rate, seat_accel, base_accel, damping : ndarray
-        Histories at the control steps (m, m/s, m/s^2, m/s^2, N s/m).
-    damper_power : ndarray
-        Power delivered *by* the damper to the seat mass, W (never positive for a
-        dissipative damper).
+        Histories at the control steps (m, m/s, m/s^2, m/s^2, N s/m), at the start of each
+        step; ``damping`` is the value applied over the step (the command clipped to the limits).
+    commanded_damping : ndarray
+        What the controller returned each step, before clipping, N s/m.
+    seat_force : ndarray
+        Suspension force (spring with bump stops plus damper) the integrator applies to the
+        seat mass at the start of each step, N, positive pulling the mass back
+        (``m a_seat = -seat_force``).
     wall_s : float
         Wall time of the run, s.
     diagnostics : dict
@@ -44,7 +48,8 @@ class SeatRunResult:
     seat_accel: np.ndarray
     base_accel: np.ndarray
     damping: np.ndarray
-    damper_power: np.ndarray
+    commanded_damping: np.ndarray
+    seat_force: np.ndarray
     z_linear_m: float
     wall_s: float
     diagnostics: dict = field(default_factory=dict)
@@ -104,12 +109,15 @@ def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps
     m, k, stop = seat.mass_kg, seat.k_N_per_m, seat.bump_stop
     h = dt / substeps
 
+    def force(z, v, c):
+        return seat_spring_force(z, k, stop) + c * v
+
     def accel(z, v, c, wk):
-        a_s = -(seat_spring_force(z, k, stop) + c * v) / m
+        a_s = -force(z, v, c) / m
         return a_s, a_s - wk
 
     z, v = float(x0[0]), float(x0[1])
-    out = np.zeros((n, 6))
+    out = np.zeros((n, 7))
     controller.reset()
     t0 = time.perf_counter()
     for i in range(n):
@@ -118,9 +126,10 @@ def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps
         c_prev = out[i - 1, 4] if i > 0 else controller.limits.c_passive
         a_meas = -(seat_spring_force(z, k, stop) + c_prev * v) / m
         meas = SeatMeasurement(t=i * dt, seat_accel=float(a_meas), stroke=z, stroke_rate=v, preview=preview)
-        c = controller.limits.clip(controller.step(meas))
-        a_now = -(seat_spring_force(z, k, stop) + c * v) / m
-        out[i] = (z, v, a_now, w[i], c, -c * v * v)
+        c_cmd = controller.step(meas)
+        c = controller.limits.clip(c_cmd)
+        f_now = force(z, v, c)
+        out[i] = (z, v, -f_now / m, w[i], c, c_cmd, f_now)
         wk = w[i]
         for _ in range(substeps):
             _, k1v = accel(z, v, c, wk)
@@ -136,6 +145,6 @@ def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps
     wall = time.perf_counter() - t0
     return SeatRunResult(
         t=np.arange(n) * dt, stroke=out[:, 0], stroke_rate=out[:, 1], seat_accel=out[:, 2],
-        base_accel=out[:, 3], damping=out[:, 4], damper_power=out[:, 5],
+        base_accel=out[:, 3], damping=out[:, 4], commanded_damping=out[:, 5], seat_force=out[:, 6],
         z_linear_m=stop.z_linear_m, wall_s=wall, diagnostics=controller.diagnostics(),
     )

@@ -136,7 +136,7 @@ measurement = st.tuples(
 @pytest.mark.parametrize("name", NAMES)
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seq=st.lists(measurement, min_size=1, max_size=60))
-def test_property_damping_within_limits_and_dissipative(name, seq):
+def test_property_damping_finite_and_within_limits(name, seq):
     ctl = make_controller(name, dt=0.01)
     ctl.reset()
     lim = ctl.limits
@@ -144,23 +144,10 @@ def test_property_damping_within_limits_and_dissipative(name, seq):
         c = ctl.step(SeatMeasurement(t=0.01 * i, seat_accel=a, stroke=z, stroke_rate=v))
         assert math.isfinite(c)
         assert lim.c_min <= c <= lim.c_max
-        assert -c * v * v <= 0.0  # damper power on the mass never positive
 
 
-def _random_base(n=2000, dt=0.01, rms=1.5, seed=3):
-    rng = np.random.default_rng(seed)
-    sos = scipy.signal.butter(2, [0.5, 15.0], btype="bandpass", fs=1 / dt, output="sos")
-    x = scipy.signal.sosfilt(sos, rng.standard_normal(n))
-    return x * rms / np.sqrt(np.mean(x * x))
-
-
-@pytest.mark.parametrize("name", NAMES)
-def test_closed_loop_damper_never_does_positive_work(name):
-    ctl = make_controller(name, dt=0.01)
-    run = simulate_seat(ctl, _random_base(), 0.01)
-    assert np.all(run.damper_power <= 0.0)
-    assert np.all((run.damping >= ctl.limits.c_min) & (run.damping <= ctl.limits.c_max))
-    assert np.all(np.isfinite(run.seat_accel))
+# The simulator applying the commanded damping and the damper removing energy are checked on the
+# simulators' own records in tests/test_simulator_physics.py.
 
 
 # ----------------------------------------------------- 1-d.o.f. checks (eq. 5.20)
