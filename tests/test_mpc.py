@@ -36,6 +36,7 @@ def _condensed_cost(c, x0, w, c_prev, dt=0.01, rate_weight=1e-4, c_min=73.0, c_m
     return J, np.array(z)
 
 
+@pytest.mark.slow   # 9-37 s per case under load (an independent optimisation per case)
 @pytest.mark.parametrize("case", ["interior", "bound_active"])
 def test_nlp_optimum_matches_independent_optimisation(case):
     # N = 3: IPOPT's c* against a grid search + SLSQP refinement of the same condensed cost
@@ -268,6 +269,7 @@ def test_free_response_energy_matches_brute_force_sum():
     assert x @ P @ x == pytest.approx(total, rel=1e-9)
 
 
+@pytest.mark.slow   # ~14 s under load
 def test_weighted_mpc_terminal_cost_improves_weighted_ride():
     # On a recorded truck seat-mount acceleration (smooth highway, 10 s) the terminal cost on the
     # W_k state lowers the closed-loop weighted RMS against the thesis' cost (eq. 5.29) alone

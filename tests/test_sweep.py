@@ -145,6 +145,7 @@ def test_sweep_file_errors(tmp_path):
 
 # ------------------------------------------------------------------------------ executors
 
+@pytest.mark.slow   # 12-21 s: starts a local Dask cluster
 def test_dask_local_cluster_gives_the_same_table_as_the_local_pool(tmp_path):
     distributed = pytest.importorskip("distributed")
     from ride_opt.sweep import DaskExecutor
@@ -206,6 +207,7 @@ def test_resume_skips_finished_points_and_survives_interrupt(tmp_path):
     assert params["runs"][3]["interrupted"] is True and params["sweep"]["source"]["data"]["axes"]["seeds"]["count"] == 6
 
 
+@pytest.mark.slow   # ~6 s under load (process pool)
 def test_failing_point_is_recorded_and_the_rest_completes(tmp_path):
     # c_s = -1 passes the spec check (a number for a known parameter) and fails inside the worker,
     # where TruckParameters validates it

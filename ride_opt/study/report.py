@@ -4,11 +4,12 @@ import os
 
 # Why a number deviates beyond its tolerance (filled in from the measured studies; see README).
 EXPLANATIONS = {
-    "modes:13": "Mode 13 (tractor pitch about the fifth wheel) comes out ~4 % high. The steer-axle tyre stiffness "
-                "sits at its lower plausible bound (1.2e6 N/m for two tyres); lowering it further would push the "
-                "steer-axle hop (mode 8) below Table 4.1. No parameter the thesis leaves free moves mode 13 alone.",
+    "modes:13": "Mode 13 (tractor pitch about the fifth wheel) depends on the tractor frame's heave-pitch coupling: "
+                "with m_t and I_t about the frame CG (model.tractor_inertia = \"about_cg\", default, B.37-B.38) the "
+                "coupling is 0; the literal uniform-frame integral of B.12 (\"uniform_frame\", 2080.65 kg m, mass "
+                "centre 0.55 m behind the CG) raises the mode by ~4.5 %.",
     "modes:2:damping": "Mode 2 (54 Hz cab pitch about the rear mount) with c_cf = 2270 N s/m (our reading of the "
-                       "printed 227000, which damps the mode heavily: zeta ~0.57) has zeta = 0.0095 vs 0.008.",
+                       "printed 227000, which damps the mode heavily: zeta ~0.56) has zeta = 0.0087 vs 0.008.",
     "ride:longitudinal": "The fore-aft seat acceleration is the seat height above the cab CG (ds = 1.0 m, printed "
                          "with a footnote mark) times the cab pitch acceleration. At 1.0 m a faithful model gives "
                          "less fore-aft acceleration than Table 4.2 (DESIGN.md); the sensitivity table shows the "
