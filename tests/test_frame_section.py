@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from ride_opt.errors import ParameterError
@@ -143,7 +144,17 @@ def test_beaming_with_50mm_plates_c17():
     assert res.frequency_hz == pytest.approx(11.93, rel=1e-3)
     # exact plate inertia: much stiffer (closed form below)
     ex = frame_beaming(FrameSection(plate_thickness_mm=50.0, plate_model="exact"))
-    assert ex.frequency_hz == pytest.approx(16.76, abs=0.01)
+    # closed form (C.1) with the plates' exact second moment: 2 channels (C.3, C.6: b = 75, h = 300,
+    # t = 7 mm) plus, top and bottom, 2 x 75 mm wide 50 mm plates spanning 150..200 mm from the axis
+    import scipy.optimize
+
+    I_ch = 2 * (75 * 300**3 - 68 * 286**3) / 12 * 1e-12     # h - 2t = 286 (C.3 prints 284; C.4 is 286)
+    I_pl = 2 * (2 * 75) * (200**3 - 150**3) / 3 * 1e-12
+    A = (2 * (75 * 300 - 68 * 286) + 2 * 2 * 75 * 50) * 1e-6
+    mu = 7800 * A + 3408 / 7.87
+    bl = scipy.optimize.brentq(lambda x: np.tan(x) - np.tanh(x), 3.5, 4.5, xtol=1e-14)
+    f_closed = bl**2 / 7.87**2 * np.sqrt(200e9 * (I_ch + I_pl) / mu) / (2 * np.pi)
+    assert ex.frequency_hz == pytest.approx(f_closed, rel=1e-9)
 
 
 def test_eq_4_3_ratio_equals_direct_computation():

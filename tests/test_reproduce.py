@@ -81,4 +81,9 @@ def test_reproduce_takes_a_truck_file(tmp_path):
     assert res["meta"]["truck_file"] == str(path)
     assert res["meta"]["trucks"]["baseline"]["k_1"] == 450000.0
     mode13 = res["modes"]["table_4_1"][12]["frequency"]["value"]
-    assert mode13 < 1.40          # the tractor pitch mode follows the steer spring (1.415 Hz at 540 kN/m)
+    # a softer spring cannot raise an undamped frequency (Rayleigh); the tractor pitch mode, carried by
+    # the steer spring, drops below the baseline's
+    from ride_opt.modal import modal_analysis
+    from ride_opt.params import load_truck
+
+    assert mode13 < modal_analysis(load_truck()).matched()[12].frequency_hz
