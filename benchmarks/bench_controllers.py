@@ -5,7 +5,7 @@ Run: ``python benchmarks/bench_controllers.py [--repeats 7] [--dt 0.01]``
 * per-step cost: each controller's ``step`` on a recorded measurement sequence
   (a 20 s passive 1-d.o.f. run on band-limited random base acceleration), in
   microseconds; median over ``repeats`` passes of the median per-step time of a pass;
-* closed loop: wall time of a 120 s 1-d.o.f. run with :func:`ride_opt.seat_sim.simulate_seat`
+* closed loop: wall time of a 120 s 1-d.o.f. run with :func:`ride_opt.analysis.seat_loop.simulate_seat`
   (nonlinear seat, RK4 with 4 sub-steps) at ``dt``, median of ``repeats`` runs.
 
 Figures depend on the machine; it is printed with them.  (The 120 s full-truck
@@ -23,7 +23,7 @@ import numpy as np
 
 from ride_opt.control import PassiveController, SeatMeasurement, make_controller
 from ride_opt.control.rls import band_limited_noise
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.analysis.seat_loop import simulate_seat
 
 NAMES = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
 

@@ -7,7 +7,8 @@ import time
 
 import numpy as np
 
-from ride_opt import comfort, road
+from ride_opt import comfort
+from ride_opt.excitation import profiles as road
 
 
 def _time(fn, repeat=3):

@@ -16,10 +16,10 @@ import sys
 import time
 
 
-from ride_opt.control.mpc import NMPCController
-from ride_opt.control.mpc_qp import QPMPCController
-from ride_opt.mpc_bench import format_table, run_suite, synthetic_seat_mount_acceleration
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.control.mpc.controllers import NMPCController
+from ride_opt.control.mpc.qp import QPMPCController
+from ride_opt.bench.mpc_suite import format_table, run_suite, synthetic_seat_mount_acceleration
+from ride_opt.analysis.seat_loop import simulate_seat
 
 #: what was tried: name -> (class, kwargs)
 EXPLORE = {

@@ -12,7 +12,7 @@ Problem files (``problems/trucks/*.toml``) have one table per thesis table::
     [suspension]  Table A.3   axle springs N/m, dampers N s/m, engine mounts
     [seat]        Table A.4
     [cab]         Table A.5   cab springs and dampers (one column of the table)
-    [calibrated]  not in the thesis: tyres, fifth wheel, frame EIs (see ride_opt.calibrate)
+    [calibrated]  not in the thesis: tyres, fifth wheel, frame EIs (see ride_opt.analysis.calibration)
 
 A calibrated entry may be a plain number or an inline table
 ``{ value = ..., lower = ..., upper = ..., method = "..." }`` recording its bounds and
@@ -95,7 +95,7 @@ PARAMETER_INFO = {
     "k_cr": ("cab", "N/m", "positive", "rear cab spring"),
     "c_cf": ("cab", "N s/m", "nonneg", "front cab damper"),
     "c_cr": ("cab", "N s/m", "nonneg", "rear cab damper"),
-    # not in the thesis - calibrated (ride_opt.calibrate)
+    # not in the thesis - calibrated (ride_opt.analysis.calibration)
     "kt_1": ("calibrated", "N/m", "positive", "tyre vertical stiffness, axle 1"),
     "kt_2": ("calibrated", "N/m", "positive", "tyre vertical stiffness, axle 2"),
     "kt_3": ("calibrated", "N/m", "positive", "tyre vertical stiffness, axle 3"),

@@ -17,7 +17,7 @@ from ride_opt.control.quadrant import QuadrantController, quadrant_demand
 from ride_opt.control.skyhook import C_SKY_DEFAULT, SkyhookController, optimal_damping, skyhook_demand
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.analysis.seat_loop import simulate_seat
 
 NAMES = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
 SEAT = SeatParameters()

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from ride_opt.errors import ParameterError
-from ride_opt.frame_section import (
+from ride_opt.models.frame_section import (
     COMPONENTS_MASS_KG_C9, COMPONENTS_MASS_KG_TABLE_C1, STANDARD_CHANNELS, ChannelSection,
     FrameSection, beaming_omega_rad_per_s, first_mode_beta_l, frame_beaming,
     frequency_ratio_eq_4_3, plate_curve, plate_result, plates_for_frequency,
@@ -281,9 +281,9 @@ def test_plates_for_frequency_validation():
 
 
 def test_consistent_with_beam_module_if_present():
-    # ride_opt.beam (lead's module) appeared while this was written; both roots must agree
-    beam = pytest.importorskip("ride_opt.beam")
+    # ride_opt.models.beam (lead's module) appeared while this was written; both roots must agree
+    beam = pytest.importorskip("ride_opt.models.beam")
     other = getattr(beam, "BETA_L", None)
     if other is None:
-        pytest.skip("ride_opt.beam has no BETA_L")
+        pytest.skip("ride_opt.models.beam has no BETA_L")
     assert first_mode_beta_l() == pytest.approx(other, rel=1e-12)

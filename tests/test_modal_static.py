@@ -5,12 +5,12 @@ import json
 import numpy as np
 import pytest
 
-from ride_opt.calibrate import calibrate
+from ride_opt.analysis.calibration import calibrate
 from ride_opt.cli import main
-from ride_opt.modal import modal_analysis
+from ride_opt.analysis.modal import modal_analysis
 from ride_opt.params import load_truck
-from ride_opt.static import static_loads
-from ride_opt import thesis_data
+from ride_opt.analysis.static import static_loads
+from ride_opt.analysis import reference as thesis_data
 
 # Modes whose frequency misses the 3 % target, with the measured deviation (see issue note):
 # mode 13 (tractor pitch about the fifth wheel, 1.36 Hz) comes out ~4 % high: the steer-axle tyre

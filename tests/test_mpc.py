@@ -10,12 +10,12 @@ import scipy.optimize
 
 from ride_opt.control import make_controller
 from ride_opt.control.base import PassiveController
-from ride_opt.control.mpc import (NMPCController, WeightedNMPCController, _wk_private_tf,
+from ride_opt.control.mpc.controllers import (NMPCController, WeightedNMPCController, _wk_private_tf,
                                   seat_zoh_step_function, wk_discrete)
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters, seat_discrete_function
-from ride_opt.mpc_bench import load_problem, synthetic_seat_mount_acceleration
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.bench.mpc_suite import load_problem, synthetic_seat_mount_acceleration
+from ride_opt.analysis.seat_loop import simulate_seat
 
 SEAT = SeatParameters()
 
@@ -247,7 +247,7 @@ def test_cli_mpc_bench_bad_file_is_one_line_error(tmp_path, capsys):
 
 
 def test_shipped_problem_files_are_valid():
-    from ride_opt.mpc_bench import default_problem_paths
+    from ride_opt.bench.mpc_suite import default_problem_paths
     probs = [load_problem(p) for p in default_problem_paths()]
     assert {(p.road, p.horizon) for p in probs} >= {("smooth_highway", 10), ("gravel", 10), ("gravel", 50)}
     assert any("weighted_nmpc" in p.variants for p in probs)
@@ -256,7 +256,7 @@ def test_shipped_problem_files_are_valid():
 def test_free_response_energy_matches_brute_force_sum():
     # independent computation: sum_k (C A^k x)^2 over 20000 steps (the slowest W_k pole at dt = 0.01
     # is |lambda| ~ 0.98, so the tail beyond is < 1e-150); agreement to 1e-9 relative
-    from ride_opt.control.mpc import free_response_energy, wk_discrete
+    from ride_opt.control.mpc.controllers import free_response_energy, wk_discrete
 
     A, B, C, D = wk_discrete(0.01)
     P = free_response_energy(A, C)
@@ -272,9 +272,9 @@ def test_weighted_mpc_terminal_cost_improves_weighted_ride():
     # On a recorded truck seat-mount acceleration (smooth highway, 10 s) the terminal cost on the
     # W_k state lowers the closed-loop weighted RMS against the thesis' cost (eq. 5.29) alone
     from ride_opt.comfort import weighted_rms
-    from ride_opt.control.mpc import WeightedNMPCController
-    from ride_opt.seat_sim import simulate_seat
-    from ride_opt.simulate import record_seat_mount_acceleration
+    from ride_opt.control.mpc.controllers import WeightedNMPCController
+    from ride_opt.analysis.seat_loop import simulate_seat
+    from ride_opt.analysis.simulate import record_seat_mount_acceleration
 
     w = record_seat_mount_acceleration("smooth_highway", 60.0, 10.0, seed=0, dt=0.01)
     out = {}

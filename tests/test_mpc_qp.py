@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from ride_opt.control import make_controller
-from ride_opt.control.mpc import NMPCController
-from ride_opt.control.mpc_qp import QPMPCController
-from ride_opt.mpc_bench import synthetic_seat_mount_acceleration
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.control.mpc.controllers import NMPCController
+from ride_opt.control.mpc.qp import QPMPCController
+from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
+from ride_opt.analysis.seat_loop import simulate_seat
 
 
 def test_qp_converged_matches_nlp_on_mild_case():

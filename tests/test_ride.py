@@ -5,14 +5,14 @@ import json
 import numpy as np
 import pytest
 
-from ride_opt import thesis_data
+from ride_opt.analysis import reference as thesis_data
 from ride_opt.cli import main
 from ride_opt.errors import ParameterError
-from ride_opt.frequency import mph, ride_frequency_domain, road_transfer
+from ride_opt.analysis.frequency import mph, ride_frequency_domain, road_transfer
 from ride_opt.models.truck import OUT, TruckModel
 from ride_opt.params import load_truck
-from ride_opt.simulate import simulate
-from ride_opt.validation_bump import bump_run, stiffened_model
+from ride_opt.analysis.simulate import simulate
+from ride_opt.analysis.validation_bump import bump_run, stiffened_model
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +124,7 @@ def test_bad_simulation_input_names_the_field(truck):
 
 
 def test_stiffened_model_has_table_g1_frequencies(truck):
-    from ride_opt.modal import modal_analysis
+    from ride_opt.analysis.modal import modal_analysis
 
     stiff = stiffened_model(truck)
     freqs = [m.frequency_hz for m in modal_analysis(stiff, match=False).modes]
@@ -169,7 +169,7 @@ def test_thesis_road_generator_is_rougher_on_gravel(truck):
 def test_nmpc_in_the_full_truck_loop_with_recorded_preview(truck):
     # preview source (b): the seat MPC in closed loop in the 15-d.o.f. simulation; the preview is
     # the seat-mount acceleration of a passive run of the same road
-    from ride_opt.ride import controller_for
+    from ride_opt.analysis.ride import controller_for
 
     sim = simulate(truck, "gravel", mph(40), 8.0, seed=1, controller=controller_for("nmpc", truck))
     d = sim.controller["diagnostics"]

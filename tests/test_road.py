@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from ride_opt import road
+from ride_opt.excitation import profiles as road
 from ride_opt.errors import ParameterError
 
 V60 = 60 * road.MPH  # 26.8 m/s

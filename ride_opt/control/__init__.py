@@ -20,9 +20,9 @@ CONTROLLERS = {
     "quadrant": "ride_opt.control.quadrant:QuadrantController",
     "fuzzy": "ride_opt.control.fuzzy:FuzzySwitchController",
     "lqg": "ride_opt.control.lqg:LQGController",
-    "nmpc": "ride_opt.control.mpc:NMPCController",
-    "weighted_nmpc": "ride_opt.control.mpc:WeightedNMPCController",
-    "qp_mpc": "ride_opt.control.mpc_qp:QPMPCController",
+    "nmpc": "ride_opt.control.mpc.controllers:NMPCController",
+    "weighted_nmpc": "ride_opt.control.mpc.controllers:WeightedNMPCController",
+    "qp_mpc": "ride_opt.control.mpc.qp:QPMPCController",
 }
 
 

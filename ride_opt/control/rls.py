@@ -266,7 +266,7 @@ def run_seat_estimation(seat=None, base_accel=None, duration_s=30.0, dt=0.005, f
     # local imports keep ride_opt.control.rls importable without the simulator
     from ride_opt.control.base import DamperLimits, SeatController
     from ride_opt.models.seat import SeatParameters
-    from ride_opt.seat_sim import simulate_seat
+    from ride_opt.analysis.seat_loop import simulate_seat
 
     seat = seat if seat is not None else SeatParameters(mass_kg=106.9)
     if base_accel is None:

@@ -14,7 +14,7 @@ with the largest ``q_t`` share is reported next to it.
 Variants
 --------
 ``stiffness``  ``EI_t`` scaled by ``(f/f0)^2``, no mass change (the pure frequency effect).
-``plates``     steel plates on the flanges (eq. C.14-C.17, :func:`ride_opt.frame_section.plates_for_frequency`,
+``plates``     steel plates on the flanges (eq. C.14-C.17, :func:`ride_opt.models.frame_section.plates_for_frequency`,
                eq. C.15 plate inertia as printed): ``EI_t`` scaled by the section's
                ``I/I_nom``, the plates' mass added to ``m_t`` and, uniformly along the
                frame, to ``I_t`` (parallel axis).  §4.2: ~625 kg for 10.5 Hz (ours 605 kg).
@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ride_opt import frame_section as fs
+from ride_opt.models import frame_section as fs
 from ride_opt.design.objective import SpectralObjective
 from ride_opt.errors import ParameterError
-from ride_opt.modal import modal_analysis
+from ride_opt.analysis.modal import modal_analysis
 from ride_opt.models.truck import DOF_NAMES
 from ride_opt.params import load_truck
 
@@ -67,7 +67,7 @@ def frame_variant(truck, variant, frequency_hz=None, channel=None, f0_hz=None):
     variant : {"stiffness", "plates", "channels"}
     frequency_hz : float
         Frame beaming frequency wanted (``stiffness``, ``plates``).
-    channel : ride_opt.frame_section.StandardChannel
+    channel : ride_opt.models.frame_section.StandardChannel
         For ``channels``.
     f0_hz : float, optional
         Nominal frame frequency (default :func:`nominal_beaming_hz`).
@@ -98,7 +98,7 @@ def frame_variant(truck, variant, frequency_hz=None, channel=None, f0_hz=None):
         info.update(EI_ratio=ratio, added_mass_kg=dm, plate_thickness_mm=t_mm)
     else:
         if channel is None:
-            raise ParameterError("channel", None, "a StandardChannel of ride_opt.frame_section.STANDARD_CHANNELS")
+            raise ParameterError("channel", None, "a StandardChannel of ride_opt.models.frame_section.STANDARD_CHANNELS")
         i_nom = fs.FrameSection().second_moment_m4
         mu_nom = fs.FrameSection().mass_per_length_kg_per_m
         ratio = 2 * channel.I_x_m4 / i_nom

@@ -38,7 +38,7 @@ import casadi as ca
 import numpy as np
 import scipy.optimize
 
-from ride_opt import beam
+from ride_opt.models import beam
 from ride_opt.design.objective import SpectralObjective, default_speed
 from ride_opt.design.space import build_space, grid_map, minimise
 from ride_opt.errors import ParameterError
@@ -248,7 +248,7 @@ class MountStudy:
 
 
 def _describe(truck, objective, z=None):
-    from ride_opt.frequency import ride_frequency_domain
+    from ride_opt.analysis.frequency import ride_frequency_domain
 
     v = objective.evaluate(truck)
     bands = ride_frequency_domain(truck, objective.psd, objective.speed_m_s, f_hz=None, weighting_method="bands")

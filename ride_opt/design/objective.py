@@ -4,14 +4,14 @@ The design studies of ch. 4 minimise the total weighted RMS seat acceleration
 (eq. 3.18) of the linear 15-d.o.f. model on a random road.  For a road that reaches
 axle ``k`` after ``tau_k = x_k / V`` the seat output ``y`` has the transfer function
 ``H_y(jw) = c (jwI - A)^-1 B u(w) + d u(w)`` with ``u = [e^{-jw tau}; jw e^{-jw tau}]``
-(see :mod:`ride_opt.frequency`), and the weighted mean square of eq. 3.17 in its
+(see :mod:`ride_opt.analysis.frequency`), and the weighted mean square of eq. 3.17 in its
 continuous form is::
 
     a_w^2 = int |W(f)|^2 |H_y(j 2 pi f)|^2 S_road(f) df  ~=  sum_f omega_f |y_f|^2
 
 with trapezoid weights ``omega_f`` on a fixed frequency grid (default 800 log-spaced
 points, 0.2-40 Hz: < 0.03 % from a 40000-point reference and from
-:func:`ride_opt.frequency.ride_frequency_domain`'s 3000-point grid).  A fixed grid
+:func:`ride_opt.analysis.frequency.ride_frequency_domain`'s 3000-point grid).  A fixed grid
 makes the discrete objective a smooth function of the parameters, which is what an
 interior-point method needs (a grid refined around the moving modes would not be).
 
@@ -47,10 +47,10 @@ from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.design._blas import single_threaded_blas
 from ride_opt.errors import ParameterError
-from ride_opt.frequency import mph
+from ride_opt.analysis.frequency import mph
 from ride_opt.models.truck import N_P, OUT, OUTPUT_NAMES, model_functions, parameter_vector
 from ride_opt.params import TruckParameters
-from ride_opt.road import RoadPSD, road_psd
+from ride_opt.excitation.profiles import RoadPSD, road_psd
 
 G = comfort.G
 RIDE_CHANNELS = (("seat_accel", "Wk"), ("seat_fore_aft_accel", "Wd"))

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ride_opt.errors import ParameterError  # noqa: E402
-from ride_opt.frequency import ride_frequency_domain  # noqa: E402
+from ride_opt.analysis.frequency import ride_frequency_domain  # noqa: E402
 from ride_opt.plotting import plot_third_octave_vs_iso1974  # noqa: E402
 
 

@@ -8,7 +8,7 @@ Format::
     truck = "baseline_rear_cab"      # a name in problems/trucks or a path
 
     [objective]
-    road = "smooth_highway"          # ride_opt.road.ROAD_NAMES
+    road = "smooth_highway"          # ride_opt.excitation.profiles.ROAD_NAMES
     speed_mph = 60.0                 # optional: default the thesis speed of the road
 
     [mounts]                         # study = "mounts"; positions m from the tractor CG, + ahead
@@ -43,7 +43,7 @@ from pathlib import Path
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
-from ride_opt.road import ROAD_NAMES
+from ride_opt.excitation.profiles import ROAD_NAMES
 
 DESIGN_DIR = PROBLEMS_DIR / "design"
 STUDIES = ("mounts", "damping", "frame")

@@ -2,7 +2,7 @@
 
 The frequency-domain objective is exact for the linear model; on rough roads the seat
 reaches its bump stops (Fig. B.2, thesis §4.1/§4.3), which only a time simulation
-(:func:`ride_opt.simulate.simulate`) captures.  Each configuration is run on the same
+(:func:`ride_opt.analysis.simulate.simulate`) captures.  Each configuration is run on the same
 fixed seeds (common random numbers), so differences between designs are not masked by
 road-sample noise.
 """
@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ride_opt.design.objective import default_speed
-from ride_opt.simulate import simulate
+from ride_opt.analysis.simulate import simulate
 
 
 @dataclass
@@ -57,7 +57,7 @@ def time_domain_ride(truck, road="gravel", speed_m_s=None, seeds=(0, 1, 2), dura
     seeds : sequence of int
         Road seeds (the same seeds should be used for every design compared).
     duration_s, dt : float
-        Run length and control step of :func:`ride_opt.simulate.simulate`.
+        Run length and control step of :func:`ride_opt.analysis.simulate.simulate`.
 
     Returns
     -------

@@ -36,7 +36,7 @@ from types import SimpleNamespace
 import casadi as ca
 import numpy as np
 
-from ride_opt import beam
+from ride_opt.models import beam
 from ride_opt.params import PARAMETER_NAMES, TruckParameters
 
 DOF_NAMES = ("z_s", "z_c", "theta_c", "z_e", "z_t", "theta_t", "q_t", "z_tr", "theta_tr", "q_tr",

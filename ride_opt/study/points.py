@@ -21,8 +21,8 @@ def run_point(spec):
         controller ``diagnostics`` (solve-time summary), ``status`` and ``error``.
     """
     from ride_opt.params import load_truck
-    from ride_opt.ride import controller_for
-    from ride_opt.simulate import simulate
+    from ride_opt.analysis.ride import controller_for
+    from ride_opt.analysis.simulate import simulate
 
     t0 = time.perf_counter()
     out = {"spec": dict(spec)}

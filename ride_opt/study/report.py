@@ -19,7 +19,7 @@ EXPLANATIONS = {
         "N = 10 does worse than the plain NMPC: the weighting filter's memory (0.4 Hz band limit) is much longer than "
         "the 0.1 s horizon. Our default adds the filter's free-response energy as a terminal cost "
         "(terminal_weight = 1), which brings it level with the plain NMPC; larger weights improve it further "
-        "(see ride_opt.control.mpc.WeightedNMPCController).",
+        "(see ride_opt.control.mpc.controllers.WeightedNMPCController).",
     "controllers:nmpc:gravel": "The thesis' MPC on gravel (0.03 %) used fmincon, whose author suspected local optima "
         "(§5.9); our NLP with the damping as decision is solved by IPOPT to a local optimum each step and improves on "
         "passive by ~20 %, like the fuzzy switch. The thesis' rougher road (Table 3.3 generator) also keeps its stroke "

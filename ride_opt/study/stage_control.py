@@ -4,12 +4,13 @@ import os
 
 import numpy as np
 
-from ride_opt import figures, thesis_data
+from ride_opt.plotting import figures
+from ride_opt.analysis import reference
 from ride_opt.control.base import DamperLimits, FixedDampingController
 from ride_opt.control.rls import estimate_seat
-from ride_opt.frequency import mph
-from ride_opt.ride import controller_for, seat_of
-from ride_opt.simulate import simulate
+from ride_opt.analysis.frequency import mph
+from ride_opt.analysis.ride import controller_for, seat_of
+from ride_opt.analysis.simulate import simulate
 from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp
 from ride_opt.study.points import run_point
 
@@ -28,7 +29,7 @@ def rls_stage(truck, duration_s=30.0, seed=0):
     res = estimate_seat(o["seat_accel"], o["seat_stroke"], o["seat_stroke_rate"], sim.damping, dt=0.005,
                         forgetting=0.98, p0=1e4, snr=50.0, snr_kind="db", seed=seed + 1,
                         true_mass_kg=truck.m_s, true_k_N_per_m=truck.k_s)
-    t52 = thesis_data.TABLE_5_2
+    t52 = reference.TABLE_5_2
     d = res.to_dict()
     mass_err = 100 * (res.mass_kg / truck.m_s - 1)
     k_err = 100 * (res.k_N_per_m / truck.k_s - 1)
@@ -129,7 +130,7 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
 def thesis_comparison(by_road):
     """Each thesis number next to ours: Table 5.4 (vertical), Table 5.5 (total), §5.6 text."""
     rows = []
-    for road, table in thesis_data.TABLE_5_4.items():
+    for road, table in reference.TABLE_5_4.items():
         for name, (vert, imp, stroke, t120) in table.items():
             ours = by_road[road].get(name, {})
             if ours.get("status") == "failed" or not ours:
@@ -139,7 +140,7 @@ def thesis_comparison(by_road):
                          "vertical_improvement": ref_pp(ours.get("vertical_improvement_pct"), imp, 10.0 if road == "smooth_highway" else 20.0),
                          "max_stroke_m": ref(ours["max_stroke_m"]["mean"], stroke, "m"),
                          "wall_s_120s": ref(ours["wall_s_per_run"] * 120.0 / ours["duration_s"], t120, "s")})
-    for road, table in thesis_data.TABLE_5_5.items():
+    for road, table in reference.TABLE_5_5.items():
         for name, (tot, imp, cls) in table.items():
             ours = by_road[road].get(name, {})
             if ours.get("status") == "failed" or not ours:
@@ -150,7 +151,7 @@ def thesis_comparison(by_road):
                          "total_g": ref(ours["total_g"]["mean"], tot, "g"),
                          "total_improvement": ref_pp(ours.get("total_improvement_pct"), imp),
                          "comfort_class": {"value": comfort_class(ours["total_g"]["mean"] * G).label, "thesis": cls}})
-    for road, table in thesis_data.SECTION_5_6_VERTICAL.items():
+    for road, table in reference.SECTION_5_6_VERTICAL.items():
         for name, imp in table.items():
             ours = by_road[road].get(name, {})
             if ours.get("status") == "failed" or not ours:
@@ -209,6 +210,6 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab"):
 
 def mpc_stage(quick=False):
     """The MPC benchmark suite (problems/mpc) with every variant."""
-    from ride_opt.mpc_bench import run_suite
+    from ride_opt.bench.mpc_suite import run_suite
 
     return run_suite(quick=quick).to_dict()

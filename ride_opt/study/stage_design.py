@@ -77,7 +77,7 @@ def _plate_curve_figure(path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ride_opt import frame_section as fs
+    from ride_opt.models import frame_section as fs
 
     curve = [r.to_dict() for r in fs.plate_curve(tuple(range(0, 51, 2)))]
     rows = [r.to_dict() for r in fs.standard_channel_study()]

@@ -1,9 +1,10 @@
 """Study stages on the model itself: modes (Table 4.1), static loads (Table 3.5), beaming (app. C)."""
 
-from ride_opt import frame_section, thesis_data
-from ride_opt.modal import modal_analysis
+from ride_opt.models import frame_section
+from ride_opt.analysis import reference
+from ride_opt.analysis.modal import modal_analysis
 from ride_opt.params import load_truck
-from ride_opt.static import static_loads
+from ride_opt.analysis.static import static_loads
 from ride_opt.study.common import ref
 
 
@@ -26,8 +27,8 @@ def static_stage(truck):
     ours = list(s.axle_loads_N) + [s.fifth_wheel_N]
     names = ["axle_1", "axle_2", "axle_3", "axle_4", "axle_5", "fifth_wheel"]
     return {"table_3_5": [{"location": n, "load": ref(v, m, "N", 0.1), "trucksim_N": t}
-                          for n, v, m, t in zip(names, ours, thesis_data.TABLE_3_5_MATLAB,
-                                                thesis_data.TABLE_3_5_TRUCKSIM)],
+                          for n, v, m, t in zip(names, ours, reference.TABLE_3_5_MATLAB,
+                                                reference.TABLE_3_5_TRUCKSIM)],
             "axle_loads_N": list(s.axle_loads_N), "fifth_wheel_N": s.fifth_wheel_N}
 
 
@@ -39,7 +40,7 @@ def beaming_stage():
         d = row.to_dict()
         name = d.get("designation", "").replace(" ", "")
         rows.append({"designation": d.get("designation"), "beaming": ref(d.get("frequency_hz"),
-                     thesis_data.TABLE_C_1_BEAMING_HZ.get(name), "Hz", 1.0), "row": d})
+                     reference.TABLE_C_1_BEAMING_HZ.get(name), "Hz", 1.0), "row": d})
     need = frame_section.plates_for_frequency(10.5).to_dict()
     return {"nominal_c13": ref(nominal.to_dict()["frequency_hz"], 6.89, "Hz", 1.0),
             "plates_50mm_c17": ref(plates.to_dict()["frequency_hz"], 11.93, "Hz", 1.0),

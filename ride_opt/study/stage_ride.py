@@ -2,13 +2,15 @@
 
 import os
 
-from ride_opt import figures, plotting, thesis_data
-from ride_opt.frequency import mph, ride_frequency_domain
-from ride_opt.road import generate_profile
-from ride_opt.simulate import simulate
+from ride_opt import plotting
+from ride_opt.plotting import figures
+from ride_opt.analysis import reference
+from ride_opt.analysis.frequency import mph, ride_frequency_domain
+from ride_opt.excitation.profiles import generate_profile
+from ride_opt.analysis.simulate import simulate
 from ride_opt.study.common import mean_ci, parallel_map, ref
 from ride_opt.study.points import run_point
-from ride_opt.validation_bump import bump_run
+from ride_opt.analysis.validation_bump import bump_run
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
@@ -16,7 +18,7 @@ ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress=None, truck_file="baseline_rear_cab"):
     out = {"frequency_domain": {}, "time_domain": {}, "figures": []}
     for road, speed in ROADS:
-        t = thesis_data.TABLE_4_2[road]
+        t = reference.TABLE_4_2[road]
         fr = ride_frequency_domain(truck, road, mph(speed))
         w = fr.weighted_rms_g
         out["frequency_domain"][road] = {
@@ -32,7 +34,7 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
               "controller": "passive", "dt": 0.01} for road, speed in ROADS for s in range(seeds)]
     runs = parallel_map(run_point, specs, workers, progress, "baseline runs")
     for road, speed in ROADS:
-        t = thesis_data.TABLE_4_2[road]
+        t = reference.TABLE_4_2[road]
         rs = [r for r in runs if r["spec"]["road"] == road and r["status"] == "ok"]
         get = lambda key, sub=None: [r["metrics"][key][sub] if sub else r["metrics"][key] for r in rs]  # noqa: E731
         v, lo, tot = mean_ci(get("weighted_rms_g", "vertical")), mean_ci(get("weighted_rms_g", "longitudinal")), \

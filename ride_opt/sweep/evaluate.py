@@ -22,8 +22,8 @@ MPH = 0.44704
 def _metrics_time(truck, point):
     from ride_opt.control import available_controllers
     from ride_opt.errors import ParameterError
-    from ride_opt.ride import controller_for
-    from ride_opt.simulate import simulate
+    from ride_opt.analysis.ride import controller_for
+    from ride_opt.analysis.simulate import simulate
 
     if point.controller not in available_controllers():
         raise ParameterError("controller", point.controller, "an installed controller: "
@@ -42,7 +42,7 @@ def _metrics_time(truck, point):
 
 
 def _metrics_frequency(truck, point):
-    from ride_opt.frequency import ride_frequency_domain
+    from ride_opt.analysis.frequency import ride_frequency_domain
 
     fr = ride_frequency_domain(truck, point.road, point.speed_mph * MPH)
     w = fr.weighted_rms_g

@@ -49,7 +49,7 @@ from ride_opt import validation as val
 from ride_opt.control import CONTROLLERS
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
-from ride_opt.road import ROAD_NAMES
+from ride_opt.excitation.profiles import ROAD_NAMES
 
 METHODS = ("time", "frequency")
 MPC_CONTROLLERS = ("nmpc", "weighted_nmpc", "qp_mpc")

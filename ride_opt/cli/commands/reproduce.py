@@ -3,7 +3,7 @@
 import json
 import os
 
-from ride_opt.commands._common import command_parser
+from ride_opt.cli.commands._common import command_parser
 
 
 def register(subparsers):

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ride_opt import thesis_data
+from ride_opt.analysis.reference import TABLE_3_5_MATLAB
 from ride_opt import validation as val
 from ride_opt.params import TruckParameters
 
@@ -48,7 +48,7 @@ class StaticLoads:
     fifth_wheel_N: float
     frame_deflection: dict
 
-    def comparison(self, reference=thesis_data.TABLE_3_5_MATLAB):
+    def comparison(self, reference=TABLE_3_5_MATLAB):
         names = ["axle_1", "axle_2", "axle_3", "axle_4", "axle_5", "fifth_wheel"]
         ours = list(self.axle_loads_N) + [self.fifth_wheel_N]
         return [{"location": n, "thesis_N": r, "value_N": v, "diff_pct": 100 * (v / r - 1)}

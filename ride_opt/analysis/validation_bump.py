@@ -6,9 +6,9 @@ then drove over a 1 cm x 50 cm half-sine bump at 60 mph.  :func:`stiffened_model
 builds that parameter set; :func:`bump_run` simulates the traverse.
 """
 
-from ride_opt.modal import modal_analysis
-from ride_opt.road import HalfSineBump
-from ride_opt.simulate import simulate
+from ride_opt.analysis.modal import modal_analysis
+from ride_opt.excitation.profiles import HalfSineBump
+from ride_opt.analysis.simulate import simulate
 
 TABLE_G_1 = {"k_e": 1e9, "c_e": 13300.0, "k_s": 2.5e8, "c_s": 230976.0, "k_cf": 1e9, "k_cr": 1e9,
              "c_cf": 6430.0, "c_cr": 6430.0}

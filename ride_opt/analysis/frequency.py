@@ -8,7 +8,7 @@ output ``y`` is therefore::
     H_y(jw) = sum_k [H_{y, z_k}(jw) + jw H_{y, zdot_k}(jw)] e^{-jw tau_k}
 
 and the one-sided output PSD is ``S_y(f) = |H_y(j 2 pi f)|^2 S_road(f)`` with the
-temporal road PSD of :mod:`ride_opt.road`.  ``H`` is evaluated through the
+temporal road PSD of :mod:`ride_opt.excitation.profiles`.  ``H`` is evaluated through the
 eigen-decomposition of ``A`` (``(jwI - A)^-1 = V diag(1/(jw - lambda)) V^-1``), so a
 few thousand frequencies cost a few milliseconds.
 
@@ -26,7 +26,7 @@ import numpy as np
 from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.models.truck import OUT, TruckModel
-from ride_opt.road import RoadPSD, road_psd
+from ride_opt.excitation.profiles import RoadPSD, road_psd
 
 G = comfort.G
 DEFAULT_FREQUENCIES_HZ = np.geomspace(0.08, 100.0, 3000)
@@ -142,7 +142,7 @@ def ride_frequency_domain(truck, road="smooth_highway", speed_m_s=26.8224, f_hz=
     ----------
     truck : TruckParameters or TruckModel
     road : str or RoadPSD
-        Road PSD (Table 3.2 names or ISO 8608 classes, see :func:`ride_opt.road.road_psd`).
+        Road PSD (Table 3.2 names or ISO 8608 classes, see :func:`ride_opt.excitation.profiles.road_psd`).
     speed_m_s : float
     f_hz : array_like, optional
         Frequency grid (default 3000 log-spaced points, 0.08-100 Hz, dense enough for the

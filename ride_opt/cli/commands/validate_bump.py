@@ -2,8 +2,8 @@
 
 import os
 
-from ride_opt.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
-from ride_opt.validation_bump import bump_run
+from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
+from ride_opt.analysis.validation_bump import bump_run
 
 
 def register(subparsers):
@@ -22,7 +22,7 @@ def run(args):
     peak = {k: float(abs(v).max()) for k, v in sim.outputs.items()}
     out = {"peak": peak, "parameters": sim.parameters, "wall_s": sim.wall_s}
     if args.plots:
-        from ride_opt.figures import bump_figure
+        from ride_opt.plotting.figures import bump_figure
 
         os.makedirs(args.plots, exist_ok=True)
         out["figure"] = bump_figure(os.path.join(args.plots, "bump_validation.png"), sim)

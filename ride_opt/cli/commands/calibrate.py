@@ -1,7 +1,7 @@
 """``ride-opt calibrate``: fit tyre, fifth-wheel and frame parameters to Table 4.1 and Table 3.5."""
 
-from ride_opt.calibrate import calibrate, write_calibration
-from ride_opt.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
+from ride_opt.analysis.calibration import calibrate, write_calibration
+from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
 from ride_opt.params import truck_file
 
 

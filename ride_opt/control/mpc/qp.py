@@ -1,6 +1,6 @@
 """Fast QP variant of the seat MPC on OSQP (thesis §5.9, app. E; a Gauss-Newton SQP).
 
-The NLP of :mod:`ride_opt.control.mpc` (cost E.9 or E.31, exact ZOH dynamics E.8,
+The NLP of :mod:`ride_opt.control.mpc.controllers` (cost E.9 or E.31, exact ZOH dynamics E.8,
 damping ``c_i in [c_min, c_max]`` so that E.11 holds by construction, stroke bound
 E.12) is bilinear in the damping and the state, so its exact Hessian is indefinite.
 This controller solves, every control step, the convex QP of a Gauss-Newton
@@ -38,7 +38,7 @@ import scipy.sparse as sp
 
 from ride_opt import validation as val
 from ride_opt.control.base import PreviewSeatController, StepTimer
-from ride_opt.control.mpc import free_response_energy, seat_zoh_step_function, wk_discrete
+from ride_opt.control.mpc.controllers import free_response_energy, seat_zoh_step_function, wk_discrete
 from ride_opt.errors import ParameterError
 
 __all__ = ["QPMPCController", "OSQP_SETTINGS"]
@@ -109,13 +109,13 @@ class QPMPCController(PreviewSeatController):
     Parameters
     ----------
     horizon, dt, z_lim, seat, limits :
-        As :class:`ride_opt.control.mpc.NMPCController` (defaults N = 10, dt = 0.01 s,
+        As :class:`ride_opt.control.mpc.controllers.NMPCController` (defaults N = 10, dt = 0.01 s,
         z_lim = 0.07 m).
     weighted : bool
         Cost on the ``W_k``-weighted acceleration (eq. 5.29) instead of E.9.
     terminal_weight : float, optional
         Weighted cost only: weight of the W_k-state terminal cost of
-        :class:`ride_opt.control.mpc.WeightedNMPCController` (default 1 when weighted).
+        :class:`ride_opt.control.mpc.controllers.WeightedNMPCController` (default 1 when weighted).
     sqp_iterations : int
         Gauss-Newton QPs per control step (1 = real-time iteration).
     rate_weight, slack_weight : float

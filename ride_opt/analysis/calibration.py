@@ -10,7 +10,7 @@ region reflective) from the fixed starting point and bounds stored in the truck 
 * the 15 damping ratios of Table 4.1 (residual: % difference, weight ``damping_weight``),
 * the Matlab column of Table 3.5 (residual: % difference, weight ``static_weight``).
 
-Modes are matched to Table 4.1 by :func:`ride_opt.modal.match_thesis_modes`.  The fit is
+Modes are matched to Table 4.1 by :func:`ride_opt.analysis.modal.match_thesis_modes`.  The fit is
 deterministic: the same file gives the same values.  The values written to
 ``problems/trucks/*.toml`` were produced by ``ride-opt calibrate --write``.
 """
@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from ride_opt import thesis_data
-from ride_opt.modal import modal_analysis
+from ride_opt.analysis import reference as thesis_data
+from ride_opt.analysis.modal import modal_analysis
 from ride_opt.params import calibration_bounds, load_truck, truck_file
-from ride_opt.static import static_loads
+from ride_opt.analysis.static import static_loads
 
 #: Fixed starting point of the fit (plausible mid-range values: 0.95e6 N/m per tyre,
 #: small tyre damping, a "very high" fifth wheel, EIs of the order of app. C's sections).

@@ -2,9 +2,9 @@
 
 import time
 
-from ride_opt.commands._common import add_json_argument, command_parser, print_json
+from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 from ride_opt.params import load_truck
-from ride_opt.road import ROAD_NAMES
+from ride_opt.excitation.profiles import ROAD_NAMES
 
 
 def register(subparsers):

@@ -1,8 +1,8 @@
 """Helpers shared by the CLI commands."""
 
 import argparse
+import json
 
-from ride_opt.cli import print_json  # noqa: F401  (re-exported for commands)
 from ride_opt.params import DEFAULT_TRUCK, load_truck
 
 
@@ -24,3 +24,23 @@ def command_parser(subparsers, name, help_text, example, description=None):
     return subparsers.add_parser(
         name, help=help_text, description=description or help_text,
         epilog=f"example:\n  {example}", formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def print_json(obj):
+    """Print ``obj`` as indented JSON (numpy scalars and arrays converted)."""
+    print(json.dumps(obj, indent=2, default=_json_default))
+
+
+def _json_default(obj):
+    try:
+        import numpy as np
+
+        if isinstance(obj, np.generic):
+            return obj.item()
+        if isinstance(obj, np.ndarray):
+            return obj.tolist()
+    except ImportError:  # pragma: no cover
+        pass
+    if hasattr(obj, "to_dict"):
+        return obj.to_dict()
+    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")

@@ -38,7 +38,7 @@ from ride_opt.errors import ParameterError
 from ride_opt.models.seat import BumpStop, bump_stop_force, discretize_zoh
 from ride_opt.models.truck import OUT, OUTPUT_NAMES, TruckModel
 from ride_opt.params import TruckParameters
-from ride_opt.road import HalfSineBump, RoadProfile, axle_inputs, generate_profile
+from ride_opt.excitation.profiles import HalfSineBump, RoadProfile, axle_inputs, generate_profile
 
 G = comfort.G
 RECORDED = ("seat_accel", "seat_fore_aft_accel", "seat_stroke", "cab_front_stroke", "cab_rear_stroke",

@@ -2,7 +2,7 @@
 
 import argparse
 
-from ride_opt.cli import print_json
+from ride_opt.cli.commands._common import print_json
 
 
 def register(subparsers):
@@ -23,7 +23,7 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.mpc_bench import format_table, run_suite
+    from ride_opt.bench.mpc_suite import format_table, run_suite
 
     result = run_suite(args.problem, quick=args.quick)
     if args.json:

@@ -36,7 +36,7 @@ def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=No
     Parameters
     ----------
     profiles : RoadProfile or sequence of RoadProfile
-        Profiles from :func:`ride_opt.road.generate_profile` (each with its ``psd``).
+        Profiles from :func:`ride_opt.excitation.profiles.generate_profile` (each with its ``psd``).
     speed_m_s : float or sequence of float
         Speed at which each profile is sampled in time, m/s.
     path : str

@@ -1,6 +1,6 @@
 """``ride-opt optimize-damping``: front/rear cab damping of the fully suspended cab (thesis §4.3)."""
 
-from ride_opt.commands._common import add_json_argument, command_parser, print_json
+from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 from ride_opt.params import load_truck
 
 

@@ -3,14 +3,14 @@
 A benchmark problem (``problems/mpc/*.toml``) names a road, a speed, a duration, a
 seed, the MPC horizon and step, the stroke bound, the damper range, the preview
 source and the controller variants to run.  Every variant is run in closed loop with
-the nonlinear 1-d.o.f. seat (:func:`ride_opt.seat_sim.simulate_seat`, bump stops at
+the nonlinear 1-d.o.f. seat (:func:`ride_opt.analysis.seat_loop.simulate_seat`, bump stops at
 7.5 cm) on the same base (seat-mount) acceleration, exactly previewed (thesis §5.9).
 
 Preview sources (``preview_source``)
 ------------------------------------
 ``"truck"``
     The thesis' setting: the seat-mount acceleration recorded from a 15-d.o.f. truck
-    run, ``ride_opt.simulate.record_seat_mount_acceleration(road, speed_mph,
+    run, ``ride_opt.analysis.simulate.record_seat_mount_acceleration(road, speed_mph,
     duration_s, seed, dt)``, looked up lazily.  While that function does not exist
     the synthetic source is used and the result says so (``preview_source_used``).
 ``"synthetic"``
@@ -29,7 +29,7 @@ Metrics
 ``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g.
 The weighting filter comes from :mod:`ride_opt.comfort` when it provides
 ``digital_weighting``; otherwise from the private ``W_k`` of
-:mod:`ride_opt.control.mpc` (bilinear transform at the control rate, 100 Hz
+:mod:`ride_opt.control.mpc.controllers` (bilinear transform at the control rate, 100 Hz
 band-limit dropped because it lies above the 50 Hz Nyquist frequency); the row's
 ``weighting_source`` says which.  ``total_g`` equals ``vertical_g``: the 1-d.o.f.
 seat setting has only the vertical axis (the fore-aft share needs the truck model).
@@ -48,7 +48,7 @@ from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits, PassiveController
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.analysis.seat_loop import simulate_seat
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",
@@ -224,11 +224,11 @@ def base_acceleration(problem, duration_s=None):
     duration = problem.duration_s if duration_s is None else duration_s
     if problem.preview_source == "truck":
         try:
-            sim = importlib.import_module("ride_opt.simulate")
+            sim = importlib.import_module("ride_opt.analysis.simulate")
             record = getattr(sim, "record_seat_mount_acceleration")
         except (ImportError, AttributeError):
             record = None
-        source = "synthetic (ride_opt.simulate.record_seat_mount_acceleration not available)"
+        source = "synthetic (ride_opt.analysis.simulate.record_seat_mount_acceleration not available)"
         if record is not None:
             try:
                 w = np.asarray(record(problem.road, problem.speed_mph, duration, problem.seed, problem.dt),
@@ -252,7 +252,7 @@ def _wk_digital(fs):
         b, a = comfort.digital_weighting("Wk", fs)
         return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
     except Exception:  # noqa: BLE001 - comfort absent or with another signature
-        from ride_opt.control.mpc import wk_state_space
+        from ride_opt.control.mpc.controllers import wk_state_space
         A, B, C, D = wk_state_space(band_limit=False)
         num, den = scipy.signal.ss2tf(A, B, C, D)
         b, a = scipy.signal.bilinear(num.ravel(), den, fs)

@@ -1,6 +1,6 @@
 """Thin ``ride-opt`` command line over the library.
 
-Each sub-command lives in its own module in :mod:`ride_opt.commands` and exposes
+Each sub-command lives in its own module in :mod:`ride_opt.cli.commands` and exposes
 ``register(subparsers)``; the module is discovered automatically, so adding a command
 means adding one file.  Every command ends bad input with a one-line error and exit
 code 2, never a traceback.
@@ -8,12 +8,11 @@ code 2, never a traceback.
 
 import argparse
 import importlib
-import json
 import pkgutil
 import sys
 
 import ride_opt
-from ride_opt import commands as _commands_pkg
+from ride_opt.cli import commands as _commands_pkg
 from ride_opt.errors import RideOptError
 
 
@@ -35,26 +34,6 @@ def build_parser():
         if register is not None:
             register(sub)
     return parser
-
-
-def print_json(obj):
-    """Print ``obj`` as indented JSON (numpy scalars and arrays converted)."""
-    print(json.dumps(obj, indent=2, default=_json_default))
-
-
-def _json_default(obj):
-    try:
-        import numpy as np
-
-        if isinstance(obj, np.generic):
-            return obj.item()
-        if isinstance(obj, np.ndarray):
-            return obj.tolist()
-    except ImportError:  # pragma: no cover
-        pass
-    if hasattr(obj, "to_dict"):
-        return obj.to_dict()
-    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 
 def main(argv=None):

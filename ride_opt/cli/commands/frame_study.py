@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from ride_opt.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
+from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
 from ride_opt.params import load_truck
 
 

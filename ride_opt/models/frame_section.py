@@ -102,7 +102,7 @@ def first_mode_beta_l(boundary="free-pinned"):
 
     Notes
     -----
-    Solved by Brent's method to machine precision. There is no ``ride_opt.beam`` module
+    Solved by Brent's method to machine precision. There is no ``ride_opt.models.beam`` module
     yet, so this is the package's beta*l root; a future ``beam`` module should reuse it.
     """
     one_of("boundary", boundary, tuple(_FREQUENCY_EQUATIONS))

@@ -1,7 +1,7 @@
 """``ride-opt ride``: seat ride on a road (Table 4.2), frequency or time domain, with a seat controller."""
 
-from ride_opt.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
-from ride_opt.ride import run_ride
+from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
+from ride_opt.analysis.ride import run_ride
 
 
 def register(subparsers):

@@ -1,6 +1,6 @@
 """``ride-opt sweep``: run a sweep file (ensembles over seeds, grids over designs/controllers/roads) in parallel."""
 
-from ride_opt.commands._common import add_json_argument, command_parser, print_json
+from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 
 
 def register(subparsers):

@@ -2,13 +2,13 @@
 
 import inspect
 
-from ride_opt import thesis_data
+from ride_opt.analysis import reference
 from ride_opt import validation as val
 from ride_opt.control import make_controller
 from ride_opt.control.base import DamperLimits
-from ride_opt.frequency import mph, ride_frequency_domain
+from ride_opt.analysis.frequency import mph, ride_frequency_domain
 from ride_opt.models.seat import SeatParameters
-from ride_opt.simulate import simulate
+from ride_opt.analysis.simulate import simulate
 
 
 def seat_of(truck):
@@ -73,10 +73,10 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
                "parameters": dict(sim.parameters, method="time"), "controller": sim.controller,
                "wall_s": sim.wall_s}
         spectra = m["third_octave"]
-    if road in thesis_data.TABLE_4_2 and abs(speed_mph - thesis_data.TABLE_4_2[road]["speed_mph"]) < 1e-9:
-        out["thesis"] = thesis_data.TABLE_4_2[road]
+    if road in reference.TABLE_4_2 and abs(speed_mph - reference.TABLE_4_2[road]["speed_mph"]) < 1e-9:
+        out["thesis"] = reference.TABLE_4_2[road]
     if plots_dir:
-        from ride_opt import figures
+        from ride_opt.plotting import figures
 
         out["figures"] = figures.ride_figures(plots_dir, spectra, sim, label=f"{road} {speed_mph:g} mph")
     return out

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 
-from ride_opt import thesis_data
+from ride_opt.analysis import reference
 from ride_opt.models.truck import DOF_NAMES, N_DOF, TruckModel
 
 
@@ -69,10 +69,10 @@ class ModalResult:
     def comparison(self, seat_reading="table_4_1"):
         """Rows ``dict(mode, thesis_hz, ours_hz, diff_pct, thesis_zeta, ours_zeta, zeta_diff_pct, description)``."""
         rows = []
-        for k, (ref, mode) in enumerate(zip(thesis_data.TABLE_4_1, self.matched())):
+        for k, (ref, mode) in enumerate(zip(reference.TABLE_4_1, self.matched())):
             f_ref, z_ref = ref[0], ref[1]
             if seat_reading == "table_a_6" and ref[3] == "z_s":
-                f_ref, z_ref = thesis_data.TABLE_A_6_SEAT
+                f_ref, z_ref = reference.TABLE_A_6_SEAT
             rows.append({
                 "mode": k + 1, "description": ref[2],
                 "thesis_hz": f_ref, "frequency_hz": mode.frequency_hz,
@@ -153,8 +153,8 @@ def match_thesis_modes(modes):
     plus (1 - MAC) between the magnitude vectors of Table A.7 and ours, so that modes
     are matched by character, not by rank.
     """
-    ref = np.asarray(thesis_data.TABLE_A_7_MAGNITUDES, dtype=float)
-    f_ref = np.array([r[0] for r in thesis_data.TABLE_4_1])
+    ref = np.asarray(reference.TABLE_A_7_MAGNITUDES, dtype=float)
+    f_ref = np.array([r[0] for r in reference.TABLE_4_1])
     ours = np.array([m.shape_magnitude for m in modes])
     f_ours = np.array([m.frequency_hz for m in modes])
     cost = np.zeros((len(f_ref), len(modes)))

@@ -1,0 +1,1 @@
+"""Benchmark suites (MPC variants on the seat loop)."""
