@@ -8,7 +8,13 @@ import time
 import numpy as np
 
 from ride_opt import comfort
-from ride_opt.excitation import profiles as road
+from ride_opt.excitation.profiles import axle_inputs, generate_profile
+from ride_opt.excitation.psd import road_psd
+from ride_opt.units import MPH
+from ride_opt.params import load_truck
+
+#: the five axles of the default truck, m behind the front axle (Table A.1)
+AXLES = tuple(load_truck().axle_positions)
 
 
 def _time(fn, repeat=3):
@@ -21,23 +27,23 @@ def _time(fn, repeat=3):
 
 
 def main():
-    v = 60 * road.MPH
-    psd = road.road_psd("smooth_highway")
-    prof = road.generate_profile(psd, duration_s=120.0, speed_m_s=v, seed=0)
+    v = 60 * MPH
+    psd = road_psd("smooth_highway")
+    prof = generate_profile(psd, duration_s=120.0, speed_m_s=v, seed=0)
     t = np.arange(0, 120.0, 0.005)
     z = prof.to_time(v, 0.005).z
     cases = {
-        "generate_profile fft, 120 s @ 60 mph, 0.1-80 Hz": lambda: road.generate_profile(
+        "generate_profile fft, 120 s @ 60 mph, 0.1-80 Hz": lambda: generate_profile(
             psd, duration_s=120.0, speed_m_s=v, seed=0),
-        "generate_profile thesis (eq. 3.14), 120 s": lambda: road.generate_profile(
+        "generate_profile thesis (eq. 3.14), 120 s": lambda: generate_profile(
             psd, duration_s=120.0, speed_m_s=v, seed=0, method="thesis"),
-        "axle_inputs, 5 axles x 24000 samples": lambda: road.axle_inputs(
-            prof, road.TRUCK_AXLE_OFFSETS_M, v, t, x_front0_m=20.0),
+        "axle_inputs, 5 axles x 24000 samples": lambda: axle_inputs(
+            prof, AXLES, v, t, x_front0_m=20.0),
         "band_rms_from_signal welch, 24000 samples": lambda: comfort.band_rms_from_signal(z, 200.0),
         "band_rms_from_signal filter, 24000 samples": lambda: comfort.band_rms_from_signal(
             z, 200.0, method="filter"),
         "weighted_rms (time filter), 24000 samples": lambda: comfort.weighted_rms(z, 200.0, "Wk"),
-        "digital_weighting_sos design (uncached)": lambda: (comfort._design_sos.cache_clear(),
+        "digital_weighting_sos design (uncached)": lambda: (comfort.weighting._design_sos.cache_clear(),
                                                             comfort.digital_weighting_sos("Wk", 200.0)),
     }
     for name, fn in cases.items():

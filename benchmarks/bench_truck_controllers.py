@@ -17,7 +17,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine_line  # noqa: E402
 
-from ride_opt.analysis.frequency import mph  # noqa: E402
+from ride_opt.units import mph  # noqa: E402
 from ride_opt.params import load_truck  # noqa: E402
 from ride_opt.analysis.ride import controller_for  # noqa: E402
 from ride_opt.analysis.simulate import simulate  # noqa: E402

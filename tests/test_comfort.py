@@ -6,6 +6,7 @@ import scipy.signal
 
 from ride_opt import comfort
 from ride_opt.errors import ParameterError
+from ride_opt.units import G
 
 # ISO 8041-1:2017 Annex B design-goal factors at the exact band centres 10^(n/10) Hz
 # (Tables B.8 and B.3, printed to 4 significant figures; transcribed in the public
@@ -159,7 +160,7 @@ THESIS_CLASSES = [
 
 @pytest.mark.parametrize("a_g, label", THESIS_CLASSES)
 def test_comfort_class_reproduces_thesis(a_g, label):
-    assert comfort.comfort_class(a_g * comfort.G).label == label
+    assert comfort.comfort_class(a_g * G).label == label
 
 
 def test_comfort_class_rules_and_overlaps():

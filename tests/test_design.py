@@ -9,7 +9,8 @@ import pytest
 from ride_opt.design.mounts import (beaming_nodes, full_cab_rates, full_cab_space, mounts_truck, optimize_mounts,
                                     rear_cab_space)
 from ride_opt.design.objective import SpectralObjective
-from ride_opt.analysis.frequency import mph, ride_frequency_domain
+from ride_opt.analysis.frequency import ride_frequency_domain
+from ride_opt.units import mph
 from ride_opt.analysis.modal import modal_analysis
 from ride_opt.models.truck import parameter_vector
 from ride_opt.params import index_of, load_truck

@@ -5,11 +5,11 @@ import math
 import pytest
 
 from ride_opt.errors import ParameterError
+from ride_opt.models.beam import beaming_omega_rad_per_s, first_mode_beta_l
+from ride_opt.models.channels import STANDARD_CHANNELS, standard_channel_study
 from ride_opt.models.frame_section import (
-    COMPONENTS_MASS_KG_C9, COMPONENTS_MASS_KG_TABLE_C1, STANDARD_CHANNELS, ChannelSection,
-    FrameSection, beaming_omega_rad_per_s, first_mode_beta_l, frame_beaming,
+    COMPONENTS_MASS_KG_C9, COMPONENTS_MASS_KG_TABLE_C1, ChannelSection, FrameSection, frame_beaming,
     frequency_ratio_eq_4_3, plate_curve, plate_result, plates_for_frequency,
-    standard_channel_study,
 )
 
 
@@ -279,11 +279,3 @@ def test_plates_for_frequency_validation():
     with pytest.raises(ParameterError, match="plate_model"):
         plates_for_frequency(10.5, plate_model="nope")
 
-
-def test_consistent_with_beam_module_if_present():
-    # ride_opt.models.beam (lead's module) appeared while this was written; both roots must agree
-    beam = pytest.importorskip("ride_opt.models.beam")
-    other = getattr(beam, "BETA_L", None)
-    if other is None:
-        pytest.skip("ride_opt.models.beam has no BETA_L")
-    assert first_mode_beta_l() == pytest.approx(other, rel=1e-12)

@@ -10,8 +10,8 @@ import scipy.optimize
 
 from ride_opt.control import make_controller
 from ride_opt.control.base import PassiveController
-from ride_opt.control.mpc.controllers import (NMPCController, WeightedNMPCController, _wk_private_tf,
-                                  seat_zoh_step_function, wk_discrete)
+from ride_opt.control.mpc.controllers import NMPCController, WeightedNMPCController
+from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete, wk_state_space
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters, seat_discrete_function
 from ride_opt.bench.mpc_suite import load_problem, synthetic_seat_mount_acceleration
@@ -154,10 +154,13 @@ def test_formulations_agree():
 
 def test_wk_filter_against_iso_table():
     # ISO 2631-1 Table 3 Wk factors (x1000): 0.5 Hz 418, 1 Hz 482, 6.3 Hz 1054, 16 Hz 768
-    num, den = _wk_private_tf(band_limit=True)
+    # on the prediction model's filter (no 100 Hz low pass: its gain at 16 Hz is 1 - 3e-4, inside the tolerance
+    # of the table's 3 printed digits)
+    A, B, C, D = wk_state_space(band_limit=False)
     for f, ref in [(0.5, 0.418), (1.0, 0.482), (6.3, 1.054), (16.0, 0.768)]:
         s = 2j * np.pi * f
-        assert abs(np.polyval(num, s) / np.polyval(den, s)) == pytest.approx(ref, abs=2e-3)
+        h = (C @ np.linalg.solve(s * np.eye(A.shape[0]) - A, B) + D).item()
+        assert abs(h) == pytest.approx(ref, abs=2e-3)
     Ad, Bd, Cd, Dd = wk_discrete(0.01)
     assert Ad.shape == (6, 6) and np.allclose(Dd, 0.0)
     assert np.max(np.abs(np.linalg.eigvals(Ad))) < 1.0
@@ -256,7 +259,8 @@ def test_shipped_problem_files_are_valid():
 def test_free_response_energy_matches_brute_force_sum():
     # independent computation: sum_k (C A^k x)^2 over 20000 steps (the slowest W_k pole at dt = 0.01
     # is |lambda| ~ 0.98, so the tail beyond is < 1e-150); agreement to 1e-9 relative
-    from ride_opt.control.mpc.controllers import free_response_energy, wk_discrete
+    from ride_opt.control.mpc.nlp import free_response_energy
+    from ride_opt.control.mpc.seat_step import wk_discrete
 
     A, B, C, D = wk_discrete(0.01)
     P = free_response_energy(A, C)

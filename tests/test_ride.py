@@ -8,7 +8,8 @@ import pytest
 from ride_opt.analysis import reference as thesis_data
 from ride_opt.cli import main
 from ride_opt.errors import ParameterError
-from ride_opt.analysis.frequency import mph, ride_frequency_domain, road_transfer
+from ride_opt.analysis.frequency import ride_frequency_domain, road_transfer
+from ride_opt.units import mph
 from ride_opt.models.truck import OUT, TruckModel
 from ride_opt.params import load_truck
 from ride_opt.analysis.simulate import simulate

@@ -4,11 +4,18 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from ride_opt.excitation import profiles as road
+from ride_opt.excitation.bump import HalfSineBump
+from ride_opt.excitation.profiles import axle_inputs, generate_profile
+from ride_opt.excitation.psd import RoadPSD, road_psd
+from ride_opt.units import MPH
 from ride_opt.errors import ParameterError
+from ride_opt.params import load_truck
 
-V60 = 60 * road.MPH  # 26.8 m/s
-V40 = 40 * road.MPH  # 17.9 m/s
+#: the five axles of the default truck, m behind the front axle (Table A.1)
+AXLES = tuple(load_truck().axle_positions)
+
+V60 = 60 * MPH  # 26.8 m/s
+V40 = 40 * MPH  # 17.9 m/s
 
 
 def _band_errors(z, fs, psd, speed, f_lo=0.25, f_hi=50.0, nperseg=2**14):
@@ -27,8 +34,8 @@ def _band_errors(z, fs, psd, speed, f_lo=0.25, f_hi=50.0, nperseg=2**14):
 
 @pytest.mark.parametrize("name, speed", [("smooth_highway", V60), ("gravel", V40)])
 def test_welch_psd_matches_target_per_third_octave(name, speed):
-    psd = road.road_psd(name)
-    prof = road.generate_profile(psd, duration_s=1200.0, speed_m_s=speed, seed=3)
+    psd = road_psd(name)
+    prof = generate_profile(psd, duration_s=1200.0, speed_m_s=speed, seed=3)
     tp = prof.to_time(speed, 1 / 200)
     errs = _band_errors(tp.z, 200.0, psd, speed)
     assert errs.size == 24  # 0.25 ... 50 Hz
@@ -45,8 +52,8 @@ def test_component_power_equals_target_integral():
     # equals that sum (FFT scaling; round-off), and the sum equals the integral of the
     # target PSD over the band to 1 % (rectangle rule: half a bin at the steep low
     # edge adds 0.5 dn (N-1)/n_lo = 0.55 % here)
-    psd = road.road_psd("smooth_highway")
-    prof = road.generate_profile(psd, length_m=2000.0, n_band_cycles_per_m=(0.05, 2.0), seed=0)
+    psd = road_psd("smooth_highway")
+    prof = generate_profile(psd, length_m=2000.0, n_band_cycles_per_m=(0.05, 2.0), seed=0)
     dn = 1.0 / prof.length_m
     assert np.var(prof.z) == pytest.approx(np.sum(psd.spatial_psd(prof.n_cycles_per_m)) * dn, rel=1e-9)
     n = np.linspace(0.05, 2.0, 20001)
@@ -54,7 +61,7 @@ def test_component_power_equals_target_integral():
 
 
 def test_psd_conventions_and_eq_3_12():
-    psd = road.road_psd("smooth_highway")
+    psd = road_psd("smooth_highway")
     # Wong: S(n) = C_sp n^-N, n in cycles/m
     assert psd.spatial_psd(1.0) == pytest.approx(4.8e-7, rel=1e-12)
     assert psd.spatial_psd(0.1) == pytest.approx(4.8e-7 * 0.1**-2.1, rel=1e-12)
@@ -69,20 +76,20 @@ def test_psd_conventions_and_eq_3_12():
 
 
 def test_road_table_values():
-    assert road.road_psd("gravel").parameters == {"C_sp": 4.4e-6, "N": 2.1}
-    assert road.road_psd("smooth_runway").parameters == {"C_sp": 4.3e-11, "N": 3.8}
-    assert road.road_psd("rough_runway").parameters == {"C_sp": 8.1e-6, "N": 2.1}
+    assert road_psd("gravel").parameters == {"C_sp": 4.4e-6, "N": 2.1}
+    assert road_psd("smooth_runway").parameters == {"C_sp": 4.3e-11, "N": 3.8}
+    assert road_psd("rough_runway").parameters == {"C_sp": 8.1e-6, "N": 2.1}
     # ISO 8608 geometric means: A 16e-6, B 64e-6, C 256e-6 ... H = 16e-6 * 4^7 m^3 at n0
-    assert road.road_psd("iso_A").spatial_psd(0.1) == pytest.approx(16e-6, rel=1e-12)
-    assert road.road_psd("iso_C").spatial_psd(0.1) == pytest.approx(256e-6, rel=1e-12)
-    assert road.road_psd("iso_H").spatial_psd(0.1) == pytest.approx(16e-6 * 4**7, rel=1e-12)
-    assert road.road_psd("iso_B").spatial_psd(1.0) == pytest.approx(64e-6 * 0.01, rel=1e-12)
+    assert road_psd("iso_A").spatial_psd(0.1) == pytest.approx(16e-6, rel=1e-12)
+    assert road_psd("iso_C").spatial_psd(0.1) == pytest.approx(256e-6, rel=1e-12)
+    assert road_psd("iso_H").spatial_psd(0.1) == pytest.approx(16e-6 * 4**7, rel=1e-12)
+    assert road_psd("iso_B").spatial_psd(1.0) == pytest.approx(64e-6 * 0.01, rel=1e-12)
 
 
 def test_seed_reproducible_and_different_seeds_differ():
-    a = road.generate_profile("gravel", length_m=500.0, speed_m_s=V40, seed=7)
-    b = road.generate_profile("gravel", length_m=500.0, speed_m_s=V40, seed=7)
-    c = road.generate_profile("gravel", length_m=500.0, speed_m_s=V40, seed=8)
+    a = generate_profile("gravel", length_m=500.0, speed_m_s=V40, seed=7)
+    b = generate_profile("gravel", length_m=500.0, speed_m_s=V40, seed=7)
+    c = generate_profile("gravel", length_m=500.0, speed_m_s=V40, seed=8)
     np.testing.assert_array_equal(a.z, b.z)
     assert a.rms_m == pytest.approx(c.rms_m, rel=1e-12)  # amplitudes are deterministic
     # a different realisation: independent phases give an RMS difference of about
@@ -92,7 +99,7 @@ def test_seed_reproducible_and_different_seeds_differ():
 
 
 def test_slope_and_time_velocity_are_consistent():
-    prof = road.generate_profile("smooth_highway", duration_s=20.0, speed_m_s=V60, seed=1)
+    prof = generate_profile("smooth_highway", duration_s=20.0, speed_m_s=V60, seed=1)
     # spline of the spectral slope vs the exact derivative of the sum, between grid
     # points: < 0.5 % of the slope RMS (10 points per shortest wavelength)
     x = np.linspace(3.0, 40.0, 97) + 0.37 * prof.dx_m
@@ -110,30 +117,30 @@ def test_slope_and_time_velocity_are_consistent():
 
 
 def test_axle_delays():
-    prof = road.generate_profile("gravel", duration_s=10.0, speed_m_s=V40, seed=4)
+    prof = generate_profile("gravel", duration_s=10.0, speed_m_s=V40, seed=4)
     t = np.arange(0, 9.0, 0.01)
-    out = road.axle_inputs(prof, road.TRUCK_AXLE_OFFSETS_M, V40, t, x_front0_m=15.0)
+    out = axle_inputs(prof, AXLES, V40, t, x_front0_m=15.0)
     assert out.z.shape == (5, t.size)
-    np.testing.assert_allclose(out.delays_s, np.array(road.TRUCK_AXLE_OFFSETS_M) / V40)
+    np.testing.assert_allclose(out.delays_s, np.array(AXLES) / V40)
     # axle i at time t + d_i/V sees what the front axle saw at t (same road, delayed)
-    d = road.TRUCK_AXLE_OFFSETS_M[4]
-    later = road.axle_inputs(prof, [d], V40, t + d / V40, x_front0_m=15.0)
+    d = AXLES[4]
+    later = axle_inputs(prof, [d], V40, t + d / V40, x_front0_m=15.0)
     np.testing.assert_allclose(later.z[0], out.z[0], atol=1e-12)
     np.testing.assert_allclose(later.zdot[0], out.zdot[0], atol=1e-10)
     # Table A.1: a+b, a+d, a+j+l+e, a+j+l+f
     a, b, dd, j, l, e, f = 2.21, 2.44, 3.76, 2.9, 5.725, 0.46, 1.83
-    np.testing.assert_allclose(road.TRUCK_AXLE_OFFSETS_M, [0, a + b, a + dd, a + j + l + e, a + j + l + f])
+    np.testing.assert_allclose(AXLES, [0, a + b, a + dd, a + j + l + e, a + j + l + f])
 
 
 def test_half_sine_bump():
-    bump = road.HalfSineBump()
+    bump = HalfSineBump()
     assert bump.elevation(0.25) == pytest.approx(0.01)  # 1 cm at mid-length
     assert bump.elevation(-0.1) == 0.0 and bump.elevation(0.6) == 0.0
     assert bump.slope_at(0.0) == pytest.approx(0.01 * np.pi / 0.5)
     # §3.4.2: 26.8 Hz at 60 mph
     assert bump.input_frequency_hz(V60) == pytest.approx(26.8, abs=0.05)
     t = np.arange(0, 0.2, 1e-4)
-    out = road.axle_inputs(bump, [0.0, 1.32], V60, t, x_front0_m=-1.0)
+    out = axle_inputs(bump, [0.0, 1.32], V60, t, x_front0_m=-1.0)
     # front axle meets the bump at 1/V, rear one 1.32/V later; peak velocity h π V / L
     i0 = np.argmax(out.z[0])
     assert t[i0] == pytest.approx((1.0 + 0.25) / V60, abs=2e-4)
@@ -142,8 +149,8 @@ def test_half_sine_bump():
 
 
 def test_thesis_generator_matches_wong_smooth_highway_at_60mph():
-    psd = road.road_psd("smooth_highway")
-    prof = road.generate_profile(psd, duration_s=10.0, speed_m_s=V60, seed=0, method="thesis")
+    psd = road_psd("smooth_highway")
+    prof = generate_profile(psd, duration_s=10.0, speed_m_s=V60, seed=0, method="thesis")
     f = prof.n_cycles_per_m * V60
     assert f[0] == pytest.approx(0.125) and np.allclose(np.diff(f), 0.125)
     # the FFT/tiled evaluation equals eq. 3.14's direct sum of sines (round-off + spline)
@@ -161,10 +168,10 @@ def test_thesis_generator_matches_wong_smooth_highway_at_60mph():
     assert np.all(np.abs(ratio - 1) < 0.05)
     # Table 3.3's gravel A with the same grid matches Wong's gravel at 60 mph, not 40 mph:
     # at 40 mph it is 1.6x (+2 dB) above the target (reported, not a thesis claim)
-    g = road.generate_profile("gravel", duration_s=10.0, speed_m_s=V40, seed=0, method="thesis")
+    g = generate_profile("gravel", duration_s=10.0, speed_m_s=V40, seed=0, method="thesis")
     fg = g.n_cycles_per_m * V40
     mg = (fg >= 1.0) & (fg <= 50.0)
-    rg = g.amplitudes_m[mg] ** 2 / (2 * 0.125) / road.road_psd("gravel").temporal_psd(fg[mg], V40)
+    rg = g.amplitudes_m[mg] ** 2 / (2 * 0.125) / road_psd("gravel").temporal_psd(fg[mg], V40)
     assert np.median(rg) == pytest.approx(1.6, rel=0.05)
 
 
@@ -181,19 +188,19 @@ def test_thesis_generator_matches_wong_smooth_highway_at_60mph():
 def test_generate_profile_validation(kwargs, field):
     psd = kwargs.pop("psd")
     with pytest.raises(ParameterError) as err:
-        road.generate_profile(psd, **kwargs)
+        generate_profile(psd, **kwargs)
     assert err.value.field == field
     assert "expected" in str(err.value)
 
 
 def test_other_validation():
     with pytest.raises(ParameterError, match="speed_m_s"):
-        road.road_psd("gravel").temporal_psd(1.0, 0.0)
+        road_psd("gravel").temporal_psd(1.0, 0.0)
     with pytest.raises(ParameterError, match="n_cycles_per_m"):
-        road.road_psd("gravel").spatial_psd([0.0, 1.0])
+        road_psd("gravel").spatial_psd([0.0, 1.0])
     with pytest.raises(ParameterError, match="axle_offsets_m"):
-        road.axle_inputs(road.HalfSineBump(), [-1.0], 20.0, [0.0])
+        axle_inputs(HalfSineBump(), [-1.0], 20.0, [0.0])
     with pytest.raises(ParameterError, match="bump.height_m"):
-        road.HalfSineBump(height_m=0.0)
+        HalfSineBump(height_m=0.0)
     with pytest.raises(ParameterError, match="road_psd.model"):
-        road.RoadPSD("x", "fourier", {})
+        RoadPSD("x", "fourier", {})

@@ -26,15 +26,10 @@ import numpy as np
 from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.models.truck import OUT, TruckModel
-from ride_opt.excitation.profiles import RoadPSD, road_psd
+from ride_opt.excitation.psd import RoadPSD, road_psd
+from ride_opt.units import G
 
-G = comfort.G
 DEFAULT_FREQUENCIES_HZ = np.geomspace(0.08, 100.0, 3000)
-
-
-def mph(speed_mph):
-    """Convert mph to m/s (1 mph = 0.44704 m/s)."""
-    return float(speed_mph) * 0.44704
 
 
 def road_transfer(model, f_hz, outputs=("seat_accel", "seat_fore_aft_accel"), speed_m_s=26.8224):

@@ -6,7 +6,8 @@ from ride_opt.analysis import reference
 from ride_opt import validation as val
 from ride_opt.control import make_controller
 from ride_opt.control.base import DamperLimits
-from ride_opt.analysis.frequency import mph, ride_frequency_domain
+from ride_opt.analysis.frequency import ride_frequency_domain
+from ride_opt.units import mph
 from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.simulate import simulate
 

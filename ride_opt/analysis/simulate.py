@@ -38,9 +38,11 @@ from ride_opt.errors import ParameterError
 from ride_opt.models.seat import BumpStop, bump_stop_force, discretize_zoh
 from ride_opt.models.truck import OUT, OUTPUT_NAMES, TruckModel
 from ride_opt.params import TruckParameters
-from ride_opt.excitation.profiles import HalfSineBump, RoadProfile, axle_inputs, generate_profile
+from ride_opt.excitation.bump import HalfSineBump
+from ride_opt.excitation.profiles import RoadProfile, axle_inputs, generate_profile
+from ride_opt.units import G
+from ride_opt.units import MPH
 
-G = comfort.G
 RECORDED = ("seat_accel", "seat_fore_aft_accel", "seat_stroke", "cab_front_stroke", "cab_rear_stroke",
             "seat_mount_accel", "seat_stroke_rate", "tyre_force_1", "tyre_force_2", "tyre_force_3",
             "tyre_force_4", "tyre_force_5")
@@ -332,7 +334,7 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
     metrics = ride_metrics_time(outputs["seat_accel"], outputs["seat_fore_aft_accel"], outputs["seat_stroke"],
                                 fs, stop.z_linear_m, settle)
     road_desc = road if isinstance(road, str) else type(road_obj).__name__
-    params = {"truck": P.name, "road": road_desc, "speed_m_s": v, "speed_mph": v / 0.44704,
+    params = {"truck": P.name, "road": road_desc, "speed_m_s": v, "speed_mph": v / MPH,
               "duration_s": T, "seed": int(seed), "road_method": road_method, "dt_s": dt, "substeps": substeps, "settle_s": settle,
               "bump_stop": {"z_linear_m": stop.z_linear_m, "k_stop_N_per_m": stop.k_stop_N_per_m,
                             "transition_m": stop.transition_m},
@@ -356,7 +358,7 @@ def record_seat_mount_acceleration(road="gravel", speed_mph=40.0, duration_s=120
     from ride_opt.params import load_truck
 
     P = truck if isinstance(truck, (TruckParameters, TruckModel)) else load_truck(truck or "baseline_rear_cab")
-    res = simulate(P, road, val.positive("speed_mph", speed_mph, "mph") * 0.44704, duration_s, seed=seed, dt=dt,
+    res = simulate(P, road, val.positive("speed_mph", speed_mph, "mph") * MPH, duration_s, seed=seed, dt=dt,
                    substeps=4, settle_s=0.0)
     return res.outputs["seat_mount_accel"][::4].copy()
 

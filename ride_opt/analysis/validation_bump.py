@@ -7,7 +7,7 @@ builds that parameter set; :func:`bump_run` simulates the traverse.
 """
 
 from ride_opt.analysis.modal import modal_analysis
-from ride_opt.excitation.profiles import HalfSineBump
+from ride_opt.excitation.bump import HalfSineBump
 from ride_opt.analysis.simulate import simulate
 
 TABLE_G_1 = {"k_e": 1e9, "c_e": 13300.0, "k_s": 2.5e8, "c_s": 230976.0, "k_cf": 1e9, "k_cr": 1e9,

@@ -55,7 +55,7 @@ __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_pro
            "run_suite", "format_table", "VARIANTS", "ROADS", "PREVIEW_SOURCES"]
 
 G = 9.81
-MPH = 0.44704
+
 
 #: controller variants a problem may list
 VARIANTS = ("passive", "skyhook", "nmpc", "weighted_nmpc", "qp_mpc")
@@ -252,7 +252,7 @@ def _wk_digital(fs):
         b, a = comfort.digital_weighting("Wk", fs)
         return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
     except Exception:  # noqa: BLE001 - comfort absent or with another signature
-        from ride_opt.control.mpc.controllers import wk_state_space
+        from ride_opt.control.mpc.seat_step import wk_state_space
         A, B, C, D = wk_state_space(band_limit=False)
         num, den = scipy.signal.ss2tf(A, B, C, D)
         b, a = scipy.signal.bilinear(num.ravel(), den, fs)

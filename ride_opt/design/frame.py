@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ride_opt.models import channels
 from ride_opt.models import frame_section as fs
 from ride_opt.design.objective import SpectralObjective
 from ride_opt.errors import ParameterError
@@ -67,7 +68,7 @@ def frame_variant(truck, variant, frequency_hz=None, channel=None, f0_hz=None):
     variant : {"stiffness", "plates", "channels"}
     frequency_hz : float
         Frame beaming frequency wanted (``stiffness``, ``plates``).
-    channel : ride_opt.models.frame_section.StandardChannel
+    channel : ride_opt.models.channels.StandardChannel
         For ``channels``.
     f0_hz : float, optional
         Nominal frame frequency (default :func:`nominal_beaming_hz`).
@@ -98,7 +99,7 @@ def frame_variant(truck, variant, frequency_hz=None, channel=None, f0_hz=None):
         info.update(EI_ratio=ratio, added_mass_kg=dm, plate_thickness_mm=t_mm)
     else:
         if channel is None:
-            raise ParameterError("channel", None, "a StandardChannel of ride_opt.models.frame_section.STANDARD_CHANNELS")
+            raise ParameterError("channel", None, "a StandardChannel of ride_opt.models.channels.STANDARD_CHANNELS")
         i_nom = fs.FrameSection().second_moment_m4
         mu_nom = fs.FrameSection().mass_per_length_kg_per_m
         ratio = 2 * channel.I_x_m4 / i_nom
@@ -175,7 +176,7 @@ def frame_study(truck=None, frequencies_hz=None, variants=("stiffness", "plates"
     base = _ride(objectives, truck)
     rows = []
     for variant in variants:
-        items = fs.STANDARD_CHANNELS if variant == "channels" else freqs
+        items = channels.STANDARD_CHANNELS if variant == "channels" else freqs
         for item in items:
             kw = {"channel": item} if variant == "channels" else {"frequency_hz": float(item)}
             if variant == "plates" and kw["frequency_hz"] < f0:

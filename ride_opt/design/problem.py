@@ -8,7 +8,7 @@ Format::
     truck = "baseline_rear_cab"      # a name in problems/trucks or a path
 
     [objective]
-    road = "smooth_highway"          # ride_opt.excitation.profiles.ROAD_NAMES
+    road = "smooth_highway"          # ride_opt.excitation.psd.road_names()
     speed_mph = 60.0                 # optional: default the thesis speed of the road
 
     [mounts]                         # study = "mounts"; positions m from the tractor CG, + ahead
@@ -43,7 +43,8 @@ from pathlib import Path
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
-from ride_opt.excitation.profiles import ROAD_NAMES
+from ride_opt.excitation.psd import road_names
+from ride_opt.units import MPH
 
 DESIGN_DIR = PROBLEMS_DIR / "design"
 STUDIES = ("mounts", "damping", "frame")
@@ -107,10 +108,10 @@ def parse_design_problem(data, source="<mapping>"):
             raise ProblemFileError(f"{source}: table [{sec}] does not belong to study = {study!r} (use [{study}])")
     truck = load_truck(data.get("truck", "baseline_rear_cab" if study != "damping" else "full_cab"))
     obj = data.get("objective", {})
-    road = val.one_of("objective.road", obj.get("road", "smooth_highway"), ROAD_NAMES)
+    road = val.one_of("objective.road", obj.get("road", "smooth_highway"), road_names())
     speed = None
     if "speed_mph" in obj:
-        speed = val.in_range("objective.speed_mph", obj["speed_mph"], 1.0, 100.0, "mph") * 0.44704
+        speed = val.in_range("objective.speed_mph", obj["speed_mph"], 1.0, 100.0, "mph") * MPH
     sec = data.get(study, {})
     settings = {}
     if study == "mounts":

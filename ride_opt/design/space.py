@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ride_opt.design.objective import G
+from ride_opt.units import G
 from ride_opt.errors import ParameterError
 from ride_opt.models.truck import parameter_vector
 from ride_opt.params import PARAMETER_NAMES

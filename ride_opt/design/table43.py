@@ -29,6 +29,7 @@ from ride_opt.design.timedomain import time_domain_ride
 from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.params import load_truck
 from ride_opt.analysis.reference import TABLE_4_3
+from ride_opt.units import G
 
 CONFIGURATIONS = ("baseline", "frame_10_5_hz", "rear_cab_optimal_mounts", "full_cab", "full_cab_optimal_mounts")
 ROADS = ("smooth_highway", "gravel")
@@ -135,7 +136,7 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
             rows.append({"configuration": name, "label": LABELS[name], "road": road, "total_g": v["total_g"],
                          "improvement_pct": imp, "thesis_total_g": tg, "thesis_improvement_pct": timp,
                          "difference_pp": None if imp is None else imp - timp,
-                         "comfort_class": comfort.comfort_class(v["total_g"] * comfort.G).label,
+                         "comfort_class": comfort.comfort_class(v["total_g"] * G).label,
                          **{k: val for k, val in v.items() if k != "total_g"}})
         ours = sorted(CONFIGURATIONS[1:], key=lambda c: -next(r["improvement_pct"] for r in rows
                                                              if r["road"] == road and r["configuration"] == c))

@@ -1,31 +1,6 @@
-"""Road excitation: PSD models, random profiles, the half-sine bump and axle delays.
+"""Random road profiles in space and time, and the road inputs at each axle (thesis §3.2, eq. 3.13-3.14,
+Table 3.3).
 
-Thesis §3.2 (eq. 3.12-3.14, Tables 3.2-3.3) and §3.4.2 (bump); ISO 8608:2016 classes.
-
-Conventions
------------
-Spatial frequency ``n`` is in **cycles/m** and the one-sided spatial PSD ``S(n)`` in
-**m²/(cycle/m) = m³**.  This is Wong's convention (*Theory of Ground Vehicles*, the
-source of the thesis' Table 3.2): ``S(n) = C_sp n^-N``.  It is also the one the thesis'
-eq. 3.12 implies: converting ``S(n)`` to temporal angular frequency ``ω = 2πVn`` with
-``S_ω(ω) dω = S(n) dn`` gives ``S_ω(ω) = C_sp (2πV)^(N-1) ω^-N``, which is eq. 3.12
-exactly; had ``n`` been in rad/m the factor would be ``V^(N-1)`` without the ``2π``.
-ISO 8608 uses the same units (``G_d(n)`` in m³, ``n`` in cycles/m), so both families
-share one code path: ``S(n) = S0 (n/n0)^-w``.
-
-Spatial to temporal conversion
-------------------------------
-A vehicle at constant speed ``V`` (m/s) meets spatial frequency ``n`` at temporal
-frequency ``f = V n`` (Hz).  Power is conserved, ``S_t(f) df = S(n) dn``, hence
-
-    S_t(f)   = S(f / V) / V                       [m²/Hz]
-    S_ω(ω)   = S_t(ω / 2π) / (2π)                 [m²/(rad/s)]   (eq. 3.12)
-
-For the power law this is ``S_t(f) = C_sp V^(N-1) f^-N``: a faster vehicle sees more
-power at a given temporal frequency (for ``N > 1``).
-
-Random profiles
----------------
 :func:`generate_profile` builds a Gaussian, stationary, band-limited profile as a sum
 of cosines ``z(x) = Σ_k A_k cos(2π n_k x + φ_k)`` with deterministic amplitudes
 ``A_k = sqrt(2 S(n_k) Δn)`` on the grid ``n_k = k/L`` (``L`` the profile length, so the
@@ -47,147 +22,22 @@ at 60 mph, i.e. 1.6x (+2 dB) above it at the 40 mph the table names (0.2 Hz spac
 would match at 40 mph).
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.interpolate
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
+from ride_opt.excitation.psd import RoadPSD, road_names, road_psd
+from ride_opt.units import MPH
 
-MPH = 0.44704
-"""One mile per hour in m/s."""
-
-#: Wong's road PSDs (thesis Table 3.2): name -> (C_sp in m³ for n in cycles/m, N).
-WONG_ROADS = {
-    "smooth_runway": (4.3e-11, 3.8),
-    "rough_runway": (8.1e-6, 2.1),
-    "smooth_highway": (4.8e-7, 2.1),
-    "gravel": (4.4e-6, 2.1),
-}
-
-#: ISO 8608 classes A..H: geometric-mean ``G_d(n0)`` in m³ at ``n0 = 0.1`` cycles/m,
-#: ``16e-6 * 4**k`` for class index ``k`` (A = 0), waviness ``w = 2``.
-ISO8608_CLASSES = {c: 16e-6 * 4.0**k for k, c in enumerate("ABCDEFGH")}
 
 #: Thesis Table 3.3: road -> (A, Q, speed it was tuned for in m/s, Wong road it targets).
 THESIS_GENERATOR = {
     "smooth_highway": (0.013282, -0.045, 60 * MPH, "smooth_highway"),
     "gravel": (0.0402018, -0.045, 40 * MPH, "gravel"),
 }
-
-#: The five axles of the truck, m behind the front axle (Table A.1: 0, a+b, a+d,
-#: a+j+l+e, a+j+l+f with a=2.21, b=2.44, d=3.76, j=2.9, l=5.725, e=0.46, f=1.83).
-TRUCK_AXLE_OFFSETS_M = (0.0, 4.65, 5.97, 11.295, 12.665)
-
-
-@dataclass(frozen=True)
-class RoadPSD:
-    """A power-law road PSD ``S(n) = S0 (n / n0)^-w`` (m³, n in cycles/m).
-
-    Attributes
-    ----------
-    name : str
-        Road name, e.g. ``"smooth_highway"`` or ``"iso_C"``.
-    model : str
-        ``"wong"`` (thesis Table 3.2, ``S = C_sp n^-N``) or ``"iso8608"``.
-    parameters : dict
-        ``wong``: ``{"C_sp": m³, "N": -}``; ``iso8608``:
-        ``{"Gd_n0_m3": m³, "n0_cycles_per_m": 0.1, "w": 2.0}``.
-    """
-
-    name: str
-    model: str
-    parameters: dict = field(default_factory=dict)
-
-    def __post_init__(self):
-        val.one_of("road_psd.model", self.model, ("wong", "iso8608"))
-        p = self.parameters
-        if self.model == "wong":
-            for key in ("C_sp", "N"):
-                if key not in p:
-                    raise ParameterError(f"road_psd.parameters.{key}", None, "a positive number")
-            val.positive("road_psd.parameters.C_sp", p["C_sp"], "m^3")
-            val.positive("road_psd.parameters.N", p["N"])
-        else:
-            for key in ("Gd_n0_m3", "n0_cycles_per_m", "w"):
-                if key not in p:
-                    raise ParameterError(f"road_psd.parameters.{key}", None, "a positive number")
-            val.positive("road_psd.parameters.Gd_n0_m3", p["Gd_n0_m3"], "m^3")
-            val.positive("road_psd.parameters.n0_cycles_per_m", p["n0_cycles_per_m"], "cycles/m")
-            val.positive("road_psd.parameters.w", p["w"])
-
-    @property
-    def exponent(self):
-        """Power-law exponent (Wong's N, ISO 8608's waviness w)."""
-        return float(self.parameters["N"] if self.model == "wong" else self.parameters["w"])
-
-    @property
-    def coefficient(self):
-        """``C`` of ``S(n) = C n^-exponent`` (m³, n in cycles/m)."""
-        p = self.parameters
-        if self.model == "wong":
-            return float(p["C_sp"])
-        return float(p["Gd_n0_m3"]) * float(p["n0_cycles_per_m"]) ** self.exponent
-
-    def spatial_psd(self, n_cycles_per_m):
-        """One-sided spatial PSD ``S(n)`` in m²/(cycle/m) (vectorised, n > 0)."""
-        n = np.asarray(n_cycles_per_m, dtype=float)
-        if np.any(~np.isfinite(n)) or np.any(n <= 0):
-            raise ParameterError("n_cycles_per_m", n_cycles_per_m, "positive spatial frequencies in cycles/m")
-        return self.coefficient * n ** (-self.exponent)
-
-    def temporal_psd(self, f_hz, speed_m_s):
-        """One-sided temporal PSD ``S_t(f) = S(f/V)/V`` in m²/Hz at speed ``V``."""
-        v = val.positive("speed_m_s", speed_m_s, "m/s")
-        f = np.asarray(f_hz, dtype=float)
-        if np.any(~np.isfinite(f)) or np.any(f <= 0):
-            raise ParameterError("f_hz", f_hz, "positive frequencies in Hz")
-        return self.spatial_psd(f / v) / v
-
-    def temporal_psd_rad_s(self, omega_rad_s, speed_m_s):
-        """Temporal PSD in m²/(rad/s), thesis eq. 3.12: ``(2πV)^(N-1) C_sp / ω^N``.
-
-        Equal to ``temporal_psd(ω/2π, V) / 2π``.
-        """
-        v = val.positive("speed_m_s", speed_m_s, "m/s")
-        w = np.asarray(omega_rad_s, dtype=float)
-        if np.any(~np.isfinite(w)) or np.any(w <= 0):
-            raise ParameterError("omega_rad_s", omega_rad_s, "positive angular frequencies in rad/s")
-        N = self.exponent
-        return (2 * np.pi * v) ** (N - 1) * self.coefficient / w**N
-
-    def to_dict(self):
-        """Plain-dict form (JSON-serialisable)."""
-        return {"name": self.name, "model": self.model, "parameters": dict(self.parameters)}
-
-
-ROAD_NAMES = tuple(WONG_ROADS) + tuple(f"iso_{c}" for c in ISO8608_CLASSES)
-
-
-def road_psd(name):
-    """Look up a road PSD by name.
-
-    Parameters
-    ----------
-    name : str
-        ``"smooth_highway"``, ``"gravel"`` (highway with gravel), ``"smooth_runway"``,
-        ``"rough_runway"`` (Wong, thesis Table 3.2) or ``"iso_A"`` ... ``"iso_H"``
-        (ISO 8608 geometric-mean class values, ``n0 = 0.1`` cycles/m, ``w = 2``).
-
-    Returns
-    -------
-    RoadPSD
-    """
-    val.one_of("road", name, ROAD_NAMES)
-    if name in WONG_ROADS:
-        c, n = WONG_ROADS[name]
-        return RoadPSD(name, "wong", {"C_sp": c, "N": n})
-    gd = ISO8608_CLASSES[name[-1]]
-    return RoadPSD(name, "iso8608", {"Gd_n0_m3": gd, "n0_cycles_per_m": 0.1, "w": 2.0})
-
-
-# --------------------------------------------------------------------------- profiles
 
 
 @dataclass(frozen=True)
@@ -402,7 +252,7 @@ def generate_profile(psd, *, length_m=None, duration_s=None, speed_m_s=None, dx_
     if isinstance(psd, str):
         psd = road_psd(psd)
     if not isinstance(psd, RoadPSD):
-        raise ParameterError("psd", psd, "a RoadPSD or a road name: " + ", ".join(ROAD_NAMES))
+        raise ParameterError("psd", psd, "a RoadPSD or a road name: " + ", ".join(road_names()))
     val.one_of("method", method, ("fft", "thesis"))
     v = None if speed_m_s is None else val.positive("speed_m_s", speed_m_s, "m/s")
     if length_m is not None:
@@ -497,65 +347,6 @@ def _thesis_profile(psd, length, v, dx_m, rng, seed, f_band_hz, n_band, A, Q, df
                        seed=seed, band_cycles_per_m=(float(n[0]), float(n_hi)), periodic=True)
 
 
-# --------------------------------------------------------------------------- bump
-
-
-@dataclass(frozen=True)
-class HalfSineBump:
-    """Half-sine bump (thesis §3.4.2): ``z = h sin(π (x - x0)/L)`` for ``x0 <= x <= x0 + L``.
-
-    Attributes
-    ----------
-    height_m : float
-        Bump height, m (thesis: 0.01).
-    length_m : float
-        Bump length, m (thesis: 0.5).
-    start_m : float
-        Position of the bump's leading edge, m.
-    """
-
-    height_m: float = 0.01
-    length_m: float = 0.5
-    start_m: float = 0.0
-
-    def __post_init__(self):
-        val.positive("bump.height_m", self.height_m, "m")
-        val.positive("bump.length_m", self.length_m, "m")
-        val.finite("bump.start_m", self.start_m)
-
-    def elevation(self, x_m):
-        """Elevation, m (zero off the bump)."""
-        s = np.asarray(x_m, dtype=float) - self.start_m
-        on = (s >= 0) & (s <= self.length_m)
-        return np.where(on, self.height_m * np.sin(np.pi * np.clip(s, 0, self.length_m) / self.length_m), 0.0)
-
-    def slope_at(self, x_m):
-        """``dz/dx``; at the two edges the right-hand limit is used."""
-        s = np.asarray(x_m, dtype=float) - self.start_m
-        on = (s >= 0) & (s < self.length_m)
-        return np.where(on, self.height_m * np.pi / self.length_m
-                        * np.cos(np.pi * np.clip(s, 0, self.length_m) / self.length_m), 0.0)
-
-    def input_frequency_hz(self, speed_m_s):
-        """Temporal frequency of the bump's full sine, ``V/(2L)`` (26.8 Hz at 60 mph)."""
-        return val.positive("speed_m_s", speed_m_s, "m/s") / (2 * self.length_m)
-
-    def to_time(self, speed_m_s, dt_s, duration_s, x0_m=0.0):
-        """The bump met at speed V: :class:`TimeProfile` of ``z(x0 + V t)`` and ``V dz/dx``."""
-        v = val.positive("speed_m_s", speed_m_s, "m/s")
-        dt = val.positive("dt_s", dt_s, "s")
-        dur = val.positive("duration_s", duration_s, "s")
-        t = np.arange(int(round(dur / dt))) * dt
-        x = val.finite("x0_m", x0_m) + v * t
-        return TimeProfile(t=t, z=self.elevation(x), zdot=v * self.slope_at(x), speed_m_s=v)
-
-    def to_dict(self):
-        return {"height_m": self.height_m, "length_m": self.length_m, "start_m": self.start_m}
-
-
-# --------------------------------------------------------------------------- axle delay
-
-
 @dataclass(frozen=True)
 class AxleInputs:
     """Road displacement and velocity at each axle.
@@ -600,7 +391,7 @@ def axle_inputs(road, axle_offsets_m, speed_m_s, t_s, x_front0_m=0.0):
     road : RoadProfile or HalfSineBump
         Anything with ``elevation(x)`` and ``slope_at(x)``.
     axle_offsets_m : sequence of float
-        Distances behind the front axle, m (>= 0), e.g. :data:`TRUCK_AXLE_OFFSETS_M`.
+        Distances behind the front axle, m (>= 0), e.g. :attr:`ride_opt.params.TruckParameters.axle_positions`.
     speed_m_s : float
         Constant speed, m/s.
     t_s : array_like

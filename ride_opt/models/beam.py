@@ -18,27 +18,82 @@ accept floats, numpy arrays and CasADi expressions, so the modal integrals of eq
 B.12-B.14 and B.24-B.26 are differentiable functions of the geometry.
 """
 
+import math
+
 import casadi as ca
 import numpy as np
-import scipy.optimize
+from scipy.optimize import brentq
+
+from ride_opt.validation import one_of, positive
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(48)
 
 
-def _frequency_equation(bl):
-    # free-pinned and pinned-free beams: tan(bl) - tanh(bl) = 0
-    return np.tan(bl) - np.tanh(bl)
+# Frequency equations f(x) = 0 for x = beta*l and a bracket holding the first
+# non-zero root (rigid-body roots at 0 are excluded by the bracket).
+_FREQUENCY_EQUATIONS = {
+    "free-pinned": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
+    "pinned-free": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
+    "clamped-pinned": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
+    "pinned-clamped": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
+    "pinned-pinned": (lambda x: math.sin(x), 3.0, 3.3),
+    "clamped-free": (lambda x: math.cos(x) * math.cosh(x) + 1.0, 1.5, 2.5),
+    "free-clamped": (lambda x: math.cos(x) * math.cosh(x) + 1.0, 1.5, 2.5),
+    "free-free": (lambda x: math.cos(x) * math.cosh(x) - 1.0, 4.5, 5.0),
+    "clamped-clamped": (lambda x: math.cos(x) * math.cosh(x) - 1.0, 4.5, 5.0),
+}
 
 
-def first_mode_beta_l():
-    """First non-zero root of ``tan(bl) = tanh(bl)`` (free-pinned / pinned-free), found by Brent's method.
+def first_mode_beta_l(boundary="free-pinned"):
+    """First non-rigid root beta*l of an Euler-Bernoulli beam's frequency equation.
+
+    Parameters
+    ----------
+    boundary : str
+        End conditions, e.g. ``"free-pinned"`` (the tractor frame, app. C; frequency
+        equation ``tan(beta l) = tanh(beta l)``), ``"pinned-free"`` (same root),
+        ``"clamped-free"``, ``"free-free"``, ``"pinned-pinned"``, ...
 
     Returns
     -------
     float
-        3.926602... (thesis §3.1: "for the first mode of beaming beta*l = 3.926602").
+        beta*l of the first elastic mode (3.926602 for free-pinned, eq. C.11 and the
+        footer of Table C.1; C.11 prints 3.923).
+
+    Notes
+    -----
+    Solved by Brent's method to machine precision; the truck model's assumed modes
+    (:data:`BETA_L`) and the frame-section study use this one root.
     """
-    return float(scipy.optimize.brentq(_frequency_equation, 3.5, 4.5, xtol=1e-14))
+    one_of("boundary", boundary, tuple(_FREQUENCY_EQUATIONS))
+    f, lo, hi = _FREQUENCY_EQUATIONS[boundary]
+    return brentq(f, lo, hi, xtol=1e-15, rtol=4.0 * 2.220446049250313e-16)
+
+
+def beaming_omega_rad_per_s(*, EI_N_m2, mass_per_length_kg_per_m, length_m, beta_l):
+    """First bending frequency of a uniform Euler-Bernoulli beam, eq. 4.1 / C.1.
+
+    Parameters
+    ----------
+    EI_N_m2 : float
+        Bending stiffness E * I_xx of the whole frame, N m^2.
+    mass_per_length_kg_per_m : float
+        Total mass per unit length, rho*A + mu_comp, kg/m.
+    length_m : float
+        Beam length l, m.
+    beta_l : float
+        Boundary-condition constant beta*l.
+
+    Returns
+    -------
+    float
+        omega = (beta l)^2 / l^2 * sqrt(EI / mu), rad/s.
+    """
+    EI = positive("EI_N_m2", EI_N_m2, "N m^2")
+    mu = positive("mass_per_length_kg_per_m", mass_per_length_kg_per_m, "kg/m")
+    length = positive("length_m", length_m, "m")
+    bl = positive("beta_l", beta_l)
+    return bl ** 2 / length ** 2 * math.sqrt(EI / mu)
 
 
 BETA_L = first_mode_beta_l()
@@ -120,8 +175,3 @@ def modal_integrals(shape, d2shape, length, x_cg):
         "int_r": integrate(lambda x: (x_cg - x), 0, length),
         "int_d2X2": integrate(lambda x: d2shape(x) ** 2, 0, length),
     }
-
-
-def beam_frequency_hz(EI, mass_per_length, length, beta_l=BETA_L):
-    """First bending frequency of a uniform beam, eq. 4.1 / C.1: (bl)^2/l^2 sqrt(EI/mu) / 2pi, Hz."""
-    return float(beta_l**2 / length**2 * np.sqrt(EI / mass_per_length) / (2 * np.pi))

@@ -41,15 +41,15 @@ from dataclasses import asdict, dataclass
 from scipy.optimize import brentq
 
 from ride_opt.errors import ParameterError
+from ride_opt.models.beam import beaming_omega_rad_per_s, first_mode_beta_l
 from ride_opt.validation import non_negative, one_of, positive
+
 
 __all__ = [
     "STEEL_YOUNGS_MODULUS_PA", "STEEL_DENSITY_KG_PER_M3", "TRACTOR_FRAME_LENGTH_M",
     "COMPONENTS_MASS_KG_C9", "COMPONENTS_MASS_KG_TABLE_C1", "PLATE_MODELS",
-    "first_mode_beta_l", "beaming_omega_rad_per_s",
     "ChannelSection", "FrameSection", "BeamingResult", "frame_beaming",
     "nominal_channel", "frequency_ratio_eq_4_3",
-    "StandardChannel", "STANDARD_CHANNELS", "ChannelStudyRow", "standard_channel_study",
     "PlateResult", "plate_result", "plate_curve", "plates_for_frequency",
 ]
 
@@ -68,72 +68,6 @@ PLATE_MODELS = ("thesis", "exact")
 
 _IN_M = 0.0254
 _LB_PER_FT_TO_KG_PER_M = 0.45359237 / 0.3048
-
-# Frequency equations f(x) = 0 for x = beta*l and a bracket holding the first
-# non-zero root (rigid-body roots at 0 are excluded by the bracket).
-_FREQUENCY_EQUATIONS = {
-    "free-pinned": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
-    "pinned-free": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
-    "clamped-pinned": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
-    "pinned-clamped": (lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5),
-    "pinned-pinned": (lambda x: math.sin(x), 3.0, 3.3),
-    "clamped-free": (lambda x: math.cos(x) * math.cosh(x) + 1.0, 1.5, 2.5),
-    "free-clamped": (lambda x: math.cos(x) * math.cosh(x) + 1.0, 1.5, 2.5),
-    "free-free": (lambda x: math.cos(x) * math.cosh(x) - 1.0, 4.5, 5.0),
-    "clamped-clamped": (lambda x: math.cos(x) * math.cosh(x) - 1.0, 4.5, 5.0),
-}
-
-
-def first_mode_beta_l(boundary="free-pinned"):
-    """First non-rigid root beta*l of an Euler-Bernoulli beam's frequency equation.
-
-    Parameters
-    ----------
-    boundary : str
-        End conditions, e.g. ``"free-pinned"`` (the tractor frame, app. C; frequency
-        equation ``tan(beta l) = tanh(beta l)``), ``"pinned-free"`` (same root),
-        ``"clamped-free"``, ``"free-free"``, ``"pinned-pinned"``, ...
-
-    Returns
-    -------
-    float
-        beta*l of the first elastic mode (3.926602 for free-pinned, eq. C.11 and the
-        footer of Table C.1; C.11 prints 3.923).
-
-    Notes
-    -----
-    Solved by Brent's method to machine precision. There is no ``ride_opt.models.beam`` module
-    yet, so this is the package's beta*l root; a future ``beam`` module should reuse it.
-    """
-    one_of("boundary", boundary, tuple(_FREQUENCY_EQUATIONS))
-    f, lo, hi = _FREQUENCY_EQUATIONS[boundary]
-    return brentq(f, lo, hi, xtol=1e-15, rtol=4.0 * 2.220446049250313e-16)
-
-
-def beaming_omega_rad_per_s(*, EI_N_m2, mass_per_length_kg_per_m, length_m, beta_l):
-    """First bending frequency of a uniform Euler-Bernoulli beam, eq. 4.1 / C.1.
-
-    Parameters
-    ----------
-    EI_N_m2 : float
-        Bending stiffness E * I_xx of the whole frame, N m^2.
-    mass_per_length_kg_per_m : float
-        Total mass per unit length, rho*A + mu_comp, kg/m.
-    length_m : float
-        Beam length l, m.
-    beta_l : float
-        Boundary-condition constant beta*l.
-
-    Returns
-    -------
-    float
-        omega = (beta l)^2 / l^2 * sqrt(EI / mu), rad/s.
-    """
-    EI = positive("EI_N_m2", EI_N_m2, "N m^2")
-    mu = positive("mass_per_length_kg_per_m", mass_per_length_kg_per_m, "kg/m")
-    length = positive("length_m", length_m, "m")
-    bl = positive("beta_l", beta_l)
-    return bl ** 2 / length ** 2 * math.sqrt(EI / mu)
 
 
 @dataclass(frozen=True)
@@ -419,161 +353,6 @@ def frequency_ratio_eq_4_3(*, I_nom_m4, I_plates_m4, mass_per_length_nom_kg_per_
                         "kg/m")
     return math.sqrt((i_nom + i_pl) / i_nom * m_nom / (m_nom + m_pl))
 
-
-# ----------------------------------------------------------------------------------
-# Standard AISC channels, Table C.1
-# ----------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class StandardChannel:
-    """An AISC American Standard channel as printed in Table C.1.
-
-    Attributes
-    ----------
-    designation : str
-        e.g. ``"C12x20.7"`` (nominal depth in inches x weight in lb/ft).
-    depth_in, flange_width_in, web_thickness_in : float
-        d, b_f, t_w (in).
-    area_in2 : float
-        Cross-section area (in^2).
-    weight_lb_per_ft : float
-        Nominal weight (lb/ft).
-    I_x_in4 : float
-        Strong-axis second moment of area of one channel (in^4).
-    """
-
-    designation: str
-    depth_in: float
-    flange_width_in: float
-    web_thickness_in: float
-    area_in2: float
-    weight_lb_per_ft: float
-    I_x_in4: float
-
-    @property
-    def mass_per_length_kg_per_m(self):
-        """Mass per unit length of one channel from its weight, kg/m."""
-        return self.weight_lb_per_ft * _LB_PER_FT_TO_KG_PER_M
-
-    @property
-    def I_x_m4(self):
-        """Strong-axis second moment of one channel, m^4."""
-        return self.I_x_in4 * _IN_M ** 4
-
-    @property
-    def area_m2(self):
-        """Cross-section area of one channel, m^2."""
-        return self.area_in2 * _IN_M ** 2
-
-    def to_dict(self):
-        """Table data as a plain dict."""
-        return asdict(self)
-
-
-#: Table C.1 (AISC section data as printed by the thesis).
-STANDARD_CHANNELS = (
-    StandardChannel("C15x50", 15.0, 3.716, 0.716, 14.7, 50.0, 404.0),
-    StandardChannel("C15x40", 15.0, 3.520, 0.520, 11.8, 40.0, 349.0),
-    StandardChannel("C15x33.9", 15.0, 3.400, 0.400, 9.96, 33.9, 315.0),
-    StandardChannel("C12x30", 12.0, 3.170, 0.510, 8.82, 30.0, 162.0),
-    StandardChannel("C12x25", 12.0, 3.047, 0.387, 7.35, 25.0, 144.0),
-    StandardChannel("C12x20.7", 12.0, 2.942, 0.282, 6.09, 20.7, 129.0),
-    StandardChannel("C10x30", 10.0, 3.033, 0.673, 8.82, 30.0, 103.0),
-    StandardChannel("C10x25", 10.0, 2.886, 0.526, 7.35, 25.0, 91.2),
-    StandardChannel("C10x20", 10.0, 2.739, 0.379, 5.88, 20.0, 78.9),
-    StandardChannel("C10x15.3", 10.0, 2.600, 0.240, 4.49, 15.3, 67.4),
-)
-
-
-@dataclass(frozen=True)
-class ChannelStudyRow:
-    """One row of the standard-channel study (Table C.1, Fig. 4.12).
-
-    Attributes
-    ----------
-    designation : str
-    mass_per_length_kg_per_m : float
-        Mass per length of the two channels ("Weight 2 channels (kg/m)").
-    I_x_m4 : float
-        I_x of one channel (Table C.1's I_x (m^4) column).
-    frequency_hz : float
-        Beaming frequency ("Beaming (Hz)").
-    channel_mass_kg : float
-        Mass of the two channels over the frame length ("Mass (kg)").
-    total_mass_kg : float
-        Channels + components ("Mass Total (kg)").
-    """
-
-    designation: str
-    mass_per_length_kg_per_m: float
-    I_x_m4: float
-    frequency_hz: float
-    channel_mass_kg: float
-    total_mass_kg: float
-
-    def to_dict(self):
-        """All fields as a plain dict."""
-        return asdict(self)
-
-
-def standard_channel_study(channels=STANDARD_CHANNELS, *, n_channels=2,
-                           length_m=TRACTOR_FRAME_LENGTH_M,
-                           components_mass_kg=COMPONENTS_MASS_KG_TABLE_C1,
-                           youngs_modulus_pa=STEEL_YOUNGS_MODULUS_PA, beta_l=None,
-                           mass_basis="weight", density_kg_per_m3=STEEL_DENSITY_KG_PER_M3):
-    """Beaming frequency of the frame built from standard channels (Table C.1, Fig. 4.12).
-
-    Parameters
-    ----------
-    channels : sequence of StandardChannel
-        Default: the ten channels of Table C.1.
-    n_channels : int
-        Channels per frame (2).
-    length_m : float
-        Frame length (7.87 m).
-    components_mass_kg : float
-        Components mass; default 3300 kg (Table C.1 footer, 419.3 kg/m), which
-        reproduces the table to 0.1 %. With C.9's 3408 kg the frequencies are 1.2-1.5 %
-        lower.
-    youngs_modulus_pa : float
-        E (200 GPa).
-    beta_l : float, optional
-        Default 3.926602 (free-pinned).
-    mass_basis : {"weight", "area"}
-        Channel mass from the AISC weight in lb/ft (Table C.1) or from rho * area.
-    density_kg_per_m3 : float
-        rho, used with ``mass_basis="area"``.
-
-    Returns
-    -------
-    list of ChannelStudyRow
-    """
-    if isinstance(n_channels, bool) or not isinstance(n_channels, int) or n_channels < 1:
-        raise ParameterError("n_channels", n_channels, "an integer >= 1")
-    one_of("mass_basis", mass_basis, ("weight", "area"))
-    rho = positive("density_kg_per_m3", density_kg_per_m3, "kg/m^3")
-    length, comp, E, bl = _common(length_m, components_mass_kg, youngs_modulus_pa,
-                                  beta_l, "free-pinned")
-    rows = []
-    for ch in channels:
-        if not isinstance(ch, StandardChannel):
-            raise ParameterError("channels", ch, "StandardChannel entries")
-        per_ch = (ch.mass_per_length_kg_per_m if mass_basis == "weight"
-                  else rho * ch.area_m2)
-        mu_ch = n_channels * per_ch
-        omega = beaming_omega_rad_per_s(
-            EI_N_m2=E * n_channels * ch.I_x_m4,
-            mass_per_length_kg_per_m=mu_ch + comp / length, length_m=length, beta_l=bl)
-        rows.append(ChannelStudyRow(
-            designation=ch.designation, mass_per_length_kg_per_m=mu_ch, I_x_m4=ch.I_x_m4,
-            frequency_hz=omega / (2.0 * math.pi), channel_mass_kg=mu_ch * length,
-            total_mass_kg=mu_ch * length + comp))
-    return rows
-
-
-# ----------------------------------------------------------------------------------
-# Plate study, Fig. 4.11
-# ----------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class PlateResult:

@@ -17,6 +17,7 @@ import scipy.signal  # noqa: E402
 
 from ride_opt import comfort  # noqa: E402
 from ride_opt import validation as val  # noqa: E402
+from ride_opt.units import MPH  # noqa: E402
 from ride_opt.errors import ParameterError  # noqa: E402
 
 
@@ -72,7 +73,7 @@ def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=No
         f, s = scipy.signal.welch(tp.z, fs=1.0 / dt, nperseg=min(nps, tp.z.size))
         m = (f >= f_range_hz[0]) & (f <= f_range_hz[1])
         name = p.psd.name if p.psd is not None else "profile"
-        lab = labels[i] if labels else f"{name} @ {v / 0.44704:.0f} mph ({p.method})"
+        lab = labels[i] if labels else f"{name} @ {v / MPH:.0f} mph ({p.method})"
         c = colors[i % len(colors)]
         ax.loglog(f[m], s[m], color=c, lw=0.5, alpha=0.35, label=f"{lab}: generated (Welch)")
         bands = comfort.third_octave_bands(f_range_hz[0], f_range_hz[1])

@@ -23,6 +23,7 @@ def run_point(spec):
     from ride_opt.params import load_truck
     from ride_opt.analysis.ride import controller_for
     from ride_opt.analysis.simulate import simulate
+    from ride_opt.units import MPH
 
     t0 = time.perf_counter()
     out = {"spec": dict(spec)}
@@ -35,7 +36,7 @@ def run_point(spec):
         from ride_opt.models.seat import BumpStop
 
         stop = BumpStop(**spec["bump_stop"]) if spec.get("bump_stop") else None
-        sim = simulate(truck, spec["road"], spec["speed_mph"] * 0.44704, spec.get("duration_s", 120.0),
+        sim = simulate(truck, spec["road"], spec["speed_mph"] * MPH, spec.get("duration_s", 120.0),
                        seed=spec.get("seed", 0), controller=ctrl, dt=spec.get("dt", 0.01), bump_stop=stop)
         metrics = dict(sim.metrics)
         if not spec.get("keep_spectra"):

@@ -8,7 +8,7 @@ from ride_opt.plotting import figures
 from ride_opt.analysis import reference
 from ride_opt.control.base import DamperLimits, FixedDampingController
 from ride_opt.control.rls import estimate_seat
-from ride_opt.analysis.frequency import mph
+from ride_opt.units import mph
 from ride_opt.analysis.ride import controller_for, seat_of
 from ride_opt.analysis.simulate import simulate
 from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp
@@ -145,7 +145,8 @@ def thesis_comparison(by_road):
             ours = by_road[road].get(name, {})
             if ours.get("status") == "failed" or not ours:
                 continue
-            from ride_opt.comfort import G, comfort_class
+            from ride_opt.comfort import comfort_class
+            from ride_opt.units import G
 
             rows.append({"table": "5.5", "road": road, "controller": name,
                          "total_g": ref(ours["total_g"]["mean"], tot, "g"),

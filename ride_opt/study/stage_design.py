@@ -77,10 +77,11 @@ def _plate_curve_figure(path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from ride_opt.models import channels
     from ride_opt.models import frame_section as fs
 
     curve = [r.to_dict() for r in fs.plate_curve(tuple(range(0, 51, 2)))]
-    rows = [r.to_dict() for r in fs.standard_channel_study()]
+    rows = [r.to_dict() for r in channels.standard_channel_study()]
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     ax = axes[0]
     ax.plot([c["plate_thickness_mm"] for c in curve], [c["frequency_hz"] for c in curve], "o-")

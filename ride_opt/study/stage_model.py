@@ -1,6 +1,6 @@
 """Study stages on the model itself: modes (Table 4.1), static loads (Table 3.5), beaming (app. C)."""
 
-from ride_opt.models import frame_section
+from ride_opt.models import channels, frame_section
 from ride_opt.analysis import reference
 from ride_opt.analysis.modal import modal_analysis
 from ride_opt.params import load_truck
@@ -36,7 +36,7 @@ def beaming_stage():
     nominal = frame_section.frame_beaming()
     plates = frame_section.frame_beaming(frame_section.FrameSection(plate_thickness_mm=50.0))
     rows = []
-    for row in frame_section.standard_channel_study():
+    for row in channels.standard_channel_study():
         d = row.to_dict()
         name = d.get("designation", "").replace(" ", "")
         rows.append({"designation": d.get("designation"), "beaming": ref(d.get("frequency_hz"),

@@ -5,7 +5,8 @@ import os
 from ride_opt import plotting
 from ride_opt.plotting import figures
 from ride_opt.analysis import reference
-from ride_opt.analysis.frequency import mph, ride_frequency_domain
+from ride_opt.analysis.frequency import ride_frequency_domain
+from ride_opt.units import mph
 from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
 from ride_opt.study.common import mean_ci, parallel_map, ref
@@ -40,7 +41,8 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         v, lo, tot = mean_ci(get("weighted_rms_g", "vertical")), mean_ci(get("weighted_rms_g", "longitudinal")), \
             mean_ci(get("weighted_rms_g", "total"))
         mx, cont = mean_ci(get("max_seat_stroke_m")), get("bump_stop_contacts")
-        from ride_opt.comfort import comfort_class, G
+        from ride_opt.comfort import comfort_class
+        from ride_opt.units import G
 
         cls = comfort_class(tot["mean"] * G).label
         out["time_domain"][road] = {

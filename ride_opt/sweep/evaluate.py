@@ -15,8 +15,8 @@ import time
 import traceback
 
 from ride_opt.sweep.spec import MPC_CONTROLLERS, PointSpec
+from ride_opt.units import MPH
 
-MPH = 0.44704
 
 
 def _metrics_time(truck, point):

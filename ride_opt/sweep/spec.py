@@ -49,7 +49,7 @@ from ride_opt import validation as val
 from ride_opt.control import CONTROLLERS
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
-from ride_opt.excitation.profiles import ROAD_NAMES
+from ride_opt.excitation.psd import road_names
 
 METHODS = ("time", "frequency")
 MPC_CONTROLLERS = ("nmpc", "weighted_nmpc", "qp_mpc")
@@ -367,7 +367,7 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
         if m not in metrics:
             metrics.append(m)
 
-    roads = [val.one_of(f"axes.road[{i}]", r, ROAD_NAMES) for i, r in enumerate(_axis_list(source, "road", axes_raw["road"]))]
+    roads = [val.one_of(f"axes.road[{i}]", r, road_names()) for i, r in enumerate(_axis_list(source, "road", axes_raw["road"]))]
     speeds = [val.positive(f"axes.speed_mph[{i}]", s, "mph")
               for i, s in enumerate(_axis_list(source, "speed_mph", axes_raw["speed_mph"]))]
     controllers = [val.one_of(f"axes.controller[{i}]", c, tuple(CONTROLLERS))

@@ -4,7 +4,7 @@ import time
 
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 from ride_opt.params import load_truck
-from ride_opt.excitation.profiles import ROAD_NAMES
+from ride_opt.excitation.psd import road_names
 
 
 def register(subparsers):
@@ -17,7 +17,7 @@ def register(subparsers):
                     "several starts; rear cab: rear rates by eq. 4.4-4.5; full cab: eq. 4.6-4.7. Positions "
                     "are m from the tractor frame CG, positive ahead of it.")
     p.add_argument("--cab", choices=["rear", "full"], default="rear", help="rear-suspended or fully suspended cab")
-    p.add_argument("--road", choices=list(ROAD_NAMES), default="smooth_highway",
+    p.add_argument("--road", choices=list(road_names()), default="smooth_highway",
                    help="objective road at its thesis speed (default: %(default)s)")
     p.add_argument("--truck", default=None, metavar="FILE",
                    help="truck file or name (default: baseline_rear_cab for --cab rear, full_cab for --cab full)")

@@ -4,6 +4,7 @@ import os
 
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
 from ride_opt.analysis.validation_bump import bump_run
+from ride_opt.units import mph
 
 
 def register(subparsers):
@@ -18,7 +19,7 @@ def register(subparsers):
 
 
 def run(args):
-    sim = bump_run(truck_from_args(args), speed_m_s=args.speed_mph * 0.44704, stiffen=not args.no_stiffen)
+    sim = bump_run(truck_from_args(args), speed_m_s=mph(args.speed_mph), stiffen=not args.no_stiffen)
     peak = {k: float(abs(v).max()) for k, v in sim.outputs.items()}
     out = {"peak": peak, "parameters": sim.parameters, "wall_s": sim.wall_s}
     if args.plots:

@@ -38,7 +38,8 @@ import scipy.sparse as sp
 
 from ride_opt import validation as val
 from ride_opt.control.base import PreviewSeatController, StepTimer
-from ride_opt.control.mpc.controllers import free_response_energy, seat_zoh_step_function, wk_discrete
+from ride_opt.control.mpc.nlp import free_response_energy
+from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete
 from ride_opt.errors import ParameterError
 
 __all__ = ["QPMPCController", "OSQP_SETTINGS"]
