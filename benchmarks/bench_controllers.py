@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from ride_opt.control import PassiveController, SeatMeasurement, make_controller
+from ride_opt.control import PassiveController, SeatMeasurement, build_controller
 from ride_opt.control.rls import band_limited_noise
 from ride_opt.analysis.seat_loop import simulate_seat
 
@@ -41,7 +41,7 @@ def recorded_measurements(dt, duration_s=20.0, seed=0):
 
 
 def per_step_us(name, meas, dt, repeats):
-    ctl = make_controller(name, dt=dt)
+    ctl = build_controller(name, dt=dt)
     medians = []
     clock = time.perf_counter_ns
     for _ in range(repeats):
@@ -59,7 +59,7 @@ def closed_loop_s(name, dt, repeats, duration_s=120.0):
     base = band_limited_noise(duration_s, dt, 0.5, 20.0, rms=1.0, seed=1)
     walls = []
     for _ in range(repeats):
-        run = simulate_seat(make_controller(name, dt=dt), base, dt)
+        run = simulate_seat(build_controller(name, dt=dt), base, dt)
         walls.append(run.wall_s)
     return statistics.median(walls)
 

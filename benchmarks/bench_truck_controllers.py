@@ -19,7 +19,7 @@ from _machine import machine_line  # noqa: E402
 
 from ride_opt.units import mph  # noqa: E402
 from ride_opt.params import load_truck  # noqa: E402
-from ride_opt.analysis.ride import controller_for  # noqa: E402
+from ride_opt.control.registry import controller_for_truck  # noqa: E402
 from ride_opt.analysis.simulate import simulate  # noqa: E402
 
 
@@ -37,7 +37,7 @@ def main(argv=None):
         walls, diag = [], {}
         for _ in range(reps):
             t0 = time.perf_counter()
-            sim = simulate(truck, "gravel", mph(40), args.duration, seed=0, controller=controller_for(name, truck))
+            sim = simulate(truck, "gravel", mph(40), args.duration, seed=0, controller=controller_for_truck(name, truck))
             walls.append((time.perf_counter() - t0) * 120.0 / args.duration)
             diag = sim.controller.get("diagnostics") or {}
         w = statistics.median(walls)

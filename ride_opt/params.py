@@ -197,6 +197,15 @@ class TruckParameters:
                          self.a + self.j + self.l + self.e, self.a + self.j + self.l + self.f])
 
     @property
+    def seat(self):
+        """The seat of this truck as :class:`ride_opt.models.seat.SeatParameters` (m_s, k_s, c_s;
+        damper limits 0.1 and 2 x c_s, eq. 5.18)."""
+        from ride_opt.models.seat import SeatParameters
+
+        return SeatParameters(mass_kg=self.m_s, k_N_per_m=self.k_s, c_passive=self.c_s,
+                              c_min=0.1 * self.c_s, c_max=2.0 * self.c_s)
+
+    @property
     def trailer_body_mass(self):
         """Trailer mass in the dynamic model: ``m_tr + m_load`` if the payload is distributed."""
         return self.m_tr + (self.m_load if self.payload == "distributed" else 0.0)

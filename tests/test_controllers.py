@@ -8,7 +8,7 @@ import scipy.signal
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ride_opt.control import DamperLimits, PassiveController, SeatMeasurement, make_controller
+from ride_opt.control import DamperLimits, PassiveController, SeatMeasurement, build_controller
 from ride_opt.control.filters import (IIRFilter, IntegratingFilter, MovingRMS, SOSFilter,
                                       compare_to_integrator)
 from ride_opt.control.fuzzy import FuzzySwitchController, fuzzy_switch_output, shoulder_low
@@ -120,7 +120,7 @@ def test_fuzzy_memberships_and_rules():
 
 def test_every_controller_builds_by_name_with_defaults():
     for name in NAMES:
-        ctl = make_controller(name)
+        ctl = build_controller(name)
         c = ctl.step(SeatMeasurement(t=0.0, seat_accel=0.1, stroke=0.01, stroke_rate=0.05))
         assert ctl.limits.c_min <= c <= ctl.limits.c_max
         assert isinstance(ctl.diagnostics(), dict)
@@ -137,7 +137,7 @@ measurement = st.tuples(
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seq=st.lists(measurement, min_size=1, max_size=60))
 def test_property_damping_within_limits_and_dissipative(name, seq):
-    ctl = make_controller(name, dt=0.01)
+    ctl = build_controller(name, dt=0.01)
     ctl.reset()
     lim = ctl.limits
     for i, (a, z, v) in enumerate(seq):
@@ -156,7 +156,7 @@ def _random_base(n=2000, dt=0.01, rms=1.5, seed=3):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_closed_loop_damper_never_does_positive_work(name):
-    ctl = make_controller(name, dt=0.01)
+    ctl = build_controller(name, dt=0.01)
     run = simulate_seat(ctl, _random_base(), 0.01)
     assert np.all(run.damper_power <= 0.0)
     assert np.all((run.damping >= ctl.limits.c_min) & (run.damping <= ctl.limits.c_max))

@@ -8,7 +8,7 @@ import pytest
 import scipy.linalg
 import scipy.optimize
 
-from ride_opt.control import make_controller
+from ride_opt.control import build_controller
 from ride_opt.control.base import PassiveController
 from ride_opt.control.mpc.controllers import NMPCController, WeightedNMPCController
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete, wk_state_space
@@ -167,9 +167,9 @@ def test_wk_filter_against_iso_table():
 
 
 def test_weighted_nmpc_and_registry():
-    ctl = make_controller("weighted_nmpc")
+    ctl = build_controller("weighted_nmpc")
     assert isinstance(ctl, WeightedNMPCController) and ctl.preview_steps == 10
-    assert isinstance(make_controller("nmpc"), NMPCController)
+    assert isinstance(build_controller("nmpc"), NMPCController)
     w = _aggressive_input(seconds=1.0, rms=1.0)
     res = simulate_seat(ctl, w, 0.01)
     assert res.diagnostics["solves"] == w.size and res.diagnostics["safe_law"] == 0

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ride_opt.control import make_controller
+from ride_opt.control import build_controller
 from ride_opt.control.mpc.controllers import NMPCController
 from ride_opt.control.mpc.qp import QPMPCController
 from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
@@ -30,7 +30,7 @@ def test_qp_closed_loop_close_to_nlp_on_smooth_road():
 
 
 def test_qp_update_path_never_sets_up_again(monkeypatch):
-    ctl = make_controller("qp_mpc")
+    ctl = build_controller("qp_mpc")
     assert ctl.setup_calls == 1
     calls = []
     original = ctl._osqp.setup

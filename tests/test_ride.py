@@ -170,9 +170,9 @@ def test_thesis_road_generator_is_rougher_on_gravel(truck):
 def test_nmpc_in_the_full_truck_loop_with_recorded_preview(truck):
     # preview source (b): the seat MPC in closed loop in the 15-d.o.f. simulation; the preview is
     # the seat-mount acceleration of a passive run of the same road
-    from ride_opt.analysis.ride import controller_for
+    from ride_opt.control.registry import controller_for_truck
 
-    sim = simulate(truck, "gravel", mph(40), 8.0, seed=1, controller=controller_for("nmpc", truck))
+    sim = simulate(truck, "gravel", mph(40), 8.0, seed=1, controller=controller_for_truck("nmpc", truck))
     d = sim.controller["diagnostics"]
     assert d["solves"] == 800 and d["failures"] == 0
     assert sim.metrics["max_seat_stroke_m"] <= 0.0705          # the hard bound z_lim = 7 cm (+ sub-step overshoot)

@@ -231,10 +231,10 @@ def test_failing_point_is_recorded_and_the_rest_completes(tmp_path):
 
 
 def test_unavailable_controller_is_a_failed_point(monkeypatch, tmp_path):
-    import ride_opt.control as control
+    from ride_opt.control.registry import ControllerEntry
 
-    real = control._load
-    monkeypatch.setattr(control, "_load", lambda name: None if name == "skyhook" else real(name))
+    real = ControllerEntry.available
+    monkeypatch.setattr(ControllerEntry, "available", lambda self: self.name != "skyhook" and real(self))
     run = run_sweep(sweep_from_mapping(small()), tmp_path, executor=SerialExecutor(), progress=False, plots=False)
     sky = run.summary.find(controller="skyhook")
     assert sky.n_ok == 0 and sky.n_failed == 2 and "installed controller" in sky.errors[0]

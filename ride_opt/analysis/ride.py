@@ -1,44 +1,11 @@
 """Library entry point of ``ride-opt ride``: one ride evaluation with a JSON-ready summary (Table 4.2)."""
 
-import inspect
-
 from ride_opt.analysis import reference
 from ride_opt import validation as val
-from ride_opt.control import make_controller
-from ride_opt.control.base import DamperLimits
+from ride_opt.control.registry import controller_for_truck
 from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
-from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.simulate import simulate
-
-
-def seat_of(truck):
-    """The seat parameters of a truck (m_s, k_s, c_s; limits 0.1 and 2 x c_s, eq. 5.18)."""
-    return SeatParameters(mass_kg=truck.m_s, k_N_per_m=truck.k_s, c_passive=truck.c_s,
-                          c_min=0.1 * truck.c_s, c_max=2.0 * truck.c_s)
-
-
-def controller_for(name, truck, dt=0.01, **overrides):
-    """Create controller ``name`` for the seat of ``truck`` (passes seat/limits where the class takes them)."""
-    if name in (None, "passive") and not overrides:
-        return None
-    from ride_opt.control import CONTROLLERS, _load
-
-    seat = seat_of(truck)
-    limits = DamperLimits(c_min=seat.c_min, c_max=seat.c_max, c_passive=seat.c_passive)
-    kwargs = {"dt": dt, "limits": limits}
-    cls = _load(name) if name in CONTROLLERS else None
-    if cls is not None:
-        sig = inspect.signature(cls.__init__).parameters
-        if "seat" in sig:
-            kwargs["seat"] = seat
-        if "mass_kg" in sig:
-            kwargs["mass_kg"] = seat.mass_kg
-        if "k_spring" in sig:
-            kwargs["k_spring"] = seat.k_N_per_m
-        kwargs = {k: v for k, v in kwargs.items() if k in sig or any(p.kind == p.VAR_KEYWORD for p in sig.values())}
-    kwargs.update(overrides)
-    return make_controller(name, **kwargs)
 
 
 def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
@@ -64,7 +31,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
         spectra = (fr.bands_vertical, fr.bands_longitudinal)
         sim = None
     else:
-        ctrl = controller_for(controller, truck, dt=dt)
+        ctrl = controller_for_truck(controller, truck, dt=dt)
         sim = simulate(truck, road, v, duration_s, seed=seed, controller=ctrl, dt=dt)
         m = sim.metrics
         out = {"weighted_rms_g": m["weighted_rms_g"], "max_seat_stroke_m": m["max_seat_stroke_m"],

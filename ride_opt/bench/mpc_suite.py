@@ -45,20 +45,19 @@ import numpy as np
 import scipy.signal
 
 from ride_opt import validation as val
-from ride_opt.control.base import DamperLimits, PassiveController
+from ride_opt.control.base import DamperLimits
+from ride_opt.control.registry import build_controller, controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.seat_loop import simulate_seat
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",
-           "run_suite", "format_table", "VARIANTS", "ROADS", "PREVIEW_SOURCES"]
+           "run_suite", "format_table", "ROADS", "PREVIEW_SOURCES"]
 
 G = 9.81
 
 
-#: controller variants a problem may list
-VARIANTS = ("passive", "skyhook", "nmpc", "weighted_nmpc", "qp_mpc")
 #: preview sources
 PREVIEW_SOURCES = ("truck", "synthetic")
 #: synthetic source: road -> (Wong N, reference RMS m/s^2, reference speed mph)
@@ -83,7 +82,7 @@ _FIELDS = {
     "c_max": "maximum damping, N s/m (> 0, >= c_min)",
     "c_passive": "passive damping, N s/m (default 730)",
     "preview_source": "'truck' or 'synthetic'",
-    "variants": "list of " + ", ".join(VARIANTS),
+    "variants": "list of registered controllers (ride_opt.control.registry)",
 }
 
 
@@ -135,9 +134,9 @@ class MPCProblem:
         val.one_of("preview_source", self.preview_source, PREVIEW_SOURCES)
         variants = self.variants
         if isinstance(variants, str) or not isinstance(variants, (list, tuple)) or not variants:
-            raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(VARIANTS))
+            raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(controller_names()))
         for v in variants:
-            val.one_of("variants", v, VARIANTS)
+            val.one_of("variants", v, controller_names())
         if len(set(variants)) != len(variants):
             raise ParameterError("variants", list(variants), "a list without repetitions")
         object.__setattr__(self, "variants", tuple(variants))
@@ -311,21 +310,13 @@ class BenchResult:
         return {"results": [r.to_dict() for r in self.rows], "notes": list(self.notes)}
 
 
-def _make_controller(variant, problem):
-    from ride_opt.control import make_controller
-    limits = problem.limits
+def _build_controller(variant, problem):
+    """Registry controller ``variant`` for the problem's seat; preview (MPC) controllers get its horizon and z_lim."""
     seat = SeatParameters(c_min=problem.c_min, c_max=problem.c_max, c_passive=problem.c_passive)
-    if variant == "passive":
-        return PassiveController(limits=limits, dt=problem.dt)
-    if variant == "skyhook":
-        try:
-            return make_controller("skyhook", limits=limits, dt=problem.dt)
-        except Exception:  # noqa: BLE001 - skyhook is written elsewhere; absent -> no row
-            return None
-    kw = dict(horizon=problem.horizon, dt=problem.dt, z_lim=problem.z_lim_m, seat=seat, limits=limits)
+    kw = dict(horizon=problem.horizon, z_lim=problem.z_lim_m) if controller_entry(variant).predictive else {}
     if variant == "qp_mpc":
         kw["weighted"] = problem.weighting
-    return make_controller(variant, **kw)
+    return build_controller(variant, seat, dt=problem.dt, **kw)
 
 
 def _pct(ref, x):
@@ -344,9 +335,7 @@ def run_problem(problem, quick=False, variants=None):
     rows = []
     for variant in variants or problem.variants:
         t0 = time.perf_counter()
-        ctl = _make_controller(variant, problem)
-        if ctl is None:
-            continue
+        ctl = _build_controller(variant, problem)
         res = simulate_seat(ctl, w, problem.dt, seat=SeatParameters(c_min=problem.c_min, c_max=problem.c_max,
                                                                     c_passive=problem.c_passive))
         wall = time.perf_counter() - t0
@@ -354,7 +343,7 @@ def run_problem(problem, quick=False, variants=None):
         d = res.diagnostics or {}
         rows.append(BenchRow(
             problem=problem.name, variant=variant,
-            horizon=problem.horizon if variant in ("nmpc", "weighted_nmpc", "qp_mpc") else 0,
+            horizon=problem.horizon if controller_entry(variant).predictive else 0,
             vertical_g=wrms / G, total_g=wrms / G, max_stroke_m=res.max_stroke,
             bump_stop_contacts=res.bump_stop_contacts,
             median_solve_ms=d.get("solve_median_ms"), p99_solve_ms=d.get("solve_p99_ms"),
@@ -382,8 +371,6 @@ def run_suite(paths=None, quick=False):
     if rows:
         notes.append(f"weighting: {rows[0].weighting_source}")
         notes.append(f"preview source: {sorted({r.preview_source_used for r in rows})}")
-    if not any(r.variant == "skyhook" for r in rows):
-        notes.append("skyhook: ride_opt.control.skyhook not available, column left empty")
     return BenchResult(rows=rows, notes=notes)
 
 

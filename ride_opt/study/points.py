@@ -21,7 +21,7 @@ def run_point(spec):
         controller ``diagnostics`` (solve-time summary), ``status`` and ``error``.
     """
     from ride_opt.params import load_truck
-    from ride_opt.analysis.ride import controller_for
+    from ride_opt.control.registry import controller_for_truck
     from ride_opt.analysis.simulate import simulate
     from ride_opt.units import MPH
 
@@ -31,7 +31,7 @@ def run_point(spec):
         truck = load_truck(spec.get("truck", "baseline_rear_cab"))
         if spec.get("truck_overrides"):
             truck = truck.replace(**spec["truck_overrides"])
-        ctrl = controller_for(spec.get("controller", "passive"), truck, dt=spec.get("dt", 0.01),
+        ctrl = controller_for_truck(spec.get("controller", "passive"), truck, dt=spec.get("dt", 0.01),
                               **spec.get("controller_kwargs", {}))
         from ride_opt.models.seat import BumpStop
 

@@ -9,19 +9,17 @@ from ride_opt.analysis import reference
 from ride_opt.control.base import DamperLimits, FixedDampingController
 from ride_opt.control.rls import estimate_seat
 from ride_opt.units import mph
-from ride_opt.analysis.ride import controller_for, seat_of
+from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
 from ride_opt.analysis.simulate import simulate
 from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp
 from ride_opt.study.points import run_point
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
-BASIC = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
-MPC = ("nmpc", "weighted_nmpc", "qp_mpc")
 
 
 def rls_stage(truck, duration_s=30.0, seed=0):
     """RLS estimate of m_s and k_s on the full truck, smooth highway 60 mph, damper at c_min, 200 Hz (§5.5)."""
-    seat = seat_of(truck)
+    seat = truck.seat
     ctrl = FixedDampingController(seat.c_min, limits=DamperLimits(seat.c_min, seat.c_max, seat.c_passive), dt=0.005)
     sim = simulate(truck, "smooth_highway", mph(60), duration_s, seed=seed, controller=ctrl, dt=0.005, substeps=1,
                    settle_s=0.0)
@@ -58,7 +56,7 @@ def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0):
     for name, cls in (("skyhook", SkyhookController), ("fuzzy", FuzzySwitchController)):
         vals = {}
         for label, ctrl in (("estimated", cls.from_estimate(estimate, limits=limits, dt=0.01)),
-                            ("nominal", controller_for(name, truck))):
+                            ("nominal", controller_for_truck(name, truck))):
             sim = simulate(truck, "smooth_highway", mph(60), duration_s, seed=0, controller=ctrl)
             vals[label] = sim.metrics["weighted_rms_g"]["vertical"]
         vals["difference_pct"] = 100.0 * (vals["estimated"] / vals["nominal"] - 1.0)
@@ -88,19 +86,25 @@ def _summary(runs, name, road):
 
 def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, duration_s=120.0,
                       mpc_duration_s=120.0, extra_configs=None, workers=None, progress=None,
-                      truck_file="baseline_rear_cab"):
+                      truck_file="baseline_rear_cab", controllers=None):
     """Full-truck controller comparison (Tables 5.4, 5.5; §5.6) and FSO1/FSO2 configurations.
+
+    ``controllers``: registry names to compare (default: every registered controller; the
+    preview (MPC) ones run ``seeds_mpc`` seeds of ``mpc_duration_s``).
 
     ``extra_configs``: ``{label: {"truck": ..., "truck_overrides": {...}, "controller": ...}}``
     (e.g. FSO1/FSO2 from the design stage).
     """
+    names_all = list(controller_names() if controllers is None else controllers)
+    basic = [c for c in names_all if not controller_entry(c).predictive]
+    mpc = [c for c in names_all if controller_entry(c).predictive]
     specs = []
     for road, speed in ROADS:
         n = seeds_smooth if road == "smooth_highway" else seeds_gravel
-        for name in BASIC:
+        for name in basic:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s,
                        "seed": s, "controller": name, "dt": 0.01} for s in range(n)]
-        for name in MPC:
+        for name in mpc:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": mpc_duration_s,
                        "seed": s, "controller": name, "dt": 0.01} for s in range(seeds_mpc)]
         for label, cfg in (extra_configs or {}).items():
@@ -112,7 +116,7 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
             r["spec"]["controller"] = r["spec"]["label"]
     out = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
-        names = list(BASIC) + list(MPC) + list((extra_configs or {}).keys())
+        names = basic + mpc + list((extra_configs or {}).keys())
         table = {n: _summary(runs, n, road) for n in names}
         base = table["passive"]
         for n, row in table.items():
@@ -198,7 +202,7 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab"):
     for road, speed, fig in (("smooth_highway", 60.0, "fig5_19"), ("gravel", 40.0, "fig5_21")):
         spectra, labels = [], []
         for name in ("passive", "skyhook", "fuzzy", "quadrant"):
-            sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for(name, truck))
+            sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for_truck(name, truck))
             spectra.append(sim.metrics["third_octave"])
             labels.append(name)
             if road == "gravel" and name in ("skyhook", "quadrant"):

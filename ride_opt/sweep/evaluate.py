@@ -14,7 +14,7 @@ import socket
 import time
 import traceback
 
-from ride_opt.sweep.spec import MPC_CONTROLLERS, PointSpec
+from ride_opt.sweep.spec import PointSpec, is_predictive
 from ride_opt.units import MPH
 
 
@@ -22,14 +22,14 @@ from ride_opt.units import MPH
 def _metrics_time(truck, point):
     from ride_opt.control import available_controllers
     from ride_opt.errors import ParameterError
-    from ride_opt.analysis.ride import controller_for
+    from ride_opt.control.registry import controller_for_truck
     from ride_opt.analysis.simulate import simulate
 
     if point.controller not in available_controllers():
         raise ParameterError("controller", point.controller, "an installed controller: "
                              + ", ".join(available_controllers()) + " (its implementation is not importable here)")
-    overrides = {"horizon": point.horizon} if (point.horizon is not None and point.controller in MPC_CONTROLLERS) else {}
-    ctrl = controller_for(point.controller, truck, dt=point.dt, **overrides)
+    overrides = {"horizon": point.horizon} if (point.horizon is not None and is_predictive(point.controller)) else {}
+    ctrl = controller_for_truck(point.controller, truck, dt=point.dt, **overrides)
     sim = simulate(truck, point.road, point.speed_mph * MPH, point.duration_s, seed=point.seed, controller=ctrl,
                    dt=point.dt)
     m = sim.metrics

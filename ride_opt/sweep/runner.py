@@ -25,6 +25,7 @@ from pathlib import Path
 
 import ride_opt
 from ride_opt import validation as val
+from ride_opt.control.registry import controller_entry
 from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
@@ -38,16 +39,13 @@ def machine_info():
     return _machine_info()
 
 
-#: rough cost of a simulated second relative to a passive run (this machine class; for ordering and the ETA)
-RELATIVE_COST = {"passive": 1.0, "skyhook": 3.0, "quadrant": 3.0, "fuzzy": 3.5, "lqg": 3.5, "qp_mpc": 15.0,
-                 "nmpc": 80.0, "weighted_nmpc": 90.0}
 
 
 def estimated_cost(point):
     """A point's expected work in passive-run seconds (frequency points are nearly free)."""
     if point.method == "frequency":
         return 0.05
-    c = RELATIVE_COST.get(point.controller, 5.0)
+    c = controller_entry(point.controller).relative_cost
     if point.horizon is not None:
         c *= max(1.0, point.horizon / 10.0)
     return c * point.duration_s * 0.01 / point.dt

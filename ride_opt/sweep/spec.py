@@ -46,13 +46,12 @@ from pathlib import Path
 
 import ride_opt
 from ride_opt import validation as val
-from ride_opt.control import CONTROLLERS
+from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
 from ride_opt.excitation.psd import road_names
 
 METHODS = ("time", "frequency")
-MPC_CONTROLLERS = ("nmpc", "weighted_nmpc", "qp_mpc")
 
 #: metric name -> (description, methods that provide it, numeric)
 METRICS = {
@@ -69,6 +68,11 @@ METRICS = {
 DEFAULT_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weighted_rms_total_g",
                    "max_seat_stroke_m", "rms_seat_stroke_m", "bump_stop_contacts", "comfort_class")
 TOP_KEYS = ("name", "description", "method", "duration_s", "dt", "metrics", "axes", "group_by", "baseline")
+def is_predictive(controller):
+    """True if registry controller ``controller`` is a preview (MPC) controller that takes a ``horizon``."""
+    return controller_entry(controller).predictive
+
+
 AXIS_KEYS = ("road", "speed_mph", "seeds", "controller", "truck", "design", "horizon")
 #: columns of a point that a summary may group by
 GROUP_KEYS = ("method", "road", "speed_mph", "controller", "horizon", "truck", "design")
@@ -370,15 +374,15 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     roads = [val.one_of(f"axes.road[{i}]", r, road_names()) for i, r in enumerate(_axis_list(source, "road", axes_raw["road"]))]
     speeds = [val.positive(f"axes.speed_mph[{i}]", s, "mph")
               for i, s in enumerate(_axis_list(source, "speed_mph", axes_raw["speed_mph"]))]
-    controllers = [val.one_of(f"axes.controller[{i}]", c, tuple(CONTROLLERS))
+    controllers = [val.one_of(f"axes.controller[{i}]", c, controller_names())
                    for i, c in enumerate(_axis_list(source, "controller", axes_raw.get("controller", ["passive"])))]
     horizons = None
     if "horizon" in axes_raw:
         horizons = [val.positive_int(f"axes.horizon[{i}]", h, minimum=1)
                     for i, h in enumerate(_axis_list(source, "horizon", axes_raw["horizon"]))]
-        if not any(c in MPC_CONTROLLERS for c in controllers):
+        if not any(is_predictive(c) for c in controllers):
             raise ParameterError("axes.horizon", horizons, "no horizon unless axes.controller has an MPC controller ("
-                                 + ", ".join(MPC_CONTROLLERS) + ")")
+                                 + ", ".join(c for c in controller_names() if is_predictive(c)) + ")")
     if method == "frequency":
         bad = [c for c in controllers if c != "passive"]
         if bad:
@@ -397,13 +401,13 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     if not isinstance(group_by, list) or not group_by:
         raise ProblemFileError(f"{source}: group_by must be a non-empty list; allowed: {', '.join(GROUP_KEYS)}")
     group_by = tuple(val.one_of(f"group_by[{i}]", g, GROUP_KEYS) for i, g in enumerate(group_by))
-    baseline = val.one_of("baseline", data.get("baseline", "passive"), tuple(CONTROLLERS))
+    baseline = val.one_of("baseline", data.get("baseline", "passive"), controller_names())
     description = str(data.get("description", ""))
 
     points = []
     for (t_label, truck), (d_label, overrides), road, speed, controller in itertools.product(
             trucks, designs, roads, speeds, controllers):
-        hs = horizons if (horizons is not None and controller in MPC_CONTROLLERS) else [None]
+        hs = horizons if (horizons is not None and is_predictive(controller)) else [None]
         for horizon, seed in itertools.product(hs, seeds):
             points.append(PointSpec(index=len(points), method=method, road=road, speed_mph=speed, seed=seed,
                                     controller=controller, horizon=horizon, truck=t_label, design=d_label,

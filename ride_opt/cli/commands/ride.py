@@ -2,6 +2,7 @@
 
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
 from ride_opt.analysis.ride import run_ride
+from ride_opt.control.registry import controller_names
 
 
 def register(subparsers):
@@ -16,7 +17,7 @@ def register(subparsers):
                    help="frequency: exact for the linear model; time: nonlinear seat with bump stops (default)")
     p.add_argument("--duration", type=float, default=120.0, help="simulated time, s (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random road (default %(default)s)")
-    p.add_argument("--controller", default="passive", help="seat controller: passive, skyhook, quadrant, fuzzy, lqg, nmpc, ...")
+    p.add_argument("--controller", default="passive", help="seat controller, a name of the controller registry: " + ", ".join(controller_names()))
     p.add_argument("--dt", type=float, default=0.01, help="control step, s (default %(default)s)")
     p.add_argument("--plots", metavar="DIR", help="write PNG figures (1/3-octave vs ISO 1974, strokes) into DIR")
     p.set_defaults(func=run)
