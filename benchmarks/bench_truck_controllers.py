@@ -17,10 +17,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine_line  # noqa: E402
 
-from ride_opt.frequency import mph  # noqa: E402
+from ride_opt.units import mph  # noqa: E402
 from ride_opt.params import load_truck  # noqa: E402
-from ride_opt.ride import controller_for  # noqa: E402
-from ride_opt.simulate import simulate  # noqa: E402
+from ride_opt.control.registry import controller_for_truck  # noqa: E402
+from ride_opt.analysis.simulate import simulate  # noqa: E402
 
 
 def main(argv=None):
@@ -37,7 +37,7 @@ def main(argv=None):
         walls, diag = [], {}
         for _ in range(reps):
             t0 = time.perf_counter()
-            sim = simulate(truck, "gravel", mph(40), args.duration, seed=0, controller=controller_for(name, truck))
+            sim = simulate(truck, "gravel", mph(40), args.duration, seed=0, controller=controller_for_truck(name, truck))
             walls.append((time.perf_counter() - t0) * 120.0 / args.duration)
             diag = sim.controller.get("diagnostics") or {}
         w = statistics.median(walls)

@@ -12,7 +12,7 @@ Problem files (``problems/trucks/*.toml``) have one table per thesis table::
     [suspension]  Table A.3   axle springs N/m, dampers N s/m, engine mounts
     [seat]        Table A.4
     [cab]         Table A.5   cab springs and dampers (one column of the table)
-    [calibrated]  not in the thesis: tyres, fifth wheel, frame EIs (see ride_opt.calibrate)
+    [calibrated]  not in the thesis: tyres, fifth wheel, frame EIs (see ride_opt.analysis.calibration)
 
 A calibrated entry may be a plain number or an inline table
 ``{ value = ..., lower = ..., upper = ..., method = "..." }`` recording its bounds and
@@ -95,7 +95,7 @@ PARAMETER_INFO = {
     "k_cr": ("cab", "N/m", "positive", "rear cab spring"),
     "c_cf": ("cab", "N s/m", "nonneg", "front cab damper"),
     "c_cr": ("cab", "N s/m", "nonneg", "rear cab damper"),
-    # not in the thesis - calibrated (ride_opt.calibrate)
+    # not in the thesis - calibrated (ride_opt.analysis.calibration)
     "kt_1": ("calibrated", "N/m", "positive", "tyre vertical stiffness, axle 1"),
     "kt_2": ("calibrated", "N/m", "positive", "tyre vertical stiffness, axle 2"),
     "kt_3": ("calibrated", "N/m", "positive", "tyre vertical stiffness, axle 3"),
@@ -213,6 +213,15 @@ class TruckParameters:
         """Distances of the five axles behind axle 1, m (the road reaches axle k after x_k/V)."""
         return np.array([0.0, self.a + self.b, self.a + self.d,
                          self.a + self.j + self.l + self.e, self.a + self.j + self.l + self.f])
+
+    @property
+    def seat(self):
+        """The seat of this truck as :class:`ride_opt.models.seat.SeatParameters` (m_s, k_s, c_s;
+        damper limits 0.1 and 2 x c_s, eq. 5.18)."""
+        from ride_opt.models.seat import SeatParameters
+
+        return SeatParameters(mass_kg=self.m_s, k_N_per_m=self.k_s, c_passive=self.c_s,
+                              c_min=0.1 * self.c_s, c_max=2.0 * self.c_s)
 
     @property
     def trailer_body_mass(self):

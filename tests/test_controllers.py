@@ -8,7 +8,7 @@ import scipy.signal
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ride_opt.control import DamperLimits, PassiveController, SeatMeasurement, make_controller
+from ride_opt.control import DamperLimits, PassiveController, SeatMeasurement, build_controller
 from ride_opt.control.filters import (IIRFilter, IntegratingFilter, MovingRMS, SOSFilter,
                                       compare_to_integrator)
 from ride_opt.control.fuzzy import FuzzySwitchController, fuzzy_switch_output, shoulder_low
@@ -17,7 +17,7 @@ from ride_opt.control.quadrant import QuadrantController, quadrant_demand
 from ride_opt.control.skyhook import C_SKY_DEFAULT, SkyhookController, optimal_damping, skyhook_demand
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.analysis.seat_loop import simulate_seat
 
 NAMES = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
 SEAT = SeatParameters()
@@ -120,7 +120,7 @@ def test_fuzzy_memberships_and_rules():
 
 def test_every_controller_builds_by_name_with_defaults():
     for name in NAMES:
-        ctl = make_controller(name)
+        ctl = build_controller(name)
         c = ctl.step(SeatMeasurement(t=0.0, seat_accel=0.1, stroke=0.01, stroke_rate=0.05))
         assert ctl.limits.c_min <= c <= ctl.limits.c_max
         assert isinstance(ctl.diagnostics(), dict)
@@ -137,7 +137,7 @@ measurement = st.tuples(
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seq=st.lists(measurement, min_size=1, max_size=60))
 def test_property_damping_finite_and_within_limits(name, seq):
-    ctl = make_controller(name, dt=0.01)
+    ctl = build_controller(name, dt=0.01)
     ctl.reset()
     lim = ctl.limits
     for i, (a, z, v) in enumerate(seq):

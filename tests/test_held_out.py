@@ -1,6 +1,6 @@
 """Checks on thesis data the calibration was NOT fitted to.
 
-``ride_opt.calibrate`` fits tyres, fifth wheel and frame EIs to the 15 frequencies and damping
+``ride_opt.analysis.calibration`` fits tyres, fifth wheel and frame EIs to the 15 frequencies and damping
 ratios of Table 4.1 and the loads of Table 3.5.  These tests compare the calibrated model with
 two tables that play no part in the fit:
 
@@ -12,9 +12,11 @@ two tables that play no part in the fit:
 import numpy as np
 import pytest
 
-from ride_opt import comfort, thesis_data
-from ride_opt.frequency import mph, ride_frequency_domain
-from ride_opt.modal import modal_analysis
+from ride_opt import comfort
+from ride_opt.analysis import reference as thesis_data
+from ride_opt.analysis.frequency import ride_frequency_domain
+from ride_opt.units import mph
+from ride_opt.analysis.modal import modal_analysis
 from ride_opt.params import load_truck
 
 RECORD_S = 120.0      # the thesis simulates 120 s of road (Table 5.4, "time to simulate 120 s")

@@ -5,14 +5,14 @@ import json
 import numpy as np
 import pytest
 
-from ride_opt.calibrate import calibrate
+from ride_opt.analysis.calibration import calibrate
 from ride_opt.cli import main
-from ride_opt.modal import modal_analysis
+from ride_opt.analysis.modal import modal_analysis
 from ride_opt.params import load_truck
-from ride_opt.static import static_loads
-from ride_opt import thesis_data
+from ride_opt.analysis.static import static_loads
+from ride_opt.analysis import reference as thesis_data
 
-# Fit tolerances (ride_opt.calibrate scales its residuals by them): 1.5 % on a frequency, 10 % on a
+# Fit tolerances (ride_opt.analysis.calibration scales its residuals by them): 1.5 % on a frequency, 10 % on a
 # damping ratio, 0.05 % on a static load.  The fit has 12 free values for 36 targets, so it cannot
 # reach the printed precision (two decimals: up to 0.65 % at 0.77 Hz, 6 % at zeta = 0.008).
 FREQUENCY_TOL_PCT = 1.5

@@ -8,14 +8,14 @@ import pytest
 import scipy.linalg
 import scipy.optimize
 
-from ride_opt.control import make_controller
+from ride_opt.control import build_controller
 from ride_opt.control.base import PassiveController
-from ride_opt.control.mpc import (NMPCController, WeightedNMPCController, _wk_private_tf,
-                                  seat_zoh_step_function, wk_discrete)
+from ride_opt.control.mpc.controllers import NMPCController, WeightedNMPCController
+from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete, wk_state_space
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters, seat_discrete_function
-from ride_opt.mpc_bench import load_problem, synthetic_seat_mount_acceleration
-from ride_opt.seat_sim import simulate_seat
+from ride_opt.bench.mpc_suite import load_problem, synthetic_seat_mount_acceleration
+from ride_opt.analysis.seat_loop import simulate_seat
 
 SEAT = SeatParameters()
 
@@ -155,19 +155,22 @@ def test_formulations_agree():
 
 def test_wk_filter_against_iso_table():
     # ISO 2631-1 Table 3 Wk factors (x1000): 0.5 Hz 418, 1 Hz 482, 6.3 Hz 1054, 16 Hz 768
-    num, den = _wk_private_tf(band_limit=True)
+    # on the prediction model's filter (no 100 Hz low pass: its gain at 16 Hz is 1 - 3e-4, inside the tolerance
+    # of the table's 3 printed digits)
+    A, B, C, D = wk_state_space(band_limit=False)
     for f, ref in [(0.5, 0.418), (1.0, 0.482), (6.3, 1.054), (16.0, 0.768)]:
         s = 2j * np.pi * f
-        assert abs(np.polyval(num, s) / np.polyval(den, s)) == pytest.approx(ref, abs=2e-3)
+        h = (C @ np.linalg.solve(s * np.eye(A.shape[0]) - A, B) + D).item()
+        assert abs(h) == pytest.approx(ref, abs=2e-3)
     Ad, Bd, Cd, Dd = wk_discrete(0.01)
     assert Ad.shape == (6, 6) and np.allclose(Dd, 0.0)
     assert np.max(np.abs(np.linalg.eigvals(Ad))) < 1.0
 
 
 def test_weighted_nmpc_and_registry():
-    ctl = make_controller("weighted_nmpc")
+    ctl = build_controller("weighted_nmpc")
     assert isinstance(ctl, WeightedNMPCController) and ctl.preview_steps == 10
-    assert isinstance(make_controller("nmpc"), NMPCController)
+    assert isinstance(build_controller("nmpc"), NMPCController)
     w = _aggressive_input(seconds=1.0, rms=1.0)
     res = simulate_seat(ctl, w, 0.01)
     assert res.diagnostics["solves"] == w.size and res.diagnostics["safe_law"] == 0
@@ -248,7 +251,7 @@ def test_cli_mpc_bench_bad_file_is_one_line_error(tmp_path, capsys):
 
 
 def test_shipped_problem_files_are_valid():
-    from ride_opt.mpc_bench import default_problem_paths
+    from ride_opt.bench.mpc_suite import default_problem_paths
     probs = [load_problem(p) for p in default_problem_paths()]
     assert {(p.road, p.horizon) for p in probs} >= {("smooth_highway", 10), ("gravel", 10), ("gravel", 50)}
     assert any("weighted_nmpc" in p.variants for p in probs)
@@ -257,7 +260,8 @@ def test_shipped_problem_files_are_valid():
 def test_free_response_energy_matches_brute_force_sum():
     # independent computation: sum_k (C A^k x)^2 over 20000 steps (the slowest W_k pole at dt = 0.01
     # is |lambda| ~ 0.98, so the tail beyond is < 1e-150); agreement to 1e-9 relative
-    from ride_opt.control.mpc import free_response_energy, wk_discrete
+    from ride_opt.control.mpc.nlp import free_response_energy
+    from ride_opt.control.mpc.seat_step import wk_discrete
 
     A, B, C, D = wk_discrete(0.01)
     P = free_response_energy(A, C)
@@ -274,9 +278,9 @@ def test_weighted_mpc_terminal_cost_improves_weighted_ride():
     # On a recorded truck seat-mount acceleration (smooth highway, 10 s) the terminal cost on the
     # W_k state lowers the closed-loop weighted RMS against the thesis' cost (eq. 5.29) alone
     from ride_opt.comfort import weighted_rms
-    from ride_opt.control.mpc import WeightedNMPCController
-    from ride_opt.seat_sim import simulate_seat
-    from ride_opt.simulate import record_seat_mount_acceleration
+    from ride_opt.control.mpc.controllers import WeightedNMPCController
+    from ride_opt.analysis.seat_loop import simulate_seat
+    from ride_opt.analysis.simulate import record_seat_mount_acceleration
 
     w = record_seat_mount_acceleration("smooth_highway", 60.0, 10.0, seed=0, dt=0.01)
     out = {}

@@ -83,7 +83,7 @@ def test_reproduce_takes_a_truck_file(tmp_path):
     mode13 = res["modes"]["table_4_1"][12]["frequency"]["value"]
     # a softer spring cannot raise an undamped frequency (Rayleigh); the tractor pitch mode, carried by
     # the steer spring, drops below the baseline's
-    from ride_opt.modal import modal_analysis
+    from ride_opt.analysis.modal import modal_analysis
     from ride_opt.params import load_truck
 
     assert mode13 < modal_analysis(load_truck()).matched()[12].frequency_hz

@@ -15,13 +15,12 @@ import pytest
 import scipy.integrate
 import scipy.signal
 
-from ride_opt.control import make_controller
-from ride_opt.frequency import mph
+from ride_opt.control.registry import build_controller, controller_for_truck
+from ride_opt.units import mph
 from ride_opt.models.seat import BumpStop, SeatParameters, seat_spring_force
 from ride_opt.params import load_truck
-from ride_opt.ride import controller_for
-from ride_opt.seat_sim import simulate_seat
-from ride_opt.simulate import simulate
+from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.analysis.simulate import simulate
 
 NAMES = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
 DT = 0.002
@@ -37,7 +36,7 @@ def _random_base(n, dt, rms=3.0, seed=3):
 
 @pytest.fixture(scope="module", params=NAMES)
 def seat_run(request):
-    ctl = make_controller(request.param, dt=DT)
+    ctl = build_controller(request.param, dt=DT)
     return request.param, ctl.limits, simulate_seat(ctl, _random_base(5000, DT), DT)
 
 
@@ -90,7 +89,7 @@ def test_damper_removes_energy_by_the_energy_balance(seat_run):
 @pytest.fixture(scope="module")
 def truck_run():
     truck = load_truck()
-    ctl = controller_for("skyhook", truck)
+    ctl = controller_for_truck("skyhook", truck)
     sim = simulate(truck, "iso_E", mph(40), 10.0, seed=0, controller=ctl, settle_s=0.0)
     return truck, sim
 

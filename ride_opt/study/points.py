@@ -21,8 +21,9 @@ def run_point(spec):
         controller ``diagnostics`` (solve-time summary), ``status`` and ``error``.
     """
     from ride_opt.params import load_truck
-    from ride_opt.ride import controller_for
-    from ride_opt.simulate import simulate
+    from ride_opt.control.registry import controller_for_truck
+    from ride_opt.analysis.simulate import simulate
+    from ride_opt.units import MPH
 
     t0 = time.perf_counter()
     out = {"spec": dict(spec)}
@@ -30,12 +31,12 @@ def run_point(spec):
         truck = load_truck(spec.get("truck", "baseline_rear_cab"))
         if spec.get("truck_overrides"):
             truck = truck.replace(**spec["truck_overrides"])
-        ctrl = controller_for(spec.get("controller", "passive"), truck, dt=spec.get("dt", 0.01),
+        ctrl = controller_for_truck(spec.get("controller", "passive"), truck, dt=spec.get("dt", 0.01),
                               **spec.get("controller_kwargs", {}))
         from ride_opt.models.seat import BumpStop
 
         stop = BumpStop(**spec["bump_stop"]) if spec.get("bump_stop") else None
-        sim = simulate(truck, spec["road"], spec["speed_mph"] * 0.44704, spec.get("duration_s", 120.0),
+        sim = simulate(truck, spec["road"], spec["speed_mph"] * MPH, spec.get("duration_s", 120.0),
                        seed=spec.get("seed", 0), controller=ctrl, dt=spec.get("dt", 0.01), bump_stop=stop)
         metrics = dict(sim.metrics)
         if not spec.get("keep_spectra"):

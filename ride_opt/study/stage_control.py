@@ -4,23 +4,22 @@ import os
 
 import numpy as np
 
-from ride_opt import figures, thesis_data
+from ride_opt.plotting import figures
+from ride_opt.analysis import reference
 from ride_opt.control.base import DamperLimits, FixedDampingController
 from ride_opt.control.rls import estimate_seat
-from ride_opt.frequency import mph
-from ride_opt.ride import controller_for, seat_of
-from ride_opt.simulate import simulate
+from ride_opt.units import mph
+from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
+from ride_opt.analysis.simulate import simulate
 from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp
 from ride_opt.study.points import run_point
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
-BASIC = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
-MPC = ("nmpc", "weighted_nmpc", "qp_mpc")
 
 
 def rls_stage(truck, duration_s=30.0, seed=0):
     """RLS estimate of m_s and k_s on the full truck, smooth highway 60 mph, damper at c_min, 200 Hz (§5.5)."""
-    seat = seat_of(truck)
+    seat = truck.seat
     ctrl = FixedDampingController(seat.c_min, limits=DamperLimits(seat.c_min, seat.c_max, seat.c_passive), dt=0.005)
     sim = simulate(truck, "smooth_highway", mph(60), duration_s, seed=seed, controller=ctrl, dt=0.005, substeps=1,
                    settle_s=0.0)
@@ -28,7 +27,7 @@ def rls_stage(truck, duration_s=30.0, seed=0):
     res = estimate_seat(o["seat_accel"], o["seat_stroke"], o["seat_stroke_rate"], sim.damping, dt=0.005,
                         forgetting=0.98, p0=1e4, snr=50.0, snr_kind="db", seed=seed + 1,
                         true_mass_kg=truck.m_s, true_k_N_per_m=truck.k_s)
-    t52 = thesis_data.TABLE_5_2
+    t52 = reference.TABLE_5_2
     d = res.to_dict()
     mass_err = 100 * (res.mass_kg / truck.m_s - 1)
     k_err = 100 * (res.k_N_per_m / truck.k_s - 1)
@@ -57,7 +56,7 @@ def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0):
     for name, cls in (("skyhook", SkyhookController), ("fuzzy", FuzzySwitchController)):
         vals = {}
         for label, ctrl in (("estimated", cls.from_estimate(estimate, limits=limits, dt=0.01)),
-                            ("nominal", controller_for(name, truck))):
+                            ("nominal", controller_for_truck(name, truck))):
             sim = simulate(truck, "smooth_highway", mph(60), duration_s, seed=0, controller=ctrl)
             vals[label] = sim.metrics["weighted_rms_g"]["vertical"]
         vals["difference_pct"] = 100.0 * (vals["estimated"] / vals["nominal"] - 1.0)
@@ -87,19 +86,25 @@ def _summary(runs, name, road):
 
 def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, duration_s=120.0,
                       mpc_duration_s=120.0, extra_configs=None, workers=None, progress=None,
-                      truck_file="baseline_rear_cab"):
+                      truck_file="baseline_rear_cab", controllers=None):
     """Full-truck controller comparison (Tables 5.4, 5.5; §5.6) and FSO1/FSO2 configurations.
+
+    ``controllers``: registry names to compare (default: every registered controller; the
+    preview (MPC) ones run ``seeds_mpc`` seeds of ``mpc_duration_s``).
 
     ``extra_configs``: ``{label: {"truck": ..., "truck_overrides": {...}, "controller": ...}}``
     (e.g. FSO1/FSO2 from the design stage).
     """
+    names_all = list(controller_names() if controllers is None else controllers)
+    basic = [c for c in names_all if not controller_entry(c).predictive]
+    mpc = [c for c in names_all if controller_entry(c).predictive]
     specs = []
     for road, speed in ROADS:
         n = seeds_smooth if road == "smooth_highway" else seeds_gravel
-        for name in BASIC:
+        for name in basic:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s,
                        "seed": s, "controller": name, "dt": 0.01} for s in range(n)]
-        for name in MPC:
+        for name in mpc:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": mpc_duration_s,
                        "seed": s, "controller": name, "dt": 0.01} for s in range(seeds_mpc)]
         for label, cfg in (extra_configs or {}).items():
@@ -111,7 +116,7 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
             r["spec"]["controller"] = r["spec"]["label"]
     out = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
-        names = list(BASIC) + list(MPC) + list((extra_configs or {}).keys())
+        names = basic + mpc + list((extra_configs or {}).keys())
         table = {n: _summary(runs, n, road) for n in names}
         base = table["passive"]
         for n, row in table.items():
@@ -129,7 +134,7 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
 def thesis_comparison(by_road):
     """Each thesis number next to ours: Table 5.4 (vertical), Table 5.5 (total), §5.6 text."""
     rows = []
-    for road, table in thesis_data.TABLE_5_4.items():
+    for road, table in reference.TABLE_5_4.items():
         for name, (vert, imp, stroke, t120) in table.items():
             ours = by_road[road].get(name, {})
             if ours.get("status") == "failed" or not ours:
@@ -139,18 +144,19 @@ def thesis_comparison(by_road):
                          "vertical_improvement": ref_pp(ours.get("vertical_improvement_pct"), imp, 10.0 if road == "smooth_highway" else 20.0),
                          "max_stroke_m": ref(ours["max_stroke_m"]["mean"], stroke, "m"),
                          "wall_s_120s": ref(ours["wall_s_per_run"] * 120.0 / ours["duration_s"], t120, "s")})
-    for road, table in thesis_data.TABLE_5_5.items():
+    for road, table in reference.TABLE_5_5.items():
         for name, (tot, imp, cls) in table.items():
             ours = by_road[road].get(name, {})
             if ours.get("status") == "failed" or not ours:
                 continue
-            from ride_opt.comfort import G, comfort_class
+            from ride_opt.comfort import comfort_class
+            from ride_opt.units import G
 
             rows.append({"table": "5.5", "road": road, "controller": name,
                          "total_g": ref(ours["total_g"]["mean"], tot, "g"),
                          "total_improvement": ref_pp(ours.get("total_improvement_pct"), imp),
                          "comfort_class": {"value": comfort_class(ours["total_g"]["mean"] * G).label, "thesis": cls}})
-    for road, table in thesis_data.SECTION_5_6_VERTICAL.items():
+    for road, table in reference.SECTION_5_6_VERTICAL.items():
         for name, imp in table.items():
             ours = by_road[road].get(name, {})
             if ours.get("status") == "failed" or not ours:
@@ -196,7 +202,7 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab"):
     for road, speed, fig in (("smooth_highway", 60.0, "fig5_19"), ("gravel", 40.0, "fig5_21")):
         spectra, labels = [], []
         for name in ("passive", "skyhook", "fuzzy", "quadrant"):
-            sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for(name, truck))
+            sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for_truck(name, truck))
             spectra.append(sim.metrics["third_octave"])
             labels.append(name)
             if road == "gravel" and name in ("skyhook", "quadrant"):
@@ -209,6 +215,6 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab"):
 
 def mpc_stage(quick=False):
     """The MPC benchmark suite (problems/mpc) with every variant."""
-    from ride_opt.mpc_bench import run_suite
+    from ride_opt.bench.mpc_suite import run_suite
 
     return run_suite(quick=quick).to_dict()

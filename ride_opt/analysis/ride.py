@@ -1,0 +1,50 @@
+"""Library entry point of ``ride-opt ride``: one ride evaluation with a JSON-ready summary (Table 4.2)."""
+
+from ride_opt.analysis import reference
+from ride_opt import validation as val
+from ride_opt.control.registry import controller_for_truck
+from ride_opt.analysis.frequency import ride_frequency_domain
+from ride_opt.units import mph
+from ride_opt.analysis.simulate import simulate
+
+
+def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
+             controller="passive", dt=0.01, plots_dir=None):
+    """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
+
+    Keys: ``weighted_rms_g`` (vertical, longitudinal, total), ``max_seat_stroke_m``,
+    ``bump_stop_contacts``, ``comfort_class``, ``parameters``, and ``thesis`` (Table 4.2,
+    for the two thesis roads).
+    """
+    val.one_of("method", method, ("frequency", "time"))
+    v = mph(val.positive("speed_mph", speed_mph, "mph"))
+    if method == "frequency":
+        if controller not in (None, "passive"):
+            raise val.ParameterError("controller", controller, "'passive' with --method frequency "
+                                     "(a semi-active damper is nonlinear: use --method time)")
+        fr = ride_frequency_domain(truck, road, v)
+        out = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
+               "bump_stop_contacts": fr.expected_bump_stop_contacts(duration_s),
+               "rms_seat_stroke_m": fr.rms_seat_stroke_m, "comfort_class": fr.comfort_class,
+               "parameters": dict(fr.parameters, duration_s=duration_s, speed_mph=speed_mph, method="frequency"),
+               "wall_s": fr.wall_s}
+        spectra = (fr.bands_vertical, fr.bands_longitudinal)
+        sim = None
+    else:
+        ctrl = controller_for_truck(controller, truck, dt=dt)
+        sim = simulate(truck, road, v, duration_s, seed=seed, controller=ctrl, dt=dt)
+        m = sim.metrics
+        out = {"weighted_rms_g": m["weighted_rms_g"], "max_seat_stroke_m": m["max_seat_stroke_m"],
+               "bump_stop_contacts": m["bump_stop_contacts"], "comfort_class": m["comfort_class"],
+               "rms_seat_stroke_m": m["rms_seat_stroke_m"], "vdv_vertical_m_s1_75": m["vdv_vertical_m_s1_75"],
+               "weighted_rms_bands_g": m["weighted_rms_bands_g"],
+               "parameters": dict(sim.parameters, method="time"), "controller": sim.controller,
+               "wall_s": sim.wall_s}
+        spectra = m["third_octave"]
+    if road in reference.TABLE_4_2 and abs(speed_mph - reference.TABLE_4_2[road]["speed_mph"]) < 1e-9:
+        out["thesis"] = reference.TABLE_4_2[road]
+    if plots_dir:
+        from ride_opt.plotting import figures
+
+        out["figures"] = figures.ride_figures(plots_dir, spectra, sim, label=f"{road} {speed_mph:g} mph")
+    return out

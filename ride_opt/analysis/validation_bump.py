@@ -1,0 +1,71 @@
+"""Model validation on a small bump (thesis §3.4.2, app. G Table G.1).
+
+For the comparison with TruckSim's rigid sprung masses the thesis stiffened the cab,
+seat and engine mounts and pushed both frame beaming modes beyond 100 Hz (Table G.1),
+then drove over a 1 cm x 50 cm half-sine bump at 60 mph.  :func:`stiffened_model`
+builds that parameter set; :func:`bump_run` simulates the traverse.
+"""
+
+import numpy as np
+
+from ride_opt.models import beam
+from ride_opt.excitation.bump import HalfSineBump
+from ride_opt.analysis.simulate import simulate
+
+TABLE_G_1 = {"k_e": 1e9, "c_e": 13300.0, "k_s": 2.5e8, "c_s": 230976.0, "k_cf": 1e9, "k_cr": 1e9,
+             "c_cf": 6430.0, "c_cr": 6430.0}
+BEAMING_HZ = 150.0
+
+
+def _frame_rayleigh(params):
+    """``{frame: (int X''^2, mu int X^2)}`` of the tractor and trailer assumed modes (B.12-B.14, B.24-B.26)."""
+    l_pin = params.b_a1 + params.a + params.j
+    xt = lambda x: beam.free_pinned_shape(x, l_pin)
+    xt2 = lambda x: beam.free_pinned_shape(x, l_pin, 2)
+    xr = lambda x: beam.pinned_free_shape(x, params.L_tr)
+    xr2 = lambda x: beam.pinned_free_shape(x, params.L_tr, 2)
+    it = beam.modal_integrals(xt, xt2, params.L_t, params.x_cg_tractor)
+    ir = beam.modal_integrals(xr, xr2, params.L_tr, params.l)
+    return {"tractor": (float(it["int_d2X2"]), params.m_t / params.L_t * float(it["int_X2"])),
+            "trailer": (float(ir["int_d2X2"]), params.trailer_body_mass / params.L_tr * float(ir["int_X2"]))}
+
+
+def frame_beaming_hz(params):
+    """Beaming natural frequencies of the frames on their own, Hz: ``sqrt(EI int X''^2 / (mu int X^2)) / 2 pi``.
+
+    This is the frame's Euler-Bernoulli beaming frequency of eq. C.1 (for the trailer's
+    pinned-free mode exactly ``(beta l)^2 / l^2 sqrt(EI / mu)``), the quantity Table G.1 sets to
+    150 Hz; the coupled modes of the full model also carry the mounts and suspensions.
+
+    Returns
+    -------
+    dict
+        ``{"tractor": Hz, "trailer": Hz}``.
+    """
+    ray = _frame_rayleigh(params)
+    return {"tractor": float(np.sqrt(params.EI_t * ray["tractor"][0] / ray["tractor"][1]) / (2 * np.pi)),
+            "trailer": float(np.sqrt(params.EI_tr * ray["trailer"][0] / ray["trailer"][1]) / (2 * np.pi))}
+
+
+def stiffened_model(params, beaming_hz=BEAMING_HZ):
+    """Table G.1 parameter set: stiff cab/seat/engine mounts, both frames' beaming at ``beaming_hz``.
+
+    The mounts take the Table G.1 values; the frame EIs are set so that each frame's own
+    beaming frequency (:func:`frame_beaming_hz`, eq. C.1) is ``beaming_hz``:
+    ``EI = (2 pi f)^2 mu int X^2 / int X''^2``.
+    """
+    stiff = params.replace(**TABLE_G_1)
+    ray = _frame_rayleigh(stiff)
+    w2 = (2 * np.pi * beaming_hz) ** 2
+    return stiff.replace(EI_t=w2 * ray["tractor"][1] / ray["tractor"][0], EI_tr=w2 * ray["trailer"][1] / ray["trailer"][0],
+                         name=params.name + "_stiffened_table_G1")
+
+
+def bump_run(params, speed_m_s=26.8224, duration_s=2.0, dt=0.001, substeps=4, stiffen=True):
+    """Traverse the 1 cm x 50 cm half-sine bump (§3.4.2) and return the SimulationResult.
+
+    The bump starts 1 m ahead of the front axle at t = 0.
+    """
+    model = stiffened_model(params) if stiffen else params
+    bump = HalfSineBump(height_m=0.01, length_m=0.5, start_m=1.0)
+    return simulate(model, bump, speed_m_s, duration_s, dt=dt, substeps=substeps, settle_s=0.0, x_front0_m=0.0)

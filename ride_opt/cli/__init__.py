@@ -1,0 +1,57 @@
+"""Thin ``ride-opt`` command line over the library.
+
+Each sub-command lives in its own module in :mod:`ride_opt.cli.commands` and exposes
+``register(subparsers)``; the module is discovered automatically, so adding a command
+means adding one file.  Every command ends bad input with a one-line error and exit
+code 2, never a traceback.
+"""
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+import ride_opt
+from ride_opt.cli import commands as _commands_pkg
+from ride_opt.errors import RideOptError
+
+
+def build_parser():
+    """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
+    parser = argparse.ArgumentParser(
+        prog="ride-opt",
+        description="Vertical ride of tractor semi-trailers: models, ride metrics, "
+        "cab-mount design optimisation and semi-active seat control.",
+        epilog="Run 'ride-opt COMMAND --help' for the options and an example of each command.",
+    )
+    parser.add_argument("--version", action="version", version=f"ride-opt {ride_opt.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for info in sorted(pkgutil.iter_modules(_commands_pkg.__path__), key=lambda m: m.name):
+        if info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"{_commands_pkg.__name__}.{info.name}")
+        register = getattr(module, "register", None)
+        if register is not None:
+            register(sub)
+    return parser
+
+
+def main(argv=None):
+    """Entry point of the ``ride-opt`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 0
+    try:
+        return int(args.func(args) or 0)
+    except (RideOptError, ValueError, FileNotFoundError) as exc:
+        print(f"ride-opt {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # pragma: no cover
+        print("ride-opt: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
