@@ -30,6 +30,7 @@ from ride_opt.analysis import reference as thesis_data
 from ride_opt.analysis.modal import modal_analysis
 from ride_opt.params import calibration_bounds, load_truck, truck_file
 from ride_opt.analysis.static import static_loads
+from ride_opt.errors import ParameterError, ProblemFileError
 
 #: Fixed starting point of the fit (plausible mid-range values: 0.95e6 N/m per tyre,
 #: small tyre damping, a "very high" fifth wheel, EIs of the order of app. C's sections).
@@ -132,8 +133,8 @@ def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=3
     hi = np.array([info[n][2] if info[n][2] is not None else np.inf for n in free], dtype=float)
     for f, l in ties.items():
         if info[f][1:3] != info[l][1:3]:
-            raise ValueError(f"calibrated.{f} is tied to calibrated.{l} but their bounds differ: "
-                             f"{info[f][1:3]} vs {info[l][1:3]}")
+            raise ParameterError(f"calibrated.{f}", info[f][1:3],
+                                 f"the same bounds as calibrated.{l} it is tied to ({info[l][1:3]})")
     scale = np.array([max(abs(start[n]), 1e-3 * hi[k] if np.isfinite(hi[k]) else 1.0) for k, n in enumerate(free)])
     x0 = np.clip(np.array([start[n] for n in free]) / scale, lo / scale, hi / scale)
 
@@ -174,7 +175,7 @@ def write_calibration(result, path):
             number += ".0"            # keep a TOML float
         text, n = pattern.subn(lambda m: f"{m.group(1)}{number}{m.group(3)}{method}{m.group(5)}", text)
         if n != 1:
-            raise ValueError(f"{path}: could not find calibrated.{name} as an inline table")
+            raise ProblemFileError(f"{path}: could not find calibrated.{name} as an inline table")
     with open(path, "w") as fh:
         fh.write(text)
 

@@ -18,6 +18,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
     """
     val.one_of("method", method, ("frequency", "time"))
     v = mph(val.positive("speed_mph", speed_mph, "mph"))
+    duration_s = val.positive("duration_s", duration_s, "s")
     if method == "frequency":
         if controller not in (None, "passive"):
             raise val.ParameterError("controller", controller, "'passive' with --method frequency "

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ride_opt import validation as val
-from ride_opt.control.base import SeatMeasurement
+from ride_opt.control.base import CommandGuard, SeatMeasurement
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters, seat_spring_force
 
@@ -29,7 +29,8 @@ class SeatRunResult:
         Control-step times, s.
     stroke, stroke_rate, seat_accel, base_accel, damping : ndarray
         Histories at the control steps (m, m/s, m/s^2, m/s^2, N s/m), at the start of each
-        step; ``damping`` is the value applied over the step (the command clipped to the limits).
+        step; ``damping`` is the value applied over the step (the command clipped to the limits;
+        the safe law for a NaN/inf command, counted in ``diagnostics["nonfinite_commands"]``).
     commanded_damping : ndarray
         What the controller returned each step, before clipping, N s/m.
     seat_force : ndarray
@@ -119,6 +120,7 @@ def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps
     z, v = float(x0[0]), float(x0[1])
     out = np.zeros((n, 7))
     controller.reset()
+    guard = CommandGuard(controller, stop.z_linear_m)
     t0 = time.perf_counter()
     for i in range(n):
         preview = w_pad[i:i + N].copy() if N > 0 else None
@@ -127,7 +129,7 @@ def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps
         a_meas = -(seat_spring_force(z, k, stop) + c_prev * v) / m
         meas = SeatMeasurement(t=i * dt, seat_accel=float(a_meas), stroke=z, stroke_rate=v, preview=preview)
         c_cmd = controller.step(meas)
-        c = controller.limits.clip(c_cmd)
+        c = guard(c_cmd, z)
         f_now = force(z, v, c)
         out[i] = (z, v, -f_now / m, w[i], c, c_cmd, f_now)
         wk = w[i]
@@ -146,5 +148,5 @@ def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps
     return SeatRunResult(
         t=np.arange(n) * dt, stroke=out[:, 0], stroke_rate=out[:, 1], seat_accel=out[:, 2],
         base_accel=out[:, 3], damping=out[:, 4], commanded_damping=out[:, 5], seat_force=out[:, 6],
-        z_linear_m=stop.z_linear_m, wall_s=wall, diagnostics=controller.diagnostics(),
+        z_linear_m=stop.z_linear_m, wall_s=wall, diagnostics={**(controller.diagnostics() or {}), **guard.diagnostics()},
     )

@@ -33,7 +33,7 @@ import numpy as np
 
 from ride_opt import comfort
 from ride_opt import validation as val
-from ride_opt.control.base import DamperLimits, SeatMeasurement
+from ride_opt.control.base import CommandGuard, DamperLimits, SeatMeasurement
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import BumpStop, bump_stop_force, discretize_zoh
 from ride_opt.models.truck import OUT, OUTPUT_NAMES, TruckModel
@@ -309,6 +309,7 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
                 raise ParameterError("preview_accel", f"{w.size} samples", f"at least {n_ctrl} samples at dt")
             w_pad = np.concatenate([w, np.full(N, w[-1])])
         controller.reset()
+        guard = CommandGuard(controller, stop.z_linear_m)
         Y = np.zeros((len(RECORDED), n_sub))
         ia, iz, iv = RECORDED.index("seat_accel"), RECORDED.index("seat_stroke"), RECORDED.index("seat_stroke_rate")
         y_now = np.zeros(len(RECORDED))
@@ -319,14 +320,14 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
             meas = SeatMeasurement(t=k * dt, seat_accel=float(y_now[ia]), stroke=float(y_now[iz]),
                                    stroke_rate=float(y_now[iv]),
                                    preview=w_pad[k:k + N].copy() if N > 0 else None)
-            c = limits.clip(controller.step(meas))
+            c = guard(controller.step(meas), meas.stroke)
             damping[k] = c
             x_next, Yk = step(x, Us3[:, k, :], Um3[:, k, :], c)
             Yk = np.array(Yk)
             Y[:, k * substeps:(k + 1) * substeps] = Yk
             x = np.array(x_next).ravel()
             y_now = Yk[:, -1]
-        diagnostics = controller.diagnostics()
+        diagnostics = {**(controller.diagnostics() or {}), **guard.diagnostics()}
 
     t = np.arange(n_sub) * h
     outputs = {nm: Y[k] for k, nm in enumerate(RECORDED)}

@@ -9,10 +9,11 @@ the nonlinear 1-d.o.f. seat (:func:`ride_opt.analysis.seat_loop.simulate_seat`, 
 Preview sources (``preview_source``)
 ------------------------------------
 ``"truck"``
-    The thesis' setting: the seat-mount acceleration recorded from a 15-d.o.f. truck
-    run, ``ride_opt.analysis.simulate.record_seat_mount_acceleration(road, speed_mph,
-    duration_s, seed, dt)``, looked up lazily.  While that function does not exist
-    the synthetic source is used and the result says so (``preview_source_used``).
+    The thesis' setting: the seat-mount acceleration recorded from a passive 15-d.o.f.
+    truck run, :func:`ride_opt.analysis.simulate.record_seat_mount_acceleration` (road,
+    speed, duration, seed, dt).  The truck simulator takes control steps of 0.001-0.02 s,
+    so a ``"truck"`` problem must have ``dt`` in that range (checked when the file is
+    loaded); a recording that fails stops the problem with its reason.
 ``"synthetic"``
     Seeded Gaussian noise shaped in the frequency domain to a seat-mount-like
     spectrum: the road acceleration PSD of Wong's power law ``S(n) = C_sp n^-N``
@@ -27,15 +28,13 @@ Preview sources (``preview_source``)
 Metrics
 -------
 ``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g.
-The weighting filter comes from :mod:`ride_opt.comfort` when it provides
-``digital_weighting``; otherwise from the private ``W_k`` of
-:mod:`ride_opt.control.mpc.controllers` (bilinear transform at the control rate, 100 Hz
-band-limit dropped because it lies above the 50 Hz Nyquist frequency); the row's
-``weighting_source`` says which.  ``total_g`` equals ``vertical_g``: the 1-d.o.f.
+The weighting filter is :func:`ride_opt.comfort.digital_weighting_sos` at the control
+rate (its 100 Hz band limit is omitted when it lies above 0.45 fs; the ``W_k`` corners
+need ``fs > 27.8 Hz``, i.e. ``dt < 0.036 s``, checked when the file is loaded).
+``total_g`` equals ``vertical_g``: the 1-d.o.f.
 seat setting has only the vertical axis (the fore-aft share needs the truck model).
 """
 
-import importlib
 import time
 import tomllib
 from dataclasses import asdict, dataclass, field
@@ -60,6 +59,8 @@ G = 9.81
 
 #: preview sources
 PREVIEW_SOURCES = ("truck", "synthetic")
+#: control steps must be below this for the W_k metric filter to exist (12.5 Hz corner below 0.45 fs)
+DT_MAX_WEIGHTING = 0.45 / 12.5
 #: synthetic source: road -> (Wong N, reference RMS m/s^2, reference speed mph)
 ROADS = {
     "smooth_highway": (2.1, 0.5, 60.0),
@@ -75,7 +76,7 @@ _FIELDS = {
     "quick_duration_s": "simulated time with --quick, s (> 0; default 5)",
     "seed": "integer >= 0",
     "horizon": "MPC prediction/preview steps N (integer >= 1)",
-    "dt": "control step, s (0 < dt <= 0.1)",
+    "dt": "control step, s (0.001-0.02 for preview_source 'truck'; < 0.036 for the W_k metric)",
     "weighting": "true: the qp_mpc variant uses the W_k-weighted cost (eq. 5.29)",
     "z_lim_m": "stroke bound of E.12, m (0 < z_lim <= 0.075)",
     "c_min": "minimum damping, N s/m (>= 0)",
@@ -117,8 +118,12 @@ class MPCProblem:
             raise ParameterError("seed", self.seed, "an integer >= 0")
         object.__setattr__(self, "horizon", val.positive_int("horizon", self.horizon))
         dt = val.positive("dt", self.dt, "s")
-        if dt > 0.1:
-            raise ParameterError("dt", self.dt, "a step in (0, 0.1] s")
+        if self.preview_source == "truck" and not 1e-3 <= dt <= 0.02:
+            raise ParameterError("dt", self.dt, "a step in [0.001, 0.02] s for preview_source 'truck' "
+                                                "(the 15-d.o.f. simulator's range)")
+        if dt >= DT_MAX_WEIGHTING:
+            raise ParameterError("dt", self.dt, f"a step in (0, {DT_MAX_WEIGHTING:.4g}) s (the W_k weighting "
+                                                "of the metric needs its 12.5 Hz corner below 0.45/dt)")
         object.__setattr__(self, "dt", dt)
         if not isinstance(self.weighting, bool):
             raise ParameterError("weighting", self.weighting, "true or false")
@@ -219,50 +224,33 @@ def synthetic_seat_mount_acceleration(road, speed_mph, duration_s, seed, dt):
 
 
 def base_acceleration(problem, duration_s=None):
-    """Seat-mount acceleration for ``problem`` and the name of the source actually used."""
+    """Seat-mount acceleration for ``problem`` (m/s^2) and the name of its source.
+
+    ``"truck"``: recorded from the 15-d.o.f. model; any failure propagates with its reason.
+    """
     duration = problem.duration_s if duration_s is None else duration_s
     if problem.preview_source == "truck":
-        try:
-            sim = importlib.import_module("ride_opt.analysis.simulate")
-            record = getattr(sim, "record_seat_mount_acceleration")
-        except (ImportError, AttributeError):
-            record = None
-        source = "synthetic (ride_opt.analysis.simulate.record_seat_mount_acceleration not available)"
-        if record is not None:
-            try:
-                w = np.asarray(record(problem.road, problem.speed_mph, duration, problem.seed, problem.dt),
-                               dtype=float).ravel()
-                return w, "truck"
-            except Exception as exc:  # noqa: BLE001 - the truck model is another module's; say so, go on
-                source = f"synthetic (truck recording failed: {type(exc).__name__}: {exc})"
-    else:
-        source = "synthetic"
+        from ride_opt.analysis.simulate import record_seat_mount_acceleration
+
+        w = record_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed, problem.dt)
+        return np.asarray(w, dtype=float).ravel(), "truck"
     return synthetic_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed,
-                                             problem.dt), source
+                                             problem.dt), "synthetic"
 
 
 # ---------------------------------------------------------------------------
 # Metrics
 # ---------------------------------------------------------------------------
 
-def _wk_digital(fs):
-    try:
-        comfort = importlib.import_module("ride_opt.comfort")
-        b, a = comfort.digital_weighting("Wk", fs)
-        return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
-    except Exception:  # noqa: BLE001 - comfort absent or with another signature
-        from ride_opt.control.mpc.seat_step import wk_state_space
-        A, B, C, D = wk_state_space(band_limit=False)
-        num, den = scipy.signal.ss2tf(A, B, C, D)
-        b, a = scipy.signal.bilinear(num.ravel(), den, fs)
-        return b, a, "private Wk (bilinear, no 100 Hz band limit)"
+WEIGHTING_SOURCE = "ride_opt.comfort.digital_weighting_sos (Wk)"
 
 
 def weighted_rms(accel, dt):
     """RMS of the ``W_k``-weighted acceleration (m/s^2) and the weighting source name."""
-    b, a, source = _wk_digital(1.0 / dt)
-    y = scipy.signal.lfilter(b, a, np.asarray(accel, dtype=float))
-    return float(np.sqrt(np.mean(y**2))), source
+    from ride_opt.comfort import digital_weighting_sos
+
+    y = scipy.signal.sosfilt(digital_weighting_sos("Wk", 1.0 / dt), np.asarray(accel, dtype=float))
+    return float(np.sqrt(np.mean(y**2))), WEIGHTING_SOURCE
 
 
 # ---------------------------------------------------------------------------

@@ -45,7 +45,8 @@ def main(argv=None):
         return 0
     try:
         return int(args.func(args) or 0)
-    except (RideOptError, ValueError, FileNotFoundError) as exc:
+    except (RideOptError, FileNotFoundError) as exc:
+        # bad input only (ride_opt.errors; input files): any other exception is a bug and shows as one
         print(f"ride-opt {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # pragma: no cover

@@ -6,6 +6,12 @@ from it, and, for preview controllers, a preview of the seat-mount (base)
 acceleration.  It returns the damping coefficient ``c`` of eq. 5.13, which the
 simulator clips to ``[c_min, c_max]`` (eq. 5.17-5.19) in any case.
 
+A command that is not a finite number (NaN, +inf, -inf) is not a damping: the
+simulators do not clip it but apply the *safe law* (:func:`safe_law_damping`, the
+same rule as the MPC controllers' last resort: ``c_max`` when the stroke is within
+80 % of the stroke bound, otherwise ``c_passive``) and count the step
+(:class:`CommandGuard`, diagnostics key ``nonfinite_commands``).
+
 Sign conventions are those of :mod:`ride_opt.models.seat`: ``stroke = z_s - z_base``,
 damper force on the seated mass ``-c * stroke_rate``; with ``c >= 0`` the damper can
 never do positive work (the dissipativity constraints of eq. E.11).
@@ -41,11 +47,56 @@ class DamperLimits:
             raise ParameterError("c_min", self.c_min, f"<= c_max = {self.c_max}")
 
     def clip(self, c):
-        """Clip a demanded damping to ``[c_min, c_max]`` (eq. 5.17); NaN maps to ``c_max``."""
+        """Clip a demanded damping to ``[c_min, c_max]`` (eq. 5.17).
+
+        A non-finite command (NaN, +inf, -inf) is returned as NaN, never mapped to a
+        bound: the simulators' :class:`CommandGuard` counts it and applies the safe law.
+        """
         c = float(c)
         if not np.isfinite(c):
-            return self.c_max
+            return float("nan")
         return min(max(c, self.c_min), self.c_max)
+
+
+#: safe law: c_max once |stroke| reaches this fraction of the stroke bound
+SAFE_FRACTION = 0.8
+
+
+def safe_law_damping(limits, stroke, z_lim):
+    """The documented safe law: ``c_max`` if ``|stroke| >= 0.8 z_lim`` (stop the motion), else ``c_passive``."""
+    return limits.c_max if abs(float(stroke)) >= SAFE_FRACTION * z_lim else limits.c_passive
+
+
+class CommandGuard:
+    """Turn a controller's command into the applied damping, counting non-finite commands.
+
+    A finite command is clipped to the limits (eq. 5.17).  A NaN or infinite one
+    (or one the controller's own clipping returned as NaN) gets the safe law
+    (:func:`safe_law_damping`) with the controller's stroke bound ``z_lim`` if it has
+    one, else ``z_lim_default`` (the bump stops' free travel in the simulators).
+
+    Parameters
+    ----------
+    controller : SeatController
+    z_lim_default : float
+        Stroke bound for the safe law of controllers without ``z_lim``, m.
+    """
+
+    def __init__(self, controller, z_lim_default):
+        self.limits = controller.limits
+        self.z_lim = float(getattr(controller, "z_lim", None) or z_lim_default)
+        self.nonfinite = 0
+
+    def __call__(self, c_cmd, stroke):
+        c = self.limits.clip(c_cmd)
+        if np.isfinite(c):
+            return c
+        self.nonfinite += 1
+        return safe_law_damping(self.limits, stroke, self.z_lim)
+
+    def diagnostics(self):
+        """``{"nonfinite_commands": n}``: steps whose command was NaN/inf and got the safe law."""
+        return {"nonfinite_commands": self.nonfinite}
 
 
 @dataclass(frozen=True)

@@ -160,6 +160,12 @@ class OptimisationResult:
     n_evaluations, n_gradients : int
         Objective evaluations (value / value+gradient) over all starts.
     wall_s : float
+    status : str
+        ``"converged"`` when at least one start ended with IPOPT success at a feasible
+        point (``z`` is the best of those); ``"no_start_converged"`` otherwise: ``z`` is
+        then only the best *failed* start, not an optimum.
+    n_converged : int
+        Starts that ended with IPOPT success at a feasible point (of ``len(starts)``).
     """
 
     z: np.ndarray
@@ -170,9 +176,32 @@ class OptimisationResult:
     n_gradients: int = 0
     wall_s: float = 0.0
     solver: dict = field(default_factory=dict)
+    status: str = "converged"
+    n_converged: int = 0
+
+    @property
+    def converged(self):
+        """Whether ``z`` comes from a start IPOPT solved (see :attr:`status`)."""
+        return self.status == "converged"
+
+    def status_text(self):
+        """``"converged (k of n starts)"`` or ``"NO START CONVERGED (0 of n; best failed start shown)"``."""
+        n = len(self.starts)
+        if self.converged:
+            return f"converged ({self.n_converged} of {n} starts)"
+        return f"NO START CONVERGED (0 of {n}; best failed start shown: {self.starts_status()})"
+
+    def starts_status(self):
+        """IPOPT return statuses of the starts, counted: ``{"Solve_Succeeded": 2, ...}``."""
+        out = {}
+        for s in self.starts:
+            out[s.status] = out.get(s.status, 0) + 1
+        return out
 
     def to_dict(self):
         return {"z": dict(zip(self.space.names, self.z.tolist())), "total_g": self.total_g,
+                "status": self.status, "n_converged": self.n_converged, "n_starts": len(self.starts),
+                "start_statuses": self.starts_status(),
                 "starts": [s.to_dict() for s in self.starts], "n_evaluations": self.n_evaluations,
                 "n_gradients": self.n_gradients, "wall_s": self.wall_s, "solver": self.solver,
                 "space": self.space.to_dict()}
@@ -203,6 +232,8 @@ def minimise(space, objective, starts, extra_objective=None, extra_constraints=(
     Returns
     -------
     OptimisationResult
+        ``status`` says whether any start converged; when none did, ``z`` is the best
+        failed start and must not be reported as an optimum without that flag.
     """
     t0 = time.perf_counter()
     n0, g0 = objective.n_evaluations, objective.n_gradients
@@ -239,11 +270,12 @@ def minimise(space, objective, starts, extra_objective=None, extra_constraints=(
         val = objective.evaluate(space.p(zopt)).total_g
         results.append(StartResult(z_init, zopt, float(val), st.get("return_status", "?"), bool(st.get("success", False)),
                                    int(st.get("iter_count", -1)), time.perf_counter() - ts))
-    ok = [r for r in results if r.success and space.feasible(r.z, 1e-6)] or results
-    best = min(ok, key=lambda r: r.total_g)
+    ok = [r for r in results if r.success and space.feasible(r.z, 1e-6)]
+    best = min(ok or results, key=lambda r: r.total_g)
     return OptimisationResult(best.z.copy(), best.total_g, results, space, objective.n_evaluations - n0,
                               objective.n_gradients - g0, time.perf_counter() - t0,
-                              {"name": "ipopt", "options": {k: v for k, v in opts.items()}})
+                              {"name": "ipopt", "options": {k: v for k, v in opts.items()}},
+                              status="converged" if ok else "no_start_converged", n_converged=len(ok))
 
 
 @dataclass

@@ -34,6 +34,17 @@ def ref_pp(value_pct, thesis_pct, tolerance_pp=None):
     return out
 
 
+def seed_accounting(runs):
+    """How many of a group's runs (seeds) succeeded: ``{"seeds_requested", "seeds_ok", "seeds_failed", "failed"}``.
+
+    ``failed`` lists ``{"seed", "error"}`` of every failed run, so an average over the
+    successful seeds always says how many it left out and why.
+    """
+    failed = [{"seed": r["spec"].get("seed"), "error": r.get("error")} for r in runs if r.get("status") != "ok"]
+    return {"seeds_requested": len(runs), "seeds_ok": len(runs) - len(failed), "seeds_failed": len(failed),
+            "failed": failed}
+
+
 def improvement_pct(baseline, value):
     """Ride improvement in % (positive = better), as the thesis' tables."""
     return 100.0 * (1.0 - value / baseline)

@@ -5,7 +5,9 @@ Stages (each a key of results.json): ``modes`` (Table 4.1), ``static_loads`` (Ta
 ``rls`` (Table 5.2), ``controllers`` (Tables 5.4, 5.5, FSO1/FSO2), ``mpc`` (the MPC
 benchmark suite), ``timing`` and ``meta`` (parameters, seeds, versions, wall times).
 Every reproduced number is ``{"value", "thesis", "diff_pct", "unit"}``.  A stage that
-fails is recorded with its error and the run goes on.
+fails is recorded with its error and the run goes on; every failure -- a stage, a part
+of one, or seeds of a group (``seeds_failed``) -- is listed in ``meta.failures``
+(:func:`collect_failures`), and ``ride-opt reproduce`` then exits non-zero naming them.
 """
 
 import json
@@ -150,10 +152,43 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
                        "seeds": "road seeds 0..n-1 per configuration (see settings)",
                        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     results = _jsonable(results)
+    results["meta"]["failures"] = collect_failures(results)
     with open(os.path.join(out_dir, "results.json"), "w") as fh:
-        json.dump(results, fh, indent=1)
+        json.dump(results, fh, indent=1, allow_nan=False)
     write_report(results, out_dir)
     return results
+
+
+def collect_failures(results):
+    """Every failure recorded in ``results``: ``[{"where": "controllers.by_road.gravel.nmpc", "what": ...}]``.
+
+    A dict with ``status == "failed"`` (a stage or part of one that raised) and a group
+    with ``seeds_failed > 0`` (an average that left seeds out) each count.
+    """
+    out = []
+
+    def walk(obj, path):
+        if isinstance(obj, dict):
+            if obj.get("status") == "failed":
+                out.append({"where": path, "what": str(obj.get("error") or "; ".join(map(str, obj.get("errors") or []))
+                                                       or "failed")})
+                return
+            if isinstance(obj.get("seeds_failed"), int) and obj["seeds_failed"] > 0:
+                first = (obj.get("failed") or [{}])[0]
+                out.append({"where": path, "what": f"{obj['seeds_failed']} of {obj.get('seeds_requested')} seeds "
+                                                   f"failed (seed {first.get('seed')}: {first.get('error')})"})
+            if isinstance(obj.get("n_failed"), int) and obj["n_failed"] > 0:   # sweep-ensemble groups
+                out.append({"where": path, "what": f"{obj['n_failed']} of {obj['n_failed'] + obj.get('n', 0)} "
+                                                   f"points failed ({(obj.get('errors') or ['?'])[0]})"})
+            for k, v in obj.items():
+                if k != "meta":
+                    walk(v, f"{path}.{k}" if path else str(k))
+        elif isinstance(obj, list):
+            for k, v in enumerate(obj):
+                walk(v, f"{path}[{k}]")
+
+    walk(results, "")
+    return out
 
 
 def _timing(results):

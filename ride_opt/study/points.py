@@ -18,7 +18,8 @@ def run_point(spec):
     -------
     dict
         The spec, ``metrics`` (without histories unless ``keep_spectra``), ``wall_s``,
-        controller ``diagnostics`` (solve-time summary), ``status`` and ``error``.
+        controller ``diagnostics`` (every counter -- fallbacks, failures, safe-law steps,
+        non-finite commands, solver statuses -- and the solve-time summary), ``status`` and ``error``.
     """
     from ride_opt.params import load_truck
     from ride_opt.control.registry import controller_for_truck
@@ -42,10 +43,12 @@ def run_point(spec):
         if not spec.get("keep_spectra"):
             metrics.pop("third_octave", None)
         diag = sim.controller.get("diagnostics", {}) or {}
-        keep = ("solve_ms", "median_ms", "p99_ms", "fallbacks", "failures", "iterations_mean", "solves",
-                "safe_law", "infeasible", "max_iter", "mean_lambda")
+        from ride_opt.control.diagnostics import counters
+
+        timing = {k: v for k, v in diag.items()
+                  if (k.startswith("solve_") or k in ("iterations_mean", "mean_lambda")) and not isinstance(v, dict)}
         out.update(metrics=metrics, wall_s=sim.wall_s, status="ok", error=None,
-                   diagnostics={k: v for k, v in diag.items() if k in keep or k.startswith("solve")})
+                   diagnostics={**timing, **counters(diag)})
     except Exception as exc:  # a failed point is recorded, never fatal for a study
         out.update(metrics=None, wall_s=time.perf_counter() - t0, status="failed",
                    error=f"{type(exc).__name__}: {exc}", diagnostics={})

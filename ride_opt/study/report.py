@@ -78,12 +78,16 @@ def write_report(results, out_dir):
             lines += [f"- **{key}**: {text}", ""]
     else:
         lines += ["None.", ""]
-    failed = [k for k, v in results.items() if isinstance(v, dict) and v.get("status") == "failed"]
-    if failed:
-        lines += ["## Stages that failed", ""]
-        for k in failed:
-            lines += [f"- `{k}`: {results[k].get('error')}"]
-        lines += [""]
+    failures = meta.get("failures")
+    if failures is None:   # results written before failures were collected
+        failures = [{"where": k, "what": v.get("error")} for k, v in results.items()
+                    if isinstance(v, dict) and v.get("status") == "failed"]
+    lines += ["## Failures (stages, parts of stages, seeds)", ""]
+    if failures:
+        lines += [f"- `{f['where']}`: {str(f['what']).splitlines()[0]}" for f in failures]
+        lines += ["", f"{len(failures)} failure(s): `ride-opt reproduce` exits with status 1.", ""]
+    else:
+        lines += ["None: every stage ran and every seed of every group succeeded.", ""]
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as fh:
         fh.write("\n".join(lines))
@@ -362,7 +366,9 @@ def update_readme(results_path, readme_path):
     text = open(readme_path).read()
     start, end = "<!-- results:start -->", "<!-- results:end -->"
     if start not in text or end not in text:
-        raise ValueError(f"{readme_path} has no {start} ... {end} block")
+        from ride_opt.errors import ProblemFileError
+
+        raise ProblemFileError(f"{readme_path} has no {start} ... {end} block")
     meta = results.get("meta") or {}
     head = (f"Generated from `{results_path}` ({'quick' if meta.get('quick') else 'full'} run, "
             f"{(results.get('timing') or {}).get('total_wall_s', 0):.0f} s) by "

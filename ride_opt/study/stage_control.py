@@ -11,7 +11,8 @@ from ride_opt.control.rls import estimate_seat
 from ride_opt.units import mph
 from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp
+from ride_opt.control import diagnostics
+from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp, seed_accounting
 from ride_opt.study.points import run_point
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
@@ -65,10 +66,12 @@ def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0):
 
 
 def _summary(runs, name, road):
-    rs = [r for r in runs if r["spec"]["controller"] == name and r["spec"]["road"] == road and r["status"] == "ok"]
+    """Seed statistics of one controller on one road, with the seed accounting and every seed's diagnostics."""
+    group = [r for r in runs if r["spec"]["controller"] == name and r["spec"]["road"] == road]
+    acct = seed_accounting(group)
+    rs = [r for r in group if r["status"] == "ok"]
     if not rs:
-        failed = [r["error"] for r in runs if r["spec"]["controller"] == name and r["spec"]["road"] == road]
-        return {"status": "failed", "errors": failed[:3]}
+        return {"status": "failed", "errors": [f["error"] for f in acct["failed"]][:3], **acct}
     pick = lambda k, s=None: [r["metrics"][k][s] if s else r["metrics"][k] for r in rs]  # noqa: E731
     out = {"seeds": [r["spec"]["seed"] for r in rs],
            "vertical_g": mean_ci(pick("weighted_rms_g", "vertical")),
@@ -77,10 +80,9 @@ def _summary(runs, name, road):
            "max_stroke_m": mean_ci(pick("max_seat_stroke_m")),
            "bump_stop_contacts": {"per_seed": pick("bump_stop_contacts"), "mean": float(np.mean(pick("bump_stop_contacts")))},
            "wall_s_per_run": float(np.median([r["wall_s"] for r in rs])),
-           "duration_s": rs[0]["spec"]["duration_s"]}
-    diag = [r["diagnostics"] for r in rs if r.get("diagnostics")]
-    if diag:
-        out["diagnostics"] = diag[0]
+           "duration_s": rs[0]["spec"]["duration_s"], **acct}
+    out["diagnostics"] = diagnostics.combine(r.get("diagnostics") or {} for r in rs)
+    out["diagnostics_per_seed"] = [dict(r.get("diagnostics") or {}, seed=r["spec"]["seed"]) for r in rs]
     return out
 
 
@@ -183,13 +185,20 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
     for label in BUMP_STOPS:
         rows = {}
         for n in names:
-            rs = [r for r in runs if r["spec"]["label"] == label and r["spec"]["controller"] == n and r["status"] == "ok"]
-            rows[n] = {"vertical_g": float(np.mean([r["metrics"]["weighted_rms_g"]["vertical"] for r in rs])),
+            group = [r for r in runs if r["spec"]["label"] == label and r["spec"]["controller"] == n]
+            rs = [r for r in group if r["status"] == "ok"]
+            if not rs:
+                rows[n] = {"status": "failed", **seed_accounting(group)}
+                continue
+            rows[n] = {**seed_accounting(group),
+                       "diagnostics": diagnostics.combine(r.get("diagnostics") or {} for r in rs),
+                       "vertical_g": float(np.mean([r["metrics"]["weighted_rms_g"]["vertical"] for r in rs])),
                        "total_g": float(np.mean([r["metrics"]["weighted_rms_g"]["total"] for r in rs])),
                        "contacts_per_run": float(np.mean([r["metrics"]["bump_stop_contacts"] for r in rs]))}
-        p = rows["passive"]["vertical_g"]
+        p = rows["passive"].get("vertical_g")
         for n in names[1:]:
-            rows[n]["vertical_improvement_pct"] = improvement_pct(p, rows[n]["vertical_g"])
+            if p is not None and "vertical_g" in rows[n]:
+                rows[n]["vertical_improvement_pct"] = improvement_pct(p, rows[n]["vertical_g"])
         out[label] = {"bump_stop": BUMP_STOPS[label], "controllers": rows}
     return {"road": "gravel 40 mph", "seeds": seeds, "duration_s": duration_s, "curves": out}
 

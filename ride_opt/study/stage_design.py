@@ -19,12 +19,10 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
     """
     from ride_opt.params import load_truck
 
-    try:
-        from ride_opt.design import damping, frame, mounts
-        from ride_opt.design import plots as dp
-        from ride_opt.design.table43 import table_4_3
-    except ImportError as exc:  # the design package is optional for the other stages
-        return {"status": "unavailable", "error": f"{type(exc).__name__}: {exc}"}, {}
+    from ride_opt.design import damping, frame, mounts
+    from ride_opt.design import plots as dp
+    from ride_opt.design.table43 import table_4_3
+
     grid = 21 if quick else 41
     out = {"figures": []}
     rear = mounts.optimize_mounts(cab="rear", truck=load_truck(truck_file), grid=grid)

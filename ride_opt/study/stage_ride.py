@@ -9,7 +9,7 @@ from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import mean_ci, parallel_map, ref
+from ride_opt.study.common import mean_ci, parallel_map, ref, seed_accounting
 from ride_opt.study.points import run_point
 from ride_opt.analysis.validation_bump import bump_run
 
@@ -36,7 +36,11 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
     runs = parallel_map(run_point, specs, workers, progress, "baseline runs")
     for road, speed in ROADS:
         t = reference.TABLE_4_2[road]
-        rs = [r for r in runs if r["spec"]["road"] == road and r["status"] == "ok"]
+        group = [r for r in runs if r["spec"]["road"] == road]
+        acct = seed_accounting(group)
+        rs = [r for r in group if r["status"] == "ok"]
+        if not rs:
+            raise RuntimeError(f"every baseline run on {road} failed: {acct['failed'][0]['error']}")
         get = lambda key, sub=None: [r["metrics"][key][sub] if sub else r["metrics"][key] for r in rs]  # noqa: E731
         v, lo, tot = mean_ci(get("weighted_rms_g", "vertical")), mean_ci(get("weighted_rms_g", "longitudinal")), \
             mean_ci(get("weighted_rms_g", "total"))
@@ -46,7 +50,7 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
 
         cls = comfort_class(tot["mean"] * G).label
         out["time_domain"][road] = {
-            "speed_mph": speed, "seeds": len(rs), "duration_s": duration_s,
+            "speed_mph": speed, "seeds": len(rs), "duration_s": duration_s, **acct,
             "vertical_g": dict(ref(v["mean"], t["vertical_g"], "g", 30.0), spread=v),
             "longitudinal_g": dict(ref(lo["mean"], t["longitudinal_g"], "g", 30.0), spread=lo),
             "total_g": dict(ref(tot["mean"], t["total_g"], "g", 20.0), spread=tot),
@@ -55,7 +59,7 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
                                    "thesis": "8 in 30 s (gravel, thesis' own rougher road generator)" if road == "gravel" else 0},
             "comfort_class": {"value": cls, "thesis": t["comfort_class"], "match": cls == t["comfort_class"]},
         }
-    # sensitivity of the fore-aft share to the seat height above the cab CG (DESIGN.md)
+    # sensitivity of the fore-aft share to the seat height ds above the cab CG (eq. 3.18 channels; ds not in Table A.1)
     out["seat_height_sensitivity"] = [
         {"ds_m": ds, **{k: v for k, v in ride_frequency_domain(truck.replace(ds=ds), "smooth_highway", mph(60))
                         .weighted_rms_g.items()}} for ds in (0.8, 1.0, 1.2, 1.4)]

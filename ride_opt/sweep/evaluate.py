@@ -14,6 +14,7 @@ import socket
 import time
 import traceback
 
+from ride_opt.control.diagnostics import counters
 from ride_opt.sweep.spec import PointSpec, is_predictive
 from ride_opt.units import MPH
 
@@ -38,7 +39,8 @@ def _metrics_time(truck, point):
             "weighted_rms_total_g": w["total"], "max_seat_stroke_m": m["max_seat_stroke_m"],
             "rms_seat_stroke_m": m["rms_seat_stroke_m"], "bump_stop_contacts": m["bump_stop_contacts"],
             "vdv_vertical_m_s1_75": m["vdv_vertical_m_s1_75"], "mtvv_vertical_m_s2": m["mtvv_vertical_m_s2"],
-            "comfort_class": m["comfort_class"]}
+            "comfort_class": m["comfort_class"],
+            "_diagnostics": sim.controller.get("diagnostics") or {}}
 
 
 def _metrics_frequency(truck, point):
@@ -66,6 +68,8 @@ def evaluate_point(point):
     -------
     dict
         The point's axes, the requested metrics (None where the point failed),
+        ``diagnostics`` (the controller's counters: fallbacks, failures, safe-law steps,
+        non-finite commands, solver statuses; :func:`ride_opt.control.diagnostics.counters`),
         ``wall_s``, ``cpu_s`` (CPU time of the worker; ``cpu_s < wall_s`` shows a
         machine shared with other work), ``status`` ("ok" or "failed"), ``error`` (one line, or None),
         ``traceback`` (failed points), ``worker`` (host:pid) and ``version``.
@@ -83,9 +87,11 @@ def evaluate_point(point):
             truck = truck.replace(**p.overrides)
         values = _metrics_time(truck, p) if p.method == "time" else _metrics_frequency(truck, p)
         row.update({m: _plain(values.get(m)) for m in p.metrics})
+        row["diagnostics"] = counters(values.get("_diagnostics"))
         row.update(status="ok", error=None, traceback=None)
     except Exception as exc:  # noqa: BLE001 -- a failed point is data, not a crash
         row.update({m: None for m in p.metrics})
+        row["diagnostics"] = {}
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0][:500],
                    traceback=traceback.format_exc(limit=8))
     row["wall_s"] = time.perf_counter() - t0

@@ -27,11 +27,12 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from ride_opt.control.diagnostics import PROBLEM_KEYS, combine, problem_text
 from ride_opt.sweep.spec import GROUP_KEYS, METRICS
 
 AXIS_COLUMNS = ("index", "key", "method", "road", "speed_mph", "seed", "controller", "horizon", "truck", "design",
                 "overrides", "duration_s", "dt")
-TRAILING_COLUMNS = ("wall_s", "cpu_s", "status", "error", "worker", "version")
+TRAILING_COLUMNS = ("diagnostics", "wall_s", "cpu_s", "status", "error", "worker", "version")
 
 
 def _json_default(obj):
@@ -228,6 +229,7 @@ class GroupSummary:
     categorical: dict = field(default_factory=dict)
     vs_baseline: dict = field(default_factory=dict)
     wall_s_mean: object = None
+    diagnostics: dict = field(default_factory=dict)
 
     def label(self, keys=None):
         keys = keys or [k for k in self.group]
@@ -243,7 +245,7 @@ class GroupSummary:
         return {"group": self.group, "n_points": self.n_points, "n_ok": self.n_ok, "n_failed": self.n_failed,
                 "errors": self.errors, "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
                 "categorical": self.categorical, "vs_baseline": {k: v.to_dict() for k, v in self.vs_baseline.items()},
-                "wall_s_mean": self.wall_s_mean}
+                "wall_s_mean": self.wall_s_mean, "diagnostics": self.diagnostics}
 
 
 @dataclass
@@ -274,6 +276,7 @@ class SweepSummary:
         for g in self.groups:
             r = dict(g.group)
             r.update(n_points=g.n_points, n_ok=g.n_ok, n_failed=g.n_failed)
+            r.update({f"diag_{k}": g.diagnostics.get(k, 0) for k in PROBLEM_KEYS})
             for m, s in g.metrics.items():
                 r[f"{m}_mean"] = s.mean
                 r[f"{m}_std"] = s.std
@@ -308,6 +311,8 @@ class SweepSummary:
                     txt += f" ({c.pct_mean:+.1f}%)"
                 cells.append(f"{txt:>28s}")
             fail = f"  [{g.n_failed} failed: {g.errors[0]}]" if g.n_failed else ""
+            probs = problem_text(g.diagnostics)
+            fail += f"  [controller: {probs} over {g.n_ok} runs]" if probs else ""
             lines.append(lab.ljust(w0) + f"{g.n_ok:4d}  " + "".join(cells) + fail)
         return "\n".join(lines)
 
@@ -349,7 +354,8 @@ def summarize(rows, metrics, group_by, baseline="passive"):
         errors = sorted({r.get("error") or "unknown error" for r in failed})
         g = GroupSummary(group=dict(zip(group_by, gkey)), n_points=len(grows), n_ok=len(ok), n_failed=len(failed),
                          errors=errors,
-                         wall_s_mean=float(np.mean([r["wall_s"] for r in ok])) if ok else None)
+                         wall_s_mean=float(np.mean([r["wall_s"] for r in ok])) if ok else None,
+                         diagnostics=combine(r.get("diagnostics") or {} for r in ok))
         for m in metrics:
             if METRICS[m][2]:
                 g.metrics[m] = t_interval([r.get(m) for r in ok])

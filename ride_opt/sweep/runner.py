@@ -388,6 +388,7 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
         entry["pct_vs_passive"] = {m: c.to_dict() for m, c in g.vs_baseline.items()}
         entry["comfort_class"] = g.categorical.get("comfort_class", {})
         entry["wall_s_mean"] = g.wall_s_mean
+        entry["diagnostics"] = g.diagnostics
         out[name] = entry
         if g.n_ok == 0 and any("not available" in e or "installed controller" in e for e in g.errors):
             unavailable.append(name)

@@ -2,6 +2,7 @@
 
 import argparse
 import json
+import math
 
 from ride_opt.params import DEFAULT_TRUCK, load_truck
 
@@ -27,8 +28,19 @@ def command_parser(subparsers, name, help_text, example, description=None):
 
 
 def print_json(obj):
-    """Print ``obj`` as indented JSON (numpy scalars and arrays converted)."""
-    print(json.dumps(obj, indent=2, default=_json_default))
+    """Print ``obj`` as indented strict JSON (numpy scalars and arrays converted, NaN/inf -> null)."""
+    plain = json.loads(json.dumps(obj, default=_json_default))
+    print(json.dumps(_finite_or_none(plain), indent=2, allow_nan=False))
+
+
+def _finite_or_none(obj):
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_finite_or_none(v) for v in obj]
+    return obj
 
 
 def _json_default(obj):

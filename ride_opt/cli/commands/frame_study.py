@@ -4,6 +4,7 @@ import numpy as np
 
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
 from ride_opt.params import load_truck
+from ride_opt.errors import ParameterError
 
 
 def register(subparsers):
@@ -27,9 +28,9 @@ def run(args):
     from ride_opt.design.frame import frame_study
 
     if not (0 < args.fmin < args.fmax):
-        raise ValueError(f"--fmin/--fmax = {args.fmin}/{args.fmax} are invalid: expected 0 < fmin < fmax (Hz)")
+        raise ParameterError("--fmin/--fmax", f"{args.fmin}/{args.fmax}", "0 < fmin < fmax (Hz)")
     if args.n < 2:
-        raise ValueError(f"--n = {args.n} is invalid: expected an integer >= 2")
+        raise ParameterError("--n", args.n, "an integer >= 2")
     study = frame_study(load_truck(args.truck), np.linspace(args.fmin, args.fmax, args.n))
     plots = []
     if args.plots:

@@ -2,6 +2,7 @@
 
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 from ride_opt.params import load_truck
+from ride_opt.errors import ParameterError
 
 
 def register(subparsers):
@@ -34,15 +35,15 @@ def run(args):
 
         prob = load_design_problem(args.problem)
         if prob.study != "damping":
-            raise ValueError(f"--problem {args.problem}: study = {prob.study!r}, expected 'damping'")
+            raise ParameterError(f"--problem {args.problem}: study", prob.study, "'damping'")
         study = run_design_problem(prob)
     else:
         method = args.method or ("time" if args.road == "gravel" else "frequency")
         n = args.grid if args.grid is not None else (9 if method == "time" else 21)
         if n < 2:
-            raise ValueError(f"--grid = {n} is invalid: expected an integer >= 2")
-        if args.duration <= 5:
-            raise ValueError(f"--duration = {args.duration} is invalid: expected more than 5 s")
+            raise ParameterError("--grid", n, "an integer >= 2")
+        if not args.duration > 5:  # also NaN
+            raise ParameterError("--duration", args.duration, "more than 5 s")
         study = damping_study(load_truck(args.truck), args.road, method, n, seeds=tuple(args.seeds),
                               duration_s=args.duration)
     plots = []

@@ -5,6 +5,7 @@ import time
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 from ride_opt.params import load_truck
 from ride_opt.excitation.psd import road_names
+from ride_opt.errors import ParameterError
 
 
 def register(subparsers):
@@ -38,15 +39,15 @@ def run(args):
 
         prob = load_design_problem(args.problem)
         if prob.study != "mounts":
-            raise ValueError(f"--problem {args.problem}: study = {prob.study!r}, expected 'mounts'")
+            raise ParameterError(f"--problem {args.problem}: study", prob.study, "'mounts'")
         if args.grid:
             prob.settings["grid"] = args.grid
         study = run_design_problem(prob)
     else:
         if args.grid < 0 or args.grid == 1:
-            raise ValueError(f"--grid = {args.grid} is invalid: expected 0 (no map) or an integer >= 2")
+            raise ParameterError("--grid", args.grid, "0 (no map) or an integer >= 2")
         if args.starts < 1:
-            raise ValueError(f"--starts = {args.starts} is invalid: expected an integer >= 1")
+            raise ParameterError("--starts", args.starts, "an integer >= 1")
         truck = load_truck(args.truck) if args.truck else None
         study = optimize_mounts(args.cab, truck, args.road, grid=args.grid or None, n_starts=args.starts)
     plots = []

@@ -2,8 +2,10 @@
 
 import json
 import os
+import sys
 
 from ride_opt.cli.commands._common import command_parser
+from ride_opt.errors import ParameterError
 
 
 def register(subparsers):
@@ -32,7 +34,7 @@ def run(args):
         stages = [s.strip() for s in args.stages.split(",") if s.strip()]
         bad = [s for s in stages if s not in REPRODUCE_KEYS]
         if bad:
-            raise ValueError(f"--stages: unknown stage {bad[0]!r}; allowed: {', '.join(REPRODUCE_KEYS[:-2])}")
+            raise ParameterError("--stages", bad[0], "a comma-separated subset of " + ", ".join(REPRODUCE_KEYS[:-2]))
     if args.workers is not None:
         positive_int("workers", args.workers)
     from ride_opt.params import load_truck, truck_file
@@ -41,8 +43,13 @@ def run(args):
     results = reproduce(args.out, quick=args.quick, workers=args.workers, stages=stages,
                         truck_file=str(truck_file(args.truck)))
     if args.json:
-        print(json.dumps(results, indent=1))
+        print(json.dumps(results, indent=1, allow_nan=False))
     else:
         print(f"wrote {os.path.join(args.out, 'results.json')}, {os.path.join(args.out, 'report.md')} and "
               f"{len(os.listdir(os.path.join(args.out, 'figures')))} figures")
+    failures = results["meta"]["failures"]
+    if failures:
+        print(f"ride-opt reproduce: {len(failures)} failure(s): "
+              + "; ".join(f"{f['where']}: {f['what'].splitlines()[0][:200]}" for f in failures), file=sys.stderr)
+        return 1
     return 0
