@@ -163,7 +163,33 @@ def _sine_run(ctl, ratio, amplitude=0.04, duration=20.0, settle=10.0):
     run = simulate_seat(ctl, base_acc, DT, x0=(0.0, -amplitude * w))
     ss = t >= settle
     return {"acc_rms": float(np.sqrt(np.mean(run.seat_accel[ss] ** 2))),
-            "stroke_amp": float(np.max(np.abs(run.stroke[ss]))), "run": run}
+            "base_acc_rms": float(np.sqrt(np.mean(base_acc[ss] ** 2))),
+            "stroke_amp": float(np.max(np.abs(run.stroke[ss]))),
+            "stroke_amp_rms": float(np.sqrt(2.0 * np.mean(run.stroke[ss] ** 2))), "run": run}
+
+
+def transmissibility(c, ratio):
+    """Closed-form steady state of the linear seat with a constant damper ``c`` under a sine base motion.
+
+    Returns ``(|a_seat| / |a_base|, |stroke| / |z_base|)`` at ``ratio = w / w_n``:
+    ``sqrt(1 + (2 zeta r)^2) / D`` and ``r^2 / D`` with ``D = sqrt((1 - r^2)^2 + (2 zeta r)^2)``.
+    """
+    zeta = c / (2.0 * math.sqrt(SEAT.k_N_per_m * SEAT.mass_kg))
+    d = math.hypot(1.0 - ratio**2, 2.0 * zeta * ratio)
+    return math.hypot(1.0, 2.0 * zeta * ratio) / d, ratio**2 / d
+
+
+#: simulator vs closed form: the start-up transient has decayed by exp(-zeta w_n 10 s) < 1e-6 at the nominal
+#: damping; what is left is the RK4 step (dt = 5 ms, 40+ steps per period) -- 1 %
+SIM_TOL = 0.01
+
+
+def test_passive_sine_response_matches_the_closed_form(sine_results):
+    for ratio in (1.5, 2.0, 5.0):
+        p = sine_results[("passive", ratio)]
+        ta, tz = transmissibility(SEAT.c_passive, ratio)
+        assert p["acc_rms"] == pytest.approx(ta * p["base_acc_rms"], rel=SIM_TOL)
+        assert p["stroke_amp_rms"] == pytest.approx(tz * 0.04, rel=SIM_TOL)
 
 
 @pytest.fixture(scope="module")
@@ -178,27 +204,36 @@ def sine_results():
 
 
 def test_skyhook_at_five_omega_n_much_lower_acceleration_comparable_stroke(sine_results):
-    # Fig. 5.7 / §5.2: "much smaller" acceleration, "comparable" stroke.
-    # Measured: acc RMS 0.83 vs 4.73 m/s^2 (ratio 0.175), stroke 4.17 vs 3.99 cm (ratio 1.045).
+    # Fig. 5.7 / §5.2: "much smaller" acceleration, "comparable" stroke.  At 5 w_n the absolute seat
+    # velocity is small against the stroke rate, so the skyhook demand c_sky v_abs / v_rel sits near
+    # c_min: the law behaves like the softest damper.  Bounds from the closed forms of the constant
+    # dampers c_min, c_passive, c_max (not from a measured run):
     p, s = sine_results[("passive", 5.0)], sine_results[("skyhook", 5.0)]
-    assert s["acc_rms"] < 0.25 * p["acc_rms"]     # "much smaller": at least a 4x reduction
-    assert 0.9 < s["stroke_amp"] / p["stroke_amp"] < 1.15  # "comparable": within -10/+15 %
+    a_min, z_min = transmissibility(SEAT.c_min, 5.0)
+    a_nom, _ = transmissibility(SEAT.c_passive, 5.0)
+    _, z_max = transmissibility(SEAT.c_max, 5.0)
+    # "much smaller": closer to the c_min damper's acceleration than to the passive one's
+    assert s["acc_rms"] < 0.5 * (a_min + a_nom) * s["base_acc_rms"]
+    # "comparable": inside the stroke range of the damper's own constant settings (c_max ... c_min)
+    assert z_max * 0.04 * (1 - SIM_TOL) <= s["stroke_amp_rms"] <= z_min * 0.04 * (1 + SIM_TOL)
 
 
 def test_skyhook_near_resonance_stroke_exceeds_passive_and_base(sine_results):
-    # Fig. 5.7 / §5.2: at 1.5 w_n the skyhook stroke exceeds the passive one and the base amplitude.
-    # Measured: 5.19 cm vs 3.66 cm passive (ratio 1.42), base amplitude 4 cm.
+    # Fig. 5.7 / §5.2: at 1.5 w_n the skyhook stroke exceeds the passive one and the base amplitude
+    # (the thesis' statements, asserted as stated; the passive stroke itself is checked against its
+    # closed form above)
     p, s = sine_results[("passive", 1.5)], sine_results[("skyhook", 1.5)]
-    assert s["stroke_amp"] > 1.25 * p["stroke_amp"]
-    assert s["stroke_amp"] > 0.04 * 1.1  # more than 10 % above the base amplitude
+    assert s["stroke_amp"] > p["stroke_amp"]
+    assert s["stroke_amp"] > 0.04
 
 
 def test_quadrant_at_two_omega_n_lower_acceleration_somewhat_larger_stroke(sine_results):
-    # Fig. 5.36 / §5.10: lower acceleration, "somewhat greater" stroke.
-    # Measured: acc RMS 0.667 vs 1.92 m/s^2 (ratio 0.35), stroke 4.66 vs 3.88 cm (ratio 1.20).
+    # Fig. 5.36 / §5.10: lower acceleration, "somewhat greater" stroke; "somewhat": not beyond the
+    # stroke of the softest constant damper (c_min, closed form) at this frequency.
     p, q = sine_results[("passive", 2.0)], sine_results[("quadrant", 2.0)]
-    assert q["acc_rms"] < 0.5 * p["acc_rms"]
-    assert 1.05 < q["stroke_amp"] / p["stroke_amp"] < 1.4
+    _, z_min = transmissibility(SEAT.c_min, 2.0)
+    assert q["acc_rms"] < p["acc_rms"]
+    assert p["stroke_amp_rms"] < q["stroke_amp_rms"] <= z_min * 0.04 * (1 + SIM_TOL)
     assert q["run"].bump_stop_contacts == 0
 
 

@@ -45,7 +45,8 @@ def full_study():
 @pytest.mark.parametrize("road,speed", [("smooth_highway", 60.0), ("gravel", 40.0)])
 def test_objective_matches_ride_frequency_domain(base, road, speed):
     # same quantity (continuous weighting), different grids: 800 points 0.2-40 Hz vs 3000 points
-    # 0.08-100 Hz; measured < 0.03 %, the issue asks for 1 %.
+    # 0.08-100 Hz; 1 %: the seat response outside 0.2-40 Hz (W_k below 0.4 Hz and above 12.5 Hz
+    # falls as 1/f) carries well under 1 % of the weighted mean square.
     v = SpectralObjective(road, mph(speed)).evaluate(base)
     ref = ride_frequency_domain(base, road, mph(speed), weighting_method="continuous").weighted_rms_g
     assert v.total_g == pytest.approx(ref["total"], rel=1e-2)
@@ -143,28 +144,59 @@ def test_rear_cab_targets(rear_study, base):
     assert nodes[0] == pytest.approx(1.724, abs=0.01) and nodes[-1] == pytest.approx(-base.j, abs=0.01)
     front = rear_study.optimum["front_mount_m"]
     assert 0.0 <= nodes[0] - front <= 0.3                       # inside the front node by <= 0.3 m (0.19)
-    imp = rear_study.improvement_pct
-    assert imp["total"] < 0 and abs(imp["total"] - (-24.0)) <= 15.0            # measured -9.4 % (met, 14.6 pp)
-    assert imp["longitudinal"] < 0 and abs(imp["longitudinal"] - (-39.0)) <= 20.0  # measured -20.1 % (met, 18.9 pp)
+    chg = rear_study.change_pct
+    # the direction is the thesis' claim (§4.4.1: both channels reduced by the optimal mounts)
+    assert chg["total"] < 0 and chg["longitudinal"] < 0
+
+
+# The smooth-highway objective is exact (frequency domain, no seed scatter): the only tolerance a
+# comparison of a change % with the thesis' printed integer % can claim is its print rounding.
+PRINT_ROUNDING_PP = 0.5
+
+
+@pytest.mark.xfail(strict=True, reason="thesis Fig. 4.22: total -24 %, longitudinal -39 %; ours about -9 % and "
+                   "-20 %: our optimum keeps the front mount near the beaming node like the thesis, but the gain "
+                   "depends on the unpublished cab-mount stiffness split and seat height ds")
+def test_rear_cab_change_matches_thesis(rear_study):
+    chg = rear_study.change_pct
+    assert abs(chg["total"] - (-24.0)) <= PRINT_ROUNDING_PP, chg
+    assert abs(chg["longitudinal"] - (-39.0)) <= PRINT_ROUNDING_PP, chg
 
 
 def test_full_cab_targets(full_study, base, smooth):
-    imp = full_study.improvement_pct
-    assert imp["total"] < 0 and abs(imp["total"] - (-17.0)) <= 15.0            # measured -12.5 %
-    assert imp["longitudinal"] < 0 and abs(imp["longitudinal"] - (-32.0)) <= 15.0  # measured -21.7 %
+    chg = full_study.change_pct
+    assert chg["total"] < 0 and chg["longitudinal"] < 0          # §4.4.2: the optimal mounts reduce both
     b = smooth.evaluate(base)
-    tot = 100 * (full_study.optimum["total_g"] / b.total_g - 1)
-    lon = 100 * (full_study.optimum["longitudinal_g"] / b.longitudinal_g - 1)
-    assert abs(tot - (-31.0)) <= 10.0                                          # measured -26.7 %
-    assert abs(lon - (-48.0)) <= 10.0                                          # measured -45.0 %
+    assert full_study.optimum["total_g"] < b.total_g and full_study.optimum["longitudinal_g"] < b.longitudinal_g
     o = full_study.optimum_truck
     assert o.k_cf > 0 and o.k_cr > 0 and o.c_cf > 0 and o.c_cr > 0
 
 
+@pytest.mark.xfail(strict=True, reason="thesis §4.4.2: -17 % / -32 % against the nominal full cab and -31 % / "
+                   "-48 % against the baseline; ours about -12 % / -22 % and -27 % / -45 %: the full-cab "
+                   "suspension's rates and dampers are partly unpublished (calibrated)")
+def test_full_cab_change_matches_thesis(full_study, base, smooth):
+    chg = full_study.change_pct
+    b = smooth.evaluate(base)
+    tot = 100 * (full_study.optimum["total_g"] / b.total_g - 1)
+    lon = 100 * (full_study.optimum["longitudinal_g"] / b.longitudinal_g - 1)
+    assert abs(chg["total"] - (-17.0)) <= PRINT_ROUNDING_PP, chg
+    assert abs(chg["longitudinal"] - (-32.0)) <= PRINT_ROUNDING_PP, chg
+    assert abs(tot - (-31.0)) <= PRINT_ROUNDING_PP, tot
+    assert abs(lon - (-48.0)) <= PRINT_ROUNDING_PP, lon
+
+
+def test_full_cab_against_baseline_fig_4_18_direction(base, full, smooth):
+    b, f = smooth.evaluate(base), smooth.evaluate(full)
+    assert f.total_g < b.total_g and f.longitudinal_g < b.longitudinal_g   # Fig. 4.18: the full cab rides better
+
+
+@pytest.mark.xfail(strict=True, reason="Fig. 4.18: full cab -18 % total, -26 % longitudinal against the baseline; "
+                   "ours about -16 % and -30 %: the full-cab rates/dampers are partly calibrated, not published")
 def test_full_cab_against_baseline_fig_4_18(base, full, smooth):
     b, f = smooth.evaluate(base), smooth.evaluate(full)
-    assert abs(100 * (f.total_g / b.total_g - 1) - (-18.0)) <= 10.0             # measured -16.2 %
-    assert abs(100 * (f.longitudinal_g / b.longitudinal_g - 1) - (-26.0)) <= 10.0  # measured -29.8 %
+    assert abs(100 * (f.total_g / b.total_g - 1) - (-18.0)) <= PRINT_ROUNDING_PP
+    assert abs(100 * (f.longitudinal_g / b.longitudinal_g - 1) - (-26.0)) <= PRINT_ROUNDING_PP
 
 
 def test_damping_frequency_optimum_matches_grid():
@@ -181,11 +213,25 @@ def test_frame_plates_for_10_5_hz(base):
     from ride_opt.design.frame import frame_variant
 
     tr, info = frame_variant(base, "plates", 10.5)
-    assert info["added_mass_kg"] == pytest.approx(605, abs=10)                  # §4.2: ~625 kg
+    # §4.2: "~625 kg ... an additional 16 % mass" of the 3783 kg frame; the printed 16 % (two digits)
+    # allows 15.5-16.5 % of 3783 kg = 586-624 kg
+    assert 0.155 * 3783.0 <= info["added_mass_kg"] <= 0.165 * 3783.0
     assert info["frame_frequency_hz"] == pytest.approx(10.5, rel=1e-4)  # eq. 4.3 vs the section model
     s = SpectralObjective("smooth_highway")
-    imp = 100 * (1 - s.evaluate(tr).total_g / s.evaluate(base).total_g)
-    assert 0 < imp and abs(imp - 14.0) <= 10.0                                  # measured 4.6 %
+    chg = 100 * (s.evaluate(tr).total_g / s.evaluate(base).total_g - 1)
+    assert chg < 0                                                    # Table 4.3: the stiffer frame rides better
+
+
+@pytest.mark.xfail(strict=True, reason="Table 4.3 smooth highway: the 10.5 Hz frame gives -14 % (0.045 vs 0.052 g); "
+                   "ours about -5 %: in our model the 5-10 Hz band carries less of the seat response, so moving "
+                   "the beaming mode out of it gains less")
+def test_frame_plates_change_matches_table_4_3(base):
+    from ride_opt.design.frame import frame_variant
+
+    tr, _ = frame_variant(base, "plates", 10.5)
+    s = SpectralObjective("smooth_highway")
+    chg = 100 * (s.evaluate(tr).total_g / s.evaluate(base).total_g - 1)
+    assert abs(chg - (-14.0)) <= PRINT_ROUNDING_PP, chg
 
 
 # ------------------------------------------------------------------ problem files
@@ -233,10 +279,15 @@ def test_cli_optimize_mounts_json(capsys):
 
     assert main(["optimize-mounts", "--cab", "rear", "--starts", "1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert {"baseline", "optimum", "improvement_pct", "beaming_nodes_m", "wall_s"} <= set(out)
+    assert {"baseline", "optimum", "change_pct", "change_sign", "optimisation_status", "beaming_nodes_m",
+            "wall_s"} <= set(out)
     for k in ("baseline", "optimum"):
         assert set(out[k]) >= {"front_mount_m", "rear_mount_m", "total_g", "longitudinal_g"}
-    assert set(out["improvement_pct"]) >= {"total", "longitudinal"}
+    assert set(out["change_pct"]) >= {"total", "longitudinal"}
+    # one sign convention: change % = 100 (optimum - baseline) / baseline, from the printed g values
+    b, o = out["baseline"]["total_g"], out["optimum"]["total_g"]
+    assert out["change_pct"]["total"] == pytest.approx(100 * (o - b) / b, rel=1e-9)
+    assert out["optimisation_status"] == "converged"
     assert out["baseline"]["front_mount_m"] == pytest.approx(1.825)
     assert out["baseline"]["rear_mount_m"] == pytest.approx(-0.725)
 

@@ -8,7 +8,7 @@ documented miss, the test asserts the measured band instead and says so.
 import numpy as np
 import pytest
 
-from ride_opt.study.common import improvement_pct, parallel_map
+from ride_opt.study.common import change_pct, parallel_map
 from ride_opt.study.points import run_point
 
 
@@ -58,7 +58,7 @@ def gravel():
 @pytest.mark.slow
 def test_smooth_highway_improvements_within_10_pp(smooth):
     p = smooth["passive"]["vertical"]
-    imp = {c: improvement_pct(p, smooth[c]["vertical"]) for c in ("skyhook", "fuzzy", "quadrant")}
+    imp = {c: -change_pct(p, smooth[c]["vertical"]) for c in ("skyhook", "fuzzy", "quadrant")}   # + = better
     assert 45 - 10 <= imp["skyhook"] <= 48 + 10, imp        # thesis: -45 ... -48 %
     assert abs(imp["fuzzy"] - 45) <= 10, imp                 # thesis: -45 %
     assert abs(imp["quadrant"] - 42) <= 10, imp              # thesis: -42 %
@@ -89,7 +89,7 @@ def test_gravel_fuzzy_gain_matches_thesis(gravel):
 
 @pytest.mark.slow
 def test_gravel_quadrant_is_by_far_the_worst(gravel):
-    worse = -improvement_pct(gravel["passive"]["vertical"], gravel["quadrant"]["vertical"])
+    worse = change_pct(gravel["passive"]["vertical"], gravel["quadrant"]["vertical"])
     assert worse > 200.0, worse                              # vertical worse than passive by > 200 %
     assert gravel["quadrant"]["total"] > 0.25                # thesis: 0.53 g, "extremely uncomfortable"
     assert np.mean(gravel["quadrant"]["contacts"]) > 20      # many contacts

@@ -9,6 +9,7 @@ from ride_opt.control import PassiveController
 from ride_opt.control.lqg import LQGController, lqg_policy, matched_weight
 from ride_opt.errors import ParameterError
 from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.models.seat import SeatParameters
 
 # Why rtol 1e-8: scipy's CARE solver is a backward-stable Schur method; for these 2x2
 # problems the Hamiltonian's eigenvalues are well separated from the imaginary axis
@@ -79,8 +80,9 @@ def test_lqg_controller_gains_blend_skyhook_and_passive():
 
 
 def test_lqg_controller_isolates_above_resonance():
-    # 0.04 sin(5 w_n t) base: the LQG damper must cut the acceleration like skyhook does
-    # (measured 1.21 vs 4.73 m/s^2 RMS, ratio 0.26); bound 0.4 for margin
+    # 0.04 sin(5 w_n t) base: the LQG damper must cut the acceleration like skyhook does: closer to
+    # the closed-form response of the softest constant damper (c_min) than to the passive one
+    # (steady state |a_seat|/|a_base| = sqrt(1 + (2 zeta r)^2) / sqrt((1 - r^2)^2 + (2 zeta r)^2))
     dt = 0.005
     wn = math.sqrt(2500 / 106.7)
     w = 5 * wn
@@ -90,4 +92,12 @@ def test_lqg_controller_isolates_above_resonance():
     for ctl in (PassiveController(dt=dt), LQGController(dt=dt)):
         run = simulate_seat(ctl, acc, dt, x0=(0.0, -0.04 * w))
         out[ctl.name] = float(np.sqrt(np.mean(run.seat_accel[t >= 10] ** 2)))
-    assert out["lqg"] < 0.4 * out["passive"]
+    seat = SeatParameters()
+
+    def trans(c, r=5.0):
+        zeta = c / (2 * math.sqrt(seat.k_N_per_m * seat.mass_kg))
+        return math.hypot(1, 2 * zeta * r) / math.hypot(1 - r * r, 2 * zeta * r)
+
+    base_rms = float(np.sqrt(np.mean(acc[t >= 10] ** 2)))
+    assert out["passive"] == pytest.approx(trans(seat.c_passive) * base_rms, rel=0.01)   # the simulator itself
+    assert out["lqg"] < 0.5 * (trans(seat.c_min) + trans(seat.c_passive)) * base_rms

@@ -35,6 +35,7 @@ def test_schema_and_stages(quick_run):
     failed = {k: v.get("error") for k, v in res.items()
               if isinstance(v, dict) and v.get("status") in ("failed", "unavailable")}
     assert not failed, failed
+    assert res["meta"]["failures"] == []
     assert {"versions", "settings", "trucks"} <= set(res["meta"])
 
 
@@ -58,8 +59,8 @@ def test_a_few_numbers(quick_run):
     rows = res["design"]["table_4_3"]["rows"]
     assert len(rows) == 10
     for r in rows:
-        if r["thesis_improvement_pct"] is not None:   # same sign as the thesis for every configuration
-            assert r["improvement_pct"] * r["thesis_improvement_pct"] > 0, r
+        if r["thesis_change_pct"] is not None:   # same direction as the thesis for every configuration
+            assert r["change_pct"] * r["thesis_change_pct"] > 0, r
 
 
 def test_bad_stage_name_is_one_line_error(capsys, tmp_path):

@@ -323,7 +323,7 @@ def test_gravel_controller_comparison_small():
     assert set(d["controllers"]) == {"passive", "lqg"} and d["unavailable"] == []
     lqg = d["controllers"]["lqg"]
     assert lqg["n"] == 2 and lqg["weighted_rms_vertical_g"]["ci95"][0] is not None
-    assert lqg["pct_vs_passive"]["weighted_rms_vertical_g"]["n_pairs"] == 2
+    assert lqg["change_pct_vs_passive"]["weighted_rms_vertical_g"]["n_pairs"] == 2
     assert d["parameters"]["seeds"] == 2 and d["parameters"]["duration_s"] == 4.0
     assert "lqg" in cmp.text()
     assert Path(d["parameters"]["sweep_file"]).name == "gravel_controllers.toml"

@@ -275,8 +275,8 @@ class BenchRow:
     iterations_mean: float | None = None
     failures: int = 0
     unweighted_rms_m_s2: float = 0.0
-    vs_passive_pct: float | None = None
-    vs_skyhook_pct: float | None = None
+    change_vs_passive_pct: float | None = None
+    change_vs_skyhook_pct: float | None = None
     weighted_cost: bool = False
     duration_s: float = 0.0
     preview_source_used: str = ""
@@ -308,9 +308,10 @@ def _build_controller(variant, problem):
 
 
 def _pct(ref, x):
+    """Change % = 100 (x - ref) / ref: negative = less weighted acceleration than ``ref`` (better)."""
     if ref is None or not ref:
         return None
-    return 100.0 * (ref - x) / ref
+    return 100.0 * (x - ref) / ref
 
 
 def run_problem(problem, quick=False, variants=None):
@@ -344,8 +345,8 @@ def run_problem(problem, quick=False, variants=None):
         ))
     ref = {r.variant: r.vertical_g for r in rows}
     for r in rows:
-        r.vs_passive_pct = _pct(ref.get("passive"), r.vertical_g)
-        r.vs_skyhook_pct = _pct(ref.get("skyhook"), r.vertical_g)
+        r.change_vs_passive_pct = _pct(ref.get("passive"), r.vertical_g)
+        r.change_vs_skyhook_pct = _pct(ref.get("skyhook"), r.vertical_g)
     return rows
 
 
@@ -355,7 +356,9 @@ def run_suite(paths=None, quick=False):
     rows = []
     for prob in problems:
         rows += run_problem(prob, quick=quick)
-    notes = ["total_g = vertical_g: the 1-d.o.f. seat setting has only the vertical axis"]
+    notes = ["total_g = vertical_g: the 1-d.o.f. seat setting has only the vertical axis",
+             "chg%pa / chg%sk: change % of vertical_g vs passive / skyhook = 100 (variant - ref) / ref, "
+             "negative = better"]
     if rows:
         notes.append(f"weighting: {rows[0].weighting_source}")
         notes.append(f"preview source: {sorted({r.preview_source_used for r in rows})}")
@@ -367,14 +370,14 @@ def format_table(result):
     def f(x, fmt):
         return "" if x is None else format(x, fmt)
     head = (f"{'problem':22s} {'variant':14s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
-            f"{'stops':>5s} {'%pass':>6s} {'%sky':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
+            f"{'stops':>5s} {'chg%pa':>6s} {'chg%sk':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
             f"{'fail':>4s} {'fallb':>5s} {'wall s':>7s}")
     lines = [head, "-" * len(head)]
     for r in result.rows:
         lines.append(
             f"{r.problem:22s} {r.variant:14s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
-            f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.vs_passive_pct, '6.1f'):>6s} "
-            f"{f(r.vs_skyhook_pct, '6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
+            f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.change_vs_passive_pct, '+6.1f'):>6s} "
+            f"{f(r.change_vs_skyhook_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
             f"{f(r.iterations_mean, '6.1f'):>6s} {r.failures:4d} {r.fallbacks:5d} {r.wall_s:7.2f}")
     lines += ["note: " + n for n in result.notes]
     return "\n".join(lines)

@@ -71,7 +71,7 @@ class CodesignResult:
 def _summary(space, objective, z, base_total):
     v = objective.evaluate(space.p(z))
     return {**dict(zip(space.names, map(float, z))), **v.to_dict(),
-            "improvement_pct": 100.0 * (v.total_g / base_total - 1.0)}
+            "change_pct": 100.0 * (v.total_g / base_total - 1.0)}
 
 
 def codesign(truck=None, road="smooth_highway", n_starts=3):
@@ -95,7 +95,7 @@ def codesign(truck=None, road="smooth_highway", n_starts=3):
     sp = codesign_space(truck)
     joint = minimise(sp, obj, [seq.z, z_base, np.array([1.6, -2.0, 8000.0, 1000.0])][:max(n_starts, 2)],
                      extra_constraints=stroke)
-    base_row = {**dict(zip(sp.names, map(float, z_base))), **b.to_dict(), "improvement_pct": 0.0}
+    base_row = {**dict(zip(sp.names, map(float, z_base))), **b.to_dict(), "change_pct": 0.0}
     return CodesignResult(base_row, _summary(sp, obj, seq.z, b.total_g), _summary(sp, obj, joint.z, b.total_g), limit,
                           {"truck": truck.to_dict(), "objective": obj.to_dict(), "space": sp.to_dict(),
                            "constraint": "RMS seat stroke <= baseline", "mounts_step": mounts.optimum,

@@ -52,7 +52,9 @@ class DampingStudy:
         ``method`` is ``"frequency"`` (linear, exact) or ``"time"`` (nonlinear seat, seed mean).
     grid : GridMap
     optimum : dict
-        ``c_cf``, ``c_cr``, ``total_g`` (and ``source``: IPOPT, grid or quadratic fit).
+        ``c_cf``, ``c_cr``, ``total_g`` (and ``source``: IPOPT, grid or quadratic fit),
+        ``is_optimum`` / ``status`` (``"optimum"``, ``"worse_than_nominal"`` or
+        ``"no_start_converged"``) and ``change_vs_nominal_pct`` (negative = better).
     nominal : dict
         The truck's own dampers and their ride.
     contacts : ndarray or None
@@ -138,7 +140,7 @@ def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=D
         st = starts or [b["z"], [truck.c_cf, truck.c_cr]]
         res = minimise(space, obj, st)
         optimum = {"c_cf": float(res.z[0]), "c_cr": float(res.z[1]), "total_g": res.total_g, "source": "ipopt",
-                   "grid_best": b}
+                   "grid_best": b, "ipopt_status": res.status_text()}
         nominal = {"c_cf": truck.c_cf, "c_cr": truck.c_cr, "total_g": obj.evaluate(truck).total_g}
         params["objective"] = obj.to_dict()
     else:
@@ -162,8 +164,26 @@ def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=D
         nominal = {"c_cf": truck.c_cf, "c_cr": truck.c_cr, "total_g": nom.total_g,
                    "bump_stop_contacts": nom.bump_stop_contacts}
         params.update({"seeds": [int(s) for s in seeds], "duration_s": duration_s})
+    optimum.update(_optimum_status(optimum, nominal, res if method == "frequency" else None))
     return DampingStudy(road, method, gm, optimum, nominal, dict(THESIS_OPTIMUM_N_S_PER_M), contacts, params,
                         time.perf_counter() - t0)
+
+
+def _optimum_status(optimum, nominal, ipopt=None):
+    """``is_optimum`` and ``status`` of a damping optimum.
+
+    The reported point is an optimum only if IPOPT converged (frequency method) and its
+    ride is no worse than the truck's own dampers: a grid/fit point above the nominal
+    ride (e.g. a coarse grid that misses the nominal's neighbourhood, or seed noise in
+    the time method) is flagged ``"worse_than_nominal"``, not called an optimum.
+    """
+    if ipopt is not None and not ipopt.converged:
+        return {"is_optimum": False, "status": "no_start_converged"}
+    if optimum["total_g"] > nominal["total_g"]:
+        return {"is_optimum": False, "status": "worse_than_nominal",
+                "change_vs_nominal_pct": 100.0 * (optimum["total_g"] / nominal["total_g"] - 1.0)}
+    return {"is_optimum": True, "status": "optimum",
+            "change_vs_nominal_pct": 100.0 * (optimum["total_g"] / nominal["total_g"] - 1.0)}
 
 
 def full_cab_comparison(road="smooth_highway", speed_m_s=None, c_front=None, c_rear=None):
@@ -172,8 +192,8 @@ def full_cab_comparison(road="smooth_highway", speed_m_s=None, c_front=None, c_r
     Returns
     -------
     dict
-        Weighted RMS (continuous weighting) of each configuration and the improvements
-        of the full cab configurations against the baseline, %.
+        Weighted RMS (continuous weighting) of each configuration and its change % vs the
+        baseline = 100 (config - baseline) / baseline, negative = better.
     """
     obj = SpectralObjective(road, speed_m_s)
     base = load_truck("baseline_rear_cab")
@@ -186,6 +206,6 @@ def full_cab_comparison(road="smooth_highway", speed_m_s=None, c_front=None, c_r
                      ("full_cab_optimised_damping", optimised)):
         v = obj.evaluate(tr)
         rows[name] = {"c_cf": tr.c_cf, "c_cr": tr.c_cr, **v.to_dict(),
-                      "improvement_total_pct": 100 * (v.total_g / b.total_g - 1),
-                      "improvement_longitudinal_pct": 100 * (v.longitudinal_g / b.longitudinal_g - 1)}
+                      "change_total_pct": 100 * (v.total_g / b.total_g - 1),
+                      "change_longitudinal_pct": 100 * (v.longitudinal_g / b.longitudinal_g - 1)}
     return {"road": obj.psd.name, "speed_m_s": obj.speed_m_s, "configurations": rows, "objective": obj.to_dict()}

@@ -118,7 +118,7 @@ class FrameStudy:
     ----------
     rows : list of dict
         One per (variant, frequency or channel): frame and model beaming frequency,
-        added mass, ride per road (total/vertical/longitudinal, g; improvement %;
+        added mass, ride per road (total/vertical/longitudinal, g; change % vs the nominal frame, negative = better;
         5-10 Hz band share) .
     baseline : dict
         The nominal frame's ride per road.
@@ -184,7 +184,7 @@ def frame_study(truck=None, frequencies_hz=None, variants=("stiffness", "plates"
             tr, info = frame_variant(truck, variant, f0_hz=f0, **kw)
             ride = _ride(objectives, tr)
             for road in roads:
-                ride[road]["improvement_pct"] = 100.0 * (ride[road]["total_g"] / base[road]["total_g"] - 1.0)
+                ride[road]["change_pct"] = 100.0 * (ride[road]["total_g"] / base[road]["total_g"] - 1.0)
             rows.append({**info, "model_beaming_hz": model_beaming_hz(tr), "ride": ride,
                          "EI_t": tr.EI_t, "m_t": tr.m_t, "I_t": tr.I_t})
     params = {"truck": truck.to_dict(), "roads": {r: o.to_dict() for r, o in objectives.items()},

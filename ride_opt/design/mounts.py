@@ -207,8 +207,9 @@ class MountStudy:
         ``front_mount_m``, ``rear_mount_m`` (m from the tractor CG, positive ahead),
         ``total_g``, ``vertical_g``, ``longitudinal_g`` (continuous weighting) and
         ``total_bands_g`` (band method, eq. 3.17) plus the cab rates.
-    improvement_pct : dict
-        ``total`` and ``longitudinal`` (negative = reduction), optimum against baseline.
+    change_pct : dict
+        ``total``, ``longitudinal``, ``vertical``, ``total_bands``: change % of the optimum
+        vs the baseline = 100 (optimum - baseline) / baseline, negative = better.
     beaming_nodes_m : list
     grid : GridMap or None
     optimisation : OptimisationResult
@@ -219,7 +220,7 @@ class MountStudy:
     cab: str
     baseline: dict
     optimum: dict
-    improvement_pct: dict
+    change_pct: dict
     beaming_nodes_m: list
     optimisation: object
     grid: object = None
@@ -232,7 +233,10 @@ class MountStudy:
 
     def to_dict(self, grid_values=False):
         out = {"cab": self.cab, "baseline": self.baseline, "optimum": self.optimum,
-               "improvement_pct": self.improvement_pct, "beaming_nodes_m": self.beaming_nodes_m,
+               "change_pct": self.change_pct,
+               "change_sign": "change % = 100 (optimum - baseline) / baseline, negative = better",
+               "optimisation_status": self.optimisation.status_text(),
+               "beaming_nodes_m": self.beaming_nodes_m,
                "position_convention": "m along the tractor frame from its CG, positive ahead of the CG",
                "wall_s": self.wall_s, "optimisation": self.optimisation.to_dict(),
                "band_energy": self.band_energy, "time_domain": self.time_domain, "parameters": self.parameters}
@@ -310,7 +314,9 @@ def optimize_mounts(cab="rear", truck=None, road="smooth_highway", speed_m_s=Non
         st = starts if starts is not None else default_starts(sp, z_base, n_starts)
         st = [s for s in st if sp.feasible(s)] or st
         results.append(minimise(sp, objective, st))
-    best_idx = int(np.argmin([r.total_g for r in results]))
+    # the best branch among those with a converged start (all branches only if none converged)
+    pool = [k for k, r in enumerate(results) if r.converged] or list(range(len(results)))
+    best_idx = min(pool, key=lambda k: results[k].total_g)
     best = results[best_idx]
     if len(results) > 1:   # keep every start in the record
         for k, r in enumerate(results):
@@ -319,6 +325,7 @@ def optimize_mounts(cab="rear", truck=None, road="smooth_highway", speed_m_s=Non
                 best.n_evaluations += r.n_evaluations
                 best.n_gradients += r.n_gradients
                 best.wall_s += r.wall_s
+                best.n_converged += r.n_converged
     opt_truck = best.space.truck(best.z)
     gm = None
     if grid:
@@ -337,7 +344,7 @@ def optimize_mounts(cab="rear", truck=None, road="smooth_highway", speed_m_s=Non
         tb = time_domain_ride(truck, objective.psd.name, objective.speed_m_s, time_domain_seeds, time_domain_duration_s)
         to = time_domain_ride(opt_truck, objective.psd.name, objective.speed_m_s, time_domain_seeds, time_domain_duration_s)
         td = {"baseline": tb.to_dict(), "optimum": to.to_dict(),
-              "improvement_pct": {"total": _pct(to.total_g, tb.total_g),
+              "change_pct": {"total": _pct(to.total_g, tb.total_g),
                                   "longitudinal": _pct(to.longitudinal_g, tb.longitudinal_g)}}
     params = {"truck": truck.to_dict(), "road": objective.psd.to_dict(), "speed_m_s": objective.speed_m_s,
               "bounds": bounds.to_dict(), "objective": objective.to_dict(),

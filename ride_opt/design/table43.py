@@ -49,11 +49,13 @@ class Table43:
     Attributes
     ----------
     rows : list of dict
-        ``configuration``, ``road``, ``total_g``, ``improvement_pct`` (positive = better,
-        as the thesis prints it), ``thesis_total_g``, ``thesis_improvement_pct``,
+        ``configuration``, ``road``, ``total_g``, ``change_pct`` (change % vs the baseline
+        = 100 (ours - baseline) / baseline, negative = better; the thesis prints the
+        opposite sign as "% improvement"), ``thesis_total_g``, ``thesis_change_pct`` (the
+        thesis' improvement with the sign turned), ``difference_pp``,
         ``comfort_class`` and details (``vertical_g``, ``longitudinal_g``, ``method``, ...).
     ordering : dict
-        Per road: our and the thesis' configurations sorted by improvement, and whether they agree.
+        Per road: our and the thesis' configurations sorted best first, and whether they agree.
     """
 
     rows: list
@@ -68,11 +70,12 @@ class Table43:
 
     def markdown(self):
         """The table as markdown (ours beside the thesis)."""
-        lines = ["| road | configuration | total g | improvement % | thesis g | thesis % | class |",
+        lines = ["| road | configuration | total g | change % vs baseline (negative = better) | thesis g | "
+                 "thesis change % | class |",
                  "|---|---|---|---|---|---|---|"]
         for r in self.rows:
-            imp = "" if r["improvement_pct"] is None else f"{r['improvement_pct']:.1f}"
-            timp = "" if r["thesis_improvement_pct"] is None else f"{r['thesis_improvement_pct']:.1f}"
+            imp = "" if r["change_pct"] is None else f"{r['change_pct']:+.1f}"
+            timp = "" if r["thesis_change_pct"] is None else f"{r['thesis_change_pct']:+.1f}"
             lines.append(f"| {r['road']} | {r['configuration']} | {r['total_g']:.4f} | {imp} | "
                          f"{r['thesis_total_g']:.3f} | {timp} | {r['comfort_class']} |")
         return "\n".join(lines)
@@ -131,15 +134,16 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
         b = values["baseline"]["total_g"]
         for name in CONFIGURATIONS:
             v = values[name]
-            imp = None if name == "baseline" else 100.0 * (1.0 - v["total_g"] / b)
-            tg, timp = thesis[road][name]
+            imp = None if name == "baseline" else 100.0 * (v["total_g"] / b - 1.0)
+            tg, t_improvement = thesis[road][name]
+            timp = None if t_improvement is None else -t_improvement     # the thesis prints improvement (+ = better)
             rows.append({"configuration": name, "label": LABELS[name], "road": road, "total_g": v["total_g"],
-                         "improvement_pct": imp, "thesis_total_g": tg, "thesis_improvement_pct": timp,
+                         "change_pct": imp, "thesis_total_g": tg, "thesis_change_pct": timp,
                          "difference_pp": None if imp is None else imp - timp,
                          "comfort_class": comfort.comfort_class(v["total_g"] * G).label,
                          **{k: val for k, val in v.items() if k != "total_g"}})
-        ours = sorted(CONFIGURATIONS[1:], key=lambda c: -next(r["improvement_pct"] for r in rows
-                                                             if r["road"] == road and r["configuration"] == c))
+        ours = sorted(CONFIGURATIONS[1:], key=lambda c: next(r["change_pct"] for r in rows
+                                                            if r["road"] == road and r["configuration"] == c))
         theirs = sorted(CONFIGURATIONS[1:], key=lambda c: -thesis[road][c][1])
         ordering[road] = {"ours": ours, "thesis": theirs, "same": ours == theirs}
     designs = {"rear_cab_optimal_mounts": {k: rear_opt.optimum[k] for k in ("front_mount_m", "rear_mount_m", "k_cr", "c_cr")},
@@ -148,5 +152,6 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
                "frame_10_5_hz": frame_info}
     params = {"quick": bool(quick), "gravel_seeds": list(seeds), "gravel_duration_s": duration, "n_starts": n_starts,
               "trucks": {k: v.to_dict() for k, v in trucks.items()}, "smooth_objective": smooth.to_dict(),
-              "improvement_sign": "positive = lower total weighted RMS than the baseline (as the thesis prints it)"}
+              "change_sign": "change % = 100 (ours - baseline) / baseline, negative = better (less acceleration); "
+                             "thesis_change_pct is the thesis' printed improvement with the sign turned"}
     return Table43(rows, ordering, designs, params, time.perf_counter() - t0)

@@ -45,9 +45,59 @@ def seed_accounting(runs):
             "failed": failed}
 
 
-def improvement_pct(baseline, value):
-    """Ride improvement in % (positive = better), as the thesis' tables."""
-    return 100.0 * (1.0 - value / baseline)
+#: the one sign convention for "% vs baseline" in every table, JSON key and header
+CHANGE_CONVENTION = "change % = 100 (ours - baseline) / baseline, negative = better (less acceleration)"
+
+
+def change_pct(baseline, value):
+    """Change in % against ``baseline``: ``100 (value - baseline) / baseline``, negative = better.
+
+    The thesis prints the opposite sign ("% improvement"); compare with ``-improvement``.
+    """
+    return 100.0 * (value / baseline - 1.0)
+
+
+def print_rounding_pp(printed):
+    """Half a unit of the last printed digit of a thesis percentage (``14`` -> 0.5, ``8.3`` -> 0.05)."""
+    text = repr(float(printed)).rstrip("0").rstrip(".") if float(printed) != int(printed) else str(int(printed))
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    return 0.5 * 10.0 ** (-decimals)
+
+
+def rounding_tolerance_pct(thesis_value, stats=None):
+    """Tolerance (%) of our number against a printed thesis value.
+
+    Half a unit of the thesis' last printed digit, relative to the value, plus -- for a
+    seed mean -- two standard errors of our mean (``stats`` from :func:`mean_ci`).
+    """
+    tol = 100.0 * print_rounding_pp(thesis_value) / abs(float(thesis_value))
+    if stats and stats.get("n", 0) > 1 and stats.get("mean"):
+        tol += 200.0 * stats["std"] / (abs(stats["mean"]) * math.sqrt(stats["n"]))
+    return tol
+
+
+def paired_change(base, ours):
+    """Change % of ``ours`` against ``base`` on the seeds both ran (paired), with its seed scatter.
+
+    Parameters
+    ----------
+    base, ours : dict
+        ``{seed: value}``.
+
+    Returns
+    -------
+    dict
+        ``change_pct`` (100 (mean ours - mean base) / mean base over the common seeds),
+        ``se_pp`` (standard error of the per-seed change, pp; 0 for one seed), ``seeds``.
+    """
+    seeds = sorted(set(base) & set(ours))
+    if not seeds:
+        return {"change_pct": None, "se_pp": None, "seeds": []}
+    b = np.array([base[s] for s in seeds], dtype=float)
+    x = np.array([ours[s] for s in seeds], dtype=float)
+    per = 100.0 * (x / b - 1.0)
+    se = float(np.std(per, ddof=1) / math.sqrt(per.size)) if per.size > 1 else 0.0
+    return {"change_pct": float(100.0 * (x.mean() / b.mean() - 1.0)), "se_pp": se, "seeds": seeds}
 
 
 def mean_ci(values, confidence=0.95):

@@ -26,12 +26,13 @@ from ride_opt.study.common import Progress
 
 REPRODUCE_KEYS = ("modes", "static_loads", "beaming", "ride", "design", "rls", "controllers", "mpc", "timing", "meta")
 
-#: run sizes: quick (< 2 min, what the end-to-end test runs) and full (< 20 min target)
+#: run sizes: quick (a smoke test, what the end-to-end test runs) and full.  Every controller (MPC
+#: included) runs the same seeds and duration (``seeds_mpc``/``mpc_duration_s`` None = the same).
 SETTINGS = {
-    "quick": {"ride_seeds": 1, "ride_duration_s": 30.0, "seeds_smooth": 1, "seeds_gravel": 2, "seeds_mpc": 1,
-              "controller_duration_s": 30.0, "mpc_duration_s": 10.0, "gravel_sweep_seeds": 0},
-    "full": {"ride_seeds": 5, "ride_duration_s": 120.0, "seeds_smooth": 3, "seeds_gravel": 5, "seeds_mpc": 2,
-             "controller_duration_s": 120.0, "mpc_duration_s": 120.0, "gravel_sweep_seeds": 20},
+    "quick": {"ride_seeds": 1, "ride_duration_s": 30.0, "seeds_smooth": 1, "seeds_gravel": 2, "seeds_mpc": None,
+              "controller_duration_s": 10.0, "mpc_duration_s": None, "gravel_sweep_seeds": 0},
+    "full": {"ride_seeds": 5, "ride_duration_s": 120.0, "seeds_smooth": 3, "seeds_gravel": 5, "seeds_mpc": None,
+             "controller_duration_s": 120.0, "mpc_duration_s": None, "gravel_sweep_seeds": 20},
 }
 
 

@@ -2,35 +2,36 @@
 
 import os
 
-# Why a number deviates beyond its tolerance (filled in from the measured studies; see README).
+from ride_opt.study.common import CHANGE_CONVENTION
+from ride_opt.study.report_control import controllers_section, mpc_section
+
+# Why a number deviates beyond its tolerance: model facts that do not depend on the run (each names what it
+# explains); explanations that depend on the run's numbers are computed where the row is written.
 EXPLANATIONS = {
     "modes:13": "Mode 13 (tractor pitch about the fifth wheel) depends on the tractor frame's heave-pitch coupling: "
                 "with m_t and I_t about the frame CG (model.tractor_inertia = \"about_cg\", default, B.37-B.38) the "
                 "coupling is 0; the literal uniform-frame integral of B.12 (\"uniform_frame\", 2080.65 kg m, mass "
                 "centre 0.55 m behind the CG) raises the mode by ~4.5 %.",
-    "modes:2:damping": "Mode 2 (54 Hz cab pitch about the rear mount) with c_cf = 2270 N s/m (our reading of the "
-                       "printed 227000, which damps the mode heavily: zeta ~0.56) has zeta = 0.0087 vs 0.008.",
+    "modes:2:damping": "Mode 2 (54 Hz cab pitch about the rear mount) is damped by c_cf, printed as 227000 N s/m; "
+                       "we read 2270 (the printed value damps the mode heavily, see the line below the table).",
     "ride:longitudinal": "The fore-aft seat acceleration is the seat height above the cab CG (ds = 1.0 m, printed "
-                         "with a footnote mark) times the cab pitch acceleration. At 1.0 m a faithful model gives "
-                         "less fore-aft acceleration than Table 4.2 (DESIGN.md); the sensitivity table shows the "
-                         "thesis' 0.042 g would need ds ~1.35 m.",
-    "ride:comfort_class": "The smooth-highway total (0.044 g = 0.43 m/s^2) falls below the 0.5 m/s^2 lower limit "
-                          "of 'fairly uncomfortable' because of the smaller fore-aft share (see above).",
-    "controllers:weighted_nmpc:smooth_highway": "With the thesis' cost alone (eq. 5.29) the Wk-weighted NMPC at "
-        "N = 10 does worse than the plain NMPC: the weighting filter's memory (0.4 Hz band limit) is much longer than "
-        "the 0.1 s horizon. Our default adds the filter's free-response energy as a terminal cost "
-        "(terminal_weight = 1), which brings it level with the plain NMPC; larger weights improve it further "
-        "(see ride_opt.control.mpc.controllers.WeightedNMPCController).",
-    "controllers:nmpc:gravel": "The thesis' MPC on gravel (0.03 %) used fmincon, whose author suspected local optima "
-        "(§5.9); our NLP with the damping as decision is solved by IPOPT to a local optimum each step and improves on "
-        "passive by ~20 %, like the fuzzy switch. The thesis' rougher road (Table 3.3 generator) also keeps its stroke "
-        "bound active more often.",
-    "controllers:quadrant:gravel": "Quadrant on gravel is 'extremely uncomfortable' in both (ours 0.32 g total, many "
-        "bump-stop impacts); the size of the degradation depends on the unpublished bump-stop curve: our stop "
-        "(1e5 N/m) is softer than the one implied by the thesis' 0.53 g.",
-    "ride:max_seat_stroke_m": "Our gravel road is generated from Wong's PSD exactly; the thesis' own generator "
+                         "with a footnote mark) times the cab pitch acceleration; the sensitivity table below shows "
+                         "how it grows with ds.",
+    "ride:comfort_class": "The ISO 2631-1 class follows the total weighted RMS; see the total_g and longitudinal_g "
+                          "rows of the same road.",
+    "ride:max_seat_stroke_m": "Our roads are generated from Wong's PSD exactly; the thesis' own generator "
                               "(Table 3.3) is rougher (1.6x Wong's PSD at 40 mph), so its seat stroke and "
                               "bump-stop contacts are larger.",
+}
+
+#: tolerance of each table and its reason (printed under the table)
+TOLERANCES = {
+    "4.1": "frequency 1.5 %, damping ratio 10 %: the calibration targets (the parameters the thesis does not publish "
+           "are fitted to Table 4.1, see README 'Calibration'), wider than the printed precision (2-3 digits)",
+    "3.5": "0.05 %: the calibration target (loads printed to 0.1 N)",
+    "C": "1 %: closed forms of app. C from the printed section properties (3 significant figures)",
+    "4.2": "half a unit of the thesis' last printed digit + two standard errors of our seed mean (time domain); "
+           "the frequency domain is exact (no scatter)",
 }
 
 
@@ -46,9 +47,19 @@ def _pct(x):
     return "–" if x is None else f"{x:+.1f} %"
 
 
+#: a deviation without a recorded model cause is still listed (never hidden)
+UNEXPLAINED = "outside its tolerance; no model difference recorded for it (reported as measured)"
+
+
 def _ok(r):
+    """``"✓ (±1.5 %)"`` / ``"✗ (±0.6 pp)"``: the check and the tolerance it was made against."""
     w = r.get("within_tolerance") if isinstance(r, dict) else None
-    return "" if w is None else ("✓" if w else "✗")
+    if w is None:
+        return "not checked"
+    tol = r.get("tolerance_pct")
+    tol = f"±{tol:.2g} %" if tol is not None else (f"±{r['tolerance_pp']:.2g} pp" if r.get("tolerance_pp") is not None
+                                                  else r.get("tolerance", ""))
+    return f"{'✓' if w else '✗'} ({tol})"
 
 
 def write_report(results, out_dir):
@@ -56,17 +67,20 @@ def write_report(results, out_dir):
     meta = results.get("meta") or {}
     lines += [f"Run: {'quick' if meta.get('quick') else 'full'}; ride_opt {meta.get('versions', {}).get('ride_opt')}, "
               f"CasADi {meta.get('versions', {}).get('casadi')}; total wall time "
-              f"{(results.get('timing') or {}).get('total_wall_s', 0):.0f} s. "
-              "Columns: ours, thesis, difference, and ✓/✗ against the issue's tolerance.", ""]
+              f"{(results.get('timing') or {}).get('total_wall_s', 0):.0f} s.", "",
+              "Columns: ours, thesis, difference, and the check ✓/✗ with the tolerance it was made against "
+              "(✓: |difference| <= tolerance); each table states where its tolerance comes from. "
+              f"Sign of every '% vs baseline': {CHANGE_CONVENTION}; the thesis prints '% improvement' (+ = better), "
+              "shown here with its sign turned.", ""]
     deviations = []
     lines += _modes(results.get("modes"), deviations)
     lines += _static(results.get("static_loads"), deviations)
     lines += _beaming(results.get("beaming"), deviations)
     lines += _ride(results.get("ride"), deviations)
-    lines += _design(results.get("design"))
+    lines += _design(results.get("design"), deviations)
     lines += _rls(results.get("rls"))
-    lines += _controllers(results.get("controllers"), deviations)
-    lines += _mpc(results.get("mpc"))
+    lines += controllers_section(results.get("controllers"), deviations, _ok, _stage_ok)
+    lines += mpc_section(results.get("mpc"), _stage_ok)
     lines += _figures(out_dir)
     lines += ["## Deviations beyond tolerance", ""]
     if deviations:
@@ -102,7 +116,7 @@ def _modes(st, dev):
     if not _stage_ok(st):
         return ["## Modes (Table 4.1)", "", f"not available: {st}", ""]
     out = ["## Natural frequencies and damping ratios (Table 4.1)", "",
-           "| # | mode | ours Hz | thesis Hz | diff | | ours ζ | thesis ζ | diff | |",
+           "| # | mode | ours Hz | thesis Hz | diff | check | ours ζ | thesis ζ | diff | check |",
            "|---|---|---|---|---|---|---|---|---|---|"]
     for r in st["table_4_1"]:
         f, z = r["frequency"], r["damping_ratio"]
@@ -110,12 +124,12 @@ def _modes(st, dev):
                    f"{_ok(f)} | {z['value']:.3f} | {z['thesis']} | {_pct(z['diff_pct'])} | {_ok(z)} |")
         if f.get("within_tolerance") is False:
             dev.append((f"Table 4.1 mode {r['mode']} frequency ({_pct(f['diff_pct'])})",
-                        EXPLANATIONS.get(f"modes:{r['mode']}", "see the issue note.")))
+                        EXPLANATIONS.get(f"modes:{r['mode']}", UNEXPLAINED)))
         if z.get("within_tolerance") is False:
             dev.append((f"Table 4.1 mode {r['mode']} damping ({_pct(z['diff_pct'])})",
-                        EXPLANATIONS.get(f"modes:{r['mode']}:damping", "see the issue note.")))
+                        EXPLANATIONS.get(f"modes:{r['mode']}:damping", UNEXPLAINED)))
     a6 = st.get("seat_mode_vs_table_a_6", {})
-    out += ["", f"Seat mode against Table A.6's 0.98 Hz: {a6.get('value', 0):.3f} Hz ({_pct(a6.get('diff_pct'))}); "
+    out += ["", f"Tolerance: {TOLERANCES['4.1']}.", "", f"Seat mode against Table A.6's 0.98 Hz: {a6.get('value', 0):.3f} Hz ({_pct(a6.get('diff_pct'))}); "
                 f"Table 4.1/A.7 and k_s, m_s give 0.77 Hz (the default). With the printed c_cf = 227000 N s/m "
                 f"mode 2 would have ζ = {st.get('printed_c_cf_mode_2_damping', 0):.3f}.", ""]
     return out
@@ -124,20 +138,21 @@ def _modes(st, dev):
 def _static(st, dev):
     if not _stage_ok(st):
         return ["## Static loads (Table 3.5)", "", f"not available: {st}", ""]
-    out = ["## Static axle loads (Table 3.5, Matlab column)", "", "| location | ours N | thesis N | diff | | TruckSim N |",
+    out = ["## Static axle loads (Table 3.5, Matlab column)", "", "| location | ours N | thesis N | diff | check | TruckSim N |",
            "|---|---|---|---|---|---|"]
     for r in st["table_3_5"]:
         L = r["load"]
         out.append(f"| {r['location']} | {L['value']:.1f} | {L['thesis']} | {L['diff_pct']:+.3f} % | {_ok(L)} | {r['trucksim_N']} |")
         if L.get("within_tolerance") is False:
-            dev.append((f"Table 3.5 {r['location']}", "see the issue note."))
-    return out + [""]
+            dev.append((f"Table 3.5 {r['location']}", UNEXPLAINED))
+    return out + ["", f"Tolerance: {TOLERANCES['3.5']}.", ""]
 
 
 def _beaming(st, dev):
     if not _stage_ok(st):
         return ["## Beaming (app. C)", "", f"not available: {st}", ""]
-    out = ["## Frame beaming (app. C, Table C.1)", "", "| quantity | ours | thesis | diff | |", "|---|---|---|---|---|"]
+    out = ["## Frame beaming (app. C, Table C.1)", "", "| quantity | ours | thesis | diff | check |",
+           "|---|---|---|---|---|"]
     for key, label in (("nominal_c13", "nominal frame (C.13), Hz"), ("plates_50mm_c17", "50 mm plates (C.17), Hz"),
                        ("plates_for_10_5_hz_mass", "plate mass for 10.5 Hz (Fig. 4.11), kg")):
         r = st[key]
@@ -145,8 +160,13 @@ def _beaming(st, dev):
     for row in st["table_c_1"]:
         r = row["beaming"]
         out.append(f"| Table C.1 {row['designation']}, Hz | {r['value']:.2f} | {r['thesis']} | {_pct(r['diff_pct'])} | {_ok(r)} |")
-    out += ["", "The plate mass for +50 % frequency is read off the thesis' figure (~625 kg); eq. C.15 as printed "
-                "gives 605 kg (its plate moment of inertia counts half the plate thickness).", ""]
+    m = st["plates_for_10_5_hz_mass"]
+    out += ["", f"Tolerance: {TOLERANCES['C']}. The plate mass for +50 % frequency is read off the thesis' figure "
+                f"(~625 kg, not checked); eq. C.15 as printed gives {_fmt(m.get('value'))} kg (its plate moment of "
+                "inertia counts half the plate thickness).", ""]
+    for key in ("nominal_c13", "plates_50mm_c17"):
+        if st[key].get("within_tolerance") is False:
+            dev.append((f"app. C {key}", UNEXPLAINED))
     return out
 
 
@@ -156,7 +176,7 @@ def _ride(st, dev):
     out = ["## Baseline ride (Table 4.2)", ""]
     for dom, title in (("frequency_domain", "frequency domain (exact, linear model)"),
                        ("time_domain", "time domain (nonlinear seat, seed mean)")):
-        out += [f"**{title}**", "", "| road | measure | ours | thesis | diff | |", "|---|---|---|---|---|---|"]
+        out += [f"**{title}**", "", "| road | measure | ours | thesis | diff | check |", "|---|---|---|---|---|---|"]
         for road, row in st[dom].items():
             for key in ("vertical_g", "longitudinal_g", "total_g", "max_seat_stroke_m", "expected_max_seat_stroke_m"):
                 if key in row:
@@ -164,9 +184,9 @@ def _ride(st, dev):
                     out.append(f"| {road} | {key} | {_fmt(r['value'])} | {r['thesis']} | {_pct(r['diff_pct'])} | {_ok(r)} |")
                     if r.get("within_tolerance") is False:
                         dev.append((f"Table 4.2 {road} {key} ({dom})",
-                                    EXPLANATIONS.get(f"ride:{key.replace('expected_', '')}", "see the issue note.")))
+                                    EXPLANATIONS.get(f"ride:{key.replace('expected_', '')}", UNEXPLAINED)))
             c = row["comfort_class"]
-            out.append(f"| {road} | comfort class | {c['value']} | {c['thesis']} | | {'✓' if c['match'] else '✗'} |")
+            out.append(f"| {road} | comfort class | {c['value']} | {c['thesis']} | | {'✓' if c['match'] else '✗'} (same class) |")
             if not c["match"]:
                 dev.append((f"Table 4.2 {road} comfort class", EXPLANATIONS["ride:comfort_class"]))
             if "bump_stop_contacts" in row:
@@ -174,6 +194,7 @@ def _ride(st, dev):
                 out.append(f"| {road} | bump-stop contacts | {b['per_seed']} over {row['seeds']} seeds of "
                            f"{row['duration_s']:g} s | {b['thesis']} | | |")
         out.append("")
+    out += [f"Tolerance: {TOLERANCES['4.2']}.", ""]
     sens = st.get("seat_height_sensitivity") or []
     if sens:
         out += ["Sensitivity of the smooth-highway ride to the seat height above the cab CG (ds):", "",
@@ -183,21 +204,28 @@ def _ride(st, dev):
     return out
 
 
-def _design(st):
+def _design(st, dev):
     if not _stage_ok(st):
         return ["## Design studies (Table 4.3)", "", f"not available: {st}", ""]
     out = ["## Design studies (Table 4.3)", ""]
     t43 = st.get("table_4_3")
     rows = t43.get("rows") if isinstance(t43, dict) else None
     if rows:
-        out += ["| road | configuration | ours total g | thesis g | ours improvement | thesis improvement | diff pp | class |",
-                "|---|---|---|---|---|---|---|---|"]
+        out += ["| road | configuration | ours total g | thesis g | ours change % | thesis change % | diff pp | check | class |",
+                "|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
-            imp, th = r.get("improvement_pct"), r.get("thesis_improvement_pct")
-            dpp = None if imp is None or th is None else imp - th
+            c = r.get("change") or {}
+            dpp = c.get("diff_pp")
             out.append(f"| {r.get('road')} | {r.get('configuration')} | {_fmt(r.get('total_g'))} | {_fmt(r.get('thesis_total_g'))} | "
-                       f"{_pct(imp)} | {_pct(th)} | {'' if dpp is None else f'{dpp:+.1f}'} | {r.get('comfort_class', '')} |")
-        out.append("")
+                       f"{_pct(r.get('change_pct'))} | {_pct(r.get('thesis_change_pct'))} | "
+                       f"{'' if dpp is None else f'{dpp:+.1f}'} | {_ok(c) if c.get('thesis') is not None else 'baseline'} | "
+                       f"{r.get('comfort_class', '')} |")
+            if c.get("within_tolerance") is False:
+                dev.append((f"Table 4.3 {r['road']} {r['configuration']} ({dpp:+.1f} pp)", _t43_explanation(r, t43)))
+        out += ["", f"Tolerance: {t43.get('tolerance_rule', '')}.", ""]
+        for road, o in (t43.get("ordering") or {}).items():
+            out += [f"- {road}: ranking best first, ours {', '.join(o['ours'])}; thesis {', '.join(o['thesis'])} "
+                    f"({'same' if o['same'] else 'different'} order)."]
         for note in (t43.get("notes") or []):
             out += [f"- {note}"]
         out.append("")
@@ -206,12 +234,46 @@ def _design(st):
     for key, title in (("rear_cab_mounts", "rear-suspended cab"), ("full_cab_mounts", "fully suspended cab")):
         m = st.get(key)
         if isinstance(m, dict) and "optimum" in m:
-            b, o, i = m["baseline"], m["optimum"], m["improvement_pct"]
+            b, o, i = m["baseline"], m["optimum"], m.get("change_pct") or {}
+            status = m.get("optimisation_status") or (m.get("optimisation") or {}).get("status", "")
             out += [f"Mount optimisation, {title}: baseline front/rear {b['front_mount_m']:.3f}/{b['rear_mount_m']:.3f} m, "
-                    f"optimum {o['front_mount_m']:.3f}/{o['rear_mount_m']:.3f} m (from the tractor CG, positive ahead); "
-                    f"total {_pct(i.get('total'))}, longitudinal {_pct(i.get('longitudinal'))}; beaming nodes "
-                    f"{', '.join(f'{x:.3f}' for x in m.get('beaming_nodes_m', []))} m.", ""]
+                    f"{'optimum' if 'NO START' not in status else 'best failed start (NOT an optimum)'} "
+                    f"{o['front_mount_m']:.3f}/{o['rear_mount_m']:.3f} m (from the tractor CG, positive ahead; IPOPT "
+                    f"{status}); change total {_pct(i.get('total'))}, longitudinal {_pct(i.get('longitudinal'))}; "
+                    f"beaming nodes {', '.join(f'{x:.3f}' for x in m.get('beaming_nodes_m', []))} m.", ""]
+    for key in ("cab_damping_smooth", "cab_damping_gravel"):
+        d = st.get(key)
+        if isinstance(d, dict) and "optimum" in d:
+            o, nom = d["optimum"], d["nominal"]
+            out += [f"Cab damping ({d['road']}, {d['method']} domain): "
+                    f"{'optimum' if o.get('is_optimum') else 'best point, NOT an optimum (' + str(o.get('status')) + ')'} "
+                    f"c_cf {o['c_cf']:.0f}, c_cr {o['c_cr']:.0f} N s/m, {o['total_g']:.4f} g vs nominal "
+                    f"{nom['total_g']:.4f} g ({_pct(o.get('change_vs_nominal_pct'))}); thesis (gravel) 13500/10800.", ""]
     return out
+
+
+def _t43_explanation(row, t43):
+    """Why a Table 4.3 row is outside its tolerance, from the row itself (direction, size, ranking)."""
+    ours, th = row.get("change_pct"), row.get("thesis_change_pct")
+    same_dir = ours is not None and th is not None and ours * th > 0
+    order = (t43.get("ordering") or {}).get(row["road"], {})
+    parts = [f"ours {ours:+.1f} % vs thesis {th:+.1f} %: "
+             + ("same direction, " + ("smaller" if abs(ours) < abs(th) else "larger") + " magnitude"
+                if same_dir else "opposite direction")]
+    parts.append("the ranking of the configurations " + ("agrees" if order.get("same") else "differs")
+                 + " with the thesis on this road")
+    cfg = row["configuration"]
+    if "optimal_mounts" in cfg:
+        parts.append("the optimum depends on the unpublished mount stiffness split and on the objective's band "
+                     "weighting; our optimum mounts are listed below")
+    elif cfg == "frame_10_5_hz":
+        parts.append("the stiffened frame moves the beaming mode to 10.5 Hz in both; its effect depends on how "
+                     "strongly the 5-10 Hz band carries the seat response in each model")
+    elif cfg == "full_cab":
+        parts.append("the full-cab suspension's rates and dampers are partly unpublished (calibrated)")
+    if row["road"] == "gravel":
+        parts.append("gravel is a seed mean on our Wong-PSD road (the thesis' generator is rougher)")
+    return "; ".join(parts) + "."
 
 
 def _rls(st):
@@ -232,72 +294,6 @@ def _rls(st):
                 for n, v in (st.get("estimated_gains_ride") or {}).items()) + ".", ""]
 
 
-def _controllers(st, dev):
-    if not _stage_ok(st):
-        return ["## Seat controllers (Tables 5.4, 5.5)", "", f"not available: {st}", ""]
-    out = ["## Seat controllers on the full truck (Tables 5.4, 5.5, §5.6)", ""]
-    for road, table in st["by_road"].items():
-        out += [f"**{road}** (mean ± 95 % CI over seeds)", "",
-                "| controller | vertical g | total g | vertical impr. | total impr. | max stroke cm | contacts per seed | wall s/120 s |",
-                "|---|---|---|---|---|---|---|---|"]
-        for name, row in table.items():
-            if row.get("status") == "failed":
-                out.append(f"| {name} | failed: {row.get('errors')} | | | | | | |")
-                continue
-            v, t = row["vertical_g"], row["total_g"]
-            out.append(f"| {name} | {v['mean']:.4f} ± {v['ci95'] if v['n'] > 1 else float('nan'):.4f} | "
-                       f"{t['mean']:.4f} ± {t['ci95'] if t['n'] > 1 else float('nan'):.4f} | "
-                       f"{_pct(row.get('vertical_improvement_pct'))} | {_pct(row.get('total_improvement_pct'))} | "
-                       f"{100 * row['max_stroke_m']['mean']:.1f} | {row['bump_stop_contacts']['per_seed']} | "
-                       f"{row['wall_s_per_run'] * 120 / row['duration_s']:.1f} |")
-        out.append("")
-    out += ["Against the thesis:", "", "| source | road | controller | quantity | ours | thesis | diff | |", "|---|---|---|---|---|---|---|---|"]
-    for r in st.get("thesis_comparison", []):
-        for key in ("vertical_improvement", "total_improvement", "vertical_g", "total_g", "max_stroke_m", "wall_s_120s"):
-            if key in r:
-                q = r[key]
-                diff = q.get("diff_pp")
-                dtxt = f"{diff:+.1f} pp" if diff is not None else _pct(q.get("diff_pct"))
-                out.append(f"| {r['table']} | {r['road']} | {r['controller']} | {key} | {_fmt(q['value'])} | {_fmt(q['thesis'])} | {dtxt} | {_ok(q)} |")
-                if q.get("within_tolerance") is False:
-                    dev.append((f"{r['table']} {r['road']} {r['controller']} {key} ({dtxt})",
-                                EXPLANATIONS.get(f"controllers:{r['controller']}:{r['road']}",
-                                                 "the bump-stop curve, the fuzzy membership functions and the road "
-                                                 "generator are not published and differ from the thesis'; gravel "
-                                                 "results are seed statistics (see the CI columns).")))
-    bs = st.get("bump_stop_sensitivity")
-    if isinstance(bs, dict) and "curves" in bs:
-        out += ["", f"How the gravel results move with the (unpublished) bump-stop curve ({bs['seeds']} seeds x "
-                    f"{bs['duration_s']:g} s; vertical g, improvement vs passive, contacts per run):", "",
-                "| bump stop | passive | skyhook | fuzzy | quadrant |", "|---|---|---|---|---|"]
-        for label, v in bs["curves"].items():
-            c = v["controllers"]
-            cells = [f"{c['passive']['vertical_g']:.4f}"] + [
-                f"{c[n]['vertical_g']:.4f} ({c[n]['vertical_improvement_pct']:+.0f} %, {c[n]['contacts_per_run']:.0f})"
-                for n in ("skyhook", "fuzzy", "quadrant")]
-            out.append(f"| {label} | " + " | ".join(cells) + " |")
-        out += ["", "The thesis' quadrant level (0.53 g) is reached with a stiff stop; its skyhook degradation "
-                    "(+14...18 %) with our default.", ""]
-    ens = st.get("gravel_seed_ensemble")
-    if ens:
-        out += ["", "Gravel seed ensemble (issue 8 sweep): see results.json `controllers.gravel_seed_ensemble`.", ""]
-    return out + [""]
-
-
-def _mpc(st):
-    if not _stage_ok(st):
-        return ["## MPC benchmarks", "", f"not available: {st}", ""]
-    rows = st.get("results") or []
-    out = ["## MPC benchmark suite (problems/mpc)", "",
-           "| problem | variant | N | vertical g | max stroke cm | contacts | median ms | p99 ms | fallbacks |",
-           "|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        out.append(f"| {r.get('problem')} | {r.get('variant')} | {r.get('horizon')} | {_fmt(r.get('vertical_g'))} | "
-                   f"{100 * (r.get('max_stroke_m') or 0):.2f} | {r.get('bump_stop_contacts')} | {_fmt(r.get('median_solve_ms'), 3)} | "
-                   f"{_fmt(r.get('p99_solve_ms'), 3)} | {r.get('fallbacks')} |")
-    return out + [""]
-
-
 def _figures(out_dir):
     fig_dir = os.path.join(out_dir, "figures")
     if not os.path.isdir(fig_dir):
@@ -311,7 +307,8 @@ def _figures(out_dir):
 
 def summary_table(results):
     """A compact markdown table of the headline numbers against the thesis (for the README)."""
-    rows = ["| quantity | ours | thesis | diff |", "|---|---|---|---|"]
+    rows = [f"Change %: {CHANGE_CONVENTION} (the thesis' '% improvement' with its sign turned).", "",
+            "| quantity | ours | thesis | diff |", "|---|---|---|---|"]
 
     def add(label, r, unit_scale=1.0, nd=3, pp=False):
         if not isinstance(r, dict) or r.get("value") is None:
@@ -347,13 +344,14 @@ def summary_table(results):
         add("Table 5.2 RLS stiffness error, %", rls["stiffness_error_pct"], pp=True)
     design = (results.get("design") or {}).get("table_4_3") or {}
     for r in design.get("rows", []) if isinstance(design, dict) else []:
-        if r.get("thesis_improvement_pct") is not None and r.get("improvement_pct") is not None:
-            rows.append(f"| Table 4.3 {r['road']} {r['configuration']} improvement | {r['improvement_pct']:.1f} % | "
-                        f"{r['thesis_improvement_pct']:.1f} % | {r['improvement_pct'] - r['thesis_improvement_pct']:+.1f} pp |")
+        if r.get("thesis_change_pct") is not None and r.get("change_pct") is not None:
+            rows.append(f"| Table 4.3 {r['road']} {r['configuration']} change % | {r['change_pct']:+.1f} % | "
+                        f"{r['thesis_change_pct']:+.1f} % | {r['change_pct'] - r['thesis_change_pct']:+.1f} pp |")
     for r in (results.get("controllers") or {}).get("thesis_comparison", []):
-        for key in ("vertical_improvement", "total_improvement"):
+        for key in ("vertical_change", "total_change"):
             if key in r and r[key].get("thesis") is not None:
-                add(f"{'Table ' if r['table'][0].isdigit() else ''}{r['table']} {r['road']} {r['controller']} {key.replace('_', ' ')}, %", r[key], pp=True)
+                add(f"{'Table ' if r['table'][0].isdigit() else ''}{r['table']} {r['road']} {r['controller']} "
+                    f"{key.replace('_', ' ')} %", r[key], pp=True)
     return "\n".join(rows)
 
 

@@ -12,7 +12,8 @@ from ride_opt.units import mph
 from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
 from ride_opt.analysis.simulate import simulate
 from ride_opt.control import diagnostics
-from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp, seed_accounting
+from ride_opt.study.common import (CHANGE_CONVENTION, change_pct, mean_ci, paired_change, parallel_map,
+                                   print_rounding_pp, ref, ref_pp, rounding_tolerance_pct, seed_accounting)
 from ride_opt.study.points import run_point
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
@@ -80,19 +81,25 @@ def _summary(runs, name, road):
            "max_stroke_m": mean_ci(pick("max_seat_stroke_m")),
            "bump_stop_contacts": {"per_seed": pick("bump_stop_contacts"), "mean": float(np.mean(pick("bump_stop_contacts")))},
            "wall_s_per_run": float(np.median([r["wall_s"] for r in rs])),
-           "duration_s": rs[0]["spec"]["duration_s"], **acct}
+           "duration_s": rs[0]["spec"]["duration_s"], **acct,
+           "per_seed": {"vertical_g": {r["spec"]["seed"]: r["metrics"]["weighted_rms_g"]["vertical"] for r in rs},
+                        "total_g": {r["spec"]["seed"]: r["metrics"]["weighted_rms_g"]["total"] for r in rs}}}
     out["diagnostics"] = diagnostics.combine(r.get("diagnostics") or {} for r in rs)
     out["diagnostics_per_seed"] = [dict(r.get("diagnostics") or {}, seed=r["spec"]["seed"]) for r in rs]
     return out
 
 
-def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, duration_s=120.0,
-                      mpc_duration_s=120.0, extra_configs=None, workers=None, progress=None,
+def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, duration_s=120.0,
+                      mpc_duration_s=None, extra_configs=None, workers=None, progress=None,
                       truck_file="baseline_rear_cab", controllers=None):
     """Full-truck controller comparison (Tables 5.4, 5.5; §5.6) and FSO1/FSO2 configurations.
 
-    ``controllers``: registry names to compare (default: every registered controller; the
-    preview (MPC) ones run ``seeds_mpc`` seeds of ``mpc_duration_s``).
+    ``controllers``: registry names to compare (default: every registered controller).
+    Every controller runs the same road seeds and duration (``seeds_mpc`` /
+    ``mpc_duration_s`` may reduce them for the preview controllers; their change % is
+    then still paired with passive on the seeds they ran, and the row says which).
+    Each row's ``vertical_change_pct`` / ``total_change_pct`` follows
+    :data:`ride_opt.study.common.CHANGE_CONVENTION`, paired by seed against passive.
 
     ``extra_configs``: ``{label: {"truck": ..., "truck_overrides": {...}, "controller": ...}}``
     (e.g. FSO1/FSO2 from the design stage).
@@ -100,6 +107,10 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
     names_all = list(controller_names() if controllers is None else controllers)
     basic = [c for c in names_all if not controller_entry(c).predictive]
     mpc = [c for c in names_all if controller_entry(c).predictive]
+    mpc_extra = {}
+    if "weighted_nmpc" in mpc:   # the thesis' weighted cost (eq. 5.29) next to ours (with the terminal cost)
+        mpc_extra[EQ_5_29_LABEL] = {"truck": str(truck_file), "controller": "weighted_nmpc",
+                                    "controller_kwargs": {"terminal_weight": 0.0}}
     specs = []
     for road, speed in ROADS:
         n = seeds_smooth if road == "smooth_highway" else seeds_gravel
@@ -107,65 +118,112 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s,
                        "seed": s, "controller": name, "dt": 0.01} for s in range(n)]
         for name in mpc:
-            specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": mpc_duration_s,
-                       "seed": s, "controller": name, "dt": 0.01} for s in range(seeds_mpc)]
+            specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed,
+                       "duration_s": duration_s if mpc_duration_s is None else mpc_duration_s,
+                       "seed": s, "controller": name, "dt": 0.01} for s in range(n if seeds_mpc is None else seeds_mpc)]
         for label, cfg in (extra_configs or {}).items():
             specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label)
                       for s in range(n)]
+        for label, cfg in mpc_extra.items():
+            specs += [dict(cfg, road=road, speed_mph=speed, seed=s, dt=0.01, label=label,
+                           duration_s=duration_s if mpc_duration_s is None else mpc_duration_s)
+                      for s in range(n if seeds_mpc is None else seeds_mpc)]
     runs = parallel_map(run_point, specs, workers, progress, "controller runs")
     for r in runs:  # extra configurations are summarised under their label
         if "label" in r["spec"]:
             r["spec"]["controller"] = r["spec"]["label"]
     out = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
-        names = basic + mpc + list((extra_configs or {}).keys())
+        names = basic + mpc + list(mpc_extra) + list((extra_configs or {}).keys())
         table = {n: _summary(runs, n, road) for n in names}
         base = table["passive"]
         for n, row in table.items():
-            if row.get("status") == "failed" or n == "passive":
+            if row.get("status") == "failed" or n == "passive" or base.get("status") == "failed":
                 continue
-            row["vertical_improvement_pct"] = improvement_pct(base["vertical_g"]["mean"], row["vertical_g"]["mean"])
-            row["total_improvement_pct"] = improvement_pct(base["total_g"]["mean"], row["total_g"]["mean"])
+            same_duration = row["duration_s"] == base["duration_s"]
+            for key in ("vertical", "total"):
+                pc = paired_change(base["per_seed"][f"{key}_g"], row["per_seed"][f"{key}_g"]) if same_duration \
+                    else {"change_pct": None, "se_pp": None, "seeds": []}
+                row[f"{key}_change_pct"] = pc["change_pct"]
+                row[f"{key}_change_se_pp"] = pc["se_pp"]
+            row["paired_seeds"] = pc["seeds"]
         out["by_road"][road] = table
+    out["change_convention"] = CHANGE_CONVENTION + ", paired by seed against passive"
+    out["tolerance_rule"] = TOLERANCE_RULE
     out["thesis_comparison"] = thesis_comparison(out["by_road"])
     if fig_dir:
         out["figures"] = controller_figures(fig_dir, min(duration_s, 120.0), truck_file)
     return out
 
 
+#: our rows compared with each thesis row: the thesis' weighted MPC (eq. 5.29 cost) and our variant of it
+#: (eq. 5.29 plus the W_k terminal cost, ride_opt.control.mpc.controllers.WeightedNMPCController) both
+OURS_FOR_THESIS = {"weighted_nmpc": (("weighted_nmpc_eq_5_29", "eq. 5.29 cost (the thesis')"),
+                                     ("weighted_nmpc", "ours: eq. 5.29 + W_k terminal cost"))}
+#: label of the extra study configuration running the thesis' weighted-MPC cost
+EQ_5_29_LABEL = "weighted_nmpc_eq_5_29"
+
+
+def _g_tolerance(thesis_value, stats):
+    """Tolerance (%) of a weighted RMS or stroke vs the thesis: its print rounding plus two standard errors of our mean."""
+    return rounding_tolerance_pct(thesis_value, stats)
+
+
+def _pp_tolerance(thesis_pct, row, key):
+    """Tolerance (pp) of a change % vs the thesis: its print rounding plus two standard errors of our paired change."""
+    se = row.get(f"{key}_change_se_pp") or 0.0
+    return print_rounding_pp(thesis_pct) + 2.0 * se
+
+
+def _ours(by_road, road, thesis_name):
+    for name, label in OURS_FOR_THESIS.get(thesis_name, ((thesis_name, ""),)):
+        row = by_road[road].get(name, {})
+        if row and row.get("status") != "failed":
+            yield name, label, row
+
+
+TOLERANCE_RULE = ("tolerance = half a unit of the thesis' last printed digit + two standard errors of our seed "
+                  "mean (for % rows: of the per-seed paired change vs passive); one seed: print rounding only")
+
+
 def thesis_comparison(by_road):
-    """Each thesis number next to ours: Table 5.4 (vertical), Table 5.5 (total), §5.6 text."""
+    """Each thesis number next to ours: Table 5.4 (vertical), Table 5.5 (total), §5.6 text.
+
+    The thesis prints improvements (+ = better); they are compared here as changes
+    (``-improvement``, :data:`ride_opt.study.common.CHANGE_CONVENTION`).  Each row carries
+    its tolerance (:data:`TOLERANCE_RULE`); wall times are not checked (other machine,
+    other solver).
+    """
     rows = []
     for road, table in reference.TABLE_5_4.items():
         for name, (vert, imp, stroke, t120) in table.items():
-            ours = by_road[road].get(name, {})
-            if ours.get("status") == "failed" or not ours:
-                continue
-            rows.append({"table": "5.4", "road": road, "controller": name,
-                         "vertical_g": ref(ours["vertical_g"]["mean"], vert, "g"),
-                         "vertical_improvement": ref_pp(ours.get("vertical_improvement_pct"), imp, 10.0 if road == "smooth_highway" else 20.0),
-                         "max_stroke_m": ref(ours["max_stroke_m"]["mean"], stroke, "m"),
-                         "wall_s_120s": ref(ours["wall_s_per_run"] * 120.0 / ours["duration_s"], t120, "s")})
+            for ours_name, label, ours in _ours(by_road, road, name):
+                rows.append({"table": "5.4", "road": road, "controller": ours_name, "variant": label,
+                             "vertical_g": ref(ours["vertical_g"]["mean"], vert, "g", _g_tolerance(vert, ours["vertical_g"])),
+                             "vertical_change": ref_pp(ours.get("vertical_change_pct"), None if imp is None else -imp,
+                                                       None if imp is None else _pp_tolerance(imp, ours, "vertical")),
+                             "max_stroke_m": ref(ours["max_stroke_m"]["mean"], stroke, "m",
+                                                 _g_tolerance(stroke, ours["max_stroke_m"])),
+                             "wall_s_120s": ref(ours["wall_s_per_run"] * 120.0 / ours["duration_s"], t120, "s")})
+    from ride_opt.comfort import comfort_class
+    from ride_opt.units import G
+
     for road, table in reference.TABLE_5_5.items():
         for name, (tot, imp, cls) in table.items():
-            ours = by_road[road].get(name, {})
-            if ours.get("status") == "failed" or not ours:
-                continue
-            from ride_opt.comfort import comfort_class
-            from ride_opt.units import G
-
-            rows.append({"table": "5.5", "road": road, "controller": name,
-                         "total_g": ref(ours["total_g"]["mean"], tot, "g"),
-                         "total_improvement": ref_pp(ours.get("total_improvement_pct"), imp),
-                         "comfort_class": {"value": comfort_class(ours["total_g"]["mean"] * G).label, "thesis": cls}})
+            for ours_name, label, ours in _ours(by_road, road, name):
+                c = comfort_class(ours["total_g"]["mean"] * G).label
+                rows.append({"table": "5.5", "road": road, "controller": ours_name, "variant": label,
+                             "total_g": ref(ours["total_g"]["mean"], tot, "g", _g_tolerance(tot, ours["total_g"])),
+                             "total_change": ref_pp(ours.get("total_change_pct"), None if imp is None else -imp,
+                                                    None if imp is None else _pp_tolerance(imp, ours, "total")),
+                             "comfort_class": {"value": c, "thesis": cls, "within_tolerance": c == cls,
+                                               "tolerance": "same ISO 2631-1 class"}})
     for road, table in reference.SECTION_5_6_VERTICAL.items():
         for name, imp in table.items():
-            ours = by_road[road].get(name, {})
-            if ours.get("status") == "failed" or not ours:
-                continue
-            rows.append({"table": "§5.6", "road": road, "controller": name,
-                         "vertical_improvement": ref_pp(ours.get("vertical_improvement_pct"), imp,
-                                                        10.0 if road == "smooth_highway" else 20.0)})
+            for ours_name, label, ours in _ours(by_road, road, name):
+                rows.append({"table": "§5.6", "road": road, "controller": ours_name, "variant": label,
+                             "vertical_change": ref_pp(ours.get("vertical_change_pct"), -imp,
+                                                       _pp_tolerance(imp, ours, "vertical"))})
     return rows
 
 
@@ -198,9 +256,10 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
         p = rows["passive"].get("vertical_g")
         for n in names[1:]:
             if p is not None and "vertical_g" in rows[n]:
-                rows[n]["vertical_improvement_pct"] = improvement_pct(p, rows[n]["vertical_g"])
+                rows[n]["vertical_change_pct"] = change_pct(p, rows[n]["vertical_g"])
         out[label] = {"bump_stop": BUMP_STOPS[label], "controllers": rows}
-    return {"road": "gravel 40 mph", "seeds": seeds, "duration_s": duration_s, "curves": out}
+    return {"road": "gravel 40 mph", "seeds": seeds, "duration_s": duration_s, "curves": out,
+            "change_convention": CHANGE_CONVENTION}
 
 
 def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab"):

@@ -5,6 +5,12 @@ import os
 from ride_opt.params import PARAMETER_NAMES
 
 
+#: tolerance of a Table 4.3 change % against the thesis' printed % improvement
+TABLE_4_3_TOLERANCE = ("half a unit of the thesis' printed % (0.5 pp for '14', 0.05 pp for '8.3') + two standard "
+                       "errors of our paired per-seed change (gravel: time domain over seeds; smooth highway: exact "
+                       "frequency domain, no scatter)")
+
+
 def overrides_between(base, other):
     """The parameter changes that turn ``base`` into ``other`` (for picklable run specs)."""
     return {k: getattr(other, k) for k in PARAMETER_NAMES if getattr(other, k) != getattr(base, k)}
@@ -36,14 +42,23 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
         "FSO2": {"truck": "full_cab", "truck_overrides": overrides_between(base_full, full.optimum_truck),
                  "controller": "fuzzy"},
     }
-    from ride_opt.study.common import ref, ref_pp
+    from ride_opt.study.common import CHANGE_CONVENTION, paired_change, print_rounding_pp, ref, ref_pp
 
     t43 = table_4_3(quick=quick)
     out["table_4_3"] = t43.to_dict()
-    for row in out["table_4_3"]["rows"]:
-        tol = 15.0 if "optimal" in row["configuration"] else 10.0
+    out["table_4_3"]["change_convention"] = CHANGE_CONVENTION
+    out["table_4_3"]["tolerance_rule"] = TABLE_4_3_TOLERANCE
+    rows = out["table_4_3"]["rows"]
+    for row in rows:
+        th = row.get("thesis_change_pct")
+        se = 0.0
+        base = next(r for r in rows if r["road"] == row["road"] and r["configuration"] == "baseline")
+        if row.get("total_g_per_seed") and base.get("total_g_per_seed") and len(row["total_g_per_seed"]) > 1:
+            seeds = range(len(row["total_g_per_seed"]))
+            se = paired_change(dict(zip(seeds, base["total_g_per_seed"])),
+                               dict(zip(seeds, row["total_g_per_seed"])))["se_pp"]
         row["total"] = ref(row["total_g"], row.get("thesis_total_g"), "g")
-        row["improvement"] = ref_pp(row.get("improvement_pct"), row.get("thesis_improvement_pct"), tol)
+        row["change"] = ref_pp(row.get("change_pct"), th, None if th is None else print_rounding_pp(th) + 2.0 * se)
     dam_smooth = damping.damping_study(road="smooth_highway", n=9 if quick else 15)
     out["cab_damping_smooth"] = dam_smooth.to_dict()
     if not quick:

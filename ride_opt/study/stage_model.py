@@ -13,7 +13,7 @@ def modes_stage(truck):
     rows = []
     for r in res.comparison():
         rows.append({"mode": r["mode"], "description": r["description"], "dominant_dof": r["dominant_dof"],
-                     "frequency": ref(r["frequency_hz"], r["thesis_hz"], "Hz", 3.0),
+                     "frequency": ref(r["frequency_hz"], r["thesis_hz"], "Hz", 1.5),
                      "damping_ratio": ref(r["damping_ratio"], r["thesis_damping"], "-", 10.0)})
     alt = res.comparison("table_a_6")[11]
     return {"table_4_1": rows,
@@ -26,7 +26,7 @@ def static_stage(truck):
     s = static_loads(truck)
     ours = list(s.axle_loads_N) + [s.fifth_wheel_N]
     names = ["axle_1", "axle_2", "axle_3", "axle_4", "axle_5", "fifth_wheel"]
-    return {"table_3_5": [{"location": n, "load": ref(v, m, "N", 0.1), "trucksim_N": t}
+    return {"table_3_5": [{"location": n, "load": ref(v, m, "N", 0.05), "trucksim_N": t}
                           for n, v, m, t in zip(names, ours, reference.TABLE_3_5_MATLAB,
                                                 reference.TABLE_3_5_TRUCKSIM)],
             "axle_loads_N": list(s.axle_loads_N), "fifth_wheel_N": s.fifth_wheel_N}

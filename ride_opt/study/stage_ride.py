@@ -9,7 +9,7 @@ from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import mean_ci, parallel_map, ref, seed_accounting
+from ride_opt.study.common import mean_ci, parallel_map, ref, rounding_tolerance_pct, seed_accounting
 from ride_opt.study.points import run_point
 from ride_opt.analysis.validation_bump import bump_run
 
@@ -24,10 +24,11 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         w = fr.weighted_rms_g
         out["frequency_domain"][road] = {
             "speed_mph": speed,
-            "vertical_g": ref(w["vertical"], t["vertical_g"], "g", 30.0),
-            "longitudinal_g": ref(w["longitudinal"], t["longitudinal_g"], "g", 30.0),
-            "total_g": ref(w["total"], t["total_g"], "g", 20.0),
-            "expected_max_seat_stroke_m": ref(fr.expected_max_seat_stroke_m(duration_s), t["max_seat_stroke_m"], "m", 25.0),
+            "vertical_g": ref(w["vertical"], t["vertical_g"], "g", rounding_tolerance_pct(t["vertical_g"])),
+            "longitudinal_g": ref(w["longitudinal"], t["longitudinal_g"], "g", rounding_tolerance_pct(t["longitudinal_g"])),
+            "total_g": ref(w["total"], t["total_g"], "g", rounding_tolerance_pct(t["total_g"])),
+            "expected_max_seat_stroke_m": ref(fr.expected_max_seat_stroke_m(duration_s), t["max_seat_stroke_m"], "m",
+                                              rounding_tolerance_pct(t["max_seat_stroke_m"])),
             "comfort_class": {"value": fr.comfort_class, "thesis": t["comfort_class"],
                               "match": fr.comfort_class == t["comfort_class"]},
         }
@@ -51,10 +52,12 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         cls = comfort_class(tot["mean"] * G).label
         out["time_domain"][road] = {
             "speed_mph": speed, "seeds": len(rs), "duration_s": duration_s, **acct,
-            "vertical_g": dict(ref(v["mean"], t["vertical_g"], "g", 30.0), spread=v),
-            "longitudinal_g": dict(ref(lo["mean"], t["longitudinal_g"], "g", 30.0), spread=lo),
-            "total_g": dict(ref(tot["mean"], t["total_g"], "g", 20.0), spread=tot),
-            "max_seat_stroke_m": dict(ref(mx["mean"], t["max_seat_stroke_m"], "m", 25.0), spread=mx),
+            "vertical_g": dict(ref(v["mean"], t["vertical_g"], "g", rounding_tolerance_pct(t["vertical_g"], v)), spread=v),
+            "longitudinal_g": dict(ref(lo["mean"], t["longitudinal_g"], "g",
+                                       rounding_tolerance_pct(t["longitudinal_g"], lo)), spread=lo),
+            "total_g": dict(ref(tot["mean"], t["total_g"], "g", rounding_tolerance_pct(t["total_g"], tot)), spread=tot),
+            "max_seat_stroke_m": dict(ref(mx["mean"], t["max_seat_stroke_m"], "m",
+                                          rounding_tolerance_pct(t["max_seat_stroke_m"], mx)), spread=mx),
             "bump_stop_contacts": {"per_seed": cont, "total": int(sum(cont)),
                                    "thesis": "8 in 30 s (gravel, thesis' own rougher road generator)" if road == "gravel" else 0},
             "comfort_class": {"value": cls, "thesis": t["comfort_class"], "match": cls == t["comfort_class"]},

@@ -213,7 +213,7 @@ class BaselineComparison:
 
     def to_dict(self):
         return {"n_pairs": self.n_pairs, "diff": self.diff.to_dict(), "baseline_mean": self.baseline_mean,
-                "pct": self.pct_mean, "pct_ci95": [self.pct_ci95_low, self.pct_ci95_high]}
+                "change_pct": self.pct_mean, "change_pct_ci95": [self.pct_ci95_low, self.pct_ci95_high]}
 
 
 @dataclass
@@ -266,8 +266,9 @@ class SweepSummary:
 
     def to_dict(self):
         return {"group_by": list(self.group_by), "baseline": self.baseline, "metrics": list(self.metrics),
-                "method": "mean, sample std, 95 % Student-t CI of the mean over the points of each group; change vs "
-                          "baseline paired by seed, 100 mean(x_i - b_i) / mean(b_i)",
+                "method": "mean, sample std, 95 % Student-t CI of the mean over the points of each group; change % vs "
+                          "baseline paired by seed, change_pct = 100 mean(x_i - b_i) / mean(b_i), negative = less "
+                          "than the baseline (better for accelerations, strokes and contacts)",
                 "groups": [g.to_dict() for g in self.groups]}
 
     def table_rows(self):
@@ -285,19 +286,20 @@ class SweepSummary:
                 r[f"{m}_n"] = s.n
                 c = g.vs_baseline.get(m)
                 if c is not None:
-                    r[f"{m}_pct_vs_{self.baseline}"] = c.pct_mean
-                    r[f"{m}_pct_ci95_low"] = c.pct_ci95_low
-                    r[f"{m}_pct_ci95_high"] = c.pct_ci95_high
+                    r[f"{m}_change_pct_vs_{self.baseline}"] = c.pct_mean
+                    r[f"{m}_change_pct_ci95_low"] = c.pct_ci95_low
+                    r[f"{m}_change_pct_ci95_high"] = c.pct_ci95_high
             rows.append(r)
         return rows
 
     def text(self, metrics=None):
-        """A plain-text table: mean +/- CI half-width per group and metric, % vs baseline."""
+        """A plain-text table: mean +/- CI half-width per group and metric, (change % vs baseline, negative = better)."""
         metrics = [m for m in (metrics or self.metrics) if METRICS[m][2]]
         labels = [g.label(self.group_by) for g in self.groups]
         w0 = max([len("group")] + [len(s) for s in labels]) + 2
         head = "group".ljust(w0) + "   n  " + "".join(f"{_short(m):>28s}" for m in metrics)
-        lines = [head]
+        lines = [head, f"(in brackets: change % vs {self.baseline} = 100 (x - {self.baseline}) / {self.baseline}, "
+                       "paired by seed; negative = better)"]
         for g, lab in zip(self.groups, labels):
             cells = []
             for m in metrics:

@@ -26,6 +26,7 @@ from pathlib import Path
 import ride_opt
 from ride_opt import validation as val
 from ride_opt.control.registry import controller_entry
+from ride_opt.control.diagnostics import problem_text
 from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
@@ -286,7 +287,8 @@ class ControllerComparison:
     ----------
     controllers : dict
         Controller -> ``{"n", "n_failed", "errors", metric: {"mean", "std", "ci95", ...},
-        "pct_vs_passive": {metric: {"pct", "pct_ci95", ...}}}``.
+        "change_pct_vs_passive": {metric: {"change_pct", "change_pct_ci95", ...}}}``
+        (change % = 100 (controller - passive) / passive paired by seed, negative = better).
     unavailable : list of str
         Controllers whose points failed because the implementation is not installed.
     parameters : dict
@@ -306,7 +308,7 @@ class ControllerComparison:
         """The comparison as a plain-text table."""
         head = (f"{'controller':12s} {'n':>3s}  {'a_w vertical g':>22s} {'a_w total g':>22s} {'max stroke cm':>20s} "
                 f"{'contacts':>14s}")
-        lines = [head]
+        lines = [head, "(in brackets: change % vs passive, paired by seed; negative = better)"]
         for name, c in self.controllers.items():
             if not c["n"]:
                 lines.append(f"{name:12s} {0:3d}  failed: {c['errors'][0] if c['errors'] else '?'}")
@@ -318,11 +320,14 @@ class ControllerComparison:
                 txt = f"{s['mean'] * scale:{fmt}}"
                 if s["ci95_half_width"] is not None:
                     txt += f"±{s['ci95_half_width'] * scale:{fmt}}"
-                p = c["pct_vs_passive"].get(m)
-                if p and p["pct"] is not None and m != "bump_stop_contacts":
-                    txt += f" ({p['pct']:+.0f}%)"
+                p = c["change_pct_vs_passive"].get(m)
+                if p and p["change_pct"] is not None and m != "bump_stop_contacts":
+                    txt += f" ({p['change_pct']:+.0f}%)"
                 cells.append(txt)
-            lines.append(f"{name:12s} {c['n']:3d}  {cells[0]:>22s} {cells[1]:>22s} {cells[2]:>20s} {cells[3]:>14s}")
+            probs = problem_text(c.get("diagnostics") or {})
+            lines.append(f"{name:12s} {c['n']:3d}  {cells[0]:>22s} {cells[1]:>22s} {cells[2]:>20s} {cells[3]:>14s}"
+                         + (f"  [{c['n_failed']} failed]" if c.get("n_failed") else "")
+                         + (f"  [controller: {probs}]" if probs else ""))
         return "\n".join(lines)
 
 
@@ -385,7 +390,7 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
         entry = {"n": g.n_ok, "n_failed": g.n_failed, "errors": g.errors}
         for m in COMPARISON_METRICS + ("weighted_rms_longitudinal_g",):
             entry[m] = g.metrics[m].to_dict()
-        entry["pct_vs_passive"] = {m: c.to_dict() for m, c in g.vs_baseline.items()}
+        entry["change_pct_vs_passive"] = {m: c.to_dict() for m, c in g.vs_baseline.items()}
         entry["comfort_class"] = g.categorical.get("comfort_class", {})
         entry["wall_s_mean"] = g.wall_s_mean
         entry["diagnostics"] = g.diagnostics
@@ -396,7 +401,8 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
               "dt": spec.dt, "quick": bool(quick), "controllers": spec.axes["controller"], "wall_s": run.wall_s,
               "executor": run.executor, "sweep_file": str(path), "ride_opt_version": ride_opt.__version__,
               "machine": machine_info(), "out_dir": None if out_dir is None else str(out_dir),
-              "statistics": "mean, sample std, 95 % Student-t CI over seeds; % vs passive paired by seed"}
+              "statistics": "mean, sample std, 95 % Student-t CI over seeds; change % vs passive paired by seed "
+                            "(100 (controller - passive) / passive, negative = better)"}
     return ControllerComparison(controllers=out, unavailable=unavailable, parameters=params, run=run)
 
 

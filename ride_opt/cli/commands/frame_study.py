@@ -46,12 +46,12 @@ def run(args):
         print_json(out)
         return 0
     print(f"Frame beaming study (nominal model beaming mode {study.f0_hz:.2f} Hz)")
-    print(f"{'variant':10s} {'item':10s} {'f_frame':>7s} {'f_model':>7s} {'+mass kg':>8s} {'smooth %':>8s} {'gravel %':>8s}")
+    print(f"{'variant':10s} {'item':10s} {'f_frame':>7s} {'f_model':>7s} {'+mass kg':>8s} {'smooth %':>8s} {'gravel %':>8s}  (change % vs nominal, negative = better)")
     for r in study.rows:
         item = r.get("channel", f"{r['frame_frequency_hz']:.1f} Hz")
         print(f"{r['variant']:10s} {item:10s} {r['frame_frequency_hz']:7.2f} {r['model_beaming_hz']:7.2f} "
-              f"{r['added_mass_kg']:8.0f} {r['ride']['smooth_highway']['improvement_pct']:8.1f} "
-              f"{r['ride']['gravel']['improvement_pct']:8.1f}")
+              f"{r['added_mass_kg']:8.0f} {r['ride']['smooth_highway']['change_pct']:8.1f} "
+              f"{r['ride']['gravel']['change_pct']:8.1f}")
     for pth in plots:
         print(f"wrote {pth}")
     return 0

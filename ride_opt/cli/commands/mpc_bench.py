@@ -11,7 +11,7 @@ def register(subparsers):
         help="run the MPC benchmark problems (IPOPT NMPC, weighted NMPC, OSQP QP-MPC vs passive/skyhook)",
         description="Solve each MPC benchmark problem (problems/mpc/*.toml) with each listed controller "
         "variant in closed loop with the nonlinear 1-d.o.f. seat and print weighted RMS, max stroke, "
-        "bump-stop contacts, improvement over passive/skyhook, solve times, iterations and fallbacks.",
+        "bump-stop contacts, change % vs passive/skyhook (negative = better), solve times, iterations and fallbacks.",
         epilog="example:\n  ride-opt mpc-bench --problem problems/mpc/gravel_40mph_n10.toml --quick --json",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

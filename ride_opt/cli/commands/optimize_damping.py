@@ -61,7 +61,12 @@ def run(args):
     o, nom = study.optimum, study.nominal
     print(f"Cab damping, fully suspended cab, {study.road} ({study.method} domain, {study.grid.x.size}x{study.grid.y.size})")
     print(f"  nominal  c_cf {nom['c_cf']:.0f}  c_cr {nom['c_cr']:.0f}  total {nom['total_g']:.4f} g")
-    print(f"  optimum  c_cf {o['c_cf']:.0f}  c_cr {o['c_cr']:.0f}  total {o['total_g']:.4f} g  ({o['source']})")
+    label = "optimum " if o.get("is_optimum", True) else "best pt "
+    print(f"  {label} c_cf {o['c_cf']:.0f}  c_cr {o['c_cr']:.0f}  total {o['total_g']:.4f} g  ({o['source']}; "
+          f"{o.get('status')}, change vs nominal {o.get('change_vs_nominal_pct', float('nan')):+.1f} %, negative = better"
+          + (f"; IPOPT {o['ipopt_status']}" if o.get("ipopt_status") else "") + ")")
+    if not o.get("is_optimum", True):
+        print(f"  NOT AN OPTIMUM: {o.get('status')}")
     print(f"  thesis optimum (gravel): c_cf 13500, c_cr 10800 N s/m;  {study.wall_s:.1f} s")
     for pth in plots:
         print(f"  wrote {pth}")

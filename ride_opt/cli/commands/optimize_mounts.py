@@ -65,12 +65,15 @@ def run(args):
                                           title=f"{study.cab} cab: nominal vs optimal mounts"))
     keys = ("front_mount_m", "rear_mount_m", "total_g", "longitudinal_g")
     out = {"baseline": {k: study.baseline[k] for k in keys}, "optimum": {k: study.optimum[k] for k in keys},
-           "improvement_pct": {k: study.improvement_pct[k] for k in ("total", "longitudinal")},
+           "change_pct": {k: study.change_pct[k] for k in ("total", "longitudinal")},
+           "change_sign": "change % = 100 (optimum - baseline) / baseline, negative = better",
+           "optimisation_status": study.optimisation.status, "converged_starts": study.optimisation.n_converged,
+           "starts_run": len(study.optimisation.starts),
            "beaming_nodes_m": study.beaming_nodes_m, "wall_s": time.perf_counter() - t0}
     if args.json:
         full = study.to_dict()
         out.update({"cab": study.cab, "position_convention": full["position_convention"],
-                    "details": {k: full[k] for k in ("baseline", "optimum", "improvement_pct", "band_energy",
+                    "details": {k: full[k] for k in ("baseline", "optimum", "change_pct", "band_energy",
                                                      "parameters") if k in full},
                     "starts": full["optimisation"]["starts"], "grid_check": full.get("grid_check"), "plots": plots})
         print_json(out)
@@ -82,8 +85,11 @@ def run(args):
     for name, d in (("baseline", b), ("optimum", o)):
         print(f"  {name:8s} front {d['front_mount_m']:+.3f}  rear {d['rear_mount_m']:+.3f}  total {d['total_g']:.4f} g  "
               f"vertical {d['vertical_g']:.4f} g  longitudinal {d['longitudinal_g']:.4f} g")
-    print(f"  change: total {study.improvement_pct['total']:+.1f} %, longitudinal {study.improvement_pct['longitudinal']:+.1f} %"
-          f"  ({len(study.optimisation.starts)} IPOPT starts, {out['wall_s']:.1f} s)")
+    print(f"  change % vs baseline (negative = better): total {study.change_pct['total']:+.1f} %, "
+          f"longitudinal {study.change_pct['longitudinal']:+.1f} %  (IPOPT {study.optimisation.status_text()}, "
+          f"{out['wall_s']:.1f} s)")
+    if not study.optimisation.converged:
+        print("  NOT AN OPTIMUM: no IPOPT start converged; the point shown is the best failed start")
     if study.grid is not None:
         g = study.grid.best
         print(f"  best grid point ({study.grid.x.size}x{study.grid.y.size}): front {g['z'][0]:+.3f} rear {g['z'][1]:+.3f} "
