@@ -123,8 +123,8 @@ class TruckParameters:
 
     Construct with :func:`load_truck` from a problem file, or directly with keyword
     arguments.  ``payload`` selects how the trailer load enters the dynamic model:
-    ``"distributed"`` (default, DESIGN.md: the payload is spread along the trailer, so
-    the trailer body mass is ``m_tr + m_load``) or ``"trailer_only"``.
+    ``"distributed"`` (default: the payload is spread along the trailer, so the trailer
+    body mass is ``m_tr + m_load``; Table A.1 lists the load separately) or ``"trailer_only"``.
 
     ``tractor_inertia`` selects the rigid-body heave-pitch coupling of the frames' mass
     matrices (see :func:`ride_opt.models.truck.frame_first_moment`):

@@ -1,4 +1,4 @@
-"""Calibration of the parameters the thesis does not give (DESIGN.md, "Parameters ... calibrated").
+"""Calibration of the parameters the thesis does not give (README, "Calibration").
 
 Unknown: tyre vertical stiffness and damping of each axle, fifth-wheel stiffness and
 damping ("very high", §3.1), the effective tractor frame EI and the trailer frame EI.

@@ -1,6 +1,6 @@
 """Frequency-domain ride of the linear 15-d.o.f. model (thesis §3.3, §4.1; exact for the linear model).
 
-One road profile ``z_r(t)`` reaches axle ``k`` after ``tau_k = x_k / V`` (DESIGN.md), so
+One road profile ``z_r(t)`` reaches axle ``k`` after ``tau_k = x_k / V`` (the wheels follow one track), so
 the five tyre inputs are fully coherent: ``z_rk(jw) = e^{-jw tau_k} z_r(jw)``,
 ``zdot_rk = jw z_rk``.  The transfer function from the road under the front axle to an
 output ``y`` is therefore::

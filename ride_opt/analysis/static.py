@@ -5,7 +5,7 @@ each axle is a suspension spring ``k_i`` in series with its tyre ``kt_i``, and t
 fifth wheel a spring ``k_fw``.  Ten linear equations in ten unknowns (frame heave and
 pitch of tractor and trailer, five axle loads, the fifth-wheel load).
 
-The printed equations carry sign and term typos (DESIGN.md); the system solved here is
+The printed equations carry sign and term typos; the system solved here is
 derived from the free-body diagrams and differs from the print in:
 
 * G.2: ``+ j f_FW`` and ``+ h m_e`` (engine ahead of the CG by h);

@@ -22,7 +22,7 @@ Each input has two shoulder functions, ``Low(x) = 1`` for ``x <= lo``, ``0`` for
   (0.315-0.63), as §5.4 says the acceleration memberships follow the comfort levels;
 * stroke RMS: ``lo = 0.02``, ``hi = 0.03`` m - "High" is reached when 2.5 standard
   deviations of a Gaussian stroke reach the 7.5 cm bump stop (``0.075 / 2.5``).  These
-  were chosen on the full truck (issue 4 note): the skyhook stroke on the smooth
+  were chosen on the full truck: the skyhook stroke on the smooth
   highway at 60 mph is ~1.5 cm RMS, so the switch stays on skyhook there, as the
   thesis observes ("over the smooth highway the Fuzzy Switch Optimum law behaves
   mostly like the Skyhook law", §5.6.1), while on gravel at 40 mph (2.1-2.4 cm RMS) it

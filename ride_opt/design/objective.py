@@ -15,7 +15,7 @@ points, 0.2-40 Hz: < 0.03 % from a 40000-point reference and from
 makes the discrete objective a smooth function of the parameters, which is what an
 interior-point method needs (a grid refined around the moving modes would not be).
 
-Gradient: exact adjoint (option (b) of issue 6)
+Gradient: exact adjoint
 -----------------------------------------------
 With ``x_f = R_f B u_f``, ``R_f = (jw_f I - A)^-1`` and the adjoint ``a_f = R_f^T c^T``,
 ``d|y_f|^2 = 2 Re(conj(y_f) (dc x_f + a_f^T dA x_f + a_f^T dB u_f + dd u_f))``, so the

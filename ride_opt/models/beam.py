@@ -2,8 +2,8 @@
 
 Both frames are pinned at the fifth wheel and free at their other end (§3.1): the
 tractor frame is a *free-pinned* beam, the trailer frame a *pinned-free* beam.  Only
-the first bending mode is kept.  Following DESIGN.md, the tractor frame's pinned end
-is the fifth wheel (at ``b_a1 + a + j`` from the front of the frame), not the frame
+the first bending mode is kept.  The tractor frame's pinned end (§3.1: "pinned at the
+fifth wheel") is the fifth wheel (at ``b_a1 + a + j`` from the front of the frame), not the frame
 end; the shape is continued analytically over the overhang behind the fifth wheel.
 
 Mode shapes (eq. 3.10 corrected - the printed equation lacks parentheses - and 3.11),

@@ -12,7 +12,7 @@ positive, pitch nose-down positive (as Table A.7)::
 A point a distance ``x`` *ahead* of a body's CG moves ``z - x theta``; a point on a
 frame at ``xi`` from its front end moves ``z - (x_cg - xi) theta + X(xi) q`` (eq. B.9,
 B.21).  The equations are derived from the energies of app. B rather than copied
-(several printed equations carry sign typos, DESIGN.md): every spring/damper pair is a
+(several printed equations carry sign typos): every spring/damper pair is a
 *connection* between two points, contributing ``k g g^T`` to K and ``c g g^T`` to C,
 where ``g`` is the gradient of its deflection with respect to the 15 coordinates.  The
 frames' mass matrices follow eq. B.9/B.21 with uniform mass per length (B.6, B.18) for the
@@ -28,7 +28,7 @@ Inputs: road displacement and velocity at the five tyres, ``u = [z_r1..z_r5, zdo
 First-order form ``x = [q, qdot]`` (30 states): ``xdot = A x + B u``.
 
 Outputs (:data:`OUTPUT_NAMES`): seat vertical acceleration, seat fore-aft acceleration
-(seat height ``ds`` above the cab CG times cab pitch acceleration, DESIGN.md), seat
+(seat height ``ds`` above the cab CG times cab pitch acceleration, eq. 3.18's channels), seat
 stroke, front and rear cab strokes, the five dynamic tyre forces, the seat-mount
 acceleration (the base acceleration the seat controller sees) and the seat stroke rate.
 """

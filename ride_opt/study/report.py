@@ -14,11 +14,15 @@ EXPLANATIONS = {
                 "centre 0.55 m behind the CG) raises the mode by ~4.5 %.",
     "modes:2:damping": "Mode 2 (54 Hz cab pitch about the rear mount) is damped by c_cf, printed as 227000 N s/m; "
                        "we read 2270 (the printed value damps the mode heavily, see the line below the table).",
-    "ride:longitudinal": "The fore-aft seat acceleration is the seat height above the cab CG (ds = 1.0 m, printed "
+    "ride:longitudinal_g": "The fore-aft seat acceleration is the seat height above the cab CG (ds = 1.0 m, printed "
                          "with a footnote mark) times the cab pitch acceleration; the sensitivity table below shows "
                          "how it grows with ds.",
     "ride:comfort_class": "The ISO 2631-1 class follows the total weighted RMS; see the total_g and longitudinal_g "
                           "rows of the same road.",
+    "ride:total_g": "The total is the root sum of squares of the vertical and fore-aft channels (eq. 3.18): it "
+                    "follows the vertical_g and longitudinal_g rows of the same road.",
+    "ride:gravel": "Our gravel road follows Wong's PSD exactly; the thesis' own generator (eq. 3.13-3.14, "
+                   "Table 3.3) is rougher (1.6x Wong's PSD at 40 mph), so every gravel level is lower here.",
     "ride:max_seat_stroke_m": "Our roads are generated from Wong's PSD exactly; the thesis' own generator "
                               "(Table 3.3) is rougher (1.6x Wong's PSD at 40 mph), so its seat stroke and "
                               "bump-stop contacts are larger.",
@@ -183,8 +187,14 @@ def _ride(st, dev):
                     r = row[key]
                     out.append(f"| {road} | {key} | {_fmt(r['value'])} | {r['thesis']} | {_pct(r['diff_pct'])} | {_ok(r)} |")
                     if r.get("within_tolerance") is False:
-                        dev.append((f"Table 4.2 {road} {key} ({dom})",
-                                    EXPLANATIONS.get(f"ride:{key.replace('expected_', '')}", UNEXPLAINED)))
+                        k = key.replace("expected_", "")
+                        text = EXPLANATIONS.get(f"ride:{k}") or (EXPLANATIONS["ride:gravel"] if road == "gravel"
+                                                                 else UNEXPLAINED)
+                        if road == "gravel" and k != "max_seat_stroke_m" and text != EXPLANATIONS["ride:gravel"]:
+                            text += " " + EXPLANATIONS["ride:gravel"]
+                        if dom == "time_domain" and row.get("seeds", 2) < 2:
+                            text += " (One seed: the record's own scatter is not in the tolerance.)"
+                        dev.append((f"Table 4.2 {road} {key} ({dom})", text))
             c = row["comfort_class"]
             out.append(f"| {road} | comfort class | {c['value']} | {c['thesis']} | | {'✓' if c['match'] else '✗'} (same class) |")
             if not c["match"]:

@@ -49,7 +49,9 @@ def controllers_section(st, dev, ok, stage_ok):
 
             def chg(key):
                 c, se = row.get(f"{key}_change_pct"), row.get(f"{key}_change_se_pp")
-                return "–" if c is None else f"{c:+.1f} % ± {2 * (se or 0):.1f}"
+                if c is None:
+                    return "–"
+                return f"{c:+.1f} %" + (f" ± {2 * se:.1f}" if len(row.get("paired_seeds") or []) > 1 else " (1 seed)")
 
             diag = problem_text(row.get("diagnostics") or {}) or "none"
             out.append(f"| {name} | {row.get('seeds_ok', v['n'])}/{row.get('seeds_requested', v['n'])} (seeds "
@@ -90,7 +92,7 @@ def explain_controller_row(r, key, st):
     parts = []
     contacts = row.get("bump_stop_contacts", {}).get("mean")
     passive = _row(table, "passive") or {}
-    if contacts is not None:
+    if contacts or passive.get("bump_stop_contacts", {}).get("mean"):
         parts.append(f"{contacts:.1f} bump-stop contacts per seed (passive {passive.get('bump_stop_contacts', {}).get('mean', 0):.1f})")
     if road == "gravel":
         parts.append("our gravel road follows Wong's PSD exactly while the thesis' generator (Table 3.3) is 1.6x "
@@ -107,7 +109,7 @@ def explain_controller_row(r, key, st):
             parts.append(f"FSO = fuzzy switch ({fz['total_change_pct']:+.1f} % alone in this run) on the optimal-mount "
                          f"truck; the remaining {row['total_change_pct'] - fz['total_change_pct']:+.1f} pp come from "
                          "the mounts, whose gain in Table 4.3 is compared there")
-    if name == "quadrant":
+    if name == "quadrant" and road == "gravel":
         bs = (st.get("bump_stop_sensitivity") or {}).get("curves") or {}
         vals = {lab: c["controllers"].get("quadrant", {}).get("total_g") for lab, c in bs.items()}
         vals = {k: v for k, v in vals.items() if v is not None}

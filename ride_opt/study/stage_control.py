@@ -233,7 +233,7 @@ BUMP_STOPS = {"soft (5e4 N/m, 5 mm)": {"k_stop_N_per_m": 5e4, "transition_m": 0.
 
 
 def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None, truck_file="baseline_rear_cab"):
-    """How the gravel controller results move with the (unpublished) bump-stop curve (issue 4)."""
+    """How the gravel controller results move with the (unpublished) bump-stop curve (not published in the thesis)."""
     names = ("passive", "skyhook", "fuzzy", "quadrant")
     specs = [{"truck": str(truck_file), "road": "gravel", "speed_mph": 40.0, "duration_s": duration_s,
               "seed": s, "controller": n, "dt": 0.01, "bump_stop": stop, "label": label}

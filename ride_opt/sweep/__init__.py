@@ -1,4 +1,4 @@
-"""Sweeps: ensembles over road seeds and speeds, grids over designs, controllers and roads (issue 8).
+"""Sweeps: ensembles over road seeds and speeds, grids over designs, controllers and roads.
 
 On rough roads a single run is a rare-event statistic (bump-stop impacts decide it), so
 controllers and designs are compared over ensembles of road seeds.  A sweep file in
