@@ -24,8 +24,18 @@ def _example():
     return mod
 
 
-def test_toy_controller_in_ride_sweep_mpc_bench_and_study(tmp_path, capsys):
+@pytest.fixture
+def toy_registered():
+    """Register the toy controller for one test and remove it afterwards (worker processes of later
+    tests, e.g. the reproduce run, do not import the example, so a leftover entry would fail there)."""
+    from ride_opt.control import registry
+
     _example()
+    yield
+    registry._REGISTRY.pop("mid_range", None)
+
+
+def test_toy_controller_in_ride_sweep_mpc_bench_and_study(tmp_path, capsys, toy_registered):
     assert "mid_range" in controller_names()
     # ride: built for the truck's seat (limits 0.1 and 2 x c_s): c = sqrt(0.2) c_s at every step
     from ride_opt.analysis.simulate import simulate
