@@ -58,7 +58,9 @@ G = 9.81
 MPH = 0.44704
 
 #: controller variants a problem may list
-VARIANTS = ("passive", "skyhook", "nmpc", "weighted_nmpc", "qp_mpc")
+VARIANTS = ("passive", "skyhook", "nmpc", "weighted_nmpc", "qp_mpc", "nmpc_sqp", "weighted_nmpc_sqp", "nmpc_rti",
+            "weighted_nmpc_rti")
+_MPC_VARIANTS = VARIANTS[2:]
 #: preview sources
 PREVIEW_SOURCES = ("truck", "synthetic")
 #: synthetic source: road -> (Wong N, reference RMS m/s^2, reference speed mph)
@@ -354,7 +356,7 @@ def run_problem(problem, quick=False, variants=None):
         d = res.diagnostics or {}
         rows.append(BenchRow(
             problem=problem.name, variant=variant,
-            horizon=problem.horizon if variant in ("nmpc", "weighted_nmpc", "qp_mpc") else 0,
+            horizon=problem.horizon if variant in _MPC_VARIANTS else 0,
             vertical_g=wrms / G, total_g=wrms / G, max_stroke_m=res.max_stroke,
             bump_stop_contacts=res.bump_stop_contacts,
             median_solve_ms=d.get("solve_median_ms"), p99_solve_ms=d.get("solve_p99_ms"),
@@ -362,7 +364,7 @@ def run_problem(problem, quick=False, variants=None):
             iterations_mean=d.get("iterations_mean", d.get("osqp_iterations_mean")),
             failures=int(d.get("failures", 0)) + int(d.get("safe_law", 0)),
             unweighted_rms_m_s2=res.rms_accel,
-            weighted_cost=variant == "weighted_nmpc" or (variant == "qp_mpc" and problem.weighting),
+            weighted_cost=variant.startswith("weighted_") or (variant == "qp_mpc" and problem.weighting),
             duration_s=duration, preview_source_used=source, weighting_source=wsrc, diagnostics=d,
         ))
     ref = {r.variant: r.vertical_g for r in rows}

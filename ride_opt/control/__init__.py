@@ -23,6 +23,10 @@ CONTROLLERS = {
     "nmpc": "ride_opt.control.mpc:NMPCController",
     "weighted_nmpc": "ride_opt.control.mpc:WeightedNMPCController",
     "qp_mpc": "ride_opt.control.mpc_qp:QPMPCController",
+    "nmpc_sqp": "ride_opt.control.sqp_mpc:SQPNMPCController",
+    "weighted_nmpc_sqp": "ride_opt.control.sqp_mpc:WeightedSQPNMPCController",
+    "nmpc_rti": "ride_opt.control.sqp_mpc:RTINMPCController",
+    "weighted_nmpc_rti": "ride_opt.control.sqp_mpc:WeightedRTINMPCController",
 }
 
 

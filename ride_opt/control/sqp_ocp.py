@@ -1,0 +1,352 @@
+"""The seat MPC problem in least-squares form, and one Gauss-Newton SQP iteration on it.
+
+Same optimal control problem as :func:`ride_opt.control.mpc.build_seat_nlp`
+(thesis eq. E.8-E.13; weighted: eq. 5.29-5.30, E.31-E.43 with the terminal cost
+``x_a' P x_a``), written as
+
+.. math::
+
+    \\min_y \\; \\|R(y, p)\\|^2 + q^T y \\quad
+    \\text{s.t.} \\; l_g \\le g(y, p) \\le u_g, \\; l_y \\le y \\le u_y
+
+with the residuals ``R`` = the seat accelerations ``a_s(i)`` (eq. E.5-E.6; weighted:
+``a_w(i+1) = C_w x_a(i+1)``), ``sqrt(rho_delta) (u_i - u_{i-1})`` and, weighted,
+``sqrt(terminal_weight) L' x_a(N)`` with ``P = L L'``; ``q`` carries the L1 slack
+penalty of the soft (exact-penalty) fallback.
+
+Gauss-Newton SQP: the QP of each iteration uses ``H = 2 J_R' J_R`` (positive
+semi-definite by construction, where the exact Hessian is indefinite because of the
+bilinear ``c v`` term) and the exact gradient ``2 J_R' R + q`` and constraint
+Jacobian, so a fixed point of the iteration (zero step) is a KKT point of the NLP
+itself: the iteration converges to the same optimum as IPOPT, only at a linear
+rate.  A tiny multiple of the identity is added to ``H`` (``hessian_reg``): it makes
+the QP strictly convex in the slack and terminal-state directions and changes the
+step, never the fixed point.
+
+Forms (``form``):
+
+``"condensed"``
+    decisions ``u_0..u_{N-1}`` (+ slacks); states eliminated by the exact ZOH map
+    (E.14); dense QP of ``N`` variables and ``N`` stroke constraints.
+``"stagewise"``
+    decisions in stage order ``u_0, X_1, u_1, X_2, ...`` with ``X = [z, v, x_a]``
+    and the dynamics as equality constraints (multiple shooting); a banded sparse
+    QP, cheaper than the condensed one for long horizons.
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ride_opt.control.mpc import free_response_energy, seat_zoh_step_expr, wk_discrete
+
+__all__ = ["LSProblem", "build_ls_problem", "sqp_iteration_function", "QP_OPTIONS"]
+
+#: qrqp options: quiet, failures reported through the iterate (see the step Function)
+QP_OPTIONS = {"print_iter": False, "print_header": False, "print_info": False,
+              "error_on_fail": False, "max_iter": 200}
+
+
+@dataclass
+class LSProblem:
+    """Symbolic least-squares MPC problem (see module notes); all expressions are SX.
+
+    Attributes
+    ----------
+    y, p : SX
+        Decisions and parameters ``p = [z0, v0, w_0..w_{N-1}, u_prev, x_a0]``.
+    R, q, g : SX
+        Residuals, linear cost vector, constraints.
+    lby, uby, lbg, ubg : ndarray
+        Bounds.
+    u_index, z_index, v_index : ndarray
+        Indices of ``u_i`` in ``y`` and (stage-wise) of ``z_{i+1}, v_{i+1}``.
+    z_pred, v_pred : SX
+        Predicted stroke and stroke rate ``i = 1..N`` as expressions of ``y, p``.
+    """
+
+    y: ca.SX
+    p: ca.SX
+    R: ca.SX
+    q: np.ndarray
+    g: ca.SX
+    lby: np.ndarray
+    uby: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    u_index: np.ndarray
+    z_index: np.ndarray
+    v_index: np.ndarray
+    z_pred: ca.SX
+    v_pred: ca.SX
+    form: str
+    soft: bool
+    N: int
+    nw: int
+    stage_size: int
+
+    @property
+    def n_y(self):
+        return int(self.y.numel())
+
+    @property
+    def n_g(self):
+        return int(self.g.numel())
+
+    @property
+    def n_p(self):
+        return int(self.p.numel())
+
+    def cost_function(self):
+        """``J(y, p) = ||R||^2 + q' y`` as a Function (the NLP objective)."""
+        return ca.Function("J", [self.y, self.p], [ca.sumsqr(self.R) + ca.dot(ca.DM(self.q), self.y)])
+
+
+def _psd_sqrt(P):
+    """``L`` with ``L L' = P`` for a symmetric positive semi-definite ``P`` (eigen-decomposition)."""
+    ev, V = np.linalg.eigh(0.5 * (P + P.T))
+    return V * np.sqrt(np.clip(ev, 0.0, None))
+
+
+def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=False, form="condensed",
+                     rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0):
+    """Build the MPC problem of :func:`ride_opt.control.mpc.build_seat_nlp` in least-squares form.
+
+    Parameters are those of :func:`~ride_opt.control.mpc.build_seat_nlp` with ``form``
+    in ``{"condensed", "stagewise"}``; the objective equals that NLP's (tested).
+
+    Returns
+    -------
+    LSProblem
+    """
+    N = int(horizon)
+    m, k = seat.mass_kg, seat.k_N_per_m
+    c_min, span = limits.c_min, limits.c_max - limits.c_min
+    if weighted:
+        Aw, Bw, Cw, Dw = wk_discrete(dt)
+        if np.max(np.abs(Dw)) > 0:
+            raise ValueError("the ZOH W_k must be strictly proper (D = 0)")
+        nw = Aw.shape[0]
+        L = _psd_sqrt(free_response_energy(Aw, Cw)) if terminal_weight > 0 else None
+    else:
+        nw = 0
+    x0 = ca.SX.sym("x0", 2)
+    wp = ca.SX.sym("w", N)
+    u_prev = ca.SX.sym("u_prev")
+    xa0 = ca.SX.sym("xa0", nw)
+    p = ca.vertcat(x0, wp, u_prev, xa0)
+    u = ca.SX.sym("u", N)
+    s = ca.SX.sym("s", N if soft else 0)
+    stagewise = form == "stagewise"
+    ns = 2 + nw
+    X = [ca.SX.sym(f"X{i + 1}", ns) for i in range(N)] if stagewise else []
+
+    R, g, lbg, ubg = [], [], [], []
+    z_pred, v_pred = [], []
+    xs = ca.vertcat(x0, xa0)
+    for i in range(N):
+        c = c_min + span * u[i]
+        z, v = xs[0], xs[1]
+        a = -(k * z + c * v) / m
+        nxt = [seat_zoh_step_expr(xs[:2], c, wp[i], seat, dt, limits.c_max)]
+        if weighted:
+            xa_next = ca.DM(Aw) @ xs[2:] + ca.DM(Bw) * a
+            nxt.append(xa_next)
+            R.append(ca.DM(Cw) @ xa_next)
+        else:
+            R.append(a)
+        R.append(np.sqrt(rate_weight) * (u[i] - (u_prev if i == 0 else u[i - 1])))
+        x_next = ca.vertcat(*nxt)
+        if stagewise:
+            g.append(X[i] - x_next)
+            lbg.append(np.zeros(ns))
+            ubg.append(np.zeros(ns))
+            xs = X[i]
+        else:
+            xs = x_next
+        z_pred.append(xs[0])
+        v_pred.append(xs[1])
+    if weighted and terminal_weight > 0:
+        R.append(np.sqrt(terminal_weight) * (ca.DM(L.T) @ xs[2:]))
+    z_pred, v_pred = ca.vertcat(*z_pred), ca.vertcat(*v_pred)
+    zs = z_pred / z_lim
+    if soft:
+        g += [zs + s, zs - s]
+        lbg += [np.full(N, -1.0), np.full(N, -np.inf)]
+        ubg += [np.full(N, np.inf), np.full(N, 1.0)]
+    elif not stagewise:
+        g.append(zs)
+        lbg.append(np.full(N, -1.0))
+        ubg.append(np.full(N, 1.0))
+
+    if stagewise:
+        parts = []
+        for i in range(N):
+            parts += [u[i], X[i]]
+        y = ca.vertcat(*parts, s)
+        blk = 1 + ns
+        u_index = np.arange(N) * blk
+        z_index, v_index = u_index + 1, u_index + 2
+    else:
+        y = ca.vertcat(u, s)
+        blk = 1
+        u_index = np.arange(N)
+        z_index = v_index = np.zeros(0, dtype=int)
+    n_y = int(y.numel())
+    lby, uby = np.full(n_y, -np.inf), np.full(n_y, np.inf)
+    lby[u_index], uby[u_index] = 0.0, 1.0
+    if soft:
+        lby[n_y - N:] = 0.0
+    elif stagewise:
+        lby[z_index], uby[z_index] = -z_lim, z_lim
+    q = np.zeros(n_y)
+    if soft:
+        q[n_y - N:] = slack_weight
+    return LSProblem(y=y, p=p, R=ca.vertcat(*R), q=q, g=ca.vertcat(*g) if g else ca.SX(0, 1),
+                     lby=lby, uby=uby, lbg=np.concatenate(lbg) if lbg else np.zeros(0),
+                     ubg=np.concatenate(ubg) if ubg else np.zeros(0), u_index=u_index, z_index=z_index,
+                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, form=form, soft=soft, N=N, nw=nw,
+                     stage_size=blk)
+
+
+def _viol(val, lo, hi):
+    """Largest bound violation of ``lo <= val <= hi`` (0 if none); infinite bounds ignored."""
+    parts = []
+    lo_f, hi_f = np.isfinite(lo), np.isfinite(hi)
+    if lo_f.any():
+        idx = np.flatnonzero(lo_f)
+        parts.append(ca.mmax(ca.DM(lo[idx]) - val[idx.tolist()]))
+    if hi_f.any():
+        idx = np.flatnonzero(hi_f)
+        parts.append(ca.mmax(val[idx.tolist()] - ca.DM(hi[idx])))
+    out = 0
+    for e in parts:
+        out = ca.fmax(out, e)
+    return out
+
+
+def lin_merit_fn(prob, name):
+    """``(y, p, mu) -> J(y) + mu * viol(y)`` (exact-penalty merit)."""
+    mu = ca.SX.sym("mu")
+    viol = ca.fmax(_viol(prob.g, prob.lbg, prob.ubg), _viol(prob.y, prob.lby, prob.uby))
+    cost = ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), prob.y)
+    return ca.Function(name + "_merit", [prob.y, prob.p, mu], [cost + mu * viol])
+
+
+def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trials, armijo, full_below, name):
+    """Step length of the backtracking search (see :func:`sqp_iteration_function`)."""
+    mu = 1 + 2 * (ca.norm_1(lam_a) + ca.norm_1(lam_x))
+    phi0 = cost0 + mu * viol0
+    D = ca.dot(grad, d) - mu * viol0
+    a, y_, d_, p_, m_, f0, D_, acc = (ca.MX.sym(nm) if nm in ("a", "m", "f0", "D", "acc") else
+                                      ca.MX.sym(nm, prob.n_y if nm in ("y", "d") else prob.n_p)
+                                      for nm in ("a", "y", "d", "p", "m", "f0", "D", "acc"))
+    ins = [a, y_, d_, p_, m_, f0, D_, acc]
+    ok = merit(y_ + a * d_, p_, m_) <= f0 + armijo * a * D_ + 1e-14 * ca.fabs(f0)
+    trial = ca.Function(name + "_ls_try", ins, [ca.if_else(ok, a, 0.5 * a), y_, d_, p_, m_, f0, D_, ok])
+    keep = ca.Function(name + "_ls_keep", ins, ins)
+    cond = ca.Function.if_else(name + "_ls", keep, trial)
+    state = [ca.MX(1.0), Y, d, P, mu, phi0, D, ca.norm_inf(d) <= full_below]
+    for _ in range(n_trials):
+        state = list(cond(state[7], *state))
+    # no trial accepted: the last (shortest) one is taken
+    return ca.if_else(state[7], state[0], 2 * state[0])
+
+
+def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=None, name="sqp_iter",
+                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8):
+    """One Gauss-Newton SQP iteration with a full step, as a CasADi Function.
+
+    ``(y, lam_y, lam_g, p) -> (y_next, lam_y_next, lam_g_next, step_inf, viol, cost, qp_fail)``:
+    the QP in the step ``d`` (module notes) is solved by the active-set ``qpsol``
+    (``qrqp``: dense or sparse, code-generatable), warm started from the multipliers
+    (the active set) of the last iteration; ``step_inf = ||d||_inf``, ``viol`` is the
+    largest constraint violation at ``y`` (stroke rows scaled by ``z_lim``), ``cost``
+    the NLP objective at ``y``.  ``qp_fail`` is 1 when the QP step violates the QP's own
+    bounds by more than ``qp_check_tol`` (the active-set solver stopped without a
+    solution, e.g. linearised stroke bounds that cannot all be met); ``y`` is then kept.
+    The L1 slacks get the curvature ``slack_reg`` (the QP's only flat directions).
+
+    Globalisation: backtracking (``alpha = 1, 1/2, ..., 2^-(line_search-1)``, only the
+    trials needed are evaluated) on the exact-penalty merit ``J + mu * viol`` with
+    ``mu = 1 + 2 (||lam_g||_1 + ||lam_y||_1)`` and the Armijo condition; without it the
+    full-step Gauss-Newton iteration can cycle between two bang-bang damping plans.
+    Steps below ``full_step_below`` are taken in full (the merit test is then at
+    round-off level).  The step reported is the full QP step ``||d||_inf``.
+    """
+    y, p = prob.y, prob.p
+    JR = ca.jacobian(prob.R, y)
+    reg = np.full(prob.n_y, hessian_reg)
+    if prob.soft:
+        reg[prob.n_y - prob.N:] = slack_reg
+    H = 2 * ca.mtimes(JR.T, JR) + ca.diag(ca.DM(reg))
+    H = ca.triu(H) + ca.triu(H, False).T  # exact symmetry of the sparsity
+    grad = 2 * ca.mtimes(JR.T, prob.R) + ca.DM(prob.q)
+    Jg = ca.jacobian(prob.g, y)
+    viol = ca.fmax(_viol(prob.g, prob.lbg, prob.ubg), _viol(y, prob.lby, prob.uby))
+    cost = ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), y)
+    lin = ca.Function(name + "_lin", [y, p], [H, grad, Jg, prob.g, viol, cost])
+    opts = dict(QP_OPTIONS, **(qp_options or {}))
+    qp = ca.conic(name + "_qp", qpsol, {"h": H.sparsity(), "a": Jg.sparsity()}, opts)
+
+    # QP call and the check of its result against its own bounds
+    Hs, gs, As_, gvs = (ca.MX.sym(nm, sp) for nm, sp in
+                        (("h", H.sparsity()), ("g", prob.n_y), ("a", Jg.sparsity()), ("gv", prob.n_g)))
+    Ys, LX, LA = ca.MX.sym("y", prob.n_y), ca.MX.sym("lx", prob.n_y), ca.MX.sym("la", prob.n_g)
+    qp_in = [Hs, gs, As_, gvs, Ys, LX, LA]
+    big = 1e300
+    lbd = ca.DM(np.where(np.isfinite(prob.lby), prob.lby, -big)) - Ys
+    ubd = ca.DM(np.where(np.isfinite(prob.uby), prob.uby, big)) - Ys
+
+    def qp_call(scale_rows):
+        # scale_rows: constraint rows normalised to unit Euclidean norm (qrqp can mis-solve degenerate
+        # QPs whose stroke rows are ~1e-3 while the bounds are ~1); multipliers scaled back
+        if scale_rows and prob.n_g:
+            Dr = 1.0 / ca.fmax(ca.sqrt(ca.mtimes(As_ * As_, ca.DM.ones(prob.n_y))), 1e-12)
+        else:
+            Dr = ca.MX.ones(prob.n_g)
+        sol = qp(h=Hs, g=gs, a=ca.mtimes(ca.diag(Dr), As_) if scale_rows else As_, lbx=ca.DM(prob.lby) - Ys,
+                 ubx=ca.DM(prob.uby) - Ys, lba=Dr * (ca.DM(prob.lbg) - gvs), uba=Dr * (ca.DM(prob.ubg) - gvs),
+                 x0=ca.DM.zeros(prob.n_y), lam_x0=LX, lam_a0=LA / Dr)
+        d = sol["x"]
+        err = ca.fmax(ca.mmax(lbd - d), ca.mmax(d - ubd))
+        if prob.n_g:
+            Ad = ca.mtimes(As_, d)
+            lba = ca.DM(np.where(np.isfinite(prob.lbg), prob.lbg, -big)) - gvs
+            uba = ca.DM(np.where(np.isfinite(prob.ubg), prob.ubg, big)) - gvs
+            err = ca.fmax(err, ca.fmax(ca.mmax(lba - Ad), ca.mmax(Ad - uba)))
+        fail_q = ca.logic_not(err <= qp_check_tol)        # also True for NaN
+        return ca.Function(name + ("_qps" if scale_rows else "_qpc"), qp_in,
+                           [d, sol["lam_x"], sol["lam_a"] * Dr, fail_q])
+
+    qp_fn, qp_scaled = qp_call(False), qp_call(True)
+    # 1) active-set warm start from the last multipliers; 2) if that QP fails (cycling on a degenerate
+    # initial active set) the same QP from an empty active set; 3) then with scaled rows
+    zy, zg = ca.MX.zeros(prob.n_y), ca.MX.zeros(prob.n_g)
+    Dd, Dl, Da = ca.MX.sym("d", prob.n_y), ca.MX.sym("lx1", prob.n_y), ca.MX.sym("la1", prob.n_g)
+    ins2 = qp_in + [Dd, Dl, Da]
+    pass_fn = ca.Function(name + "_qp_pass", ins2, [Dd, Dl, Da, ca.MX(0)])
+    retry_fns = []
+    for tag, fn in (("cold", qp_fn), ("scaled", qp_scaled)):
+        retry_fns.append(ca.Function.if_else(
+            name + "_qp_" + tag, ca.Function(name + "_qp_r" + tag, ins2, fn(Hs, gs, As_, gvs, Ys, zy, zg)),
+            pass_fn))
+
+    Y = ca.MX.sym("y", prob.n_y)
+    LY = ca.MX.sym("lam_y", prob.n_y)
+    LG = ca.MX.sym("lam_g", prob.n_g)
+    P = ca.MX.sym("p", prob.n_p)
+    Hm, gm, Am, gv, vm, cm = lin(Y, P)
+    d, lam_x, lam_a, fail = qp_fn(Hm, gm, Am, gv, Y, LY, LG)
+    for fn in retry_fns:
+        d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
+    sol = {"lam_x": lam_x, "lam_a": lam_a}
+    alpha = _line_search(prob, lin_merit_fn(prob, name), Y, P, d, gm, cm, vm, lam_x, lam_a, line_search, armijo,
+                         full_step_below, name)
+    y_next = ca.if_else(fail, Y, Y + alpha * d)
+    step = ca.if_else(fail, np.inf, ca.norm_inf(d))
+    return ca.Function(name, [Y, LY, LG, P], [y_next, ca.if_else(fail, LY, sol["lam_x"]),
+                                              ca.if_else(fail, LG, sol["lam_a"]), step, vm, cm, fail],
+                       ["y", "lam_y", "lam_g", "p"], ["y_next", "lam_y_next", "lam_g_next", "step_inf", "viol",
+                                                      "cost", "qp_fail"])

@@ -1,0 +1,245 @@
+"""The whole MPC control step as ONE CasADi Function: precheck, SQP, soft retry, safe law, warm start.
+
+``step(x0[2], w[N], c_prev, mem[n_mem]) -> (c0, info[8], traj[3N], mem_next[n_mem])``
+
+* ``x0`` stroke (m) and stroke rate (m/s), ``w`` the previewed base acceleration
+  (m/s^2), ``c_prev`` the damping applied at the previous step (N s/m);
+* ``mem`` the controller memory (warm start and ``W_k`` state), returned updated:
+  ``[valid, y, lam_y, lam_g, x_a]`` with ``y`` the last hard solution (shifted by one
+  stage at the next call) and ``x_a`` the ``W_k`` filter state of this step;
+* ``info = [status_hard, status_soft, precheck_infeasible, soft_used, safe_law,
+  iterations_hard, iterations_soft, cost]`` with status codes :data:`STATUS_NAMES`
+  (``-1``: not run);
+* ``traj = [c_0..c_{N-1}, z_1..z_N, v_1..v_N]`` the applied plan and its prediction.
+
+Logic (same as :class:`ride_opt.control.mpc.NMPCController`): if the stroke bound
+E.12 is reachable in one step (``z_1`` is monotone in ``c_0``: test ``c_min`` and
+``c_max``), solve the hard problem by Gauss-Newton SQP warm started from the shifted
+last solution (cold: constant ``c_prev``, eq. E.44); if it is unreachable or the SQP
+does not end solved/acceptable, solve the exact-penalty (L1 slack) problem from the
+cold guess; if that fails too, apply the safe law (``c_max`` within 80 % of ``z_lim``,
+else ``c_passive``).  Only the branches taken are evaluated (CasADi conditionals).
+
+SQP loop: at most ``max_iter`` iterations of
+:func:`ride_opt.control.sqp_ocp.sqp_iteration_function`, each skipped once converged
+(``||d||_inf <= tol`` and violation ``<= constr_tol``).  End status: 0 solved, 1
+acceptable (``||d||_inf <= acceptable_tol`` and violation ``<= acceptable_constr_tol``
+at ``max_iter``), 2 max-iter, 3 infeasible (violation above the acceptable level), 4
+inaccurate (non-finite iterate).  ``max_iter = 1`` with ``rti=True`` is the
+real-time iteration: one QP per step, reported as solved whatever its step.
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ride_opt.control.mpc import seat_zoh_step_expr, wk_discrete
+from ride_opt.control.sqp_ocp import build_ls_problem, sqp_iteration_function
+
+__all__ = ["SQPSettings", "STATUS_NAMES", "build_step_function", "StepLayout"]
+
+#: SQP end status code -> name (IPOPT's names where they mean the same)
+STATUS_NAMES = {0: "Solve_Succeeded", 1: "Solved_To_Acceptable_Level", 2: "Maximum_Iterations_Exceeded",
+                3: "Infeasible_Problem_Detected", 4: "Inaccurate_Non_Finite"}
+_SAFE_FRACTION = 0.8
+
+
+@dataclass(frozen=True)
+class SQPSettings:
+    """Termination and QP settings of the SQP (see module notes).
+
+    ``tol`` is on ``||d||_inf`` in the decision units (normalised damping in
+    ``[0, 1]``, m, m/s); the Gauss-Newton rate is linear, so ``1e-10`` puts the iterate
+    ~1e-10 from the KKT point, far inside IPOPT's own ``tol = 1e-6``.
+    """
+
+    max_iter: int = 30
+    tol: float = 1e-10
+    constr_tol: float = 1e-8
+    acceptable_tol: float = 1e-6
+    acceptable_constr_tol: float = 1e-6
+    hessian_reg: float = 1e-10
+    qp_dual_tol: float = 1e-8
+    qp_primal_tol: float = 1e-8
+    rti: bool = False
+
+    def qp_options(self):
+        return {"dual_inf_tol": self.qp_dual_tol, "constr_viol_tol": self.qp_primal_tol}
+
+
+@dataclass(frozen=True)
+class StepLayout:
+    """Sizes of the step Function's memory vector."""
+
+    N: int
+    n_y: int
+    n_g: int
+    nw: int
+    stage_size: int
+    dyn_rows: int
+
+    @property
+    def n_mem(self):
+        return 1 + 2 * self.n_y + self.n_g + self.nw
+
+
+def _sqp_loop(prob, it_fn, settings, name):
+    """``(y, lam_y, lam_g, p) -> (y, lam_y, lam_g, status, iterations)`` with early exit."""
+    n_y, n_g, n_p = prob.n_y, prob.n_g, prob.n_p
+    Y, LY, LG = ca.MX.sym("y", n_y), ca.MX.sym("ly", n_y), ca.MX.sym("lg", n_g)
+    P, K, S, V, F = ca.MX.sym("p", n_p), ca.MX.sym("k"), ca.MX.sym("step"), ca.MX.sym("viol"), ca.MX.sym("fail")
+    ins = [Y, LY, LG, P, K, S, V, F]
+    y1, ly1, lg1, st, vi, _, fl = it_fn(Y, LY, LG, P)
+    body = ca.Function(name + "_body", ins, [y1, ly1, lg1, P, K + 1, st, vi, fl])
+    skip = ca.Function(name + "_skip", ins, [Y, LY, LG, P, K, S, V, F])
+    cond = ca.Function.if_else(name + "_cond", skip, body)
+    state = [Y, LY, LG, P, ca.MX(0), ca.MX(np.inf), ca.MX(np.inf), ca.MX(0)]
+    for _ in range(settings.max_iter):
+        done = ca.logic_or(ca.logic_and(state[5] <= settings.tol, state[6] <= settings.constr_tol), state[7])
+        state = list(cond(done, *state))
+    y, ly, lg, _, k, step, viol, fail = state
+    finite = ca.fabs(ca.sum1(y)) < np.inf     # False for NaN and inf
+    solved = ca.logic_and(step <= settings.tol, viol <= settings.constr_tol)
+    if settings.rti:
+        solved = ca.logic_not(fail)
+    accept = ca.logic_and(step <= settings.acceptable_tol, viol <= settings.acceptable_constr_tol)
+    # QP failure: infeasible linearisation if the iterate violates the constraints, else inaccurate
+    status = ca.if_else(ca.logic_not(finite), 4,
+                        ca.if_else(fail, ca.if_else(viol > settings.acceptable_constr_tol, 3, 4),
+                                   ca.if_else(solved, 0, ca.if_else(accept, 1, ca.if_else(
+                                       viol > settings.acceptable_constr_tol, 3, 2)))))
+    return ca.Function(name, [Y, LY, LG, P], [y, ly, lg, status, k], ["y0", "lam_y0", "lam_g0", "p"],
+                       ["y", "lam_y", "lam_g", "status", "iterations"])
+
+
+def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="condensed",
+                        rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, settings=SQPSettings(),
+                        name="mpc_step", warm_duals=True):
+    """Build the control-step Function of the module notes.
+
+    Returns
+    -------
+    (casadi.Function, StepLayout)
+    """
+    N = int(horizon)
+    kw = dict(horizon=N, dt=dt, seat=seat, limits=limits, z_lim=z_lim, weighted=weighted, form=form,
+              rate_weight=rate_weight, slack_weight=slack_weight, terminal_weight=terminal_weight)
+    hard = build_ls_problem(soft=False, **kw)
+    soft = build_ls_problem(soft=True, **kw)
+    opts = settings.qp_options()
+    loop_h = _sqp_loop(hard, sqp_iteration_function(hard, settings.hessian_reg, qp_options=opts,
+                                                    name=name + "_hard_it"), settings, name + "_hard")
+    loop_s = _sqp_loop(soft, sqp_iteration_function(soft, settings.hessian_reg, qp_options=opts,
+                                                    name=name + "_soft_it"), settings, name + "_soft")
+    c_min, c_max, c_pas = limits.c_min, limits.c_max, limits.c_passive
+    span = c_max - c_min
+    m, k = seat.mass_kg, seat.k_N_per_m
+    nw = hard.nw
+    dyn_rows = (2 + nw) if form == "stagewise" else 0
+    lay = StepLayout(N=N, n_y=hard.n_y, n_g=hard.n_g, nw=nw, stage_size=hard.stage_size, dyn_rows=dyn_rows)
+
+    # cold guess (eq. E.44): constant damping; stage-wise states simulated with it
+    def cold_guess(prob, p_sym):
+        u_prev = p_sym[2 + N]
+        parts = []
+        xs = ca.vertcat(p_sym[0:2], p_sym[3 + N:3 + N + nw])
+        c = c_min + span * u_prev
+        for i in range(N):
+            parts.append(u_prev)
+            if prob.form == "stagewise":
+                a = -(k * xs[0] + c * xs[1]) / m
+                nxt = [seat_zoh_step_expr(xs[:2], c, p_sym[2 + i], seat, dt, c_max)]
+                if weighted:
+                    Aw, Bw, _, _ = wk_discrete(dt)
+                    nxt.append(ca.DM(Aw) @ xs[2:] + ca.DM(Bw) * a)
+                xs = ca.vertcat(*nxt)
+                parts.append(xs)
+        if prob.soft:
+            parts.append(ca.MX.zeros(N))
+        return ca.vertcat(*parts)
+
+    x0 = ca.MX.sym("x0", 2)
+    w = ca.MX.sym("w", N)
+    c_prev = ca.MX.sym("c_prev")
+    mem = ca.MX.sym("mem", lay.n_mem)
+    valid = mem[0]
+    o = 1
+    y_old = mem[o:o + lay.n_y]
+    o += lay.n_y
+    ly_old = mem[o:o + lay.n_y]
+    o += lay.n_y
+    lg_old = mem[o:o + lay.n_g]
+    o += lay.n_g
+    xa = mem[o:o + nw]
+    u_prev = ca.fmin(ca.fmax((c_prev - c_min) / span, 0), 1) if span > 0 else ca.MX(0)
+    p = ca.vertcat(x0, w, u_prev, xa)
+
+    # shifted warm start
+    b = lay.stage_size
+    y_sh = ca.vertcat(y_old[b:], y_old[lay.n_y - b:])
+    ly_sh = ca.vertcat(ly_old[b:], ly_old[lay.n_y - b:])
+    gb = dyn_rows if form == "stagewise" else 1
+    lg_sh = ca.vertcat(lg_old[gb:], lg_old[lay.n_g - gb:]) if lay.n_g else lg_old
+    y_cold = cold_guess(hard, p)
+    y_g = ca.if_else(valid, y_sh, y_cold)
+    wd = valid if warm_duals else 0
+    ly_g = ca.if_else(wd, ly_sh, ca.MX.zeros(lay.n_y))
+    lg_g = ca.if_else(wd, lg_sh, ca.MX.zeros(lay.n_g))
+
+    # one-step reachability of E.12 (z_1 monotone in c_0)
+    z_lo = seat_zoh_step_expr(x0, c_min, w[0], seat, dt, c_max)[0]
+    z_hi = seat_zoh_step_expr(x0, c_max, w[0], seat, dt, c_max)[0]
+    reach = ca.logic_and(ca.fmax(z_lo, z_hi) >= -z_lim, ca.fmin(z_lo, z_hi) <= z_lim)
+
+    # hard solve, only when reachable
+    yh_in = ca.MX.sym("yh", lay.n_y)
+    lyh_in = ca.MX.sym("lyh", lay.n_y)
+    lgh_in = ca.MX.sym("lgh", lay.n_g)
+    ph = ca.MX.sym("ph", hard.n_p)
+    hres = loop_h(yh_in, lyh_in, lgh_in, ph)
+    hard_run = ca.Function(name + "_hard_run", [yh_in, lyh_in, lgh_in, ph], list(hres))
+    hard_skip = ca.Function(name + "_hard_skip", [yh_in, lyh_in, lgh_in, ph],
+                            [yh_in, lyh_in, lgh_in, ca.MX(-1), ca.MX(0)])
+    y_h, ly_h, lg_h, st_h, it_h = ca.Function.if_else(name + "_hard_if", hard_run, hard_skip)(
+        reach, y_g, ly_g, lg_g, p)
+    ok_h = ca.logic_or(st_h == 0, st_h == 1)
+
+    # soft (exact-penalty) retry from the cold guess
+    ys_in = ca.MX.sym("ys", soft.n_y)
+    ps = ca.MX.sym("ps", soft.n_p)
+    sres = loop_s(ys_in, ca.MX.zeros(soft.n_y), ca.MX.zeros(soft.n_g), ps)
+    soft_run = ca.Function(name + "_soft_run", [ys_in, ps], [sres[0], sres[3], sres[4]])
+    soft_skip = ca.Function(name + "_soft_skip", [ys_in, ps], [ys_in, ca.MX(-1), ca.MX(0)])
+    y_s, st_s, it_s = ca.Function.if_else(name + "_soft_if", soft_skip, soft_run)(ok_h, cold_guess(soft, p), p)
+    ok_s = ca.logic_or(st_s == 0, st_s == 1)
+
+    # plans and predictions
+    def plan(prob, tag):
+        c_seq = c_min + span * ca.fmin(ca.fmax(prob.y[prob.u_index.tolist()], 0), 1)
+        return ca.Function("plan_" + tag, [prob.y, prob.p],
+                           [ca.vertcat(c_seq, prob.z_pred, prob.v_pred),
+                            ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), prob.y)])
+
+    plan_h, plan_s = plan(hard, "hard"), plan(soft, "soft")
+    traj_h, cost_h = plan_h(y_h, p)
+    traj_s, cost_s = plan_s(y_s, p)
+    c_safe = ca.if_else(ca.fabs(x0[0]) >= _SAFE_FRACTION * z_lim, c_max, c_pas)
+    traj_safe = ca.vertcat(c_safe * ca.MX.ones(N), ca.MX.nan(2 * N))
+    safe = ca.logic_and(ca.logic_not(ok_h), ca.logic_not(ok_s))
+    traj = ca.if_else(ok_h, traj_h, ca.if_else(ok_s, traj_s, traj_safe))
+    cost = ca.if_else(ok_h, cost_h, ca.if_else(ok_s, cost_s, ca.MX.nan()))
+    c0 = traj[0]
+    # W_k state of the next step, advanced with the acceleration this step's c0 gives (as NMPCController.step)
+    if weighted:
+        Aw, Bw, _, _ = wk_discrete(dt)
+        a0 = -(k * x0[0] + c0 * x0[1]) / m
+        xa_next = ca.DM(Aw) @ xa + ca.DM(Bw) * a0
+    else:
+        xa_next = xa
+    mem_next = ca.vertcat(ca.if_else(ok_h, 1, 0), ca.if_else(ok_h, ca.vertcat(y_h, ly_h, lg_h),
+                                                             ca.MX.zeros(2 * lay.n_y + lay.n_g)), xa_next)
+    info = ca.vertcat(st_h, st_s, ca.logic_not(reach), ca.logic_not(ok_h), safe, it_h, it_s, cost)
+    f = ca.Function(name, [x0, w, c_prev, mem], [c0, info, traj, mem_next],
+                    ["x0", "w", "c_prev", "mem"], ["c0", "info", "traj", "mem_next"])
+    return f, lay
