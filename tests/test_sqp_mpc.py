@@ -1,0 +1,104 @@
+"""Fast SQP NMPC (ride_opt.control.sqp_mpc): same problem and optimum as the IPOPT NMPC."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from ride_opt.control import CONTROLLERS, make_controller
+from ride_opt.control.base import DamperLimits, SeatMeasurement
+from ride_opt.control.mpc import NMPCController, build_seat_nlp
+from ride_opt.control.sqp_ocp import build_ls_problem
+from ride_opt.models.seat import SeatParameters
+from ride_opt.mpc_bench import synthetic_seat_mount_acceleration
+from ride_opt.seat_sim import simulate_seat
+
+SEAT = SeatParameters()
+LIM = DamperLimits(SEAT.c_min, SEAT.c_max, SEAT.c_passive)
+#: IPOPT as an independent reference: tight tolerance and no bound relaxation (its default
+#: bound_relax_factor 1e-8 lets it go past active bounds, which lowers its cost by ~lambda * 1e-8)
+TIGHT = {"tol": 1e-12, "bound_relax_factor": 0.0, "acceptable_tol": 1e-12, "acceptable_iter": 0, "max_iter": 200}
+
+
+@pytest.mark.parametrize("weighted,form", [(False, "condensed"), (False, "stagewise"), (True, "condensed")])
+def test_least_squares_objective_equals_ipopt_nlp(weighted, form):
+    """||R||^2 of the SQP problem equals the objective of build_seat_nlp (built independently) at random points."""
+    N, tw = 8, (1.0 if weighted else 0.0)
+    ls = build_ls_problem(N, 0.01, SEAT, LIM, 0.07, weighted=weighted, form=form, terminal_weight=tw)
+    nl = build_seat_nlp(N, 0.01, SEAT, LIM, 0.07, weighted=weighted, formulation="condensed", terminal_weight=tw)
+    f_nl = ca.Function("f", [nl["nlp"]["x"], nl["nlp"]["p"]], [nl["nlp"]["f"]])
+    J = ls.cost_function()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        p = np.concatenate([rng.normal(0, 0.02, 2), rng.normal(0, 2, N), [0.4], rng.normal(0, 1e-3, ls.nw)])
+        u = rng.uniform(0, 1, N)
+        y = np.zeros(ls.n_y)
+        y[ls.u_index] = u
+        if form == "stagewise":          # states consistent with u: simulate the condensed prediction
+            ls_c = build_ls_problem(N, 0.01, SEAT, LIM, 0.07, weighted=weighted, form="condensed")
+            zv = ca.Function("zv", [ls_c.y, ls_c.p], [ls_c.z_pred, ls_c.v_pred])(u, p)
+            y[ls.z_index], y[ls.v_index] = np.array(zv[0]).ravel(), np.array(zv[1]).ravel()
+        # same value to round-off: 1e-12 relative; weighted 1e-9 (the companion-form W_k terminal
+        # cost sums terms up to ~1e15 times the result, so round-off is larger)
+        assert float(J(y, p)) == pytest.approx(float(f_nl(u, p)), rel=1e-9 if weighted else 1e-12)
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+def test_sqp_reaches_ipopt_optimum_on_the_same_sequence(weighted):
+    """Per step, on the input sequence of a tight-IPOPT closed loop, the SQP optimum equals IPOPT's.
+
+    IPOPT at tol 1e-12 is at the KKT point to ~1e-10, the SQP stops at ||d||_inf <= 1e-10 of a
+    linearly converging iteration (and its QP at dual tolerance 1e-8); measured worst 2e-8
+    relative, asserted 1e-7 (ten times under the 1e-6 target)."""
+    N = 10
+    kw = dict(horizon=N, dt=0.01, z_lim=0.07)
+    ref_cls = "weighted_nmpc" if weighted else "nmpc"
+    ipopt = make_controller(ref_cls, formulation="condensed", ipopt_options=TIGHT, **kw)
+    sqp = make_controller("weighted_nmpc_sqp" if weighted else "nmpc_sqp", **kw)
+    w = synthetic_seat_mount_acceleration("gravel", 40.0, 2.0, 5, 0.01)
+    rec = []
+    solve = ipopt.solve
+
+    def recording(x0, preview, c_prev=None, xa0=None):
+        u_prev = ipopt._u_prev
+        sol = solve(x0, preview, c_prev, xa0)
+        rec.append((np.array(x0, float), ipopt.padded_preview(preview), u_prev, sol))
+        return sol
+
+    ipopt.solve = recording
+    simulate_seat(ipopt, w, 0.01)
+    worst = 0.0
+    for x0, pv, u_prev, ref in rec:
+        c_prev = LIM.c_min + u_prev * (LIM.c_max - LIM.c_min)
+        sol = sqp.solve(x0, pv, c_prev=c_prev)
+        assert ref.success and sol.success
+        worst = max(worst, abs(sol.cost - ref.cost) / abs(ref.cost))
+    assert worst <= 1e-7
+    d = sqp.diagnostics()
+    assert d["solves"] == len(rec) and d["safe_law"] == 0
+
+
+def test_unreachable_bound_goes_to_soft_and_is_counted():
+    """Stroke already past z_lim and moving out: precheck says unreachable, the soft problem solves it."""
+    ctl = make_controller("nmpc_sqp", horizon=10)
+    c = ctl.step(SeatMeasurement(t=0.0, seat_accel=0.0, stroke=0.074, stroke_rate=0.5, preview=np.zeros(10)))
+    d = ctl.diagnostics()
+    assert d["precheck_infeasible"] == 1 and d["fallbacks"] == 1 and d["safe_law"] == 0
+    assert c == pytest.approx(LIM.c_max, rel=1e-6)     # the soft optimum stops the outward motion hardest
+
+
+def test_closed_loop_matches_ipopt_nmpc_on_smooth_road():
+    """Closed loop (synthetic smooth highway, 3 s): same damping history as the IPOPT NMPC.
+
+    On this road no stroke bound is active and every step's optimum is unique, so the
+    histories agree to IPOPT's own accuracy (tight options; 1e-6 relative closed-loop cost)."""
+    w = synthetic_seat_mount_acceleration("smooth_highway", 60.0, 3.0, 1, 0.01)
+    a = simulate_seat(NMPCController(horizon=10, ipopt_options=TIGHT), w, 0.01)
+    b = simulate_seat(make_controller("nmpc_sqp", horizon=10), w, 0.01)
+    cost = [np.mean(r.seat_accel ** 2) for r in (a, b)]
+    assert abs(cost[1] - cost[0]) / cost[0] <= 1e-6
+    assert np.max(np.abs(a.damping - b.damping)) <= 1e-3   # N s/m, out of 73..1460
+
+
+def test_registry_names():
+    for name in ("nmpc_sqp", "weighted_nmpc_sqp", "nmpc_rti", "weighted_nmpc_rti"):
+        assert name in CONTROLLERS
