@@ -310,20 +310,33 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
         Y = np.zeros((len(RECORDED), n_sub))
         ia, iz, iv = RECORDED.index("seat_accel"), RECORDED.index("seat_stroke"), RECORDED.index("seat_stroke_rate")
         y_now = np.zeros(len(RECORDED))
-        step = stepper.step
-        Us3 = U_start.reshape(10, n_ctrl, substeps)
-        Um3 = U_mid.reshape(10, n_ctrl, substeps)
+        # one Function call per control step through CasADi's buffer interface: bound numpy
+        # arrays, no per-call conversion (same Function, so bit-identical to a plain call)
+        ss, n_rec = substeps, len(RECORDED)
+        UsT = np.ascontiguousarray(U_start.T)     # rows k*ss..(k+1)*ss: step k's (10, ss) input, column-major
+        UmT = np.ascontiguousarray(U_mid.T)
+        YT = np.zeros((n_sub, n_rec))
+        bx, bxn, bc = np.zeros(30), np.zeros(30), np.zeros(1)
+        bus, bum, byk = np.zeros((ss, 10)), np.zeros((ss, 10)), np.zeros((ss, n_rec))
+        buf, step_eval = stepper.step.buffer()
+        for i, a in enumerate((bx, bus, bum, bc)):
+            buf.set_arg(i, memoryview(a))
+        for i, a in enumerate((bxn, byk)):
+            buf.set_res(i, memoryview(a))
         for k in range(n_ctrl):
             meas = SeatMeasurement(t=k * dt, seat_accel=float(y_now[ia]), stroke=float(y_now[iz]),
                                    stroke_rate=float(y_now[iv]),
                                    preview=w_pad[k:k + N].copy() if N > 0 else None)
             c = limits.clip(controller.step(meas))
             damping[k] = c
-            x_next, Yk = step(x, Us3[:, k, :], Um3[:, k, :], c)
-            Yk = np.array(Yk)
-            Y[:, k * substeps:(k + 1) * substeps] = Yk
-            x = np.array(x_next).ravel()
-            y_now = Yk[:, -1]
+            bus[:] = UsT[k * ss:(k + 1) * ss]
+            bum[:] = UmT[k * ss:(k + 1) * ss]
+            bc[0] = c
+            step_eval()
+            YT[k * ss:(k + 1) * ss] = byk
+            bx[:] = bxn
+            y_now = byk[-1]
+        Y = np.ascontiguousarray(YT.T)
         diagnostics = controller.diagnostics()
 
     t = np.arange(n_sub) * h
