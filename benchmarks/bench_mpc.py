@@ -19,6 +19,7 @@ import time
 from ride_opt.control.mpc import NMPCController
 from ride_opt.control.mpc_qp import QPMPCController
 from ride_opt.mpc_bench import format_table, run_suite, synthetic_seat_mount_acceleration
+from ride_opt.machine import machine_line
 from ride_opt.seat_sim import simulate_seat
 
 #: what was tried: name -> (class, kwargs)
@@ -70,14 +71,92 @@ def explore(horizons=(10, 50), seconds=10.0, names=None):
     return rows
 
 
+#: solver table: label -> (registry name, kwargs)
+SOLVERS = {
+    "IPOPT (nmpc, multiple shooting)": ("nmpc", {}),
+    "SQP+qrqp converged (nmpc_sqp)": ("nmpc_sqp", {}),
+    "RTI, 1 QP/step (nmpc_rti, approx.)": ("nmpc_rti", {}),
+    "OSQP QP-MPC (qp_mpc)": ("qp_mpc", {}),
+}
+
+
+def solver_table(horizons=(10, 50), seconds=10.0, repeat=3):
+    """method x N: median/p99 us per step (median of ``repeat`` runs), iterations, closed-loop cost vs IPOPT."""
+    import os
+    import statistics
+
+    import numpy as np
+
+    from ride_opt.control import make_controller
+
+    print(machine_line(), "| load average", os.getloadavg())
+    w = synthetic_seat_mount_acceleration("gravel", 40.0, seconds, 1, 0.01)
+    rows = []
+    for N in horizons:
+        ref = None
+        for label, (name, kw) in SOLVERS.items():
+            meds, p99s = [], []
+            for _ in range(repeat):
+                ctl = make_controller(name, horizon=N, **kw)
+                res = simulate_seat(ctl, w, 0.01)
+                d = res.diagnostics
+                meds.append(1e3 * d["solve_median_ms"])
+                p99s.append(1e3 * d["solve_p99_ms"])
+            cost = float(np.mean(res.seat_accel ** 2))
+            if ref is None:
+                ref = cost
+            row = {"method": label, "N": N, "median_us": statistics.median(meds), "p99_us": statistics.median(p99s),
+                   "iterations_mean": d.get("iterations_mean", d.get("osqp_iterations_mean")),
+                   "cost_rel_diff_vs_ipopt": (cost - ref) / ref, "statuses": d.get("statuses"),
+                   "fallbacks": d.get("fallbacks"), "safe_law": d.get("safe_law")}
+            rows.append(row)
+            print(f"{label:38s} N={N:2d} med {row['median_us']:8.1f} us  p99 {row['p99_us']:8.1f} us  "
+                  f"it {row['iterations_mean']:5.2f}  dJ/J {row['cost_rel_diff_vs_ipopt']:+.2e}  "
+                  f"fb {row['fallbacks']} safe {row['safe_law']}  {row['statuses']}", flush=True)
+    return rows
+
+
+def truck_run(seconds=120.0, repeat=3, variant="nmpc_sqp", horizon=10):
+    """Wall time of a full-truck run (ride_opt.simulate) with the fast MPC; median of ``repeat``."""
+    import os
+    import statistics
+
+    from ride_opt.control import make_controller
+    from ride_opt.params import load_truck
+    from ride_opt.simulate import simulate
+
+    print(machine_line(), "| load average", os.getloadavg())
+    P = load_truck("baseline_rear_cab")
+    walls = []
+    for _ in range(repeat):
+        ctl = make_controller(variant, horizon=horizon)
+        t0 = time.perf_counter()
+        simulate(P, "smooth_highway", 26.8224, seconds, seed=0, controller=ctl)
+        walls.append(time.perf_counter() - t0)
+    print(f"full truck {seconds:.0f} s smooth highway, {variant} N={horizon}: median {statistics.median(walls):.2f} s "
+          f"(runs {', '.join(f'{x:.2f}' for x in walls)})")
+    return {"seconds": seconds, "variant": variant, "horizon": horizon, "wall_s": walls}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--problem", action="append", metavar="FILE")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--explore", action="store_true", help="solver-variant speed table (10 s gravel, N = 10, 50)")
-    ap.add_argument("--horizon", type=int, action="append", help="horizons for --explore")
+    ap.add_argument("--horizon", type=int, action="append", help="horizons for --explore / --solvers")
+    ap.add_argument("--solvers", action="store_true", help="solver table: method x N (10, 50), 10 s gravel")
+    ap.add_argument("--truck", action="store_true", help="120 s full-truck run with the fast N = 10 MPC")
     args = ap.parse_args(argv)
+    if args.solvers or args.truck:
+        out = {}
+        if args.solvers:
+            out["solvers"] = solver_table(tuple(args.horizon or (10, 50)))
+        if args.truck:
+            out["truck"] = truck_run()
+        if args.json:
+            print(json.dumps(out, indent=2, default=float))
+        return 0
     if args.explore:
         rows = explore(tuple(args.horizon or (10, 50)))
         if args.json:
