@@ -1,5 +1,7 @@
 """``ride-opt sweep``: run a sweep file (ensembles over seeds, grids over designs/controllers/roads) in parallel."""
 
+import sys
+
 from ride_opt.commands._common import add_json_argument, command_parser, print_json
 
 
@@ -33,16 +35,26 @@ def run(args):
                        retry_failed=not args.keep_failed, plots=not args.no_plots)
     if args.json:
         print_json(result.to_dict())
-        return 0
-    print(f"sweep {spec.name}: {result.n_points} points, {result.n_evaluated} evaluated, {result.n_skipped} skipped, "
-          f"{result.n_failed} failed, {result.wall_s:.1f} s on {result.executor.get('executor')} "
-          f"({result.executor.get('workers')} workers)")
+        return _exit_status(result)
+    print(f"sweep {spec.name}: {result.n_points} points, {len(result.rows)} rows ({result.n_evaluated} evaluated, "
+          f"{result.n_skipped} skipped), {result.n_failed} failed, {result.n_missing} missing, "
+          f"{result.wall_s:.1f} s on {result.executor.get('executor')} ({result.executor.get('workers')} workers)")
     print()
     print(result.summary.text())
     print()
-    print("95 % Student-t CI half-widths after ±; (%) is the change vs " + spec.baseline + ", paired by seed")
+    print("n ok: successful points / points of the group; 95 % Student-t CI half-widths after ±; (%) is the change vs "
+          + spec.baseline + ", paired by seed")
     for name in ("results_csv", "summary_csv", "sweep_parameters"):
         print(f"  {name.replace('_', ' ')}: {result.files[name]}")
     for path in result.files.get("figures", []):
         print(f"  figure: {path}")
-    return 0
+    status = _exit_status(result)
+    if status:
+        print(f"ride-opt sweep: {result.n_failed} failed and {result.n_missing} missing of {result.n_points} points "
+              f"(exit {status}; rerun into {args.out} to retry them)", file=sys.stderr)
+    return status
+
+
+def _exit_status(result):
+    """0 when every point has an ok row; 1 when a point failed or has no row (the work did not all succeed)."""
+    return 0 if result.ok else 1

@@ -65,47 +65,202 @@ def write_json(path, obj):
     return path
 
 
+#: columns every stored row must have (the axes of its point, its status and wall time)
+REQUIRED_COLUMNS = tuple(c for c in AXIS_COLUMNS if c != "index") + ("status", "wall_s")
+STATUSES = ("ok", "failed")
+
+
+def _reject_constant(name):
+    raise ValueError(f"non-finite number {name} (not strict JSON)")
+
+
+def parse_row(raw):
+    """Parse and check one stored line (bytes); returns ``(row, None)`` or ``(None, reason)``.
+
+    A row is usable when it is strict JSON (no ``NaN``/``Infinity``), an object with a
+    string ``key``, a ``status`` of "ok" or "failed", every column of
+    :data:`REQUIRED_COLUMNS` and a finite number for ``wall_s``.
+    """
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return None, f"not UTF-8 text (byte {exc.start}: binary data?)"
+    try:
+        row = json.loads(text, parse_constant=_reject_constant)
+    except ValueError as exc:  # json.JSONDecodeError is a ValueError
+        return None, f"not a JSON row ({str(exc).splitlines()[0][:80]})"
+    if not isinstance(row, dict):
+        return None, f"a JSON {type(row).__name__}, not an object"
+    if not isinstance(row.get("key"), str) or not row["key"]:
+        return None, f"key is {type(row.get('key')).__name__ if 'key' in row else 'missing'}, not a string"
+    missing = [c for c in REQUIRED_COLUMNS if c not in row]
+    if missing:
+        return None, "missing field(s) " + ", ".join(missing)
+    if row["status"] not in STATUSES:
+        return None, f"status {row['status']!r} is not one of {', '.join(STATUSES)}"
+    w = row["wall_s"]
+    if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w):
+        return None, f"wall_s = {w!r} is not a finite number"
+    return row, None
+
+
+def strict_row(row, metrics):
+    """A copy of a result row that strict JSON can hold, with every undefined value explained.
+
+    Non-finite floats become None; ``row["undefined"]`` names each with its value.  A
+    non-finite *metric* of an "ok" row makes the row "failed" with that reason: a
+    diverged or undefined result is counted as a failure, never averaged as a gap.
+    """
+    plain = json.loads(json.dumps(row, default=_json_default))  # numpy -> Python; NaN/inf survive as floats
+    undefined = {}
+    for k, v in list(plain.items()):
+        if isinstance(v, float) and not math.isfinite(v):
+            undefined[k] = repr(v)
+            plain[k] = None
+        elif isinstance(v, (dict, list)):
+            clean = finite_or_none(v)
+            if clean != v:
+                undefined[k] = "contains non-finite numbers (set to null)"
+                plain[k] = clean
+    if undefined:
+        plain["undefined"] = undefined
+        bad = [m for m in metrics if m in undefined]
+        if bad and plain.get("status") == "ok":
+            plain["status"] = "failed"
+            plain["error"] = "non-finite metric " + ", ".join(f"{m} = {undefined[m]}" for m in bad)
+    return plain
+
+
 class ResultStore:
     """The append-only row store of a sweep directory (``results.jsonl``).
+
+    Each row is one line written by a single ``os.write`` of the line and its newline
+    to a file opened with ``O_APPEND``, then ``fsync``: a crash leaves at most one torn
+    *last* line, which :meth:`repair` removes before anything is appended.
 
     Parameters
     ----------
     out_dir : str or Path
         Output directory (created if needed).
+
+    Attributes
+    ----------
+    bad_lines : list of (int, str)
+        Line number and reason of every line the last :meth:`load` skipped.
+    line_of : dict
+        Point key -> line number of the row :meth:`load` returned for it.
     """
 
     FILENAME = "results.jsonl"
+    REJECTED = "results.jsonl.rejected"
 
     def __init__(self, out_dir):
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         self.path = self.dir / self.FILENAME
+        self.bad_lines = []
+        self.line_of = {}
+
+    def _read(self):
+        try:
+            return self.path.read_bytes()
+        except FileNotFoundError:
+            return b""
+
+    def _scan(self, data):
+        """``(rows, good_lines, bad)``: bad is a list of (line number, byte offset, raw, reason)."""
+        rows, lines, bad = OrderedDict(), [], []
+        self.line_of = {}
+        offset = 0
+        parts = data.split(b"\n")
+        for n, raw in enumerate(parts, start=1):
+            start, offset = offset, offset + len(raw) + 1
+            last = n == len(parts)
+            if not raw.strip():
+                continue
+            row, reason = parse_row(raw)
+            if row is None:
+                if last:  # no newline after it: the write was cut short
+                    reason = f"torn last line at byte offset {start} ({len(raw)} bytes, no newline): {reason}"
+                bad.append((n, start, raw, reason))
+                continue
+            rows[row["key"]] = row
+            self.line_of[row["key"]] = n
+            lines.append(raw)
+        return rows, lines, bad
 
     def load(self):
-        """Rows by point key (the last row of a key wins; a torn last line is skipped)."""
-        rows = OrderedDict()
-        if not self.path.exists():
-            return rows
-        with open(self.path) as fh:
-            for line in fh:
-                line = line.strip()
-                if not line:
-                    continue
-                try:
-                    row = json.loads(line)
-                except json.JSONDecodeError:
-                    continue  # interrupted while writing this line
-                if isinstance(row, dict) and "key" in row:
-                    rows[row["key"]] = row
+        """Rows by point key (the last usable row of a key wins); unusable lines are listed in :attr:`bad_lines`."""
+        rows, _, bad = self._scan(self._read())
+        self.bad_lines = [(n, reason) for n, _, _, reason in bad]
         return rows
 
-    def append(self, row):
-        """Append one row and make it durable before returning."""
-        text = json.dumps(finite_or_none(json.loads(json.dumps(row, default=_json_default))), allow_nan=False)
-        with open(self.path, "a") as fh:
-            fh.write(text + "\n")
+    def repair(self):
+        """Make the store hold only usable, complete lines (call with the directory locked, before appending).
+
+        A torn last line (no newline: the writer died) and every unusable line are moved
+        to ``results.jsonl.rejected`` (as JSON records with the line number and reason)
+        and the store is rewritten atomically without them; a complete last row that
+        only lacks its newline gets one.  The points those lines held are then absent,
+        so the sweep evaluates them again.
+
+        Returns
+        -------
+        list of str
+            One warning per line removed, naming the file and the line (and the byte
+            offset of a torn tail).
+        """
+        data = self._read()
+        if not data:
+            return []
+        _, lines, bad = self._scan(data)
+        if not bad and data.endswith(b"\n"):
+            return []
+        warnings = []
+        if bad:
+            with open(self.dir / self.REJECTED, "a") as fh:
+                for n, off, raw, reason in bad:
+                    rec = {"line": n, "byte_offset": off, "reason": reason, "text": raw.decode("utf-8", "replace")}
+                    fh.write(json.dumps(rec) + "\n")
+                fh.flush()
+                os.fsync(fh.fileno())
+            for n, _, _, reason in bad:
+                warnings.append(f"{self.path} line {n}: {reason}; skipped (moved to {self.REJECTED}), "
+                                "its point is evaluated again")
+        tmp = self.path.with_suffix(".jsonl.tmp")
+        with open(tmp, "wb") as fh:
+            fh.write(b"".join(raw + b"\n" for raw in lines))
             fh.flush()
             os.fsync(fh.fileno())
+        os.replace(tmp, self.path)
+        _fsync_dir(self.dir)
+        self.load()
+        return warnings
+
+    def append(self, row):
+        """Append one row (strict JSON) with a single ``write`` and make it durable before returning."""
+        data = (json.dumps(row, default=_json_default, allow_nan=False) + "\n").encode("utf-8")
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            view = memoryview(data)
+            while view:  # a regular file takes it in one write; loop for the rare short write
+                view = view[os.write(fd, view):]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _fsync_dir(path):
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - not POSIX
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
 
 
 def table_columns(metrics):
@@ -217,7 +372,14 @@ class BaselineComparison:
 
 @dataclass
 class GroupSummary:
-    """Statistics of one group of points (e.g. one controller on one road at one speed)."""
+    """Statistics of one group of points (e.g. one controller on one road at one speed).
+
+    ``n_points`` rows were found, ``n_ok`` of them successful (the statistics are over
+    these), ``n_failed`` failed (``errors`` lists their distinct messages) and
+    ``n_missing`` points of the group have no row at all (an interrupted run); the
+    text table shows all three so that a mean over fewer seeds is never mistaken for
+    the full ensemble.
+    """
 
     group: dict
     n_points: int
@@ -228,6 +390,11 @@ class GroupSummary:
     categorical: dict = field(default_factory=dict)
     vs_baseline: dict = field(default_factory=dict)
     wall_s_mean: object = None
+    n_missing: int = 0
+
+    @property
+    def n_expected(self):
+        return self.n_points + self.n_missing
 
     def label(self, keys=None):
         keys = keys or [k for k in self.group]
@@ -241,7 +408,7 @@ class GroupSummary:
 
     def to_dict(self):
         return {"group": self.group, "n_points": self.n_points, "n_ok": self.n_ok, "n_failed": self.n_failed,
-                "errors": self.errors, "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
+                "n_missing": self.n_missing, "n_expected": self.n_expected, "errors": self.errors, "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
                 "categorical": self.categorical, "vs_baseline": {k: v.to_dict() for k, v in self.vs_baseline.items()},
                 "wall_s_mean": self.wall_s_mean}
 
@@ -273,7 +440,7 @@ class SweepSummary:
         rows = []
         for g in self.groups:
             r = dict(g.group)
-            r.update(n_points=g.n_points, n_ok=g.n_ok, n_failed=g.n_failed)
+            r.update(n_points=g.n_points, n_ok=g.n_ok, n_failed=g.n_failed, n_missing=g.n_missing)
             for m, s in g.metrics.items():
                 r[f"{m}_mean"] = s.mean
                 r[f"{m}_std"] = s.std
@@ -293,7 +460,8 @@ class SweepSummary:
         metrics = [m for m in (metrics or self.metrics) if METRICS[m][2]]
         labels = [g.label(self.group_by) for g in self.groups]
         w0 = max([len("group")] + [len(s) for s in labels]) + 2
-        head = "group".ljust(w0) + "   n  " + "".join(f"{_short(m):>28s}" for m in metrics)
+        wn = max([len("n ok")] + [len(f"{g.n_ok}/{g.n_expected}") for g in self.groups])
+        head = "group".ljust(w0) + f"{'n ok':>{wn}s}  " + "".join(f"{_short(m):>28s}" for m in metrics)
         lines = [head]
         for g, lab in zip(self.groups, labels):
             cells = []
@@ -307,8 +475,14 @@ class SweepSummary:
                 if c is not None and c.pct_mean is not None:
                     txt += f" ({c.pct_mean:+.1f}%)"
                 cells.append(f"{txt:>28s}")
-            fail = f"  [{g.n_failed} failed: {g.errors[0]}]" if g.n_failed else ""
-            lines.append(lab.ljust(w0) + f"{g.n_ok:4d}  " + "".join(cells) + fail)
+            notes = []
+            if g.n_failed:
+                notes.append(f"{g.n_failed} failed: {g.errors[0]}" + (f" (+{len(g.errors) - 1} other errors)"
+                                                                       if len(g.errors) > 1 else ""))
+            if g.n_missing:
+                notes.append(f"{g.n_missing} missing")
+            fail = f"  [{'; '.join(notes)}]" if notes else ""
+            lines.append(lab.ljust(w0) + f"{f'{g.n_ok}/{g.n_expected}':>{wn}s}  " + "".join(cells) + fail)
         return "\n".join(lines)
 
 
@@ -319,7 +493,7 @@ def _short(metric):
             "vdv_vertical_m_s1_75": "VDV m/s^1.75", "mtvv_vertical_m_s2": "MTVV m/s^2"}.get(metric, metric)
 
 
-def summarize(rows, metrics, group_by, baseline="passive"):
+def summarize(rows, metrics, group_by, baseline="passive", expected=None):
     """Group result rows and compute the statistics of each metric.
 
     Parameters
@@ -331,6 +505,9 @@ def summarize(rows, metrics, group_by, baseline="passive"):
         Row columns that define a group (from :data:`ride_opt.sweep.spec.GROUP_KEYS`).
     baseline : str
         Controller the other groups are compared with (when ``controller`` is a group key).
+    expected : sequence of PointSpec, optional
+        Every point of the sweep: points without a row count in their group's
+        ``n_missing`` (a group with no row at all is listed with ``n_points = 0``).
 
     Returns
     -------
@@ -338,6 +515,13 @@ def summarize(rows, metrics, group_by, baseline="passive"):
     """
     group_by = tuple(group_by)
     groups = OrderedDict()
+    missing = {}
+    have = {r.get("key") for r in rows}
+    for p in expected or ():
+        gk = tuple(p.axes().get(k) for k in group_by)
+        groups.setdefault(gk, [])
+        if p.key not in have:
+            missing[gk] = missing.get(gk, 0) + 1
     for r in rows:
         groups.setdefault(tuple(r.get(k) for k in group_by), []).append(r)
     # the columns that identify a replicate inside a group: pairs match on these
@@ -348,7 +532,7 @@ def summarize(rows, metrics, group_by, baseline="passive"):
         failed = [r for r in grows if r.get("status") != "ok"]
         errors = sorted({r.get("error") or "unknown error" for r in failed})
         g = GroupSummary(group=dict(zip(group_by, gkey)), n_points=len(grows), n_ok=len(ok), n_failed=len(failed),
-                         errors=errors,
+                         errors=errors, n_missing=missing.get(gkey, 0),
                          wall_s_mean=float(np.mean([r["wall_s"] for r in ok])) if ok else None)
         for m in metrics:
             if METRICS[m][2]:

@@ -16,6 +16,7 @@ Output directory::
 """
 
 import json
+import math
 import sys
 import tempfile
 import time
@@ -29,7 +30,7 @@ from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
-from ride_opt.sweep.results import ResultStore, summarize, write_json, write_summary, write_tables
+from ride_opt.sweep.results import ResultStore, strict_row, summarize, write_json, write_summary, write_tables
 from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
 
 
@@ -113,6 +114,12 @@ class SweepRun:
     summary : SweepSummary
     n_points, n_evaluated, n_skipped, n_failed : int
         Points in the sweep, evaluated in this run, found done, and failed (among the rows).
+    n_missing : int
+        Points of the sweep without a usable row in the store at the end (interrupted
+        runs; never silently: :attr:`complete` is False and the CLI exits non-zero).
+    warnings : list of str
+        Store problems found and repaired (torn last line, unusable rows), each naming
+        the file and line.
     wall_s : float
     executor : dict
     files : dict
@@ -130,16 +137,25 @@ class SweepRun:
     wall_s: float
     executor: dict
     files: dict = field(default_factory=dict)
+    n_missing: int = 0
+    warnings: list = field(default_factory=list)
 
     @property
     def complete(self):
-        return len(self.rows) == self.n_points
+        """Every point of the sweep has a row (ok or failed) in the store."""
+        return self.n_missing == 0 and len(self.rows) == self.n_points
+
+    @property
+    def ok(self):
+        """Complete and no point failed (the CLI's exit status 0)."""
+        return self.complete and self.n_failed == 0
 
     def to_dict(self):
         return {"name": self.spec.name, "out_dir": str(self.out_dir), "n_points": self.n_points,
+                "n_rows": len(self.rows), "n_missing": self.n_missing,
                 "n_evaluated": self.n_evaluated, "n_skipped": self.n_skipped, "n_failed": self.n_failed,
-                "complete": self.complete, "wall_s": self.wall_s, "executor": self.executor,
-                "files": self.files, "summary": self.summary.to_dict()}
+                "complete": self.complete, "warnings": self.warnings, "wall_s": self.wall_s,
+                "executor": self.executor, "files": self.files, "summary": self.summary.to_dict()}
 
 
 def _failed_row(point, exc):
@@ -148,6 +164,51 @@ def _failed_row(point, exc):
     row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0][:500], traceback=None,
                wall_s=0.0, cpu_s=0.0, worker=None, version=ride_opt.__version__)
     return row
+
+
+#: the columns of a stored row that must equal its point's (the key is a hash of them, so a mismatch is corruption)
+IDENTITY_COLUMNS = ("method", "road", "speed_mph", "seed", "controller", "horizon", "truck", "design", "overrides",
+                    "duration_s", "dt")
+
+
+def row_problem(row, point):
+    """Why a stored row cannot stand for ``point`` (None if it can).
+
+    The row must carry the point's axes, and an "ok" row every metric of the point, each
+    numeric metric a finite number (an old store's null or infinite "ok" metric is not
+    a result).
+    """
+    axes = point.axes()
+    for c in IDENTITY_COLUMNS:
+        if row.get(c) != axes[c]:
+            return f"{c} = {row.get(c)!r} does not match its point ({axes[c]!r})"
+    if row.get("status") == "ok":
+        for m in point.metrics:
+            if m not in row:
+                return f"an ok row without metric {m}"
+            v = row[m]
+            if METRICS[m][2] and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
+                return f"an ok row with {m} = {v!r}, not a finite number"
+    return None
+
+
+def _usable_rows(store, stored, spec, warn):
+    """The stored rows that stand for points of ``spec`` (the others are warned about and re-evaluated)."""
+    usable = {}
+    for p in spec.points:
+        r = stored.get(p.key)
+        if r is None:
+            continue
+        why = row_problem(r, p)
+        if why is None:
+            usable[p.key] = r
+        elif warn is not None:
+            warn(f"{store.path} line {store.line_of.get(p.key, '?')}: {why}; its point is evaluated again")
+    return usable
+
+
+def _stderr_warning(msg):
+    print(f"warning: {msg}", file=sys.stderr, flush=True)
 
 
 def _previous_runs(path):
@@ -160,7 +221,7 @@ def _previous_runs(path):
 
 
 def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progress=True, retry_failed=True,
-              plots=True):
+              plots=True, warn=_stderr_warning):
     """Evaluate a sweep into ``out_dir``, skipping the points it already holds.
 
     Parameters
@@ -182,6 +243,9 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         Evaluate again the points whose stored row failed (default); False keeps them.
     plots : bool
         Write the PNG figures.
+    warn : callable or None
+        Called with each warning line (store repairs, unusable rows); default: print on
+        stderr.  The warnings are also in :attr:`SweepRun.warnings`.
 
     Returns
     -------
@@ -192,6 +256,11 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     A point's key is a hash of its full specification (truck parameters and overrides
     included) and ``ride_opt.__version__``; a row is reused only if its key matches, so
     a changed truck file, design or package version re-evaluates the affected points.
+    Before anything is appended the store is repaired: a torn last line (the writer
+    died mid-row) and every unusable row (not strict JSON, missing fields, a non-string
+    key, a non-finite or missing metric in an "ok" row, axes that do not match the key)
+    are skipped with a warning naming the file and line, and their points evaluated
+    again.  The run counts the points without a row (:attr:`SweepRun.n_missing`).
     On ``KeyboardInterrupt`` the finished rows stay in ``results.jsonl`` and the tables
     of what is done are written before the interrupt propagates.
     """
@@ -200,7 +269,16 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         spec = load_sweep(spec)
     out = Path(out_dir)
     store = ResultStore(out)
-    stored = store.load()
+    warnings = []
+
+    def _warn(msg):
+        warnings.append(msg)
+        if warn is not None:
+            warn(msg)
+
+    for msg in store.repair():
+        _warn(msg)
+    stored = _usable_rows(store, store.load(), spec, _warn)
     pending = [p for p in spec.points
                if p.key not in stored or (retry_failed and stored[p.key].get("status") != "ok")]
     n_skipped = len(spec.points) - len(pending)
@@ -235,8 +313,7 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
             order = sorted(pending, key=lambda p: (-estimated_cost(p), p.index))
             for item, row, exc in executor.results(evaluate_point, [p.to_dict() for p in order]):
                 point = by_key[item["key"]]
-                if exc is not None:
-                    row = _failed_row(point, exc)
+                row = strict_row(_failed_row(point, exc) if exc is not None else row, point.metrics)
                 store.append(row)
                 n_eval += 1
                 if reporter is not None:
@@ -247,16 +324,17 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     finally:
         if own:
             executor.close()
-        stored = store.load()
+        final = _usable_rows(store, store.load(), spec, None)
         rows = []
         for p in spec.points:
-            r = stored.get(p.key)
+            r = final.get(p.key)
             if r is not None:
                 r = dict(r)
                 r["index"] = p.index
                 rows.append(r)
+        n_missing = len(spec.points) - len(rows)
         files.update(write_tables(out, rows, spec.metrics))
-        summary = summarize(rows, spec.metrics, spec.group_by, spec.baseline)
+        summary = summarize(rows, spec.metrics, spec.group_by, spec.baseline, expected=spec.points)
         files.update(write_summary(out, summary))
         if plots and rows and not interrupted:
             from ride_opt.sweep import plots as sweep_plots
@@ -268,10 +346,12 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         wall = time.perf_counter() - t0
         n_failed = sum(1 for r in rows if r.get("status") != "ok")
         this_run.update(finished_utc=datetime.now(timezone.utc).isoformat(timespec="seconds"), wall_s=wall,
-                        n_evaluated=n_eval, n_failed=n_failed, interrupted=interrupted)
+                        n_evaluated=n_eval, n_failed=n_failed, n_missing=n_missing, warnings=warnings,
+                        interrupted=interrupted)
         write_json(out / "sweep_parameters.json", params)
     return SweepRun(spec=spec, out_dir=out, rows=rows, summary=summary, n_points=len(spec.points), n_evaluated=n_eval,
-                    n_skipped=n_skipped, n_failed=n_failed, wall_s=wall, executor=ex_info, files=files)
+                    n_skipped=n_skipped, n_failed=n_failed, wall_s=wall, executor=ex_info, files=files,
+                    n_missing=n_missing, warnings=warnings)
 
 
 # ------------------------------------------------------------------ gravel controller comparison

@@ -1,0 +1,126 @@
+"""Fault tests of the sweep machinery: torn and corrupt stores, lost workers, killed parents, concurrent runs.
+
+The sweeps here use the frequency method (a point costs milliseconds once the model is
+built) or a test evaluator that sleeps, so every test takes seconds.  Where signals are
+involved the sweep runs in a subprocess (``python -c`` with this worktree on the path)
+and the test waits on marker files the evaluator writes, not on timings.
+"""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from ride_opt.cli import main
+from ride_opt.sweep import SerialExecutor, evaluate_point, run_sweep, sweep_from_mapping
+
+TESTS_DIR = Path(__file__).resolve().parent
+REPO = TESTS_DIR.parent
+
+
+def freq12(**changes):
+    """A 12-point frequency-domain sweep: 4 roads x 3 speeds, passive (seed-free, milliseconds a point)."""
+    data = {"name": "f12", "method": "frequency", "duration_s": 10.0,
+            "metrics": ["weighted_rms_total_g", "max_seat_stroke_m"],
+            "axes": {"road": ["smooth_highway", "gravel", "iso_B", "iso_C"], "speed_mph": [30.0, 40.0, 50.0]}}
+    data.update(changes)
+    return data
+
+
+def write_toml(path, data):
+    """Write the flat sweep mappings used here as TOML (no TOML writer in the dependencies)."""
+    def v(x):
+        return json.dumps(x)
+    lines = [f"{k} = {v(x)}" for k, x in data.items() if k != "axes"] + ["[axes]"]
+    lines += [f"{k} = {v(x)}" for k, x in data["axes"].items()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def csv_rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+class DroppingExecutor(SerialExecutor):
+    """Evaluates in process but loses the result of every ``drop``-th item (a broken executor)."""
+
+    def __init__(self, drop):
+        super().__init__()
+        self.drop = drop
+
+    def results(self, fn, items):
+        for i, item in enumerate(items):
+            if i != self.drop:
+                yield item, fn(item), None
+
+
+# ------------------------------------------------------------------------------ 1. torn last line
+
+def test_torn_last_line_is_repaired_and_its_point_evaluated_again(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "run"
+    spec = sweep_from_mapping(freq12())
+    first = run_sweep(spec, out, executor=SerialExecutor(), progress=False, plots=False)
+    assert first.ok and len(csv_rows(out / "results.csv")) == 12
+    store = out / "results.jsonl"
+    size = store.stat().st_size
+    os.truncate(store, size - 150)  # a row is ~480 bytes: the last row loses its end and its newline
+    torn_at = store.read_bytes().rindex(b"\n") + 1
+    # the rerun is the CLI (in process, to keep the test fast): it repairs the tail, evaluates the lost point, exits 0
+    import ride_opt.sweep.runner as runner
+
+    monkeypatch.setattr(runner, "make_executor", lambda **kw: SerialExecutor())
+    f = write_toml(tmp_path / "f12.toml", freq12())
+    assert main(["sweep", str(f), "--out", str(out), "--no-plots"]) == 0
+    cap = capsys.readouterr()
+    warning = [ln for ln in cap.err.splitlines() if ln.startswith("warning:")]
+    assert len(warning) == 1 and str(store) in warning[0] and "line 12" in warning[0]
+    assert f"byte offset {torn_at}" in warning[0] and "torn" in warning[0]
+    assert "12 rows (1 evaluated, 11 skipped), 0 failed, 0 missing" in cap.out
+    rows = csv_rows(out / "results.csv")
+    assert len(rows) == 12 and sorted(int(r["index"]) for r in rows) == list(range(12))
+    assert all(r["status"] == "ok" and float(r["weighted_rms_total_g"]) > 0 for r in rows)
+    # the store is whole again: every line is a row, the torn bytes are kept aside with their offset
+    lines = store.read_text().splitlines()
+    assert len(lines) == 12 and all(json.loads(ln)["key"] for ln in lines)
+    rejected = [json.loads(ln) for ln in (out / "results.jsonl.rejected").read_text().splitlines()]
+    assert [r["byte_offset"] for r in rejected] == [torn_at]
+
+
+def test_store_ending_in_a_complete_row_without_newline_keeps_the_row(tmp_path):
+    out = tmp_path / "run"
+    spec = sweep_from_mapping(freq12())
+    run_sweep(spec, out, executor=SerialExecutor(), progress=False, plots=False)
+    store = out / "results.jsonl"
+    os.truncate(store, store.stat().st_size - 1)  # only the final newline lost
+    ex = DroppingExecutor(drop=None)
+    run = run_sweep(spec, out, executor=ex, progress=False, plots=False, warn=None)
+    assert run.n_evaluated == 0 and run.ok and store.read_bytes().endswith(b"}\n")
+    assert len(store.read_text().splitlines()) == 12
+
+
+def test_a_lost_row_is_never_reported_complete(tmp_path, monkeypatch, capsys):
+    # an executor that loses one result: the run counts the point as missing and the CLI exits 1
+    spec = sweep_from_mapping(freq12())
+    run = run_sweep(spec, tmp_path / "a", executor=DroppingExecutor(drop=3), progress=False, plots=False)
+    assert run.n_missing == 1 and not run.complete and not run.ok and len(run.rows) == 11
+    assert sum(g.n_missing for g in run.summary.groups) == 1
+    missing = [g for g in run.summary.groups if g.n_missing]
+    assert missing[0].n_ok == 0 and "1 missing" in run.summary.text()
+    import ride_opt.sweep.runner as runner
+
+    monkeypatch.setattr(runner, "make_executor", lambda **kw: DroppingExecutor(drop=0))
+    f = write_toml(tmp_path / "f12.toml", freq12())
+    assert main(["sweep", str(f), "--out", str(tmp_path / "b"), "--no-plots"]) == 1
+    cap = capsys.readouterr()
+    assert "11 rows" in cap.out and "1 missing" in cap.out and "0 failed and 1 missing of 12 points" in cap.err
+    # --json says so too
+    assert main(["sweep", str(f), "--out", str(tmp_path / "c"), "--no-plots", "--json"]) == 1
+    d = json.loads(capsys.readouterr().out)
+    assert d["complete"] is False and d["n_missing"] == 1 and d["n_rows"] == 11
