@@ -20,6 +20,9 @@ import pytest
 from ride_opt.cli import main
 from ride_opt.sweep import SerialExecutor, evaluate_point, run_sweep, sweep_from_mapping
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sweep_fault_workers as workers_mod  # noqa: E402  (the pool's workers import it by this name)
+
 TESTS_DIR = Path(__file__).resolve().parent
 REPO = TESTS_DIR.parent
 
@@ -124,3 +127,47 @@ def test_a_lost_row_is_never_reported_complete(tmp_path, monkeypatch, capsys):
     assert main(["sweep", str(f), "--out", str(tmp_path / "c"), "--no-plots", "--json"]) == 1
     d = json.loads(capsys.readouterr().out)
     assert d["complete"] is False and d["n_missing"] == 1 and d["n_rows"] == 11
+
+
+# ------------------------------------------------------------------------------ 2. a dead worker
+
+@pytest.fixture
+def fault_dir(tmp_path, monkeypatch):
+    d = tmp_path / "faults"
+    d.mkdir()
+    monkeypatch.setenv(workers_mod.FAULT_DIR_ENV, str(d))  # the spawned workers inherit it
+    return d
+
+
+@pytest.mark.slow  # two pool start-ups: ~10 s on the loaded 2-core machine
+def test_a_killed_worker_costs_only_a_retry(tmp_path, fault_dir, monkeypatch):
+    import ride_opt.sweep.runner as runner
+
+    monkeypatch.setattr(runner, "evaluate_point", workers_mod.kill_own_worker_once)
+    spec = sweep_from_mapping(freq12())
+    seen = []
+    run = run_sweep(spec, tmp_path / "run", workers=2, progress=False, plots=False, warn=seen.append)
+    victim_pid = int((fault_dir / "killed_4").read_text())  # gravel 40 mph is point 4 (roads outer, speeds inner)
+    assert run.ok and run.n_failed == 0 and len(run.rows) == 12
+    assert all(r["status"] == "ok" for r in run.rows)
+    # one pool break; the points in flight with it (the victim and at most one other) were retried
+    assert run.worker_losses == 1 and 1 <= run.points_retried <= 2
+    assert len(seen) == 1 and f"pid {victim_pid} killed by SIGKILL" in seen[0] and "pool restarted" in seen[0]
+    params = json.loads((tmp_path / "run" / "sweep_parameters.json").read_text())
+    assert params["runs"][-1]["worker_losses"] == 1
+
+
+@pytest.mark.slow
+@pytest.mark.slow  # four pool start-ups: ~20 s on the loaded 2-core machine
+def test_a_point_that_always_kills_its_worker_fails_alone_after_its_retries(tmp_path, fault_dir, monkeypatch):
+    import ride_opt.sweep.runner as runner
+
+    monkeypatch.setattr(runner, "evaluate_point", workers_mod.kill_own_worker_always)
+    run = run_sweep(sweep_from_mapping(freq12()), tmp_path / "run", workers=2, progress=False, plots=False,
+                    warn=None)
+    attempts = (fault_dir / "attempts").read_text().split()
+    assert len(attempts) == 3  # the first attempt and max_retries = 2 retries
+    bad = [r for r in run.rows if r["status"] != "ok"]
+    assert [(r["road"], r["speed_mph"]) for r in bad] == [("gravel", 40.0)]
+    assert bad[0]["error"].startswith("WorkerLost: the worker process evaluating this point died 3 times")
+    assert run.n_failed == 1 and run.complete and not run.ok and run.worker_losses == 3

@@ -39,6 +39,9 @@ def run(args):
     print(f"sweep {spec.name}: {result.n_points} points, {len(result.rows)} rows ({result.n_evaluated} evaluated, "
           f"{result.n_skipped} skipped), {result.n_failed} failed, {result.n_missing} missing, "
           f"{result.wall_s:.1f} s on {result.executor.get('executor')} ({result.executor.get('workers')} workers)")
+    if result.worker_losses:
+        print(f"  {result.worker_losses} worker process{'es' if result.worker_losses != 1 else ''} lost; "
+              f"{result.points_retried} point evaluations retried")
     print()
     print(result.summary.text())
     print()

@@ -18,6 +18,7 @@ own CasADi model, since CasADi objects cannot be pickled.
 
 import multiprocessing
 import os
+import signal
 
 from ride_opt import validation as val
 from ride_opt.errors import RideOptError
@@ -63,7 +64,7 @@ class SerialExecutor:
             except Exception as exc:  # noqa: BLE001
                 yield item, None, exc
 
-    def close(self):
+    def close(self, abort=False):
         pass
 
     def describe(self):
@@ -75,6 +76,10 @@ class SerialExecutor:
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+class WorkerLost(RideOptError):
+    """A worker process died (killed, out of memory, a crash in C code) while evaluating a point."""
 
 
 class LocalPoolExecutor(SerialExecutor):
@@ -91,19 +96,42 @@ class LocalPoolExecutor(SerialExecutor):
         Start the workers with ``OMP_NUM_THREADS = OPENBLAS_NUM_THREADS = MKL_NUM_THREADS = 1``
         unless already set (the pool itself keeps every core busy).  This process's
         environment is restored once the workers are started.
+    max_retries : int
+        How many times a point whose worker died is evaluated again (default 2).
+
+    Notes
+    -----
+    A worker that dies breaks a ``ProcessPoolExecutor``: every pending call fails with
+    ``BrokenProcessPool``.  Here at most ``workers`` points are in flight, and when the
+    pool breaks it is restarted and the points that were in flight are evaluated again,
+    *one at a time*: a point that kills its worker while alone is the culprit and is
+    charged one retry; the others then complete normally.  After ``max_retries``
+    retries a point is given up as failed with :class:`WorkerLost` (and the reason);
+    every loss is recorded in :attr:`events` (and passed to :attr:`on_event`).
     """
 
     name = "local"
 
-    def __init__(self, workers=None, start_method=None, single_thread=True):
-        from concurrent.futures import ProcessPoolExecutor
-
+    def __init__(self, workers=None, start_method=None, single_thread=True, max_retries=2):
         self.workers = default_workers() if workers is None else val.positive_int("workers", workers, 1)
         self.start_method = val.one_of("start_method", start_method or "spawn", ("spawn", "forkserver"))
         self.single_thread = bool(single_thread)
+        self.max_retries = val.positive_int("max_retries", max_retries, 0)
+        self.events = []
+        self.on_event = None
+        self.n_worker_losses = 0
+        self.n_retried = 0
+        self._pool = None
+        self._new_pool()
+
+    def _new_pool(self):
+        from concurrent.futures import ProcessPoolExecutor
+
         self._pool = ProcessPoolExecutor(max_workers=self.workers,
                                          mp_context=multiprocessing.get_context(self.start_method))
+        self._procs = {}
         self._start_workers()
+        self._processes()
 
     def _start_workers(self):
         """Start every worker now, with one BLAS thread each (the environment a spawned child inherits)."""
@@ -121,38 +149,117 @@ class LocalPoolExecutor(SerialExecutor):
                 else:
                     os.environ[k] = v
 
-    def results(self, fn, items):
-        from concurrent.futures import as_completed
+    def _processes(self):
+        """The worker processes started so far (kept here: a broken pool forgets its own)."""
+        self._procs.update(getattr(self._pool, "_processes", None) or {})
+        return dict(self._procs)
 
+    def _lost(self, procs, n_points, charged):
+        """Record a broken pool, restart it; returns the description of the dead worker(s)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)  # joins the workers: their exit codes are known
+        dead = []
+        for pid, proc in procs.items():
+            proc.join(timeout=1.0)
+            code = proc.exitcode
+            if code not in (None, 0, -signal.SIGTERM):  # SIGTERM: the pool terminating the survivors
+                dead.append(f"pid {pid} {_exit_text(code)}")
+        what = ", ".join(dead) or "a worker process died"
+        self.n_worker_losses += 1
+        self.n_retried += n_points
+        event = {"worker": what, "points_in_flight": n_points, "charged": charged}
+        self.events.append(event)
+        self._new_pool()
+        if self.on_event is not None:
+            self.on_event(f"worker lost ({what}) with {n_points} point{'s' if n_points != 1 else ''} in flight; "
+                          "pool restarted, " + ("retrying the point" if n_points == 1 else
+                                                "retrying them one at a time"))
+        return what
+
+    def results(self, fn, items):
+        from collections import deque
+        from concurrent.futures import FIRST_COMPLETED, wait
         from concurrent.futures.process import BrokenProcessPool
 
-        futures, unsubmitted = {}, []
-        for item in items:
-            if unsubmitted:
-                unsubmitted.append(item)
-                continue
-            try:
-                futures[self._pool.submit(fn, item)] = item
-            except BrokenProcessPool as exc:  # a worker died: the pool refuses new work
-                broken = exc
-                unsubmitted.append(item)
+        items = list(items)
+        queue, suspects = deque(range(len(items))), deque()
+        deaths = {}
+        inflight = {}
         try:
-            for fut in as_completed(futures):
-                exc = fut.exception()
-                yield futures[fut], (None if exc is not None else fut.result()), exc
-            for item in unsubmitted:
-                yield item, None, broken
+            while queue or suspects or inflight:
+                source, limit = (suspects, 1) if suspects else (queue, self.workers)
+                broken = False
+                while source and len(inflight) < limit and not (source is suspects and inflight):
+                    i = source.popleft()
+                    try:
+                        inflight[self._pool.submit(fn, items[i])] = i
+                        self._processes()  # a replacement worker may have started
+                    except BrokenProcessPool:
+                        source.appendleft(i)
+                        broken = True
+                        break
+                if not broken:
+                    done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        if isinstance(fut.exception(), BrokenProcessPool):
+                            broken = True
+                            break
+                        i = inflight.pop(fut)
+                        exc = fut.exception()
+                        yield items[i], (None if exc is not None else fut.result()), exc
+                if not broken:
+                    continue
+                procs = self._processes()
+                wait(inflight)  # a broken pool fails every pending call at once
+                unfinished = []
+                for fut, i in list(inflight.items()):
+                    exc = fut.exception()
+                    if isinstance(exc, BrokenProcessPool):
+                        unfinished.append(i)
+                    else:  # finished before the worker died
+                        yield items[i], (None if exc is not None else fut.result()), exc
+                inflight.clear()
+                alone = len(unfinished) == 1
+                what = self._lost(procs, len(unfinished), charged=alone)
+                if not alone:  # which one killed its worker is not known: retry each alone
+                    suspects.extend(unfinished)
+                    continue
+                i = unfinished[0]
+                deaths[i] = deaths.get(i, 0) + 1
+                if deaths[i] > self.max_retries:
+                    yield items[i], None, WorkerLost(
+                        f"the worker process evaluating this point died {deaths[i]} times ({what}); given up after "
+                        f"{self.max_retries} retries")
+                else:
+                    suspects.appendleft(i)
         except BaseException:
-            for fut in futures:
+            for fut in inflight:
                 fut.cancel()
             raise
 
-    def close(self):
+    def close(self, abort=False):
+        """Shut the pool down; ``abort`` (interrupted runs) kills the workers instead of waiting for them."""
+        if abort:
+            for proc in self._processes().values():
+                try:
+                    proc.kill()
+                except (OSError, AttributeError):  # already gone
+                    pass
         self._pool.shutdown(wait=True, cancel_futures=True)
 
     def describe(self):
         return {"executor": self.name, "workers": self.workers, "start_method": self.start_method,
-                "single_thread_blas": self.single_thread}
+                "single_thread_blas": self.single_thread, "max_retries": self.max_retries}
+
+
+def _exit_text(code):
+    if code is None:
+        return "still running"
+    if code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exited with status {code}"
 
 
 class DaskExecutor(SerialExecutor):
@@ -230,7 +337,7 @@ class DaskExecutor(SerialExecutor):
             self.client.cancel(futures)
             raise
 
-    def close(self):
+    def close(self, abort=False):
         if self._own_client:
             self.client.close()
 

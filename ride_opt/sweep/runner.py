@@ -119,7 +119,10 @@ class SweepRun:
         runs; never silently: :attr:`complete` is False and the CLI exits non-zero).
     warnings : list of str
         Store problems found and repaired (torn last line, unusable rows), each naming
-        the file and line.
+        the file and line; worker losses.
+    worker_losses, points_retried : int
+        Local pool breaks in this run (a worker process died) and the points evaluated
+        again because of them (see :class:`~ride_opt.sweep.executors.LocalPoolExecutor`).
     wall_s : float
     executor : dict
     files : dict
@@ -139,6 +142,8 @@ class SweepRun:
     files: dict = field(default_factory=dict)
     n_missing: int = 0
     warnings: list = field(default_factory=list)
+    worker_losses: int = 0
+    points_retried: int = 0
 
     @property
     def complete(self):
@@ -154,7 +159,8 @@ class SweepRun:
         return {"name": self.spec.name, "out_dir": str(self.out_dir), "n_points": self.n_points,
                 "n_rows": len(self.rows), "n_missing": self.n_missing,
                 "n_evaluated": self.n_evaluated, "n_skipped": self.n_skipped, "n_failed": self.n_failed,
-                "complete": self.complete, "warnings": self.warnings, "wall_s": self.wall_s,
+                "complete": self.complete, "warnings": self.warnings, "worker_losses": self.worker_losses,
+                "points_retried": self.points_retried, "wall_s": self.wall_s,
                 "executor": self.executor, "files": self.files, "summary": self.summary.to_dict()}
 
 
@@ -291,6 +297,9 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
             n_work = min(n_work or default_workers(), len(pending))
         executor = make_executor(workers=n_work, scheduler=scheduler)
     ex_info = executor.describe() if executor is not None else {"executor": None, "workers": 0}
+    if hasattr(executor, "on_event"):  # worker losses, pool restarts and retries
+        executor.on_event = _warn
+    losses0 = getattr(executor, "n_worker_losses", 0), getattr(executor, "n_retried", 0)
     this_run = {"started_utc": started, "executor": ex_info, "machine": machine_info(),
                 "ride_opt_version": ride_opt.__version__, "n_pending": len(pending), "n_skipped": n_skipped}
     params = {"sweep": spec.to_dict(), "ride_opt_version": ride_opt.__version__, "n_points": len(spec.points),
@@ -318,12 +327,14 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
                 n_eval += 1
                 if reporter is not None:
                     reporter.update(point, row)
-    except KeyboardInterrupt:
+    except BaseException:  # KeyboardInterrupt, SIGTERM, an error in this process: kill the workers, keep the rows
         interrupted = True
         raise
     finally:
         if own:
-            executor.close()
+            executor.close(abort=interrupted)
+        faults = {"worker_losses": getattr(executor, "n_worker_losses", 0) - losses0[0],
+                  "points_retried": getattr(executor, "n_retried", 0) - losses0[1]}
         final = _usable_rows(store, store.load(), spec, None)
         rows = []
         for p in spec.points:
@@ -347,11 +358,11 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         n_failed = sum(1 for r in rows if r.get("status") != "ok")
         this_run.update(finished_utc=datetime.now(timezone.utc).isoformat(timespec="seconds"), wall_s=wall,
                         n_evaluated=n_eval, n_failed=n_failed, n_missing=n_missing, warnings=warnings,
-                        interrupted=interrupted)
+                        interrupted=interrupted, **faults)
         write_json(out / "sweep_parameters.json", params)
     return SweepRun(spec=spec, out_dir=out, rows=rows, summary=summary, n_points=len(spec.points), n_evaluated=n_eval,
                     n_skipped=n_skipped, n_failed=n_failed, wall_s=wall, executor=ex_info, files=files,
-                    n_missing=n_missing, warnings=warnings)
+                    n_missing=n_missing, warnings=warnings, **faults)
 
 
 # ------------------------------------------------------------------ gravel controller comparison
