@@ -157,7 +157,6 @@ def test_a_killed_worker_costs_only_a_retry(tmp_path, fault_dir, monkeypatch):
     assert params["runs"][-1]["worker_losses"] == 1
 
 
-@pytest.mark.slow
 @pytest.mark.slow  # four pool start-ups: ~20 s on the loaded 2-core machine
 def test_a_point_that_always_kills_its_worker_fails_alone_after_its_retries(tmp_path, fault_dir, monkeypatch):
     import ride_opt.sweep.runner as runner
