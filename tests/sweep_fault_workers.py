@@ -53,7 +53,10 @@ def kill_own_worker_always(point):
 
 
 def slow_point(point):
-    """Write ``started_<index>`` (holding the worker PID), then take ``$RIDE_OPT_TEST_SLEEP_S`` (default 60) s."""
+    """Points below ``$RIDE_OPT_TEST_FAST_BELOW`` return at once; the others write ``started_<index>``
+    (holding the worker PID) and take ``$RIDE_OPT_TEST_SLEEP_S`` (default 60) s."""
+    if point["index"] < int(os.environ.get("RIDE_OPT_TEST_FAST_BELOW", "0")):
+        return synthetic_row(point)
     (_dir() / f"started_{point['index']}").write_text(str(os.getpid()))
     time.sleep(float(os.environ.get("RIDE_OPT_TEST_SLEEP_S", "60")))
     return synthetic_row(point)

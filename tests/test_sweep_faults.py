@@ -139,7 +139,7 @@ def fault_dir(tmp_path, monkeypatch):
     return d
 
 
-@pytest.mark.slow  # two pool start-ups: ~10 s on the loaded 2-core machine
+@pytest.mark.slow  # two pool start-ups: 6-10 s on the loaded 2-core machine (load 7-10)
 def test_a_killed_worker_costs_only_a_retry(tmp_path, fault_dir, monkeypatch):
     import ride_opt.sweep.runner as runner
 
@@ -157,7 +157,7 @@ def test_a_killed_worker_costs_only_a_retry(tmp_path, fault_dir, monkeypatch):
     assert params["runs"][-1]["worker_losses"] == 1
 
 
-@pytest.mark.slow  # four pool start-ups: ~20 s on the loaded 2-core machine
+@pytest.mark.slow  # four pool start-ups: 14-20 s on the loaded 2-core machine (load 7-10)
 def test_a_point_that_always_kills_its_worker_fails_alone_after_its_retries(tmp_path, fault_dir, monkeypatch):
     import ride_opt.sweep.runner as runner
 
@@ -170,3 +170,116 @@ def test_a_point_that_always_kills_its_worker_fails_alone_after_its_retries(tmp_
     assert [(r["road"], r["speed_mph"]) for r in bad] == [("gravel", 40.0)]
     assert bad[0]["error"].startswith("WorkerLost: the worker process evaluating this point died 3 times")
     assert run.n_failed == 1 and run.complete and not run.ok and run.worker_losses == 3
+
+
+# ------------------------------------------------------------------------------ 3. signals, orphans
+
+#: the CLI in a subprocess, with the slow test evaluator in place of the real one
+SWEEP_SCRIPT = """
+import sys
+sys.path.insert(0, {tests!r})
+import sweep_fault_workers
+import ride_opt.sweep.runner as runner
+runner.evaluate_point = sweep_fault_workers.slow_point
+from ride_opt.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def start_sweep(tmp_path, out, fault_dir, *extra, fast_below=4, sleep_s=60):
+    """Start ``ride-opt sweep`` on the 12-point sweep in a subprocess (2 workers, slow evaluator)."""
+    toml = write_toml(tmp_path / "f12.toml", freq12())
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]),
+               RIDE_OPT_TEST_FAST_BELOW=str(fast_below), RIDE_OPT_TEST_SLEEP_S=str(sleep_s))
+    env[workers_mod.FAULT_DIR_ENV] = str(fault_dir)
+    cmd = [sys.executable, "-c", SWEEP_SCRIPT.format(tests=str(TESTS_DIR)), "sweep", str(toml), "--out", str(out),
+           "--workers", "2", "--no-plots", *extra]
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for(cond, timeout=60.0, what="condition"):
+    t_end = time.monotonic() + timeout
+    while not cond():
+        if time.monotonic() > t_end:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.05)
+
+
+def children(pid):
+    """PIDs whose parent is ``pid`` (a /proc scan; no psutil)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+def running(pid):
+    """True if ``pid`` exists and is not a zombie (a dead child waiting to be reaped counts as gone)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def started_workers(fault_dir, n=2):
+    """Wait until ``n`` slow points are running; their worker PIDs."""
+    wait_for(lambda: len(list(fault_dir.glob("started_*"))) >= n, what=f"{n} slow points to start")
+    time.sleep(0.1)  # let the writers finish the PID text
+    return {int(f.read_text()) for f in fault_dir.glob("started_*")}
+
+
+linux_only = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
+
+
+@linux_only
+@pytest.mark.slow  # a subprocess with a 2-worker pool: 3-6 s on the loaded 2-core machine (load 7-10)
+@pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_sigterm_and_sigint_write_the_tables_and_leave_no_worker(tmp_path, fault_dir, sig, status):
+    out = tmp_path / "run"
+    proc = start_sweep(tmp_path, out, fault_dir)
+    try:
+        worker_pids = started_workers(fault_dir)
+        kids = set(children(proc.pid))
+        assert worker_pids <= kids
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == status, err
+    assert f"exit {status}" in err and "rerun the same command to resume" in err and "Traceback" not in err
+    # the four finished points are in the tables; the two in flight are not (they were cut short)
+    rows = csv_rows(out / "results.csv")
+    assert sorted(int(r["index"]) for r in rows) == [0, 1, 2, 3]
+    assert json.loads((out / "summary.json").read_text())["groups"]
+    runs = json.loads((out / "sweep_parameters.json").read_text())["runs"]
+    assert runs[-1]["interrupted"] is True and runs[-1]["n_evaluated"] == 4
+    wait_for(lambda: not any(running(p) for p in kids), timeout=5.0, what="the workers to exit")
+
+
+@linux_only
+@pytest.mark.slow  # a subprocess with a 2-worker pool: 3-6 s on the loaded 2-core machine (load 7-10)
+def test_sigkill_of_the_parent_takes_the_workers_with_it(tmp_path, fault_dir):
+    out = tmp_path / "run"
+    proc = start_sweep(tmp_path, out, fault_dir)
+    try:
+        worker_pids = started_workers(fault_dir)
+        kids = set(children(proc.pid))
+        assert worker_pids <= kids and all(running(p) for p in worker_pids)
+        proc.kill()  # SIGKILL: no handler runs in the parent
+        proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == -signal.SIGKILL
+    # PR_SET_PDEATHSIG: the kernel kills the workers with the parent (they would sleep 60 s otherwise)
+    wait_for(lambda: not any(running(p) for p in worker_pids), timeout=3.0, what="the workers to die")
+    # the resource tracker exits once no process holds its pipe
+    wait_for(lambda: not any(running(p) for p in kids), timeout=5.0, what="every child to exit")
+    # the rows finished before the kill are in the store: a rerun resumes from them
+    assert len((out / "results.jsonl").read_text().splitlines()) == 4

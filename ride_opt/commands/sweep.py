@@ -30,9 +30,18 @@ def register(subparsers):
 def run(args):
     from ride_opt.sweep import load_sweep, run_sweep
 
+    from ride_opt.sweep.runner import SweepTerminated
+
     spec = load_sweep(args.file)
-    result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
-                       retry_failed=not args.keep_failed, plots=not args.no_plots)
+    try:
+        result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
+                           retry_failed=not args.keep_failed, plots=not args.no_plots)
+    except KeyboardInterrupt as exc:  # Ctrl-C (130) or SIGTERM (143): the finished rows and the tables are saved
+        status = exc.exit_status if isinstance(exc, SweepTerminated) else 130
+        what = str(exc) if isinstance(exc, SweepTerminated) else "interrupted"
+        print(f"ride-opt sweep: {what}; the finished points are in {args.out}/results.jsonl and the tables; "
+              f"rerun the same command to resume (exit {status})", file=sys.stderr)
+        return status
     if args.json:
         print_json(result.to_dict())
         return _exit_status(result)

@@ -19,6 +19,7 @@ own CasADi model, since CasADi objects cannot be pickled.
 import multiprocessing
 import os
 import signal
+import sys
 
 from ride_opt import validation as val
 from ride_opt.errors import RideOptError
@@ -41,6 +42,49 @@ SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_N
 
 def _worker_ready():
     return os.getpid()
+
+
+#: ``prctl`` option that delivers a signal to this process when its parent dies (linux/prctl.h)
+PR_SET_PDEATHSIG = 1
+
+
+def _worker_init(parent_pid):
+    """Initializer of every local worker: die with the parent, leave SIGINT to the parent.
+
+    On Linux the kernel is asked (``prctl(PR_SET_PDEATHSIG, SIGKILL)``) to kill the
+    worker the moment its parent dies, however the parent died (``SIGKILL``, a crash):
+    this holds even while the worker is inside a long C call (IPOPT, OSQP) that keeps
+    the interpreter from running any Python watchdog.  If the parent is already gone
+    when this runs (the race before ``prctl``), the worker exits at once.  Elsewhere a
+    daemon thread polls ``os.getppid()`` once a second instead.
+
+    Ctrl-C reaches the whole process group; the workers ignore it and the parent, which
+    handles it, kills them after saving the finished rows.
+    """
+    import signal as _signal
+
+    _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(PR_SET_PDEATHSIG, int(_signal.SIGKILL), 0, 0, 0) == 0
+        except (OSError, AttributeError):  # pragma: no cover - no prctl in this libc
+            armed = False
+    if os.getppid() != parent_pid:
+        os._exit(1)
+    if not armed:  # pragma: no cover - not Linux
+        import threading
+        import time
+
+        def watchdog():
+            while os.getppid() == parent_pid:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watchdog, name="ride_opt-parent-watchdog", daemon=True).start()
 
 
 def _worker_version():
@@ -101,6 +145,11 @@ class LocalPoolExecutor(SerialExecutor):
 
     Notes
     -----
+    The workers die with this process (see :func:`_worker_init`: ``PR_SET_PDEATHSIG``
+    on Linux).  The kernel ties that to the *thread* that started them, so create and
+    use the executor from one long-lived thread (the main thread of the CLI).
+
+
     A worker that dies breaks a ``ProcessPoolExecutor``: every pending call fails with
     ``BrokenProcessPool``.  Here at most ``workers`` points are in flight, and when the
     pool breaks it is restarted and the points that were in flight are evaluated again,
@@ -128,7 +177,8 @@ class LocalPoolExecutor(SerialExecutor):
         from concurrent.futures import ProcessPoolExecutor
 
         self._pool = ProcessPoolExecutor(max_workers=self.workers,
-                                         mp_context=multiprocessing.get_context(self.start_method))
+                                         mp_context=multiprocessing.get_context(self.start_method),
+                                         initializer=_worker_init, initargs=(os.getpid(),))
         self._procs = {}
         self._start_workers()
         self._processes()

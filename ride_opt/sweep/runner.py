@@ -17,8 +17,10 @@ Output directory::
 
 import json
 import math
+import signal
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -32,6 +34,17 @@ from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
 from ride_opt.sweep.results import ResultStore, strict_row, summarize, write_json, write_summary, write_tables
 from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
+
+
+class SweepTerminated(KeyboardInterrupt):
+    """SIGTERM arrived during :func:`run_sweep`: handled like Ctrl-C (rows kept, tables written), exit 143."""
+
+    exit_status = 128 + signal.SIGTERM
+
+
+def _raise_terminated(signum, frame):
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the tables are being written: a second SIGTERM waits
+    raise SweepTerminated(f"terminated by {signal.Signals(signum).name}")
 
 
 def machine_info():
@@ -267,8 +280,10 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     key, a non-finite or missing metric in an "ok" row, axes that do not match the key)
     are skipped with a warning naming the file and line, and their points evaluated
     again.  The run counts the points without a row (:attr:`SweepRun.n_missing`).
-    On ``KeyboardInterrupt`` the finished rows stay in ``results.jsonl`` and the tables
-    of what is done are written before the interrupt propagates.
+    On ``KeyboardInterrupt`` (Ctrl-C) or SIGTERM (raised here as :class:`SweepTerminated`,
+    a ``KeyboardInterrupt``) the workers are killed, the finished rows stay in
+    ``results.jsonl`` and the tables of what is done are written before the interrupt
+    propagates.
     """
     t0 = time.perf_counter()
     if not isinstance(spec, SweepSpec):
@@ -316,6 +331,10 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     n_eval = 0
     by_key = {p.key: p for p in pending}
     interrupted = False
+    # SIGTERM (kill, a batch system's time limit) is handled like Ctrl-C: the rows are kept and the tables written
+    old_term = None
+    if threading.current_thread() is threading.main_thread():
+        old_term = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         if pending:
             # the most expensive points first: fewer idle workers at the end (longest-processing-time order)
@@ -360,6 +379,8 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
                         n_evaluated=n_eval, n_failed=n_failed, n_missing=n_missing, warnings=warnings,
                         interrupted=interrupted, **faults)
         write_json(out / "sweep_parameters.json", params)
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
     return SweepRun(spec=spec, out_dir=out, rows=rows, summary=summary, n_points=len(spec.points), n_evaluated=n_eval,
                     n_skipped=n_skipped, n_failed=n_failed, wall_s=wall, executor=ex_info, files=files,
                     n_missing=n_missing, warnings=warnings, **faults)
@@ -492,5 +513,5 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
     return ControllerComparison(controllers=out, unavailable=unavailable, parameters=params, run=run)
 
 
-__all__ = ["run_sweep", "SweepRun", "Progress", "gravel_controller_comparison", "ControllerComparison",
+__all__ = ["run_sweep", "SweepRun", "SweepTerminated", "Progress", "gravel_controller_comparison", "ControllerComparison",
            "machine_info"]
