@@ -283,3 +283,84 @@ def test_sigkill_of_the_parent_takes_the_workers_with_it(tmp_path, fault_dir):
     wait_for(lambda: not any(running(p) for p in kids), timeout=5.0, what="every child to exit")
     # the rows finished before the kill are in the store: a rerun resumes from them
     assert len((out / "results.jsonl").read_text().splitlines()) == 4
+
+
+# ------------------------------------------------------------------------------ 4. two runs, one directory
+
+def plain_sweep(tmp_path, out, *extra):
+    """The real CLI in a subprocess (no test evaluator), for the run that finds the directory locked."""
+    toml = write_toml(tmp_path / "f12.toml", freq12())
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]))
+    cmd = [sys.executable, "-c", "import sys; from ride_opt.cli import main; sys.exit(main(sys.argv[1:]))", "sweep",
+           str(toml), "--out", str(out), "--workers", "1", "--no-plots", *extra]
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+@linux_only
+@pytest.mark.slow  # two subprocesses: ~9 s on the loaded 2-core machine
+def test_a_second_run_into_a_busy_directory_refuses_naming_the_first(tmp_path, fault_dir):
+    out = tmp_path / "run"
+    first = start_sweep(tmp_path, out, fault_dir)  # holds the directory: points 4 and 5 sleep
+    try:
+        started_workers(fault_dir)
+        second = plain_sweep(tmp_path, out)
+        sout, serr = second.communicate(timeout=60)
+        assert second.returncode == 2
+        lines = serr.strip().splitlines()
+        assert len(lines) == 1 and f"PID {first.pid}" in lines[0] and "started 20" in lines[0]
+        assert "--wait" in lines[0] and str(out) in lines[0] and sout == ""
+        # the refused run wrote nothing
+        assert len((out / "results.jsonl").read_text().splitlines()) == 4
+        first.send_signal(signal.SIGTERM)
+        first.communicate(timeout=30)
+        assert first.returncode == 143
+    finally:
+        first.kill()
+
+
+@linux_only
+@pytest.mark.slow  # two subprocesses: ~10 s on the loaded 2-core machine
+def test_wait_runs_after_the_first_and_evaluates_only_what_is_left(tmp_path, fault_dir):
+    out = tmp_path / "run"
+    first = start_sweep(tmp_path, out, fault_dir, fast_below=10)  # points 10 and 11 sleep 60 s
+    second = None
+    try:
+        started_workers(fault_dir)
+        second = start_sweep(tmp_path, out, fault_dir, "--wait", fast_below=12)  # its points are instant
+        line = second.stderr.readline()  # blocks until the second run reports that it waits
+        assert f"in use by another sweep run (PID {first.pid}" in line and "waiting" in line
+        first.send_signal(signal.SIGTERM)
+        first.communicate(timeout=30)
+        assert first.returncode == 143
+        sout, serr = second.communicate(timeout=60)
+    finally:
+        first.kill()
+        if second is not None:
+            second.kill()
+    assert second.returncode == 0, serr
+    assert "12 rows (2 evaluated, 10 skipped), 0 failed, 0 missing" in sout
+    assert len((out / "results.jsonl").read_text().splitlines()) == 12  # no point evaluated twice
+    runs = json.loads((out / "sweep_parameters.json").read_text())["runs"]
+    assert [r["n_evaluated"] for r in runs] == [10, 2]  # both run records kept
+
+
+@linux_only
+@pytest.mark.slow  # one subprocess: ~5 s on the loaded 2-core machine
+def test_the_lock_of_a_killed_run_is_taken_over(tmp_path, fault_dir, capsys, monkeypatch):
+    out = tmp_path / "run"
+    first = start_sweep(tmp_path, out, fault_dir)
+    try:
+        started_workers(fault_dir)
+        first.kill()
+        first.communicate(timeout=30)
+    finally:
+        first.kill()
+    assert json.loads((out / ".lock").read_text())["pid"] == first.pid  # its record is left behind
+    import ride_opt.sweep.runner as runner
+
+    monkeypatch.setattr(runner, "make_executor", lambda **kw: SerialExecutor())
+    assert main(["sweep", str(tmp_path / "f12.toml"), "--out", str(out), "--no-plots"]) == 0
+    cap = capsys.readouterr()
+    assert f"previous run (PID {first.pid}" in cap.err and "ended without releasing" in cap.err
+    assert "12 rows (8 evaluated, 4 skipped)" in cap.out
+    assert (out / ".lock").read_text() == ""  # released cleanly

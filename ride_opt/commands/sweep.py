@@ -23,6 +23,8 @@ def register(subparsers):
     p.add_argument("--keep-failed", action="store_true",
                    help="do not re-evaluate points whose stored row failed (default: retry them)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--wait", action="store_true",
+                   help="if another run is writing DIR, wait for it to finish (default: refuse, exit 2)")
     add_json_argument(p)
     p.set_defaults(func=run)
 
@@ -35,7 +37,7 @@ def run(args):
     spec = load_sweep(args.file)
     try:
         result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
-                           retry_failed=not args.keep_failed, plots=not args.no_plots)
+                           retry_failed=not args.keep_failed, plots=not args.no_plots, wait=args.wait)
     except KeyboardInterrupt as exc:  # Ctrl-C (130) or SIGTERM (143): the finished rows and the tables are saved
         status = exc.exit_status if isinstance(exc, SweepTerminated) else 130
         what = str(exc) if isinstance(exc, SweepTerminated) else "interrupted"

@@ -32,6 +32,8 @@ from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
+from ride_opt.sweep.lock import DirectoryLock
+from ride_opt.sweep.lock import describe as describe_holder
 from ride_opt.sweep.results import ResultStore, strict_row, summarize, write_json, write_summary, write_tables
 from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
 
@@ -240,7 +242,7 @@ def _previous_runs(path):
 
 
 def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progress=True, retry_failed=True,
-              plots=True, warn=_stderr_warning):
+              plots=True, warn=_stderr_warning, wait=False):
     """Evaluate a sweep into ``out_dir``, skipping the points it already holds.
 
     Parameters
@@ -265,6 +267,9 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     warn : callable or None
         Called with each warning line (store repairs, unusable rows); default: print on
         stderr.  The warnings are also in :attr:`SweepRun.warnings`.
+    wait : bool
+        If another run holds ``out_dir`` (see :mod:`ride_opt.sweep.lock`), wait for it
+        to finish instead of raising :class:`~ride_opt.sweep.lock.DirectoryLocked`.
 
     Returns
     -------
@@ -275,11 +280,12 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     A point's key is a hash of its full specification (truck parameters and overrides
     included) and ``ride_opt.__version__``; a row is reused only if its key matches, so
     a changed truck file, design or package version re-evaluates the affected points.
-    Before anything is appended the store is repaired: a torn last line (the writer
-    died mid-row) and every unusable row (not strict JSON, missing fields, a non-string
-    key, a non-finite or missing metric in an "ok" row, axes that do not match the key)
-    are skipped with a warning naming the file and line, and their points evaluated
-    again.  The run counts the points without a row (:attr:`SweepRun.n_missing`).
+    One run at a time writes a directory: the run holds ``out_dir/.lock`` (``flock``)
+    from start to end.  Before anything is appended the store is repaired: a torn last
+    line (the writer died mid-row) and every unusable row (not strict JSON, missing
+    fields, a non-string key, a non-finite or missing metric in an "ok" row, axes that
+    do not match the key) are skipped with a warning naming the file and line, and
+    their points evaluated again.  The run counts the points without a row (:attr:`SweepRun.n_missing`).
     On ``KeyboardInterrupt`` (Ctrl-C) or SIGTERM (raised here as :class:`SweepTerminated`,
     a ``KeyboardInterrupt``) the workers are killed, the finished rows stay in
     ``results.jsonl`` and the tables of what is done are written before the interrupt
@@ -297,6 +303,28 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         if warn is not None:
             warn(msg)
 
+    # SIGTERM (kill, a batch system's time limit) is handled like Ctrl-C: the rows are kept and the tables written
+    old_term = None
+    if threading.current_thread() is threading.main_thread():
+        old_term = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        lock = DirectoryLock(out).acquire(wait=wait, on_wait=_warn)
+        try:
+            if lock.previous:
+                _warn(f"{lock.path}: the previous run ({describe_holder(lock.previous)}) ended without releasing "
+                      "the directory (killed?); its finished rows are kept")
+            return _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, executor, progress,
+                                  retry_failed, plots)
+        finally:
+            lock.release()
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, executor, progress, retry_failed,
+                   plots):
+    """The body of :func:`run_sweep`, with the directory locked."""
     for msg in store.repair():
         _warn(msg)
     stored = _usable_rows(store, store.load(), spec, _warn)
@@ -331,10 +359,6 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     n_eval = 0
     by_key = {p.key: p for p in pending}
     interrupted = False
-    # SIGTERM (kill, a batch system's time limit) is handled like Ctrl-C: the rows are kept and the tables written
-    old_term = None
-    if threading.current_thread() is threading.main_thread():
-        old_term = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         if pending:
             # the most expensive points first: fewer idle workers at the end (longest-processing-time order)
@@ -379,8 +403,6 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
                         n_evaluated=n_eval, n_failed=n_failed, n_missing=n_missing, warnings=warnings,
                         interrupted=interrupted, **faults)
         write_json(out / "sweep_parameters.json", params)
-        if old_term is not None:
-            signal.signal(signal.SIGTERM, old_term)
     return SweepRun(spec=spec, out_dir=out, rows=rows, summary=summary, n_points=len(spec.points), n_evaluated=n_eval,
                     n_skipped=n_skipped, n_failed=n_failed, wall_s=wall, executor=ex_info, files=files,
                     n_missing=n_missing, warnings=warnings, **faults)
