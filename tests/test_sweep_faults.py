@@ -364,3 +364,143 @@ def test_the_lock_of_a_killed_run_is_taken_over(tmp_path, fault_dir, capsys, mon
     assert f"previous run (PID {first.pid}" in cap.err and "ended without releasing" in cap.err
     assert "12 rows (8 evaluated, 4 skipped)" in cap.out
     assert (out / ".lock").read_text() == ""  # released cleanly
+
+
+# ------------------------------------------------------------------------------ 5. corrupt store rows
+
+class CountingSerial(SerialExecutor):
+    """In-process executor that records which points it evaluated."""
+
+    def __init__(self, fn=None):
+        super().__init__()
+        self.seen = []
+        self.fn = fn
+
+    def results(self, fn, items):
+        for item in items:
+            self.seen.append(item["index"])
+            yield item, (self.fn or fn)(item), None
+
+
+def _edit_row(field, value):
+    def edit(row):
+        row[field] = value
+        return json.dumps(row)
+    return edit
+
+
+def _drop(field):
+    def edit(row):
+        del row[field]
+        return json.dumps(row)
+    return edit
+
+
+#: line 3 of the store (point 2) replaced by: (edit of the parsed row -> new text, words of the warning)
+CORRUPTIONS = {
+    "missing_wall_s": (_drop("wall_s"), "missing field(s) wall_s"),
+    "missing_status": (_drop("status"), "missing field(s) status"),
+    "missing_road": (_drop("road"), "missing field(s) road"),
+    "unhashable_key": (_edit_row("key", ["a", "list"]), "key is list, not a string"),
+    "no_key": (_drop("key"), "key is missing"),
+    "bad_status": (_edit_row("status", "done"), "status 'done' is not one of ok, failed"),
+    "infinity_metric": (lambda row: json.dumps(row).replace('"weighted_rms_total_g": ', '"weighted_rms_total_g": '
+                                                            'Infinity, "was": ', 1), "non-finite number Infinity"),
+    "nan_wall_s": (lambda row: json.dumps(row).replace('"wall_s": ', '"wall_s": NaN, "was": ', 1),
+                   "non-finite number NaN"),
+    "huge_metric": (lambda row: json.dumps(row).replace('"weighted_rms_total_g": ', '"weighted_rms_total_g": '
+                                                        '1e999, "was": ', 1), "weighted_rms_total_g = inf"),
+    "null_metric_ok": (_edit_row("weighted_rms_total_g", None), "an ok row with weighted_rms_total_g = None"),
+    "string_metric": (_edit_row("max_seat_stroke_m", "0.1"), "max_seat_stroke_m = '0.1', not a finite number"),
+    "wrong_axes": (_edit_row("road", "iso_H"), "road = 'iso_H' does not match its point ('smooth_highway')"),
+    "not_json": (lambda row: '{"index": 2, "key": "abc", "road": ', "not a JSON row"),
+    "json_array": (lambda row: "[1, 2, 3]", "a JSON list, not an object"),
+    "latin1": (lambda row: json.dumps(row).replace("smooth_highway", "sm\u00f6oth").encode("latin-1"),
+               "not UTF-8 text"),
+}
+
+
+@pytest.fixture(scope="module")
+def finished_store(tmp_path_factory):
+    """The store of the finished 12-point sweep (evaluated once for all the corruption cases)."""
+    out = tmp_path_factory.mktemp("finished")
+    run = run_sweep(sweep_from_mapping(freq12()), out, executor=SerialExecutor(), progress=False, plots=False)
+    assert run.ok
+    return (out / "results.jsonl").read_bytes()
+
+
+@pytest.mark.parametrize("case", sorted(CORRUPTIONS))
+def test_a_corrupt_row_is_skipped_with_file_and_line_and_its_point_evaluated_again(tmp_path, finished_store, case):
+    edit, words = CORRUPTIONS[case]
+    out = tmp_path / "run"
+    out.mkdir()
+    lines = finished_store.splitlines()
+    row = json.loads(lines[2])
+    assert row["index"] == 2 and row["road"] == "smooth_highway"
+    new = edit(row)
+    lines[2] = new if isinstance(new, bytes) else new.encode()
+    (out / "results.jsonl").write_bytes(b"\n".join(lines) + b"\n")
+    seen, ex = [], CountingSerial()
+    run = run_sweep(sweep_from_mapping(freq12()), out, executor=ex, progress=False, plots=False, warn=seen.append)
+    assert ex.seen == [2]  # only the point of the bad row
+    assert len(seen) == 1 and f"{out / 'results.jsonl'} line 3: " in seen[0] and words in seen[0], seen
+    assert run.ok and len(run.rows) == 12 and run.warnings == seen
+    assert all(is_number(r["weighted_rms_total_g"]) for r in run.rows)
+    # a second run finds a clean store: nothing to warn about, nothing to evaluate
+    seen2, ex2 = [], CountingSerial()
+    assert run_sweep(sweep_from_mapping(freq12()), out, executor=ex2, progress=False, plots=False,
+                     warn=seen2.append).ok
+    assert ex2.seen == [] and seen2 == []
+
+
+def is_number(v):
+    return isinstance(v, float) and v == v and abs(v) < float("inf")
+
+
+def test_a_binary_store_is_set_aside_with_a_bounded_number_of_warnings(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "results.jsonl").write_bytes(bytes(range(256)) * 40)  # 40 "lines" of binary data
+    import ride_opt.sweep.runner as runner
+
+    monkeypatch.setattr(runner, "make_executor", lambda **kw: SerialExecutor())
+    f = write_toml(tmp_path / "f12.toml", freq12())
+    assert main(["sweep", str(f), "--out", str(out), "--no-plots"]) == 0
+    cap = capsys.readouterr()
+    warnings = [ln for ln in cap.err.splitlines() if ln.startswith("warning:")]
+    assert len(warnings) == 6 and all(str(out / "results.jsonl") in w for w in warnings)
+    assert "line 1: not a JSON row" in warnings[0] and "not UTF-8 text" in warnings[1]
+    assert "more unusable lines" in warnings[5] and "Traceback" not in cap.err
+    assert "12 rows (12 evaluated, 0 skipped)" in cap.out
+    assert len((out / "results.jsonl.rejected").read_text().splitlines()) == 41
+
+
+def inf_metric(point):
+    """An evaluator whose result is infinite (a diverged simulation) for point 5."""
+    row = workers_mod.synthetic_row(point)
+    if point["index"] == 5:
+        row["max_seat_stroke_m"] = float("inf")
+        row["wall_s"] = float("nan")
+    return row
+
+
+def test_a_non_finite_result_is_a_counted_failure_in_strict_json(tmp_path):
+    out = tmp_path / "run"
+    run = run_sweep(sweep_from_mapping(freq12()), out, executor=CountingSerial(inf_metric), progress=False,
+                    plots=False)
+    bad = [r for r in run.rows if r["status"] != "ok"]
+    assert [r["index"] for r in bad] == [5] and run.n_failed == 1 and not run.ok
+    assert bad[0]["error"] == "non-finite result max_seat_stroke_m = inf, wall_s = nan"
+    assert bad[0]["max_seat_stroke_m"] is None and bad[0]["undefined"] == {"max_seat_stroke_m": "inf", "wall_s": "nan"}
+
+    def strict(text):
+        return json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in strict JSON output"))
+
+    for ln in (out / "results.jsonl").read_text().splitlines():
+        strict(ln)
+    for name in ("results.json", "summary.json", "sweep_parameters.json"):
+        strict((out / name).read_text())
+    # the group of point 5 (gravel 50 mph) counts the failure; its statistics are over no point, not a silent gap
+    g = run.summary.find(road="gravel", speed_mph=50.0)
+    assert (g.n_ok, g.n_failed, g.n_expected) == (0, 1, 1) and g.metrics["max_seat_stroke_m"].n == 0
+    assert "0/1" in run.summary.text() and "1 failed: non-finite result max_seat_stroke_m = inf, wall_s = nan" in run.summary.text()

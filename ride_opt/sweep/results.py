@@ -74,6 +74,11 @@ def _reject_constant(name):
     raise ValueError(f"non-finite number {name} (not strict JSON)")
 
 
+def is_finite_number(v):
+    """True for an int or float (not a bool) that is finite."""
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+
+
 def parse_row(raw):
     """Parse and check one stored line (bytes); returns ``(row, None)`` or ``(None, reason)``.
 
@@ -93,14 +98,12 @@ def parse_row(raw):
         return None, f"a JSON {type(row).__name__}, not an object"
     if not isinstance(row.get("key"), str) or not row["key"]:
         return None, f"key is {type(row.get('key')).__name__ if 'key' in row else 'missing'}, not a string"
-    missing = [c for c in REQUIRED_COLUMNS if c not in row]
-    if missing:
-        return None, "missing field(s) " + ", ".join(missing)
+    if any(c not in row for c in REQUIRED_COLUMNS):
+        return None, "missing field(s) " + ", ".join(c for c in REQUIRED_COLUMNS if c not in row)
     if row["status"] not in STATUSES:
         return None, f"status {row['status']!r} is not one of {', '.join(STATUSES)}"
-    w = row["wall_s"]
-    if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w):
-        return None, f"wall_s = {w!r} is not a finite number"
+    if not is_finite_number(row["wall_s"]) and not (row["wall_s"] is None and row["status"] == "failed"):
+        return None, f"wall_s = {row['wall_s']!r} is not a finite number"
     return row, None
 
 
@@ -108,8 +111,8 @@ def strict_row(row, metrics):
     """A copy of a result row that strict JSON can hold, with every undefined value explained.
 
     Non-finite floats become None; ``row["undefined"]`` names each with its value.  A
-    non-finite *metric* of an "ok" row makes the row "failed" with that reason: a
-    diverged or undefined result is counted as a failure, never averaged as a gap.
+    non-finite *metric* (or wall time) of an "ok" row makes the row "failed" with that
+    reason: a diverged or undefined result is counted as a failure, never averaged as a gap.
     """
     plain = json.loads(json.dumps(row, default=_json_default))  # numpy -> Python; NaN/inf survive as floats
     undefined = {}
@@ -124,10 +127,10 @@ def strict_row(row, metrics):
                 plain[k] = clean
     if undefined:
         plain["undefined"] = undefined
-        bad = [m for m in metrics if m in undefined]
+        bad = [m for m in tuple(metrics) + ("wall_s",) if m in undefined]
         if bad and plain.get("status") == "ok":
             plain["status"] = "failed"
-            plain["error"] = "non-finite metric " + ", ".join(f"{m} = {undefined[m]}" for m in bad)
+            plain["error"] = "non-finite result " + ", ".join(f"{m} = {undefined[m]}" for m in bad)
     return plain
 
 
@@ -145,27 +148,23 @@ class ResultStore:
 
     Attributes
     ----------
-    bad_lines : list of (int, str)
-        Line number and reason of every line the last :meth:`load` skipped.
     line_of : dict
         Point key -> line number of the row :meth:`load` returned for it.
     """
 
     FILENAME = "results.jsonl"
     REJECTED = "results.jsonl.rejected"
+    #: unusable lines reported one by one (a binary file would give one per "line")
+    MAX_WARNINGS = 5
 
     def __init__(self, out_dir):
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         self.path = self.dir / self.FILENAME
-        self.bad_lines = []
         self.line_of = {}
 
     def _read(self):
-        try:
-            return self.path.read_bytes()
-        except FileNotFoundError:
-            return b""
+        return self.path.read_bytes() if self.path.exists() else b""
 
     def _scan(self, data):
         """``(rows, good_lines, bad)``: bad is a list of (line number, byte offset, raw, reason)."""
@@ -190,10 +189,8 @@ class ResultStore:
         return rows, lines, bad
 
     def load(self):
-        """Rows by point key (the last usable row of a key wins); unusable lines are listed in :attr:`bad_lines`."""
-        rows, _, bad = self._scan(self._read())
-        self.bad_lines = [(n, reason) for n, _, _, reason in bad]
-        return rows
+        """Rows by point key (the last usable row of a key wins; unusable lines are left out)."""
+        return self._scan(self._read())[0]
 
     def repair(self):
         """Make the store hold only usable, complete lines (call with the directory locked, before appending).
@@ -207,8 +204,8 @@ class ResultStore:
         Returns
         -------
         list of str
-            One warning per line removed, naming the file and the line (and the byte
-            offset of a torn tail).
+            One warning per line removed (up to :attr:`MAX_WARNINGS`, then one for the
+            rest), naming the file and the line (and the byte offset of a torn tail).
         """
         data = self._read()
         if not data:
@@ -218,20 +215,17 @@ class ResultStore:
             return []
         warnings = []
         if bad:
-            with open(self.dir / self.REJECTED, "a") as fh:
-                for n, off, raw, reason in bad:
-                    rec = {"line": n, "byte_offset": off, "reason": reason, "text": raw.decode("utf-8", "replace")}
-                    fh.write(json.dumps(rec) + "\n")
-                fh.flush()
-                os.fsync(fh.fileno())
-            for n, _, _, reason in bad:
+            recs = [{"line": n, "byte_offset": off, "reason": reason, "text": raw.decode("utf-8", "replace")}
+                    for n, off, raw, reason in bad]
+            _durable_write(self.dir / self.REJECTED, "".join(json.dumps(r) + "\n" for r in recs).encode(), "ab")
+            for n, _, _, reason in bad[:self.MAX_WARNINGS]:
                 warnings.append(f"{self.path} line {n}: {reason}; skipped (moved to {self.REJECTED}), "
-                                "its point is evaluated again")
+                                "the point it held is evaluated again")
+            if len(bad) > self.MAX_WARNINGS:
+                warnings.append(f"{self.path}: {len(bad) - self.MAX_WARNINGS} more unusable lines (lines "
+                                f"{bad[self.MAX_WARNINGS][0]}-{bad[-1][0]}) skipped the same way; see {self.REJECTED}")
         tmp = self.path.with_suffix(".jsonl.tmp")
-        with open(tmp, "wb") as fh:
-            fh.write(b"".join(raw + b"\n" for raw in lines))
-            fh.flush()
-            os.fsync(fh.fileno())
+        _durable_write(tmp, b"".join(raw + b"\n" for raw in lines), "wb")
         os.replace(tmp, self.path)
         _fsync_dir(self.dir)
         self.load()
@@ -250,15 +244,18 @@ class ResultStore:
             os.close(fd)
 
 
+def _durable_write(path, data, mode):
+    with open(path, mode) as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
 def _fsync_dir(path):
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:  # pragma: no cover - not POSIX
-        return
+    """Make a rename in ``path`` durable (POSIX)."""
+    fd = os.open(path, os.O_RDONLY)
     try:
         os.fsync(fd)
-    except OSError:  # pragma: no cover
-        pass
     finally:
         os.close(fd)
 

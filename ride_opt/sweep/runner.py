@@ -16,7 +16,6 @@ Output directory::
 """
 
 import json
-import math
 import signal
 import sys
 import tempfile
@@ -34,7 +33,8 @@ from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
 from ride_opt.sweep.lock import DirectoryLock
 from ride_opt.sweep.lock import describe as describe_holder
-from ride_opt.sweep.results import ResultStore, strict_row, summarize, write_json, write_summary, write_tables
+from ride_opt.sweep.results import (ResultStore, is_finite_number, strict_row, summarize, write_json, write_summary,
+                                    write_tables)
 from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
 
 
@@ -207,9 +207,8 @@ def row_problem(row, point):
         for m in point.metrics:
             if m not in row:
                 return f"an ok row without metric {m}"
-            v = row[m]
-            if METRICS[m][2] and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
-                return f"an ok row with {m} = {v!r}, not a finite number"
+            if METRICS[m][2] and not is_finite_number(row[m]):
+                return f"an ok row with {m} = {row[m]!r}, not a finite number"
     return None
 
 
