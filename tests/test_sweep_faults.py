@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from ride_opt.cli import main
-from ride_opt.sweep import SerialExecutor, evaluate_point, run_sweep, sweep_from_mapping
+from ride_opt.sweep import SerialExecutor, run_sweep, sweep_from_mapping
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sweep_fault_workers as workers_mod  # noqa: E402  (the pool's workers import it by this name)
@@ -194,7 +194,9 @@ def start_sweep(tmp_path, out, fault_dir, *extra, fast_below=4, sleep_s=60):
     env[workers_mod.FAULT_DIR_ENV] = str(fault_dir)
     cmd = [sys.executable, "-c", SWEEP_SCRIPT.format(tests=str(TESTS_DIR)), "sweep", str(toml), "--out", str(out),
            "--workers", "2", "--no-plots", *extra]
-    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # its own session: a signal to its process group reaches it and its workers, like Ctrl-C in a terminal
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
 
 
 def wait_for(cond, timeout=60.0, what="condition"):
@@ -240,15 +242,19 @@ linux_only = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="ne
 
 @linux_only
 @pytest.mark.slow  # a subprocess with a 2-worker pool: 3-6 s on the loaded 2-core machine (load 7-10)
-@pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_sigterm_and_sigint_write_the_tables_and_leave_no_worker(tmp_path, fault_dir, sig, status):
+@pytest.mark.parametrize("sig, status, group", [(signal.SIGTERM, 143, False), (signal.SIGINT, 130, True)],
+                         ids=["SIGTERM-parent", "SIGINT-group"])
+def test_sigterm_and_sigint_write_the_tables_and_leave_no_worker(tmp_path, fault_dir, sig, status, group):
     out = tmp_path / "run"
     proc = start_sweep(tmp_path, out, fault_dir)
     try:
         worker_pids = started_workers(fault_dir)
         kids = set(children(proc.pid))
         assert worker_pids <= kids
-        proc.send_signal(sig)
+        if group:  # Ctrl-C: the whole process group gets SIGINT; the workers ignore it, the parent stops them
+            os.killpg(proc.pid, sig)
+        else:  # kill PID / a batch system's time limit: only the parent gets SIGTERM
+            proc.send_signal(sig)
         _, err = proc.communicate(timeout=30)
     finally:
         proc.kill()
@@ -504,3 +510,32 @@ def test_a_non_finite_result_is_a_counted_failure_in_strict_json(tmp_path):
     g = run.summary.find(road="gravel", speed_mph=50.0)
     assert (g.n_ok, g.n_failed, g.n_expected) == (0, 1, 1) and g.metrics["max_seat_stroke_m"].n == 0
     assert "0/1" in run.summary.text() and "1 failed: non-finite result max_seat_stroke_m = inf, wall_s = nan" in run.summary.text()
+
+
+# ------------------------------------------------------------------------------ failed seeds in the summary
+
+def test_the_summary_counts_failed_and_missing_seeds_per_group(tmp_path):
+    # 3 seeds of passive and skyhook; skyhook seed 1 fails, skyhook seed 2 has no row (lost)
+    data = {"name": "s", "method": "time", "duration_s": 4.0, "metrics": ["weighted_rms_total_g"],
+            "axes": {"road": ["gravel"], "speed_mph": [40.0], "seeds": [0, 1, 2], "controller": ["passive", "skyhook"]}}
+    spec = sweep_from_mapping(data)
+    rows = []
+    for p in spec.points:
+        r = workers_mod.synthetic_row(p.to_dict())
+        if p.controller == "skyhook" and p.seed == 1:
+            r.update(status="failed", error="SolverError: diverged", weighted_rms_total_g=None)
+        if not (p.controller == "skyhook" and p.seed == 2):
+            rows.append(r)
+    from ride_opt.sweep import summarize
+
+    s = summarize(rows, spec.metrics, spec.group_by, expected=spec.points)
+    sky = s.find(controller="skyhook")
+    assert (sky.n_ok, sky.n_failed, sky.n_missing, sky.n_expected) == (1, 1, 1, 3)
+    assert sky.metrics["weighted_rms_total_g"].n == 1  # the mean is over the one seed that succeeded ...
+    line = [ln for ln in s.text().splitlines() if "skyhook" in ln][0]
+    assert "1/3" in line and "[1 failed: SolverError: diverged; 1 missing]" in line  # ... and says so
+    assert "3/3" in [ln for ln in s.text().splitlines() if "passive" in ln][0]
+    flat = [r for r in s.table_rows() if r["controller"] == "skyhook"][0]
+    assert (flat["n_ok"], flat["n_failed"], flat["n_missing"], flat["weighted_rms_total_g_n"]) == (1, 1, 1, 1)
+    # only seed 0 pairs with passive
+    assert sky.vs_baseline["weighted_rms_total_g"].n_pairs == 1

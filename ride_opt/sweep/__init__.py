@@ -15,7 +15,7 @@ Examples
 
 from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import DaskExecutor, LocalPoolExecutor, SerialExecutor, make_executor
-from ride_opt.sweep.results import MetricStats, ResultStore, SweepSummary, summarize, t_interval
+from ride_opt.sweep.results import MetricStats, SweepSummary, summarize, t_interval
 from ride_opt.sweep.runner import (
     ControllerComparison,
     SweepRun,
@@ -24,6 +24,7 @@ from ride_opt.sweep.runner import (
     run_sweep,
 )
 from ride_opt.sweep.spec import METRICS, PointSpec, SweepSpec, load_sweep, sweep_from_mapping
+from ride_opt.sweep.store import ResultStore
 
 __all__ = ["load_sweep", "sweep_from_mapping", "SweepSpec", "PointSpec", "METRICS", "run_sweep", "SweepRun",
            "evaluate_point", "LocalPoolExecutor", "DaskExecutor", "SerialExecutor", "make_executor", "ResultStore",

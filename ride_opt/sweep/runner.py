@@ -33,8 +33,8 @@ from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
 from ride_opt.sweep.lock import DirectoryLock
 from ride_opt.sweep.lock import describe as describe_holder
-from ride_opt.sweep.results import (ResultStore, is_finite_number, strict_row, summarize, write_json, write_summary,
-                                    write_tables)
+from ride_opt.sweep.results import summarize, write_json, write_summary, write_tables
+from ride_opt.sweep.store import ResultStore, is_finite_number, strict_row
 from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
 
 
