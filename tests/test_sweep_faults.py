@@ -165,11 +165,18 @@ def test_a_point_that_always_kills_its_worker_fails_alone_after_its_retries(tmp_
     run = run_sweep(sweep_from_mapping(freq12()), tmp_path / "run", workers=2, progress=False, plots=False,
                     warn=None)
     attempts = (fault_dir / "attempts").read_text().split()
-    assert len(attempts) == 3  # the first attempt and max_retries = 2 retries
+    # a death is charged to a point only when it ran alone: 3 charged attempts (the first and max_retries = 2
+    # retries), plus one uncharged attempt if the first death came with the other worker's point in flight
+    assert len(attempts) in (3, 4) and run.worker_losses == len(attempts)
     bad = [r for r in run.rows if r["status"] != "ok"]
     assert [(r["road"], r["speed_mph"]) for r in bad] == [("gravel", 40.0)]
     assert bad[0]["error"].startswith("WorkerLost: the worker process evaluating this point died 3 times")
-    assert run.n_failed == 1 and run.complete and not run.ok and run.worker_losses == 3
+    assert run.n_failed == 1 and run.complete and not run.ok
+    alone = [w for w in run.warnings if "with 1 point in flight" in w]
+    assert [w.split("pool restarted, ")[1] for w in alone] == [
+        "retrying the point (retry 1 of 2)", "retrying the point (retry 2 of 2)", "giving the point up after 2 retries"]
+    # re-evaluations: its 2 retries, plus both points of a first death with two in flight
+    assert run.points_retried == (2 if len(attempts) == 3 else 4)
 
 
 # ------------------------------------------------------------------------------ 3. signals, orphans
@@ -509,7 +516,8 @@ def test_a_non_finite_result_is_a_counted_failure_in_strict_json(tmp_path):
     # the group of point 5 (gravel 50 mph) counts the failure; its statistics are over no point, not a silent gap
     g = run.summary.find(road="gravel", speed_mph=50.0)
     assert (g.n_ok, g.n_failed, g.n_expected) == (0, 1, 1) and g.metrics["max_seat_stroke_m"].n == 0
-    assert "0/1" in run.summary.text() and "1 failed: non-finite result max_seat_stroke_m = inf, wall_s = nan" in run.summary.text()
+    text = run.summary.text()
+    assert "0/1" in text and "1 failed: non-finite result max_seat_stroke_m = inf, wall_s = nan" in text
 
 
 # ------------------------------------------------------------------------------ failed seeds in the summary

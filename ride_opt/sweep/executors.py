@@ -204,8 +204,8 @@ class LocalPoolExecutor(SerialExecutor):
         self._procs.update(getattr(self._pool, "_processes", None) or {})
         return dict(self._procs)
 
-    def _lost(self, procs, n_points, charged):
-        """Record a broken pool, restart it; returns the description of the dead worker(s)."""
+    def _lost(self, procs, n_points, retried, note):
+        """Record a broken pool and restart it; returns the description of the dead worker(s)."""
         self._pool.shutdown(wait=True, cancel_futures=True)  # joins the workers: their exit codes are known
         dead = []
         for pid, proc in procs.items():
@@ -215,14 +215,12 @@ class LocalPoolExecutor(SerialExecutor):
                 dead.append(f"pid {pid} {_exit_text(code)}")
         what = ", ".join(dead) or "a worker process died"
         self.n_worker_losses += 1
-        self.n_retried += n_points
-        event = {"worker": what, "points_in_flight": n_points, "charged": charged}
-        self.events.append(event)
+        self.n_retried += retried
+        self.events.append({"worker": what, "points_in_flight": n_points, "retried": retried, "note": note})
         self._new_pool()
         if self.on_event is not None:
             self.on_event(f"worker lost ({what}) with {n_points} point{'s' if n_points != 1 else ''} in flight; "
-                          "pool restarted, " + ("retrying the point" if n_points == 1 else
-                                                "retrying them one at a time"))
+                          f"pool restarted, {note}")
         return what
 
     def results(self, fn, items):
@@ -259,23 +257,26 @@ class LocalPoolExecutor(SerialExecutor):
                 if not broken:
                     continue
                 procs = self._processes()
-                wait(inflight)  # a broken pool fails every pending call at once
+                wait(inflight, timeout=60.0)  # a broken pool fails every pending call at once
                 unfinished = []
                 for fut, i in list(inflight.items()):
-                    exc = fut.exception()
+                    exc = fut.exception() if fut.done() else BrokenProcessPool("not finished when the pool broke")
                     if isinstance(exc, BrokenProcessPool):
                         unfinished.append(i)
                     else:  # finished before the worker died
                         yield items[i], (None if exc is not None else fut.result()), exc
                 inflight.clear()
-                alone = len(unfinished) == 1
-                what = self._lost(procs, len(unfinished), charged=alone)
-                if not alone:  # which one killed its worker is not known: retry each alone
+                if len(unfinished) > 1:  # which one killed its worker is not known: retry each alone
+                    self._lost(procs, len(unfinished), len(unfinished), "retrying them one at a time")
                     suspects.extend(unfinished)
                     continue
-                i = unfinished[0]
+                i = unfinished[0]  # alone: its own death
                 deaths[i] = deaths.get(i, 0) + 1
-                if deaths[i] > self.max_retries:
+                give_up = deaths[i] > self.max_retries
+                note = (f"giving the point up after {self.max_retries} retries" if give_up else
+                        f"retrying the point (retry {deaths[i]} of {self.max_retries})")
+                what = self._lost(procs, 1, 0 if give_up else 1, note)
+                if give_up:
                     yield items[i], None, WorkerLost(
                         f"the worker process evaluating this point died {deaths[i]} times ({what}); given up after "
                         f"{self.max_retries} retries")

@@ -211,7 +211,8 @@ class GroupSummary:
 
     def to_dict(self):
         return {"group": self.group, "n_points": self.n_points, "n_ok": self.n_ok, "n_failed": self.n_failed,
-                "n_missing": self.n_missing, "n_expected": self.n_expected, "errors": self.errors, "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
+                "n_missing": self.n_missing, "n_expected": self.n_expected, "errors": self.errors,
+                "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
                 "categorical": self.categorical, "vs_baseline": {k: v.to_dict() for k, v in self.vs_baseline.items()},
                 "wall_s_mean": self.wall_s_mean}
 

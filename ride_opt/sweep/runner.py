@@ -284,7 +284,8 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     line (the writer died mid-row) and every unusable row (not strict JSON, missing
     fields, a non-string key, a non-finite or missing metric in an "ok" row, axes that
     do not match the key) are skipped with a warning naming the file and line, and
-    their points evaluated again.  The run counts the points without a row (:attr:`SweepRun.n_missing`).
+    their points evaluated again.  The run counts the points without a row
+    (:attr:`SweepRun.n_missing`).
     On ``KeyboardInterrupt`` (Ctrl-C) or SIGTERM (raised here as :class:`SweepTerminated`,
     a ``KeyboardInterrupt``) the workers are killed, the finished rows stay in
     ``results.jsonl`` and the tables of what is done are written before the interrupt
