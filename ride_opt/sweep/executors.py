@@ -18,6 +18,8 @@ own CasADi model, since CasADi objects cannot be pickled.
 
 import multiprocessing
 import os
+import signal
+import sys
 
 from ride_opt import validation as val
 from ride_opt.errors import RideOptError
@@ -42,6 +44,49 @@ def _worker_ready():
     return os.getpid()
 
 
+#: ``prctl`` option that delivers a signal to this process when its parent dies (linux/prctl.h)
+PR_SET_PDEATHSIG = 1
+
+
+def _worker_init(parent_pid):
+    """Initializer of every local worker: die with the parent, leave SIGINT to the parent.
+
+    On Linux the kernel is asked (``prctl(PR_SET_PDEATHSIG, SIGKILL)``) to kill the
+    worker the moment its parent dies, however the parent died (``SIGKILL``, a crash):
+    this holds even while the worker is inside a long C call (IPOPT, OSQP) that keeps
+    the interpreter from running any Python watchdog.  If the parent is already gone
+    when this runs (the race before ``prctl``), the worker exits at once.  Elsewhere a
+    daemon thread polls ``os.getppid()`` once a second instead.
+
+    Ctrl-C reaches the whole process group; the workers ignore it and the parent, which
+    handles it, kills them after saving the finished rows.
+    """
+    import signal as _signal
+
+    _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(PR_SET_PDEATHSIG, int(_signal.SIGKILL), 0, 0, 0) == 0
+        except (OSError, AttributeError):  # pragma: no cover - no prctl in this libc
+            armed = False
+    if os.getppid() != parent_pid:
+        os._exit(1)
+    if not armed:  # pragma: no cover - not Linux
+        import threading
+        import time
+
+        def watchdog():
+            while os.getppid() == parent_pid:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watchdog, name="ride_opt-parent-watchdog", daemon=True).start()
+
+
 def _worker_version():
     import ride_opt
 
@@ -63,7 +108,7 @@ class SerialExecutor:
             except Exception as exc:  # noqa: BLE001
                 yield item, None, exc
 
-    def close(self):
+    def close(self, abort=False):
         pass
 
     def describe(self):
@@ -75,6 +120,10 @@ class SerialExecutor:
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+class WorkerLost(RideOptError):
+    """A worker process died (killed, out of memory, a crash in C code) while evaluating a point."""
 
 
 class LocalPoolExecutor(SerialExecutor):
@@ -91,19 +140,48 @@ class LocalPoolExecutor(SerialExecutor):
         Start the workers with ``OMP_NUM_THREADS = OPENBLAS_NUM_THREADS = MKL_NUM_THREADS = 1``
         unless already set (the pool itself keeps every core busy).  This process's
         environment is restored once the workers are started.
+    max_retries : int
+        How many times a point whose worker died is evaluated again (default 2).
+
+    Notes
+    -----
+    The workers die with this process (see :func:`_worker_init`: ``PR_SET_PDEATHSIG``
+    on Linux).  The kernel ties that to the *thread* that started them, so create and
+    use the executor from one long-lived thread (the main thread of the CLI).
+
+
+    A worker that dies breaks a ``ProcessPoolExecutor``: every pending call fails with
+    ``BrokenProcessPool``.  Here at most ``workers`` points are in flight, and when the
+    pool breaks it is restarted and the points that were in flight are evaluated again,
+    *one at a time*: a point that kills its worker while alone is the culprit and is
+    charged one retry; the others then complete normally.  After ``max_retries``
+    retries a point is given up as failed with :class:`WorkerLost` (and the reason);
+    every loss is recorded in :attr:`events` (and passed to :attr:`on_event`).
     """
 
     name = "local"
 
-    def __init__(self, workers=None, start_method=None, single_thread=True):
-        from concurrent.futures import ProcessPoolExecutor
-
+    def __init__(self, workers=None, start_method=None, single_thread=True, max_retries=2):
         self.workers = default_workers() if workers is None else val.positive_int("workers", workers, 1)
         self.start_method = val.one_of("start_method", start_method or "spawn", ("spawn", "forkserver"))
         self.single_thread = bool(single_thread)
+        self.max_retries = val.positive_int("max_retries", max_retries, 0)
+        self.events = []
+        self.on_event = None
+        self.n_worker_losses = 0
+        self.n_retried = 0
+        self._pool = None
+        self._new_pool()
+
+    def _new_pool(self):
+        from concurrent.futures import ProcessPoolExecutor
+
         self._pool = ProcessPoolExecutor(max_workers=self.workers,
-                                         mp_context=multiprocessing.get_context(self.start_method))
+                                         mp_context=multiprocessing.get_context(self.start_method),
+                                         initializer=_worker_init, initargs=(os.getpid(),))
+        self._procs = {}
         self._start_workers()
+        self._processes()
 
     def _start_workers(self):
         """Start every worker now, with one BLAS thread each (the environment a spawned child inherits)."""
@@ -121,38 +199,118 @@ class LocalPoolExecutor(SerialExecutor):
                 else:
                     os.environ[k] = v
 
-    def results(self, fn, items):
-        from concurrent.futures import as_completed
+    def _processes(self):
+        """The worker processes started so far (kept here: a broken pool forgets its own)."""
+        self._procs.update(getattr(self._pool, "_processes", None) or {})
+        return dict(self._procs)
 
+    def _lost(self, procs, n_points, retried, note):
+        """Record a broken pool and restart it; returns the description of the dead worker(s)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)  # joins the workers: their exit codes are known
+        dead = []
+        for pid, proc in procs.items():
+            proc.join(timeout=1.0)
+            code = proc.exitcode
+            if code not in (None, 0, -signal.SIGTERM):  # SIGTERM: the pool terminating the survivors
+                dead.append(f"pid {pid} {_exit_text(code)}")
+        what = ", ".join(dead) or "a worker process died"
+        self.n_worker_losses += 1
+        self.n_retried += retried
+        self.events.append({"worker": what, "points_in_flight": n_points, "retried": retried, "note": note})
+        self._new_pool()
+        if self.on_event is not None:
+            self.on_event(f"worker lost ({what}) with {n_points} point{'s' if n_points != 1 else ''} in flight; "
+                          f"pool restarted, {note}")
+        return what
+
+    def results(self, fn, items):
+        from collections import deque
+        from concurrent.futures import FIRST_COMPLETED, wait
         from concurrent.futures.process import BrokenProcessPool
 
-        futures, unsubmitted = {}, []
-        for item in items:
-            if unsubmitted:
-                unsubmitted.append(item)
-                continue
-            try:
-                futures[self._pool.submit(fn, item)] = item
-            except BrokenProcessPool as exc:  # a worker died: the pool refuses new work
-                broken = exc
-                unsubmitted.append(item)
+        items = list(items)
+        queue, suspects = deque(range(len(items))), deque()
+        deaths = {}
+        inflight = {}
         try:
-            for fut in as_completed(futures):
-                exc = fut.exception()
-                yield futures[fut], (None if exc is not None else fut.result()), exc
-            for item in unsubmitted:
-                yield item, None, broken
+            while queue or suspects or inflight:
+                source, limit = (suspects, 1) if suspects else (queue, self.workers)
+                broken = False
+                while source and len(inflight) < limit and not (source is suspects and inflight):
+                    i = source.popleft()
+                    try:
+                        inflight[self._pool.submit(fn, items[i])] = i
+                        self._processes()  # a replacement worker may have started
+                    except BrokenProcessPool:
+                        source.appendleft(i)
+                        broken = True
+                        break
+                if not broken:
+                    done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        if isinstance(fut.exception(), BrokenProcessPool):
+                            broken = True
+                            break
+                        i = inflight.pop(fut)
+                        exc = fut.exception()
+                        yield items[i], (None if exc is not None else fut.result()), exc
+                if not broken:
+                    continue
+                procs = self._processes()
+                wait(inflight, timeout=60.0)  # a broken pool fails every pending call at once
+                unfinished = []
+                for fut, i in list(inflight.items()):
+                    exc = fut.exception() if fut.done() else BrokenProcessPool("not finished when the pool broke")
+                    if isinstance(exc, BrokenProcessPool):
+                        unfinished.append(i)
+                    else:  # finished before the worker died
+                        yield items[i], (None if exc is not None else fut.result()), exc
+                inflight.clear()
+                if len(unfinished) > 1:  # which one killed its worker is not known: retry each alone
+                    self._lost(procs, len(unfinished), len(unfinished), "retrying them one at a time")
+                    suspects.extend(unfinished)
+                    continue
+                i = unfinished[0]  # alone: its own death
+                deaths[i] = deaths.get(i, 0) + 1
+                give_up = deaths[i] > self.max_retries
+                note = (f"giving the point up after {self.max_retries} retries" if give_up else
+                        f"retrying the point (retry {deaths[i]} of {self.max_retries})")
+                what = self._lost(procs, 1, 0 if give_up else 1, note)
+                if give_up:
+                    yield items[i], None, WorkerLost(
+                        f"the worker process evaluating this point died {deaths[i]} times ({what}); given up after "
+                        f"{self.max_retries} retries")
+                else:
+                    suspects.appendleft(i)
         except BaseException:
-            for fut in futures:
+            for fut in inflight:
                 fut.cancel()
             raise
 
-    def close(self):
+    def close(self, abort=False):
+        """Shut the pool down; ``abort`` (interrupted runs) kills the workers instead of waiting for them."""
+        if abort:
+            for proc in self._processes().values():
+                try:
+                    proc.kill()
+                except (OSError, AttributeError):  # already gone
+                    pass
         self._pool.shutdown(wait=True, cancel_futures=True)
 
     def describe(self):
         return {"executor": self.name, "workers": self.workers, "start_method": self.start_method,
-                "single_thread_blas": self.single_thread}
+                "single_thread_blas": self.single_thread, "max_retries": self.max_retries}
+
+
+def _exit_text(code):
+    if code is None:
+        return "still running"
+    if code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exited with status {code}"
 
 
 class DaskExecutor(SerialExecutor):
@@ -230,7 +388,7 @@ class DaskExecutor(SerialExecutor):
             self.client.cancel(futures)
             raise
 
-    def close(self):
+    def close(self, abort=False):
         if self._own_client:
             self.client.close()
 

@@ -16,8 +16,10 @@ Output directory::
 """
 
 import json
+import signal
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -30,8 +32,22 @@ from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
-from ride_opt.sweep.results import ResultStore, summarize, write_json, write_summary, write_tables
+from ride_opt.sweep.lock import DirectoryLock
+from ride_opt.sweep.lock import describe as describe_holder
+from ride_opt.sweep.results import summarize, write_json, write_summary, write_tables
+from ride_opt.sweep.store import ResultStore, is_finite_number, strict_row
 from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
+
+
+class SweepTerminated(KeyboardInterrupt):
+    """SIGTERM arrived during :func:`run_sweep`: handled like Ctrl-C (rows kept, tables written), exit 143."""
+
+    exit_status = 128 + signal.SIGTERM
+
+
+def _raise_terminated(signum, frame):
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the tables are being written: a second SIGTERM waits
+    raise SweepTerminated(f"terminated by {signal.Signals(signum).name}")
 
 
 def machine_info():
@@ -111,6 +127,15 @@ class SweepRun:
     summary : SweepSummary
     n_points, n_evaluated, n_skipped, n_failed : int
         Points in the sweep, evaluated in this run, found done, and failed (among the rows).
+    n_missing : int
+        Points of the sweep without a usable row in the store at the end (interrupted
+        runs; never silently: :attr:`complete` is False and the CLI exits non-zero).
+    warnings : list of str
+        Store problems found and repaired (torn last line, unusable rows), each naming
+        the file and line; worker losses.
+    worker_losses, points_retried : int
+        Local pool breaks in this run (a worker process died) and the points evaluated
+        again because of them (see :class:`~ride_opt.sweep.executors.LocalPoolExecutor`).
     wall_s : float
     executor : dict
     files : dict
@@ -128,16 +153,28 @@ class SweepRun:
     wall_s: float
     executor: dict
     files: dict = field(default_factory=dict)
+    n_missing: int = 0
+    warnings: list = field(default_factory=list)
+    worker_losses: int = 0
+    points_retried: int = 0
 
     @property
     def complete(self):
-        return len(self.rows) == self.n_points
+        """Every point of the sweep has a row (ok or failed) in the store."""
+        return self.n_missing == 0 and len(self.rows) == self.n_points
+
+    @property
+    def ok(self):
+        """Complete and no point failed (the CLI's exit status 0)."""
+        return self.complete and self.n_failed == 0
 
     def to_dict(self):
         return {"name": self.spec.name, "out_dir": str(self.out_dir), "n_points": self.n_points,
+                "n_rows": len(self.rows), "n_missing": self.n_missing,
                 "n_evaluated": self.n_evaluated, "n_skipped": self.n_skipped, "n_failed": self.n_failed,
-                "complete": self.complete, "wall_s": self.wall_s, "executor": self.executor,
-                "files": self.files, "summary": self.summary.to_dict()}
+                "complete": self.complete, "warnings": self.warnings, "worker_losses": self.worker_losses,
+                "points_retried": self.points_retried, "wall_s": self.wall_s,
+                "executor": self.executor, "files": self.files, "summary": self.summary.to_dict()}
 
 
 def _failed_row(point, exc):
@@ -146,6 +183,50 @@ def _failed_row(point, exc):
     row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0][:500], traceback=None,
                wall_s=0.0, cpu_s=0.0, worker=None, version=ride_opt.__version__)
     return row
+
+
+#: the columns of a stored row that must equal its point's (the key is a hash of them, so a mismatch is corruption)
+IDENTITY_COLUMNS = ("method", "road", "speed_mph", "seed", "controller", "horizon", "truck", "design", "overrides",
+                    "duration_s", "dt")
+
+
+def row_problem(row, point):
+    """Why a stored row cannot stand for ``point`` (None if it can).
+
+    The row must carry the point's axes, and an "ok" row every metric of the point, each
+    numeric metric a finite number (an old store's null or infinite "ok" metric is not
+    a result).
+    """
+    axes = point.axes()
+    for c in IDENTITY_COLUMNS:
+        if row.get(c) != axes[c]:
+            return f"{c} = {row.get(c)!r} does not match its point ({axes[c]!r})"
+    if row.get("status") == "ok":
+        for m in point.metrics:
+            if m not in row:
+                return f"an ok row without metric {m}"
+            if METRICS[m][2] and not is_finite_number(row[m]):
+                return f"an ok row with {m} = {row[m]!r}, not a finite number"
+    return None
+
+
+def _usable_rows(store, stored, spec, warn):
+    """The stored rows that stand for points of ``spec`` (the others are warned about and re-evaluated)."""
+    usable = {}
+    for p in spec.points:
+        r = stored.get(p.key)
+        if r is None:
+            continue
+        why = row_problem(r, p)
+        if why is None:
+            usable[p.key] = r
+        elif warn is not None:
+            warn(f"{store.path} line {store.line_of.get(p.key, '?')}: {why}; its point is evaluated again")
+    return usable
+
+
+def _stderr_warning(msg):
+    print(f"warning: {msg}", file=sys.stderr, flush=True)
 
 
 def _previous_runs(path):
@@ -158,7 +239,7 @@ def _previous_runs(path):
 
 
 def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progress=True, retry_failed=True,
-              plots=True):
+              plots=True, warn=_stderr_warning, wait=False):
     """Evaluate a sweep into ``out_dir``, skipping the points it already holds.
 
     Parameters
@@ -180,6 +261,12 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         Evaluate again the points whose stored row failed (default); False keeps them.
     plots : bool
         Write the PNG figures.
+    warn : callable or None
+        Called with each warning line (store repairs, unusable rows); default: print on
+        stderr.  The warnings are also in :attr:`SweepRun.warnings`.
+    wait : bool
+        If another run holds ``out_dir`` (see :mod:`ride_opt.sweep.lock`), wait for it
+        to finish instead of raising :class:`~ride_opt.sweep.lock.DirectoryLocked`.
 
     Returns
     -------
@@ -190,15 +277,55 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     A point's key is a hash of its full specification (truck parameters and overrides
     included) and ``ride_opt.__version__``; a row is reused only if its key matches, so
     a changed truck file, design or package version re-evaluates the affected points.
-    On ``KeyboardInterrupt`` the finished rows stay in ``results.jsonl`` and the tables
-    of what is done are written before the interrupt propagates.
+    One run at a time writes a directory: the run holds ``out_dir/.lock`` (``flock``)
+    from start to end.  Before anything is appended the store is repaired: a torn last
+    line (the writer died mid-row) and every unusable row (not strict JSON, missing
+    fields, a non-string key, a non-finite or missing metric in an "ok" row, axes that
+    do not match the key) are skipped with a warning naming the file and line, and
+    their points evaluated again.  The run counts the points without a row
+    (:attr:`SweepRun.n_missing`).
+    On ``KeyboardInterrupt`` (Ctrl-C) or SIGTERM (raised here as :class:`SweepTerminated`,
+    a ``KeyboardInterrupt``) the workers are killed, the finished rows stay in
+    ``results.jsonl`` and the tables of what is done are written before the interrupt
+    propagates.
     """
     t0 = time.perf_counter()
     if not isinstance(spec, SweepSpec):
         spec = load_sweep(spec)
     out = Path(out_dir)
     store = ResultStore(out)
-    stored = store.load()
+    warnings = []
+
+    def _warn(msg):
+        warnings.append(msg)
+        if warn is not None:
+            warn(msg)
+
+    # SIGTERM (kill, a batch system's time limit) is handled like Ctrl-C: the rows are kept and the tables written
+    old_term = None
+    if threading.current_thread() is threading.main_thread():
+        old_term = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        lock = DirectoryLock(out).acquire(wait=wait, on_wait=_warn)
+        try:
+            if lock.previous:
+                _warn(f"{lock.path}: the previous run ({describe_holder(lock.previous)}) ended without releasing "
+                      "the directory (killed?); its finished rows are kept")
+            return _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, executor, progress,
+                                  retry_failed, plots)
+        finally:
+            lock.release()
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, executor, progress, retry_failed,
+                   plots):
+    """The body of :func:`run_sweep`, with the directory locked."""
+    for msg in store.repair():
+        _warn(msg)
+    stored = _usable_rows(store, store.load(), spec, _warn)
     pending = [p for p in spec.points
                if p.key not in stored or (retry_failed and stored[p.key].get("status") != "ok")]
     n_skipped = len(spec.points) - len(pending)
@@ -211,6 +338,9 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
             n_work = min(n_work or default_workers(), len(pending))
         executor = make_executor(workers=n_work, scheduler=scheduler)
     ex_info = executor.describe() if executor is not None else {"executor": None, "workers": 0}
+    if hasattr(executor, "on_event"):  # worker losses, pool restarts and retries
+        executor.on_event = _warn
+    losses0 = getattr(executor, "n_worker_losses", 0), getattr(executor, "n_retried", 0)
     this_run = {"started_utc": started, "executor": ex_info, "machine": machine_info(),
                 "ride_opt_version": ride_opt.__version__, "n_pending": len(pending), "n_skipped": n_skipped}
     params = {"sweep": spec.to_dict(), "ride_opt_version": ride_opt.__version__, "n_points": len(spec.points),
@@ -233,28 +363,30 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
             order = sorted(pending, key=lambda p: (-estimated_cost(p), p.index))
             for item, row, exc in executor.results(evaluate_point, [p.to_dict() for p in order]):
                 point = by_key[item["key"]]
-                if exc is not None:
-                    row = _failed_row(point, exc)
+                row = strict_row(_failed_row(point, exc) if exc is not None else row, point.metrics)
                 store.append(row)
                 n_eval += 1
                 if reporter is not None:
                     reporter.update(point, row)
-    except KeyboardInterrupt:
+    except BaseException:  # KeyboardInterrupt, SIGTERM, an error in this process: kill the workers, keep the rows
         interrupted = True
         raise
     finally:
         if own:
-            executor.close()
-        stored = store.load()
+            executor.close(abort=interrupted)
+        faults = {"worker_losses": getattr(executor, "n_worker_losses", 0) - losses0[0],
+                  "points_retried": getattr(executor, "n_retried", 0) - losses0[1]}
+        final = _usable_rows(store, store.load(), spec, None)
         rows = []
         for p in spec.points:
-            r = stored.get(p.key)
+            r = final.get(p.key)
             if r is not None:
                 r = dict(r)
                 r["index"] = p.index
                 rows.append(r)
+        n_missing = len(spec.points) - len(rows)
         files.update(write_tables(out, rows, spec.metrics))
-        summary = summarize(rows, spec.metrics, spec.group_by, spec.baseline)
+        summary = summarize(rows, spec.metrics, spec.group_by, spec.baseline, expected=spec.points)
         files.update(write_summary(out, summary))
         if plots and rows and not interrupted:
             from ride_opt.sweep import plots as sweep_plots
@@ -266,10 +398,12 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         wall = time.perf_counter() - t0
         n_failed = sum(1 for r in rows if r.get("status") != "ok")
         this_run.update(finished_utc=datetime.now(timezone.utc).isoformat(timespec="seconds"), wall_s=wall,
-                        n_evaluated=n_eval, n_failed=n_failed, interrupted=interrupted)
+                        n_evaluated=n_eval, n_failed=n_failed, n_missing=n_missing, warnings=warnings,
+                        interrupted=interrupted, **faults)
         write_json(out / "sweep_parameters.json", params)
     return SweepRun(spec=spec, out_dir=out, rows=rows, summary=summary, n_points=len(spec.points), n_evaluated=n_eval,
-                    n_skipped=n_skipped, n_failed=n_failed, wall_s=wall, executor=ex_info, files=files)
+                    n_skipped=n_skipped, n_failed=n_failed, wall_s=wall, executor=ex_info, files=files,
+                    n_missing=n_missing, warnings=warnings, **faults)
 
 
 # ------------------------------------------------------------------ gravel controller comparison
@@ -399,5 +533,5 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
     return ControllerComparison(controllers=out, unavailable=unavailable, parameters=params, run=run)
 
 
-__all__ = ["run_sweep", "SweepRun", "Progress", "gravel_controller_comparison", "ControllerComparison",
+__all__ = ["run_sweep", "SweepRun", "SweepTerminated", "Progress", "gravel_controller_comparison", "ControllerComparison",
            "machine_info"]

@@ -1,5 +1,7 @@
 """``ride-opt sweep``: run a sweep file (ensembles over seeds, grids over designs/controllers/roads) in parallel."""
 
+import sys
+
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 
 
@@ -21,6 +23,8 @@ def register(subparsers):
     p.add_argument("--keep-failed", action="store_true",
                    help="do not re-evaluate points whose stored row failed (default: retry them)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--wait", action="store_true",
+                   help="if another run is writing DIR, wait for it to finish (default: refuse, exit 2)")
     add_json_argument(p)
     p.set_defaults(func=run)
 
@@ -28,21 +32,43 @@ def register(subparsers):
 def run(args):
     from ride_opt.sweep import load_sweep, run_sweep
 
+    from ride_opt.sweep.runner import SweepTerminated
+
     spec = load_sweep(args.file)
-    result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
-                       retry_failed=not args.keep_failed, plots=not args.no_plots)
+    try:
+        result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
+                           retry_failed=not args.keep_failed, plots=not args.no_plots, wait=args.wait)
+    except KeyboardInterrupt as exc:  # Ctrl-C (130) or SIGTERM (143): the finished rows and the tables are saved
+        status = exc.exit_status if isinstance(exc, SweepTerminated) else 130
+        what = str(exc) if isinstance(exc, SweepTerminated) else "interrupted"
+        print(f"ride-opt sweep: {what}; the finished points are in {args.out}/results.jsonl and the tables; "
+              f"rerun the same command to resume (exit {status})", file=sys.stderr)
+        return status
     if args.json:
         print_json(result.to_dict())
-        return 0
-    print(f"sweep {spec.name}: {result.n_points} points, {result.n_evaluated} evaluated, {result.n_skipped} skipped, "
-          f"{result.n_failed} failed, {result.wall_s:.1f} s on {result.executor.get('executor')} "
-          f"({result.executor.get('workers')} workers)")
+        return _exit_status(result)
+    print(f"sweep {spec.name}: {result.n_points} points, {len(result.rows)} rows ({result.n_evaluated} evaluated, "
+          f"{result.n_skipped} skipped), {result.n_failed} failed, {result.n_missing} missing, "
+          f"{result.wall_s:.1f} s on {result.executor.get('executor')} ({result.executor.get('workers')} workers)")
+    if result.worker_losses:
+        print(f"  {result.worker_losses} worker process{'es' if result.worker_losses != 1 else ''} lost; "
+              f"{result.points_retried} point evaluations retried")
     print()
     print(result.summary.text())
     print()
-    print("95 % Student-t CI half-widths after ±; (%) is the change vs " + spec.baseline + ", paired by seed")
+    print("n ok: successful points / points of the group; 95 % Student-t CI half-widths after ±; (%) is the change vs "
+          + spec.baseline + ", paired by seed")
     for name in ("results_csv", "summary_csv", "sweep_parameters"):
         print(f"  {name.replace('_', ' ')}: {result.files[name]}")
     for path in result.files.get("figures", []):
         print(f"  figure: {path}")
-    return 0
+    status = _exit_status(result)
+    if status:
+        print(f"ride-opt sweep: {result.n_failed} failed and {result.n_missing} missing of {result.n_points} points "
+              f"(exit {status}; rerun into {args.out} to retry them)", file=sys.stderr)
+    return status
+
+
+def _exit_status(result):
+    """0 when every point has an ok row; 1 when a point failed or has no row (the work did not all succeed)."""
+    return 0 if result.ok else 1
