@@ -46,5 +46,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
     if plots_dir:
         from ride_opt.plotting import figures
 
-        out["figures"] = figures.ride_figures(plots_dir, spectra, sim, label=f"{road} {speed_mph:g} mph")
+        out["figures"] = figures.ride_figures(plots_dir, spectra, sim, road=road, speed_mph=speed_mph,
+                                              controller=controller or "passive",
+                                              seed=seed if method == "time" else None, method=method)
     return out

@@ -3,8 +3,11 @@
 For the comparison with TruckSim's rigid sprung masses the thesis stiffened the cab,
 seat and engine mounts and pushed both frame beaming modes beyond 100 Hz (Table G.1),
 then drove over a 1 cm x 50 cm half-sine bump at 60 mph.  :func:`stiffened_model`
-builds that parameter set; :func:`bump_run` simulates the traverse.
+builds that parameter set; :func:`bump_run` simulates the traverse; :func:`bump_reference`
+computes the same traverse independently of the simulator (for Fig. 3.4/3.5 and the peaks).
 """
+
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -69,3 +72,94 @@ def bump_run(params, speed_m_s=26.8224, duration_s=2.0, dt=0.001, substeps=4, st
     model = stiffened_model(params) if stiffen else params
     bump = HalfSineBump(height_m=0.01, length_m=0.5, start_m=1.0)
     return simulate(model, bump, speed_m_s, duration_s, dt=dt, substeps=substeps, settle_s=0.0, x_front0_m=0.0)
+
+
+@dataclass
+class BumpReference:
+    """Independent reference response to the bump (see :func:`bump_reference`).
+
+    Attributes
+    ----------
+    t : ndarray
+        Times, s.
+    states : dict of ndarray
+        The 15 displacements (:data:`ride_opt.models.truck.DOF_NAMES`), m or rad.
+    outputs : dict of ndarray
+        Every model output (:data:`ride_opt.models.truck.OUTPUT_NAMES`), SI units.
+    axle_deflection_m : ndarray, shape (5, nt)
+        Tyre compression ``z_road - z_axle`` (positive in compression, as Fig. 3.5).
+    parameters : dict
+    """
+
+    t: np.ndarray
+    states: dict
+    outputs: dict
+    axle_deflection_m: np.ndarray
+    parameters: dict = field(default_factory=dict)
+
+    def peaks(self):
+        """``{output: max |value|}`` of the outputs, SI units."""
+        return {k: float(np.max(np.abs(v))) for k, v in self.outputs.items()}
+
+    def to_dict(self):
+        return {"peaks": self.peaks(), "parameters": self.parameters,
+                "axle_deflection_peak_m": [float(np.max(np.abs(a))) for a in self.axle_deflection_m]}
+
+
+def bump_reference(params, speed_m_s=26.8224, duration_s=2.0, dt=0.001, stiffen=True, rtol=1e-8):
+    """The bump traverse of :func:`bump_run` computed without the time simulator.
+
+    The linear model ``xdot = A x + B u(t)`` (app. A/B, :meth:`TruckModel.state_space`) is
+    integrated by SciPy's implicit Radau method with error control (``rtol``), the axle inputs
+    evaluated exactly (the half-sine's elevation and ``V dz/dx`` at ``t - x_k/V``) instead of
+    the simulator's exact zero-order hold of mid-step samples with the seat force split into a
+    reference part and a deviation.  Agreement of the two therefore checks the simulator's
+    discretisation and input timing on the §3.4.2 case; it does not check the model matrices
+    (the thesis checked those against TruckSim, Fig. 3.4/3.5, which print no numbers).
+
+    Parameters
+    ----------
+    params : TruckParameters
+    speed_m_s, duration_s : float
+        As :func:`bump_run`.
+    dt : float
+        Output spacing, s.
+    stiffen : bool
+        Use the Table G.1 model (as :func:`bump_run`).
+
+    Returns
+    -------
+    BumpReference
+    """
+    import scipy.integrate
+
+    from ride_opt.models.truck import DOF_NAMES, N_DOF, OUTPUT_NAMES, TruckModel
+
+    model = stiffened_model(params) if stiffen else params
+    A, B, Cy, Dy = TruckModel(model).state_space()
+    bump = HalfSineBump(height_m=0.01, length_m=0.5, start_m=1.0)
+    offs = np.asarray(model.axle_positions, dtype=float)
+    v = float(speed_m_s)
+
+    def road(t):
+        x = v * np.atleast_1d(t)[None, :] - offs[:, None]
+        return bump.elevation(x), v * bump.slope_at(x)
+
+    def rhs(t, x):
+        z, zd = road(t)
+        return A @ x + B @ np.concatenate([z[:, 0], zd[:, 0]])
+
+    t = np.arange(int(round(duration_s / dt)) + 1) * dt
+    sol = scipy.integrate.solve_ivp(rhs, (0.0, t[-1]), np.zeros(A.shape[0]), method="Radau", t_eval=t, jac=A,
+                                    rtol=rtol, atol=1e-12, max_step=0.5 / v / 20)
+    if not sol.success:
+        raise RuntimeError(f"bump reference integration failed: {sol.message}")
+    z, zd = road(t)
+    y = Cy @ sol.y + Dy @ np.vstack([z, zd])
+    states = {name: sol.y[k] for k, name in enumerate(DOF_NAMES)}
+    defl = np.array([z[k] - sol.y[DOF_NAMES.index(f"z_{k + 1}")] for k in range(5)])
+    assert N_DOF == len(DOF_NAMES)
+    return BumpReference(t=t, states=states, outputs={n: y[i] for i, n in enumerate(OUTPUT_NAMES)},
+                         axle_deflection_m=defl,
+                         parameters={"truck": model.name, "speed_m_s": v, "duration_s": duration_s, "dt": dt,
+                                     "method": f"scipy Radau, rtol {rtol:g}", "bump": bump.to_dict()})

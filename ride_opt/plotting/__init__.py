@@ -1,33 +1,25 @@
 """Figures in the thesis' style (matplotlib, Agg backend); each function writes a PNG
-and returns its path.
+and returns its path.  Style and saving: :mod:`ride_opt.plotting.style` (shared by every
+plotting module).
 
 * :func:`plot_road_psd` - generated road PSD (Welch) against its target (Fig. 3.2).
 * :func:`plot_third_octave_vs_iso1974` - seat 1/3-octave RMS against the ISO 2631:1974
   8 h and 2.5 h fatigue-decreased-proficiency boundaries (Fig. 4.5 / 4.6).
 """
 
-import os
+import matplotlib.pyplot as plt
+import numpy as np
+import scipy.signal
 
-import matplotlib
+from ride_opt import comfort
+from ride_opt import validation as val
+from ride_opt.errors import ParameterError
+from ride_opt.plotting.style import figure_path, save_figure, subplots
+from ride_opt.units import MPH
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import scipy.signal  # noqa: E402
-
-from ride_opt import comfort  # noqa: E402
-from ride_opt import validation as val  # noqa: E402
-from ride_opt.units import MPH  # noqa: E402
-from ride_opt.errors import ParameterError  # noqa: E402
-
-
-def _path(path):
-    if not isinstance(path, (str, os.PathLike)) or not str(path).lower().endswith(".png"):
-        raise ParameterError("path", path, "a file path ending in .png")
-    d = os.path.dirname(os.fspath(path))
-    if d:
-        os.makedirs(d, exist_ok=True)
-    return os.fspath(path)
+#: lowest 1/3-octave band shown on the seat spectra: 0.5 Hz, below the seat heave mode (0.77-0.79 Hz,
+#: Table 4.1); the ISO 2631:1974 boundaries themselves start at 1 Hz
+F_MIN_HZ = 0.5
 
 
 def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=None,
@@ -56,7 +48,7 @@ def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=No
     str
         ``path``.
     """
-    path = _path(path)
+    path = figure_path(path)
     profs = list(profiles) if isinstance(profiles, (list, tuple)) else [profiles]
     speeds = list(speed_m_s) if isinstance(speed_m_s, (list, tuple)) else [speed_m_s] * len(profs)
     if len(speeds) != len(profs):
@@ -64,7 +56,7 @@ def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=No
     if labels is not None and len(labels) != len(profs):
         raise ParameterError("labels", labels, f"{len(profs)} labels")
     dt = val.positive("dt_s", dt_s, "s")
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    fig, ax = subplots(figsize=(7.5, 5.0))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (p, v) in enumerate(zip(profs, speeds)):
         v = val.positive("speed_m_s", v, "m/s")
@@ -88,12 +80,8 @@ def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=No
     ax.set_xlabel("Frequency (Hz)")
     ax.set_ylabel("Road elevation PSD (m$^2$/Hz)")
     ax.set_title(title or "PSD of generated road profiles")
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def _curves(freqs, rms, name):
@@ -107,7 +95,7 @@ def _curves(freqs, rms, name):
 
 
 def plot_third_octave_vs_iso1974(freqs, rms_vertical, rms_longitudinal, path, labels=None,
-                                 exposures_h=(8.0, 2.5), title=None):
+                                 exposures_h=(8.0, 2.5), title=None, labels_fore_aft=None, styles=None):
     """Seat 1/3-octave RMS against the ISO 2631:1974 FDP boundaries (thesis Fig. 4.5/4.6).
 
     Parameters
@@ -119,7 +107,11 @@ def plot_third_octave_vs_iso1974(freqs, rms_vertical, rms_longitudinal, path, la
     path : str
         Output PNG.
     labels : sequence of str, optional
-        One label per curve.
+        One label per curve (both panels unless ``labels_fore_aft`` is given).
+    labels_fore_aft : sequence of str, optional
+        Labels of the fore-aft panel (e.g. carrying that panel's own weighted RMS).
+    styles : sequence of dict, optional
+        Line keyword arguments per curve (e.g. :func:`ride_opt.plotting.style.controller_style`).
     exposures_h : sequence of float
         Exposure times of the boundaries drawn (8 h and 2.5 h tabulated).
 
@@ -128,7 +120,7 @@ def plot_third_octave_vs_iso1974(freqs, rms_vertical, rms_longitudinal, path, la
     str
         ``path``.
     """
-    path = _path(path)
+    path = figure_path(path)
     f = np.asarray(freqs, dtype=float)
     if f.ndim != 1 or f.size == 0 or np.any(f <= 0):
         raise ParameterError("freqs", freqs, "a 1-d array of positive frequencies in Hz")
@@ -137,27 +129,53 @@ def plot_third_octave_vs_iso1974(freqs, rms_vertical, rms_longitudinal, path, la
     if zs.shape[0] != xs.shape[0]:
         raise ParameterError("rms_longitudinal", f"{xs.shape[0]} curves",
                              f"as many curves as rms_vertical ({zs.shape[0]})")
-    if labels is not None and len(labels) != zs.shape[0]:
-        raise ParameterError("labels", labels, f"{zs.shape[0]} labels")
-    fb = comfort.third_octave_bands(1.0, 80.0).nominal_hz
-    fig, axes = plt.subplots(2, 1, figsize=(10.0, 8.0), sharex=True)
-    styles = ("-", "--", "-.", ":")
-    for ax, direction, curves, name in ((axes[0], "vertical", zs, "Vertical"),
-                                        (axes[1], "fore_aft", xs, "Fore-aft (longitudinal)")):
-        for j, e in enumerate(exposures_h):
-            fb_, lim = comfort.iso2631_1974_boundary(direction, e, "fdp", fb)
-            ax.loglog(fb_, lim, color="k", lw=1.6, ls=styles[j % 4], label=f"ISO 2631:1974 FDP {e:g} h")
-        for i, c in enumerate(curves):
-            lab = labels[i] if labels else f"curve {i + 1}"
-            ax.loglog(f, c, marker="o", ms=3.5, lw=1.3, label=lab)
-        ax.set_ylabel("RMS acceleration (m/s$^2$)")
-        ax.set_title(f"{name} seat acceleration, 1/3-octave bands")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    for name, labs in (("labels", labels), ("labels_fore_aft", labels_fore_aft), ("styles", styles)):
+        if labs is not None and len(labs) != zs.shape[0]:
+            raise ParameterError(name, labs, f"{zs.shape[0]} entries (one per curve)")
+    fig, axes = subplots(2, 1, figsize=(10.0, 8.0), sharex=True)
+    draw_iso1974_panel(axes[0], "vertical", f, zs, labels, exposures_h, styles)
+    draw_iso1974_panel(axes[1], "fore_aft", f, xs, labels_fore_aft or labels, exposures_h, styles)
     axes[1].set_xlabel("1/3-octave centre frequency (Hz)")
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
+
+
+def frequency_ticks(ax, ticks_hz=(0.5, 1, 2, 5, 10, 20, 50, 80)):
+    """Plain-number frequency ticks (0.5, 1, 2, 5, ... Hz) on a log x axis."""
+    import matplotlib.ticker
+
+    lo, hi = ax.get_xlim()
+    ax.set_xticks([t for t in ticks_hz if lo <= t <= hi])
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+
+
+def draw_iso1974_panel(ax, direction, freqs, curves, labels=None, exposures_h=(8.0, 2.5), styles=None):
+    """One panel of seat 1/3-octave RMS curves with the ISO 2631:1974 FDP boundaries (1-80 Hz).
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    direction : {"vertical", "fore_aft"}
+    freqs : ndarray
+        Band centres, Hz (the x axis starts at the lowest, e.g. 0.5 Hz).
+    curves : ndarray, shape (n_curves, n_f)
+        Band RMS, m/s².
+    """
+    fb = comfort.third_octave_bands(1.0, 80.0).nominal_hz
+    boundary_ls = ("-", "--", "-.", ":")
+    for j, e in enumerate(exposures_h):
+        fb_, lim = comfort.iso2631_1974_boundary(direction, e, "fdp", fb)
+        ax.loglog(fb_, lim, color="0.25", lw=2.0, ls=boundary_ls[j % 4], alpha=0.7,
+                  label=f"ISO 2631:1974 FDP {e:g} h")
+    for i, c in enumerate(curves):
+        lab = labels[i] if labels else f"curve {i + 1}"
+        kw = dict(styles[i]) if styles else {}
+        ax.loglog(freqs, c, marker="o", ms=3.0, label=lab, **kw)
+    ax.set_xlim(0.9 * float(np.min(freqs)), 1.12 * max(80.0, float(np.max(freqs))))
+    frequency_ticks(ax)
+    ax.set_ylabel("RMS acceleration (m/s$^2$)")
+    name = "Vertical" if direction == "vertical" else "Fore-aft (longitudinal)"
+    ax.set_title(f"{name} seat acceleration, 1/3-octave bands")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -11,7 +11,7 @@ from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
 from ride_opt.study.common import mean_ci, parallel_map, ref
 from ride_opt.study.points import run_point
-from ride_opt.analysis.validation_bump import bump_run
+from ride_opt.analysis.validation_bump import bump_reference, bump_run
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
@@ -79,5 +79,6 @@ def ride_figures(truck, fig_dir, duration_s=120.0):
     for road, speed in ROADS:
         paths.append(figures.stroke_figure(os.path.join(fig_dir, f"fig4_7_strokes_{road}.png"), sims[road],
                                            f"{road.replace('_', ' ')} {speed:g} mph"))
-    paths.append(figures.bump_figure(os.path.join(fig_dir, "fig3_4_3_5_bump.png"), bump_run(truck)))
+    paths.append(figures.bump_figure(os.path.join(fig_dir, "fig3_4_3_5_bump.png"), bump_run(truck),
+                                     reference=bump_reference(truck)))
     return paths

@@ -3,7 +3,7 @@
 import os
 
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
-from ride_opt.analysis.validation_bump import bump_run
+from ride_opt.analysis.validation_bump import bump_reference, bump_run
 from ride_opt.units import mph
 
 
@@ -25,8 +25,12 @@ def run(args):
     if args.plots:
         from ride_opt.plotting.figures import bump_figure
 
+        ref = bump_reference(truck_from_args(args), speed_m_s=mph(args.speed_mph), stiffen=not args.no_stiffen)
+        out["reference_peak"] = ref.peaks()
         os.makedirs(args.plots, exist_ok=True)
-        out["figure"] = bump_figure(os.path.join(args.plots, "bump_validation.png"), sim)
+        model = "stiffened model, Table G.1" if not args.no_stiffen else "nominal model"
+        out["figure"] = bump_figure(os.path.join(args.plots, "bump_validation.png"), sim, reference=ref,
+                                    title=f"Half-sine bump, 1 cm x 50 cm at {args.speed_mph:g} mph ({model})")
     if args.json:
         print_json(out)
         return 0
