@@ -3,31 +3,20 @@
 * :func:`plot_mount_map` - normalised objective over the mount positions with the optimum,
   the baseline and the beaming nodes (Fig. 4.19/4.20, 4.23/4.24).
 * :func:`plot_before_after` - 1/3-octave seat RMS before/after against ISO 2631:1974 (Fig. 4.22/4.26).
+* :func:`plot_mount_before_after` - the same for a mount study, with the map's own numbers.
 * :func:`plot_damping_map` - normalised objective over the cab dampers (Fig. 4.15/4.16).
 * :func:`plot_frame_study` - weighted RMS against frame beaming frequency (Fig. 4.14) and the
   band spectra of selected frames (Fig. 4.13).
+
+Style and saving: :mod:`ride_opt.plotting.style`.
 """
 
-import os
+import numpy as np
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ride_opt.errors import ParameterError  # noqa: E402
-from ride_opt.analysis.frequency import ride_frequency_domain  # noqa: E402
-from ride_opt.plotting import plot_third_octave_vs_iso1974  # noqa: E402
-
-
-def _path(path):
-    if not str(path).lower().endswith(".png"):
-        raise ParameterError("path", path, "a file path ending in .png")
-    d = os.path.dirname(os.fspath(path))
-    if d:
-        os.makedirs(d, exist_ok=True)
-    return os.fspath(path)
+from ride_opt.analysis.frequency import ride_frequency_domain
+from ride_opt.errors import ParameterError
+from ride_opt.plotting import F_MIN_HZ, plot_third_octave_vs_iso1974
+from ride_opt.plotting.style import figure_path, save_figure, subplots
 
 
 def _map(ax, x, y, Z, xlabel, ylabel, levels=None):
@@ -52,11 +41,11 @@ def plot_mount_map(study, path, title=None):
     path : str
         Output PNG.
     """
-    path = _path(path)
+    path = figure_path(path)
     if study.grid is None:
         raise ParameterError("study.grid", None, "a MountStudy computed with grid=N")
     g = study.grid
-    fig, ax = plt.subplots(figsize=(8.0, 6.4))
+    fig, ax = subplots(figsize=(8.0, 6.4))
     cf = _map(ax, g.x, g.y, g.total_g, "front mount (m from tractor CG, + ahead)",
               "rear mount (m from tractor CG, + ahead)")
     fig.colorbar(cf, ax=ax, label="total weighted RMS / minimum", format="%.2f")
@@ -74,31 +63,69 @@ def plot_mount_map(study, path, title=None):
     ax.set_title(title or f"{'Rear' if study.cab == 'rear' else 'Fully'} suspended cab: total weighted RMS\n"
                           f"({study.parameters['road']['name']}, {study.parameters['speed_m_s']:.1f} m/s), "
                           f"normalised to its minimum; blank = infeasible", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_before_after(before, after, path, labels=("baseline", "optimum"), road="smooth_highway", speed_m_s=26.8224,
-                      title=None):
-    """1/3-octave seat RMS of two trucks against the ISO 2631:1974 boundaries (Fig. 4.22/4.26)."""
+                      title=None, values=None):
+    """1/3-octave seat RMS of two trucks against the ISO 2631:1974 boundaries (Fig. 4.22/4.26).
+
+    Each panel's legend carries that panel's weighted RMS (vertical Wk in the vertical panel,
+    fore-aft Wd in the fore-aft panel); the total goes into the title.
+
+    Parameters
+    ----------
+    before, after : TruckParameters
+    path : str
+        Output PNG.
+    labels : (str, str)
+    road, speed_m_s :
+        Road PSD and speed of the spectra.
+    values : dict, optional
+        ``{"before": {...}, "after": {...}}`` with ``vertical_g``, ``longitudinal_g``,
+        ``total_g`` to quote instead of the frequency-domain values of the plotted spectra (a
+        mount study passes its objective's numbers so that the figure and the map agree).
+    """
     rb = ride_frequency_domain(before, road, speed_m_s)
     ra = ride_frequency_domain(after, road, speed_m_s)
+    if values is None:
+        values = {k: {f"{d}_g": r.weighted_rms_g[d] for d in ("vertical", "longitudinal", "total")}
+                  for k, r in (("before", rb), ("after", ra))}
+    vb, va = values["before"], values["after"]
     f = rb.bands_vertical.nominal_hz
-    sel = f >= 1.0
+    sel = (f >= 0.99 * F_MIN_HZ) & (f <= 81.0)
+    road_name = getattr(road, "name", road)
+    head = title or f"{labels[0]} vs {labels[1]}"
     return plot_third_octave_vs_iso1974(
         f[sel], np.vstack([rb.bands_vertical.rms[sel], ra.bands_vertical.rms[sel]]),
-        np.vstack([rb.bands_longitudinal.rms[sel], ra.bands_longitudinal.rms[sel]]), _path(path),
-        labels=[f"{labels[0]} ({rb.weighted_rms_g['total']:.4f} g)", f"{labels[1]} ({ra.weighted_rms_g['total']:.4f} g)"],
-        title=title)
+        np.vstack([rb.bands_longitudinal.rms[sel], ra.bands_longitudinal.rms[sel]]), figure_path(path),
+        labels=[f"{labels[0]}: vertical {vb['vertical_g']:.4f} g", f"{labels[1]}: vertical {va['vertical_g']:.4f} g"],
+        labels_fore_aft=[f"{labels[0]}: fore-aft {vb['longitudinal_g']:.4f} g",
+                         f"{labels[1]}: fore-aft {va['longitudinal_g']:.4f} g"],
+        styles=[{"color": "k"}, {"color": "#d62728", "ls": "--"}],
+        title=f"{head}, {road_name} at {speed_m_s:.1f} m/s; total weighted RMS {vb['total_g']:.4f} g -> "
+              f"{va['total_g']:.4f} g")
+
+
+def plot_mount_before_after(study, path, labels=("baseline mounts", "optimal mounts"), title=None):
+    """:func:`plot_before_after` of a :class:`ride_opt.design.mounts.MountStudy` (Fig. 4.22/4.26).
+
+    The road, speed and the quoted weighted RMS values (vertical, fore-aft, total) are the
+    study's own, i.e. the numbers of :func:`plot_mount_map`.
+    """
+    keys = ("vertical_g", "longitudinal_g", "total_g")
+    values = {"before": {k: study.baseline[k] for k in keys}, "after": {k: study.optimum[k] for k in keys}}
+    cab = "Rear" if study.cab == "rear" else "Fully"
+    return plot_before_after(study.baseline_truck, study.optimum_truck, path, labels=labels,
+                             road=study.parameters["road"]["name"], speed_m_s=study.parameters["speed_m_s"],
+                             title=title or f"{cab} suspended cab: {labels[0]} vs {labels[1]}", values=values)
 
 
 def plot_damping_map(study, path, title=None):
     """Normalised total weighted RMS over the front/rear cab dampers (Fig. 4.15/4.16)."""
-    path = _path(path)
+    path = figure_path(path)
     g = study.grid
-    fig, ax = plt.subplots(figsize=(7.6, 6.2))
+    fig, ax = subplots(figsize=(7.6, 6.2))
     cf = _map(ax, g.x, g.y, g.total_g, "front cab damping c_cf (N s/m)", "rear cab damping c_cr (N s/m)")
     fig.colorbar(cf, ax=ax, label="total weighted RMS / minimum", format="%.2f")
     ax.plot(study.optimum["c_cf"], study.optimum["c_cr"], "*", color="r", mec="k", ms=15,
@@ -114,16 +141,13 @@ def plot_damping_map(study, path, title=None):
     ax.legend(fontsize=8, loc="upper right", framealpha=0.9)
     ax.set_title(title or f"Fully suspended cab, {study.road} ({study.method} domain):\n"
                           "total weighted RMS normalised to its minimum", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_frame_study(study, path, road="smooth_highway", title=None):
     """Total/longitudinal weighted RMS against frame beaming frequency per variant (Fig. 4.14)."""
-    path = _path(path)
-    fig, axes = plt.subplots(1, 2, figsize=(12.0, 4.8))
+    path = figure_path(path)
+    fig, axes = subplots(1, 2, figsize=(12.0, 4.8))
     base = study.baseline[road]
     for ax, key, name in ((axes[0], "total_g", "total"), (axes[1], "longitudinal_g", "longitudinal (Wd)")):
         for variant, style in (("stiffness", "-o"), ("plates", "-s"), ("channels", "^")):
@@ -140,7 +164,4 @@ def plot_frame_study(study, path, road="smooth_highway", title=None):
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=8)
     fig.suptitle(title or f"Effect of tractor frame beaming frequency on the seat ride, {road}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

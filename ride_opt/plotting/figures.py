@@ -122,17 +122,23 @@ def controller_comparison_figure(path, road_label, spectra, summary=None, names=
     ax0, ax1, ax2 = fig.axes
     plotting.draw_iso1974_panel(ax0, "vertical", f, np.array([vert[n] for n in names]), labels, styles=styles)
     ax0.set_xlabel("1/3-octave centre frequency (Hz)")
+    ax0.set_title("Vertical seat acceleration, 1/3-octave bands (the fore-aft one does not depend on the seat damper)")
     p = vert["passive"]
+    band = f <= 20.5   # the weighted RMS comes from below ~20 Hz (Wk); above, the ratios of tiny values say little
     for n, st in zip(names, styles):
         if n == "passive":
             continue
         with np.errstate(divide="ignore", invalid="ignore"):
-            ax1.semilogx(f, 100.0 * (vert[n] / p - 1.0), marker="o", ms=3.0, label=n, **st)
+            db = 20.0 * np.log10(vert[n][band] / p[band])
+        ax1.semilogx(f[band], db, marker="o", ms=3.0, label=n, **st)
     ax1.axhline(0.0, color="k", lw=1.0)
-    ax1.set_xlim(ax0.get_xlim())
+    ax1.set_xlim(0.9 * f[0], 1.12 * f[band][-1])
+    plotting.frequency_ticks(ax1, (0.5, 1, 2, 5, 10, 20))
+    lo, hi = ax1.get_ylim()
+    ax1.set_ylim(max(lo, -20.0), min(hi, 30.0))
     ax1.set_xlabel("1/3-octave centre frequency (Hz)")
-    ax1.set_ylabel("vertical band RMS vs passive, %")
-    ax1.set_title("Change of each vertical band against the passive seat (< 0: better isolation)")
+    ax1.set_ylabel("band RMS vs passive, dB")
+    ax1.set_title("Change of each vertical band against the passive seat, dB (+6 dB = x2; < 0: better isolation)")
     ax1.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     if summary:
         _summary_bars(ax2, names, summary, styles)
@@ -155,25 +161,38 @@ def _figure_with_rows(figsize, heights):
     return fig
 
 
-def _summary_bars(ax, names, summary, styles):
-    """Weighted vertical RMS and max seat stroke of each controller relative to passive, % (grouped bars)."""
+def _summary_bars(ax, names, summary, styles, factor=2.5):
+    """Weighted vertical RMS and max seat stroke of each controller relative to passive, % (grouped bars).
+
+    A bar more than ``factor`` times the largest other bar is cut at the axis top with its value written.
+    """
     base = summary.get("passive") or {}
     rows = [(n, st) for n, st in zip(names, styles) if n != "passive" and summary.get(n)]
     x = np.arange(len(rows))
-    for k, (key, name, hatch) in enumerate((("vertical_g", "weighted RMS vertical", None),
-                                            ("max_stroke_m", "max seat stroke", "//"))):
-        vals = [100.0 * (summary[n][key] / base[key] - 1.0) if base.get(key) else np.nan for n, _ in rows]
-        bars = ax.bar(x + (k - 0.5) * 0.38, vals, width=0.36, color=[st["color"] for _, st in rows],
+    series = []
+    for key in ("vertical_g", "max_stroke_m"):
+        series.append(np.array([100.0 * (summary[n][key] / base[key] - 1.0) if base.get(key) else np.nan
+                                for n, _ in rows]))
+    allv = np.concatenate(series)
+    allv = allv[np.isfinite(allv)]
+    top = None
+    if allv.size >= 3:
+        srt = np.sort(np.abs(allv))
+        if srt[-1] > factor * srt[-2]:
+            top = 1.25 * srt[-2]
+    for k, (vals, name, hatch) in enumerate(zip(series, ("weighted RMS vertical", "max seat stroke"), (None, "//"))):
+        shown = np.clip(vals, -top, top) if top else vals
+        bars = ax.bar(x + (k - 0.5) * 0.38, shown, width=0.36, color=[st["color"] for _, st in rows],
                       alpha=1.0 if hatch is None else 0.45, hatch=hatch, edgecolor="k", lw=0.5, label=name)
-        for b, v in zip(bars, vals):
+        for b, v, sv in zip(bars, vals, shown):
             if np.isfinite(v):
-                ax.annotate(f"{v:+.0f}", (b.get_x() + b.get_width() / 2, v), ha="center",
-                            va="bottom" if v >= 0 else "top", fontsize=7)
+                ax.annotate(f"{v:+.0f}" + (" (cut)" if sv != v else ""), (b.get_x() + b.get_width() / 2, sv),
+                            ha="center", va="bottom" if v >= 0 else "top", fontsize=7)
     ax.axhline(0.0, color="k", lw=1.0)
     ax.set_xticks(x)
-    ax.set_xticklabels([n for n, _ in rows], rotation=0)
+    ax.set_xticklabels([n for n, _ in rows], rotation=25, ha="right")
     ax.set_ylabel("change vs passive, %")
-    ax.set_title("Weighted vertical RMS (solid) and max seat stroke (hatched) vs passive, mean over the seeds")
+    ax.set_title("Weighted vertical RMS (solid) and max seat stroke (hatched) vs passive, % (mean over the seeds)")
     ax.grid(True, axis="y")
     ax.grid(False, axis="x")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -67,6 +67,7 @@ def write_report(results, out_dir):
     lines += _rls(results.get("rls"))
     lines += _controllers(results.get("controllers"), deviations)
     lines += _mpc(results.get("mpc"))
+    lines += _figure_index(out_dir)
     lines += _figures(out_dir)
     lines += ["## Deviations beyond tolerance", ""]
     if deviations:
@@ -292,6 +293,13 @@ def _mpc(st):
                    f"{100 * (r.get('max_stroke_m') or 0):.2f} | {r.get('bump_stop_contacts')} | {_fmt(r.get('median_solve_ms'), 3)} | "
                    f"{_fmt(r.get('p99_solve_ms'), 3)} | {r.get('fallbacks')} |")
     return out + [""]
+
+
+def _figure_index(out_dir):
+    """The figure index (one line per figure: the question it answers), see :mod:`ride_opt.study.figure_index`."""
+    from ride_opt.study.figure_index import figure_index_lines
+
+    return figure_index_lines(os.path.join(out_dir, "figures"))
 
 
 def _figures(out_dir):

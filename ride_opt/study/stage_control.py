@@ -110,6 +110,9 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
         for label, cfg in (extra_configs or {}).items():
             specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label)
                       for s in range(n)]
+    for sp in specs:  # the figures show the seed-0 spectrum of every configuration the study ran
+        if sp["seed"] == 0:
+            sp["keep_spectra"] = True
     runs = parallel_map(run_point, specs, workers, progress, "controller runs")
     for r in runs:  # extra configurations are summarised under their label
         if "label" in r["spec"]:
@@ -127,7 +130,14 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
         out["by_road"][road] = table
     out["thesis_comparison"] = thesis_comparison(out["by_road"])
     if fig_dir:
-        out["figures"] = controller_figures(fig_dir, min(duration_s, 120.0), truck_file)
+        notes = {n: f"{mpc_duration_s:g} s runs" for n in mpc if mpc_duration_s != duration_s}
+        notes.update({label: f"{cfg.get('controller')}, {os.path.splitext(os.path.basename(str(cfg.get('truck'))))[0]}"
+                             " with optimal mounts" for label, cfg in (extra_configs or {}).items()})
+        out["figures"] = controller_figures(fig_dir, min(duration_s, 120.0), truck_file, runs=runs,
+                                            by_road=out["by_road"], notes=notes)
+    for r in runs:
+        if r.get("metrics"):
+            r["metrics"].pop("third_octave", None)
     return out
 
 
@@ -194,22 +204,40 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
     return {"road": "gravel 40 mph", "seeds": seeds, "duration_s": duration_s, "curves": out}
 
 
-def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab"):
+def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs=None, by_road=None, notes=None):
+    """Fig. 5.19 / 5.21 (controller comparison per road) and Fig. 5.9 / 5.40 (gravel strokes).
+
+    ``runs`` (the controller stage's runs, seed 0 with ``keep_spectra``) give one spectrum per
+    configuration the study ran (every controller, MPC variants, FSO1/FSO2); ``by_road`` the
+    seed means for the summary panel.  Without ``runs`` the four basic controllers are
+    simulated here.
+    """
     from ride_opt.params import load_truck
 
     truck = load_truck(truck_file)
     paths = []
     for road, speed, fig in (("smooth_highway", 60.0, "fig5_19"), ("gravel", 40.0, "fig5_21")):
-        spectra, labels = [], []
-        for name in ("passive", "skyhook", "fuzzy", "quadrant"):
-            sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for_truck(name, truck))
-            spectra.append(sim.metrics["third_octave"])
-            labels.append(name)
-            if road == "gravel" and name in ("skyhook", "quadrant"):
-                num = "fig5_9" if name == "skyhook" else "fig5_40"
-                paths.append(figures.stroke_figure(os.path.join(fig_dir, f"{num}_strokes_{name}_gravel.png"), sim,
-                                                   f"{name}, gravel 40 mph"))
-        paths.append(figures.third_octave_figure(os.path.join(fig_dir, f"{fig}_controllers_{road}.png"), spectra, labels))
+        spectra = {}
+        for r in runs or []:
+            sp = r["spec"]
+            if sp["road"] == road and sp["seed"] == 0 and r["status"] == "ok" and "third_octave" in r["metrics"]:
+                spectra[sp["controller"]] = r["metrics"]["third_octave"]
+        if not runs:
+            for name in ("passive", "skyhook", "fuzzy", "quadrant"):
+                sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for_truck(name, truck))
+                spectra[name] = sim.metrics["third_octave"]
+        summary = None
+        if by_road:
+            summary = {n: {"vertical_g": row["vertical_g"]["mean"], "max_stroke_m": row["max_stroke_m"]["mean"]}
+                       for n, row in by_road[road].items() if row.get("status") != "failed"}
+        label = f"{road.replace('_', ' ')} {speed:g} mph"
+        paths.append(figures.controller_comparison_figure(os.path.join(fig_dir, f"{fig}_controllers_{road}.png"),
+                                                          label + " (seed 0 spectra)", spectra, summary=summary,
+                                                          notes=notes))
+    for name, num in (("skyhook", "fig5_9"), ("quadrant", "fig5_40")):
+        sim = simulate(truck, "gravel", mph(40.0), duration_s, seed=0, controller=controller_for_truck(name, truck))
+        paths.append(figures.stroke_figure(os.path.join(fig_dir, f"{num}_strokes_{name}_gravel.png"), sim,
+                                           f"{name}, gravel 40 mph, seed 0"))
     return paths
 
 

@@ -57,9 +57,9 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
     if fig_dir:
         p = lambda name: os.path.join(fig_dir, name)  # noqa: E731
         figs = [dp.plot_mount_map(rear, p("fig4_19_4_20_mount_map_rear_cab.png")),
-                dp.plot_before_after(rear.baseline_truck, rear.optimum_truck, p("fig4_22_rear_cab_before_after.png")),
+                dp.plot_mount_before_after(rear, p("fig4_22_rear_cab_before_after.png")),
                 dp.plot_mount_map(full, p("fig4_23_4_24_mount_map_full_cab.png")),
-                dp.plot_before_after(full.baseline_truck, full.optimum_truck, p("fig4_26_full_cab_before_after.png")),
+                dp.plot_mount_before_after(full, p("fig4_26_full_cab_before_after.png")),
                 dp.plot_damping_map(dam_smooth, p("fig4_15_cab_damping_smooth_highway.png")),
                 dp.plot_frame_study(fr, p("fig4_13_4_14_frame_beaming_smooth_highway.png"), road="smooth_highway"),
                 dp.plot_frame_study(fr, p("fig4_14_frame_beaming_gravel.png"), road="gravel")]
@@ -72,17 +72,13 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
 
 def _plate_curve_figure(path):
     """Fig. 4.11 (plate thickness vs beaming frequency and mass) and Fig. 4.12 (standard channels)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from ride_opt.plotting.style import save_figure, subplots
     from ride_opt.models import channels
     from ride_opt.models import frame_section as fs
 
     curve = [r.to_dict() for r in fs.plate_curve(tuple(range(0, 51, 2)))]
     rows = [r.to_dict() for r in channels.standard_channel_study()]
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    fig, axes = subplots(1, 2, figsize=(12, 4.6))
     ax = axes[0]
     ax.plot([c["plate_thickness_mm"] for c in curve], [c["frequency_hz"] for c in curve], "o-")
     ax.set_xlabel("plate thickness, mm")
@@ -107,7 +103,4 @@ def _plate_curve_figure(path):
     ax.set_ylabel("beaming frequency, Hz")
     ax.grid(True, alpha=0.3)
     ax.set_title("Fig. 4.12: standard C-channels (Table C.1)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

@@ -9,14 +9,12 @@
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
 import matplotlib.ticker
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ride_opt.sweep.spec import METRICS  # noqa: E402
+from ride_opt.plotting.style import save_figure, subplots
+from ride_opt.sweep.spec import METRICS
 
 FACET_KEYS = ("truck", "design", "road", "speed_mph", "method")
 HEADLINE_METRICS = ("weighted_rms_vertical_g", "weighted_rms_total_g", "max_seat_stroke_m", "bump_stop_contacts",
@@ -106,8 +104,9 @@ def plot_metric_boxes(rows, metrics, out_dir, title=""):
         if not METRICS[m][2]:
             continue
         name, unit = UNITS.get(m, (m, ""))
-        fig, axes = plt.subplots(nrow, ncol, figsize=(max(5.0, 1.05 * 4.2 * ncol + 0.6 * ncol), 3.9 * nrow),
-                                 squeeze=False)
+        n_x = max(len({_x_label(r, x_key) for r in frows}) for frows in facets.values())
+        panel_w = max(4.8, 0.95 * n_x + 1.6)   # ~1 inch per box, so boxes stay readable
+        fig, axes = subplots(nrow, ncol, figsize=(panel_w * ncol + 0.4, 4.8 * nrow + 0.5), squeeze=False)
         for ax, (fkey, frows) in zip(axes.ravel(), facets.items()):
             labels = []
             for r in frows:
@@ -167,12 +166,56 @@ def plot_metric_boxes(rows, metrics, out_dir, title=""):
         if handles:
             axes.ravel()[0].legend(handles, lbls, fontsize=7, loc="upper left")
         fig.suptitle(f"{title}: {name}" if title else name, fontsize=11)
-        fig.tight_layout()
-        path = out_dir / f"box_{m}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(str(path))
+        paths.append(save_figure(fig, out_dir / f"box_{m}.png"))
     return paths
+
+
+def clip_limits(points, factor=2.5):
+    """x limits that keep an outlier (e.g. quadrant at +400 %) from flattening the other intervals.
+
+    ``points`` are ``(y, mean, low, high)``.  The point with the largest ``|mean|`` is an outlier
+    while ``|mean|`` exceeds ``factor`` times the largest ``|low|``, ``|high|`` of the remaining
+    intervals (repeated, at most half the points).  Returns ``None`` (autoscale) without
+    outliers, else limits covering every remaining interval and zero, with a margin.
+    """
+    pts = sorted(((m, lo, hi) for _, m, lo, hi in points if np.isfinite(m)), key=lambda p: -abs(p[0]))
+    n_out = 0
+    while n_out < len(pts) // 2:
+        rest = pts[n_out + 1:]
+        extent = max(max(abs(lo), abs(hi)) for _, lo, hi in rest) if rest else 0.0
+        if extent <= 0.0 or abs(pts[n_out][0]) <= factor * extent:
+            break
+        n_out += 1
+    if n_out == 0:
+        return None
+    keep = pts[n_out:]
+    lo = min(0.0, min(min(p) for p in keep))
+    hi = max(0.0, max(max(p) for p in keep))
+    pad = 0.08 * (hi - lo)
+    return lo - pad, hi + pad
+
+
+def _interval_points(ax, pts, lim, color, label):
+    """Means with their CI; a mean beyond ``lim`` is drawn as an arrow at the edge with its value written."""
+    first = True
+    for y, mean, low, high in pts:
+        if lim is not None and not (lim[0] <= mean <= lim[1]):
+            edge = lim[1] if mean > lim[1] else lim[0]
+            ax.plot(edge, y, ">" if mean > lim[1] else "<", color=color, ms=8, clip_on=False,
+                    label=label if first else None)
+            ax.annotate(f"{mean:+.0f} [{low:+.0f}, {high:+.0f}]", (edge, y), xytext=(-4 if mean > lim[1] else 4, 7),
+                        textcoords="offset points", ha="right" if mean > lim[1] else "left", fontsize=7,
+                        color=color)
+        else:
+            lo_c = max(low, lim[0]) if lim is not None else low
+            hi_c = min(high, lim[1]) if lim is not None else high
+            ax.errorbar([mean], [y], xerr=[[mean - lo_c], [hi_c - mean]], fmt="o", color=color, capsize=3, ms=5,
+                        label=label if first else None)
+            if lo_c != low or hi_c != high:
+                ax.annotate(f"CI [{low:+.0f}, {high:+.0f}]", (hi_c if hi_c != high else lo_c, y), xytext=(0, 6),
+                            textcoords="offset points", ha="right" if hi_c != high else "left", fontsize=7,
+                            color=color)
+        first = False
 
 
 def _half_width(d):
@@ -228,12 +271,13 @@ def plot_vs_baseline(summary, out_dir, title=""):
         if lab not in ctrls:
             ctrls.append(lab)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    fig, axes = plt.subplots(1, len(metrics), figsize=(3.6 * len(metrics) + 1.2, 0.55 * len(ctrls) * max(1, len(facets))
+    fig, axes = subplots(1, len(metrics), figsize=(3.6 * len(metrics) + 1.2, 0.55 * len(ctrls) * max(1, len(facets))
                                                        + 1.6), squeeze=False, sharey=True)
     for ax, m in zip(axes[0], metrics):
         offsets = np.linspace(-0.25, 0.25, len(facets)) if len(facets) > 1 else [0.0]
+        series = []
         for fi, fk in enumerate(facets):
-            xs, ys, lo, hi = [], [], [], []
+            pts = []
             for g in groups:
                 if tuple(g.group.get(k) for k in facet_keys) != fk:
                     continue
@@ -242,12 +286,15 @@ def plot_vs_baseline(summary, out_dir, title=""):
                     continue
                 lab = g.group.get("controller", "?") + (f" N={g.group['horizon']}" if g.group.get("horizon") is not None
                                                          else "")
-                ys.append(ctrls.index(lab) + offsets[fi])
-                xs.append(mean)
-                lo.append(mean - (low if low is not None else mean))
-                hi.append((high if high is not None else mean) - mean)
+                pts.append((ctrls.index(lab) + offsets[fi], mean, low if low is not None else mean,
+                            high if high is not None else mean))
             flab = ", ".join(f"{v:g} mph" if k == "speed_mph" else str(v) for k, v in zip(facet_keys, fk)) or None
-            ax.errorbar(xs, ys, xerr=[lo, hi], fmt="o", color=colors[fi % len(colors)], capsize=3, ms=5, label=flab)
+            series.append((fi, flab, pts))
+        lim = clip_limits([p for _, _, pts in series for p in pts])
+        for fi, flab, pts in series:
+            _interval_points(ax, pts, lim, colors[fi % len(colors)], flab)
+        if lim is not None:
+            ax.set_xlim(*lim)
         ax.axvline(0.0, color="0.3", lw=0.9)
         ax.set_yticks(range(len(ctrls)))
         ax.set_yticklabels(ctrls)
@@ -259,9 +306,5 @@ def plot_vs_baseline(summary, out_dir, title=""):
     if len(facets) > 1:
         axes[0][0].legend(fontsize=7, loc="best")
     fig.suptitle((f"{title}: " if title else "") + f"change vs {summary.baseline} (mean, 95 % CI of paired "
-                 "per-seed differences; < 0 is better)", fontsize=10)
-    fig.tight_layout()
-    path = Path(out_dir) / f"vs_{summary.baseline}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [str(path)]
+                 "per-seed differences; < 0 is better; arrows: off the axis, value written)", fontsize=10)
+    return [save_figure(fig, Path(out_dir) / f"vs_{summary.baseline}.png")]

@@ -57,11 +57,8 @@ def run(args):
 
         if study.grid is not None:
             plots.append(dp.plot_mount_map(study, os.path.join(args.plots, f"mount_map_{study.cab}_cab.png")))
-        plots.append(dp.plot_before_after(study.baseline_truck, study.optimum_truck,
-                                          os.path.join(args.plots, f"third_octave_{study.cab}_cab_mounts.png"),
-                                          labels=("nominal mounts", "optimal mounts"),
-                                          road=study.parameters["road"]["name"], speed_m_s=study.parameters["speed_m_s"],
-                                          title=f"{study.cab} cab: nominal vs optimal mounts"))
+        plots.append(dp.plot_mount_before_after(study, os.path.join(args.plots, f"third_octave_{study.cab}_cab_mounts.png"),
+                                                labels=("nominal mounts", "optimal mounts")))
     keys = ("front_mount_m", "rear_mount_m", "total_g", "longitudinal_g")
     out = {"baseline": {k: study.baseline[k] for k in keys}, "optimum": {k: study.optimum[k] for k in keys},
            "improvement_pct": {k: study.improvement_pct[k] for k in ("total", "longitudinal")},
