@@ -189,6 +189,7 @@ def _summary_bars(ax, names, summary, styles, factor=2.5):
                 ax.annotate(f"{v:+.0f}" + (" (cut)" if sv != v else ""), (b.get_x() + b.get_width() / 2, sv),
                             ha="center", va="bottom" if v >= 0 else "top", fontsize=7)
     ax.axhline(0.0, color="k", lw=1.0)
+    ax.margins(y=0.12)   # room for the value labels
     ax.set_xticks(x)
     ax.set_xticklabels([n for n, _ in rows], rotation=25, ha="right")
     ax.set_ylabel("change vs passive, %")
@@ -261,6 +262,8 @@ def bump_figure(path, sim, reference=None,
                 label="seat vertical, reference")
         ax.text(0.99, 0.04, _peak_table(sim, reference), transform=ax.transAxes, fontsize=7, family="monospace",
                 va="bottom", ha="right", bbox={"facecolor": "w", "alpha": 0.85, "edgecolor": "0.7"})
+    ax.set_title("Seat vertical acceleration" + (": time simulation vs reference, peaks in the table"
+                                                 if reference is not None else ""))
     ax.set_ylabel("acceleration, m/s²")
     ax.set_xlabel("time, s")
     ax.legend(loc="upper right")

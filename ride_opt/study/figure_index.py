@@ -2,6 +2,7 @@
 
 import fnmatch
 import os
+import re
 
 #: file-name pattern -> (thesis figure, the question the figure answers)
 FIGURE_QUESTIONS = (
@@ -23,7 +24,7 @@ FIGURE_QUESTIONS = (
     ("fig4_15_cab_damping_*.png", "Fig. 4.15",
      "Which front/rear cab damping minimises the seat's weighted RMS of the fully suspended cab?"),
     ("fig4_16_cab_damping_*.png", "Fig. 4.16",
-     "Same on gravel, where low damping drives the seat into its bump stops (circles)?"),
+     "Which cab damping is best on gravel, where low damping drives the seat into its bump stops (circles)?"),
     ("fig4_14_frame_beaming_gravel.png", "Fig. 4.14",
      "Does a stiffer tractor frame help on gravel as on the smooth highway?"),
     ("fig4_19_4_20_mount_map_rear_cab.png", "Fig. 4.19/4.20",
@@ -40,7 +41,8 @@ FIGURE_QUESTIONS = (
      "Which seat controller (LQG, MPC variants, FSO1/FSO2 included) isolates best on the smooth highway, "
      "in which bands, and at what stroke?"),
     ("fig5_21_controllers_*.png", "Fig. 5.21",
-     "Same on gravel at 40 mph, where the bump stops decide?"),
+     "Which seat controller isolates best on gravel at 40 mph, where bump-stop impacts decide, in which bands, "
+     "and at what stroke?"),
     ("fig5_40_strokes_quadrant_gravel.png", "Fig. 5.40",
      "Does the quadrant seat hit its bump stops on gravel at 40 mph?"),
 )
@@ -61,7 +63,8 @@ def figure_index_lines(fig_dir, link_prefix="figures/"):
     """
     if not os.path.isdir(fig_dir):
         return []
-    names = sorted(f for f in os.listdir(fig_dir) if f.endswith(".png"))
+    natural = lambda n: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", n)]  # noqa: E731  fig4_5 < fig4_22
+    names = sorted((f for f in os.listdir(fig_dir) if f.endswith(".png")), key=natural)
     if not names:
         return []
     out = ["## Figure index", "", "| figure | thesis | question it answers |", "|---|---|---|"]

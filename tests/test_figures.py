@@ -1,0 +1,196 @@
+"""Figures: one style/save helper, file names and titles by run, panel contents (issue 14, Figures).
+
+Each figure function is run on small real inputs; the figure objects are captured as they
+are saved (``Figure.savefig`` wrapped), so the tests read the titles, legends, axes and
+line data that went into the PNG.
+"""
+
+import os
+
+import matplotlib.figure
+import numpy as np
+import pytest
+
+from ride_opt.errors import ParameterError
+from ride_opt.params import load_truck
+from ride_opt.plotting import figures, style
+from ride_opt.units import mph
+
+
+@pytest.fixture
+def saved(monkeypatch):
+    """List of ``(path, figure)`` of every figure saved during the test (the PNG is still written)."""
+    out = []
+    original = matplotlib.figure.Figure.savefig
+
+    def record(fig, path, *args, **kwargs):
+        out.append((os.fspath(path), fig))
+        return original(fig, path, *args, **kwargs)
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", record)
+    return out
+
+
+def _visible_axes(fig):
+    return [ax for ax in fig.axes if ax.get_visible()]
+
+
+def _legend_texts(ax):
+    leg = ax.get_legend()
+    return [t.get_text() for t in leg.get_texts()] if leg else []
+
+
+def _suptitle(fig):
+    return fig._suptitle.get_text() if fig._suptitle is not None else ""
+
+
+def test_figure_path_rejects_non_png_and_creates_the_directory(tmp_path):
+    with pytest.raises(ParameterError, match="path"):
+        style.figure_path(tmp_path / "fig.pdf")
+    with pytest.raises(ParameterError, match="path"):
+        style.figure_path(3)
+    p = style.figure_path(tmp_path / "a" / "b" / "fig.png")
+    assert os.path.isdir(os.path.dirname(p))
+
+
+def test_one_path_helper_for_every_plot_module():
+    # the two copies of the path check (plotting/__init__, design/plots) are gone: every module uses style's
+    import ride_opt.design.plots as dp
+    import ride_opt.plotting as pl
+    import ride_opt.sweep.plots as sp
+
+    assert not hasattr(pl, "_path") and not hasattr(dp, "_path")
+    assert dp.figure_path is style.figure_path and pl.save_figure is style.save_figure
+    assert sp.save_figure is style.save_figure and figures.save_figure is style.save_figure
+
+
+def test_ride_plots_are_named_and_titled_by_road_controller_and_seed(tmp_path, saved):
+    from ride_opt.analysis.ride import run_ride
+
+    truck = load_truck()
+    a = run_ride(truck, road="gravel", speed_mph=40.0, duration_s=4.0, seed=3, controller="skyhook",
+                 plots_dir=str(tmp_path))
+    b = run_ride(truck, road="gravel", speed_mph=40.0, duration_s=4.0, seed=4, controller="skyhook",
+                 plots_dir=str(tmp_path))
+    names = sorted(os.path.basename(p) for p in a["figures"] + b["figures"])
+    assert names == ["strokes_gravel_40mph_skyhook_seed3.png", "strokes_gravel_40mph_skyhook_seed4.png",
+                     "third_octave_gravel_40mph_skyhook_seed3.png", "third_octave_gravel_40mph_skyhook_seed4.png"]
+    assert all(os.path.getsize(tmp_path / n) > 0 for n in names)   # the second run did not overwrite the first
+    by_name = {os.path.basename(p): fig for p, fig in saved}
+    spec = by_name["third_octave_gravel_40mph_skyhook_seed3.png"]
+    assert "gravel" in _suptitle(spec) and "skyhook" in _suptitle(spec) and "seed 3" in _suptitle(spec)
+    strokes = by_name["strokes_gravel_40mph_skyhook_seed4.png"]
+    assert "seed 4" in strokes.axes[0].get_title() and "skyhook" in strokes.axes[0].get_title()
+
+
+def test_third_octave_figure_starts_at_half_a_hertz(tmp_path, saved):
+    # the seat heave mode is at 0.77-0.79 Hz (Table 4.1): the 0.5, 0.63 and 0.8 Hz bands must be drawn
+    from ride_opt.analysis.frequency import ride_frequency_domain
+
+    fr = ride_frequency_domain(load_truck(), "smooth_highway", mph(60))
+    figures.third_octave_figure(str(tmp_path / "t.png"), (fr.bands_vertical, fr.bands_longitudinal), "baseline")
+    (_, fig), = saved
+    for ax in fig.axes:
+        curve = [ln for ln in ax.get_lines() if ln.get_label() == "baseline"][0]
+        f = np.asarray(curve.get_xdata())
+        assert f.min() == pytest.approx(0.5, rel=0.03)
+        assert np.any(np.abs(f - 0.8) < 0.02)
+        assert ax.get_xlim()[0] < 0.5
+
+
+def test_before_after_legend_shows_each_panels_value(tmp_path, saved):
+    from ride_opt.analysis.frequency import ride_frequency_domain
+    from ride_opt.design.plots import plot_before_after
+
+    before = load_truck()
+    after = before.replace(u=before.u - 0.3)
+    plot_before_after(before, after, str(tmp_path / "ba.png"))
+    (_, fig), = saved
+    rb = ride_frequency_domain(before, "smooth_highway", 26.8224).weighted_rms_g
+    ra = ride_frequency_domain(after, "smooth_highway", 26.8224).weighted_rms_g
+    vert, fore = fig.axes[0], fig.axes[1]
+    assert any(f"{rb['vertical']:.4f} g" in t for t in _legend_texts(vert))
+    assert any(f"{ra['vertical']:.4f} g" in t for t in _legend_texts(vert))
+    assert any(f"{rb['longitudinal']:.4f} g" in t for t in _legend_texts(fore))
+    assert not any(f"{rb['total']:.4f}" in t for t in _legend_texts(vert))   # the total goes to the title
+    assert f"{rb['total']:.4f} g" in _suptitle(fig) and f"{ra['total']:.4f} g" in _suptitle(fig)
+
+
+def _spectrum(scale, fc):
+    return {"centre_hz": fc.tolist(), "vertical_rms_m_s2": (scale * np.ones_like(fc)).tolist(),
+            "longitudinal_rms_m_s2": np.ones_like(fc).tolist()}
+
+
+def test_controller_comparison_has_road_every_configuration_and_band_change(tmp_path, saved):
+    from ride_opt.comfort import third_octave_bands
+
+    fc = third_octave_bands(0.5, 80.0).nominal_hz
+    spectra = {"passive": _spectrum(0.1, fc), "skyhook": _spectrum(0.2, fc), "FSO1": _spectrum(0.05, fc)}
+    summary = {"passive": {"vertical_g": 0.05, "max_stroke_m": 0.05},
+               "skyhook": {"vertical_g": 0.04, "max_stroke_m": 0.07}, "FSO1": {"vertical_g": 0.03, "max_stroke_m": 0.05}}
+    figures.controller_comparison_figure(str(tmp_path / "c.png"), "gravel 40 mph", spectra, summary=summary)
+    (_, fig), = saved
+    assert "gravel 40 mph" in _suptitle(fig)
+    axes = _visible_axes(fig)
+    assert len(axes) == 3
+    assert not any("fore-aft" in ax.get_title().lower() and "does not" not in ax.get_title() for ax in axes)
+    assert {"passive", "skyhook", "FSO1"} <= set(_legend_texts(axes[0]))
+    lines = {ln.get_label(): ln for ln in axes[1].get_lines()}
+    # doubling a band is +20 log10(2) = +6.02 dB; halving it -6.02 dB
+    assert np.allclose(lines["skyhook"].get_ydata(), 20 * np.log10(2.0))
+    assert np.allclose(lines["FSO1"].get_ydata(), -20 * np.log10(2.0))
+    heights = sorted(round(b.get_height(), 6) for b in axes[2].patches)
+    assert heights == sorted([-20.0, 40.0, -40.0, 0.0])   # (0.04/0.05 - 1), (0.07/0.05 - 1), ... in %
+
+
+def test_controller_comparison_needs_passive(tmp_path):
+    with pytest.raises(ParameterError, match="passive"):
+        figures.controller_comparison_figure(str(tmp_path / "c.png"), "gravel", {"skyhook": {}})
+
+
+def test_clip_limits_keep_an_outlier_off_the_axis():
+    from ride_opt.sweep.plots import clip_limits
+
+    pts = [(0, -40.0, -45.0, -35.0), (1, 14.0, -23.0, 51.0), (2, 427.0, 10.0, 844.0), (3, -18.0, -25.0, -11.0)]
+    lo, hi = clip_limits(pts)
+    assert lo < -45.0 and 51.0 < hi < 427.0       # every other interval whole, the outlier beyond the edge
+    assert clip_limits(pts[:2] + pts[3:]) is None  # no outlier: autoscale
+
+
+@pytest.mark.slow
+def test_bump_reference_agrees_with_the_time_simulation_and_the_figure_shows_it(tmp_path, saved):
+    # independent computation: SciPy Radau (rtol 1e-8) on the continuous model with the exact half-sine input,
+    # against the simulator's zero-order hold of mid-step samples (dt 1 ms / 4 sub-steps). Peaks agree within
+    # 1 % (the ZOH of a 26.8 Hz input sampled at 4 kHz is second-order accurate: ~0.1 % measured)
+    from ride_opt.analysis.validation_bump import bump_reference, bump_run
+
+    truck = load_truck()
+    sim = bump_run(truck)
+    ref = bump_reference(truck)
+    for key in ("seat_accel", "tyre_force_1", "tyre_force_2", "tyre_force_3", "tyre_force_4", "tyre_force_5"):
+        assert np.max(np.abs(sim.outputs[key])) == pytest.approx(ref.peaks()[key], rel=0.01), key
+    # axle deflection (Fig. 3.5) peaks near the 1 cm bump height: the tyre compresses ~ by the bump under the
+    # heavy unsprung mass at 26.8 Hz (well above the 8-12 Hz wheel hop)
+    assert 0.006 < np.max(ref.axle_deflection_m) < 0.0105
+    figures.bump_figure(str(tmp_path / "bump.png"), sim, reference=ref)
+    (_, fig), = saved
+    titles = [ax.get_title() for ax in fig.axes]
+    assert len(fig.axes) == 5 and any("Fig. 3.4" in t for t in titles) and any("Fig. 3.5" in t for t in titles)
+    seat = fig.axes[-1]
+    assert {"seat vertical, time simulation", "seat vertical, reference"} <= set(_legend_texts(seat))
+
+
+def test_figure_index_one_line_per_figure(tmp_path):
+    from ride_opt.study.figure_index import figure_index_lines, figure_question
+
+    for name in ("fig5_21_controllers_gravel.png", "fig4_7_strokes_gravel.png", "fig3_4_3_5_bump.png",
+                 "fig4_22_rear_cab_before_after.png", "fig4_16_cab_damping_gravel.png"):
+        assert figure_question(name) is not None, name
+    assert figure_question("fig5_21_controllers_gravel.png")[0] == "Fig. 5.21"
+    for name in ("fig5_19_controllers_smooth_highway.png", "mystery.png"):
+        (tmp_path / name).write_bytes(b"")
+    lines = figure_index_lines(str(tmp_path))
+    rows = [ln for ln in lines if ln.startswith("| [")]
+    assert len(rows) == 2
+    assert "Fig. 5.19" in rows[1] or "Fig. 5.19" in rows[0]
+    assert any("mystery.png" in r and "(not indexed)" in r for r in rows)
