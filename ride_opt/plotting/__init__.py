@@ -7,7 +7,7 @@ plotting module).
   8 h and 2.5 h fatigue-decreased-proficiency boundaries (Fig. 4.5 / 4.6).
 """
 
-import matplotlib.pyplot as plt
+import matplotlib
 import numpy as np
 import scipy.signal
 
@@ -57,7 +57,7 @@ def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=No
         raise ParameterError("labels", labels, f"{len(profs)} labels")
     dt = val.positive("dt_s", dt_s, "s")
     fig, ax = subplots(figsize=(7.5, 5.0))
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colors = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (p, v) in enumerate(zip(profs, speeds)):
         v = val.positive("speed_m_s", v, "m/s")
         tp = p.to_time(v, dt)

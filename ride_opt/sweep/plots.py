@@ -9,7 +9,7 @@
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
+import matplotlib
 import matplotlib.ticker
 import numpy as np
 
@@ -270,7 +270,7 @@ def plot_vs_baseline(summary, out_dir, title=""):
         lab = g.group.get("controller", "?") + (f" N={g.group['horizon']}" if g.group.get("horizon") is not None else "")
         if lab not in ctrls:
             ctrls.append(lab)
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colors = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     fig, axes = subplots(1, len(metrics), figsize=(3.6 * len(metrics) + 1.2, 0.55 * len(ctrls) * max(1, len(facets))
                                                        + 1.6), squeeze=False, sharey=True)
     for ax, m in zip(axes[0], metrics):
