@@ -18,13 +18,18 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
     """
     val.one_of("method", method, ("frequency", "time"))
     v = mph(val.positive("speed_mph", speed_mph, "mph"))
+    val.positive("duration_s", duration_s, "s")
     if method == "frequency":
         if controller not in (None, "passive"):
             raise val.ParameterError("controller", controller, "'passive' with --method frequency "
                                      "(a semi-active damper is nonlinear: use --method time)")
         fr = ride_frequency_domain(truck, road, v)
         out = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
-               "bump_stop_contacts": fr.expected_bump_stop_contacts(duration_s),
+               # Rice's expected count of the Gaussian linear response: known to about 1e-3 contacts,
+               # so smaller values (e.g. 2e-11) are reported as 0
+               "bump_stop_contacts": round(max(fr.expected_bump_stop_contacts(duration_s), 0.0), 3),
+               "bump_stop_contacts_note": "expected number in duration_s (Rice level crossings of the Gaussian "
+                                          "linear response), rounded to 0.001",
                "rms_seat_stroke_m": fr.rms_seat_stroke_m, "comfort_class": fr.comfort_class,
                "parameters": dict(fr.parameters, duration_s=duration_s, speed_mph=speed_mph, method="frequency"),
                "wall_s": fr.wall_s}

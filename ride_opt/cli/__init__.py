@@ -18,11 +18,14 @@ from ride_opt.errors import RideOptError
 
 def build_parser():
     """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
-    parser = argparse.ArgumentParser(
+    from ride_opt.cli.commands._common import OneLineErrorParser
+
+    parser = OneLineErrorParser(
         prog="ride-opt",
         description="Vertical ride of tractor semi-trailers: models, ride metrics, "
         "cab-mount design optimisation and semi-active seat control.",
-        epilog="Run 'ride-opt COMMAND --help' for the options and an example of each command.",
+        epilog="Run 'ride-opt COMMAND --help' for the options and an example of each command, "
+        "'ride-opt list trucks|roads|controllers|problems|sweeps' for the names they accept.",
     )
     parser.add_argument("--version", action="version", version=f"ride-opt {ride_opt.__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")

@@ -1,46 +1,135 @@
-"""Helpers shared by the CLI commands."""
+"""Helpers shared by the CLI commands: one vocabulary of flags, strict JSON, name-or-path files."""
 
 import argparse
 import json
+import math
+import sys
+from pathlib import Path
 
+from ride_opt.errors import ProblemFileError
 from ride_opt.params import DEFAULT_TRUCK, load_truck
 
 
-def add_truck_argument(parser):
-    parser.add_argument("--truck", default=DEFAULT_TRUCK, metavar="FILE",
-                        help="truck problem file (.toml) or name in problems/trucks (default: %(default)s)")
+class OneLineErrorParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit code 2), naming the flag."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def add_truck_argument(parser, default=DEFAULT_TRUCK, help_extra=""):
+    parser.add_argument("--truck", default=default, metavar="NAME|FILE",
+                        help="truck: a name in problems/trucks ('ride-opt list trucks') or a .toml file"
+                        + (f" (default: {default})" if default else "") + help_extra)
 
 
 def add_json_argument(parser):
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
+def add_road_argument(parser, default="smooth_highway", help_extra=""):
+    from ride_opt.excitation.psd import road_names
+
+    parser.add_argument("--road", choices=list(road_names()), default=default, metavar="NAME",
+                        help="road PSD, a name of the road registry ('ride-opt list roads'): "
+                        + ", ".join(road_names()) + f" (default: {default}){help_extra}")
+
+
+def add_seeds_argument(parser, default=(0, 1, 2), what="road seeds of the time-domain runs"):
+    parser.add_argument("--seeds", type=int, nargs="+", default=list(default), metavar="SEED",
+                        help=f"{what} (integers >= 0; default: {' '.join(map(str, default))})")
+
+
+def add_workers_argument(parser, what="simulations"):
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help=f"processes for the {what} (default: all cores)")
+
+
+def add_plots_argument(parser, what="PNG figures"):
+    parser.add_argument("--plots", default=None, metavar="DIR", help=f"write the {what} into DIR (created)")
+
+
 def truck_from_args(args):
     return load_truck(args.truck)
 
 
+def problem_file(kind, name_or_path, flag="--problem"):
+    """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file (checked to be a file)."""
+    from ride_opt.params import PROBLEMS_DIR
+
+    p = Path(name_or_path)
+    if p.is_dir():
+        raise ProblemFileError(f"{flag} {name_or_path}: is a directory, expected a problem file (.toml) or a name")
+    if p.is_file():
+        return p
+    cand = PROBLEMS_DIR / kind / f"{name_or_path}.toml"
+    if p.suffix != ".toml" and cand.is_file():
+        return cand
+    known = sorted(x.stem for x in (PROBLEMS_DIR / kind).glob("*.toml"))
+    if p.suffix == ".toml":
+        raise ProblemFileError(f"{flag} {name_or_path}: file does not exist (or give a name: {', '.join(known)})")
+    raise ProblemFileError(f"{flag} {name_or_path}: neither a .toml file nor a name in problems/{kind} "
+                           f"({', '.join(known)})")
+
+
 def command_parser(subparsers, name, help_text, example, description=None):
-    """Create a sub-command parser whose help ends with an example."""
+    """Create a sub-command parser whose help ends with an example (``example`` may be a list)."""
+    examples = [example] if isinstance(example, str) else list(example)
     return subparsers.add_parser(
-        name, help=help_text, description=description or help_text,
-        epilog=f"example:\n  {example}", formatter_class=argparse.RawDescriptionHelpFormatter)
+        name, help=help_text, description=_wrap(description or help_text),
+        epilog="example:\n" + "\n".join(f"  {e}" for e in examples),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
-def print_json(obj):
-    """Print ``obj`` as indented JSON (numpy scalars and arrays converted)."""
-    print(json.dumps(obj, indent=2, default=_json_default))
+def _wrap(text, width=88):
+    """Wrap a description at word boundaries (RawDescriptionHelpFormatter keeps it as given)."""
+    import textwrap
+
+    return "\n".join(textwrap.fill(par, width=width, break_long_words=False, break_on_hyphens=False)
+                     for par in text.split("\n"))
 
 
-def _json_default(obj):
-    try:
-        import numpy as np
+def strict_json(obj):
+    """``obj`` as JSON-ready data: numpy converted, every NaN/infinity replaced by null.
 
-        if isinstance(obj, np.generic):
-            return obj.item()
-        if isinstance(obj, np.ndarray):
-            return obj.tolist()
-    except ImportError:  # pragma: no cover
-        pass
-    if hasattr(obj, "to_dict"):
-        return obj.to_dict()
-    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
+    Returns ``(data, undefined)`` where ``undefined`` maps the JSON path of each replaced
+    value to the reason it is null.
+    """
+    undefined = {}
+
+    def conv(x, path):
+        if hasattr(x, "to_dict") and not isinstance(x, dict):
+            x = x.to_dict()
+        try:
+            import numpy as np
+
+            if isinstance(x, np.ndarray):
+                x = x.tolist()
+            elif isinstance(x, np.generic):
+                x = x.item()
+        except ImportError:  # pragma: no cover
+            pass
+        if isinstance(x, float) and not math.isfinite(x):
+            undefined[path or "$"] = f"not a finite number ({x!r}): undefined for this input"
+            return None
+        if isinstance(x, dict):
+            return {str(k): conv(v, f"{path}.{k}" if path else str(k)) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [conv(v, f"{path}[{i}]") for i, v in enumerate(x)]
+        if isinstance(x, Path):
+            return str(x)
+        return x
+
+    return conv(obj, ""), undefined
+
+
+def print_json(obj, stream=None):
+    """Print ``obj`` as indented, strict JSON (``allow_nan=False``).
+
+    Values that are not finite numbers become ``null``; their paths and the reason are
+    listed under ``"undefined"`` (for a mapping at the top level).
+    """
+    data, undefined = strict_json(obj)
+    if undefined and isinstance(data, dict):
+        data["undefined"] = undefined
+    print(json.dumps(data, indent=2, allow_nan=False), file=stream or sys.stdout)

@@ -1,7 +1,10 @@
 """``ride-opt ride``: seat ride on a road (Table 4.2), frequency or time domain, with a seat controller."""
 
-from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
+from ride_opt import limits
 from ride_opt.analysis.ride import run_ride
+from ride_opt.cli import checks
+from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_truck_argument, command_parser,
+                                           print_json, truck_from_args)
 from ride_opt.control.registry import controller_names
 
 
@@ -10,20 +13,45 @@ def register(subparsers):
                        "ride-opt ride --road gravel --speed-mph 40 --controller fuzzy --seed 3 --json")
     add_truck_argument(p)
     add_json_argument(p)
-    p.add_argument("--road", default="smooth_highway",
-                   help="road PSD: smooth_highway, gravel, smooth_runway, rough_runway, iso_A..iso_H (default %(default)s)")
-    p.add_argument("--speed-mph", type=float, default=60.0, help="speed, mph (default %(default)s)")
+    add_road_argument(p)
+    lo, hi = limits.SPEED_MPH
+    p.add_argument("--speed-mph", type=float, default=60.0, help=f"speed, mph, {lo:g} to {hi:g} (default %(default)s)")
     p.add_argument("--method", choices=["frequency", "time"], default="time",
                    help="frequency: exact for the linear model; time: nonlinear seat with bump stops (default)")
-    p.add_argument("--duration", type=float, default=120.0, help="simulated time, s (default %(default)s)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random road (default %(default)s)")
-    p.add_argument("--controller", default="passive", help="seat controller, a name of the controller registry: " + ", ".join(controller_names()))
-    p.add_argument("--dt", type=float, default=0.01, help="control step, s (default %(default)s)")
-    p.add_argument("--plots", metavar="DIR", help="write PNG figures (1/3-octave vs ISO 1974, strokes) into DIR")
+    p.add_argument("--duration", type=float, default=120.0,
+                   help=f"time domain: simulated time, s, above 2 up to {limits.TIME_DURATION_S[1]:g}; frequency "
+                        f"domain: the window of the expected maxima, {limits.FREQUENCY_DURATION_S[0]:g} to "
+                        f"{limits.FREQUENCY_DURATION_S[1]:g} s (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random road, an integer >= 0 (default %(default)s)")
+    p.add_argument("--controller", default="passive", choices=list(controller_names()), metavar="NAME",
+                   help="seat controller, a name of the controller registry ('ride-opt list controllers'): "
+                        + ", ".join(controller_names()) + " (default %(default)s)")
+    p.add_argument("--dt", type=float, default=0.01,
+                   help=f"control step, s, {limits.DT_S[0]:g} to {limits.DT_S[1]:g} (default %(default)s)")
+    p.add_argument("--plots", metavar="DIR",
+                   help="write PNG figures (1/3-octave vs ISO 1974, strokes) into DIR; file names carry the road, "
+                        "controller and seed")
     p.set_defaults(func=run)
 
 
+def validate(args):
+    """Check every flag before any work (errors name the flag)."""
+    checks.input_path("--truck", args.truck)
+    checks.speed_mph("--speed-mph", args.speed_mph)
+    checks.duration("--duration", args.duration, args.method)
+    checks.seed("--seed", args.seed)
+    if args.method == "frequency":
+        if args.controller != "passive":
+            raise checks.ParameterError("--controller", args.controller, "'passive' with --method frequency (a "
+                                        "semi-active damper is nonlinear: use --method time)")
+    else:
+        checks.number("--dt", args.dt, *limits.DT_S, "s")
+        checks.steps("--duration", args.duration, args.dt)
+    checks.output_dir("--plots", args.plots)
+
+
 def run(args):
+    validate(args)
     out = run_ride(truck_from_args(args), road=args.road, speed_mph=args.speed_mph, method=args.method,
                    duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
                    plots_dir=args.plots)
@@ -38,7 +66,11 @@ def run(args):
     print(f"  weighted RMS total        {w['total']:.4f} g   ({out['comfort_class']})")
     print(f"  max seat stroke           {100 * out['max_seat_stroke_m']:.2f} cm"
           + ("  (expected maximum of the Gaussian response)" if args.method == "frequency" else ""))
-    print(f"  bump-stop contacts        {out['bump_stop_contacts']}")
+    if args.method == "frequency":
+        print(f"  bump-stop contacts        {out['bump_stop_contacts']:.3g} expected in {args.duration:g} s "
+              "(Rice level crossings of the Gaussian response)")
+    else:
+        print(f"  bump-stop contacts        {out['bump_stop_contacts']}")
     if out.get("thesis"):
         t = out["thesis"]
         print(f"  thesis Table 4.2 (passive): vertical {t['vertical_g']}, longitudinal {t['longitudinal_g']}, "

@@ -1,0 +1,122 @@
+"""Checks of command-line flags, run before any work starts.
+
+Every check raises :class:`ride_opt.errors.ParameterError` whose field is the flag the
+user typed (``--duration``, ``--plots``), so the command line prints one line such as
+``ride-opt ride: error: --duration = 1e9 is invalid: expected a duration in (2, 3600] s``.
+The numeric bounds are those of :mod:`ride_opt.limits`.
+"""
+
+import math
+import os
+from pathlib import Path
+
+from ride_opt import limits
+from ride_opt.errors import ParameterError
+
+
+def _show(value):
+    return f"{value:g}" if isinstance(value, float) else value
+
+
+class _Shown(str):
+    """A value shown without quotes in the error message (``1e+09`` rather than ``'1e+09'``)."""
+
+    def __repr__(self):
+        return str(self)
+
+
+def _err(flag, value, allowed):
+    return ParameterError(flag, _Shown(_show(value)) if isinstance(value, (int, float)) else value, allowed)
+
+
+def number(flag, value, lo, hi, unit="", lo_open=False, hi_open=False):
+    """Return ``value`` (a float) if it is finite and within ``[lo, hi]`` (open ends as asked)."""
+    u = f" {unit}" if unit else ""
+    allowed = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}{u}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise _err(flag, value, allowed)
+    if value < lo or value > hi or (lo_open and value == lo) or (hi_open and value == hi):
+        raise _err(flag, value, allowed)
+    return float(value)
+
+
+def integer(flag, value, lo, hi):
+    """Return ``value`` if it is an integer in ``[lo, hi]``."""
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise _err(flag, value, f"an integer in [{lo}, {hi}]")
+    return value
+
+
+def seeds(flag, values):
+    """Return a list of distinct integer seeds >= 0 (at most :data:`ride_opt.limits.SEEDS`)."""
+    values = list(values)
+    if not values or len(values) > limits.SEEDS:
+        raise _err(flag, f"{len(values)} seeds", f"1 to {limits.SEEDS} seeds")
+    for s in values:
+        seed(flag, s)
+    if len(set(values)) != len(values):
+        raise _err(flag, values, "distinct seeds")
+    return values
+
+
+def seed(flag, value):
+    """A road seed: an integer >= 0 (below 2**63)."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
+        raise _err(flag, value, "an integer >= 0 (below 2**63)")
+    return value
+
+
+def speed_mph(flag, value):
+    return number(flag, value, *limits.SPEED_MPH, "mph")
+
+
+def duration(flag, value, method="time"):
+    """Simulated time (time domain) or the window of the expected maxima (frequency domain)."""
+    if method == "frequency":
+        return number(flag, value, *limits.FREQUENCY_DURATION_S, "s (frequency domain: the window of the expected "
+                      "maximum stroke and bump-stop contacts)")
+    return number(flag, value, *limits.TIME_DURATION_S, "s (more than the 2 s start-up transient)", lo_open=True)
+
+
+def steps(flag, duration_s, dt_s):
+    """Refuse a run of more than :data:`ride_opt.limits.STEPS` control steps."""
+    n = duration_s / dt_s
+    if n > limits.STEPS:
+        raise _err(flag, duration_s, f"at most {limits.STEPS} control steps (duration / dt = {n:.3g} "
+                                     f"with dt = {dt_s:g} s)")
+    return int(round(n))
+
+
+def workers(flag, value):
+    """``None`` (all cores) or an integer in [1, 256]."""
+    return None if value is None else integer(flag, value, 1, 256)
+
+
+def output_dir(flag, path):
+    """Check, before any work, that ``path`` is or can become a writable directory."""
+    if path is None:
+        return None
+    p = Path(path)
+    if str(path).strip() == "":
+        raise _err(flag, path, "a directory path")
+    if p.exists():
+        if not p.is_dir():
+            raise _err(flag, str(path), "a directory (this path is a file)")
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise _err(flag, str(path), "a writable directory")
+        return p
+    anc = p.absolute().parent
+    while not anc.exists():
+        anc = anc.parent
+    if not anc.is_dir():
+        raise _err(flag, str(path), f"a directory path (its parent {str(anc)!r} is a file)")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise _err(flag, str(path), f"a directory that can be created ({str(anc)!r} is not writable)")
+    return p
+
+
+def input_path(flag, path):
+    """An input given as a path must not be a directory (names are resolved by the library)."""
+    if path is not None and Path(path).is_dir():
+        raise _err(flag, str(path), "a problem file (.toml) or a name (this path is a directory)")
+    return path

@@ -1,0 +1,46 @@
+"""Documented upper (and lower) bounds on every size a user can ask for.
+
+Without bounds a typo -- ``--duration 1e9``, ``--speed-mph 1e-9``, ``--grid 100000``,
+``seeds = { count = 100000000 }`` -- allocates terabytes or runs for years before it
+fails.  Every command line flag and problem-file entry that sets a size is checked
+against these limits before any work starts; the error names the flag or field, the
+value and the limit.  The limits are far above what the thesis studies need (shown in
+brackets) and keep one evaluation within minutes and megabytes on a laptop.
+
+=========================  =================  =============================================
+quantity                   allowed            why / thesis use
+=========================  =================  =============================================
+speed                      1 .. 100 mph       road PSDs are given per metre; below 1 mph the
+                                              profile needs > 10^6 samples per minute [40, 60]
+time-domain duration       > 2 .. 3600 s      2 s start-up transient excluded; one hour of
+                                              driving at 10 ms is 3.6e5 steps [120 s]
+frequency-domain duration  10 .. 86400 s      only sets the window of the expected maximum
+                                              stroke and expected bump-stop contacts; it
+                                              needs many seat periods (1.3 s) [120 s]
+control step dt            0.001 .. 0.02 s    truck simulation (ZOH sub-steps) [0.01 s]
+MPC step dt                0.001 .. 0.1 s     [0.01 s]
+MPC horizon                1 .. 200 steps     IPOPT/OSQP problem size [10, 50]
+closed-loop steps          <= 360 000         duration / dt (one hour at 10 ms), truck and MPC
+grid (N x N maps)          2 .. 101           optimize-mounts / design grid [41]
+damping time-domain map    <= 250 000 s       grid^2 x seeds x duration of simulated time
+                                              (about 10 min of one core) [9^2 x 3 x 60 s]
+IPOPT starts               1 .. 50            [5]
+seeds (one list)           <= 1000            [20]
+sweep points               <= 100 000         after expanding every axis
+frame-study frequencies    2 .. 200           [17]
+=========================  =================  =============================================
+"""
+
+SPEED_MPH = (1.0, 100.0)
+TIME_DURATION_S = (2.0, 3600.0)          # lower bound exclusive (the settle transient)
+FREQUENCY_DURATION_S = (10.0, 86400.0)
+DT_S = (1e-3, 0.02)
+MPC_DT_S = (1e-3, 0.1)
+MPC_HORIZON = 200
+STEPS = 360_000
+GRID = 101
+DAMPING_SIMULATED_S = 250_000.0
+STARTS = 50
+SEEDS = 1000
+SWEEP_POINTS = 100_000
+FRAME_FREQUENCIES = 200
