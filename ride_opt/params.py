@@ -283,7 +283,11 @@ DEFAULT_TRUCK = "baseline_rear_cab"
 
 def truck_file(name_or_path):
     """Resolve a truck name (``baseline_rear_cab``, ``full_cab``) or a path to a TOML file."""
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise ParameterError("truck", name_or_path, "a truck name (problems/trucks) or a .toml path")
     p = Path(name_or_path)
+    if p.is_dir():
+        raise ProblemFileError(f"truck {str(p)!r} is a directory, expected a truck file (.toml) or a name")
     if p.suffix == ".toml" and p.exists():
         return p
     cand = PROBLEMS_DIR / "trucks" / f"{name_or_path}.toml"
@@ -303,6 +307,10 @@ def read_toml(path):
             return tomllib.load(fh)
     except FileNotFoundError:
         raise ProblemFileError(f"problem file {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ProblemFileError(f"problem file {str(path)!r} is a directory, expected a .toml file") from None
+    except PermissionError:
+        raise ProblemFileError(f"problem file {str(path)!r} cannot be read (permission denied)") from None
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
 
@@ -333,15 +341,24 @@ def parameters_from_mapping(data, source="<mapping>"):
                 bad = sorted(set(raw) - {"value", "lower", "upper", "method"})
                 if bad or "value" not in raw:
                     raise ProblemFileError(f"{source}: {table}.{key} must be a number or a table with keys value, lower, upper, method")
-                lo, hi = raw.get("lower", -np.inf), raw.get("upper", np.inf)
+                lo = val.finite(f"{table}.{key}.lower", raw["lower"]) if "lower" in raw else -np.inf
+                hi = val.finite(f"{table}.{key}.upper", raw["upper"]) if "upper" in raw else np.inf
+                if not isinstance(raw.get("method", ""), str):
+                    raise ParameterError(f"{table}.{key}.method", raw["method"], "a string (how the value was obtained)")
                 v = val.finite(f"{table}.{key}", raw["value"])
                 if not (lo <= v <= hi):
                     raise ParameterError(f"{table}.{key}", v, f"a value within its calibration bounds [{lo:g}, {hi:g}]")
                 raw = v
             if isinstance(raw, bool) or not isinstance(raw, (int, float)):
                 raise ParameterError(f"{table}.{key}", raw, f"a number in {PARAMETER_INFO[key][1]}")
-            values[key] = float(raw)
+            values[key] = val.finite(f"{table}.{key}", raw)
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise ParameterError(key, data[key], "a string")
     model = data.get("model", {})
+    if not isinstance(model, dict):
+        raise ProblemFileError(f"{source}: [model] must be a table with keys {', '.join(MODEL_OPTIONS)}, "
+                               f"got {model!r}")
     extra = sorted(set(model) - set(MODEL_OPTIONS))
     if extra:
         raise ProblemFileError(f"{source}: unknown key model.{extra[0]!r}; allowed: {', '.join(MODEL_OPTIONS)}")
@@ -350,9 +367,19 @@ def parameters_from_mapping(data, source="<mapping>"):
 
 
 def load_truck(name_or_path=DEFAULT_TRUCK):
-    """Load and validate a truck problem file (a name in ``problems/trucks`` or a path)."""
+    """Load and validate a truck problem file (a name in ``problems/trucks`` or a path).
+
+    Besides the per-field checks of :class:`TruckParameters`, the truck is checked for
+    physical consistency once, here (:func:`ride_opt.analysis.consistency.check_physical_consistency`):
+    positive-definite, well-conditioned mass matrix, positive static loads, a seat damper
+    with usable semi-active limits, natural frequencies in the model's range.
+    """
     path = truck_file(name_or_path)
-    return parameters_from_mapping(read_toml(path), source=str(path))
+    truck = parameters_from_mapping(read_toml(path), source=str(path))
+    from ride_opt.analysis.consistency import check_physical_consistency
+
+    check_physical_consistency(truck, source=str(path))
+    return truck
 
 
 def calibration_bounds(name_or_path=DEFAULT_TRUCK):

@@ -2,6 +2,7 @@
 
 from ride_opt.analysis.calibration import calibrate, write_calibration
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
+from ride_opt.errors import ParameterError
 from ride_opt.params import truck_file
 
 
@@ -16,24 +17,32 @@ def register(subparsers):
 
 
 def run(args):
+    import os
+
+    from ride_opt.params import PARAMETER_INFO, load_truck
+
+    load_truck(args.truck)  # validate before the fit
+    if args.write and not os.access(truck_file(args.truck), os.W_OK):
+        raise ParameterError("--write", str(truck_file(args.truck)), "a truck file that can be written")
     result = calibrate(args.truck)
     if args.write:
         write_calibration(result, truck_file(args.truck))
     if args.json:
         print_json(result.to_dict())
         return 0
-    print(f"calibration of {args.truck}: {result.status} (cost {result.cost:.3g}, {result.wall_s:.2f} s)")
+    print(f"calibration of {args.truck}: {result.status} (least-squares cost {result.cost:.3g} %², residuals in % of the thesis values; {result.wall_s:.2f} s)")
     at = result.at_bounds()
-    print(f"{'parameter':10s} {'start':>12s} {'fitted':>12s} {'bounds':>24s}  note")
+    print(f"{'parameter':10s} {'unit':7s} {'start':>12s} {'fitted':>12s} {'bounds':>24s}  note")
     for k, v in result.values.items():
         lo, hi = result.bounds[k]
+        unit = PARAMETER_INFO[k][1] if k in PARAMETER_INFO else ""
         note = (f"at its {at[k]} bound" if k in at else "") + (f" = {result.ties[k]}" if k in (result.ties or {}) else "")
-        print(f"{k:10s} {result.start[k]:12.4g} {v:12.4g} {f'[{lo:.3g}, {hi:.3g}]':>24s}  {note}")
+        print(f"{k:10s} {unit:7s} {result.start[k]:12.4g} {v:12.4g} {f'[{lo:.3g}, {hi:.3g}]':>24s}  {note}")
     print(f"{len(at)} of {len(result.values)} values at a bound" + (f": {', '.join(at)}" if at else ""))
     print("\nresiduals, Table 4.1:")
     for r in result.modes:
-        print(f"  mode {r['mode']:2d} {r['thesis_hz']:7.2f} Hz -> {r['frequency_hz']:7.2f} ({r['diff_pct']:+.2f} %),"
-              f" zeta {r['thesis_damping']:.3f} -> {r['damping_ratio']:.3f} ({r['damping_diff_pct']:+.1f} %)")
+        print(f"  mode {r['mode']:2d} {r['thesis_hz']:7.2f} Hz -> {r['frequency_hz']:7.2f} Hz ({r['diff_pct']:+.2f} %),"
+              f" ζ {r['thesis_damping']:.3f} -> {r['damping_ratio']:.3f} ({r['damping_diff_pct']:+.1f} %)")
     print("residuals, Table 3.5 (Matlab):")
     for r in result.static:
         print(f"  {r['location']:12s} {r['thesis_N']:9.1f} -> {r['value_N']:9.1f} N ({r['diff_pct']:+.3f} %)")
