@@ -102,7 +102,7 @@ def _quadratic_refine(x, y, Z, a, b):
 
 
 def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=DEFAULT_RANGE_N_S_PER_M,
-                  seeds=(0, 1, 2), duration_s=60.0, speed_m_s=None, starts=None):
+                  seeds=(0, 1, 2), duration_s=60.0, speed_m_s=None, starts=None, workers=None, progress=None):
     """Map the total weighted RMS over the cab dampers of the fully suspended cab (Fig. 4.15/4.16).
 
     Parameters
@@ -116,6 +116,10 @@ def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=D
         Grid points per damper (``n x n`` map).
     seeds, duration_s : time method only
         Road seeds (same for every grid point) and run length.
+    workers : int, optional
+        Processes for the time-method grid (default: all cores; 1 runs in this process).
+    progress : ride_opt.study.common.Progress, optional
+        Progress bar with ETA for the time-method grid.
 
     Returns
     -------
@@ -146,11 +150,17 @@ def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=D
         ys = np.linspace(space.lower[1], space.upper[1], int(n))
         tot = np.zeros((xs.size, ys.size))
         ver, lon, contacts = np.zeros_like(tot), np.zeros_like(tot), np.zeros_like(tot)
-        for a, cf in enumerate(xs):
-            for bb, cr in enumerate(ys):
-                r = time_domain_ride(truck.replace(c_cf=float(cf), c_cr=float(cr)), road, v, seeds, duration_s)
-                tot[a, bb], ver[a, bb], lon[a, bb], contacts[a, bb] = r.total_g, r.vertical_g, r.longitudinal_g, \
-                    r.bump_stop_contacts
+        from ride_opt.study.common import parallel_map
+
+        cells = [(a, bb) for a in range(xs.size) for bb in range(ys.size)]
+        jobs = [(truck.replace(c_cf=float(xs[a]), c_cr=float(ys[bb])), road, v, tuple(seeds), duration_s)
+                for a, bb in cells]
+        if progress:
+            progress.start(f"damping map {xs.size}x{ys.size} x {len(seeds)} seeds")
+        runs = parallel_map(_time_cell, jobs, workers=workers, progress=progress, label="grid points")
+        for (a, bb), r in zip(cells, runs):
+            tot[a, bb], ver[a, bb], lon[a, bb], contacts[a, bb] = r.total_g, r.vertical_g, r.longitudinal_g, \
+                r.bump_stop_contacts
         gm = GridMap(("c_cf", "c_cr"), xs, ys, tot, ver, lon, time.perf_counter() - t0,
                      {"n": [int(n), int(n)], "seeds": list(seeds), "duration_s": duration_s,
                       "objective": "time-domain total weighted RMS, nonlinear seat, seed mean"})
@@ -164,6 +174,12 @@ def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=D
         params.update({"seeds": [int(s) for s in seeds], "duration_s": duration_s})
     return DampingStudy(road, method, gm, optimum, nominal, dict(THESIS_OPTIMUM_N_S_PER_M), contacts, params,
                         time.perf_counter() - t0)
+
+
+def _time_cell(job):
+    """One grid point of the time-method map (top level: runs in a worker process)."""
+    truck, road, v, seeds, duration_s = job
+    return time_domain_ride(truck, road, v, seeds, duration_s)
 
 
 def full_cab_comparison(road="smooth_highway", speed_m_s=None, c_front=None, c_rear=None):

@@ -40,6 +40,7 @@ naming the field, the value and what is allowed.
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
@@ -87,6 +88,14 @@ def _pair(field_name, value, unit):
     return lo, hi
 
 
+def _bounded_int(field_name, value, lo, hi):
+    """An integer in ``[lo, hi]`` (the upper bounds are those of :mod:`ride_opt.limits`)."""
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        shown = f"an integer of {len(str(value))} digits" if isinstance(value, int) and len(str(value)) > 30 else value
+        raise ParameterError(field_name, shown, f"an integer in [{lo}, {hi}]")
+    return value
+
+
 def _check_keys(source, table, data, allowed):
     extra = sorted(set(data) - allowed)
     if extra:
@@ -98,6 +107,11 @@ def parse_design_problem(data, source="<mapping>"):
     """Validate a parsed design-problem mapping and return a :class:`DesignProblem`."""
     _check_keys(source, "", data, TOP_KEYS)
     study = val.one_of("study", data.get("study"), STUDIES)
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise ParameterError(key, data[key], "a string")
+    if "truck" in data and not isinstance(data["truck"], str):
+        raise ParameterError("truck", data["truck"], "a truck name (problems/trucks) or a .toml path")
     for sec in ("objective", "mounts", "damping", "frame"):
         if sec in data:
             if not isinstance(data[sec], dict):
@@ -129,28 +143,34 @@ def parse_design_problem(data, source="<mapping>"):
         spacing = val.positive("mounts.min_spacing_m", sec.get("min_spacing_m", d.min_spacing_m), "m")
         lever = val.non_negative("mounts.min_cab_lever_m", sec.get("min_cab_lever_m", d.min_cab_lever_m), "m")
         settings["bounds"] = check_bounds(truck, MountBounds(front, rear, spacing, lever))
-        settings["n_starts"] = val.positive_int("mounts.n_starts", sec.get("n_starts", 5), 1)
-        settings["grid"] = val.positive_int("mounts.grid", sec.get("grid", 0), 0)
+        settings["n_starts"] = _bounded_int("mounts.n_starts", sec.get("n_starts", 5), 1, limits.STARTS)
+        settings["grid"] = _bounded_int("mounts.grid", sec.get("grid", 0), 0, limits.GRID)
         if settings["grid"] == 1:
-            raise ParameterError("mounts.grid", 1, "0 (no grid map) or an integer >= 2")
+            raise ParameterError("mounts.grid", 1, f"0 (no grid map) or an integer in [2, {limits.GRID}]")
     elif study == "damping":
         settings["c_range_N_s_per_m"] = _pair("damping.c_range_N_s_per_m", sec.get("c_range_N_s_per_m", [2000.0, 30000.0]),
                                               "N s/m")
         if settings["c_range_N_s_per_m"][0] < 0:
             raise ParameterError("damping.c_range_N_s_per_m", list(settings["c_range_N_s_per_m"]), "damping >= 0 N s/m")
-        settings["n"] = val.positive_int("damping.n", sec.get("n", 9), 2)
+        settings["n"] = _bounded_int("damping.n", sec.get("n", 9), 2, limits.GRID)
         settings["method"] = val.one_of("damping.method", sec.get("method", "time" if road == "gravel" else "frequency"),
                                         ("frequency", "time"))
         seeds = sec.get("seeds", [0, 1, 2])
-        if not isinstance(seeds, list) or not seeds:
-            raise ParameterError("damping.seeds", seeds, "a non-empty list of integers")
-        settings["seeds"] = [val.positive_int("damping.seeds", s, 0) for s in seeds]
+        if not isinstance(seeds, list) or not seeds or len(seeds) > limits.SEEDS:
+            raise ParameterError("damping.seeds", seeds if isinstance(seeds, list) and len(seeds) < 10 else
+                                 type(seeds).__name__, f"a list of 1 to {limits.SEEDS} integers >= 0")
+        settings["seeds"] = [_bounded_int("damping.seeds", s, 0, 2**63 - 1) for s in seeds]
         settings["duration_s"] = val.in_range("damping.duration_s", sec.get("duration_s", 60.0), 5.0, 600.0, "s")
+        if settings["method"] == "time":
+            total = settings["n"] ** 2 * len(seeds) * settings["duration_s"]
+            if total > limits.DAMPING_SIMULATED_S:
+                raise ParameterError("damping.n", settings["n"], f"a map of at most {limits.DAMPING_SIMULATED_S:g} s "
+                                     f"of simulated time (n^2 x seeds x duration_s = {total:.3g} s)")
     else:
         settings["frequencies_hz"] = _pair("frame.frequencies_hz", sec.get("frequencies_hz", [6.0, 14.0]), "Hz")
         if settings["frequencies_hz"][0] <= 0:
             raise ParameterError("frame.frequencies_hz", list(settings["frequencies_hz"]), "frequencies > 0 Hz")
-        settings["n"] = val.positive_int("frame.n", sec.get("n", 17), 2)
+        settings["n"] = _bounded_int("frame.n", sec.get("n", 17), 2, limits.FRAME_FREQUENCIES)
         from ride_opt.design.frame import VARIANTS
 
         variants = sec.get("variants", list(VARIANTS))
@@ -179,8 +199,11 @@ def load_design_problem(name_or_path):
     return parse_design_problem(read_toml(path), str(path))
 
 
-def run_design_problem(problem):
-    """Run the study a :class:`DesignProblem` describes and return its result object."""
+def run_design_problem(problem, workers=None, progress=None):
+    """Run the study a :class:`DesignProblem` describes and return its result object.
+
+    ``workers`` and ``progress`` go to the time-method damping map (the other studies run in this process).
+    """
     if problem.study == "mounts":
         from ride_opt.design.mounts import optimize_mounts
 
@@ -192,7 +215,7 @@ def run_design_problem(problem):
 
         s = problem.settings
         return damping_study(problem.truck, problem.road, s["method"], s["n"], s["c_range_N_s_per_m"], s["seeds"],
-                             s["duration_s"], problem.speed_m_s)
+                             s["duration_s"], problem.speed_m_s, workers=workers, progress=progress)
     import numpy as np
 
     from ride_opt.design.frame import frame_study

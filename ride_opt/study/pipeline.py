@@ -128,19 +128,23 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
 
             return gravel_controller_comparison(seeds=cfg["gravel_sweep_seeds"], duration_s=120.0, workers=workers)
         prog.start("controllers: gravel seed ensemble")
+        t_stage = time.perf_counter()
         try:
             results["controllers"]["gravel_seed_ensemble"] = _jsonable(gravel_sweep())
         except Exception as exc:
             results["controllers"]["gravel_seed_ensemble"] = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+        wall["controllers: gravel seed ensemble"] = time.perf_counter() - t_stage
         prog.done("controllers: gravel seed ensemble")
     if "controllers" in wanted and isinstance(results["controllers"], dict) and "by_road" in results["controllers"]:
         prog.start("controllers: bump-stop sensitivity")
+        t_stage = time.perf_counter()
         try:
             results["controllers"]["bump_stop_sensitivity"] = stage_control.bump_stop_sensitivity(
                 seeds=1 if quick else 3, duration_s=30.0 if quick else 120.0, workers=workers, progress=prog,
                 truck_file=truck_file)
         except Exception as exc:
             results["controllers"]["bump_stop_sensitivity"] = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+        wall["controllers: bump-stop sensitivity"] = time.perf_counter() - t_stage
         prog.done("controllers: bump-stop sensitivity")
     run("mpc", lambda: stage_control.mpc_stage(quick=quick))
     results["timing"] = {"stage_wall_s": wall, "total_wall_s": prog.elapsed(), **_timing(results)}
@@ -151,7 +155,7 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
                        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     results = _jsonable(results)
     with open(os.path.join(out_dir, "results.json"), "w") as fh:
-        json.dump(results, fh, indent=1)
+        json.dump(results, fh, indent=1, allow_nan=False)
     write_report(results, out_dir)
     return results
 

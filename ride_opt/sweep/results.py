@@ -288,28 +288,62 @@ class SweepSummary:
             rows.append(r)
         return rows
 
-    def text(self, metrics=None):
-        """A plain-text table: mean +/- CI half-width per group and metric, % vs baseline."""
+    def text(self, metrics=None, width=120):
+        """A plain-text table: mean +/- CI half-width per group and metric, % vs baseline.
+
+        Group columns that are the same in every group are left out of the labels (and named
+        in a first line); the metric columns are as wide as their content, split into several
+        tables if needed so that each line fits ``width`` columns.  Counts (bump-stop
+        contacts) are not quoted in % of the baseline (a count of 0 makes a percentage
+        meaningless): their change is the paired difference, in contacts.
+        """
         metrics = [m for m in (metrics or self.metrics) if METRICS[m][2]]
-        labels = [g.label(self.group_by) for g in self.groups]
+        keys = [k for k in self.group_by if len({str(g.group.get(k)) for g in self.groups}) > 1]
+        common = [k for k in self.group_by if k not in keys]
+        labels = [g.label(keys) or "all" for g in self.groups]
         w0 = max([len("group")] + [len(s) for s in labels]) + 2
-        head = "group".ljust(w0) + "   n  " + "".join(f"{_short(m):>28s}" for m in metrics)
-        lines = [head]
-        for g, lab in zip(self.groups, labels):
+        cols = {}
+        for m in metrics:
             cells = []
-            for m in metrics:
-                s = g.metrics.get(m)
-                if s is None or s.mean is None:
-                    cells.append(f"{'-':>28s}")
+            for g in self.groups:
+                st = g.metrics.get(m)
+                if st is None or st.mean is None:
+                    cells.append("-")
                     continue
-                txt = f"{s.mean:.4g}" + (f" ±{s.half_width:.2g}" if s.half_width is not None else "")
+                txt = f"{st.mean:.4g}" + (f" ±{st.half_width:.2g}" if st.half_width is not None else "")
                 c = g.vs_baseline.get(m)
-                if c is not None and c.pct_mean is not None:
+                if m in COUNT_METRICS:
+                    if c is not None and c.diff is not None and c.diff.mean is not None:
+                        txt += f" ({c.diff.mean:+.3g})"
+                elif c is not None and c.pct_mean is not None:
                     txt += f" ({c.pct_mean:+.1f}%)"
-                cells.append(f"{txt:>28s}")
-            fail = f"  [{g.n_failed} failed: {g.errors[0]}]" if g.n_failed else ""
-            lines.append(lab.ljust(w0) + f"{g.n_ok:4d}  " + "".join(cells) + fail)
+                cells.append(txt)
+            cols[m] = cells
+        lines = []
+        if common and self.groups:
+            lines.append("all groups: " + (self.groups[0].label(common) or "-"))
+        blocks, cur, used = [], [], w0 + 6
+        for m in metrics:
+            cw = max(len(_short(m)), max((len(c) for c in cols[m]), default=1)) + 2
+            if cur and used + cw > width:
+                blocks.append(cur)
+                cur, used = [], w0 + 6
+            cur.append((m, cw))
+            used += cw
+        if cur:
+            blocks.append(cur)
+        for b, block in enumerate(blocks):
+            if b:
+                lines.append("")
+            lines.append("group".ljust(w0) + "   n  " + "".join(f"{_short(m):>{cw}s}" for m, cw in block))
+            for k, (g, lab) in enumerate(zip(self.groups, labels)):
+                fail = f"  [{g.n_failed} failed: {g.errors[0]}]" if g.n_failed and b == len(blocks) - 1 else ""
+                lines.append(lab.ljust(w0) + f"{g.n_ok:4d}  " + "".join(f"{cols[m][k]:>{cw}s}" for m, cw in block)
+                             + fail)
         return "\n".join(lines)
+
+#: metrics that are counts: their change vs the baseline is a difference, never a percentage
+COUNT_METRICS = ("bump_stop_contacts",)
 
 
 def _short(metric):

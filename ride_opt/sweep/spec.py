@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import ride_opt
+from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
@@ -238,7 +239,11 @@ def sweep_file(name_or_path):
     """Resolve a sweep file path or a name in ``problems/sweeps``."""
     from ride_opt.params import PROBLEMS_DIR
 
+    if not isinstance(name_or_path, (str, Path)):
+        raise ParameterError("sweep file", name_or_path, "a sweep name (problems/sweeps) or a .toml path")
     p = Path(name_or_path)
+    if p.is_dir():
+        raise ProblemFileError(f"sweep file {str(name_or_path)!r} is a directory, expected a .toml file or a name")
     if p.exists():
         return p
     cand = PROBLEMS_DIR / "sweeps" / f"{name_or_path}.toml"
@@ -271,8 +276,17 @@ def _seeds(source, raw):
             raise ProblemFileError(f"{source}: axes.seeds needs 'count' (and optionally 'start', default 0)")
         start = val.positive_int("axes.seeds.start", raw.get("start", 0), minimum=0)
         count = val.positive_int("axes.seeds.count", raw["count"], minimum=1)
+        if count > limits.SEEDS:
+            raise ParameterError("axes.seeds.count", count, f"at most {limits.SEEDS} seeds")
+        if start + count > 2**63:
+            raise ParameterError("axes.seeds.start", start, "seeds below 2**63")
         return list(range(start, start + count))
-    seeds = [val.positive_int(f"axes.seeds[{i}]", s, minimum=0) for i, s in enumerate(_axis_list(source, "seeds", raw))]
+    values = _axis_list(source, "seeds", raw)
+    if len(values) > limits.SEEDS:
+        raise ParameterError("axes.seeds", f"{len(values)} seeds", f"at most {limits.SEEDS} seeds")
+    seeds = [val.positive_int(f"axes.seeds[{i}]", s, minimum=0) for i, s in enumerate(values)]
+    if any(s >= 2**63 for s in seeds):
+        raise ParameterError("axes.seeds", "a seed of 2**63 or more", "seeds below 2**63")
     if len(set(seeds)) != len(seeds):
         raise ParameterError("axes.seeds", seeds, "distinct seeds")
     return seeds
@@ -355,7 +369,17 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     name = str(data.get("name", Path(source).stem))
     method = val.one_of("method", data.get("method", "time"), METHODS)
     duration = val.positive("duration_s", data.get("duration_s", 120.0), "s")
-    dt = val.in_range("dt", data.get("dt", 0.01), 1e-3, 0.02, "s")
+    if method == "time" and duration > limits.TIME_DURATION_S[1]:
+        raise ParameterError("duration_s", duration, f"at most {limits.TIME_DURATION_S[1]:g} s (ride_opt.limits)")
+    if method == "frequency" and not limits.FREQUENCY_DURATION_S[0] <= duration <= limits.FREQUENCY_DURATION_S[1]:
+        raise ParameterError("duration_s", duration, "a window of the expected maxima in [{:g}, {:g}] s".format(
+            *limits.FREQUENCY_DURATION_S))
+    dt = val.in_range("dt", data.get("dt", 0.01), *limits.DT_S, "s")
+    if duration / dt > limits.STEPS:
+        raise ParameterError("duration_s", duration, f"at most {limits.STEPS} steps of dt = {dt:g} s")
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise ParameterError(key, data[key], "a string")
     if method == "time" and duration <= 2.0:
         raise ParameterError("duration_s", duration, "more than the 2 s start-up transient excluded from the metrics")
 
@@ -372,7 +396,7 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
             metrics.append(m)
 
     roads = [val.one_of(f"axes.road[{i}]", r, road_names()) for i, r in enumerate(_axis_list(source, "road", axes_raw["road"]))]
-    speeds = [val.positive(f"axes.speed_mph[{i}]", s, "mph")
+    speeds = [val.in_range(f"axes.speed_mph[{i}]", s, *limits.SPEED_MPH, "mph")
               for i, s in enumerate(_axis_list(source, "speed_mph", axes_raw["speed_mph"]))]
     controllers = [val.one_of(f"axes.controller[{i}]", c, controller_names())
                    for i, c in enumerate(_axis_list(source, "controller", axes_raw.get("controller", ["passive"])))]
@@ -380,6 +404,8 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     if "horizon" in axes_raw:
         horizons = [val.positive_int(f"axes.horizon[{i}]", h, minimum=1)
                     for i, h in enumerate(_axis_list(source, "horizon", axes_raw["horizon"]))]
+        if max(horizons) > limits.MPC_HORIZON:
+            raise ParameterError("axes.horizon", max(horizons), f"a horizon of at most {limits.MPC_HORIZON} steps")
         if not any(is_predictive(c) for c in controllers):
             raise ParameterError("axes.horizon", horizons, "no horizon unless axes.controller has an MPC controller ("
                                  + ", ".join(c for c in controller_names() if is_predictive(c)) + ")")
@@ -404,6 +430,10 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     baseline = val.one_of("baseline", data.get("baseline", "passive"), controller_names())
     description = str(data.get("description", ""))
 
+    n_points = len(trucks) * len(designs) * len(roads) * len(speeds) * len(seeds) * sum(
+        len(horizons) if (horizons is not None and is_predictive(c)) else 1 for c in controllers)
+    if n_points > limits.SWEEP_POINTS:
+        raise ParameterError("axes", f"{n_points} points", f"at most {limits.SWEEP_POINTS} points (ride_opt.limits)")
     points = []
     for (t_label, truck), (d_label, overrides), road, speed, controller in itertools.product(
             trucks, designs, roads, speeds, controllers):

@@ -133,3 +133,24 @@ def print_json(obj, stream=None):
     if undefined and isinstance(data, dict):
         data["undefined"] = undefined
     print(json.dumps(data, indent=2, allow_nan=False), file=stream or sys.stdout)
+
+
+def progress_for(args, command):
+    """Progress with ETA for long work: bars on a terminal, quiet with --json or a non-TTY stderr.
+
+    Returns ``(progress, finish)``: ``progress`` is a :class:`ride_opt.study.common.Progress`
+    (disabled when quiet) and ``finish(text)`` prints the one final line on stderr in every mode.
+    """
+    import time
+
+    from ride_opt.study.common import Progress
+
+    quiet = bool(getattr(args, "json", False)) or not getattr(sys.stderr, "isatty", lambda: False)()
+    progress = Progress(stream=sys.stderr, enabled=not quiet)
+    t0 = time.perf_counter()
+
+    def finish(text=""):
+        print(f"{command}: done in {time.perf_counter() - t0:.1f} s" + (f" ({text})" if text else ""),
+              file=sys.stderr, flush=True)
+
+    return progress, finish

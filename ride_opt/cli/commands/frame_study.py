@@ -2,8 +2,12 @@
 
 import numpy as np
 
+from ride_opt import limits
+from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
 from ride_opt.params import load_truck
+
+F_MAX_HZ = 100.0
 
 
 def register(subparsers):
@@ -15,9 +19,11 @@ def register(subparsers):
                     "(EI only; flange plates with their mass; standard C-channels of Table C.1) and report "
                     "the frequency-domain weighted RMS on the smooth highway (60 mph) and gravel (40 mph).")
     add_truck_argument(p)
-    p.add_argument("--fmin", type=float, default=6.0, help="lowest frame frequency, Hz")
-    p.add_argument("--fmax", type=float, default=14.0, help="highest frame frequency, Hz")
-    p.add_argument("--n", type=int, default=17, help="frequencies between fmin and fmax")
+    p.add_argument("--fmin", type=float, default=6.0, help="lowest frame frequency, Hz (default %(default)s)")
+    p.add_argument("--fmax", type=float, default=14.0,
+                   help=f"highest frame frequency, Hz, at most {F_MAX_HZ:g} (default %(default)s)")
+    p.add_argument("--n", type=int, default=17,
+                   help=f"frequencies between fmin and fmax, 2 to {limits.FRAME_FREQUENCIES} (default %(default)s)")
     p.add_argument("--plots", default=None, metavar="DIR", help="write the Fig. 4.14-style PNG to DIR")
     add_json_argument(p)
     p.set_defaults(func=run)
@@ -26,10 +32,11 @@ def register(subparsers):
 def run(args):
     from ride_opt.design.frame import frame_study
 
-    if not (0 < args.fmin < args.fmax):
-        raise ValueError(f"--fmin/--fmax = {args.fmin}/{args.fmax} are invalid: expected 0 < fmin < fmax (Hz)")
-    if args.n < 2:
-        raise ValueError(f"--n = {args.n} is invalid: expected an integer >= 2")
+    checks.input_path("--truck", args.truck)
+    checks.number("--fmin", args.fmin, 0.0, F_MAX_HZ, "Hz", lo_open=True)
+    checks.number("--fmax", args.fmax, args.fmin, F_MAX_HZ, "Hz (above --fmin)", lo_open=True)
+    checks.integer("--n", args.n, 2, limits.FRAME_FREQUENCIES)
+    checks.output_dir("--plots", args.plots)
     study = frame_study(load_truck(args.truck), np.linspace(args.fmin, args.fmax, args.n))
     plots = []
     if args.plots:

@@ -2,53 +2,84 @@
 
 import time
 
-from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
+from ride_opt import limits
+from ride_opt.cli import checks
+from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, command_parser, print_json,
+                                           problem_file)
 from ride_opt.params import load_truck
-from ride_opt.excitation.psd import road_names
+
+#: flags that describe the problem; a --problem file sets them all
+PROBLEM_FLAGS = {"cab": "rear", "road": "smooth_highway", "speed_mph": None, "truck": None, "grid": 0, "starts": 5}
 
 
 def register(subparsers):
     p = command_parser(
         subparsers, "optimize-mounts",
         "optimise the cab mount positions (thesis §4.4, Fig. 4.19-4.26)",
-        "ride-opt optimize-mounts --cab rear --grid 41 --plots out/ --json",
+        ["ride-opt optimize-mounts --cab rear --grid 21 --plots out/ --json",
+         "ride-opt optimize-mounts --problem rear_cab_mounts"],
         description="Optimise the front and rear cab mount positions along the tractor frame with IPOPT "
                     "(exact adjoint gradients of the frequency-domain total weighted RMS, eq. 3.18), from "
-                    "several starts; rear cab: rear rates by eq. 4.4-4.5; full cab: eq. 4.6-4.7. Positions "
-                    "are m from the tractor frame CG, positive ahead of it.")
+                    "several starts; rear cab: rear rates by eq. 4.4-4.5; fully suspended cab: eq. 4.6-4.7. "
+                    "Positions are m from the tractor frame CG, positive ahead of it.")
     p.add_argument("--cab", choices=["rear", "full"], default="rear", help="rear-suspended or fully suspended cab")
-    p.add_argument("--road", choices=list(road_names()), default="smooth_highway",
-                   help="objective road at its thesis speed (default: %(default)s)")
-    p.add_argument("--truck", default=None, metavar="FILE",
-                   help="truck file or name (default: baseline_rear_cab for --cab rear, full_cab for --cab full)")
-    p.add_argument("--problem", default=None, metavar="FILE", help="design problem file (problems/design/*.toml)")
-    p.add_argument("--grid", type=int, default=0, metavar="N", help="also map the objective on an N x N grid")
-    p.add_argument("--starts", type=int, default=5, metavar="K", help="IPOPT starts per feasible branch (default 5)")
+    add_road_argument(p, help_extra="; objective road")
+    p.add_argument("--speed-mph", type=float, default=None,
+                   help="speed, mph (default: the road's thesis speed, 40 on gravel, otherwise 60)")
+    p.add_argument("--truck", default=None, metavar="NAME|FILE",
+                   help="truck: a name in problems/trucks or a .toml file (default: baseline_rear_cab for --cab "
+                        "rear, full_cab for --cab full)")
+    p.add_argument("--problem", default=None, metavar="NAME|FILE",
+                   help="design problem, a name in problems/design ('ride-opt list problems') or a .toml file; it "
+                        "sets the cab, road, truck, grid and starts, so it cannot be combined with those flags")
+    p.add_argument("--grid", type=int, default=0, metavar="N",
+                   help=f"also map the objective on an N x N grid, 2 to {limits.GRID} (default 0: no map)")
+    p.add_argument("--starts", type=int, default=5, metavar="K",
+                   help=f"IPOPT starts per feasible branch, 1 to {limits.STARTS} (default 5)")
     p.add_argument("--plots", default=None, metavar="DIR", help="write the map and 1/3-octave PNGs to DIR")
     add_json_argument(p)
     p.set_defaults(func=run)
 
 
+def validate(args):
+    """Check every flag before any work (conflicts with --problem included)."""
+    checks.output_dir("--plots", args.plots)
+    if args.problem:
+        for key, default in PROBLEM_FLAGS.items():
+            if getattr(args, key) != default:
+                raise checks.ParameterError("--" + key.replace("_", "-"), getattr(args, key),
+                                            "no value with --problem (the problem file sets the cab, road, speed, "
+                                            "truck, grid and starts)")
+        checks.input_path("--problem", args.problem)
+        return
+    checks.input_path("--truck", args.truck)
+    if args.grid != 0:
+        checks.integer("--grid", args.grid, 2, limits.GRID)
+    checks.integer("--starts", args.starts, 1, limits.STARTS)
+    if args.speed_mph is not None:
+        checks.speed_mph("--speed-mph", args.speed_mph)
+
+
 def run(args):
     from ride_opt.design.mounts import optimize_mounts
 
+    validate(args)
     t0 = time.perf_counter()
     if args.problem:
         from ride_opt.design.problem import load_design_problem, run_design_problem
 
-        prob = load_design_problem(args.problem)
+        prob = load_design_problem(problem_file("design", args.problem))
         if prob.study != "mounts":
-            raise ValueError(f"--problem {args.problem}: study = {prob.study!r}, expected 'mounts'")
-        if args.grid:
-            prob.settings["grid"] = args.grid
+            raise checks.ParameterError("--problem", args.problem, f"a mounts problem (study = 'mounts'); this one "
+                                        f"has study = {prob.study!r}: use 'ride-opt optimize-damping' or frame-study")
         study = run_design_problem(prob)
     else:
-        if args.grid < 0 or args.grid == 1:
-            raise ValueError(f"--grid = {args.grid} is invalid: expected 0 (no map) or an integer >= 2")
-        if args.starts < 1:
-            raise ValueError(f"--starts = {args.starts} is invalid: expected an integer >= 1")
+        from ride_opt.units import mph
+
         truck = load_truck(args.truck) if args.truck else None
-        study = optimize_mounts(args.cab, truck, args.road, grid=args.grid or None, n_starts=args.starts)
+        speed = None if args.speed_mph is None else mph(args.speed_mph)
+        study = optimize_mounts(args.cab, truck, args.road, speed_m_s=speed, grid=args.grid or None,
+                                n_starts=args.starts)
     plots = []
     if args.plots:
         import os
@@ -75,7 +106,8 @@ def run(args):
         print_json(out)
         return 0
     b, o = study.baseline, study.optimum
-    print(f"Cab mount optimisation, {study.cab}-suspended cab, {study.parameters['road']['name']} "
+    cab = "rear-suspended" if study.cab == "rear" else "fully suspended"
+    print(f"Cab mount optimisation, {cab} cab, {study.parameters['road']['name']} "
           f"({study.parameters['speed_m_s']:.2f} m/s); positions m from the tractor CG, + ahead")
     print("  beaming nodes: " + ", ".join(f"{x:+.3f}" for x in study.beaming_nodes_m))
     for name, d in (("baseline", b), ("optimum", o)):

@@ -1,47 +1,62 @@
 """``ride-opt reproduce``: the whole thesis study into a folder (results.json, report.md, figures)."""
 
-import json
 import os
+import sys
 
-from ride_opt.cli.commands._common import command_parser
+from ride_opt.cli import checks
+from ride_opt.cli.commands._common import add_truck_argument, add_workers_argument, command_parser, print_json
+
+STAGES = ("modes", "static_loads", "beaming", "ride", "design", "rls", "controllers", "mpc")
 
 
 def register(subparsers):
     p = command_parser(subparsers, "reproduce",
                        "run the thesis study on the default problems: results.json, report.md, figures/*.png",
-                       "ride-opt reproduce --out results --quick")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--truck", default="baseline_rear_cab", metavar="FILE",
-                   help="rear-suspended baseline truck (.toml or name) for the modes, static loads, ride, RLS, "
-                        "controller and rear-cab mount stages (default: %(default)s); Table 4.3, the full-cab "
-                        "studies, the gravel ensemble and the MPC problems use the default problem files")
+                       ["ride-opt reproduce --out results --quick --stages modes,static_loads,beaming",
+                        "ride-opt reproduce --out results --quick"])
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+    add_truck_argument(p, default="baseline_rear_cab",
+                       help_extra="; the rear-suspended baseline for the modes, static loads, ride, RLS, controller "
+                                  "and rear-cab mount stages; Table 4.3, the fully suspended cab studies, the gravel "
+                                  "ensemble and the MPC problems use the default problem files")
     p.add_argument("--quick", action="store_true", help="short version (< 2 min): fewer seeds, shorter runs")
-    p.add_argument("--workers", type=int, default=None, help="processes for simulation batches (default: all cores)")
-    p.add_argument("--stages", default=None,
-                   help="comma-separated subset: modes,static_loads,beaming,ride,design,rls,controllers,mpc")
+    add_workers_argument(p, what="simulation batches")
+    p.add_argument("--stages", default=None, metavar="LIST",
+                   help="comma-separated subset of the stages: " + ",".join(STAGES) + " (default: all)")
     p.add_argument("--json", action="store_true", help="print results.json to stdout at the end")
     p.set_defaults(func=run)
 
 
+def parse_stages(text):
+    """The ``--stages`` list (None: all stages); an empty or unknown entry is an error."""
+    if text is None:
+        return None
+    stages = [s.strip() for s in text.split(",")]
+    if not any(stages):
+        raise checks.ParameterError("--stages", text, "a comma-separated list of stages: " + ", ".join(STAGES))
+    for s in stages:
+        if s not in STAGES:
+            raise checks.ParameterError("--stages", text, f"known stages only ({s!r} is not one): " + ", ".join(STAGES))
+    return list(dict.fromkeys(stages))
+
+
 def run(args):
-    from ride_opt.study.pipeline import REPRODUCE_KEYS, reproduce
-    from ride_opt.validation import positive_int
-
-    stages = None
-    if args.stages:
-        stages = [s.strip() for s in args.stages.split(",") if s.strip()]
-        bad = [s for s in stages if s not in REPRODUCE_KEYS]
-        if bad:
-            raise ValueError(f"--stages: unknown stage {bad[0]!r}; allowed: {', '.join(REPRODUCE_KEYS[:-2])}")
-    if args.workers is not None:
-        positive_int("workers", args.workers)
     from ride_opt.params import load_truck, truck_file
+    from ride_opt.study.pipeline import reproduce
 
+    stages = parse_stages(args.stages)
+    checks.workers("--workers", args.workers)
+    checks.input_path("--truck", args.truck)
+    checks.output_dir("--out", args.out)
     load_truck(args.truck)  # validate before any work starts
+    tty = getattr(sys.stderr, "isatty", lambda: False)()
     results = reproduce(args.out, quick=args.quick, workers=args.workers, stages=stages,
-                        truck_file=str(truck_file(args.truck)))
+                        truck_file=str(truck_file(args.truck)), progress=tty and not args.json)
+    total = (results.get("timing") or {}).get("total_wall_s")
+    print(f"reproduce: done in {total:.1f} s ({len(stages or STAGES)} stages)" if total is not None
+          else "reproduce: done", file=sys.stderr)
     if args.json:
-        print(json.dumps(results, indent=1))
+        print_json(results)
     else:
         print(f"wrote {os.path.join(args.out, 'results.json')}, {os.path.join(args.out, 'report.md')} and "
               f"{len(os.listdir(os.path.join(args.out, 'figures')))} figures")

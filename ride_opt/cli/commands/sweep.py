@@ -1,18 +1,24 @@
 """``ride-opt sweep``: run a sweep file (ensembles over seeds, grids over designs/controllers/roads) in parallel."""
 
+from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 
 
 def register(subparsers):
     p = command_parser(
         subparsers, "sweep", "run a sweep file over seeds, speeds, roads, controllers and designs, in parallel",
-        "ride-opt sweep problems/sweeps/gravel_controllers.toml --out results/gravel --workers 2",
+        ["ride-opt sweep quick_demo --out sweep_demo --workers 2",
+         "ride-opt sweep gravel_controllers --out results/gravel --workers 2 --truck full_cab"],
         description="Evaluate every point of a sweep file (problems/sweeps/*.toml) on a local process pool "
                     "(default: all cores) or a Dask cluster (--scheduler), appending each row to DIR/results.jsonl "
                     "as it completes. A rerun into the same DIR skips the finished points. Writes results.csv/.json, "
                     "summary.csv/.json (mean, std, 95 % t CI, n per group; change vs passive paired by seed), "
                     "sweep_parameters.json and PNG figures.")
-    p.add_argument("file", metavar="FILE", help="sweep file (.toml) or the name of one in problems/sweeps")
+    p.add_argument("file", metavar="NAME|FILE",
+                   help="sweep: a name in problems/sweeps ('ride-opt list sweeps') or a .toml file")
+    p.add_argument("--truck", default=None, metavar="NAME|FILE",
+                   help="run the sweep on this truck (a name in problems/trucks or a .toml file) instead of the "
+                        "file's axes.truck")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (reused: finished points are skipped)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="local worker processes (default: all cores); ignored with --scheduler")
@@ -26,23 +32,45 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.sweep import load_sweep, run_sweep
+    from ride_opt.sweep import run_sweep
 
-    spec = load_sweep(args.file)
+    checks.input_path("FILE", args.file)
+    checks.output_dir("--out", args.out)
+    checks.workers("--workers", args.workers)
+    if args.truck is not None:
+        checks.input_path("--truck", args.truck)
+    spec = _load(args)
     result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
                        retry_failed=not args.keep_failed, plots=not args.no_plots)
     if args.json:
         print_json(result.to_dict())
         return 0
+    where = (f" on {result.executor.get('executor')} ({result.executor.get('workers')} workers)"
+             if result.n_evaluated else "")
     print(f"sweep {spec.name}: {result.n_points} points, {result.n_evaluated} evaluated, {result.n_skipped} skipped, "
-          f"{result.n_failed} failed, {result.wall_s:.1f} s on {result.executor.get('executor')} "
-          f"({result.executor.get('workers')} workers)")
+          f"{result.n_failed} failed, {result.wall_s:.1f} s{where}")
     print()
     print(result.summary.text())
     print()
-    print("95 % Student-t CI half-widths after ±; (%) is the change vs " + spec.baseline + ", paired by seed")
+    print("95 % Student-t CI half-widths after ±; (%) is the change vs " + spec.baseline + ", paired by seed; "
+          "for counts (+n) is the paired difference")
     for name in ("results_csv", "summary_csv", "sweep_parameters"):
         print(f"  {name.replace('_', ' ')}: {result.files[name]}")
     for path in result.files.get("figures", []):
         print(f"  figure: {path}")
     return 0
+
+
+def _load(args):
+    """The sweep spec, with ``--truck`` replacing the file's truck axis."""
+    from ride_opt.params import read_toml
+    from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
+
+    if args.truck is None:
+        return load_sweep(args.file)
+    path = sweep_file(args.file)
+    data = read_toml(path)
+    if isinstance(data.get("axes"), dict):
+        data["axes"]["truck"] = [str(args.truck)]
+    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=path.read_text()
+                              + f"\n# ride-opt sweep --truck {args.truck}: axes.truck = [{str(args.truck)!r}]\n")
