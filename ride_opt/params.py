@@ -283,6 +283,15 @@ DEFAULT_TRUCK = "baseline_rear_cab"
 
 def truck_file(name_or_path):
     """Resolve a truck name (``baseline_rear_cab``, ``full_cab``) or a path to a TOML file."""
+    try:
+        return _truck_file(name_or_path)
+    except OSError as exc:  # e.g. a name too long for the file system
+        text = str(name_or_path)
+        raise ProblemFileError(f"truck {text[:40] + '...' if len(text) > 40 else text!r} cannot be used as a "
+                               f"path: {exc.strerror}") from None
+
+
+def _truck_file(name_or_path):
     if not isinstance(name_or_path, (str, os.PathLike)):
         raise ParameterError("truck", name_or_path, "a truck name (problems/trucks) or a .toml path")
     p = Path(name_or_path)
@@ -311,6 +320,8 @@ def read_toml(path):
         raise ProblemFileError(f"problem file {str(path)!r} is a directory, expected a .toml file") from None
     except PermissionError:
         raise ProblemFileError(f"problem file {str(path)!r} cannot be read (permission denied)") from None
+    except OSError as exc:
+        raise ProblemFileError(f"problem file {str(path)[:60]!r} cannot be read: {exc.strerror}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
 

@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 import scipy.signal
 
+from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits
 from ride_opt.control.registry import build_controller, controller_entry, controller_names
@@ -74,8 +75,8 @@ _FIELDS = {
     "duration_s": "simulated time, s (> 0)",
     "quick_duration_s": "simulated time with --quick, s (> 0; default 5)",
     "seed": "integer >= 0",
-    "horizon": "MPC prediction/preview steps N (integer >= 1)",
-    "dt": "control step, s (0 < dt <= 0.1)",
+    "horizon": "MPC prediction/preview steps N (integer, 1 to 200)",
+    "dt": "control step, s (0.001 <= dt <= 0.1)",
     "weighting": "true: the qp_mpc variant uses the W_k-weighted cost (eq. 5.29)",
     "z_lim_m": "stroke bound of E.12, m (0 < z_lim <= 0.075)",
     "c_min": "minimum damping, N s/m (>= 0)",
@@ -109,17 +110,29 @@ class MPCProblem:
     path: str = ""
 
     def __post_init__(self):
+        for key in ("name", "description"):
+            if not isinstance(getattr(self, key), str):
+                raise ParameterError(key, getattr(self, key), "a string")
         val.one_of("road", self.road, tuple(ROADS))
-        object.__setattr__(self, "speed_mph", val.positive("speed_mph", self.speed_mph, "mph"))
-        object.__setattr__(self, "duration_s", val.positive("duration_s", self.duration_s, "s"))
-        object.__setattr__(self, "quick_duration_s", val.positive("quick_duration_s", self.quick_duration_s, "s"))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ParameterError("seed", self.seed, "an integer >= 0")
+        object.__setattr__(self, "speed_mph", val.in_range("speed_mph", self.speed_mph, *limits.SPEED_MPH, "mph"))
+        for key in ("duration_s", "quick_duration_s"):
+            d = val.positive(key, getattr(self, key), "s")
+            if d > limits.TIME_DURATION_S[1]:
+                raise ParameterError(key, d, f"a duration in (0, {limits.TIME_DURATION_S[1]:g}] s (ride_opt.limits)")
+            object.__setattr__(self, key, d)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2**63:
+            raise ParameterError("seed", self.seed if isinstance(self.seed, (str, float, bool)) or
+                                 len(str(self.seed)) < 30 else "a huge integer", "an integer >= 0 (below 2**63)")
+        if isinstance(self.horizon, int) and not isinstance(self.horizon, bool) and self.horizon > limits.MPC_HORIZON:
+            raise ParameterError("horizon", "an integer of %d digits" % len(str(self.horizon))
+                                 if len(str(self.horizon)) > 30 else self.horizon,
+                                 f"an integer in [1, {limits.MPC_HORIZON}] (ride_opt.limits)")
         object.__setattr__(self, "horizon", val.positive_int("horizon", self.horizon))
-        dt = val.positive("dt", self.dt, "s")
-        if dt > 0.1:
-            raise ParameterError("dt", self.dt, "a step in (0, 0.1] s")
+        dt = val.in_range("dt", self.dt, *limits.MPC_DT_S, "s")
         object.__setattr__(self, "dt", dt)
+        if max(self.duration_s, self.quick_duration_s) / dt > limits.STEPS:
+            raise ParameterError("duration_s", self.duration_s, f"at most {limits.STEPS} steps of dt = {dt:g} s "
+                                 "(ride_opt.limits)")
         if not isinstance(self.weighting, bool):
             raise ParameterError("weighting", self.weighting, "true or false")
         z = val.positive("z_lim_m", self.z_lim_m, "m")
@@ -166,6 +179,8 @@ def load_problem(path):
         raise ProblemFileError(f"MPC problem file {str(path)!r} does not exist")
     try:
         data = tomllib.loads(path.read_text())
+    except UnicodeDecodeError:
+        raise ProblemFileError(f"{path}: not a text (TOML) file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
     unknown = sorted(set(data) - set(_FIELDS))
@@ -218,8 +233,12 @@ def synthetic_seat_mount_acceleration(road, speed_mph, duration_s, seed, dt):
     return y * rms / np.std(y)
 
 
-def base_acceleration(problem, duration_s=None):
-    """Seat-mount acceleration for ``problem`` and the name of the source actually used."""
+def base_acceleration(problem, duration_s=None, truck=None):
+    """Seat-mount acceleration for ``problem`` and the name of the source actually used.
+
+    ``truck`` (TruckParameters or a name/path, default the baseline) is the truck the
+    ``"truck"`` preview source records the seat-mount acceleration of.
+    """
     duration = problem.duration_s if duration_s is None else duration_s
     if problem.preview_source == "truck":
         try:
@@ -230,7 +249,8 @@ def base_acceleration(problem, duration_s=None):
         source = "synthetic (ride_opt.analysis.simulate.record_seat_mount_acceleration not available)"
         if record is not None:
             try:
-                w = np.asarray(record(problem.road, problem.speed_mph, duration, problem.seed, problem.dt),
+                kw = {} if truck is None else {"truck": truck}
+                w = np.asarray(record(problem.road, problem.speed_mph, duration, problem.seed, problem.dt, **kw),
                                dtype=float).ravel()
                 return w, "truck"
             except Exception as exc:  # noqa: BLE001 - the truck model is another module's; say so, go on
@@ -325,13 +345,14 @@ def _pct(ref, x):
     return 100.0 * (ref - x) / ref
 
 
-def run_problem(problem, quick=False, variants=None):
+def run_problem(problem, quick=False, variants=None, truck=None):
     """Run every variant of ``problem`` in closed loop; return a list of :class:`BenchRow`.
 
-    ``quick`` uses ``quick_duration_s`` instead of ``duration_s``.
+    ``quick`` uses ``quick_duration_s`` instead of ``duration_s``; ``truck`` is the truck whose
+    seat-mount acceleration the ``"truck"`` preview source records (default the baseline).
     """
     duration = problem.quick_duration_s if quick else problem.duration_s
-    w, source = base_acceleration(problem, duration)
+    w, source = base_acceleration(problem, duration, truck=truck)
     rows = []
     for variant in variants or problem.variants:
         t0 = time.perf_counter()
@@ -361,16 +382,17 @@ def run_problem(problem, quick=False, variants=None):
     return rows
 
 
-def run_suite(paths=None, quick=False):
-    """Load and run problem files (default: :func:`default_problem_paths`)."""
+def run_suite(paths=None, quick=False, truck=None):
+    """Load and run problem files (default: :func:`default_problem_paths`); ``truck`` as in :func:`run_problem`."""
     problems = [load_problem(p) for p in (paths or default_problem_paths())]
     rows = []
     for prob in problems:
-        rows += run_problem(prob, quick=quick)
-    notes = ["total_g = vertical_g: the 1-d.o.f. seat setting has only the vertical axis"]
+        rows += run_problem(prob, quick=quick, truck=truck)
+    notes = ["total_g equals vertical_g, because the 1-d.o.f. seat setting has only the vertical axis."]
     if rows:
-        notes.append(f"weighting: {rows[0].weighting_source}")
-        notes.append(f"preview source: {sorted({r.preview_source_used for r in rows})}")
+        notes.append(f"The W_k weighting comes from {rows[0].weighting_source}.")
+        used = sorted({r.preview_source_used for r in rows})
+        notes.append("The preview (seat-mount acceleration) source is " + " and ".join(used) + ".")
     return BenchResult(rows=rows, notes=notes)
 
 
@@ -378,13 +400,15 @@ def format_table(result):
     """Plain-text table of a :class:`BenchResult`."""
     def f(x, fmt):
         return "" if x is None else format(x, fmt)
-    head = (f"{'problem':22s} {'variant':14s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
+    wp = max([len("problem")] + [len(r.problem) for r in result.rows])
+    wv = max([len("variant")] + [len(r.variant) for r in result.rows])
+    head = (f"{'problem':{wp}s} {'variant':{wv}s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
             f"{'stops':>5s} {'%pass':>6s} {'%sky':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
             f"{'fail':>4s} {'fallb':>5s} {'wall s':>7s}")
     lines = [head, "-" * len(head)]
     for r in result.rows:
         lines.append(
-            f"{r.problem:22s} {r.variant:14s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
+            f"{r.problem:{wp}s} {r.variant:{wv}s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
             f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.vs_passive_pct, '6.1f'):>6s} "
             f"{f(r.vs_skyhook_pct, '6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
             f"{f(r.iterations_mean, '6.1f'):>6s} {r.failures:4d} {r.fallbacks:5d} {r.wall_s:7.2f}")

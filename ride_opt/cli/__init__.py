@@ -18,10 +18,10 @@ from ride_opt.errors import RideOptError
 
 def build_parser():
     """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
-    from ride_opt.cli.commands._common import OneLineErrorParser
+    from ride_opt.cli.commands._common import HelpFormatter, OneLineErrorParser
 
     parser = OneLineErrorParser(
-        prog="ride-opt",
+        prog="ride-opt", formatter_class=HelpFormatter,
         description="Vertical ride of tractor semi-trailers: models, ride metrics, "
         "cab-mount design optimisation and semi-active seat control.",
         epilog="Run 'ride-opt COMMAND --help' for the options and an example of each command, "

@@ -92,10 +92,22 @@ def workers(flag, value):
     return None if value is None else integer(flag, value, 1, 256)
 
 
+def _short(path):
+    text = str(path)
+    return text if len(text) <= 80 else text[:40] + f"... ({len(text)} characters)"
+
+
 def output_dir(flag, path):
     """Check, before any work, that ``path`` is or can become a writable directory."""
     if path is None:
         return None
+    try:
+        return _output_dir(flag, path)
+    except OSError as exc:
+        raise _err(flag, _short(path), f"a usable directory path ({exc.strerror})") from None
+
+
+def _output_dir(flag, path):
     p = Path(path)
     if str(path).strip() == "":
         raise _err(flag, path, "a directory path")
@@ -117,6 +129,12 @@ def output_dir(flag, path):
 
 def input_path(flag, path):
     """An input given as a path must not be a directory (names are resolved by the library)."""
-    if path is not None and Path(path).is_dir():
+    if path is None:
+        return path
+    try:
+        is_dir = Path(path).is_dir()
+    except OSError as exc:
+        raise _err(flag, _short(path), f"a usable file path or a name ({exc.strerror})") from None
+    if is_dir:
         raise _err(flag, str(path), "a problem file (.toml) or a name (this path is a directory)")
     return path

@@ -237,6 +237,13 @@ def load_sweep(path):
 
 def sweep_file(name_or_path):
     """Resolve a sweep file path or a name in ``problems/sweeps``."""
+    try:
+        return _sweep_file(name_or_path)
+    except OSError as exc:  # e.g. a name too long for the file system
+        raise ProblemFileError(f"sweep file {str(name_or_path)[:40]!r} cannot be used as a path: {exc.strerror}") from None
+
+
+def _sweep_file(name_or_path):
     from ride_opt.params import PROBLEMS_DIR
 
     if not isinstance(name_or_path, (str, Path)):

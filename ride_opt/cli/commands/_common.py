@@ -17,6 +17,17 @@ class OneLineErrorParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Descriptions as written (wrapped at words by :func:`command_parser`); option help wrapped at
+    spaces only, never inside a word or at a hyphen ("rear-|suspended")."""
+
+    def _split_lines(self, text, width):
+        import textwrap
+
+        text = self._whitespace_matcher.sub(" ", text).strip()
+        return textwrap.wrap(text, width, break_long_words=False, break_on_hyphens=False)
+
+
 def add_truck_argument(parser, default=DEFAULT_TRUCK, help_extra=""):
     parser.add_argument("--truck", default=default, metavar="NAME|FILE",
                         help="truck: a name in problems/trucks ('ride-opt list trucks') or a .toml file"
@@ -50,13 +61,18 @@ def add_plots_argument(parser, what="PNG figures"):
 
 
 def truck_from_args(args):
+    from ride_opt.cli.checks import input_path
+
+    input_path("--truck", args.truck)
     return load_truck(args.truck)
 
 
 def problem_file(kind, name_or_path, flag="--problem"):
     """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file (checked to be a file)."""
+    from ride_opt.cli.checks import input_path
     from ride_opt.params import PROBLEMS_DIR
 
+    input_path(flag, name_or_path)
     p = Path(name_or_path)
     if p.is_dir():
         raise ProblemFileError(f"{flag} {name_or_path}: is a directory, expected a problem file (.toml) or a name")
@@ -78,7 +94,7 @@ def command_parser(subparsers, name, help_text, example, description=None):
     return subparsers.add_parser(
         name, help=help_text, description=_wrap(description or help_text),
         epilog="example:\n" + "\n".join(f"  {e}" for e in examples),
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+        formatter_class=HelpFormatter)
 
 
 def _wrap(text, width=88):

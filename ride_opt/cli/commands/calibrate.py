@@ -21,6 +21,9 @@ def run(args):
 
     from ride_opt.params import PARAMETER_INFO, load_truck
 
+    from ride_opt.cli.checks import input_path
+
+    input_path("--truck", args.truck)
     load_truck(args.truck)  # validate before the fit
     if args.write and not os.access(truck_file(args.truck), os.W_OK):
         raise ParameterError("--write", str(truck_file(args.truck)), "a truck file that can be written")
