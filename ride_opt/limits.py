@@ -14,7 +14,7 @@ speed                      1 .. 100 mph       road PSDs are given per metre; bel
                                               profile needs > 10^6 samples per minute [40, 60]
 time-domain duration       > 2 .. 3600 s      2 s start-up transient excluded; one hour of
                                               driving at 10 ms is 3.6e5 steps [120 s]
-frequency-domain duration  10 .. 86400 s      only sets the window of the expected maximum
+frequency-domain duration  1 .. 86400 s       only sets the window of the expected maximum
                                               stroke and expected bump-stop contacts; it
                                               needs many seat periods (1.3 s) [120 s]
 control step dt            0.001 .. 0.02 s    truck simulation (ZOH sub-steps) [0.01 s]
@@ -33,7 +33,7 @@ frame-study frequencies    2 .. 200           [17]
 
 SPEED_MPH = (1.0, 100.0)
 TIME_DURATION_S = (2.0, 3600.0)          # lower bound exclusive (the settle transient)
-FREQUENCY_DURATION_S = (10.0, 86400.0)
+FREQUENCY_DURATION_S = (1.0, 86400.0)
 DT_S = (1e-3, 0.02)
 MPC_DT_S = (1e-3, 0.1)
 MPC_HORIZON = 200

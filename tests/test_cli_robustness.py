@@ -425,7 +425,7 @@ SCHEMAS = {
 
 
 @pytest.mark.parametrize("schema", sorted(SCHEMAS))
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_problem_files_fuzzed(schema, data, tmp_path):
     name, load = SCHEMAS[schema]

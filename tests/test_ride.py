@@ -174,7 +174,7 @@ def test_cli_ride_json_keys(capsys):
 
 def test_cli_ride_bad_speed(capsys):
     assert main(["ride", "--speed-mph", "0"]) == 2
-    assert "speed_mph" in capsys.readouterr().err
+    assert "--speed-mph" in capsys.readouterr().err
 
 
 def test_thesis_road_generator_is_rougher_on_gravel(truck):

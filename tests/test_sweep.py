@@ -104,7 +104,7 @@ def test_key_depends_on_spec_and_version(monkeypatch):
     ({"colour": "red"}, ProblemFileError, ["colour", "allowed", "axes"]),
     ({"axes_wind": [1]}, ProblemFileError, ["wind", "allowed", "speed_mph"]),
     ({"axes_road": []}, ProblemFileError, ["axes.road", "empty"]),
-    ({"axes_speed_mph": [40.0, 0]}, ParameterError, ["axes.speed_mph[1]", "0", "positive"]),
+    ({"axes_speed_mph": [40.0, 0]}, ParameterError, ["axes.speed_mph[1]", "0", "[1, 100] mph"]),
     ({"axes_controller": ["passive", "magic"]}, ParameterError, ["axes.controller[1]", "'magic'", "skyhook"]),
     ({"axes_road": ["moon"]}, ParameterError, ["axes.road[0]", "'moon'", "gravel"]),
     ({"metrics": ["weighted_rms_total_g", "happiness"]}, ParameterError, ["metrics[1]", "'happiness'",
