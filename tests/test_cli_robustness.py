@@ -81,6 +81,8 @@ def truck_data(name="baseline_rear_cab"):
 BAD_INPUT = {
     # command: (argv, flag or field the message must name); every case fails before any computation
     "calibrate": (["calibrate", "--truck", "{dir}"], "--truck"),
+    "export-controller": (["export-controller", "--variant", "nmpc_sqp", "--horizon", "100000", "--out", "{dir}/c"],
+                          "--horizon"),
     "frame-study": (["frame-study", "--n", "100000"], "--n"),
     "list": (["list", "nothing"], "KIND"),
     "modes": (["modes", "--truck", "missing.toml"], "missing.toml"),

@@ -1,9 +1,10 @@
-"""Result rows of a sweep: the append-only store, the tables, and the per-group statistics.
+"""Result rows of a sweep: the tables and the per-group statistics.
 
 Rows are appended to ``results.jsonl`` as each point completes (one JSON object a line,
-flushed and synced), so an interrupted sweep keeps every finished point and a rerun
-finds them by their key.  ``results.csv`` and ``results.json`` are rebuilt from the
-store at the end of every run, in the sweep's point order.
+written whole and synced; see :mod:`ride_opt.sweep.store`), so an interrupted sweep
+keeps every finished point and a rerun finds them by their key.  ``results.csv`` and
+``results.json`` are rebuilt from the store at the end of every run, in the sweep's
+point order.
 
 The summary groups the rows (by default by truck, design, road, speed, controller and
 horizon -- the seeds are the replicates) and gives, per numeric metric, the mean, the
@@ -63,49 +64,6 @@ def write_json(path, obj):
     tmp.write_text(json.dumps(plain, indent=2, allow_nan=False) + "\n")
     os.replace(tmp, path)
     return path
-
-
-class ResultStore:
-    """The append-only row store of a sweep directory (``results.jsonl``).
-
-    Parameters
-    ----------
-    out_dir : str or Path
-        Output directory (created if needed).
-    """
-
-    FILENAME = "results.jsonl"
-
-    def __init__(self, out_dir):
-        self.dir = Path(out_dir)
-        self.dir.mkdir(parents=True, exist_ok=True)
-        self.path = self.dir / self.FILENAME
-
-    def load(self):
-        """Rows by point key (the last row of a key wins; a torn last line is skipped)."""
-        rows = OrderedDict()
-        if not self.path.exists():
-            return rows
-        with open(self.path) as fh:
-            for line in fh:
-                line = line.strip()
-                if not line:
-                    continue
-                try:
-                    row = json.loads(line)
-                except json.JSONDecodeError:
-                    continue  # interrupted while writing this line
-                if isinstance(row, dict) and "key" in row:
-                    rows[row["key"]] = row
-        return rows
-
-    def append(self, row):
-        """Append one row and make it durable before returning."""
-        text = json.dumps(finite_or_none(json.loads(json.dumps(row, default=_json_default))), allow_nan=False)
-        with open(self.path, "a") as fh:
-            fh.write(text + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
 
 
 def table_columns(metrics):
@@ -217,7 +175,14 @@ class BaselineComparison:
 
 @dataclass
 class GroupSummary:
-    """Statistics of one group of points (e.g. one controller on one road at one speed)."""
+    """Statistics of one group of points (e.g. one controller on one road at one speed).
+
+    ``n_points`` rows were found, ``n_ok`` of them successful (the statistics are over
+    these), ``n_failed`` failed (``errors`` lists their distinct messages) and
+    ``n_missing`` points of the group have no row at all (an interrupted run); the
+    text table shows all three so that a mean over fewer seeds is never mistaken for
+    the full ensemble.
+    """
 
     group: dict
     n_points: int
@@ -228,6 +193,11 @@ class GroupSummary:
     categorical: dict = field(default_factory=dict)
     vs_baseline: dict = field(default_factory=dict)
     wall_s_mean: object = None
+    n_missing: int = 0
+
+    @property
+    def n_expected(self):
+        return self.n_points + self.n_missing
 
     def label(self, keys=None):
         keys = keys or [k for k in self.group]
@@ -241,7 +211,8 @@ class GroupSummary:
 
     def to_dict(self):
         return {"group": self.group, "n_points": self.n_points, "n_ok": self.n_ok, "n_failed": self.n_failed,
-                "errors": self.errors, "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
+                "n_missing": self.n_missing, "n_expected": self.n_expected, "errors": self.errors,
+                "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
                 "categorical": self.categorical, "vs_baseline": {k: v.to_dict() for k, v in self.vs_baseline.items()},
                 "wall_s_mean": self.wall_s_mean}
 
@@ -273,7 +244,7 @@ class SweepSummary:
         rows = []
         for g in self.groups:
             r = dict(g.group)
-            r.update(n_points=g.n_points, n_ok=g.n_ok, n_failed=g.n_failed)
+            r.update(n_points=g.n_points, n_ok=g.n_ok, n_failed=g.n_failed, n_missing=g.n_missing)
             for m, s in g.metrics.items():
                 r[f"{m}_mean"] = s.mean
                 r[f"{m}_std"] = s.std
@@ -295,13 +266,15 @@ class SweepSummary:
         in a first line); the metric columns are as wide as their content, split into several
         tables if needed so that each line fits ``width`` columns.  Counts (bump-stop
         contacts) are not quoted in % of the baseline (a count of 0 makes a percentage
-        meaningless): their change is the paired difference, in contacts.
+        meaningless): their change is the paired difference, in contacts.  ``n ok`` is the
+        successful points over the points of the group; failed and missing points are noted.
         """
         metrics = [m for m in (metrics or self.metrics) if METRICS[m][2]]
         keys = [k for k in self.group_by if len({str(g.group.get(k)) for g in self.groups}) > 1]
         common = [k for k in self.group_by if k not in keys]
         labels = [g.label(keys) or "all" for g in self.groups]
         w0 = max([len("group")] + [len(s) for s in labels]) + 2
+        wn = max([len("n ok")] + [len(f"{g.n_ok}/{g.n_expected}") for g in self.groups])
         cols = {}
         for m in metrics:
             cells = []
@@ -322,12 +295,12 @@ class SweepSummary:
         lines = []
         if common and self.groups:
             lines.append("all groups: " + (self.groups[0].label(common) or "-"))
-        blocks, cur, used = [], [], w0 + 6
+        blocks, cur, used = [], [], w0 + wn + 2
         for m in metrics:
             cw = max(len(_short(m)), max((len(c) for c in cols[m]), default=1)) + 2
             if cur and used + cw > width:
                 blocks.append(cur)
-                cur, used = [], w0 + 6
+                cur, used = [], w0 + wn + 2
             cur.append((m, cw))
             used += cw
         if cur:
@@ -335,12 +308,20 @@ class SweepSummary:
         for b, block in enumerate(blocks):
             if b:
                 lines.append("")
-            lines.append("group".ljust(w0) + "   n  " + "".join(f"{_short(m):>{cw}s}" for m, cw in block))
+            lines.append("group".ljust(w0) + f"{'n ok':>{wn}s}  " + "".join(f"{_short(m):>{cw}s}" for m, cw in block))
             for k, (g, lab) in enumerate(zip(self.groups, labels)):
-                fail = f"  [{g.n_failed} failed: {g.errors[0]}]" if g.n_failed and b == len(blocks) - 1 else ""
-                lines.append(lab.ljust(w0) + f"{g.n_ok:4d}  " + "".join(f"{cols[m][k]:>{cw}s}" for m, cw in block)
-                             + fail)
+                notes = []
+                if b == len(blocks) - 1:
+                    if g.n_failed:
+                        notes.append(f"{g.n_failed} failed: {g.errors[0]}" + (
+                            f" (+{len(g.errors) - 1} other errors)" if len(g.errors) > 1 else ""))
+                    if g.n_missing:
+                        notes.append(f"{g.n_missing} missing")
+                fail = f"  [{'; '.join(notes)}]" if notes else ""
+                lines.append(lab.ljust(w0) + f"{f'{g.n_ok}/{g.n_expected}':>{wn}s}  "
+                             + "".join(f"{cols[m][k]:>{cw}s}" for m, cw in block) + fail)
         return "\n".join(lines)
+
 
 #: metrics that are counts: their change vs the baseline is a difference, never a percentage
 COUNT_METRICS = ("bump_stop_contacts",)
@@ -353,7 +334,7 @@ def _short(metric):
             "vdv_vertical_m_s1_75": "VDV m/s^1.75", "mtvv_vertical_m_s2": "MTVV m/s^2"}.get(metric, metric)
 
 
-def summarize(rows, metrics, group_by, baseline="passive"):
+def summarize(rows, metrics, group_by, baseline="passive", expected=None):
     """Group result rows and compute the statistics of each metric.
 
     Parameters
@@ -365,6 +346,9 @@ def summarize(rows, metrics, group_by, baseline="passive"):
         Row columns that define a group (from :data:`ride_opt.sweep.spec.GROUP_KEYS`).
     baseline : str
         Controller the other groups are compared with (when ``controller`` is a group key).
+    expected : sequence of PointSpec, optional
+        Every point of the sweep: points without a row count in their group's
+        ``n_missing`` (a group with no row at all is listed with ``n_points = 0``).
 
     Returns
     -------
@@ -372,6 +356,13 @@ def summarize(rows, metrics, group_by, baseline="passive"):
     """
     group_by = tuple(group_by)
     groups = OrderedDict()
+    missing = {}
+    have = {r.get("key") for r in rows}
+    for p in expected or ():
+        gk = tuple(p.axes().get(k) for k in group_by)
+        groups.setdefault(gk, [])
+        if p.key not in have:
+            missing[gk] = missing.get(gk, 0) + 1
     for r in rows:
         groups.setdefault(tuple(r.get(k) for k in group_by), []).append(r)
     # the columns that identify a replicate inside a group: pairs match on these
@@ -382,7 +373,7 @@ def summarize(rows, metrics, group_by, baseline="passive"):
         failed = [r for r in grows if r.get("status") != "ok"]
         errors = sorted({r.get("error") or "unknown error" for r in failed})
         g = GroupSummary(group=dict(zip(group_by, gkey)), n_points=len(grows), n_ok=len(ok), n_failed=len(failed),
-                         errors=errors,
+                         errors=errors, n_missing=missing.get(gkey, 0),
                          wall_s_mean=float(np.mean([r["wall_s"] for r in ok])) if ok else None)
         for m in metrics:
             if METRICS[m][2]:
