@@ -1,0 +1,72 @@
+"""Every command's ``--help`` example works after a regular (non-editable) ``pip install .``, run from
+another directory (the problem files come from ``<prefix>/share/ride_opt/problems``)."""
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+#: examples too long for a test (minutes of work, a C build); their flags are covered by
+#: tests/test_cli_robustness.py and the runs by the other tests
+SKIP = ("ride-opt reproduce --out results --quick",
+        "ride-opt sweep gravel_controllers --out results/gravel --workers 2 --truck full_cab",
+        "ride-opt mpc-bench --quick")
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    base = tmp_path_factory.mktemp("install")
+    venv = base / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    pip = venv / "bin" / "pip"
+    # a copy of the source without build artefacts: the install must not depend on the checkout
+    src = base / "src"
+    files = subprocess.run(["git", "-C", str(ROOT), "ls-files"], check=True, capture_output=True, text=True).stdout
+    for rel in files.split():
+        if (ROOT / rel).is_file():
+            (src / rel).parent.mkdir(parents=True, exist_ok=True)
+            (src / rel).write_bytes((ROOT / rel).read_bytes())
+    # a regular install: isolated build (setuptools/wheel from the configured index), no editable mode;
+    # the run-time dependencies come from the system site-packages
+    p = subprocess.run([str(pip), "install", "--no-deps", "-q", str(src)], capture_output=True, text=True)
+    if p.returncode != 0:
+        pytest.fail("pip install . failed: " + p.stderr[-1500:])
+    exe = venv / "bin" / "ride-opt"
+    assert exe.exists()
+    cwd = base / "work"
+    cwd.mkdir()
+    return exe, cwd
+
+
+def _examples(exe, cwd, env):
+    h = subprocess.run([str(exe), "--help"], capture_output=True, text=True, cwd=cwd, env=env, check=True).stdout
+    out = []
+    for cmd in sorted(set(re.findall(r"^\s{4}([a-z][a-z-]+)\s", h, re.M))):
+        text = subprocess.run([str(exe), cmd, "--help"], capture_output=True, text=True, cwd=cwd, env=env,
+                              check=True).stdout
+        block = text.split("example:\n", 1)[1]
+        out += [(cmd, line.strip()) for line in block.splitlines() if line.strip().startswith("ride-opt ")]
+    return out
+
+
+@pytest.mark.slow
+def test_help_examples_after_regular_install(installed):
+    exe, cwd = installed
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "RIDE_OPT_PROBLEMS")}
+    env["MPLBACKEND"] = "Agg"
+    where = subprocess.run([str(exe.parent / "python"), "-c", "import ride_opt; print(ride_opt.__file__)"],
+                           capture_output=True, text=True, cwd=cwd, env=env, check=True).stdout
+    assert str(ROOT) not in where, where  # a real install, not the checkout
+    examples = _examples(exe, cwd, env)
+    assert len({c for c, _ in examples}) >= 12
+    for cmd, line in examples:
+        if line in SKIP or cmd == "export-controller" or line.startswith("/"):
+            continue
+        argv = shlex.split(line)[1:]
+        p = subprocess.run([str(exe), *argv], capture_output=True, text=True, cwd=cwd, env=env, timeout=900)
+        assert p.returncode == 0, (line, p.stderr[-2000:])
