@@ -2,19 +2,25 @@
 
 import sys
 
+from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
 
 
 def register(subparsers):
     p = command_parser(
         subparsers, "sweep", "run a sweep file over seeds, speeds, roads, controllers and designs, in parallel",
-        "ride-opt sweep problems/sweeps/gravel_controllers.toml --out results/gravel --workers 2",
+        ["ride-opt sweep quick_demo --out sweep_demo --workers 2",
+         "ride-opt sweep gravel_controllers --out results/gravel --workers 2 --truck full_cab"],
         description="Evaluate every point of a sweep file (problems/sweeps/*.toml) on a local process pool "
                     "(default: all cores) or a Dask cluster (--scheduler), appending each row to DIR/results.jsonl "
                     "as it completes. A rerun into the same DIR skips the finished points. Writes results.csv/.json, "
                     "summary.csv/.json (mean, std, 95 % t CI, n per group; change vs passive paired by seed), "
                     "sweep_parameters.json and PNG figures.")
-    p.add_argument("file", metavar="FILE", help="sweep file (.toml) or the name of one in problems/sweeps")
+    p.add_argument("file", metavar="NAME|FILE",
+                   help="sweep: a name in problems/sweeps ('ride-opt list sweeps') or a .toml file")
+    p.add_argument("--truck", default=None, metavar="NAME|FILE",
+                   help="run the sweep on this truck (a name in problems/trucks or a .toml file) instead of the "
+                        "file's axes.truck")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (reused: finished points are skipped)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="local worker processes (default: all cores); ignored with --scheduler")
@@ -30,11 +36,16 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.sweep import load_sweep, run_sweep
+    from ride_opt.sweep import run_sweep
 
     from ride_opt.sweep.runner import SweepTerminated
 
-    spec = load_sweep(args.file)
+    checks.input_path("FILE", args.file)
+    checks.output_dir("--out", args.out)
+    checks.workers("--workers", args.workers)
+    if args.truck is not None:
+        checks.input_path("--truck", args.truck)
+    spec = _load(args)
     try:
         result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
                            retry_failed=not args.keep_failed, plots=not args.no_plots, wait=args.wait)
@@ -57,7 +68,7 @@ def run(args):
     print(result.summary.text())
     print()
     print("n ok: successful points / points of the group; 95 % Student-t CI half-widths after ±; (%) is the change vs "
-          + spec.baseline + ", paired by seed")
+          + spec.baseline + ", paired by seed; for counts (+n) is the paired difference")
     for name in ("results_csv", "summary_csv", "sweep_parameters"):
         print(f"  {name.replace('_', ' ')}: {result.files[name]}")
     for path in result.files.get("figures", []):
@@ -72,3 +83,18 @@ def run(args):
 def _exit_status(result):
     """0 when every point has an ok row; 1 when a point failed or has no row (the work did not all succeed)."""
     return 0 if result.ok else 1
+
+
+def _load(args):
+    """The sweep spec, with ``--truck`` replacing the file's truck axis."""
+    from ride_opt.params import read_toml
+    from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
+
+    if args.truck is None:
+        return load_sweep(args.file)
+    path = sweep_file(args.file)
+    data = read_toml(path)
+    if isinstance(data.get("axes"), dict):
+        data["axes"]["truck"] = [str(args.truck)]
+    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=path.read_text()
+                              + f"\n# ride-opt sweep --truck {args.truck}: axes.truck = [{str(args.truck)!r}]\n")
