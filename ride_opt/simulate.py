@@ -307,6 +307,13 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
                 raise ParameterError("preview_accel", f"{w.size} samples", f"at least {n_ctrl} samples at dt")
             w_pad = np.concatenate([w, np.full(N, w[-1])])
         controller.reset()
+        # truck-signal hook (ride_opt.control.preview.sources): the controller's plant-side sensor models get
+        # the run (road, positions, steps) and, every control step, the true state and the damping in effect
+        hook = controller if hasattr(controller, "start_truck_run") else None
+        if hook is not None:
+            hook.start_truck_run(model=model, road=road_obj, x_front0_m=x0_front, speed_m_s=v, dt=dt,
+                                 substeps=substeps, n_ctrl=n_ctrl, bump_stop=stop, c_ref=c_ref, seed=int(seed))
+        c_prev = c_ref
         Y = np.zeros((len(RECORDED), n_sub))
         ia, iz, iv = RECORDED.index("seat_accel"), RECORDED.index("seat_stroke"), RECORDED.index("seat_stroke_rate")
         y_now = np.zeros(len(RECORDED))
@@ -317,13 +324,18 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
             meas = SeatMeasurement(t=k * dt, seat_accel=float(y_now[ia]), stroke=float(y_now[iz]),
                                    stroke_rate=float(y_now[iv]),
                                    preview=w_pad[k:k + N].copy() if N > 0 else None)
+            if hook is not None:
+                hook.observe_truck(k, x, c_prev)
             c = limits.clip(controller.step(meas))
+            c_prev = c
             damping[k] = c
             x_next, Yk = step(x, Us3[:, k, :], Um3[:, k, :], c)
             Yk = np.array(Yk)
             Y[:, k * substeps:(k + 1) * substeps] = Yk
             x = np.array(x_next).ravel()
             y_now = Yk[:, -1]
+        if hook is not None:
+            hook.end_truck_run(Y[RECORDED.index("seat_mount_accel"), ::substeps], settle)
         diagnostics = controller.diagnostics()
 
     t = np.arange(n_sub) * h
