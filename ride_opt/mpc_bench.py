@@ -59,8 +59,11 @@ MPH = 0.44704
 
 #: controller variants a problem may list
 VARIANTS = ("passive", "skyhook", "nmpc", "weighted_nmpc", "qp_mpc")
-#: preview sources
-PREVIEW_SOURCES = ("truck", "synthetic")
+#: preview sources: excitation of the 1-d.o.f. loop ("truck" recording, "synthetic"), or previews a truck can
+#: have, run with the full truck in the loop (ride_opt.control.preview; a list runs several)
+PREVIEW_SOURCES = ("truck", "synthetic", "oracle", "road_sensor", "wheelbase", "none")
+TRUCK_LOOP_SOURCES = ("oracle", "road_sensor", "wheelbase", "none")
+TRUCK_LOOP_VARIANTS = ("fuzzy", "lqg", "quadrant", "nmpc_sqp")
 #: synthetic source: road -> (Wong N, reference RMS m/s^2, reference speed mph)
 ROADS = {
     "smooth_highway": (2.1, 0.5, 60.0),
@@ -82,8 +85,14 @@ _FIELDS = {
     "c_min": "minimum damping, N s/m (>= 0)",
     "c_max": "maximum damping, N s/m (> 0, >= c_min)",
     "c_passive": "passive damping, N s/m (default 730)",
-    "preview_source": "'truck' or 'synthetic'",
-    "variants": "list of " + ", ".join(VARIANTS),
+    "preview_source": "'truck' or 'synthetic' (1-d.o.f. loop), or one or a list of 'oracle', 'road_sensor', "
+                      "'wheelbase', 'none' (full truck in the loop, ride_opt.control.preview)",
+    "variants": "list of " + ", ".join(VARIANTS) + " (truck loop also " + ", ".join(TRUCK_LOOP_VARIANTS) + ")",
+    "lookahead_m": "road_sensor: distance ahead of the front axle, m (default 10)",
+    "sensor_noise_mm": "road_sensor: noise per reading, mm (default 1)",
+    "sensor_latency_ms": "road_sensor: latency, ms (default 10)",
+    "sensor_rate_hz": "road_sensor: readings per second (default 1000)",
+    "truck": "truck file for the truck loop (default baseline_rear_cab)",
 }
 
 
@@ -108,6 +117,11 @@ class MPCProblem:
     quick_duration_s: float = 5.0
     description: str = ""
     path: str = ""
+    lookahead_m: float = 10.0
+    sensor_noise_mm: float = 1.0
+    sensor_latency_ms: float = 10.0
+    sensor_rate_hz: float = 1000.0
+    truck: str = "baseline_rear_cab"
 
     def __post_init__(self):
         val.one_of("road", self.road, tuple(ROADS))
@@ -132,12 +146,24 @@ class MPCProblem:
         object.__setattr__(self, "c_passive", val.positive("c_passive", self.c_passive, "N s/m"))
         if self.c_min > self.c_max:
             raise ParameterError("c_min", self.c_min, f"<= c_max = {self.c_max}")
-        val.one_of("preview_source", self.preview_source, PREVIEW_SOURCES)
+        sources = [self.preview_source] if isinstance(self.preview_source, str) else self.preview_source
+        if not isinstance(sources, (list, tuple)) or not sources:
+            raise ParameterError("preview_source", self.preview_source, "a source or a non-empty list of sources")
+        for src in sources:
+            val.one_of("preview_source", src, PREVIEW_SOURCES)
+        if len(sources) > 1 and not all(src in TRUCK_LOOP_SOURCES for src in sources):
+            raise ParameterError("preview_source", list(sources), "a list of " + ", ".join(TRUCK_LOOP_SOURCES))
+        object.__setattr__(self, "preview_source", sources[0] if len(sources) == 1 else tuple(sources))
+        allowed = VARIANTS + (TRUCK_LOOP_VARIANTS if self.truck_loop else ())
+        for name in ("lookahead_m", "sensor_rate_hz"):
+            object.__setattr__(self, name, val.positive(name, getattr(self, name)))
+        for name in ("sensor_noise_mm", "sensor_latency_ms"):
+            object.__setattr__(self, name, val.non_negative(name, getattr(self, name)))
         variants = self.variants
         if isinstance(variants, str) or not isinstance(variants, (list, tuple)) or not variants:
-            raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(VARIANTS))
+            raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(allowed))
         for v in variants:
-            val.one_of("variants", v, VARIANTS)
+            val.one_of("variants", v, allowed)
         if len(set(variants)) != len(variants):
             raise ParameterError("variants", list(variants), "a list without repetitions")
         object.__setattr__(self, "variants", tuple(variants))
@@ -146,9 +172,21 @@ class MPCProblem:
     def limits(self):
         return DamperLimits(c_min=self.c_min, c_max=self.c_max, c_passive=self.c_passive)
 
+    @property
+    def preview_sources(self):
+        """The preview source(s) as a tuple."""
+        return (self.preview_source,) if isinstance(self.preview_source, str) else tuple(self.preview_source)
+
+    @property
+    def truck_loop(self):
+        """True when the problem runs the full truck in the loop (a preview a truck can have)."""
+        return any(src in TRUCK_LOOP_SOURCES for src in self.preview_sources)
+
     def to_dict(self):
         d = asdict(self)
         d["variants"] = list(self.variants)
+        if not isinstance(self.preview_source, str):
+            d["preview_source"] = list(self.preview_source)
         return d
 
 
@@ -163,6 +201,11 @@ def load_problem(path):
         A field with a value outside its allowed range (names field, value, allowed).
     """
     path = Path(path)
+    if not path.is_file() and path.suffix == "" and len(path.parts) == 1:
+        from ride_opt.params import PROBLEMS_DIR
+        candidate = PROBLEMS_DIR / "mpc" / f"{path.name}.toml"     # a problem name: problems/mpc/<name>.toml
+        if candidate.is_file():
+            path = candidate
     if not path.is_file():
         raise ProblemFileError(f"MPC problem file {str(path)!r} does not exist")
     try:
@@ -294,6 +337,9 @@ class BenchRow:
     duration_s: float = 0.0
     preview_source_used: str = ""
     weighting_source: str = ""
+    preview_source: str = ""
+    preview: dict = field(default_factory=dict)
+    prediction_rms_m_s2: float | None = None
     diagnostics: dict = field(default_factory=dict)
 
     def to_dict(self):
@@ -339,6 +385,11 @@ def run_problem(problem, quick=False, variants=None):
 
     ``quick`` uses ``quick_duration_s`` instead of ``duration_s``.
     """
+    if problem.truck_loop:
+        from ride_opt.control.preview.bench import run_truck_problem
+        rows = run_truck_problem(problem, quick=quick, row_class=BenchRow)
+        _add_relative(rows)
+        return rows
     duration = problem.quick_duration_s if quick else problem.duration_s
     w, source = base_acceleration(problem, duration)
     rows = []
@@ -365,11 +416,15 @@ def run_problem(problem, quick=False, variants=None):
             weighted_cost=variant == "weighted_nmpc" or (variant == "qp_mpc" and problem.weighting),
             duration_s=duration, preview_source_used=source, weighting_source=wsrc, diagnostics=d,
         ))
-    ref = {r.variant: r.vertical_g for r in rows}
+    _add_relative(rows)
+    return rows
+
+
+def _add_relative(rows):
+    ref = {r.variant: r.vertical_g for r in rows if not r.preview_source}
     for r in rows:
         r.vs_passive_pct = _pct(ref.get("passive"), r.vertical_g)
         r.vs_skyhook_pct = _pct(ref.get("skyhook"), r.vertical_g)
-    return rows
 
 
 def run_suite(paths=None, quick=False):
@@ -378,7 +433,12 @@ def run_suite(paths=None, quick=False):
     rows = []
     for prob in problems:
         rows += run_problem(prob, quick=quick)
-    notes = ["total_g = vertical_g: the 1-d.o.f. seat setting has only the vertical axis"]
+    notes = []
+    if any(not p.truck_loop for p in problems):
+        notes.append("total_g = vertical_g in the 1-d.o.f. seat problems: that setting has only the vertical axis")
+    if any(p.truck_loop for p in problems):
+        notes.append("preview-source problems run the 15-d.o.f. truck in the loop (ride_opt.control.preview); "
+                     "prediction_rms_m_s2: RMS error of the previewed seat-mount acceleration over the horizon")
     if rows:
         notes.append(f"weighting: {rows[0].weighting_source}")
         notes.append(f"preview source: {sorted({r.preview_source_used for r in rows})}")
@@ -391,13 +451,13 @@ def format_table(result):
     """Plain-text table of a :class:`BenchResult`."""
     def f(x, fmt):
         return "" if x is None else format(x, fmt)
-    head = (f"{'problem':22s} {'variant':14s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
+    head = (f"{'problem':28s} {'variant':14s} {'preview':12s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
             f"{'stops':>5s} {'%pass':>6s} {'%sky':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
             f"{'fail':>4s} {'fallb':>5s} {'wall s':>7s}")
     lines = [head, "-" * len(head)]
     for r in result.rows:
         lines.append(
-            f"{r.problem:22s} {r.variant:14s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
+            f"{r.problem:28s} {r.variant:14s} {r.preview_source or '-':12s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
             f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.vs_passive_pct, '6.1f'):>6s} "
             f"{f(r.vs_skyhook_pct, '6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
             f"{f(r.iterations_mean, '6.1f'):>6s} {r.failures:4d} {r.fallbacks:5d} {r.wall_s:7.2f}")

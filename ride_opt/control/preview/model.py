@@ -161,13 +161,15 @@ class PreviewModel:
         """
         if horizon not in self._predictors:
             ns = self.substeps
-            x0 = ca.SX.sym("x0", 30)
-            Us = ca.SX.sym("U_start", 10, horizon * ns)
-            Um = ca.SX.sym("U_mid", 10, horizon * ns)
-            c = ca.SX.sym("c")
+            x0 = ca.MX.sym("x0", 30)
+            Us = ca.MX.sym("U_start", 10, horizon * ns)
+            Um = ca.MX.sym("U_mid", 10, horizon * ns)
+            c = ca.MX.sym("c")
             Ad, Bu, Bf = ca.DM(self.Ad), ca.DM(self.Bu), ca.DM(self.Bf)
             Cm, Dm = ca.DM(self.C_mount).T, ca.DM(self.D_mount).T
             gz, gv = ca.DM(self.gz).T, ca.DM(self.gv).T
+            BuUm = Bu @ Um                      # road terms of all sub-steps in one product
+            DmUs = Dm @ Us
             x = x0
             out = []
             for i in range(horizon):
@@ -175,8 +177,8 @@ class PreviewModel:
                     col = i * ns + j
                     dF = bump_stop_force(gz @ x, self.bump_stop) + (c - self.c_ref) * (gv @ x)
                     if j == 0:
-                        out.append(Cm @ x + Dm @ Us[:, col] + self.G_mount * dF)
-                    x = Ad @ x + Bu @ Um[:, col] + Bf * dF
+                        out.append(Cm @ x + DmUs[col] + self.G_mount * dF)
+                    x = Ad @ x + BuUm[:, col] + Bf * dF
             self._predictors[horizon] = ca.Function("seat_mount_predictor", [x0, Us, Um, c], [ca.vertcat(*out)],
                                                     ["x0", "U_start", "U_mid", "c"], ["a_mount"])
         return self._predictors[horizon]

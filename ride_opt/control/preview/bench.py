@@ -1,0 +1,110 @@
+"""Full-truck runs of an MPC problem with preview sources (``preview_source`` oracle/road_sensor/wheelbase/none).
+
+A preview predicted through the truck model needs the truck in the loop, so these problems
+run :func:`ride_opt.simulate.simulate` (15-d.o.f. truck, nonlinear seat, bump stops) for
+every variant instead of the 1-d.o.f. seat loop of :mod:`ride_opt.mpc_bench`.  Rows:
+``passive``, the non-preview controllers listed (``skyhook``, ``fuzzy``, ``lqg``), and
+every MPC variant with every preview source, each row naming its ``preview_source``.
+``vertical_g`` is the ISO 2631-1 ``W_k`` weighted RMS of the seat (time filtering,
+:func:`ride_opt.simulate.ride_metrics_time`), ``total_g`` the combined vertical and
+fore-aft value (eq. 3.18).
+"""
+
+import time
+
+from ride_opt.control.preview.road import RoadSensorSpec
+from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
+
+__all__ = ["TRUCK_VARIANTS", "MPC_VARIANTS", "run_truck_problem", "preview_controller", "run_preview_ride"]
+
+MPH = 0.44704
+#: non-preview controllers a truck-loop problem may list
+TRUCK_VARIANTS = ("passive", "skyhook", "fuzzy", "lqg", "quadrant")
+#: MPC variants that take a preview
+MPC_VARIANTS = ("nmpc", "weighted_nmpc", "qp_mpc", "nmpc_sqp")
+
+
+def preview_controller(variant, truck, spec, horizon=25, dt=0.01, weighted=True, z_lim=0.07):
+    """An MPC ``variant`` for ``truck``'s seat fed by the preview source ``spec`` (:class:`PreviewSpec`)."""
+    from ride_opt.ride import controller_for
+
+    kw = {"horizon": horizon, "z_lim": z_lim}
+    if variant == "qp_mpc":
+        kw["weighted"] = weighted
+    mpc = controller_for(variant, truck, dt=dt, **kw)
+    return PreviewMPCController(mpc, spec)
+
+
+def _row_metrics(sim):
+    m = sim.metrics
+    return {"vertical_g": m["weighted_rms_g"]["vertical"], "total_g": m["weighted_rms_g"]["total"],
+            "max_stroke_m": m["max_seat_stroke_m"], "bump_stop_contacts": m["bump_stop_contacts"]}
+
+
+def run_preview_ride(truck, variant, spec, road, speed_mph, duration_s, seed, horizon=25, dt=0.01, weighted=True,
+                     z_lim=0.07):
+    """One full-truck run; returns a flat dict (metrics, prediction accuracy, solver counts, wall time)."""
+    from ride_opt.ride import controller_for
+    from ride_opt.simulate import simulate
+
+    t0 = time.perf_counter()
+    if spec is None:
+        ctl = controller_for(variant, truck, dt=dt)
+    else:
+        ctl = preview_controller(variant, truck, spec, horizon=horizon, dt=dt, weighted=weighted, z_lim=z_lim)
+    sim = simulate(truck, road, speed_mph * MPH, duration_s, seed=seed, controller=ctl, dt=dt)
+    d = sim.controller.get("diagnostics", {}) or {}
+    out = _row_metrics(sim)
+    acc = d.get("prediction_accuracy") or {}
+    budget = d.get("prediction_error_budget") or {}
+    out.update(
+        variant=variant, preview_source=spec.source if spec is not None else None,
+        prediction_rms_m_s2=acc.get("rms_m_s2"), prediction_rms_relative=acc.get("rms_relative"),
+        prediction_first_step_rms_m_s2=acc.get("first_step_rms_m_s2"),
+        prediction_last_step_rms_m_s2=acc.get("last_step_rms_m_s2"),
+        error_budget_rms_m_s2={k: (v or {}).get("rms_m_s2") for k, v in budget.items()},
+        fallbacks=int(d.get("fallbacks", 0)), failures=int(d.get("failures", 0)) + int(d.get("safe_law", 0)),
+        median_solve_ms=d.get("solve_median_ms"), preview_median_ms=(d.get("preview_step_timing") or {}).get("median_ms"),
+        kalman_iterations=(d.get("kalman") or {}).get("iterations"), wall_s=time.perf_counter() - t0)
+    return out
+
+
+def _spec_of(problem, source):
+    sensor = RoadSensorSpec(lookahead_m=problem.lookahead_m, noise_mm=problem.sensor_noise_mm,
+                            latency_ms=problem.sensor_latency_ms, rate_hz=problem.sensor_rate_hz)
+    return PreviewSpec(source=source, sensor=sensor)
+
+
+def run_truck_problem(problem, quick=False, row_class=None):
+    """Run a truck-loop MPC problem (see module notes); returns ``row_class`` rows (``BenchRow``)."""
+    from ride_opt.params import load_truck
+
+    truck = load_truck(problem.truck)
+    duration = problem.quick_duration_s if quick else problem.duration_s
+    sources = problem.preview_sources
+    rows = []
+    for variant in problem.variants:
+        if variant in MPC_VARIANTS:
+            runs = [(variant, _spec_of(problem, s)) for s in sources]
+        else:
+            runs = [(variant, None)]
+        for var, spec in runs:
+            r = run_preview_ride(truck, var, spec, problem.road, problem.speed_mph, duration, problem.seed,
+                                 horizon=problem.horizon, dt=problem.dt, weighted=problem.weighting,
+                                 z_lim=problem.z_lim_m)
+            rows.append(row_class(
+                problem=problem.name, variant=var, horizon=problem.horizon if spec is not None else 0,
+                vertical_g=r["vertical_g"], total_g=r["total_g"], max_stroke_m=r["max_stroke_m"],
+                bump_stop_contacts=r["bump_stop_contacts"], median_solve_ms=r["median_solve_ms"], p99_solve_ms=None,
+                wall_s=r["wall_s"], fallbacks=r["fallbacks"], failures=r["failures"],
+                weighted_cost=bool(spec is not None and problem.weighting and var == "qp_mpc"),
+                duration_s=duration, preview_source_used="15-dof truck in the loop",
+                weighting_source="ride_opt.comfort (time filtering)",
+                preview_source=spec.source if spec is not None else "",
+                preview=spec.to_dict() if spec is not None else {},
+                prediction_rms_m_s2=r["prediction_rms_m_s2"],
+                diagnostics={"error_budget_rms_m_s2": r["error_budget_rms_m_s2"],
+                             "prediction_rms_relative": r["prediction_rms_relative"],
+                             "preview_median_ms": r["preview_median_ms"]}))
+    return rows
+

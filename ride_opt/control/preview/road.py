@@ -1,0 +1,168 @@
+"""What a preview controller knows of the road profile: a uniformly spaced buffer of estimates.
+
+Filled by a look-ahead road sensor (readings ``L`` metres ahead of the front axle, see
+:class:`RoadSensorSpec`) or by the filter's estimate of the road under the front axle
+(the wheelbase preview).  The road at an axle ``d`` metres behind the front axle at
+time ``t`` is the buffer at ``x_front(t) - d`` (the wheelbase delay ``d / V``, as
+:func:`ride_opt.road.axle_inputs`), positions are known from odometry at constant speed.
+Beyond the newest estimate the road is held at it (slope 0): the best guess of a random
+walk, which the Wong roads (``S = C n^-2.1``, Table 3.2) nearly are.
+"""
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import scipy.signal
+
+from ride_opt import validation as val
+from ride_opt.errors import ParameterError
+
+__all__ = ["RoadSensorSpec", "RoadKnowledge", "random_walk_intensity"]
+
+
+@dataclass(frozen=True)
+class RoadSensorSpec:
+    """A look-ahead road-profile sensor (e.g. a laser or radar on the bumper, motion-compensated).
+
+    Attributes
+    ----------
+    lookahead_m : float
+        Distance of the measured spot ahead of the front axle, m (> 0).
+    noise_mm : float
+        White measurement noise, standard deviation per reading, mm (>= 0).  Residual
+        errors of the sensor's own motion compensation are lumped into it.
+    latency_ms : float
+        Delay from the reading to its availability in the controller, ms (>= 0).
+    rate_hz : float
+        Readings per second (> 0).
+    smoothing_m : float or None
+        Length of the Savitzky-Golay (quadratic) smoothing window along the road, m;
+        None: 0 for a noise-free sensor, else 0.25 m (wavelengths below ~0.5 m hardly
+        reach the cab: 0.5 m at 60 mph is 54 Hz).
+    """
+
+    lookahead_m: float = 10.0
+    noise_mm: float = 1.0
+    latency_ms: float = 10.0
+    rate_hz: float = 1000.0
+    smoothing_m: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "lookahead_m", val.positive("lookahead_m", self.lookahead_m, "m"))
+        object.__setattr__(self, "noise_mm", val.non_negative("noise_mm", self.noise_mm, "mm"))
+        object.__setattr__(self, "latency_ms", val.non_negative("latency_ms", self.latency_ms, "ms"))
+        object.__setattr__(self, "rate_hz", val.in_range("rate_hz", self.rate_hz, 10.0, 20000.0, "Hz"))
+        if self.smoothing_m is not None:
+            object.__setattr__(self, "smoothing_m", val.non_negative("smoothing_m", self.smoothing_m, "m"))
+
+    @property
+    def window_m(self):
+        if self.smoothing_m is not None:
+            return self.smoothing_m
+        return 0.0 if self.noise_mm == 0 else 0.25
+
+    def to_dict(self):
+        d = asdict(self)
+        d["window_m"] = self.window_m
+        return d
+
+
+def random_walk_intensity(road_psd, speed_m_s):
+    """Variance growth (m^2/s) of a road taken as a random walk in space at speed ``V``.
+
+    A random walk with increment variance ``q dx`` has the one-sided PSD
+    ``G(n) = q / (2 pi^2 n^2)``; matching Wong's ``C n^-N`` (N = 2.1 ~ 2, Table 3.2) at
+    ``n = 1`` cycle/m gives ``q = 2 pi^2 C``, in time ``q V``.
+    """
+    return 2 * np.pi**2 * road_psd.coefficient * val.positive("speed_m_s", speed_m_s, "m/s")
+
+
+class RoadKnowledge:
+    """Uniformly spaced road estimates ``z(start + i dx)``, appended in order; smoothed queries.
+
+    Parameters
+    ----------
+    start_m, spacing_m : float
+        Position of the first estimate and the spacing, m.
+    capacity : int
+        Maximum number of estimates.
+    window_m : float
+        Savitzky-Golay window length (0: linear interpolation, slope by central differences).
+    """
+
+    def __init__(self, start_m, spacing_m, capacity, window_m=0.0):
+        self.start = float(start_m)
+        self.dx = val.positive("spacing_m", spacing_m, "m")
+        self.values = np.zeros(val.positive_int("capacity", capacity))
+        self.count = 0
+        w = int(round(val.non_negative("window_m", window_m, "m") / self.dx))
+        w = w + 1 if w % 2 == 0 else w
+        self.window = w if w >= 5 else 1
+        if self.window > 1:
+            self._c0 = scipy.signal.savgol_coeffs(self.window, 2)
+            self._c1 = scipy.signal.savgol_coeffs(self.window, 2, deriv=1, delta=self.dx)
+
+    def noise_gains(self):
+        """``(sum c0^2, sum c1^2)``: variance gains of white reading noise into the value and the slope."""
+        if self.window == 1:
+            return 1.0, 1.0 / (2 * self.dx**2)      # interpolation <= 1; central difference 2 sigma^2 / (2 dx)^2
+        return float(np.sum(self._c0**2)), float(np.sum(self._c1**2))
+
+    @property
+    def newest_m(self):
+        return self.start + (self.count - 1) * self.dx if self.count else -np.inf
+
+    def append(self, values):
+        """Append the next estimates (positions continue the grid)."""
+        v = np.atleast_1d(np.asarray(values, dtype=float))
+        n = v.size
+        if self.count + n > self.values.size:
+            raise ParameterError("RoadKnowledge.capacity", self.values.size, f">= {self.count + n} estimates")
+        self.values[self.count:self.count + n] = v
+        self.count += n
+        self._smooth_tail()
+
+    def set_last(self, value):
+        """Replace the newest estimate (the filter's refined value)."""
+        self.values[self.count - 1] = float(value)
+        self._smooth_tail()
+
+    def _smooth_tail(self):
+        """Re-smooth the samples whose window reaches the newest ones (earlier ones are final)."""
+        n, w = self.count, self.window
+        if not hasattr(self, "zs"):
+            self.zs = np.zeros(self.values.size)
+            self.sl = np.zeros(self.values.size)
+            self._final = 0
+        if n == 0:
+            return
+        f = self._final
+        if w == 1 or n < w:
+            lo = max(f - 1, 0)
+            seg = self.values[lo:n]
+            self.zs[f:n] = seg[f - lo:]
+            self.sl[f:n] = (np.gradient(seg, self.dx) if seg.size > 1 else np.zeros(1))[f - lo:]
+            self._final = max(n - 1, 0) if w == 1 else 0
+            return
+        half = w // 2
+        lo = max(min(f - half, n - w), 0)
+        seg = self.values[lo:n]
+        self.zs[f:n] = scipy.signal.savgol_filter(seg, w, 2, mode="interp")[f - lo:]
+        self.sl[f:n] = scipy.signal.savgol_filter(seg, w, 2, deriv=1, delta=self.dx, mode="interp")[f - lo:]
+        self._final = n - half                  # samples below have their full window: final
+
+    def query(self, positions):
+        """Road elevation (m) and slope (-) at ``positions`` (any shape); held beyond the ends."""
+        pos = np.asarray(positions, dtype=float)
+        n = self.count
+        if n == 0:
+            return np.zeros_like(pos), np.zeros_like(pos)
+        if n == 1:
+            return np.full_like(pos, self.zs[0]), np.zeros_like(pos)
+        fi = np.clip((pos - self.start) / self.dx, 0.0, n - 1.0)
+        i = np.minimum(fi.astype(int), n - 2)
+        w = fi - i
+        z = self.zs[i] * (1 - w) + self.zs[i + 1] * w
+        s = self.sl[i] * (1 - w) + self.sl[i + 1] * w
+        outside = (pos > self.newest_m) | (pos < self.start)
+        return z, np.where(outside, 0.0, s)
