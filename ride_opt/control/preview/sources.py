@@ -49,7 +49,7 @@ from ride_opt.control.preview.road import RoadKnowledge, RoadSensorSpec, random_
 from ride_opt.errors import ParameterError
 from ride_opt.road import RoadProfile, axle_inputs
 
-__all__ = ["PREVIEW_SOURCES", "PreviewSpec", "PreviewMPCController", "prediction_errors"]
+__all__ = ["PREVIEW_SOURCES", "PreviewSpec", "PreviewMPCController", "prediction_errors", "filter_model"]
 
 PREVIEW_SOURCES = ("oracle", "road_sensor", "wheelbase", "none")
 #: a road error the filter always allows for (interpolation and smoothing bias), m
@@ -110,6 +110,8 @@ class PreviewSpec:
         return d
 
     def label(self):
+        if self.source == "none":
+            return f"none({self.none_model})"
         if self.source == "road_sensor":
             s = self.sensor
             return f"road_sensor(L={s.lookahead_m:g} m, {s.noise_mm:g} mm, {s.latency_ms:g} ms, {s.rate_hz:g} Hz)"
@@ -218,45 +220,19 @@ class PreviewMPCController(SeatController):
 
     def _setup_estimator(self, road):
         pm, v, dt = self.pm, self.v, self.dt
-        offs = pm.axle_offsets_m
         if self.spec.source == "road_sensor":
             s = self.spec.sensor
-            t0, pos = self.plant.readings[0][0] - 1e-3 * s.latency_ms, self.plant.readings[1]
+            pos = self.plant.readings[1]
             self.road = RoadKnowledge(pos[0], v / s.rate_hz, pos.size + 1, s.window_m)
-            g0, g1 = self.road.noise_gains()
-            sig = 1e-3 * s.noise_mm
-            var_z = sig**2 * g0 + ROAD_ERROR_FLOOR_M**2
-            var_zd = v**2 * (sig**2 * g1 + (ROAD_ERROR_FLOOR_M / 0.25) ** 2)
-            S = np.diag([var_z] * 5 + [var_zd] * 5)
-            Q = pm.Gam_u_held @ S @ pm.Gam_u_held.T + Q_FLOOR * np.eye(30)
-            R = np.diag(self.plant.noise**2 + 1e-12) + pm.Du @ S @ pm.Du.T
-            Phi, H = pm.Phi, pm.H
-            self.n_aug = 0
         else:
             self.road = RoadKnowledge(self.x0f, v * dt, self.n_ctrl + 1, 0.0)
-            psd = getattr(road, "psd", None)
-            coeff_q = random_walk_intensity(psd, v) * dt if psd is not None else (2e-3) ** 2
-            var_z = WHEELBASE_ROAD_ERROR_M**2
-            var_zd = v**2 * var_z / (2 * (v * dt) ** 2)
-            S = np.diag([0.0] + [var_z] * 4 + [0.0] + [var_zd] * 4)
-            Phi = np.zeros((31, 31))
-            Phi[:30, :30] = pm.Phi
-            Phi[:30, 30] = pm.Gam_u_held[:, 0]
-            Phi[30, 30] = np.exp(-dt / self.spec.road_state_tau_s)
-            Gam = np.zeros((31, 10))
-            Gam[:30] = pm.Gam_u_held
-            Q = Gam @ S @ Gam.T + Q_FLOOR * np.eye(31)
-            Q[30, 30] += coeff_q
-            H = np.hstack([pm.H, pm.Du[:, :1]])
-            R = np.diag(self.plant.noise**2 + 1e-12) + pm.Du @ S @ pm.Du.T
-            self.n_aug = 1
-            self.road_rw_var = coeff_q
-        key = (id(pm), self.spec.source, self.spec.to_dict().__repr__(), self.v)
-        cache = _GAINS
-        if key not in cache:
-            cache[key] = riccati_gain(Phi, H, Q, R)
-        self.kf = SteadyKalmanFilter(Phi, H, cache[key])
-        self.kf_model = {"Q": Q, "R": R}
+        psd = getattr(road, "psd", None)
+        Phi, H, Q, R = filter_model(pm, self.spec, v, self.plant.noise, psd)
+        self.n_aug = Phi.shape[0] - 30
+        key = (id(pm), repr(self.spec.to_dict()), self.v, getattr(psd, "name", None))
+        if key not in _GAINS:
+            _GAINS[key] = riccati_gain(Phi, H, Q, R)
+        self.kf = SteadyKalmanFilter(Phi, H, _GAINS[key])
 
     def observe_truck(self, k, x, c_prev):
         self._y, self._new_readings = self.plant.observe(k, x, c_prev)
@@ -367,3 +343,44 @@ class PreviewMPCController(SeatController):
 
 
 _GAINS = {}
+
+
+def filter_model(pm, spec, speed_m_s, sensor_noise, road_psd=None):
+    """``(Phi, H, Q, R)`` of the Kalman filter of a preview source (see :mod:`~ride_opt.control.preview.kalman`).
+
+    ``road_sensor``: the 30 truck states, the sensed road a known input whose error
+    (smoothed reading noise, :meth:`RoadKnowledge.noise_gains`, plus
+    :data:`ROAD_ERROR_FLOOR_M`) is the process noise.  ``wheelbase``: 31 states, the last
+    the road under the front axle (Gauss-Markov, ``PreviewSpec.road_state_tau_s``, with the
+    random-walk increments of :func:`random_walk_intensity`), the axles behind driven by
+    its buffered estimates (error :data:`WHEELBASE_ROAD_ERROR_M`).
+    """
+    v, dt = float(speed_m_s), pm.dt
+    if spec.source == "road_sensor":
+        s = spec.sensor
+        rk = RoadKnowledge(0.0, v / s.rate_hz, 1, s.window_m)
+        g0, g1 = rk.noise_gains()
+        sig = 1e-3 * s.noise_mm
+        var_z = sig**2 * g0 + ROAD_ERROR_FLOOR_M**2
+        var_zd = v**2 * (sig**2 * g1 + (ROAD_ERROR_FLOOR_M / 0.25) ** 2)
+        S = np.diag([var_z] * 5 + [var_zd] * 5)
+        Q = pm.Gam_u_held @ S @ pm.Gam_u_held.T + Q_FLOOR * np.eye(30)
+        R = np.diag(sensor_noise**2 + 1e-12) + pm.Du @ S @ pm.Du.T
+        return pm.Phi, pm.H, Q, R
+    if spec.source != "wheelbase":
+        raise ParameterError("preview_source", spec.source, "'road_sensor' or 'wheelbase' (sources with a filter)")
+    q_step = random_walk_intensity(road_psd, v) * dt if road_psd is not None else (2e-3) ** 2
+    var_z = WHEELBASE_ROAD_ERROR_M**2
+    var_zd = v**2 * var_z / (2 * (v * dt) ** 2)
+    S = np.diag([0.0] + [var_z] * 4 + [0.0] + [var_zd] * 4)
+    Phi = np.zeros((31, 31))
+    Phi[:30, :30] = pm.Phi
+    Phi[:30, 30] = pm.Gam_u_held[:, 0]
+    Phi[30, 30] = np.exp(-dt / spec.road_state_tau_s)
+    Gam = np.zeros((31, 10))
+    Gam[:30] = pm.Gam_u_held
+    Q = Gam @ S @ Gam.T + Q_FLOOR * np.eye(31)
+    Q[30, 30] += q_step
+    H = np.hstack([pm.H, pm.Du[:, :1]])
+    R = np.diag(sensor_noise**2 + 1e-12) + pm.Du @ S @ pm.Du.T
+    return Phi, H, Q, R
