@@ -41,8 +41,12 @@ def controller_for(name, truck, dt=0.01, **overrides):
 
 
 def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
-             controller="passive", dt=0.01, plots_dir=None):
+             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None):
     """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
+
+    ``preview`` (a :class:`ride_opt.control.preview.sources.PreviewSpec` or a source name)
+    feeds an MPC ``controller`` from that preview source instead of the simulator's recorded
+    (oracle) preview; ``horizon`` overrides the MPC horizon.
 
     Keys: ``weighted_rms_g`` (vertical, longitudinal, total), ``max_seat_stroke_m``,
     ``bump_stop_contacts``, ``comfort_class``, ``parameters``, and ``thesis`` (Table 4.2,
@@ -63,7 +67,13 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
         spectra = (fr.bands_vertical, fr.bands_longitudinal)
         sim = None
     else:
-        ctrl = controller_for(controller, truck, dt=dt)
+        ctrl = controller_for(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))
+        if preview is not None:
+            from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
+            if not hasattr(ctrl, "horizon"):
+                raise val.ParameterError("preview", getattr(preview, "source", preview),
+                                         "only with an MPC controller (nmpc, weighted_nmpc, qp_mpc)")
+            ctrl = PreviewMPCController(ctrl, preview if isinstance(preview, PreviewSpec) else PreviewSpec(preview))
         sim = simulate(truck, road, v, duration_s, seed=seed, controller=ctrl, dt=dt)
         m = sim.metrics
         out = {"weighted_rms_g": m["weighted_rms_g"], "max_seat_stroke_m": m["max_seat_stroke_m"],
