@@ -99,8 +99,13 @@ class RoadKnowledge:
         w = w + 1 if w % 2 == 0 else w
         self.window = w if w >= 5 else 1
         if self.window > 1:
-            self._c0 = scipy.signal.savgol_coeffs(self.window, 2)
-            self._c1 = scipy.signal.savgol_coeffs(self.window, 2, deriv=1, delta=self.dx)
+            w = self.window
+            # row p: the quadratic least-squares fit over a window evaluated at its p-th sample (value, slope);
+            # the centre row is the Savitzky-Golay filter, the others its fitted ends (scipy's mode="interp")
+            self._C0 = np.array([scipy.signal.savgol_coeffs(w, 2, pos=p, use="dot") for p in range(w)])
+            self._C1 = np.array([scipy.signal.savgol_coeffs(w, 2, deriv=1, delta=self.dx, pos=p, use="dot")
+                                 for p in range(w)])
+            self._c0, self._c1 = self._C0[w // 2], self._C1[w // 2]
 
     def noise_gains(self):
         """``(sum c0^2, sum c1^2)``: variance gains of white reading noise into the value and the slope."""
@@ -145,10 +150,12 @@ class RoadKnowledge:
             self._final = max(n - 1, 0) if w == 1 else 0
             return
         half = w // 2
-        lo = max(min(f - half, n - w), 0)
-        seg = self.values[lo:n]
-        self.zs[f:n] = scipy.signal.savgol_filter(seg, w, 2, mode="interp")[f - lo:]
-        self.sl[f:n] = scipy.signal.savgol_filter(seg, w, 2, deriv=1, delta=self.dx, mode="interp")[f - lo:]
+        idx = np.arange(f, n)
+        start = np.clip(idx - half, 0, n - w)
+        win = self.values[start[:, None] + np.arange(w)[None, :]]
+        pos = idx - start
+        self.zs[f:n] = np.einsum("ij,ij->i", win, self._C0[pos])
+        self.sl[f:n] = np.einsum("ij,ij->i", win, self._C1[pos])
         self._final = n - half                  # samples below have their full window: final
 
     def query(self, positions):

@@ -36,7 +36,7 @@ class StudyConfig:
     noise_mm: tuple = (0.0, 1.0, 3.0)
     latency_ms: float = 10.0
     rate_hz: float = 1000.0
-    duration_s: float = 20.0
+    duration_s: float = 16.0
     variant: str = "qp_mpc"
     horizon: int = 25
     weighted: bool = True
@@ -44,6 +44,7 @@ class StudyConfig:
     none_models: tuple = ("hold", "zero")
     budget_noise_mm: tuple = (1.0,)
     budget_lookahead_m: tuple = (10.0,)
+    tier1_sensor: tuple = ((10.0, 1.0), (20.0, 1.0))
     workers: int = 2
 
     def to_dict(self):
@@ -51,23 +52,28 @@ class StudyConfig:
 
 
 def study_points(cfg):
-    """All runs of the study as plain dicts (picklable)."""
-    pts = []
-    for road, mph in cfg.roads:
-        for seed in cfg.seeds:
+    """All runs of the study as plain dicts (picklable), in the order they are run.
+
+    Seed-major in two tiers, so that an interrupted study has complete seeds: tier 1 (every
+    seed first) holds passive, the non-preview controllers, the oracle, wheelbase, none and
+    the road sensors of the target (``cfg.tier1_sensor``); tier 2 the rest of the L x sigma grid.
+    """
+    tier1, tier2 = [], []
+    for seed in cfg.seeds:
+        for road, mph in cfg.roads:
             base = {"road": road, "speed_mph": mph, "seed": int(seed)}
             for b in cfg.baselines:
-                pts.append(dict(base, kind=b, source=None))
-            pts.append(dict(base, kind="mpc", source="oracle"))
-            pts.append(dict(base, kind="mpc", source="wheelbase"))
+                tier1.append(dict(base, kind=b, source=None))
+            tier1.append(dict(base, kind="mpc", source="oracle"))
+            tier1.append(dict(base, kind="mpc", source="wheelbase"))
             for nm in cfg.none_models:
-                pts.append(dict(base, kind="mpc", source="none", none_model=nm))
+                tier1.append(dict(base, kind="mpc", source="none", none_model=nm))
             for L in cfg.lookahead_m:
                 for s in cfg.noise_mm:
-                    pts.append(dict(base, kind="mpc", source="road_sensor", lookahead_m=float(L), noise_mm=float(s),
-                                    error_budget=float(s) in cfg.budget_noise_mm
-                                    and float(L) in cfg.budget_lookahead_m))
-    return pts
+                    pt = dict(base, kind="mpc", source="road_sensor", lookahead_m=float(L), noise_mm=float(s),
+                              error_budget=(float(s) in cfg.budget_noise_mm and float(L) in cfg.budget_lookahead_m))
+                    (tier1 if (float(L), float(s)) in cfg.tier1_sensor else tier2).append(pt)
+    return tier1 + tier2
 
 
 def _evaluate(args):
@@ -116,7 +122,6 @@ def run_study(cfg, out_dir, resume=True):
             if r.get("status") == "ok":
                 done[_key(r)] = r
     pts = [p for p in study_points(cfg) if _key(p) not in done]
-    pts.sort(key=lambda p: 0 if p["kind"] == "mpc" else 1)          # expensive runs first
     c = cfg.to_dict()
     t0 = time.perf_counter()
     n = len(pts)
@@ -129,7 +134,7 @@ def run_study(cfg, out_dir, resume=True):
             os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
             ctx = mp.get_context("spawn")
             with ctx.Pool(cfg.workers) as pool:
-                it = pool.imap_unordered(_evaluate, [(p, c) for p in pts])
+                it = pool.imap(_evaluate, [(p, c) for p in pts])
                 for i, r in enumerate(it, 1):
                     fh.write(json.dumps(r, allow_nan=False) + "\n")
                     fh.flush()
@@ -172,13 +177,15 @@ def summarise(rows, cfg):
                     "failures": int(sum(r.get("failures", 0) for r in g))}
 
         base = {b: stats(group(kind=b)) for b in cfg.baselines}
-        oracle = stats(group(kind="mpc", source="oracle"))
-        p_v, o_v = base["passive"]["vertical_g"], oracle["vertical_g"]
 
-        def share(st):
-            if None in (p_v, o_v, st["vertical_g"]) or p_v == o_v:
+        def share(st, g):
+            """Paired: means over the seeds this configuration has."""
+            seeds = {r["seed"] for r in g}
+            p = [r["vertical_g"] for r in group(kind="passive") if r["seed"] in seeds]
+            o = [r["vertical_g"] for r in group(kind="mpc", source="oracle") if r["seed"] in seeds]
+            if not g or len(p) != len(seeds) or len(o) != len(seeds) or np.mean(p) == np.mean(o):
                 return None
-            return (p_v - st["vertical_g"]) / (p_v - o_v)
+            return float((np.mean(p) - st["vertical_g"]) / (np.mean(p) - np.mean(o)))
 
         # per-seed shares (spread)
         def seed_shares(g):
@@ -196,9 +203,12 @@ def summarise(rows, cfg):
 
         def add(label, g, **extra):
             st = stats(g)
-            st.update(extra, label=label, share=share(st))
+            st.update(extra, label=label, share=share(st, g))
             st["share_seed_mean"], st["share_seed_std"] = seed_shares(g)
-            st["beats_all_non_preview"] = (st["vertical_g"] is not None and st["vertical_g"] < best_non_preview[0])
+            seeds = {r["seed"] for r in g}
+            rivals = [np.mean([r["vertical_g"] for r in group(kind=b) if r["seed"] in seeds])
+                      for b in cfg.baselines if b != "passive"]
+            st["beats_all_non_preview"] = bool(st["vertical_g"] is not None and g and st["vertical_g"] < min(rivals))
             budget = {}
             for r in g:
                 for k, v in (r.get("error_budget_rms_m_s2") or {}).items():
@@ -257,9 +267,10 @@ def plot_share(summary, path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker  # noqa: F401
 
     roads = list(summary["roads"])
-    fig, axes = plt.subplots(1, len(roads), figsize=(5.2 * len(roads), 4.0), sharey=True, squeeze=False)
+    fig, axes = plt.subplots(1, len(roads), figsize=(6.0 * len(roads), 4.6), sharey=True, squeeze=False)
     for ax, road in zip(axes[0], roads):
         d = summary["roads"][road]
         es = [e for e in d["entries"] if e.get("source") == "road_sensor"]
@@ -277,19 +288,21 @@ def plot_share(summary, path):
                 lab = e["label"] if src != "none" else f"none ({e.get('none_model')})"
                 ax.axhline(100 * e["share"], color=col, ls=ls, lw=1.2 if e.get("none_model") != "zero" else 0.8,
                            label=f"{lab}: {100 * e['share']:.0f} %")
-            if e.get("controller") in ("skyhook", "fuzzy", "lqg") and e["share"] is not None:
-                ax.axhline(100 * e["share"], color="0.6", lw=0.8)
-                ax.text(20.5, 100 * e["share"], e["controller"], fontsize=7, va="center", color="0.4")
+            base_ls = {"skyhook": (0, (1, 1)), "fuzzy": (0, (3, 1)), "lqg": "-."}
+            if e.get("controller") in base_ls and e["share"] is not None:
+                ax.axhline(100 * e["share"], color="0.55", lw=1.0, ls=base_ls[e["controller"]],
+                           label=f"{e['controller']} (no preview): {100 * e['share']:.0f} %")
         ax.axhline(80, color="tab:green", lw=0.8)
         ax.text(2.05, 81, "target 80 %", fontsize=7, color="tab:green")
         ax.axhline(100, color="0.3", lw=0.8)
         ax.set_xscale("log")
         ax.set_xticks([2, 5, 10, 20])
         ax.set_xticklabels(["2", "5", "10", "20"])
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("look-ahead L ahead of the front axle, m")
         ax.set_title(f"{road} {d['speed_mph']:g} mph ({es[0]['n_seeds'] if es else 0} seeds)", fontsize=10)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=6.5, loc="lower left", ncol=2)
     axes[0][0].set_ylabel("share of the oracle MPC's gain over passive, %")
     fig.suptitle("Preview a truck can have: W_k vertical RMS gain kept vs the oracle preview", fontsize=10)
     fig.tight_layout()
@@ -303,7 +316,7 @@ def main(argv=None):
     ap.add_argument("--out", default="results/preview_study", help="output directory (default %(default)s)")
     ap.add_argument("--quick", action="store_true", help="2 seeds, L 5 and 20 m, sigma 0 and 3 mm, 8 s runs")
     ap.add_argument("--seeds", type=int, default=None, help="number of seeds (default 10)")
-    ap.add_argument("--duration", type=float, default=None, help="seconds per run (default 20; the first 2 s are excluded from the metrics)")
+    ap.add_argument("--duration", type=float, default=None, help="seconds per run (default 16; the first 2 s are excluded from the metrics)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-resume", action="store_true", help="ignore rows already in OUT/rows.jsonl")
     ap.add_argument("--summarise-only", action="store_true", help="only rebuild summary, table and figure")
