@@ -428,8 +428,11 @@ def _add_relative(rows):
 
 
 def run_suite(paths=None, quick=False):
-    """Load and run problem files (default: :func:`default_problem_paths`)."""
+    """Load and run problem files (default: :func:`default_problem_paths` without the full-truck
+    preview-source problems ``preview_*``, which take minutes: name them with ``--problem``)."""
     problems = [load_problem(p) for p in (paths or default_problem_paths())]
+    if not paths:
+        problems = [p for p in problems if not p.truck_loop]
     rows = []
     for prob in problems:
         rows += run_problem(prob, quick=quick)

@@ -67,6 +67,7 @@ def test_prediction_equals_simulation_with_exact_road_and_state(truck, road, mph
     assert worst < 1e-9 * scale, (worst, scale)
 
 
+@pytest.mark.slow
 def test_prediction_through_the_bump_stops(truck):
     """At c_min on gravel the seat reaches the bump stops; the known stop curve is part of the prediction."""
     c = 73.0
@@ -83,7 +84,6 @@ def test_prediction_through_the_bump_stops(truck):
     scale = np.sqrt(np.mean(ctl.a_mount[200:] ** 2))
     assert np.max(np.abs(a_pred - ctl.a_mount[k:k + N])) < 1e-9 * scale
     # without the stop curve the prediction would differ: the check above can fail
-    from dataclasses import replace
     from ride_opt.models.seat import BumpStop
     pm_soft = preview_model(truck, dt=0.01, substeps=4, bump_stop=BumpStop(k_stop_N_per_m=1.0))
     a_soft = pm_soft.predict(ctl.states[k], Us, Um, c, N)

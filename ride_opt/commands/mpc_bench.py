@@ -16,7 +16,8 @@ def register(subparsers):
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--problem", action="append", metavar="FILE",
-                   help="MPC problem file (.toml); repeat for several (default: all of problems/mpc)")
+                   help="MPC problem file (.toml) or name in problems/mpc; repeat for several (default: all of "
+                        "problems/mpc except the full-truck preview_* problems)")
     p.add_argument("--quick", action="store_true", help="short runs (each problem's quick_duration_s, 5 s)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=run)

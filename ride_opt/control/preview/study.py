@@ -44,7 +44,7 @@ class StudyConfig:
     none_models: tuple = ("hold", "zero")
     budget_noise_mm: tuple = (1.0,)
     budget_lookahead_m: tuple = (10.0,)
-    tier1_sensor: tuple = ((10.0, 1.0), (20.0, 1.0))
+    tier1_sensor: tuple = ((10.0, 1.0),)
     workers: int = 2
 
     def to_dict(self):
@@ -206,9 +206,10 @@ def summarise(rows, cfg):
             st.update(extra, label=label, share=share(st, g))
             st["share_seed_mean"], st["share_seed_std"] = seed_shares(g)
             seeds = {r["seed"] for r in g}
-            rivals = [np.mean([r["vertical_g"] for r in group(kind=b) if r["seed"] in seeds])
+            rivals = [[r["vertical_g"] for r in group(kind=b) if r["seed"] in seeds]
                       for b in cfg.baselines if b != "passive"]
-            st["beats_all_non_preview"] = bool(st["vertical_g"] is not None and g and st["vertical_g"] < min(rivals))
+            complete = bool(g) and all(len(x) == len(seeds) for x in rivals)
+            st["beats_all_non_preview"] = bool(complete and st["vertical_g"] < min(np.mean(x) for x in rivals))
             budget = {}
             for r in g:
                 for k, v in (r.get("error_budget_rms_m_s2") or {}).items():
@@ -275,11 +276,14 @@ def plot_share(summary, path):
         d = summary["roads"][road]
         es = [e for e in d["entries"] if e.get("source") == "road_sensor"]
         for s in sorted({e["noise_mm"] for e in es}):
-            g = sorted((e for e in es if e["noise_mm"] == s), key=lambda e: e["lookahead_m"])
+            g = sorted((e for e in es if e["noise_mm"] == s and e["share"] is not None), key=lambda e: e["lookahead_m"])
+            if not g:
+                continue
             x = [e["lookahead_m"] for e in g]
             y = [100 * e["share"] for e in g]
             err = [100 * (e["share_seed_std"] or 0) / np.sqrt(max(e["n_seeds"], 1)) for e in g]
-            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=f"road sensor, σ = {s:g} mm")
+            nmin = min(e["n_seeds"] for e in g)
+            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=f"road sensor, σ = {s:g} mm ({nmin}+ seeds)")
         styles = {"wheelbase": ("k", "--"), "none": ("tab:red", ":")}
         for e in d["entries"]:
             src = e.get("source")
