@@ -22,7 +22,11 @@ Each control step (``dt``, 0.005-0.01 s) is one CasADi Function call holding ``c
 a single ``mapaccum`` call.  Preview controllers (MPC) receive the seat-mount
 acceleration of the next ``N`` control steps, recorded from a passive run of the same
 road (the thesis' setting, §5.9: exact preview; the seat's feedback on the 1471 kg cab
-is negligible).
+is negligible).  A controller with ``start_truck_run`` / ``observe_truck`` /
+``end_truck_run`` (:class:`ride_opt.control.preview.sources.PreviewMPCController`) also
+gets the run context and, every control step, the true state and the damping in effect,
+for its *sensor models* (a preview a truck can have), and the seat-mount acceleration
+at the control steps at the end (its prediction accuracy).
 """
 
 import time

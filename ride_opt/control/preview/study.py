@@ -45,6 +45,7 @@ class StudyConfig:
     budget_noise_mm: tuple = (1.0,)
     budget_lookahead_m: tuple = (10.0,)
     tier1_sensor: tuple = ((10.0, 1.0),)
+    tier: int = 0
     workers: int = 2
 
     def to_dict(self):
@@ -73,6 +74,10 @@ def study_points(cfg):
                     pt = dict(base, kind="mpc", source="road_sensor", lookahead_m=float(L), noise_mm=float(s),
                               error_budget=(float(s) in cfg.budget_noise_mm and float(L) in cfg.budget_lookahead_m))
                     (tier1 if (float(L), float(s)) in cfg.tier1_sensor else tier2).append(pt)
+    if cfg.tier == 1:
+        return tier1
+    if cfg.tier == 2:
+        return tier2
     return tier1 + tier2
 
 
@@ -322,10 +327,13 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=None, help="number of seeds (default 10)")
     ap.add_argument("--duration", type=float, default=None, help="seconds per run (default 16; the first 2 s are excluded from the metrics)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--tier", type=int, choices=[0, 1, 2], default=0,
+                    help="1: target configuration, oracle, wheelbase, none and non-preview controllers; "
+                         "2: the rest of the road-sensor grid; 0: both (default)")
     ap.add_argument("--no-resume", action="store_true", help="ignore rows already in OUT/rows.jsonl")
     ap.add_argument("--summarise-only", action="store_true", help="only rebuild summary, table and figure")
     a = ap.parse_args(argv)
-    cfg = StudyConfig(workers=a.workers)
+    cfg = StudyConfig(workers=a.workers, tier=a.tier)
     if a.quick:
         cfg.seeds, cfg.lookahead_m, cfg.noise_mm, cfg.duration_s = (0, 1), (5.0, 20.0), (0.0, 3.0), 8.0
     if a.seeds is not None:
