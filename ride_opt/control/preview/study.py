@@ -46,6 +46,7 @@ class StudyConfig:
     budget_lookahead_m: tuple = (10.0,)
     tier1_sensor: tuple = ((10.0, 1.0),)
     tier: int = 0
+    mpc_sources: tuple = ("oracle", "wheelbase", "none", "road_sensor")
     workers: int = 2
 
     def to_dict(self):
@@ -65,11 +66,13 @@ def study_points(cfg):
             base = {"road": road, "speed_mph": mph, "seed": int(seed)}
             for b in cfg.baselines:
                 tier1.append(dict(base, kind=b, source=None))
-            tier1.append(dict(base, kind="mpc", source="oracle"))
-            tier1.append(dict(base, kind="mpc", source="wheelbase"))
-            for nm in cfg.none_models:
+            if "oracle" in cfg.mpc_sources:
+                tier1.append(dict(base, kind="mpc", source="oracle"))
+            if "wheelbase" in cfg.mpc_sources:
+                tier1.append(dict(base, kind="mpc", source="wheelbase"))
+            for nm in (cfg.none_models if "none" in cfg.mpc_sources else ()):
                 tier1.append(dict(base, kind="mpc", source="none", none_model=nm))
-            for L in cfg.lookahead_m:
+            for L in (cfg.lookahead_m if "road_sensor" in cfg.mpc_sources else ()):
                 for s in cfg.noise_mm:
                     pt = dict(base, kind="mpc", source="road_sensor", lookahead_m=float(L), noise_mm=float(s),
                               error_budget=(float(s) in cfg.budget_noise_mm and float(L) in cfg.budget_lookahead_m))
@@ -330,6 +333,10 @@ def main(argv=None):
     ap.add_argument("--tier", type=int, choices=[0, 1, 2], default=0,
                     help="1: target configuration, oracle, wheelbase, none and non-preview controllers; "
                          "2: the rest of the road-sensor grid; 0: both (default)")
+    ap.add_argument("--horizon", type=int, default=None, help="MPC horizon, steps (default 25)")
+    ap.add_argument("--road", choices=["smooth_highway", "gravel"], help="one road only")
+    ap.add_argument("--sources", nargs="+", choices=["oracle", "wheelbase", "none", "road_sensor"],
+                    help="MPC preview sources to run (default all)")
     ap.add_argument("--no-resume", action="store_true", help="ignore rows already in OUT/rows.jsonl")
     ap.add_argument("--summarise-only", action="store_true", help="only rebuild summary, table and figure")
     a = ap.parse_args(argv)
@@ -340,6 +347,12 @@ def main(argv=None):
         cfg.seeds = tuple(range(a.seeds))
     if a.duration is not None:
         cfg.duration_s = a.duration
+    if a.horizon is not None:
+        cfg.horizon = a.horizon
+    if a.road:
+        cfg.roads = tuple(r for r in cfg.roads if r[0] == a.road)
+    if a.sources:
+        cfg.mpc_sources = tuple(a.sources)
     out = Path(a.out)
     if a.summarise_only:
         rows = [json.loads(x) for x in (out / "rows.jsonl").read_text().splitlines()]
