@@ -205,8 +205,8 @@ def summarise(rows, cfg):
                     vals.append((p[0]["vertical_g"] - r["vertical_g"]) / (p[0]["vertical_g"] - o[0]["vertical_g"]))
             return (float(np.mean(vals)), float(np.std(vals))) if vals else (None, None)
 
-        best_non_preview = min((base[b]["vertical_g"], b) for b in cfg.baselines if b != "passive"
-                               and base[b]["vertical_g"] is not None)
+        best_non_preview = min(((base[b]["vertical_g"], b) for b in cfg.baselines if b != "passive"
+                                and base[b]["vertical_g"] is not None), default=(None, None))
         entries = []
 
         def add(label, g, **extra):
@@ -250,8 +250,9 @@ def format_table(summary):
     """Markdown tables (one per road) of the summary."""
     lines = []
     for road, d in summary["roads"].items():
+        bnp = d["best_non_preview"]
         lines.append(f"\n**{road} {d['speed_mph']:g} mph** (means over seeds; best non-preview: "
-                     f"{d['best_non_preview']['controller']} {d['best_non_preview']['vertical_g']:.4f} g)\n")
+                     f"{bnp['controller']} {bnp['vertical_g'] if bnp['vertical_g'] is None else round(bnp['vertical_g'], 4)} g)\n")
         lines.append("| configuration | seeds | vertical g | total g | max stroke cm | contacts | share of oracle gain "
                      "| per-seed share (mean ± sd) | beats skyhook/fuzzy/LQG | prediction RMS m/s² (rel.) |")
         lines.append("|---|---|---|---|---|---|---|---|---|---|")
@@ -279,7 +280,30 @@ def plot_share(summary, path):
     import matplotlib.ticker  # noqa: F401
 
     roads = list(summary["roads"])
-    fig, axes = plt.subplots(1, len(roads), figsize=(6.0 * len(roads), 4.6), sharey=True, squeeze=False)
+    fig, axes = plt.subplots(2, len(roads), figsize=(6.0 * len(roads), 8.0), sharey="row", squeeze=False,
+                             gridspec_kw={"height_ratios": [3, 2]})
+    for j, road in enumerate(roads):
+        ax2 = axes[1][j]
+        d = summary["roads"][road]
+        es = [e for e in d["entries"] if e.get("source") == "road_sensor" and e["prediction_rms_relative"] is not None]
+        for s in sorted({e["noise_mm"] for e in es}):
+            g = sorted((e for e in es if e["noise_mm"] == s), key=lambda e: e["lookahead_m"])
+            ax2.plot([e["lookahead_m"] for e in g], [100 * e["prediction_rms_relative"] for e in g], marker="o",
+                     label=f"road sensor, σ = {s:g} mm")
+        for e in d["entries"]:
+            if e.get("source") in ("oracle", "wheelbase") and e["prediction_rms_relative"] is not None:
+                ax2.axhline(100 * e["prediction_rms_relative"], color="k" if e["source"] == "wheelbase" else "0.5",
+                            ls="--" if e["source"] == "wheelbase" else "-", lw=1,
+                            label=f"{e['source']}: {100 * e['prediction_rms_relative']:.0f} %")
+        ax2.set_xscale("log")
+        ax2.set_yscale("log")
+        ax2.set_xticks([2, 5, 10, 20])
+        ax2.set_xticklabels(["2", "5", "10", "20"])
+        ax2.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax2.set_xlabel("look-ahead L ahead of the front axle, m")
+        ax2.grid(True, which="both", alpha=0.3)
+        ax2.legend(fontsize=6.5, loc="upper right")
+    axes[1][0].set_ylabel("RMS error of the previewed\nseat-mount acceleration, % of its RMS")
     for ax, road in zip(axes[0], roads):
         d = summary["roads"][road]
         es = [e for e in d["entries"] if e.get("source") == "road_sensor"]
@@ -311,7 +335,6 @@ def plot_share(summary, path):
         ax.set_xticks([2, 5, 10, 20])
         ax.set_xticklabels(["2", "5", "10", "20"])
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_xlabel("look-ahead L ahead of the front axle, m")
         ax.set_title(f"{road} {d['speed_mph']:g} mph ({es[0]['n_seeds'] if es else 0} seeds)", fontsize=10)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=6.5, loc="lower left", ncol=2)
