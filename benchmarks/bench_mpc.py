@@ -117,13 +117,13 @@ def solver_table(horizons=(10, 50), seconds=10.0, repeat=3):
 
 
 def truck_run(seconds=120.0, repeat=3, variant="nmpc_sqp", horizon=10):
-    """Wall time of a full-truck run (ride_opt.simulate) with the fast MPC; median of ``repeat``."""
+    """Wall time of a full-truck run (ride_opt.analysis.simulate) with the fast MPC; median of ``repeat``."""
     import os
     import statistics
 
     from ride_opt.control.registry import build_controller
     from ride_opt.params import load_truck
-    from ride_opt.simulate import simulate
+    from ride_opt.analysis.simulate import simulate
 
     print(machine_line(), "| load average", os.getloadavg())
     P = load_truck("baseline_rear_cab")

@@ -22,7 +22,11 @@ Each control step (``dt``, 0.005-0.01 s) is one CasADi Function call holding ``c
 a single ``mapaccum`` call.  Preview controllers (MPC) receive the seat-mount
 acceleration of the next ``N`` control steps, recorded from a passive run of the same
 road (the thesis' setting, §5.9: exact preview; the seat's feedback on the 1471 kg cab
-is negligible).
+is negligible).  A controller with ``start_truck_run`` / ``observe_truck`` /
+``end_truck_run`` (:class:`ride_opt.control.preview.sources.PreviewMPCController`) also
+gets the run context and, every control step, the true state and the damping in effect,
+for its *sensor models* (a preview a truck can have), and the seat-mount acceleration
+at the control steps at the end (its prediction accuracy).
 """
 
 import time
@@ -309,6 +313,13 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
                 raise ParameterError("preview_accel", f"{w.size} samples", f"at least {n_ctrl} samples at dt")
             w_pad = np.concatenate([w, np.full(N, w[-1])])
         controller.reset()
+        # truck-signal hook (ride_opt.control.preview.sources): the controller's plant-side sensor models get
+        # the run (road, positions, steps) and, every control step, the true state and the damping in effect
+        hook = controller if hasattr(controller, "start_truck_run") else None
+        if hook is not None:
+            hook.start_truck_run(model=model, road=road_obj, x_front0_m=x0_front, speed_m_s=v, dt=dt,
+                                 substeps=substeps, n_ctrl=n_ctrl, bump_stop=stop, c_ref=c_ref, seed=int(seed))
+        c_prev = c_ref
         Y = np.zeros((len(RECORDED), n_sub))
         ia, iz, iv = RECORDED.index("seat_accel"), RECORDED.index("seat_stroke"), RECORDED.index("seat_stroke_rate")
         y_now = np.zeros(len(RECORDED))
@@ -329,7 +340,10 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
             meas = SeatMeasurement(t=k * dt, seat_accel=float(y_now[ia]), stroke=float(y_now[iz]),
                                    stroke_rate=float(y_now[iv]),
                                    preview=w_pad[k:k + N].copy() if N > 0 else None)
+            if hook is not None:
+                hook.observe_truck(k, bx.copy(), c_prev)
             c = limits.clip(controller.step(meas))
+            c_prev = c
             damping[k] = c
             bus[:] = UsT[k * ss:(k + 1) * ss]
             bum[:] = UmT[k * ss:(k + 1) * ss]
@@ -339,6 +353,8 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
             bx[:] = bxn
             y_now = byk[-1]
         Y = np.ascontiguousarray(YT.T)
+        if hook is not None:
+            hook.end_truck_run(Y[RECORDED.index("seat_mount_accel"), ::substeps], settle)
         diagnostics = controller.diagnostics()
 
     t = np.arange(n_sub) * h

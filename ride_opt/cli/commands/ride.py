@@ -31,6 +31,15 @@ def register(subparsers):
     p.add_argument("--plots", metavar="DIR",
                    help="write PNG figures (1/3-octave vs ISO 1974, strokes) into DIR; file names carry the road, "
                         "controller and seed")
+    p.add_argument("--preview", choices=["oracle", "road_sensor", "wheelbase", "none"],
+                   help="MPC preview source (ride_opt.control.preview): oracle = recorded passive run (default for "
+                        "MPC), road_sensor = look-ahead sensor + Kalman filter + truck-model prediction, wheelbase = "
+                        "front-axle road estimate for the axles behind, none = measured seat-mount acceleration held")
+    p.add_argument("--horizon", type=int, help="MPC horizon, steps (default: the controller's)")
+    p.add_argument("--lookahead-m", type=float, default=10.0, help="road_sensor: distance ahead of the front axle, m")
+    p.add_argument("--sensor-noise-mm", type=float, default=1.0, help="road_sensor: noise per reading, mm")
+    p.add_argument("--sensor-latency-ms", type=float, default=10.0, help="road_sensor: latency, ms")
+    p.add_argument("--sensor-rate-hz", type=float, default=1000.0, help="road_sensor: readings per second")
     p.set_defaults(func=run)
 
 
@@ -48,13 +57,32 @@ def validate(args):
         checks.number("--dt", args.dt, *limits.DT_S, "s")
         checks.steps("--duration", args.duration, args.dt)
     checks.output_dir("--plots", args.plots)
+    if args.preview or args.horizon is not None:
+        from ride_opt.control.registry import controller_entry
+
+        if args.method != "time" or not controller_entry(args.controller).predictive:
+            flag = "--preview" if args.preview else "--horizon"
+            raise checks.ParameterError(flag, args.preview or args.horizon,
+                                        "only with --method time and a predictive (MPC) --controller")
+    if args.horizon is not None:
+        checks.number("--horizon", args.horizon, 1, limits.MPC_HORIZON, "steps")
+
+
+def _preview_spec(args):
+    if not args.preview:
+        return None
+    from ride_opt.control.preview.road import RoadSensorSpec
+    from ride_opt.control.preview.sources import PreviewSpec
+
+    return PreviewSpec(args.preview, RoadSensorSpec(lookahead_m=args.lookahead_m, noise_mm=args.sensor_noise_mm,
+                                                    latency_ms=args.sensor_latency_ms, rate_hz=args.sensor_rate_hz))
 
 
 def run(args):
     validate(args)
     out = run_ride(truck_from_args(args), road=args.road, speed_mph=args.speed_mph, method=args.method,
                    duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
-                   plots_dir=args.plots)
+                   plots_dir=args.plots, preview=_preview_spec(args), horizon=args.horizon)
     if args.json:
         print_json(out)
         return 0
@@ -71,6 +99,10 @@ def run(args):
               "(Rice level crossings of the Gaussian response)")
     else:
         print(f"  bump-stop contacts        {out['bump_stop_contacts']}")
+    acc = (out.get("controller") or {}).get("diagnostics", {}).get("prediction_accuracy")
+    if acc:
+        print(f"  preview {out['controller']['diagnostics']['preview_label']}: RMS prediction error "
+              f"{acc['rms_m_s2']:.3f} m/s^2 over the horizon ({100 * acc['rms_relative']:.1f} % of the signal)")
     if out.get("thesis"):
         t = out["thesis"]
         print(f"  thesis Table 4.2 (passive): vertical {t['vertical_g']}, longitudinal {t['longitudinal_g']}, "
