@@ -45,7 +45,9 @@ import numpy as np
 import scipy.signal
 
 from ride_opt import validation as val
-from ride_opt.control.base import DamperLimits, PassiveController
+from ride_opt.bench.accounting import definition_text, solver_accounting
+from ride_opt.control import CONTROLLERS as _CONTROLLERS
+from ride_opt.control.base import DamperLimits, PassiveController, PreviewSeatController
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
 from ride_opt.seat_sim import simulate_seat
@@ -57,8 +59,8 @@ __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_pro
 G = 9.81
 MPH = 0.44704
 
-#: controller variants a problem may list
-VARIANTS = ("passive", "skyhook", "nmpc", "weighted_nmpc", "qp_mpc")
+#: controller variants a problem may list: every name of the controller registry
+VARIANTS = tuple(_CONTROLLERS)
 #: preview sources
 PREVIEW_SOURCES = ("truck", "synthetic")
 #: synthetic source: road -> (Wong N, reference RMS m/s^2, reference speed mph)
@@ -187,7 +189,9 @@ def default_problem_paths():
     from ride_opt.params import PROBLEMS_DIR
 
     root = PROBLEMS_DIR / "mpc"
-    paths = sorted(root.glob("*.toml"))
+    from ride_opt.bench.horizon import is_horizon_sweep
+
+    paths = [p for p in sorted(root.glob("*.toml")) if not is_horizon_sweep(p)]
     if not paths:
         raise ProblemFileError(f"no MPC problem files found in {root}; pass --problem FILE")
     return paths
@@ -295,6 +299,7 @@ class BenchRow:
     preview_source_used: str = ""
     weighting_source: str = ""
     diagnostics: dict = field(default_factory=dict)
+    accounting: dict | None = None
 
     def to_dict(self):
         return asdict(self)
@@ -312,20 +317,29 @@ class BenchResult:
 
 
 def _make_controller(variant, problem):
-    from ride_opt.control import make_controller
+    """Build ``variant`` from the registry for ``problem``'s seat, damper range, dt (and horizon, z_lim)."""
+    import inspect
+
+    from ride_opt.control import _load, make_controller
     limits = problem.limits
     seat = SeatParameters(c_min=problem.c_min, c_max=problem.c_max, c_passive=problem.c_passive)
     if variant == "passive":
         return PassiveController(limits=limits, dt=problem.dt)
-    if variant == "skyhook":
-        try:
-            return make_controller("skyhook", limits=limits, dt=problem.dt)
-        except Exception:  # noqa: BLE001 - skyhook is written elsewhere; absent -> no row
-            return None
-    kw = dict(horizon=problem.horizon, dt=problem.dt, z_lim=problem.z_lim_m, seat=seat, limits=limits)
-    if variant == "qp_mpc":
-        kw["weighted"] = problem.weighting
-    return make_controller(variant, **kw)
+    cls = _load(variant)
+    if cls is not None and issubclass(cls, PreviewSeatController):
+        kw = dict(horizon=problem.horizon, dt=problem.dt, z_lim=problem.z_lim_m, seat=seat, limits=limits)
+        if variant == "qp_mpc":
+            kw["weighted"] = problem.weighting
+        return make_controller(variant, **kw)
+    kw = dict(limits=limits, dt=problem.dt, mass_kg=seat.mass_kg, k_spring=seat.k_N_per_m)
+    sig = inspect.signature(cls.__init__).parameters if cls is not None else {}
+    return make_controller(variant, **{k: v for k, v in kw.items() if k in sig})
+
+
+def _is_mpc(variant):
+    from ride_opt.control import _load
+    cls = _load(variant)
+    return cls is not None and issubclass(cls, PreviewSeatController)
 
 
 def _pct(ref, x):
@@ -334,13 +348,14 @@ def _pct(ref, x):
     return 100.0 * (ref - x) / ref
 
 
-def run_problem(problem, quick=False, variants=None):
+def run_problem(problem, quick=False, variants=None, base=None):
     """Run every variant of ``problem`` in closed loop; return a list of :class:`BenchRow`.
 
-    ``quick`` uses ``quick_duration_s`` instead of ``duration_s``.
+    ``quick`` uses ``quick_duration_s`` instead of ``duration_s``; ``base`` is an already
+    recorded ``(acceleration, source)`` of :func:`base_acceleration` to reuse.
     """
     duration = problem.quick_duration_s if quick else problem.duration_s
-    w, source = base_acceleration(problem, duration)
+    w, source = base if base is not None else base_acceleration(problem, duration)
     rows = []
     for variant in variants or problem.variants:
         t0 = time.perf_counter()
@@ -354,7 +369,7 @@ def run_problem(problem, quick=False, variants=None):
         d = res.diagnostics or {}
         rows.append(BenchRow(
             problem=problem.name, variant=variant,
-            horizon=problem.horizon if variant in ("nmpc", "weighted_nmpc", "qp_mpc") else 0,
+            horizon=problem.horizon if _is_mpc(variant) else 0,
             vertical_g=wrms / G, total_g=wrms / G, max_stroke_m=res.max_stroke,
             bump_stop_contacts=res.bump_stop_contacts,
             median_solve_ms=d.get("solve_median_ms"), p99_solve_ms=d.get("solve_p99_ms"),
@@ -362,8 +377,9 @@ def run_problem(problem, quick=False, variants=None):
             iterations_mean=d.get("iterations_mean", d.get("osqp_iterations_mean")),
             failures=int(d.get("failures", 0)) + int(d.get("safe_law", 0)),
             unweighted_rms_m_s2=res.rms_accel,
-            weighted_cost=variant == "weighted_nmpc" or (variant == "qp_mpc" and problem.weighting),
+            weighted_cost=bool(getattr(ctl, "weighted", False)),
             duration_s=duration, preview_source_used=source, weighting_source=wsrc, diagnostics=d,
+            accounting=solver_accounting(d),
         ))
     ref = {r.variant: r.vertical_g for r in rows}
     for r in rows:
@@ -388,18 +404,29 @@ def run_suite(paths=None, quick=False):
 
 
 def format_table(result):
-    """Plain-text table of a :class:`BenchResult`."""
+    """Plain-text table of a :class:`BenchResult` with the solver accounting of every MPC row.
+
+    The accounting columns (:mod:`ride_opt.bench.accounting`, same definitions for every
+    variant, printed below the table): solver calls, solved, acceptable, max-iter, infeasible,
+    inaccurate, other statuses, soft-constraint steps and safe-law steps.
+    """
     def f(x, fmt):
         return "" if x is None else format(x, fmt)
+    keys = (("solves", 6), ("solved", 6), ("acceptable", 4), ("max_iter", 5), ("infeasible", 4),
+            ("inaccurate", 5), ("other", 5), ("soft", 4), ("safe_law", 4))
+    labels = ("solves", "ok", "acc", "maxit", "infs", "inacc", "other", "soft", "safe")
     head = (f"{'problem':22s} {'variant':14s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
             f"{'stops':>5s} {'%pass':>6s} {'%sky':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
-            f"{'fail':>4s} {'fallb':>5s} {'wall s':>7s}")
+            + " ".join(f"{lab:>{w}s}" for lab, (_, w) in zip(labels, keys)) + f" {'wall s':>7s}")
     lines = [head, "-" * len(head)]
     for r in result.rows:
+        a = r.accounting
+        acc = " ".join(f"{a[k]:>{w}d}" if a else " " * w for k, w in keys)
         lines.append(
             f"{r.problem:22s} {r.variant:14s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
             f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.vs_passive_pct, '6.1f'):>6s} "
             f"{f(r.vs_skyhook_pct, '6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
-            f"{f(r.iterations_mean, '6.1f'):>6s} {r.failures:4d} {r.fallbacks:5d} {r.wall_s:7.2f}")
+            f"{f(r.iterations_mean, '6.1f'):>6s} {acc} {r.wall_s:7.2f}")
     lines += ["note: " + n for n in result.notes]
+    lines += definition_text()
     return "\n".join(lines)
