@@ -100,6 +100,8 @@ class ControllerTiming:
     closed_loop_wall_measured_s: float = 0.0
     realtime_factor: float = 0.0
     solve_p99_ms_truck: float | None = None
+    per_step_cpu_us_median: float | None = None
+    per_step_cpu_us_p99: float | None = None
     thesis_row: str | None = None
     accounting: dict | None = None
     steps_timed: int = 0
@@ -133,15 +135,19 @@ class _TimedController:
         self.name = getattr(inner, "name", type(inner).__name__)
         self.preview_steps = int(getattr(inner, "preview_steps", 0))
         self.times_ns = []
+        self.cpu_ns = []
 
     def reset(self):
         self.inner.reset()
         self.times_ns = []
+        self.cpu_ns = []
 
     def step(self, meas):
+        c0 = time.process_time_ns()
         t0 = time.perf_counter_ns()
         c = self.inner.step(meas)
         self.times_ns.append(time.perf_counter_ns() - t0)
+        self.cpu_ns.append(time.process_time_ns() - c0)
         return c
 
     def diagnostics(self):
@@ -213,7 +219,9 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
             ctl = _TimedController(_make(name, horizon, truck, dt))
             simulate_seat(ctl, w_seat, dt, seat=seat)
             us = np.asarray(ctl.times_ns, dtype=float) / 1e3
-            per.append((float(np.median(us)), float(np.percentile(us, 99)), float(us.max()), us.size))
+            cpu = np.asarray(ctl.cpu_ns, dtype=float) / 1e3
+            per.append((float(np.median(us)), float(np.percentile(us, 99)), float(us.max()), us.size,
+                        float(np.median(cpu)), float(np.percentile(cpu, 99))))
         t0 = time.perf_counter()
         ctl = _make(name, horizon, truck, dt)
         sim = simulate(truck, "gravel", 40.0 * MPH, loop_T, seed=0, controller=ctl, dt=dt,
@@ -230,6 +238,8 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
             closed_loop_120s_wall_s=wall120, thesis_wall_s=tw, closed_loop_measured_s=loop_T,
             closed_loop_scaled=loop_T != 120.0, closed_loop_wall_measured_s=wall,
             realtime_factor=120.0 / wall120, solve_p99_ms_truck=diag.get("solve_p99_ms"),
+            per_step_cpu_us_median=statistics.median(p[4] for p in per),
+            per_step_cpu_us_p99=statistics.median(p[5] for p in per),
             thesis_row=trow, accounting=solver_accounting(diag), steps_timed=per[0][3], passes=passes)
         rows.append(row)
         if progress:
@@ -241,7 +251,9 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
                 + (" scaled x" + f"{120.0 / loop_T:g} to 120 s" if loop_T != 120.0 else ""),
                 "dt_s": dt, "long_horizon": long_horizon, "preview_recording_wall_s": preview_wall,
                 "total_wall_s": time.perf_counter() - t_start}
-    notes = ["per-step: median over passes of each pass's median / p99 / max of controller.step() wall time",
+    notes = ["per-step: median over passes of each pass's median / p99 / max of controller.step() wall time; "
+             "per_step_cpu_us_*: the same for the process CPU time (less sensitive to a loaded machine, "
+             "blind to preemption)",
              "closed loop: controller construction included; MPC preview recording (one passive run) excluded",
              "thesis_wall_s: Table 5.4 (Simulink + fmincon, gravel row, N = 10) where the row is the thesis' "
              "formulation; null otherwise"]
@@ -258,7 +270,7 @@ def format_timing(result):
              f"load average {m['load_average_before']} before, {m['load_average_after']} after"]
     scaled = any(r.closed_loop_scaled for r in result.rows)
     head = (f"{'controller':22s} {'N':>4s} {'med us':>9s} {'p99 us':>9s} {'max us':>9s} "
-            f"{'120 s wall s':>13s} {'x real':>7s} {'thesis s':>8s} {'solves':>7s} {'ok':>6s} {'acc':>5s} "
+            f"{'cpu p99':>8s} {'120 s wall s':>13s} {'x real':>7s} {'thesis s':>8s} {'solves':>7s} {'ok':>6s} {'acc':>5s} "
             f"{'maxit':>5s} {'infs':>4s} {'inacc':>5s} {'other':>5s} {'soft':>4s} {'safe':>4s}")
     lines += [head, "-" * len(head)]
     for r in result.rows:
@@ -268,7 +280,7 @@ def format_timing(result):
                                                       ("other", 5), ("soft", 4), ("safe_law", 4))) if a else ""
         wall = f"{r.closed_loop_120s_wall_s:.2f}" + ("*" if r.closed_loop_scaled else "")
         lines.append(f"{r.name:22s} {'' if r.horizon is None else r.horizon:>4} {r.per_step_us_median:9.1f} "
-                     f"{r.per_step_us_p99:9.1f} {r.per_step_us_max:9.1f} {wall:>13s} {r.realtime_factor:7.1f} "
+                     f"{r.per_step_us_p99:9.1f} {r.per_step_us_max:9.1f} {r.per_step_cpu_us_p99:8.1f} {wall:>13s} {r.realtime_factor:7.1f} "
                      f"{'' if r.thesis_wall_s is None else format(r.thesis_wall_s, 'g'):>8s}" + acc)
     if scaled:
         lines.append(f"* scaled from a {result.rows[0].closed_loop_measured_s:g} s run (--quick); "

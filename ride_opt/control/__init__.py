@@ -23,6 +23,10 @@ CONTROLLERS = {
     "nmpc": "ride_opt.control.mpc:NMPCController",
     "weighted_nmpc": "ride_opt.control.mpc:WeightedNMPCController",
     "qp_mpc": "ride_opt.control.mpc_qp:QPMPCController",
+    # the thesis' weighted MPC (eq. 5.29, N = 10, no terminal cost), beside ours
+    "weighted_nmpc_thesis": "ride_opt.control.mpc_preview:ThesisWeightedNMPCController",
+    # long-preview weighted move-blocked QP-MPC (README "Choosing an MPC")
+    "preview_mpc": "ride_opt.control.mpc_preview:PreviewMPCController",
 }
 
 

@@ -52,7 +52,8 @@ from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
 from ride_opt.road import ROAD_NAMES
 
 METHODS = ("time", "frequency")
-MPC_CONTROLLERS = ("nmpc", "weighted_nmpc", "qp_mpc")
+#: preview (MPC) controllers of the registry: the ones the horizon axis multiplies
+MPC_CONTROLLERS = tuple(n for n in CONTROLLERS if "mpc" in n)
 
 #: metric name -> (description, methods that provide it, numeric)
 METRICS = {
