@@ -137,7 +137,7 @@ class PreviewMPCController(PreviewSeatController):
 
     def __init__(self, horizon=50, dt=0.01, z_lim=0.07, seat=None, limits=None, blocks=None, terminal_weight=1.0,
                  filter_state="carried", rate_weight=1e-4, stroke_weight=0.0, stroke_soft=0.8, slack_weight=1e3,
-                 hessian_reg=1e-8, osqp_settings=None):
+                 hessian_reg=1e-8, osqp_settings=None, qp_solver="daqp"):
         super().__init__(horizon=horizon, dt=dt, z_lim=z_lim, seat=seat, limits=limits)
         N = self.horizon
         blocks = default_blocks(N) if blocks is None else tuple(blocks)
@@ -158,13 +158,54 @@ class PreviewMPCController(PreviewSeatController):
                 raise ParameterError("osqp_settings", osqp_settings, "a dict of OSQP settings")
             settings.update(osqp_settings)
         self.osqp_settings = settings
+        self.qp_solver = val.one_of("qp_solver", qp_solver, ("daqp", "osqp"))
         self._span = self.limits.c_max - self.limits.c_min
         self._lin, self._nw = _lin_function(N, self.blocks, self.dt, self.seat, self.limits, self.z_lim,
                                             self.rate_weight, self.terminal_weight, self.stroke_weight,
                                             self.stroke_soft)
         self._Aw, self._Bw, _, _ = wk_discrete(self.dt)
-        self._setup_qp()
+        if self.qp_solver == "osqp":
+            self._setup_qp()
+        else:
+            self._setup_daqp()
         self.reset()
+
+    def _setup_daqp(self):
+        """One CasADi Function for the QP data, one dense active-set QP solver (DAQP via ``ca.conic``)."""
+        N, nb = self.horizon, len(self.blocks)
+        x0, w = ca.SX.sym("x0", 2), ca.SX.sym("w", N)
+        ub, up, xa0 = ca.SX.sym("u", nb), ca.SX.sym("u_prev"), ca.SX.sym("xa0", self._nw)
+        r, Jr, z, Jz = self._lin(x0, w, ub, up, xa0)
+        H = ca.blockcat([[Jr.T @ Jr + self.hessian_reg * ca.DM.eye(nb), ca.DM.zeros(nb, 1)],
+                         [ca.DM.zeros(1, nb), ca.DM([[self.hessian_reg]])]])
+        g = ca.vertcat(Jr.T @ r, self.slack_weight)
+        A = ca.vertcat(ca.horzcat(Jz, ca.DM.ones(N, 1)), ca.horzcat(Jz, -ca.DM.ones(N, 1)))
+        lba = ca.vertcat(-1 - z, -np.inf * ca.DM.ones(N, 1))
+        uba = ca.vertcat(np.inf * ca.DM.ones(N, 1), 1 - z)
+        lbx = ca.vertcat(-ub, 0)
+        ubx = ca.vertcat(1 - ub, np.inf)
+        self._qpdata = ca.Function("preview_mpc_qpdata", [x0, w, ub, up, xa0],
+                                   [ca.densify(H), g, ca.densify(A), lba, uba, lbx, ubx]).expand()
+        self._conic = ca.conic("preview_mpc_qp", "daqp", {"h": ca.Sparsity.dense(nb + 1, nb + 1),
+                                                           "a": ca.Sparsity.dense(2 * N, nb + 1)},
+                               {"error_on_fail": False})
+
+    #: DAQP exit flags -> the status names of :mod:`ride_opt.bench.accounting`
+    _DAQP_STATUS = {1: "solved", 2: "solved", -1: "primal infeasible", -4: "maximum iterations reached"}
+
+    def _solve_daqp(self, x0, w, ubar, xa0):
+        H, g, A, lba, uba, lbx, ubx = self._qpdata(x0, w, ubar, self._u_prev, xa0)
+        sol = self._conic(h=H, g=g, a=A, lba=lba, uba=uba, lbx=lbx, ubx=ubx)
+        st = self._conic.stats()
+        flag = st.get("return_status")
+        try:
+            flag = int(flag)
+        except (TypeError, ValueError):
+            pass
+        status = self._DAQP_STATUS.get(flag, f"daqp exit {flag}")
+        if not st.get("success", False) and status == "solved":
+            status = f"daqp exit {flag}"
+        return np.array(sol["x"]).ravel(), status, int(st.get("iter_count", 0) or 0)
 
     def _setup_qp(self):
         N, nb = self.horizon, len(self.blocks)
@@ -223,6 +264,16 @@ class PreviewMPCController(PreviewSeatController):
         w = self.padded_preview(preview)
         xa0 = np.zeros(self._nw) if xa0 is None else np.asarray(xa0, dtype=float).ravel()
         ubar = self._ubar
+        if self.qp_solver == "daqp":
+            xs, status, iters = self._solve_daqp(x0, w, ubar, xa0)
+            self.statuses[status] = self.statuses.get(status, 0) + 1
+            self.qp_iterations.append(iters)
+            if status != "solved":
+                return self._safe(x0)
+            if xs[nb] > 1e-6:
+                self.fallbacks += 1
+            self._ubar = np.clip(ubar + xs[:nb], 0.0, 1.0)
+            return self.limits.c_min + self._span * self._ubar, True
         r, Jr, z, Jz = (np.array(v) for v in self._lin(x0, w, ubar, self._u_prev, xa0))
         r, z = r.ravel(), z.ravel()
         H = Jr.T @ Jr
@@ -244,18 +295,23 @@ class PreviewMPCController(PreviewSeatController):
         self.statuses[status] = self.statuses.get(status, 0) + 1
         self.qp_iterations.append(int(res.info.iter))
         if status not in _USABLE:
-            self.failures += 1
-            self.safe_law += 1
-            self._warm = None
-            c_safe = self.limits.c_max if abs(x0[0]) >= _SAFE_FRACTION * self.z_lim else self.limits.c_passive
-            self._ubar = np.full(nb, (c_safe - self.limits.c_min) / self._span if self._span > 0 else 0.0)
-            return np.full(nb, c_safe), False
+            return self._safe(x0)
         du = np.asarray(res.x[:nb])
         if res.x[nb] > 1e-6:
             self.fallbacks += 1
         self._ubar = np.clip(ubar + du, 0.0, 1.0)
         self._warm = (np.concatenate([np.zeros(nb), res.x[nb:]]), np.asarray(res.y).copy())
         return self.limits.c_min + self._span * self._ubar, True
+
+    def _safe(self, x0):
+        """Safe law (c_max within 80 % of z_lim, else c_passive) when no usable QP solution exists."""
+        nb = len(self.blocks)
+        self.failures += 1
+        self.safe_law += 1
+        self._warm = None
+        c_safe = self.limits.c_max if abs(x0[0]) >= _SAFE_FRACTION * self.z_lim else self.limits.c_passive
+        self._ubar = np.full(nb, (c_safe - self.limits.c_min) / self._span if self._span > 0 else 0.0)
+        return np.full(nb, c_safe), False
 
     def step(self, meas):
         """Return the first damping of the QP solution (N s/m)."""
