@@ -348,18 +348,26 @@ def _pct(ref, x):
     return 100.0 * (ref - x) / ref
 
 
-def run_problem(problem, quick=False, variants=None, base=None):
+def run_problem(problem, quick=False, variants=None, base=None, cache=None):
     """Run every variant of ``problem`` in closed loop; return a list of :class:`BenchRow`.
 
     ``quick`` uses ``quick_duration_s`` instead of ``duration_s``; ``base`` is an already
-    recorded ``(acceleration, source)`` of :func:`base_acceleration` to reuse.
+    recorded ``(acceleration, source)`` of :func:`base_acceleration` to reuse; ``cache`` (a dict)
+    keeps the built controllers and reuses them (reset before each run) for problems with the
+    same controller settings, so ``wall_s`` of a reused one excludes its build.
     """
     duration = problem.quick_duration_s if quick else problem.duration_s
     w, source = base if base is not None else base_acceleration(problem, duration)
     rows = []
     for variant in variants or problem.variants:
         t0 = time.perf_counter()
-        ctl = _make_controller(variant, problem)
+        key = (variant, problem.horizon, problem.dt, problem.z_lim_m, problem.c_min, problem.c_max,
+               problem.c_passive, problem.weighting)
+        ctl = cache.get(key) if cache is not None else None
+        if ctl is None:
+            ctl = _make_controller(variant, problem)
+            if cache is not None and ctl is not None:
+                cache[key] = ctl
         if ctl is None:
             continue
         res = simulate_seat(ctl, w, problem.dt, seat=SeatParameters(c_min=problem.c_min, c_max=problem.c_max,

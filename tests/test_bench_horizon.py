@@ -52,8 +52,8 @@ def test_bad_sweep_files_name_the_field(tmp_path, edit, err, match):
 def test_tiny_sweep_rows_in_results_schema(tmp_path):
     text = SWEEP.read_text()
     for old, new in (("horizons = [5, 10, 20, 50, 100]", "horizons = [5, 20]"), ("seeds = [0, 1, 2]", "seeds = [4]"),
-                     ("quick_duration_s = 5.0", "quick_duration_s = 1.5"),
-                     ('mpc_variants = ["nmpc", "weighted_nmpc", "qp_mpc"]', 'mpc_variants = ["qp_mpc"]'),
+                     ("quick_duration_s = 3.0", "quick_duration_s = 1.5"),
+                     ('mpc_variants = ["nmpc", "weighted_nmpc", "qp_mpc", "preview_mpc"]', 'mpc_variants = ["qp_mpc"]'),
                      ('baselines = ["passive", "skyhook", "lqg"]', 'baselines = ["passive", "skyhook"]'),
                      ('preview_source = "truck"', 'preview_source = "synthetic"')):
         assert old in text

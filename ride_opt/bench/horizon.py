@@ -152,15 +152,17 @@ def run_horizon_sweep(sweep, quick=False, progress=None):
     from ride_opt.mpc_bench import BenchResult, base_acceleration, run_problem
 
     rows = []
+    cache = {}
     for road, speed in sweep.roads:
         for seed in sweep.seeds:
             first = sweep.problem(road, speed, seed, sweep.horizons[0], sweep.mpc_variants)
             duration = first.quick_duration_s if quick else first.duration_s
             base = base_acceleration(first, duration)
             group = run_problem(sweep.problem(road, speed, seed, sweep.horizons[0], sweep.baselines), quick=quick,
-                                base=base)
+                                base=base, cache=cache)
             for N in sweep.horizons:
-                group += run_problem(sweep.problem(road, speed, seed, N, sweep.mpc_variants), quick=quick, base=base)
+                group += run_problem(sweep.problem(road, speed, seed, N, sweep.mpc_variants), quick=quick, base=base,
+                                     cache=cache)
                 if progress:
                     progress(f"{road} seed {seed} N = {N} done")
             ref = {r.variant: r.vertical_g for r in group if r.horizon == 0}
@@ -171,6 +173,8 @@ def run_horizon_sweep(sweep, quick=False, progress=None):
     notes = [f"horizon sweep {sweep.name}: N = {list(sweep.horizons)}, seeds {list(sweep.seeds)}, "
              f"{'quick ' if quick else ''}{sweep.quick_duration_s if quick else sweep.duration_s:g} s per run",
              "baselines (no preview) have horizon 0 and run once per road and seed",
+             "controllers are built once per variant and horizon and reused (reset) on every road and seed; "
+             "wall_s of a reused controller excludes its build",
              "total_g = vertical_g: the 1-d.o.f. seat setting has only the vertical axis"]
     if rows:
         notes.append(f"preview source: {sorted({r.preview_source_used for r in rows})}")
