@@ -1,8 +1,8 @@
 """Global-optimality check of the IPOPT seat MPC (thesis §5.9, app. E; cost E.9, dynamics E.8, bound E.12).
 
 The thesis solved the MPC with ``fmincon`` and suspected local optima.  This module samples MPC
-problems -- the state ``(z, v)``, the preview ``w_0..w_{N-1}`` and the previous damping -- from
-closed-loop runs of :class:`ride_opt.control.mpc.NMPCController` (1-d.o.f. nonlinear seat driven
+problems -- the state ``(z, v)``, the preview ``w_0..w_{N-1}`` and the previous damping; half where
+the predicted stroke comes nearest the bound, half at random -- from closed-loop runs of :class:`ride_opt.control.mpc.NMPCController` (1-d.o.f. nonlinear seat driven
 by the recorded seat-mount acceleration of the 15-d.o.f. truck, gravel 40 mph and smooth highway
 60 mph), keeps the damping sequence IPOPT returned in the loop (warm started, as used) and
 compares its cost with an independent global search of the same problem:
@@ -252,9 +252,16 @@ class SampledProblem:
 
 def sample_problems(n_per_run, horizons=(3, 4, 10), roads=(("gravel", 40.0), ("smooth_highway", 60.0)),
                     duration_s=10.0, seed=0, dt=0.01, z_lim=0.07):
-    """Closed-loop NMPC runs (1-d.o.f. seat, truck preview); ``n_per_run`` random steps of each.
+    """Closed-loop NMPC runs (1-d.o.f. seat, truck preview); ``n_per_run`` steps of each.
 
-    Returns a list of :class:`SampledProblem` with the in-loop IPOPT solution.
+    Half of the steps are those where IPOPT's predicted stroke comes closest to ``z_lim`` (the
+    stroke bound makes the problem non-convex), half are drawn uniformly at random from the rest.
+
+    Returns
+    -------
+    (problems, seat, limits)
+        A list of :class:`SampledProblem` (with the in-loop IPOPT solution), the seat and the
+        damper limits used.
     """
     from ride_opt.control.base import DamperLimits
     from ride_opt.control.mpc import NMPCController
@@ -264,34 +271,38 @@ def sample_problems(n_per_run, horizons=(3, 4, 10), roads=(("gravel", 40.0), ("s
 
     seat = SeatParameters()
     limits = DamperLimits(c_min=seat.c_min, c_max=seat.c_max, c_passive=seat.c_passive)
+    cost = SeatCost(seat, limits, dt, z_lim)
     rng = np.random.default_rng(seed)
     out = []
     for r, (road, speed) in enumerate(roads):
         base = record_seat_mount_acceleration(road, speed, duration_s, seed=seed + r, dt=dt)
-        n = base.size
         for N in horizons:
-            picks = set(rng.choice(np.arange(50, n), size=n_per_run, replace=False).tolist())
             ctl = NMPCController(horizon=N, dt=dt, z_lim=z_lim, seat=seat, limits=limits)
             rec = []
             orig_step = ctl.step
-            counter = {"k": 0}
 
-            def step(meas, ctl=ctl, rec=rec, counter=counter, N=N, road=road):
-                k = counter["k"]
-                counter["k"] += 1
-                if k in picks:
-                    c_prev = ctl.limits.c_min + ctl._span * ctl._u_prev
-                    c0 = orig_step(meas)
-                    s = ctl.last_solution
-                    rec.append(SampledProblem(road, N, k, (meas.stroke, meas.stroke_rate),
-                                              ctl.padded_preview(meas.preview).tolist(), float(c_prev),
-                                              np.asarray(s.c, dtype=float).tolist(), s.status, bool(s.soft)))
-                    return c0
-                return orig_step(meas)
+            def step(meas, ctl=ctl, rec=rec, N=N, road=road):
+                c_prev = ctl.limits.c_min + ctl._span * ctl._u_prev
+                c0 = orig_step(meas)
+                s = ctl.last_solution
+                rec.append(SampledProblem(road, N, len(rec), (meas.stroke, meas.stroke_rate),
+                                          ctl.padded_preview(meas.preview).tolist(), float(c_prev),
+                                          np.asarray(s.c, dtype=float).tolist(), s.status, bool(s.soft)))
+                return c0
 
             ctl.step = step
             simulate_seat(ctl, base, dt, seat=seat)
-            out += rec
+            cand = rec[50:]
+            # half of the picks where IPOPT's predicted stroke comes closest to the bound (where a
+            # non-convex problem would show local optima), half uniformly at random from the rest
+            reach = np.array([np.max(np.abs(cost.evaluate((np.asarray(p.c_ipopt) - cost.c_min) / cost.span, p.x0,
+                                                          p.preview, (p.c_prev - cost.c_min) / cost.span)[1]))
+                              for p in cand])
+            n_near = n_per_run // 2
+            near = list(np.argsort(-reach)[:n_near])
+            rest = np.setdiff1d(np.arange(len(cand)), near)
+            picks = near + list(rng.choice(rest, size=n_per_run - n_near, replace=False))
+            out += [cand[i] for i in sorted(picks)]
     return out, seat, limits
 
 
@@ -379,7 +390,7 @@ def run_optimality(n_problems=240, horizons=(3, 4, 10), quick=False, starts=20, 
         share_within_0_1_pct=float(np.mean(g <= 0.1)) if g.size else 0.0,
         method="; ".join(f"N = {N}: {m}" for N, m in sorted(methods.items()))
         + ". Problems (state, preview, previous damping) and IPOPT's in-loop (warm-started) solution sampled "
-          "from closed-loop NMPC runs (1-d.o.f. seat, 15-d.o.f. truck preview) on gravel 40 mph and smooth "
+          "(half nearest the stroke bound, half at random) from closed-loop NMPC runs (1-d.o.f. seat, 15-d.o.f. truck preview) on gravel 40 mph and smooth "
           "highway 60 mph; cost re-evaluated in numpy (closed-form ZOH); gap = 100 (J_ipopt - J_search)/J_search",
         per_horizon={str(N): dict(_stats(v), problems=len(v), share_within_0_1_pct=float(np.mean(np.asarray(v) <= 0.1)))
                      for N, v in sorted(per.items())},
