@@ -337,7 +337,7 @@ def _stats(g):
     return {"median": float(np.median(g)), "p95": float(np.percentile(g, 95)), "max": float(g.max())}
 
 
-def run_optimality(n_problems=240, horizons=(3, 4, 10), quick=False, starts=20, seed=0, progress=None):
+def run_optimality(n_problems=264, horizons=(3, 4, 10), quick=False, starts=20, seed=0, progress=None):
     """Sample ``n_problems`` MPC problems and compare IPOPT with the global search (module notes).
 
     ``n_problems`` is split evenly over the two roads and ``horizons`` (rounded up).  ``quick``

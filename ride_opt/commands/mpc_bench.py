@@ -32,8 +32,8 @@ def register(subparsers):
     p.add_argument("--figure", metavar="PNG", help="horizon sweep: write comfort and time against N here")
     p.add_argument("--optimality", action="store_true",
                    help="global-optimality check of the IPOPT solutions (>= 200 sampled MPC problems)")
-    p.add_argument("--problems", type=int, default=240, metavar="N",
-                   help="--optimality: number of sampled problems (default 240)")
+    p.add_argument("--problems", type=int, default=264, metavar="N",
+                   help="--optimality: number of sampled problems (default 264; soft-constraint steps are excluded)")
     p.set_defaults(func=run)
 
 
