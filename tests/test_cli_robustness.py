@@ -80,6 +80,7 @@ def truck_data(name="baseline_rear_cab"):
 
 BAD_INPUT = {
     # command: (argv, flag or field the message must name); every case fails before any computation
+    "bench": (["bench", "controllers", "--controller", "no_such_controller"], "--controller"),
     "calibrate": (["calibrate", "--truck", "{dir}"], "--truck"),
     "export-controller": (["export-controller", "--variant", "nmpc_sqp", "--horizon", "100000", "--out", "{dir}/c"],
                           "--horizon"),

@@ -48,6 +48,7 @@ from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits
 from ride_opt.control.registry import build_controller, controller_entry, controller_names
+from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.seat_loop import simulate_seat
@@ -242,7 +243,9 @@ def default_problem_paths():
     from ride_opt.params import PROBLEMS_DIR
 
     root = PROBLEMS_DIR / "mpc"
-    paths = sorted(root.glob("*.toml"))
+    from ride_opt.bench.horizon import is_horizon_sweep
+
+    paths = [p for p in sorted(root.glob("*.toml")) if not is_horizon_sweep(p)]
     if not paths:
         raise ProblemFileError(f"no MPC problem files found in {root}; pass --problem FILE")
     return paths
@@ -358,6 +361,7 @@ class BenchRow:
     preview: dict = field(default_factory=dict)
     prediction_rms_m_s2: float | None = None
     diagnostics: dict = field(default_factory=dict)
+    accounting: dict | None = None
 
     def to_dict(self):
         return asdict(self)
@@ -389,11 +393,14 @@ def _pct(ref, x):
     return 100.0 * (ref - x) / ref
 
 
-def run_problem(problem, quick=False, variants=None, truck=None):
+def run_problem(problem, quick=False, variants=None, truck=None, base=None, cache=None):
     """Run every variant of ``problem`` in closed loop; return a list of :class:`BenchRow`.
 
     ``quick`` uses ``quick_duration_s`` instead of ``duration_s``; ``truck`` is the truck whose
-    seat-mount acceleration the ``"truck"`` preview source records (default the baseline).
+    seat-mount acceleration the ``"truck"`` preview source records (default the baseline);
+    ``base`` is an already recorded ``(acceleration, source)`` of :func:`base_acceleration` to
+    reuse; ``cache`` (a dict) keeps the built controllers and reuses them (reset before each run)
+    for problems with the same controller settings, so ``wall_s`` of a reused one excludes its build.
     """
     if problem.truck_loop:
         from ride_opt.bench.preview_suite import run_truck_problem
@@ -401,11 +408,17 @@ def run_problem(problem, quick=False, variants=None, truck=None):
         _add_relative(rows)
         return rows
     duration = problem.quick_duration_s if quick else problem.duration_s
-    w, source = base_acceleration(problem, duration, truck=truck)
+    w, source = base if base is not None else base_acceleration(problem, duration, truck=truck)
     rows = []
     for variant in variants or problem.variants:
         t0 = time.perf_counter()
-        ctl = _build_controller(variant, problem)
+        key = (variant, problem.horizon, problem.dt, problem.z_lim_m, problem.c_min, problem.c_max,
+               problem.c_passive, problem.weighting)
+        ctl = cache.get(key) if cache is not None else None
+        if ctl is None:
+            ctl = _build_controller(variant, problem)
+            if cache is not None:
+                cache[key] = ctl
         res = simulate_seat(ctl, w, problem.dt, seat=SeatParameters(c_min=problem.c_min, c_max=problem.c_max,
                                                                     c_passive=problem.c_passive))
         wall = time.perf_counter() - t0
@@ -421,8 +434,9 @@ def run_problem(problem, quick=False, variants=None, truck=None):
             iterations_mean=d.get("iterations_mean", d.get("osqp_iterations_mean")),
             failures=int(d.get("failures", 0)) + int(d.get("safe_law", 0)),
             unweighted_rms_m_s2=res.rms_accel,
-            weighted_cost=variant.startswith("weighted_") or (variant == "qp_mpc" and problem.weighting),
+            weighted_cost=bool(getattr(ctl, "weighted", False)),
             duration_s=duration, preview_source_used=source, weighting_source=wsrc, diagnostics=d,
+            accounting=solver_accounting(d),
         ))
     _add_relative(rows)
     return rows
@@ -460,20 +474,31 @@ def run_suite(paths=None, quick=False, truck=None):
 
 
 def format_table(result):
-    """Plain-text table of a :class:`BenchResult`."""
+    """Plain-text table of a :class:`BenchResult` with the solver accounting of every MPC row.
+
+    The accounting columns (:mod:`ride_opt.bench.accounting`, same definitions for every
+    variant, printed below the table): solver calls, solved, acceptable, max-iter, infeasible,
+    inaccurate, other statuses, soft-constraint steps and safe-law steps.
+    """
     def f(x, fmt):
         return "" if x is None else format(x, fmt)
     wp = max([len("problem")] + [len(r.problem) for r in result.rows])
     wv = max([len("variant")] + [len(r.variant) for r in result.rows])
+    keys = (("solves", 6), ("solved", 6), ("acceptable", 4), ("max_iter", 5), ("infeasible", 4),
+            ("inaccurate", 5), ("other", 5), ("soft", 4), ("safe_law", 4))
+    labels = ("solves", "ok", "acc", "maxit", "infs", "inacc", "other", "soft", "safe")
     head = (f"{'problem':{wp}s} {'variant':{wv}s} {'preview':12s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
             f"{'stops':>5s} {'%pass':>6s} {'%sky':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
-            f"{'fail':>4s} {'fallb':>5s} {'wall s':>7s}")
+            + " ".join(f"{lab:>{w}s}" for lab, (_, w) in zip(labels, keys)) + f" {'wall s':>7s}")
     lines = [head, "-" * len(head)]
     for r in result.rows:
+        a = r.accounting
+        acc = " ".join(f"{a[k]:>{w}d}" if a else " " * w for k, w in keys)
         lines.append(
             f"{r.problem:{wp}s} {r.variant:{wv}s} {r.preview_source or '-':12s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
             f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.vs_passive_pct, '6.1f'):>6s} "
             f"{f(r.vs_skyhook_pct, '6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
-            f"{f(r.iterations_mean, '6.1f'):>6s} {r.failures:4d} {r.fallbacks:5d} {r.wall_s:7.2f}")
+            f"{f(r.iterations_mean, '6.1f'):>6s} {acc} {r.wall_s:7.2f}")
     lines += ["note: " + n for n in result.notes]
+    lines += definition_text()
     return "\n".join(lines)

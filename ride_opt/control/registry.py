@@ -174,3 +174,9 @@ register_controller("nmpc_rti", "ride_opt.control.mpc.sqp_controllers:RTINMPCCon
                     predictive=True, relative_cost=5.0)
 register_controller("weighted_nmpc_rti", "ride_opt.control.mpc.sqp_controllers:WeightedRTINMPCController",
                     seat_args=("seat", "limits"), predictive=True, relative_cost=6.0)
+# the thesis' weighted MPC (eq. 5.29, N = 10, no terminal cost), beside ours
+register_controller("weighted_nmpc_thesis", "ride_opt.control.mpc.blocked:ThesisWeightedNMPCController",
+                    seat_args=("seat", "limits"), predictive=True, relative_cost=90.0)
+# ours: N = 50 weighted MPC with blocked damping and the W_k terminal cost (the best controller in the ensembles)
+register_controller("preview_mpc", "ride_opt.control.mpc.blocked:BlockedPreviewMPCController",
+                    seat_args=("seat", "limits"), predictive=True, relative_cost=10.0)
