@@ -309,21 +309,11 @@ def read_toml(path):
 
 def parameters_from_mapping(data, source="<mapping>"):
     """Build :class:`TruckParameters` from a parsed problem-file mapping (strict keys)."""
-    allowed_top = set(TABLES) | {"name", "description", "model"}
-    unknown = sorted(set(data) - allowed_top)
-    if unknown:
-        raise ProblemFileError(f"{source}: unknown key {unknown[0]!r} at top level; allowed: {', '.join(sorted(allowed_top))}")
+    val.check_table(source, "", data, set(TABLES) | {"name", "description", "model"}, required=TABLES)
     values = {}
     for table in TABLES:
-        if table not in data:
-            raise ProblemFileError(f"{source}: missing table [{table}]")
         expected = [k for k in PARAMETER_NAMES if PARAMETER_INFO[k][0] == table]
-        section = data[table]
-        if not isinstance(section, dict):
-            raise ProblemFileError(f"{source}: [{table}] must be a table")
-        extra = sorted(set(section) - set(expected))
-        if extra:
-            raise ProblemFileError(f"{source}: unknown key {table}.{extra[0]!r}; allowed in [{table}]: {', '.join(expected)}")
+        section = val.check_table(source, table, data[table], expected)
         missing = [k for k in expected if k not in section]
         if missing:
             raise ProblemFileError(f"{source}: missing key {table}.{missing[0]} ({PARAMETER_INFO[missing[0]][3]}, {PARAMETER_INFO[missing[0]][1]})")
@@ -341,10 +331,7 @@ def parameters_from_mapping(data, source="<mapping>"):
             if isinstance(raw, bool) or not isinstance(raw, (int, float)):
                 raise ParameterError(f"{table}.{key}", raw, f"a number in {PARAMETER_INFO[key][1]}")
             values[key] = float(raw)
-    model = data.get("model", {})
-    extra = sorted(set(model) - set(MODEL_OPTIONS))
-    if extra:
-        raise ProblemFileError(f"{source}: unknown key model.{extra[0]!r}; allowed: {', '.join(MODEL_OPTIONS)}")
+    model = val.check_table(source, "model", data.get("model", {}), tuple(MODEL_OPTIONS))
     return TruckParameters(**values, payload=model.get("payload", "distributed"),
                            tractor_inertia=model.get("tractor_inertia", "about_cg"), name=str(data.get("name", "truck")))
 

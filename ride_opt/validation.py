@@ -60,3 +60,48 @@ def one_of(field, value, choices):
     if value not in choices:
         raise ParameterError(field, value, "one of " + ", ".join(repr(c) for c in choices))
     return value
+
+
+def check_table(source, where, data, allowed, required=()):
+    """Check one table of a problem file: a mapping, no unknown keys, every required key present.
+
+    The one schema helper of the problem-file readers (trucks, sweeps, design problems,
+    MPC problems): every message names the file, the key and what is allowed.
+
+    Parameters
+    ----------
+    source : str
+        The file (or ``"<mapping>"``), the first word of every message.
+    where : str
+        The table's name: ``""`` for the top level, else e.g. ``"axes"`` or ``"axes.seeds"``.
+    data : object
+        The parsed table.
+    allowed : sequence or set of str
+        Keys it may hold (a set is listed sorted, a sequence in its order).
+    required : sequence of str
+        Keys it must hold.
+
+    Returns
+    -------
+    dict
+        ``data``.
+
+    Raises
+    ------
+    ProblemFileError
+    """
+    from ride_opt.errors import ProblemFileError
+
+    place = f"[{where}]" if where else "the top level"
+    if not isinstance(data, dict):
+        raise ProblemFileError(f"{source}: {place} must be a table, got {type(data).__name__}")
+    names = sorted(allowed) if isinstance(allowed, (set, frozenset)) else list(allowed)
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        key = f"{where}.{unknown[0]}" if where else unknown[0]
+        raise ProblemFileError(f"{source}: unknown key {key!r} in {place}; allowed: {', '.join(names)}")
+    missing = [k for k in required if k not in data]
+    if missing:
+        key = f"{where}.{missing[0]}" if where else missing[0]
+        raise ProblemFileError(f"{source}: missing key {key!r} in {place} (required: {', '.join(required)})")
+    return data

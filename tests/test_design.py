@@ -201,7 +201,7 @@ def test_design_problem_files_load():
 
 @pytest.mark.parametrize("patch,message", [
     ({"bogus": 1}, "unknown key 'bogus'"),
-    ({"mounts": {"cab": "rear", "colour": 1}}, "unknown key mounts.'colour'"),
+    ({"mounts": {"cab": "rear", "colour": 1}}, "unknown key 'mounts.colour' in [mounts]"),
     ({"mounts": {"cab": "middle"}}, "mounts.cab = 'middle'"),
     ({"mounts": {"front_mount_m": [2.0, 1.0]}}, "lower < upper"),
     ({"mounts": {"front_mount_m": [0.0, 4.0]}}, "positions on the tractor frame"),

@@ -8,23 +8,22 @@ documented miss, the test asserts the measured band instead and says so.
 import numpy as np
 import pytest
 
-from ride_opt.study.common import improvement_pct, parallel_map
-from ride_opt.study.points import run_point
+from ride_opt.study.common import improvement_pct, run_points, time_points
 
 
 def _runs(road, speed, controllers, seeds, duration=120.0):
     specs = [{"road": road, "speed_mph": speed, "duration_s": duration, "seed": s, "controller": c}
              for c in controllers for s in seeds]
-    res = parallel_map(run_point, specs, workers=2)
+    res = run_points(time_points(specs), workers=2)
     out = {}
     for c in controllers:
-        rs = [r for r in res if r["spec"]["controller"] == c]
+        rs = [r for r in res if r["controller"] == c]
         assert all(r["status"] == "ok" for r in rs), [r["error"] for r in rs]
-        rs = sorted(rs, key=lambda r: r["spec"]["seed"])
-        per_seed = np.array([r["metrics"]["weighted_rms_g"]["vertical"] for r in rs])
+        rs = sorted(rs, key=lambda r: r["seed"])
+        per_seed = np.array([r["weighted_rms_vertical_g"] for r in rs])
         out[c] = {"vertical": float(np.mean(per_seed)), "vertical_per_seed": per_seed,
-                  "total": np.mean([r["metrics"]["weighted_rms_g"]["total"] for r in rs]),
-                  "contacts": [r["metrics"]["bump_stop_contacts"] for r in rs]}
+                  "total": np.mean([r["weighted_rms_total_g"] for r in rs]),
+                  "contacts": [r["bump_stop_contacts"] for r in rs]}
     return out
 
 

@@ -22,6 +22,7 @@ deterministic: the same file gives the same values.  The values written to
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import scipy.optimize
@@ -159,24 +160,39 @@ def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=3
 
 
 def write_calibration(result, path):
-    """Rewrite the ``[calibrated]`` values of a truck TOML file in place (bounds kept, method noted)."""
-    import re
+    """Write the fitted ``[calibrated]`` values into a truck TOML file in place.
 
-    text = open(path).read()
+    The file is edited with :mod:`tomlkit`, which keeps every comment, the key order and
+    the layout; only ``value`` (6 significant digits) and ``method`` of each fitted
+    parameter change, the bounds stay.
+
+    Raises
+    ------
+    ProblemFileError
+        The file has no ``[calibrated]`` table, or a fitted parameter is not an inline
+        table ``{ value = ..., lower = ..., upper = ..., method = ... }`` in it.
+    """
+    import tomlkit
+
+    from ride_opt.errors import ProblemFileError
+
+    path = Path(path)
+    doc = tomlkit.parse(path.read_text())
+    table = doc.get("calibrated")
+    if table is None:
+        raise ProblemFileError(f"{path}: no [calibrated] table to write the fit into")
     ties = result.ties or {}
     for name, value in result.values.items():
-        pattern = re.compile(rf"^({name}\s*=\s*\{{\s*value\s*=\s*)([^,]+)(,.*method\s*=\s*\")([^\"]*)(\".*)$", re.M)
+        entry = table.get(name)
+        if not isinstance(entry, dict) or "value" not in entry:
+            raise ProblemFileError(f"{path}: calibrated.{name} must be an inline table "
+                                   "{ value = ..., lower = ..., upper = ..., method = ... } to receive the fit")
         method = "ride-opt calibrate (Table 4.1 modes, Table 3.5 loads)"
         if name in ties:
             method += f"; = {ties[name]} (one damping per tyre type)"
-        number = f"{value:.6g}"
-        if not any(ch in number for ch in ".en"):
-            number += ".0"            # keep a TOML float
-        text, n = pattern.subn(lambda m: f"{m.group(1)}{number}{m.group(3)}{method}{m.group(5)}", text)
-        if n != 1:
-            raise ValueError(f"{path}: could not find calibrated.{name} as an inline table")
-    with open(path, "w") as fh:
-        fh.write(text)
+        entry["value"] = float(f"{value:.6g}")
+        entry["method"] = method
+    path.write_text(tomlkit.dumps(doc))
 
 
 __all__ = ["CALIBRATED", "TIES", "CalibrationResult", "calibrate", "write_calibration", "thesis_data"]

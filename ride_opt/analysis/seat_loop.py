@@ -16,7 +16,7 @@ import numpy as np
 from ride_opt import validation as val
 from ride_opt.control.base import SeatMeasurement
 from ride_opt.errors import ParameterError
-from ride_opt.models.seat import SeatParameters, seat_spring_force
+from ride_opt.models.seat import SeatParameters, count_contacts, seat_spring_force
 
 
 @dataclass
@@ -67,8 +67,7 @@ class SeatRunResult:
     @property
     def bump_stop_contacts(self):
         """Number of entries into the bump-stop region ``|stroke| > z_linear``."""
-        outside = np.abs(self.stroke) > self.z_linear_m
-        return int(np.count_nonzero(outside[1:] & ~outside[:-1]) + int(outside[0]))
+        return count_contacts(self.stroke, self.z_linear_m)
 
     def to_dict(self):
         return {

@@ -35,7 +35,7 @@ from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits, SeatMeasurement
 from ride_opt.errors import ParameterError
-from ride_opt.models.seat import BumpStop, bump_stop_force, discretize_zoh
+from ride_opt.models.seat import BumpStop, bump_stop_force, count_contacts, discretize_zoh
 from ride_opt.models.truck import OUT, OUTPUT_NAMES, TruckModel
 from ride_opt.params import TruckParameters
 from ride_opt.excitation.bump import HalfSineBump
@@ -100,12 +100,6 @@ class SimulationResult:
             out["t_control"] = self.t_control.tolist()
             out["damping"] = self.damping.tolist()
         return out
-
-
-def count_contacts(stroke, z_linear):
-    """Number of entries into the bump-stop region ``|stroke| > z_linear``."""
-    outside = np.abs(np.asarray(stroke)) > z_linear
-    return int(np.count_nonzero(outside[1:] & ~outside[:-1]) + int(outside[0]))
 
 
 def ride_metrics_time(a_z, a_x, stroke, fs, z_linear=0.075, settle_s=2.0):

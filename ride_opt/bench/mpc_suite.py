@@ -168,12 +168,7 @@ def load_problem(path):
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
-    unknown = sorted(set(data) - set(_FIELDS))
-    if unknown:
-        raise ProblemFileError(f"{path}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(_FIELDS)}")
-    missing = [k for k in ("road", "speed_mph", "duration_s") if k not in data]
-    if missing:
-        raise ProblemFileError(f"{path}: missing required key(s) {', '.join(missing)}")
+    val.check_table(str(path), "", data, tuple(_FIELDS), required=("road", "speed_mph", "duration_s"))
     data.setdefault("name", path.stem)
     try:
         return MPCProblem(path=str(path), **data)

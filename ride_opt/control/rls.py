@@ -264,7 +264,7 @@ def run_seat_estimation(seat=None, base_accel=None, duration_s=30.0, dt=0.005, f
     RLSResult
     """
     # local imports keep ride_opt.control.rls importable without the simulator
-    from ride_opt.control.base import DamperLimits, SeatController
+    from ride_opt.control.base import DamperLimits, FixedDampingController
     from ride_opt.models.seat import SeatParameters
     from ride_opt.analysis.seat_loop import simulate_seat
 
@@ -272,13 +272,8 @@ def run_seat_estimation(seat=None, base_accel=None, duration_s=30.0, dt=0.005, f
     if base_accel is None:
         base_accel = band_limited_noise(duration_s, dt, base_band[0], base_band[1], base_rms, seed)
 
-    class _Off(SeatController):
-        name = "damper_off"
-
-        def step(self, meas):
-            return self.limits.c_min
-
-    ctl = _Off(limits=DamperLimits(c_min=seat.c_min, c_max=seat.c_max, c_passive=seat.c_passive), dt=dt)
+    ctl = FixedDampingController(seat.c_min, limits=DamperLimits(c_min=seat.c_min, c_max=seat.c_max,
+                                                                c_passive=seat.c_passive), dt=dt)
     run = simulate_seat(ctl, base_accel, dt, seat=seat)
     res = estimate_seat(run.seat_accel, run.stroke, run.stroke_rate, run.damping, dt=dt, forgetting=forgetting,
                         p0=p0, snr=snr, snr_kind=snr_kind, seed=seed + 1,

@@ -87,22 +87,13 @@ def _pair(field_name, value, unit):
     return lo, hi
 
 
-def _check_keys(source, table, data, allowed):
-    extra = sorted(set(data) - allowed)
-    if extra:
-        raise ProblemFileError(f"{source}: unknown key {table + '.' if table else ''}{extra[0]!r}; "
-                               f"allowed: {', '.join(sorted(allowed))}")
-
-
 def parse_design_problem(data, source="<mapping>"):
     """Validate a parsed design-problem mapping and return a :class:`DesignProblem`."""
-    _check_keys(source, "", data, TOP_KEYS)
+    val.check_table(source, "", data, TOP_KEYS)
     study = val.one_of("study", data.get("study"), STUDIES)
     for sec in ("objective", "mounts", "damping", "frame"):
         if sec in data:
-            if not isinstance(data[sec], dict):
-                raise ProblemFileError(f"{source}: [{sec}] must be a table")
-            _check_keys(source, sec, data[sec], SECTION_KEYS[sec])
+            val.check_table(source, sec, data[sec], SECTION_KEYS[sec])
     for sec in ("mounts", "damping", "frame"):
         if sec in data and sec != study:
             raise ProblemFileError(f"{source}: table [{sec}] does not belong to study = {study!r} (use [{study}])")

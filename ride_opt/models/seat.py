@@ -80,6 +80,15 @@ def seat_spring_force(z_rel, k_s, stop=BumpStop()):
     return k_s * z_rel + bump_stop_force(z_rel, stop)
 
 
+def count_contacts(stroke, z_linear):
+    """Number of entries into the bump-stop region ``|stroke| > z_linear`` of a stroke history (Fig. B.2).
+
+    A history that starts inside the region counts one entry.
+    """
+    outside = np.abs(np.asarray(stroke)) > z_linear
+    return int(np.count_nonzero(outside[1:] & ~outside[:-1]) + int(outside[0]))
+
+
 @dataclass(frozen=True)
 class SeatParameters:
     """Seat + driver (thesis Table A.2/A.4, eq. 5.17-5.19).

@@ -1,13 +1,7 @@
-"""Small helpers shared by the study stages: reference objects, progress lines, parallel runs."""
+"""Small helpers shared by the study stages: reference objects, intervals, the study's runs as sweep points."""
 
-import math
-import os
-import sys
-import time
-from concurrent.futures import ProcessPoolExecutor
-import multiprocessing
-
-import numpy as np
+from ride_opt.sweep.progress import Progress  # noqa: F401  (the study's progress lines)
+from ride_opt.sweep.results import t_interval
 
 
 def ref(value, thesis, unit, tolerance_pct=None):
@@ -40,77 +34,86 @@ def improvement_pct(baseline, value):
 
 
 def mean_ci(values, confidence=0.95):
-    """Mean, standard deviation and half-width of the Student-t confidence interval."""
-    import scipy.stats
+    """Mean, standard deviation and half-width of the Student-t confidence interval.
 
-    x = np.asarray(values, dtype=float)
-    n = x.size
-    mean = float(np.mean(x))
-    std = float(np.std(x, ddof=1)) if n > 1 else 0.0
-    half = float(scipy.stats.t.ppf(0.5 + confidence / 2, n - 1) * std / math.sqrt(n)) if n > 1 else float("nan")
-    return {"mean": mean, "std": std, "ci95": half, "n": int(n)}
-
-
-class Progress:
-    """One line per stage with elapsed time, and a progress bar for long loops (stderr)."""
-
-    def __init__(self, stream=None, enabled=True):
-        self.stream = stream or sys.stderr
-        self.enabled = enabled
-        self.t0 = time.perf_counter()
-        self.stage_t0 = self.t0
-
-    def elapsed(self):
-        return time.perf_counter() - self.t0
-
-    def start(self, name):
-        self.stage_t0 = time.perf_counter()
-        self._print(f"[{self.elapsed():7.1f} s] {name} ...")
-
-    def done(self, name, extra=""):
-        dt = time.perf_counter() - self.stage_t0
-        self._print(f"[{self.elapsed():7.1f} s] {name} done in {dt:.1f} s {extra}".rstrip())
-
-    def bar(self, label, k, n):
-        """A progress bar on a terminal; on a log file, a line at every quarter (with the ETA)."""
-        if not self.enabled:
-            return
-        width = 30
-        fill = int(width * k / max(n, 1))
-        elapsed = time.perf_counter() - self.stage_t0
-        eta = elapsed / max(k, 1) * (n - k)
-        text = f"    {label} [{'#' * fill}{'.' * (width - fill)}] {k}/{n}, ETA {eta:.0f} s"
-        if getattr(self.stream, "isatty", lambda: False)():
-            self.stream.write("\r" + text + ("\n" if k >= n else ""))
-        elif k == n or k * 4 // max(n, 1) != (k - 1) * 4 // max(n, 1):
-            self.stream.write(text + "\n")
-        self.stream.flush()
-
-    def _print(self, text):
-        if self.enabled:
-            print(text, file=self.stream, flush=True)
+    The interval is :func:`ride_opt.sweep.results.t_interval` (the one Student-t interval of
+    the package); ``std`` is 0 and ``ci95`` NaN for a single value.
+    """
+    s = t_interval(values, confidence)
+    std = s.std if s.std is not None else 0.0
+    half = s.half_width if s.half_width is not None else float("nan")
+    return {"mean": s.mean, "std": std, "ci95": half, "n": int(s.n)}
 
 
-def parallel_map(fn, items, workers=None, progress=None, label="runs"):
-    """Map ``fn`` over ``items`` in a process pool (spawn context), keeping the order."""
-    items = list(items)
-    workers = workers or min(os.cpu_count() or 1, len(items)) or 1
-    results = [None] * len(items)
-    if workers <= 1 or len(items) <= 1:
-        for k, it in enumerate(items):
-            results[k] = fn(it)
+#: what the study's stages read from a time-domain point (names of :data:`ride_opt.sweep.spec.METRICS`)
+STUDY_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weighted_rms_total_g",
+                 "max_seat_stroke_m", "bump_stop_contacts")
+
+
+def time_points(specs):
+    """Sweep points (:class:`~ride_opt.sweep.spec.PointSpec`) of the study's time-domain runs.
+
+    Parameters
+    ----------
+    specs : sequence of dict
+        ``truck`` (name or path, default ``baseline_rear_cab``), ``truck_overrides`` (dict,
+        optional), ``road``, ``speed_mph``, ``duration_s``, ``seed``, ``controller`` (registry
+        name, default passive), ``dt`` (default 0.01), ``bump_stop`` (dict of
+        :class:`ride_opt.models.seat.BumpStop` fields, optional) and ``label`` (optional: the
+        design label of the row, e.g. ``"FSO1"``).
+
+    Returns
+    -------
+    list of PointSpec
+        With ``details`` on (the rows carry the simulation wall time and the controller diagnostics).
+    """
+    from pathlib import Path
+
+    from ride_opt.params import load_truck
+    from ride_opt.sweep.spec import PointSpec
+
+    trucks, out = {}, []
+    for i, s in enumerate(specs):
+        name = str(s.get("truck", "baseline_rear_cab"))
+        if name not in trucks:
+            trucks[name] = load_truck(name).to_dict()
+        overrides = {k: float(v) for k, v in (s.get("truck_overrides") or {}).items()}
+        out.append(PointSpec(index=i, method="time", road=s["road"], speed_mph=float(s["speed_mph"]),
+                             seed=int(s.get("seed", 0)), controller=s.get("controller", "passive"), horizon=None,
+                             truck=Path(name).stem, design=s.get("label", "baseline"), overrides=overrides,
+                             duration_s=float(s.get("duration_s", 120.0)), dt=float(s.get("dt", 0.01)),
+                             metrics=STUDY_METRICS, truck_parameters=trucks[name], bump_stop=s.get("bump_stop"),
+                             details=True))
+    return out
+
+
+def run_points(points, workers=None, progress=None, label="runs"):
+    """Evaluate sweep points with :func:`ride_opt.sweep.evaluate.evaluate_point`, keeping their order.
+
+    A local process pool (:class:`~ride_opt.sweep.executors.LocalPoolExecutor`, one BLAS thread
+    per worker) when there is more than one point and one worker, else in this process.
+
+    Returns
+    -------
+    list of dict
+        The result rows, in the order of ``points`` (a failed point is a row with
+        ``status = "failed"`` and its ``error``).
+    """
+    from ride_opt.sweep.evaluate import evaluate_point
+    from ride_opt.sweep.executors import LocalPoolExecutor, SerialExecutor, default_workers
+
+    points = list(points)
+    workers = workers or min(default_workers(), len(points)) or 1
+    rows = [None] * len(points)
+    where = {p.index: k for k, p in enumerate(points)}
+    if len(where) != len(points):
+        raise ValueError("run_points: two points with the same index")
+    executor = SerialExecutor() if workers <= 1 or len(points) <= 1 else LocalPoolExecutor(workers)
+    with executor:
+        for done, (item, row, exc) in enumerate(executor.results(evaluate_point, [p.to_dict() for p in points]), 1):
+            if exc is not None:  # evaluate_point records failures itself; this is a worker that died
+                raise exc
+            rows[where[item["index"]]] = row
             if progress:
-                progress.bar(label, k + 1, len(items))
-        return results
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
-        futures = {ex.submit(fn, it): k for k, it in enumerate(items)}
-        done = 0
-        from concurrent.futures import as_completed
-
-        for fut in as_completed(futures):
-            results[futures[fut]] = fut.result()
-            done += 1
-            if progress:
-                progress.bar(label, done, len(items))
-    return results
+                progress.bar(label, done, len(points))
+    return rows

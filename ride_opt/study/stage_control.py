@@ -11,8 +11,7 @@ from ride_opt.control.rls import estimate_seat
 from ride_opt.units import mph
 from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import improvement_pct, mean_ci, parallel_map, ref, ref_pp
-from ride_opt.study.points import run_point
+from ride_opt.study.common import improvement_pct, mean_ci, ref, ref_pp, run_points, time_points
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
@@ -65,23 +64,29 @@ def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0):
 
 
 def _summary(runs, name, road):
-    rs = [r for r in runs if r["spec"]["controller"] == name and r["spec"]["road"] == road and r["status"] == "ok"]
+    """Statistics over the seeds of one controller (or labelled configuration) on one road."""
+    mine = [r for r in runs if _name(r) == name and r["road"] == road]
+    rs = [r for r in mine if r["status"] == "ok"]
     if not rs:
-        failed = [r["error"] for r in runs if r["spec"]["controller"] == name and r["spec"]["road"] == road]
-        return {"status": "failed", "errors": failed[:3]}
-    pick = lambda k, s=None: [r["metrics"][k][s] if s else r["metrics"][k] for r in rs]  # noqa: E731
-    out = {"seeds": [r["spec"]["seed"] for r in rs],
-           "vertical_g": mean_ci(pick("weighted_rms_g", "vertical")),
-           "longitudinal_g": mean_ci(pick("weighted_rms_g", "longitudinal")),
-           "total_g": mean_ci(pick("weighted_rms_g", "total")),
+        return {"status": "failed", "errors": [r["error"] for r in mine][:3]}
+    pick = lambda k: [r[k] for r in rs]  # noqa: E731
+    out = {"seeds": [r["seed"] for r in rs],
+           "vertical_g": mean_ci(pick("weighted_rms_vertical_g")),
+           "longitudinal_g": mean_ci(pick("weighted_rms_longitudinal_g")),
+           "total_g": mean_ci(pick("weighted_rms_total_g")),
            "max_stroke_m": mean_ci(pick("max_seat_stroke_m")),
            "bump_stop_contacts": {"per_seed": pick("bump_stop_contacts"), "mean": float(np.mean(pick("bump_stop_contacts")))},
-           "wall_s_per_run": float(np.median([r["wall_s"] for r in rs])),
-           "duration_s": rs[0]["spec"]["duration_s"]}
-    diag = [r["diagnostics"] for r in rs if r.get("diagnostics")]
+           "wall_s_per_run": float(np.median([r["details"]["sim_wall_s"] for r in rs])),
+           "duration_s": rs[0]["duration_s"]}
+    diag = [r["details"]["diagnostics"] for r in rs if r["details"].get("diagnostics")]
     if diag:
         out["diagnostics"] = diag[0]
     return out
+
+
+def _name(row):
+    """The name a run is summarised under: a labelled configuration's label (FSO1, ...), else its controller."""
+    return row["controller"] if row["design"] == "baseline" else row["design"]
 
 
 def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, duration_s=120.0,
@@ -110,10 +115,7 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=2, dura
         for label, cfg in (extra_configs or {}).items():
             specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label)
                       for s in range(n)]
-    runs = parallel_map(run_point, specs, workers, progress, "controller runs")
-    for r in runs:  # extra configurations are summarised under their label
-        if "label" in r["spec"]:
-            r["spec"]["controller"] = r["spec"]["label"]
+    runs = run_points(time_points(specs), workers, progress, "controller runs")
     out = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
         names = basic + mpc + list((extra_configs or {}).keys())
@@ -178,15 +180,15 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
     specs = [{"truck": str(truck_file), "road": "gravel", "speed_mph": 40.0, "duration_s": duration_s,
               "seed": s, "controller": n, "dt": 0.01, "bump_stop": stop, "label": label}
              for label, stop in BUMP_STOPS.items() for n in names for s in range(seeds)]
-    runs = parallel_map(run_point, specs, workers, progress, "bump-stop runs")
+    runs = run_points(time_points(specs), workers, progress, "bump-stop runs")
     out = {}
     for label in BUMP_STOPS:
         rows = {}
         for n in names:
-            rs = [r for r in runs if r["spec"]["label"] == label and r["spec"]["controller"] == n and r["status"] == "ok"]
-            rows[n] = {"vertical_g": float(np.mean([r["metrics"]["weighted_rms_g"]["vertical"] for r in rs])),
-                       "total_g": float(np.mean([r["metrics"]["weighted_rms_g"]["total"] for r in rs])),
-                       "contacts_per_run": float(np.mean([r["metrics"]["bump_stop_contacts"] for r in rs]))}
+            rs = [r for r in runs if r["design"] == label and r["controller"] == n and r["status"] == "ok"]
+            rows[n] = {"vertical_g": float(np.mean([r["weighted_rms_vertical_g"] for r in rs])),
+                       "total_g": float(np.mean([r["weighted_rms_total_g"] for r in rs])),
+                       "contacts_per_run": float(np.mean([r["bump_stop_contacts"] for r in rs]))}
         p = rows["passive"]["vertical_g"]
         for n in names[1:]:
             rows[n]["vertical_improvement_pct"] = improvement_pct(p, rows[n]["vertical_g"])

@@ -9,8 +9,7 @@ from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import mean_ci, parallel_map, ref
-from ride_opt.study.points import run_point
+from ride_opt.study.common import mean_ci, ref, run_points, time_points
 from ride_opt.analysis.validation_bump import bump_run
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
@@ -33,13 +32,13 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         }
     specs = [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s, "seed": s,
               "controller": "passive", "dt": 0.01} for road, speed in ROADS for s in range(seeds)]
-    runs = parallel_map(run_point, specs, workers, progress, "baseline runs")
+    runs = run_points(time_points(specs), workers, progress, "baseline runs")
     for road, speed in ROADS:
         t = reference.TABLE_4_2[road]
-        rs = [r for r in runs if r["spec"]["road"] == road and r["status"] == "ok"]
-        get = lambda key, sub=None: [r["metrics"][key][sub] if sub else r["metrics"][key] for r in rs]  # noqa: E731
-        v, lo, tot = mean_ci(get("weighted_rms_g", "vertical")), mean_ci(get("weighted_rms_g", "longitudinal")), \
-            mean_ci(get("weighted_rms_g", "total"))
+        rs = [r for r in runs if r["road"] == road and r["status"] == "ok"]
+        get = lambda key: [r[key] for r in rs]  # noqa: E731
+        v, lo, tot = mean_ci(get("weighted_rms_vertical_g")), mean_ci(get("weighted_rms_longitudinal_g")), \
+            mean_ci(get("weighted_rms_total_g"))
         mx, cont = mean_ci(get("max_seat_stroke_m")), get("bump_stop_contacts")
         from ride_opt.comfort import comfort_class
         from ride_opt.units import G

@@ -30,11 +30,24 @@ def _metrics_time(truck, point):
                              + ", ".join(available_controllers()) + " (its implementation is not importable here)")
     overrides = {"horizon": point.horizon} if (point.horizon is not None and is_predictive(point.controller)) else {}
     ctrl = controller_for_truck(point.controller, truck, dt=point.dt, **overrides)
+    stop = None
+    if point.bump_stop is not None:
+        from ride_opt.models.seat import BumpStop
+
+        stop = BumpStop(**point.bump_stop)
     sim = simulate(truck, point.road, point.speed_mph * MPH, point.duration_s, seed=point.seed, controller=ctrl,
-                   dt=point.dt)
+                   dt=point.dt, bump_stop=stop)
     m = sim.metrics
     w = m["weighted_rms_g"]
-    return {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
+    if point.details:
+        diag = sim.controller.get("diagnostics", {}) or {}
+        keep = ("solve_ms", "median_ms", "p99_ms", "fallbacks", "failures", "iterations_mean", "solves",
+                "safe_law", "infeasible", "max_iter", "mean_lambda")
+        details = {"sim_wall_s": sim.wall_s,
+                   "diagnostics": {k: v for k, v in diag.items() if k in keep or k.startswith("solve")}}
+    else:
+        details = None
+    return details, {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
             "weighted_rms_total_g": w["total"], "max_seat_stroke_m": m["max_seat_stroke_m"],
             "rms_seat_stroke_m": m["rms_seat_stroke_m"], "bump_stop_contacts": m["bump_stop_contacts"],
             "vdv_vertical_m_s1_75": m["vdv_vertical_m_s1_75"], "mtvv_vertical_m_s2": m["mtvv_vertical_m_s2"],
@@ -46,7 +59,7 @@ def _metrics_frequency(truck, point):
 
     fr = ride_frequency_domain(truck, point.road, point.speed_mph * MPH)
     w = fr.weighted_rms_g
-    return {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
+    return None, {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
             "weighted_rms_total_g": w["total"],
             "max_seat_stroke_m": fr.expected_max_seat_stroke_m(point.duration_s),
             "rms_seat_stroke_m": fr.rms_seat_stroke_m,
@@ -68,7 +81,9 @@ def evaluate_point(point):
         The point's axes, the requested metrics (None where the point failed),
         ``wall_s``, ``cpu_s`` (CPU time of the worker; ``cpu_s < wall_s`` shows a
         machine shared with other work), ``status`` ("ok" or "failed"), ``error`` (one line, or None),
-        ``traceback`` (failed points), ``worker`` (host:pid) and ``version``.
+        ``traceback`` (failed points), ``worker`` (host:pid) and ``version``; with
+        ``point.details``, ``details`` = ``{"sim_wall_s", "diagnostics"}`` (controller solve times,
+        fallbacks) of a successful time-domain point.
     """
     import ride_opt
 
@@ -81,9 +96,11 @@ def evaluate_point(point):
         truck = TruckParameters(**p.truck_parameters)
         if p.overrides:
             truck = truck.replace(**p.overrides)
-        values = _metrics_time(truck, p) if p.method == "time" else _metrics_frequency(truck, p)
+        details, values = _metrics_time(truck, p) if p.method == "time" else _metrics_frequency(truck, p)
         row.update({m: _plain(values.get(m)) for m in p.metrics})
         row.update(status="ok", error=None, traceback=None)
+        if details is not None:
+            row["details"] = details
     except Exception as exc:  # noqa: BLE001 -- a failed point is data, not a crash
         row.update({m: None for m in p.metrics})
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0][:500],

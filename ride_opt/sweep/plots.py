@@ -176,9 +176,9 @@ def plot_metric_boxes(rows, metrics, out_dir, title=""):
 
 
 def _half_width(d):
-    from scipy import stats
+    from ride_opt.sweep.results import t_interval
 
-    return float(stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d)))
+    return t_interval(d).half_width
 
 
 def _change(c, metric):

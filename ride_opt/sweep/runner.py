@@ -16,7 +16,6 @@ Output directory::
 """
 
 import json
-import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -30,6 +29,7 @@ from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
+from ride_opt.sweep.progress import Progress
 from ride_opt.sweep.results import ResultStore, summarize, write_json, write_summary, write_tables
 from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
 
@@ -49,52 +49,6 @@ def estimated_cost(point):
     if point.horizon is not None:
         c *= max(1.0, point.horizon / 10.0)
     return c * point.duration_s * 0.01 / point.dt
-
-
-class Progress:
-    """One line per completed point on a stream, with elapsed time and ETA.
-
-    Parameters
-    ----------
-    total : int
-        Points to evaluate in this run.
-    skipped : int
-        Points already in the output directory.
-    stream : file, optional
-        Default ``sys.stderr``.
-    """
-
-    def __init__(self, total, skipped=0, stream=None, workers=1, total_cost=None):
-        self.total = total
-        self.total_cost = total_cost
-        self.done_cost = 0.0
-        self.done = 0
-        self.failed = 0
-        self.t0 = time.perf_counter()
-        self.stream = stream or sys.stderr
-        width = len(str(total))
-        self._fmt = f"[{{:{width}d}}/{total}]"
-        print(f"sweep: {total} points to evaluate on {workers} worker{'s' if workers != 1 else ''}"
-              + (f", {skipped} already done (skipped)" if skipped else ""), file=self.stream, flush=True)
-
-    def update(self, point, row):
-        self.done += 1
-        self.failed += row["status"] != "ok"
-        elapsed = time.perf_counter() - self.t0
-        if self.total_cost:  # weigh the remaining points by their expected cost
-            self.done_cost += estimated_cost(point)
-            eta = elapsed / max(self.done_cost, 1e-9) * max(self.total_cost - self.done_cost, 0.0)
-        else:
-            eta = elapsed / self.done * (self.total - self.done)
-        status = "ok    " if row["status"] == "ok" else "FAILED"
-        extra = "" if row["status"] == "ok" else f"  ({row['error']})"
-        print(f"{self._fmt.format(self.done)} {status} {point.label():42s} {row['wall_s']:6.2f} s | elapsed "
-              f"{_hms(elapsed)}, ETA {_hms(eta)}{extra}", file=self.stream, flush=True)
-
-
-def _hms(s):
-    s = int(round(s))
-    return f"{s // 3600:d}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60:d}:{s % 60:02d}"
 
 
 @dataclass
@@ -220,8 +174,8 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
 
     reporter = None
     if progress is True and pending:
-        reporter = Progress(len(pending), n_skipped, workers=ex_info.get("workers", 1),
-                            total_cost=sum(estimated_cost(p) for p in pending))
+        reporter = Progress().points(len(pending), n_skipped, workers=ex_info.get("workers", 1),
+                                     cost=estimated_cost, pending=pending)
     elif progress not in (True, False, None):
         reporter = progress
     n_eval = 0

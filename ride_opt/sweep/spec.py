@@ -105,6 +105,11 @@ class PointSpec:
     metrics : tuple of str
     truck_parameters : dict
         The truck's parameters before the overrides (``TruckParameters.to_dict()``).
+    bump_stop : dict or None
+        :class:`ride_opt.models.seat.BumpStop` fields (None: the default curve).
+    details : bool
+        Also return the simulation's own wall time and the controller's diagnostics
+        (``row["details"]``; the study's tables use them).  Not part of the key.
     """
 
     index: int
@@ -121,14 +126,19 @@ class PointSpec:
     dt: float
     metrics: tuple
     truck_parameters: dict = field(repr=False)
+    bump_stop: object = None
+    details: bool = False
 
     def identity(self):
-        """The fields that determine the result (everything but ``index``)."""
-        return {"method": self.method, "road": self.road, "speed_mph": self.speed_mph, "seed": self.seed,
-                "controller": self.controller, "horizon": self.horizon, "truck": self.truck,
-                "design": self.design, "overrides": dict(sorted(self.overrides.items())),
-                "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
-                "truck_parameters": self.truck_parameters}
+        """The fields that determine the result (everything but ``index`` and ``details``)."""
+        out = {"method": self.method, "road": self.road, "speed_mph": self.speed_mph, "seed": self.seed,
+               "controller": self.controller, "horizon": self.horizon, "truck": self.truck,
+               "design": self.design, "overrides": dict(sorted(self.overrides.items())),
+               "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
+               "truck_parameters": self.truck_parameters}
+        if self.bump_stop is not None:  # only when set: the keys of stored sweeps stay valid
+            out["bump_stop"] = dict(sorted(self.bump_stop.items()))
+        return out
 
     @property
     def key(self):
@@ -158,6 +168,7 @@ class PointSpec:
         out = self.identity()
         out["index"] = self.index
         out["key"] = self.key
+        out["details"] = self.details
         return out
 
     @classmethod
@@ -167,7 +178,8 @@ class PointSpec:
                    speed_mph=float(data["speed_mph"]), seed=data["seed"], controller=data["controller"],
                    horizon=data["horizon"], truck=data["truck"], design=data["design"],
                    overrides=dict(data["overrides"]), duration_s=float(data["duration_s"]), dt=float(data["dt"]),
-                   metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]))
+                   metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]),
+                   bump_stop=data.get("bump_stop"), details=bool(data.get("details", False)))
 
 
 @dataclass(frozen=True)
@@ -249,14 +261,6 @@ def sweep_file(name_or_path):
                            f"{', '.join(known)})")
 
 
-def _check_keys(source, where, data, allowed):
-    if not isinstance(data, dict):
-        raise ProblemFileError(f"{source}: {where} must be a table, got {type(data).__name__}")
-    unknown = sorted(set(data) - set(allowed))
-    if unknown:
-        raise ProblemFileError(f"{source}: unknown key {unknown[0]!r} in {where}; allowed: {', '.join(allowed)}")
-
-
 def _axis_list(source, name, raw):
     values = raw if isinstance(raw, list) else [raw]
     if not values:
@@ -266,7 +270,7 @@ def _axis_list(source, name, raw):
 
 def _seeds(source, raw):
     if isinstance(raw, dict):
-        _check_keys(source, "axes.seeds", raw, ("start", "count"))
+        val.check_table(source, "axes.seeds", raw, ("start", "count"))
         if "count" not in raw:
             raise ProblemFileError(f"{source}: axes.seeds needs 'count' (and optionally 'start', default 0)")
         start = val.positive_int("axes.seeds.start", raw.get("start", 0), minimum=0)
@@ -343,11 +347,11 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     -------
     SweepSpec
     """
-    _check_keys(source, "the top level", data, TOP_KEYS)
+    val.check_table(source, "", data, TOP_KEYS)
     if "axes" not in data:
         raise ProblemFileError(f"{source}: missing table [axes] (keys: {', '.join(AXIS_KEYS)})")
     axes_raw = data["axes"]
-    _check_keys(source, "[axes]", axes_raw, AXIS_KEYS)
+    val.check_table(source, "axes", axes_raw, AXIS_KEYS)
     for required in ("road", "speed_mph"):
         if required not in axes_raw:
             raise ProblemFileError(f"{source}: missing axes.{required}")

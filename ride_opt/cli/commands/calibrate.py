@@ -11,7 +11,7 @@ def register(subparsers):
                        "ride-opt calibrate --truck baseline_rear_cab --write")
     add_truck_argument(p)
     add_json_argument(p)
-    p.add_argument("--write", action="store_true", help="write the fitted values into the truck file")
+    p.add_argument("--write", action="store_true", help="write the fitted values into the truck file (comments kept)")
     p.set_defaults(func=run)
 
 
