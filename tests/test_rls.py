@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
-from ride_opt.control.rls import RLSEstimator, band_limited_noise, estimate_seat, run_seat_estimation
+from ride_opt.analysis.seat_estimation import run_seat_estimation
+from ride_opt.control.rls import RLSEstimator, estimate_seat
+from ride_opt.excitation.noise import band_limited_noise
 from ride_opt.control.skyhook import SkyhookController
 from ride_opt.errors import ParameterError
 

@@ -8,7 +8,10 @@ region reflective) from the fixed starting point and bounds stored in the truck 
 
 * the 15 natural frequencies of Table 4.1 (residual: % difference, weight 1),
 * the 15 damping ratios of Table 4.1 (residual: % difference, weight ``damping_weight``),
-* the Matlab column of Table 3.5 (residual: % difference, weight ``static_weight``).
+* the Matlab column of Table 3.5 (residual: % difference, weight ``static_weight``),
+
+all read from a targets file (default ``problems/targets/thesis_baseline.toml``; another truck's
+measured modes and loads: ``calibrate(truck, targets=FILE)``, ``ride-opt calibrate --targets FILE``).
 
 The default weights express every residual in units of its tolerance (1.5 % on a frequency,
 10 % on a damping ratio, 0.05 % on a load): ``1 : 1.5/10 : 1.5/0.05 = 1 : 0.15 : 30``.
@@ -29,6 +32,7 @@ import scipy.optimize
 
 from ride_opt.analysis import reference as thesis_data
 from ride_opt.analysis.modal import modal_analysis
+from ride_opt.analysis.targets import DEFAULT_TARGETS, load_targets
 from ride_opt.params import calibration_bounds, load_truck, truck_file
 from ride_opt.analysis.static import static_loads
 
@@ -101,18 +105,23 @@ class CalibrationResult:
                 "nfev": self.nfev, "wall_s": self.wall_s}
 
 
-def _residuals(params, damping_weight, static_weight):
-    res = modal_analysis(params)
+def _residuals(params, damping_weight, static_weight, targets):
+    res = modal_analysis(params, match=targets)
     rows = res.comparison()
     r_f = [100.0 * np.log(r["frequency_hz"] / r["thesis_hz"]) for r in rows]
     r_z = [damping_weight * r["damping_diff_pct"] for r in rows]
-    st = static_loads(params).comparison()
+    st = static_loads(params).comparison(targets.loads()) if targets.static_loads else []
     r_s = [static_weight * r["diff_pct"] for r in st]
     return np.array(r_f + r_z + r_s), rows, st
 
 
-def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=30.0, max_nfev=400, ties=TIES):
+def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=30.0, max_nfev=400, ties=TIES,
+              targets=None):
     """Fit the unknown parameters of ``truck`` (a name or TOML path) to Table 4.1 and Table 3.5.
+
+    ``targets``: a targets file or name (:mod:`ride_opt.analysis.targets`; default
+    ``problems/targets/thesis_baseline.toml``: Table 4.1 modes, Table 3.5 Matlab loads) -- the
+    modes, damping ratios and static loads fitted to (``ride-opt calibrate --targets FILE``).
 
     The fit starts from :data:`START` (not from the file's current values), within the
     bounds of the file's ``[calibrated]`` table, so it is reproducible.  A parameter in
@@ -124,6 +133,7 @@ def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=3
         ``values`` holds every name in ``names`` (followers with their leader's value).
     """
     truck = truck or "baseline_rear_cab"
+    targets = load_targets(DEFAULT_TARGETS if targets is None else targets)
     base = load_truck(truck)
     info = calibration_bounds(truck_file(truck))
     ties = {f: l for f, l in (ties or {}).items() if f in names and l in names}
@@ -144,14 +154,14 @@ def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=3
         return {n: vals[n] for n in names}
 
     def fun(x):
-        return _residuals(base.replace(**expand(x)), damping_weight, static_weight)[0]
+        return _residuals(base.replace(**expand(x)), damping_weight, static_weight, targets)[0]
 
     t0 = time.perf_counter()
     sol = scipy.optimize.least_squares(fun, x0, bounds=(lo / scale, hi / scale), method="trf",
                                        x_scale="jac", max_nfev=max_nfev, diff_step=1e-4)
     values = expand(sol.x)
     fitted = base.replace(**values)
-    _, rows, st = _residuals(fitted, damping_weight, static_weight)
+    _, rows, st = _residuals(fitted, damping_weight, static_weight, targets)
     bounds = {n: (float(a), float(b)) for n, a, b in zip(free, lo, hi)}
     bounds.update({f: bounds[l] for f, l in ties.items()})
     return CalibrationResult(values=values, start=start, bounds={n: bounds[n] for n in names}, modes=rows, static=st,

@@ -16,6 +16,7 @@ import numpy as np
 import scipy.optimize
 
 from ride_opt.analysis import reference
+from ride_opt.analysis.targets import DEFAULT_TARGETS, load_targets
 from ride_opt.models.truck import DOF_NAMES, N_DOF, TruckModel
 
 
@@ -61,25 +62,33 @@ class ModalResult:
 
     modes: tuple
     thesis_match: tuple = field(default=())
+    targets: object = field(default=None, repr=False)
 
     def matched(self):
-        """Modes in Table 4.1 row order (after :func:`match_thesis_modes`)."""
+        """Modes in the order of the targets' modes (Table 4.1 by default; after :func:`match_thesis_modes`)."""
         return [self.modes[i] for i in self.thesis_match]
 
     def comparison(self, seat_reading="table_4_1"):
-        """Rows ``dict(mode, thesis_hz, ours_hz, diff_pct, thesis_zeta, ours_zeta, zeta_diff_pct, description)``."""
+        """Rows ``dict(mode, thesis_hz, ours_hz, diff_pct, thesis_zeta, ours_zeta, zeta_diff_pct, description)``.
+
+        ``thesis_*`` are the targets the modes were matched to (Table 4.1 unless another targets
+        file was given); ``seat_reading="table_a_6"`` compares the seat mode with Table A.6 instead.
+        """
+        if self.targets is None:
+            raise ValueError("modal_analysis(..., match=False) has no targets to compare with; pass match=True or a "
+                             "targets file")
         rows = []
-        for k, (ref, mode) in enumerate(zip(reference.TABLE_4_1, self.matched())):
-            f_ref, z_ref = ref[0], ref[1]
-            if seat_reading == "table_a_6" and ref[3] == "z_s":
+        for k, (ref, mode) in enumerate(zip(self.targets.modes, self.matched())):
+            f_ref, z_ref = ref.frequency_hz, ref.damping_ratio
+            if seat_reading == "table_a_6" and ref.dominant_dof == "z_s":
                 f_ref, z_ref = reference.TABLE_A_6_SEAT
             rows.append({
-                "mode": k + 1, "description": ref[2],
+                "mode": k + 1, "description": ref.description,
                 "thesis_hz": f_ref, "frequency_hz": mode.frequency_hz,
                 "diff_pct": 100.0 * (mode.frequency_hz / f_ref - 1.0),
                 "thesis_damping": z_ref, "damping_ratio": mode.damping_ratio,
                 "damping_diff_pct": 100.0 * (mode.damping_ratio / z_ref - 1.0),
-                "dominant_dof": mode.dominant_dof, "thesis_dominant_dof": ref[3],
+                "dominant_dof": mode.dominant_dof, "thesis_dominant_dof": ref.dominant_dof,
             })
         return rows
 
@@ -115,8 +124,11 @@ def modal_analysis(model_or_params, match=True):
     Parameters
     ----------
     model_or_params : TruckModel or TruckParameters
-    match : bool
-        Also match the modes to Table 4.1 (Hungarian assignment on frequency and shape).
+    match : bool, str, Path or ReferenceTargets
+        Also match the modes to reference targets (Hungarian assignment on frequency and
+        shape, :func:`match_thesis_modes`): True = the default targets file
+        ``problems/targets/thesis_baseline.toml`` (Table 4.1 / A.7), a targets file or name
+        (:mod:`ride_opt.analysis.targets`), or False for no match.
 
     Returns
     -------
@@ -140,28 +152,34 @@ def modal_analysis(model_or_params, match=True):
         mag, ph, dom = _normalise(v1.astype(complex))
         modes.append(Mode(float(wn / (2 * np.pi)), float(-(l1 + l2) / (2 * wn)), mag, ph, dom))
     modes.sort(key=lambda m: -m.frequency_hz)
-    result = ModalResult(tuple(modes))
-    if match:
-        result = ModalResult(tuple(modes), match_thesis_modes(modes))
-    return result
+    if match is False or match is None:
+        return ModalResult(tuple(modes))
+    targets = load_targets(DEFAULT_TARGETS if match is True else match)
+    return ModalResult(tuple(modes), match_thesis_modes(modes, targets), targets)
 
 
-def match_thesis_modes(modes):
-    """Assign each Table 4.1 mode to one of ours (linear-sum assignment).
+def match_thesis_modes(modes, targets=None):
+    """Assign each target mode (Table 4.1 by default) to one of ours (linear-sum assignment).
 
-    The cost of pairing thesis mode k with our mode m is the log-frequency distance
-    plus (1 - MAC) between the magnitude vectors of Table A.7 and ours, so that modes
-    are matched by character, not by rank.
+    The cost of pairing target mode k with our mode m is the log-frequency distance
+    plus (1 - MAC) between the target's shape magnitudes (Table A.7) and ours, so that
+    modes are matched by character, not by rank; targets without shapes are matched by
+    frequency alone.
     """
-    ref = np.asarray(reference.TABLE_A_7_MAGNITUDES, dtype=float)
-    f_ref = np.array([r[0] for r in reference.TABLE_4_1])
+    targets = load_targets(DEFAULT_TARGETS if targets is None else targets)
+    if len(targets.modes) > len(modes):
+        raise ValueError(f"{len(targets.modes)} target modes but the model has {len(modes)}")
+    f_ref = np.array([r.frequency_hz for r in targets.modes])
     ours = np.array([m.shape_magnitude for m in modes])
     f_ours = np.array([m.frequency_hz for m in modes])
+    ref = np.asarray([r.shape for r in targets.modes], dtype=float) if targets.has_shapes else None
     cost = np.zeros((len(f_ref), len(modes)))
     for k in range(len(f_ref)):
         for m in range(len(modes)):
-            mac = (ref[k] @ ours[m]) ** 2 / ((ref[k] @ ref[k]) * (ours[m] @ ours[m]) + 1e-30)
-            cost[k, m] = abs(np.log(f_ours[m] / f_ref[k])) + 0.5 * (1.0 - mac)
+            cost[k, m] = abs(np.log(f_ours[m] / f_ref[k]))
+            if ref is not None:
+                mac = (ref[k] @ ours[m]) ** 2 / ((ref[k] @ ref[k]) * (ours[m] @ ours[m]) + 1e-30)
+                cost[k, m] = abs(np.log(f_ours[m] / f_ref[k])) + 0.5 * (1.0 - mac)
     rows, cols = scipy.optimize.linear_sum_assignment(cost)
     match = [0] * len(f_ref)
     for r, c in zip(rows, cols):

@@ -38,7 +38,13 @@ Table 5.2.  The stroke rate is taken as a separately measured (or
 analog-differentiated) signal with its own noise: differentiating the noisy
 stroke sample by sample at 200 Hz would make the rate noise larger than the rate.
 
-Excitation: with the damper at ``c_min`` (damping ratio 0.07) a seat-mount
+The estimator consumes signals: :func:`estimate_seat` takes the measured acceleration,
+stroke, stroke rate and damping; the runs that produce them are elsewhere
+(:func:`ride_opt.analysis.seat_estimation.run_seat_estimation` on the 1-d.o.f. seat,
+the study's ``rls`` stage on the full truck).
+
+Excitation (of :func:`~ride_opt.analysis.seat_estimation.run_seat_estimation`): with the damper
+at ``c_min`` (damping ratio 0.07) a seat-mount
 acceleration of 1 m/s^2 RMS over 0.5-20 Hz drives the 0.77 Hz seat mode into the
 bump stops (strokes of 8-9 cm), where the linear model F.1 no longer holds and the
 estimate can be far off.  The default test excitation is therefore 0.5-20 Hz at
@@ -50,7 +56,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.signal
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
@@ -218,66 +223,3 @@ def estimate_seat(seat_accel, stroke, stroke_rate, c_damper, dt=0.005, forgettin
         settings={"forgetting": rls.forgetting, "p0": rls.p0, "snr": snr, "snr_kind": snr_kind,
                   "seed": seed, "dt": dt, "c_damper_mean": float(np.mean(c))},
     )
-
-
-def band_limited_noise(duration_s=30.0, dt=0.005, f_lo=0.5, f_hi=20.0, rms=1.0, seed=0):
-    """Seeded Gaussian noise band-limited to ``[f_lo, f_hi]`` Hz and scaled to ``rms``.
-
-    White noise through a 4th-order Butterworth band-pass applied forwards and
-    backwards (zero phase), then scaled to the requested RMS.  Used as a stand-in
-    seat-mount acceleration, m/s^2.
-    """
-    duration_s = val.positive("duration_s", duration_s, "s")
-    dt = val.positive("dt", dt, "s")
-    f_lo = val.positive("f_lo", f_lo, "Hz")
-    f_hi = val.positive("f_hi", f_hi, "Hz")
-    if not f_lo < f_hi < 0.5 / dt:
-        raise ParameterError("f_hi", f_hi, f"f_lo = {f_lo:g} < f_hi < Nyquist = {0.5 / dt:g} Hz")
-    rms = val.positive("rms", rms, "m/s^2")
-    n = int(round(duration_s / dt))
-    rng = np.random.default_rng(seed)
-    sos = scipy.signal.butter(4, [f_lo, f_hi], btype="bandpass", fs=1.0 / dt, output="sos")
-    x = scipy.signal.sosfiltfilt(sos, rng.standard_normal(n))
-    return x * (rms / np.sqrt(np.mean(x * x)))
-
-
-def run_seat_estimation(seat=None, base_accel=None, duration_s=30.0, dt=0.005, forgetting=0.98, p0=1.0e4,
-                        snr=50.0, snr_kind="db", seed=0, base_rms=0.3, base_band=(0.5, 20.0)):
-    """Simulate the 1-d.o.f. seat with the damper at ``c_min`` and estimate ``m_s, k_s`` (thesis §5.5, Table 5.2).
-
-    Parameters
-    ----------
-    seat : SeatParameters, optional
-        Simulated seat; default the Table 5.2 seat: 106.9 kg, 2500 N/m (Table A.2
-        lists 106.7 kg; Table 5.2 simulates 106.9 kg).
-    base_accel : array_like, optional
-        Seat-mount acceleration at ``dt`` (e.g. from the truck model).  Default:
-        :func:`band_limited_noise` over ``base_band`` Hz (0.5-20) with RMS ``base_rms``
-        (0.3 m/s^2, see module notes), seed ``seed``.
-    duration_s, dt : float
-        Run length (30 s) and sample time (200 Hz), s.
-    forgetting, p0, snr, snr_kind, seed
-        As :func:`estimate_seat` (the noise uses ``seed + 1``).
-
-    Returns
-    -------
-    RLSResult
-    """
-    # local imports keep ride_opt.control.rls importable without the simulator
-    from ride_opt.control.base import DamperLimits, FixedDampingController
-    from ride_opt.models.seat import SeatParameters
-    from ride_opt.analysis.seat_loop import simulate_seat
-
-    seat = seat if seat is not None else SeatParameters(mass_kg=106.9)
-    if base_accel is None:
-        base_accel = band_limited_noise(duration_s, dt, base_band[0], base_band[1], base_rms, seed)
-
-    ctl = FixedDampingController(seat.c_min, limits=DamperLimits(c_min=seat.c_min, c_max=seat.c_max,
-                                                                c_passive=seat.c_passive), dt=dt)
-    run = simulate_seat(ctl, base_accel, dt, seat=seat)
-    res = estimate_seat(run.seat_accel, run.stroke, run.stroke_rate, run.damping, dt=dt, forgetting=forgetting,
-                        p0=p0, snr=snr, snr_kind=snr_kind, seed=seed + 1,
-                        true_mass_kg=seat.mass_kg, true_k_N_per_m=seat.k_N_per_m)
-    res.settings["max_stroke_m"] = run.max_stroke
-    res.settings["bump_stop_contacts"] = run.bump_stop_contacts
-    return res

@@ -14,6 +14,7 @@ import socket
 import time
 import traceback
 
+from ride_opt.analysis.ride_metrics import frequency_metrics, time_metrics
 from ride_opt.sweep.spec import PointSpec, is_predictive
 from ride_opt.units import MPH
 
@@ -37,8 +38,6 @@ def _metrics_time(truck, point):
         stop = BumpStop(**point.bump_stop)
     sim = simulate(truck, point.road, point.speed_mph * MPH, point.duration_s, seed=point.seed, controller=ctrl,
                    dt=point.dt, bump_stop=stop)
-    m = sim.metrics
-    w = m["weighted_rms_g"]
     if point.details:
         diag = sim.controller.get("diagnostics", {}) or {}
         keep = ("solve_ms", "median_ms", "p99_ms", "fallbacks", "failures", "iterations_mean", "solves",
@@ -47,24 +46,14 @@ def _metrics_time(truck, point):
                    "diagnostics": {k: v for k, v in diag.items() if k in keep or k.startswith("solve")}}
     else:
         details = None
-    return details, {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
-            "weighted_rms_total_g": w["total"], "max_seat_stroke_m": m["max_seat_stroke_m"],
-            "rms_seat_stroke_m": m["rms_seat_stroke_m"], "bump_stop_contacts": m["bump_stop_contacts"],
-            "vdv_vertical_m_s1_75": m["vdv_vertical_m_s1_75"], "mtvv_vertical_m_s2": m["mtvv_vertical_m_s2"],
-            "comfort_class": m["comfort_class"]}
+    return details, time_metrics(sim, point.metrics)
 
 
 def _metrics_frequency(truck, point):
     from ride_opt.analysis.frequency import ride_frequency_domain
 
     fr = ride_frequency_domain(truck, point.road, point.speed_mph * MPH)
-    w = fr.weighted_rms_g
-    return None, {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
-            "weighted_rms_total_g": w["total"],
-            "max_seat_stroke_m": fr.expected_max_seat_stroke_m(point.duration_s),
-            "rms_seat_stroke_m": fr.rms_seat_stroke_m,
-            "bump_stop_contacts": fr.expected_bump_stop_contacts(point.duration_s),
-            "comfort_class": fr.comfort_class}
+    return None, frequency_metrics(fr, point.duration_s, point.metrics)
 
 
 def evaluate_point(point):
@@ -97,7 +86,7 @@ def evaluate_point(point):
         if p.overrides:
             truck = truck.replace(**p.overrides)
         details, values = _metrics_time(truck, p) if p.method == "time" else _metrics_frequency(truck, p)
-        row.update({m: _plain(values.get(m)) for m in p.metrics})
+        row.update({m: _plain(values[m]) for m in p.metrics})
         row.update(status="ok", error=None, traceback=None)
         if details is not None:
             row["details"] = details

@@ -31,7 +31,8 @@ from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.executors import default_workers, make_executor
 from ride_opt.sweep.progress import Progress
 from ride_opt.sweep.results import ResultStore, summarize, write_json, write_summary, write_tables
-from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
+from ride_opt.analysis.ride_metrics import metric_entry
+from ride_opt.sweep.spec import SweepSpec, load_sweep, sweep_file, sweep_from_mapping
 
 
 def machine_info():
@@ -213,7 +214,7 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         if plots and rows and not interrupted:
             from ride_opt.sweep import plots as sweep_plots
 
-            numeric = [m for m in spec.metrics if METRICS[m][2]]
+            numeric = [m for m in spec.metrics if metric_entry(m).numeric]
             pngs = sweep_plots.plot_metric_boxes(rows, numeric, out, title=spec.name)
             pngs += sweep_plots.plot_vs_baseline(summary, out, title=spec.name)
             files["figures"] = pngs

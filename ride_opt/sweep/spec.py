@@ -41,11 +41,13 @@ point instead of refusing the whole sweep.
 import hashlib
 import itertools
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import ride_opt
 from ride_opt import validation as val
+from ride_opt.analysis.ride_metrics import metric_entry, metric_names
 from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
@@ -53,18 +55,25 @@ from ride_opt.excitation.psd import road_names
 
 METHODS = ("time", "frequency")
 
-#: metric name -> (description, methods that provide it, numeric)
-METRICS = {
-    "weighted_rms_vertical_g": ("ISO 2631-1 Wk-weighted RMS seat vertical acceleration, g", METHODS, True),
-    "weighted_rms_longitudinal_g": ("Wd-weighted RMS seat fore-aft acceleration, g", METHODS, True),
-    "weighted_rms_total_g": ("total weighted RMS (eq. 3.18), g", METHODS, True),
-    "max_seat_stroke_m": ("maximum |seat stroke|, m (frequency: expected maximum over duration_s)", METHODS, True),
-    "rms_seat_stroke_m": ("RMS seat stroke, m", METHODS, True),
-    "bump_stop_contacts": ("entries into the bump-stop region (frequency: expected number)", METHODS, True),
-    "vdv_vertical_m_s1_75": ("vibration dose value, vertical, m/s^1.75", ("time",), True),
-    "mtvv_vertical_m_s2": ("maximum transient vibration value, vertical, m/s^2", ("time",), True),
-    "comfort_class": ("ISO 2631-1 Annex C comfort class of the total", METHODS, False),
-}
+class _MetricTable(Mapping):
+    """The metric registry (:mod:`ride_opt.analysis.ride_metrics`) seen as
+    ``name -> (description, methods that provide it, numeric)``; live, so a metric registered
+    later is known too."""
+
+    def __getitem__(self, name):
+        if name not in metric_names():
+            raise KeyError(name)
+        m = metric_entry(name)
+        return (m.description, m.methods, m.numeric)
+
+    def __iter__(self):
+        return iter(metric_names())
+
+    def __len__(self):
+        return len(metric_names())
+
+
+METRICS = _MetricTable()
 DEFAULT_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weighted_rms_total_g",
                    "max_seat_stroke_m", "rms_seat_stroke_m", "bump_stop_contacts", "comfort_class")
 TOP_KEYS = ("name", "description", "method", "duration_s", "dt", "metrics", "axes", "group_by", "baseline")
@@ -363,15 +372,15 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     if method == "time" and duration <= 2.0:
         raise ParameterError("duration_s", duration, "more than the 2 s start-up transient excluded from the metrics")
 
-    metrics_raw = data.get("metrics", [m for m in DEFAULT_METRICS if method in METRICS[m][1]])
+    metrics_raw = data.get("metrics", [m for m in DEFAULT_METRICS if method in metric_entry(m).methods])
     if not isinstance(metrics_raw, list) or not metrics_raw:
-        raise ProblemFileError(f"{source}: metrics must be a non-empty list; allowed: {', '.join(METRICS)}")
+        raise ProblemFileError(f"{source}: metrics must be a non-empty list; allowed: {', '.join(metric_names())}")
     metrics = []
     for i, m in enumerate(metrics_raw):
-        val.one_of(f"metrics[{i}]", m, tuple(METRICS))
-        if method not in METRICS[m][1]:
+        val.one_of(f"metrics[{i}]", m, metric_names())
+        if method not in metric_entry(m).methods:
             raise ParameterError(f"metrics[{i}]", m, f"a metric available with method {method!r}: "
-                                 + ", ".join(k for k, v in METRICS.items() if method in v[1]))
+                                 + ", ".join(metric_names(method)))
         if m not in metrics:
             metrics.append(m)
 

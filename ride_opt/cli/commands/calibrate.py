@@ -12,11 +12,14 @@ def register(subparsers):
     add_truck_argument(p)
     add_json_argument(p)
     p.add_argument("--write", action="store_true", help="write the fitted values into the truck file (comments kept)")
+    p.add_argument("--targets", default=None, metavar="FILE",
+                   help="targets file (.toml or a name in problems/targets) with the modes and static loads to fit "
+                        "(default: thesis_baseline = Table 4.1 and Table 3.5)")
     p.set_defaults(func=run)
 
 
 def run(args):
-    result = calibrate(args.truck)
+    result = calibrate(args.truck, targets=args.targets)
     if args.write:
         write_calibration(result, truck_file(args.truck))
     if args.json:
@@ -30,11 +33,11 @@ def run(args):
         note = (f"at its {at[k]} bound" if k in at else "") + (f" = {result.ties[k]}" if k in (result.ties or {}) else "")
         print(f"{k:10s} {result.start[k]:12.4g} {v:12.4g} {f'[{lo:.3g}, {hi:.3g}]':>24s}  {note}")
     print(f"{len(at)} of {len(result.values)} values at a bound" + (f": {', '.join(at)}" if at else ""))
-    print("\nresiduals, Table 4.1:")
+    print("\nresiduals, modes:")
     for r in result.modes:
         print(f"  mode {r['mode']:2d} {r['thesis_hz']:7.2f} Hz -> {r['frequency_hz']:7.2f} ({r['diff_pct']:+.2f} %),"
               f" zeta {r['thesis_damping']:.3f} -> {r['damping_ratio']:.3f} ({r['damping_diff_pct']:+.1f} %)")
-    print("residuals, Table 3.5 (Matlab):")
+    print("residuals, static loads:")
     for r in result.static:
         print(f"  {r['location']:12s} {r['thesis_N']:9.1f} -> {r['value_N']:9.1f} N ({r['diff_pct']:+.3f} %)")
     if args.write:

@@ -9,6 +9,9 @@ def register(subparsers):
                        "ride-opt modes --truck problems/trucks/baseline_rear_cab.toml --json")
     add_truck_argument(p)
     add_json_argument(p)
+    p.add_argument("--targets", default=None, metavar="FILE",
+                   help="targets file (.toml or a name in problems/targets) to match and compare the modes with "
+                        "(default: thesis_baseline = Table 4.1)")
     p.add_argument("--shapes", action="store_true", help="include mode shapes (Table A.7 style) in --json")
     p.add_argument("--seat-reading", choices=["table_4_1", "table_a_6"], default="table_4_1",
                    help="thesis value of the seat mode to compare with: Table 4.1 (0.77 Hz) or A.6 (0.98 Hz)")
@@ -17,7 +20,7 @@ def register(subparsers):
 
 def run(args):
     truck = truck_from_args(args)
-    result = modal_analysis(truck)
+    result = modal_analysis(truck, match=args.targets or True)
     rows = result.comparison(args.seat_reading)
     readings = thesis_readings(truck)
     if args.json:
