@@ -1,0 +1,66 @@
+"""The package layers of README "Architecture": every import (module level or inside a function) goes to
+the same layer or one below it, and nothing but the console entry point imports the CLI."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parent.parent / "ride_opt"
+
+#: README "Architecture", bottom to top
+LAYERS = (
+    ("errors",),
+    ("__init__", "params", "units", "validation", "machine"),   # the package root re-exports the errors
+    ("models",),
+    ("excitation", "comfort", "plotting"),
+    ("control",),
+    ("analysis",),
+    ("design",),
+    ("bench",),
+    ("sweep",),
+    ("study",),
+    ("cli", "__main__"),
+)
+LAYER = {name: k for k, names in enumerate(LAYERS) for name in names}
+#: known, documented upward edges: TruckParameters.seat builds the seat's SeatParameters (a dataclass
+#: of the seat model's parameters, imported when the property is used)
+ALLOWED = {("params", "models.seat")}
+
+
+def _edges():
+    for path in sorted(PKG.rglob("*.py")):
+        rel = path.relative_to(PKG).with_suffix("")
+        top = rel.parts[0]
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module == "ride_opt" and node.level == 0:
+                names = [f"ride_opt.{a.name}" for a in node.names]       # from ride_opt import comfort
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names = [node.module]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            for name in names:
+                parts = name.split(".")
+                if parts[0] != "ride_opt" or len(parts) < 2:
+                    continue
+                yield str(rel), top, ".".join(parts[1:]), parts[1]
+
+
+def test_every_module_is_in_a_layer():
+    tops = {p.relative_to(PKG).with_suffix("").parts[0] for p in PKG.rglob("*.py")}
+    assert tops <= set(LAYER), tops - set(LAYER)
+
+
+def test_imports_go_down_the_layers():
+    bad = [f"{src} imports ride_opt.{target}" for src, top, target, dst in _edges()
+           if dst in LAYER and LAYER[dst] > LAYER[top] and (top, target) not in ALLOWED]
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("name", ["ride_opt.control.rls", "ride_opt.control.registry"])
+def test_controllers_do_not_import_a_simulator(name):
+    src = PKG / (name.split(".", 1)[1].replace(".", "/") + ".py")
+    targets = {t for s, _, t, _ in _edges() if s == str(src.relative_to(PKG).with_suffix(""))}
+    assert not any(t.startswith("analysis") for t in targets), targets
