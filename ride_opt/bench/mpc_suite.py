@@ -346,7 +346,7 @@ def run_problem(problem, quick=False, variants=None):
             iterations_mean=d.get("iterations_mean", d.get("osqp_iterations_mean")),
             failures=int(d.get("failures", 0)) + int(d.get("safe_law", 0)),
             unweighted_rms_m_s2=res.rms_accel,
-            weighted_cost=variant == "weighted_nmpc" or (variant == "qp_mpc" and problem.weighting),
+            weighted_cost=variant.startswith("weighted_") or (variant == "qp_mpc" and problem.weighting),
             duration_s=duration, preview_source_used=source, weighting_source=wsrc, diagnostics=d,
         ))
     ref = {r.variant: r.vertical_g for r in rows}

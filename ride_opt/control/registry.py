@@ -166,3 +166,11 @@ register_controller("weighted_nmpc", "ride_opt.control.mpc.controllers:WeightedN
                     seat_args=("seat", "limits"), predictive=True, relative_cost=90.0)
 register_controller("qp_mpc", "ride_opt.control.mpc.qp:QPMPCController", seat_args=("seat", "limits"),
                     predictive=True, relative_cost=15.0)
+register_controller("nmpc_sqp", "ride_opt.control.mpc.sqp_controllers:SQPNMPCController", seat_args=("seat", "limits"),
+                    predictive=True, relative_cost=6.0)
+register_controller("weighted_nmpc_sqp", "ride_opt.control.mpc.sqp_controllers:WeightedSQPNMPCController",
+                    seat_args=("seat", "limits"), predictive=True, relative_cost=8.0)
+register_controller("nmpc_rti", "ride_opt.control.mpc.sqp_controllers:RTINMPCController", seat_args=("seat", "limits"),
+                    predictive=True, relative_cost=5.0)
+register_controller("weighted_nmpc_rti", "ride_opt.control.mpc.sqp_controllers:WeightedRTINMPCController",
+                    seat_args=("seat", "limits"), predictive=True, relative_cost=6.0)

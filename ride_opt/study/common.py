@@ -87,6 +87,14 @@ def time_points(specs):
     return out
 
 
+def item_axes(item):
+    """The axis columns of a point sent to a worker (its ``to_dict()`` form), with None for its metrics."""
+    from ride_opt.sweep.spec import PointSpec
+
+    p = PointSpec.from_dict(item)
+    return dict(p.axes(), **{m: None for m in p.metrics})
+
+
 def run_points(points, workers=None, progress=None, label="runs"):
     """Evaluate sweep points with :func:`ride_opt.sweep.evaluate.evaluate_point`, keeping their order.
 
@@ -96,8 +104,9 @@ def run_points(points, workers=None, progress=None, label="runs"):
     Returns
     -------
     list of dict
-        The result rows, in the order of ``points`` (a failed point is a row with
-        ``status = "failed"`` and its ``error``).
+        The result rows, in the order of ``points`` (a failed point -- an exception in the
+        evaluation, or a worker lost beyond the executor's retries -- is a row with
+        ``status = "failed"`` and its ``error``; the stages count and show them).
     """
     from ride_opt.sweep.evaluate import evaluate_point
     from ride_opt.sweep.executors import LocalPoolExecutor, SerialExecutor, default_workers
@@ -111,8 +120,9 @@ def run_points(points, workers=None, progress=None, label="runs"):
     executor = SerialExecutor() if workers <= 1 or len(points) <= 1 else LocalPoolExecutor(workers)
     with executor:
         for done, (item, row, exc) in enumerate(executor.results(evaluate_point, [p.to_dict() for p in points]), 1):
-            if exc is not None:  # evaluate_point records failures itself; this is a worker that died
-                raise exc
+            if exc is not None:  # evaluate_point records failures itself; this is a worker that was lost
+                row = dict(item_axes(item), status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0],
+                           details={})
             rows[where[item["index"]]] = row
             if progress:
                 progress.bar(label, done, len(points))
