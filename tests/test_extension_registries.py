@@ -141,3 +141,12 @@ def test_rls_estimator_does_not_import_a_simulator():
             "print([m for m in sys.modules if m.startswith('ride_opt.analysis')])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_mpc_problems_take_any_registered_road_with_the_truck_preview():
+    from ride_opt.bench.mpc_suite import MPCProblem
+
+    p = MPCProblem(name="iso", road="iso_C", speed_mph=30.0, duration_s=10.0)   # a registered ISO 8608 road
+    assert p.road == "iso_C" and p.preview_source == "truck"
+    with pytest.raises(ParameterError, match="road = 'iso_C'.*smooth_highway"):
+        MPCProblem(name="iso", road="iso_C", speed_mph=30.0, duration_s=10.0, preview_source="synthetic")

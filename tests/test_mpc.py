@@ -273,6 +273,21 @@ def test_free_response_energy_matches_brute_force_sum():
     assert x @ P @ x == pytest.approx(total, rel=1e-9)
 
 
+def test_free_response_energy_matches_scipy_discrete_lyapunov():
+    # independent: scipy's solver of P = A' P A + A' C' C A (Bartels-Stewart on the bilinear transform);
+    # 1e-9 relative to max |P| covers its ill-conditioning on the 0.4 Hz band-limit pole (cond(P) ~ 1e14)
+    import scipy.linalg
+
+    from ride_opt.control.mpc.nlp import free_response_energy
+    from ride_opt.control.mpc.seat_step import wk_discrete
+
+    for dt in (0.01, 0.005):
+        A, B, C, D = wk_discrete(dt)
+        P = free_response_energy(A, C)
+        X = scipy.linalg.solve_discrete_lyapunov(A.T, A.T @ C.T @ C @ A, method="bilinear")
+        assert np.max(np.abs(X - P)) <= 1e-9 * np.max(np.abs(P))
+
+
 @pytest.mark.slow   # ~14 s under load
 def test_weighted_mpc_terminal_cost_improves_weighted_ride():
     # On a recorded truck seat-mount acceleration (smooth highway, 10 s) the terminal cost on the

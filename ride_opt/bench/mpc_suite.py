@@ -11,10 +11,12 @@ Preview sources (``preview_source``)
 ``"truck"``
     The thesis' setting: the seat-mount acceleration recorded from a 15-d.o.f. truck
     run, ``ride_opt.analysis.simulate.record_seat_mount_acceleration(road, speed_mph,
-    duration_s, seed, dt)``, looked up lazily.  While that function does not exist
-    the synthetic source is used and the result says so (``preview_source_used``).
+    duration_s, seed, dt)``, on any registered road (:func:`ride_opt.excitation.psd.road_names`).
+    If the recording fails the synthetic source is used and the result says so
+    (``preview_source_used``).
 ``"synthetic"``
-    Seeded Gaussian noise shaped in the frequency domain to a seat-mount-like
+    (``smooth_highway`` and ``gravel``, :data:`ROADS`): seeded Gaussian noise shaped in the
+    frequency domain to a seat-mount-like
     spectrum: the road acceleration PSD of Wong's power law ``S(n) = C_sp n^-N``
     (Table 3.2, ``N = 2.1``) at the vehicle speed, ``(2 pi f)^4 f^-N``, filtered by
     a lightly damped 1.5 Hz cab resonance (``zeta = 0.1``, transmissibility
@@ -26,16 +28,12 @@ Preview sources (``preview_source``)
 
 Metrics
 -------
-``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g.
-The weighting filter comes from :mod:`ride_opt.comfort` when it provides
-``digital_weighting``; otherwise from the private ``W_k`` of
-:mod:`ride_opt.control.mpc.controllers` (bilinear transform at the control rate, 100 Hz
-band-limit dropped because it lies above the 50 Hz Nyquist frequency); the row's
-``weighting_source`` says which.  ``total_g`` equals ``vertical_g``: the 1-d.o.f.
+``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g, with
+the digital filter of :func:`ride_opt.comfort.digital_weighting` (``weighting_source``).
+``total_g`` equals ``vertical_g``: the 1-d.o.f.
 seat setting has only the vertical axis (the fore-aft share needs the truck model).
 """
 
-import importlib
 import time
 import tomllib
 from dataclasses import asdict, dataclass, field
@@ -50,6 +48,7 @@ from ride_opt.control.registry import build_controller, controller_entry, contro
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.excitation.psd import road_names
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",
@@ -69,7 +68,8 @@ ROADS = {
 _FIELDS = {
     "name": "problem name (default: file stem)",
     "description": "free text",
-    "road": "one of " + ", ".join(ROADS),
+    "road": "a registered road (ride_opt.excitation.psd.road_names()); with preview_source = 'synthetic' one of "
+            + ", ".join(ROADS),
     "speed_mph": "vehicle speed, mph (> 0)",
     "duration_s": "simulated time, s (> 0)",
     "quick_duration_s": "simulated time with --quick, s (> 0; default 5)",
@@ -109,7 +109,8 @@ class MPCProblem:
     path: str = ""
 
     def __post_init__(self):
-        val.one_of("road", self.road, tuple(ROADS))
+        val.one_of("preview_source", self.preview_source, PREVIEW_SOURCES)
+        val.one_of("road", self.road, tuple(ROADS) if self.preview_source == "synthetic" else road_names())
         object.__setattr__(self, "speed_mph", val.positive("speed_mph", self.speed_mph, "mph"))
         object.__setattr__(self, "duration_s", val.positive("duration_s", self.duration_s, "s"))
         object.__setattr__(self, "quick_duration_s", val.positive("quick_duration_s", self.quick_duration_s, "s"))
@@ -131,7 +132,6 @@ class MPCProblem:
         object.__setattr__(self, "c_passive", val.positive("c_passive", self.c_passive, "N s/m"))
         if self.c_min > self.c_max:
             raise ParameterError("c_min", self.c_min, f"<= c_max = {self.c_max}")
-        val.one_of("preview_source", self.preview_source, PREVIEW_SOURCES)
         variants = self.variants
         if isinstance(variants, str) or not isinstance(variants, (list, tuple)) or not variants:
             raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(controller_names()))
@@ -217,19 +217,14 @@ def base_acceleration(problem, duration_s=None):
     """Seat-mount acceleration for ``problem`` and the name of the source actually used."""
     duration = problem.duration_s if duration_s is None else duration_s
     if problem.preview_source == "truck":
+        from ride_opt.analysis.simulate import record_seat_mount_acceleration
+
         try:
-            sim = importlib.import_module("ride_opt.analysis.simulate")
-            record = getattr(sim, "record_seat_mount_acceleration")
-        except (ImportError, AttributeError):
-            record = None
-        source = "synthetic (ride_opt.analysis.simulate.record_seat_mount_acceleration not available)"
-        if record is not None:
-            try:
-                w = np.asarray(record(problem.road, problem.speed_mph, duration, problem.seed, problem.dt),
-                               dtype=float).ravel()
-                return w, "truck"
-            except Exception as exc:  # noqa: BLE001 - the truck model is another module's; say so, go on
-                source = f"synthetic (truck recording failed: {type(exc).__name__}: {exc})"
+            w = np.asarray(record_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed,
+                                                          problem.dt), dtype=float).ravel()
+            return w, "truck"
+        except Exception as exc:  # noqa: BLE001 - recorded in preview_source_used and the suite's notes
+            source = f"synthetic (truck recording failed: {type(exc).__name__}: {exc})"
     else:
         source = "synthetic"
     return synthetic_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed,
@@ -241,16 +236,11 @@ def base_acceleration(problem, duration_s=None):
 # ---------------------------------------------------------------------------
 
 def _wk_digital(fs):
-    try:
-        comfort = importlib.import_module("ride_opt.comfort")
-        b, a = comfort.digital_weighting("Wk", fs)
-        return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
-    except Exception:  # noqa: BLE001 - comfort absent or with another signature
-        from ride_opt.control.mpc.seat_step import wk_state_space
-        A, B, C, D = wk_state_space(band_limit=False)
-        num, den = scipy.signal.ss2tf(A, B, C, D)
-        b, a = scipy.signal.bilinear(num.ravel(), den, fs)
-        return b, a, "private Wk (bilinear, no 100 Hz band limit)"
+    """The digital ISO 2631-1 ``W_k`` filter at ``fs`` (:func:`ride_opt.comfort.digital_weighting`)."""
+    from ride_opt.comfort import digital_weighting
+
+    b, a = digital_weighting("Wk", fs)
+    return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
 
 
 def weighted_rms(accel, dt):

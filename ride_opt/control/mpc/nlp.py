@@ -43,6 +43,11 @@ def free_response_energy(A, C, doublings=40):
     Solved by Smith's doubling iteration (``P <- P + M' P M``, ``M <- M^2``), which stays
     accurate for the slow poles of the 0.4 Hz band limit where a Kronecker solve of the
     discrete Lyapunov equation is ill-conditioned; 40 doublings cover 2^40 steps.
+    ``scipy.linalg.solve_discrete_lyapunov(A', A' C' C A)`` solves the same equation: its
+    ``direct`` method agrees to ~2e-13 (relative to max |P|) for the W_k filter at 0.01 s but
+    warns of an ill-conditioned system (rcond ~ 3e-21), ``bilinear`` to ~7e-11
+    (``tests/test_mpc.py``); the doubling stays, warning-free, and keeps the MPC results to the
+    last digit.
     """
     A = np.asarray(A, dtype=float)
     C = np.atleast_2d(np.asarray(C, dtype=float))
