@@ -20,7 +20,7 @@ LAYERS = (
     ("bench",),
     ("sweep",),
     ("study",),
-    ("cli", "__main__"),
+    ("cli",),
 )
 LAYER = {name: k for k, names in enumerate(LAYERS) for name in names}
 #: known, documented upward edges: TruckParameters.seat builds the seat's SeatParameters (a dataclass
@@ -46,6 +46,19 @@ def _edges():
                 if parts[0] != "ride_opt" or len(parts) < 2:
                     continue
                 yield str(rel), top, ".".join(parts[1:]), parts[1]
+
+
+def test_cli_entry_point_runs_as_a_module(tmp_path):
+    # the only entry points are the console script and ``python -m ride_opt.cli``: nothing else imports the CLI
+    import os
+    import subprocess
+    import sys
+
+    root = PKG.parent
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    res = subprocess.run([sys.executable, "-m", "ride_opt.cli", "--help"], cwd=tmp_path, env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0 and "reproduce" in res.stdout
 
 
 def test_every_module_is_in_a_layer():

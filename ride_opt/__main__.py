@@ -1,7 +1,0 @@
-"""``python -m ride_opt``: the ``ride-opt`` command line."""
-
-import sys
-
-from ride_opt.cli import main
-
-sys.exit(main())
