@@ -328,21 +328,11 @@ def read_toml(path):
 
 def parameters_from_mapping(data, source="<mapping>"):
     """Build :class:`TruckParameters` from a parsed problem-file mapping (strict keys)."""
-    allowed_top = set(TABLES) | {"name", "description", "model"}
-    unknown = sorted(set(data) - allowed_top)
-    if unknown:
-        raise ProblemFileError(f"{source}: unknown key {unknown[0]!r} at top level; allowed: {', '.join(sorted(allowed_top))}")
+    val.check_table(source, "", data, set(TABLES) | {"name", "description", "model"}, required=TABLES)
     values = {}
     for table in TABLES:
-        if table not in data:
-            raise ProblemFileError(f"{source}: missing table [{table}]")
         expected = [k for k in PARAMETER_NAMES if PARAMETER_INFO[k][0] == table]
-        section = data[table]
-        if not isinstance(section, dict):
-            raise ProblemFileError(f"{source}: [{table}] must be a table")
-        extra = sorted(set(section) - set(expected))
-        if extra:
-            raise ProblemFileError(f"{source}: unknown key {table}.{extra[0]!r}; allowed in [{table}]: {', '.join(expected)}")
+        section = val.check_table(source, table, data[table], expected)
         missing = [k for k in expected if k not in section]
         if missing:
             raise ProblemFileError(f"{source}: missing key {table}.{missing[0]} ({PARAMETER_INFO[missing[0]][3]}, {PARAMETER_INFO[missing[0]][1]})")
@@ -366,13 +356,7 @@ def parameters_from_mapping(data, source="<mapping>"):
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise ParameterError(key, data[key], "a string")
-    model = data.get("model", {})
-    if not isinstance(model, dict):
-        raise ProblemFileError(f"{source}: [model] must be a table with keys {', '.join(MODEL_OPTIONS)}, "
-                               f"got {model!r}")
-    extra = sorted(set(model) - set(MODEL_OPTIONS))
-    if extra:
-        raise ProblemFileError(f"{source}: unknown key model.{extra[0]!r}; allowed: {', '.join(MODEL_OPTIONS)}")
+    model = val.check_table(source, "model", data.get("model", {}), tuple(MODEL_OPTIONS))
     return TruckParameters(**values, payload=model.get("payload", "distributed"),
                            tractor_inertia=model.get("tractor_inertia", "about_cg"), name=str(data.get("name", "truck")))
 

@@ -1,11 +1,11 @@
-"""C export of the fast NMPC (ride_opt.control.mpc.c_export): builds, replays, matches Python."""
+"""C export of the fast NMPC (ride_opt.bench.c_export): builds, replays, matches Python."""
 
 import json
 import subprocess
 
 import pytest
 
-from ride_opt.control.mpc.c_export import export_controller
+from ride_opt.bench.c_export import export_controller
 from ride_opt.control.mpc.sqp_compile import find_c_compiler
 from ride_opt.errors import ParameterError
 

@@ -11,10 +11,12 @@ Preview sources (``preview_source``)
 ``"truck"``
     The thesis' setting: the seat-mount acceleration recorded from a 15-d.o.f. truck
     run, ``ride_opt.analysis.simulate.record_seat_mount_acceleration(road, speed_mph,
-    duration_s, seed, dt)``, looked up lazily.  While that function does not exist
-    the synthetic source is used and the result says so (``preview_source_used``).
+    duration_s, seed, dt)``, on any registered road (:func:`ride_opt.excitation.psd.road_names`).
+    If the recording fails the synthetic source is used and the result says so
+    (``preview_source_used``).
 ``"synthetic"``
-    Seeded Gaussian noise shaped in the frequency domain to a seat-mount-like
+    (``smooth_highway`` and ``gravel``, :data:`ROADS`): seeded Gaussian noise shaped in the
+    frequency domain to a seat-mount-like
     spectrum: the road acceleration PSD of Wong's power law ``S(n) = C_sp n^-N``
     (Table 3.2, ``N = 2.1``) at the vehicle speed, ``(2 pi f)^4 f^-N``, filtered by
     a lightly damped 1.5 Hz cab resonance (``zeta = 0.1``, transmissibility
@@ -26,16 +28,12 @@ Preview sources (``preview_source``)
 
 Metrics
 -------
-``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g.
-The weighting filter comes from :mod:`ride_opt.comfort` when it provides
-``digital_weighting``; otherwise from the private ``W_k`` of
-:mod:`ride_opt.control.mpc.controllers` (bilinear transform at the control rate, 100 Hz
-band-limit dropped because it lies above the 50 Hz Nyquist frequency); the row's
-``weighting_source`` says which.  ``total_g`` equals ``vertical_g``: the 1-d.o.f.
+``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g, with
+the digital filter of :func:`ride_opt.comfort.digital_weighting` (``weighting_source``).
+``total_g`` equals ``vertical_g``: the 1-d.o.f.
 seat setting has only the vertical axis (the fore-aft share needs the truck model).
 """
 
-import importlib
 import time
 import tomllib
 from dataclasses import asdict, dataclass, field
@@ -52,6 +50,7 @@ from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.excitation.psd import road_names
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",
@@ -73,7 +72,8 @@ ROADS = {
 _FIELDS = {
     "name": "problem name (default: file stem)",
     "description": "free text",
-    "road": "one of " + ", ".join(ROADS),
+    "road": "a registered road (ride_opt.excitation.psd.road_names()); with preview_source = 'synthetic' one of "
+            + ", ".join(ROADS),
     "speed_mph": "vehicle speed, mph (> 0)",
     "duration_s": "simulated time, s (> 0)",
     "quick_duration_s": "simulated time with --quick, s (> 0; default 5)",
@@ -127,7 +127,6 @@ class MPCProblem:
         for key in ("name", "description"):
             if not isinstance(getattr(self, key), str):
                 raise ParameterError(key, getattr(self, key), "a string")
-        val.one_of("road", self.road, tuple(ROADS))
         object.__setattr__(self, "speed_mph", val.in_range("speed_mph", self.speed_mph, *limits.SPEED_MPH, "mph"))
         for key in ("duration_s", "quick_duration_s"):
             d = val.positive(key, getattr(self, key), "s")
@@ -170,6 +169,7 @@ class MPCProblem:
             object.__setattr__(self, name, val.positive(name, getattr(self, name)))
         for name in ("sensor_noise_mm", "sensor_latency_ms"):
             object.__setattr__(self, name, val.non_negative(name, getattr(self, name)))
+        val.one_of("road", self.road, tuple(ROADS) if self.preview_source == "synthetic" else road_names())
         variants = self.variants
         if isinstance(variants, str) or not isinstance(variants, (list, tuple)) or not variants:
             raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(controller_names()))
@@ -225,12 +225,7 @@ def load_problem(path):
         raise ProblemFileError(f"{path}: not a text (TOML) file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
-    unknown = sorted(set(data) - set(_FIELDS))
-    if unknown:
-        raise ProblemFileError(f"{path}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(_FIELDS)}")
-    missing = [k for k in ("road", "speed_mph", "duration_s") if k not in data]
-    if missing:
-        raise ProblemFileError(f"{path}: missing required key(s) {', '.join(missing)}")
+    val.check_table(str(path), "", data, tuple(_FIELDS), required=("road", "speed_mph", "duration_s"))
     data.setdefault("name", path.stem)
     try:
         return MPCProblem(path=str(path), **data)
@@ -285,24 +280,15 @@ def base_acceleration(problem, duration_s=None, truck=None):
     """
     duration = problem.duration_s if duration_s is None else duration_s
     if problem.preview_source == "truck":
-        try:
-            sim = importlib.import_module("ride_opt.analysis.simulate")
-            record = getattr(sim, "record_seat_mount_acceleration")
-        except (ImportError, AttributeError):
-            record = None
-        source = "synthetic (ride_opt.analysis.simulate.record_seat_mount_acceleration not available)"
-        if record is not None:
-            try:
-                kw = {} if truck is None else {"truck": truck}
-                w = np.asarray(record(problem.road, problem.speed_mph, duration, problem.seed, problem.dt, **kw),
-                               dtype=float).ravel()
-                return w, "truck"
-            except Exception as exc:  # noqa: BLE001 - the truck model is another module's; say so, go on
-                source = f"synthetic (truck recording failed: {type(exc).__name__}: {exc})"
-    else:
-        source = "synthetic"
+        from ride_opt.analysis.simulate import record_seat_mount_acceleration
+
+        # a truck recording that fails is an error with its reason, never a silent switch of excitation
+        kw = {} if truck is None else {"truck": truck}
+        w = np.asarray(record_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed,
+                                                      problem.dt, **kw), dtype=float).ravel()
+        return w, "truck"
     return synthetic_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed,
-                                             problem.dt), source
+                                             problem.dt), "synthetic"
 
 
 # ---------------------------------------------------------------------------
@@ -310,16 +296,11 @@ def base_acceleration(problem, duration_s=None, truck=None):
 # ---------------------------------------------------------------------------
 
 def _wk_digital(fs):
-    try:
-        comfort = importlib.import_module("ride_opt.comfort")
-        b, a = comfort.digital_weighting("Wk", fs)
-        return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
-    except Exception:  # noqa: BLE001 - comfort absent or with another signature
-        from ride_opt.control.mpc.seat_step import wk_state_space
-        A, B, C, D = wk_state_space(band_limit=False)
-        num, den = scipy.signal.ss2tf(A, B, C, D)
-        b, a = scipy.signal.bilinear(num.ravel(), den, fs)
-        return b, a, "private Wk (bilinear, no 100 Hz band limit)"
+    """The digital ISO 2631-1 ``W_k`` filter at ``fs`` (:func:`ride_opt.comfort.digital_weighting`)."""
+    from ride_opt.comfort import digital_weighting
+
+    b, a = digital_weighting("Wk", fs)
+    return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
 
 
 def weighted_rms(accel, dt):

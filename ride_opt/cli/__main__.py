@@ -1,4 +1,4 @@
-"""``python -m ride_opt.cli``: the ``ride-opt`` command line."""
+"""``python -m ride_opt.cli``: the ``ride-opt`` command line (the same as the console script)."""
 
 import sys
 

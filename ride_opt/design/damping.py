@@ -118,7 +118,7 @@ def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=D
         Road seeds (same for every grid point) and run length.
     workers : int, optional
         Processes for the time-method grid (default: all cores; 1 runs in this process).
-    progress : ride_opt.study.common.Progress, optional
+    progress : ride_opt.runtime.progress.Progress, optional
         Progress bar with ETA for the time-method grid.
 
     Returns
@@ -150,14 +150,14 @@ def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=D
         ys = np.linspace(space.lower[1], space.upper[1], int(n))
         tot = np.zeros((xs.size, ys.size))
         ver, lon, contacts = np.zeros_like(tot), np.zeros_like(tot), np.zeros_like(tot)
-        from ride_opt.study.common import parallel_map
+        from ride_opt.runtime.executors import map_ordered
 
         cells = [(a, bb) for a in range(xs.size) for bb in range(ys.size)]
         jobs = [(truck.replace(c_cf=float(xs[a]), c_cr=float(ys[bb])), road, v, tuple(seeds), duration_s)
                 for a, bb in cells]
         if progress:
             progress.start(f"damping map {xs.size}x{ys.size} x {len(seeds)} seeds")
-        runs = parallel_map(_time_cell, jobs, workers=workers, progress=progress, label="grid points")
+        runs = map_ordered(_time_cell, jobs, workers=workers, progress=progress, label="grid points")
         for (a, bb), r in zip(cells, runs):
             tot[a, bb], ver[a, bb], lon[a, bb], contacts[a, bb] = r.total_g, r.vertical_g, r.longitudinal_g, \
                 r.bump_stop_contacts

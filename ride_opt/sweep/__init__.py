@@ -14,7 +14,7 @@ Examples
 """
 
 from ride_opt.sweep.evaluate import evaluate_point
-from ride_opt.sweep.executors import DaskExecutor, LocalPoolExecutor, SerialExecutor, make_executor
+from ride_opt.runtime.executors import DaskExecutor, LocalPoolExecutor, SerialExecutor, make_executor
 from ride_opt.sweep.results import MetricStats, SweepSummary, summarize, t_interval
 from ride_opt.sweep.runner import (
     ControllerComparison,

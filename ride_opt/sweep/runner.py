@@ -31,12 +31,14 @@ from ride_opt.control.registry import controller_entry
 from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
-from ride_opt.sweep.executors import default_workers, make_executor
+from ride_opt.runtime.executors import default_workers, make_executor
+from ride_opt.analysis.ride_metrics import metric_entry
 from ride_opt.sweep.lock import DirectoryLock
 from ride_opt.sweep.lock import describe as describe_holder
+from ride_opt.runtime.progress import Progress
 from ride_opt.sweep.results import summarize, write_json, write_summary, write_tables
 from ride_opt.sweep.store import ResultStore, is_finite_number, strict_row
-from ride_opt.sweep.spec import METRICS, SweepSpec, load_sweep, sweep_file, sweep_from_mapping
+from ride_opt.sweep.spec import SweepSpec, load_sweep, sweep_file, sweep_from_mapping
 
 
 class SweepTerminated(KeyboardInterrupt):
@@ -67,52 +69,6 @@ def estimated_cost(point):
     return c * point.duration_s * 0.01 / point.dt
 
 
-class Progress:
-    """One line per completed point on a stream, with elapsed time and ETA.
-
-    Parameters
-    ----------
-    total : int
-        Points to evaluate in this run.
-    skipped : int
-        Points already in the output directory.
-    stream : file, optional
-        Default ``sys.stderr``.
-    """
-
-    def __init__(self, total, skipped=0, stream=None, workers=1, total_cost=None):
-        self.total = total
-        self.total_cost = total_cost
-        self.done_cost = 0.0
-        self.done = 0
-        self.failed = 0
-        self.t0 = time.perf_counter()
-        self.stream = stream or sys.stderr
-        width = len(str(total))
-        self._fmt = f"[{{:{width}d}}/{total}]"
-        print(f"sweep: {total} points to evaluate on {workers} worker{'s' if workers != 1 else ''}"
-              + (f", {skipped} already done (skipped)" if skipped else ""), file=self.stream, flush=True)
-
-    def update(self, point, row):
-        self.done += 1
-        self.failed += row["status"] != "ok"
-        elapsed = time.perf_counter() - self.t0
-        if self.total_cost:  # weigh the remaining points by their expected cost
-            self.done_cost += estimated_cost(point)
-            eta = elapsed / max(self.done_cost, 1e-9) * max(self.total_cost - self.done_cost, 0.0)
-        else:
-            eta = elapsed / self.done * (self.total - self.done)
-        status = "ok    " if row["status"] == "ok" else "FAILED"
-        extra = "" if row["status"] == "ok" else f"  ({row['error']})"
-        print(f"{self._fmt.format(self.done)} {status} {point.label():42s} {row['wall_s']:6.2f} s | elapsed "
-              f"{_hms(elapsed)}, ETA {_hms(eta)}{extra}", file=self.stream, flush=True)
-
-
-def _hms(s):
-    s = int(round(s))
-    return f"{s // 3600:d}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60:d}:{s % 60:02d}"
-
-
 @dataclass
 class SweepRun:
     """Outcome of :func:`run_sweep`.
@@ -135,7 +91,7 @@ class SweepRun:
         the file and line; worker losses.
     worker_losses, points_retried : int
         Local pool breaks in this run (a worker process died) and the points evaluated
-        again because of them (see :class:`~ride_opt.sweep.executors.LocalPoolExecutor`).
+        again because of them (see :class:`~ride_opt.runtime.executors.LocalPoolExecutor`).
     wall_s : float
     executor : dict
     files : dict
@@ -205,7 +161,7 @@ def row_problem(row, point):
         for m in point.metrics:
             if m not in row:
                 return f"an ok row without metric {m}"
-            if METRICS[m][2] and not is_finite_number(row[m]):
+            if metric_entry(m).numeric and not is_finite_number(row[m]):
                 return f"an ok row with {m} = {row[m]!r}, not a finite number"
     return None
 
@@ -253,7 +209,7 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
     scheduler : str, optional
         Dask scheduler address (``tcp://HOST:8786``): run on that cluster instead.
     executor : object, optional
-        An executor from :mod:`ride_opt.sweep.executors` (overrides ``workers`` and
+        An executor from :mod:`ride_opt.runtime.executors` (overrides ``workers`` and
         ``scheduler``; not closed here).
     progress : bool or Progress-like
         Print a line per completed point with the ETA on stderr.
@@ -350,8 +306,8 @@ def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, ex
 
     reporter = None
     if progress is True and pending:
-        reporter = Progress(len(pending), n_skipped, workers=ex_info.get("workers", 1),
-                            total_cost=sum(estimated_cost(p) for p in pending))
+        reporter = Progress().points(len(pending), n_skipped, workers=ex_info.get("workers", 1),
+                                     cost=estimated_cost, pending=pending)
     elif progress not in (True, False, None):
         reporter = progress
     n_eval = 0
@@ -391,7 +347,7 @@ def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, ex
         if plots and rows and not interrupted:
             from ride_opt.sweep import plots as sweep_plots
 
-            numeric = [m for m in spec.metrics if METRICS[m][2]]
+            numeric = [m for m in spec.metrics if metric_entry(m).numeric]
             pngs = sweep_plots.plot_metric_boxes(rows, numeric, out, title=spec.name)
             pngs += sweep_plots.plot_vs_baseline(summary, out, title=spec.name)
             files["figures"] = pngs

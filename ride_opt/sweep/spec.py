@@ -41,12 +41,14 @@ point instead of refusing the whole sweep.
 import hashlib
 import itertools
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import ride_opt
 from ride_opt import limits
 from ride_opt import validation as val
+from ride_opt.analysis.ride_metrics import metric_entry, metric_names
 from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
@@ -54,18 +56,25 @@ from ride_opt.excitation.psd import road_names
 
 METHODS = ("time", "frequency")
 
-#: metric name -> (description, methods that provide it, numeric)
-METRICS = {
-    "weighted_rms_vertical_g": ("ISO 2631-1 Wk-weighted RMS seat vertical acceleration, g", METHODS, True),
-    "weighted_rms_longitudinal_g": ("Wd-weighted RMS seat fore-aft acceleration, g", METHODS, True),
-    "weighted_rms_total_g": ("total weighted RMS (eq. 3.18), g", METHODS, True),
-    "max_seat_stroke_m": ("maximum |seat stroke|, m (frequency: expected maximum over duration_s)", METHODS, True),
-    "rms_seat_stroke_m": ("RMS seat stroke, m", METHODS, True),
-    "bump_stop_contacts": ("entries into the bump-stop region (frequency: expected number)", METHODS, True),
-    "vdv_vertical_m_s1_75": ("vibration dose value, vertical, m/s^1.75", ("time",), True),
-    "mtvv_vertical_m_s2": ("maximum transient vibration value, vertical, m/s^2", ("time",), True),
-    "comfort_class": ("ISO 2631-1 Annex C comfort class of the total", METHODS, False),
-}
+class _MetricTable(Mapping):
+    """The metric registry (:mod:`ride_opt.analysis.ride_metrics`) seen as
+    ``name -> (description, methods that provide it, numeric)``; live, so a metric registered
+    later is known too."""
+
+    def __getitem__(self, name):
+        if name not in metric_names():
+            raise KeyError(name)
+        m = metric_entry(name)
+        return (m.description, m.methods, m.numeric)
+
+    def __iter__(self):
+        return iter(metric_names())
+
+    def __len__(self):
+        return len(metric_names())
+
+
+METRICS = _MetricTable()
 DEFAULT_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weighted_rms_total_g",
                    "max_seat_stroke_m", "rms_seat_stroke_m", "bump_stop_contacts", "comfort_class")
 TOP_KEYS = ("name", "description", "method", "duration_s", "dt", "metrics", "axes", "group_by", "baseline")
@@ -106,6 +115,11 @@ class PointSpec:
     metrics : tuple of str
     truck_parameters : dict
         The truck's parameters before the overrides (``TruckParameters.to_dict()``).
+    bump_stop : dict or None
+        :class:`ride_opt.models.seat.BumpStop` fields (None: the default curve).
+    details : bool
+        Also return the simulation's own wall time and the controller's diagnostics
+        (``row["details"]``; the study's tables use them).  Not part of the key.
     """
 
     index: int
@@ -122,14 +136,19 @@ class PointSpec:
     dt: float
     metrics: tuple
     truck_parameters: dict = field(repr=False)
+    bump_stop: object = None
+    details: bool = False
 
     def identity(self):
-        """The fields that determine the result (everything but ``index``)."""
-        return {"method": self.method, "road": self.road, "speed_mph": self.speed_mph, "seed": self.seed,
-                "controller": self.controller, "horizon": self.horizon, "truck": self.truck,
-                "design": self.design, "overrides": dict(sorted(self.overrides.items())),
-                "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
-                "truck_parameters": self.truck_parameters}
+        """The fields that determine the result (everything but ``index`` and ``details``)."""
+        out = {"method": self.method, "road": self.road, "speed_mph": self.speed_mph, "seed": self.seed,
+               "controller": self.controller, "horizon": self.horizon, "truck": self.truck,
+               "design": self.design, "overrides": dict(sorted(self.overrides.items())),
+               "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
+               "truck_parameters": self.truck_parameters}
+        if self.bump_stop is not None:  # only when set: the keys of stored sweeps stay valid
+            out["bump_stop"] = dict(sorted(self.bump_stop.items()))
+        return out
 
     @property
     def key(self):
@@ -159,6 +178,7 @@ class PointSpec:
         out = self.identity()
         out["index"] = self.index
         out["key"] = self.key
+        out["details"] = self.details
         return out
 
     @classmethod
@@ -168,7 +188,8 @@ class PointSpec:
                    speed_mph=float(data["speed_mph"]), seed=data["seed"], controller=data["controller"],
                    horizon=data["horizon"], truck=data["truck"], design=data["design"],
                    overrides=dict(data["overrides"]), duration_s=float(data["duration_s"]), dt=float(data["dt"]),
-                   metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]))
+                   metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]),
+                   bump_stop=data.get("bump_stop"), details=bool(data.get("details", False)))
 
 
 @dataclass(frozen=True)
@@ -261,14 +282,6 @@ def _sweep_file(name_or_path):
                            f"{', '.join(known)})")
 
 
-def _check_keys(source, where, data, allowed):
-    if not isinstance(data, dict):
-        raise ProblemFileError(f"{source}: {where} must be a table, got {type(data).__name__}")
-    unknown = sorted(set(data) - set(allowed))
-    if unknown:
-        raise ProblemFileError(f"{source}: unknown key {unknown[0]!r} in {where}; allowed: {', '.join(allowed)}")
-
-
 def _axis_list(source, name, raw):
     values = raw if isinstance(raw, list) else [raw]
     if not values:
@@ -278,7 +291,7 @@ def _axis_list(source, name, raw):
 
 def _seeds(source, raw):
     if isinstance(raw, dict):
-        _check_keys(source, "axes.seeds", raw, ("start", "count"))
+        val.check_table(source, "axes.seeds", raw, ("start", "count"))
         if "count" not in raw:
             raise ProblemFileError(f"{source}: axes.seeds needs 'count' (and optionally 'start', default 0)")
         start = val.positive_int("axes.seeds.start", raw.get("start", 0), minimum=0)
@@ -364,11 +377,11 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     -------
     SweepSpec
     """
-    _check_keys(source, "the top level", data, TOP_KEYS)
+    val.check_table(source, "", data, TOP_KEYS)
     if "axes" not in data:
         raise ProblemFileError(f"{source}: missing table [axes] (keys: {', '.join(AXIS_KEYS)})")
     axes_raw = data["axes"]
-    _check_keys(source, "[axes]", axes_raw, AXIS_KEYS)
+    val.check_table(source, "axes", axes_raw, AXIS_KEYS)
     for required in ("road", "speed_mph"):
         if required not in axes_raw:
             raise ProblemFileError(f"{source}: missing axes.{required}")
@@ -390,15 +403,15 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     if method == "time" and duration <= 2.0:
         raise ParameterError("duration_s", duration, "more than the 2 s start-up transient excluded from the metrics")
 
-    metrics_raw = data.get("metrics", [m for m in DEFAULT_METRICS if method in METRICS[m][1]])
+    metrics_raw = data.get("metrics", [m for m in DEFAULT_METRICS if method in metric_entry(m).methods])
     if not isinstance(metrics_raw, list) or not metrics_raw:
-        raise ProblemFileError(f"{source}: metrics must be a non-empty list; allowed: {', '.join(METRICS)}")
+        raise ProblemFileError(f"{source}: metrics must be a non-empty list; allowed: {', '.join(metric_names())}")
     metrics = []
     for i, m in enumerate(metrics_raw):
-        val.one_of(f"metrics[{i}]", m, tuple(METRICS))
-        if method not in METRICS[m][1]:
+        val.one_of(f"metrics[{i}]", m, metric_names())
+        if method not in metric_entry(m).methods:
             raise ParameterError(f"metrics[{i}]", m, f"a metric available with method {method!r}: "
-                                 + ", ".join(k for k, v in METRICS.items() if method in v[1]))
+                                 + ", ".join(metric_names(method)))
         if m not in metrics:
             metrics.append(m)
 

@@ -32,7 +32,7 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.control.mpc.c_export import export_controller
+    from ride_opt.bench.c_export import export_controller
 
     checks.integer("--horizon", args.horizon, 1, limits.MPC_HORIZON)
     checks.output_dir("--out", args.out)

@@ -403,3 +403,48 @@ def make_executor(workers=None, scheduler=None, serial=False):
     if serial:
         return SerialExecutor()
     return LocalPoolExecutor(workers)
+
+
+def _indexed_call(job):
+    fn, index, item = job
+    return index, fn(item)
+
+
+def map_ordered(fn, items, workers=None, progress=None, label="runs"):
+    """``[fn(item) for item in items]`` on a local process pool (or in this process for one worker).
+
+    The one pool runner for work that is not a sweep point (e.g. the time-domain damping grid of
+    :mod:`ride_opt.design.damping`); a worker lost beyond the pool's retries or an exception in
+    ``fn`` is raised (the first one, with its item's position), never skipped.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level (picklable) function of one item.
+    items : sequence
+        The inputs.
+    workers : int, optional
+        Worker processes (default: all cores, at most one per item).
+    progress : ride_opt.runtime.progress.Progress, optional
+        Advanced once per finished item.
+    label : str
+        The progress label.
+
+    Returns
+    -------
+    list
+        The results in the order of ``items``.
+    """
+    items = list(items)
+    workers = workers or min(default_workers(), len(items)) or 1
+    executor = SerialExecutor() if workers <= 1 or len(items) <= 1 else LocalPoolExecutor(workers)
+    out = [None] * len(items)
+    with executor:
+        jobs = [(fn, i, item) for i, item in enumerate(items)]
+        for done, (job, res, exc) in enumerate(executor.results(_indexed_call, jobs), 1):
+            if exc is not None:
+                raise RideOptError(f"{label}: item {job[1]} failed: {type(exc).__name__}: {exc}") from exc
+            out[res[0]] = res[1]
+            if progress:
+                progress.bar(label, done, len(items))
+    return out
