@@ -122,7 +122,7 @@ def test_cli_nan_duration_is_a_one_line_error(capsys):
 
     assert main(["ride", "--method", "frequency", "--duration", "nan", "--json"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "duration_s" in err[0]
+    assert len(err) == 1 and "duration" in err[0]
 
 
 def test_reproduce_exits_nonzero_naming_the_failed_stage(monkeypatch, tmp_path, capsys):
@@ -149,12 +149,13 @@ def test_failed_seeds_are_counted():
     from ride_opt.study.pipeline import collect_failures
     from ride_opt.study.stage_control import _summary
 
-    ok = {"spec": {"controller": "skyhook", "road": "gravel", "seed": 0, "duration_s": 1.0}, "status": "ok",
-          "metrics": {"weighted_rms_g": {"vertical": 1.0, "longitudinal": 1.0, "total": 1.0},
-                      "max_seat_stroke_m": 0.01, "bump_stop_contacts": 0}, "wall_s": 1.0,
-          "diagnostics": {"fallbacks": 2, "safe_law": 1}}
-    ok2 = dict(ok, spec=dict(ok["spec"], seed=1), diagnostics={"fallbacks": 3})
-    bad = {"spec": dict(ok["spec"], seed=2), "status": "failed", "error": "SolverError: x", "diagnostics": {}}
+    # rows as ride_opt.study.common.run_points returns them (sweep rows with details)
+    ok = {"controller": "skyhook", "design": "baseline", "road": "gravel", "seed": 0, "duration_s": 1.0,
+          "status": "ok", "weighted_rms_vertical_g": 1.0, "weighted_rms_longitudinal_g": 1.0,
+          "weighted_rms_total_g": 1.0, "max_seat_stroke_m": 0.01, "bump_stop_contacts": 0, "wall_s": 1.0,
+          "details": {"sim_wall_s": 1.0}, "diagnostics": {"fallbacks": 2, "safe_law": 1}}
+    ok2 = dict(ok, seed=1, diagnostics={"fallbacks": 3})
+    bad = dict(ok, seed=2, status="failed", error="SolverError: x", diagnostics={}, details={})
     row = _summary([ok, ok2, bad], "skyhook", "gravel")
     assert (row["seeds_requested"], row["seeds_ok"], row["seeds_failed"]) == (3, 2, 1)
     assert row["failed"] == [{"seed": 2, "error": "SolverError: x"}]

@@ -9,8 +9,12 @@ from ride_opt.analysis.simulate import simulate
 
 
 def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
-             controller="passive", dt=0.01, plots_dir=None):
+             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None):
     """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
+
+    ``preview`` (a :class:`ride_opt.control.preview.sources.PreviewSpec` or a source name)
+    feeds an MPC ``controller`` from that preview source instead of the simulator's recorded
+    (oracle) preview; ``horizon`` overrides the MPC horizon.
 
     Keys: ``weighted_rms_g`` (vertical, longitudinal, total), ``max_seat_stroke_m``,
     ``bump_stop_contacts``, ``comfort_class``, ``parameters``, and ``thesis`` (Table 4.2,
@@ -25,14 +29,24 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
                                      "(a semi-active damper is nonlinear: use --method time)")
         fr = ride_frequency_domain(truck, road, v)
         out = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
-               "bump_stop_contacts": fr.expected_bump_stop_contacts(duration_s),
+               # Rice's expected count of the Gaussian linear response: known to about 1e-3 contacts,
+               # so smaller values (e.g. 2e-11) are reported as 0
+               "bump_stop_contacts": round(max(fr.expected_bump_stop_contacts(duration_s), 0.0), 3),
+               "bump_stop_contacts_note": "expected number in duration_s (Rice level crossings of the Gaussian "
+                                          "linear response), rounded to 0.001",
                "rms_seat_stroke_m": fr.rms_seat_stroke_m, "comfort_class": fr.comfort_class,
                "parameters": dict(fr.parameters, duration_s=duration_s, speed_mph=speed_mph, method="frequency"),
                "wall_s": fr.wall_s}
         spectra = (fr.bands_vertical, fr.bands_longitudinal)
         sim = None
     else:
-        ctrl = controller_for_truck(controller, truck, dt=dt)
+        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))
+        if preview is not None:
+            from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
+            if not hasattr(ctrl, "horizon"):
+                raise val.ParameterError("preview", getattr(preview, "source", preview),
+                                         "only with an MPC controller (nmpc, weighted_nmpc, qp_mpc)")
+            ctrl = PreviewMPCController(ctrl, preview if isinstance(preview, PreviewSpec) else PreviewSpec(preview))
         sim = simulate(truck, road, v, duration_s, seed=seed, controller=ctrl, dt=dt)
         m = sim.metrics
         out = {"weighted_rms_g": m["weighted_rms_g"], "max_seat_stroke_m": m["max_seat_stroke_m"],
@@ -47,5 +61,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
     if plots_dir:
         from ride_opt.plotting import figures
 
-        out["figures"] = figures.ride_figures(plots_dir, spectra, sim, label=f"{road} {speed_mph:g} mph")
+        out["figures"] = figures.ride_figures(plots_dir, spectra, sim, road=road, speed_mph=speed_mph,
+                                              controller=controller or "passive",
+                                              seed=seed if method == "time" else None, method=method)
     return out

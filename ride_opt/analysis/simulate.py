@@ -22,7 +22,11 @@ Each control step (``dt``, 0.005-0.01 s) is one CasADi Function call holding ``c
 a single ``mapaccum`` call.  Preview controllers (MPC) receive the seat-mount
 acceleration of the next ``N`` control steps, recorded from a passive run of the same
 road (the thesis' setting, §5.9: exact preview; the seat's feedback on the 1471 kg cab
-is negligible).
+is negligible).  A controller with ``start_truck_run`` / ``observe_truck`` /
+``end_truck_run`` (:class:`ride_opt.control.preview.sources.PreviewMPCController`) also
+gets the run context and, every control step, the true state and the damping in effect,
+for its *sensor models* (a preview a truck can have), and the seat-mount acceleration
+at the control steps at the end (its prediction accuracy).
 """
 
 import time
@@ -35,7 +39,7 @@ from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.control.base import CommandGuard, DamperLimits, SeatMeasurement
 from ride_opt.errors import ParameterError
-from ride_opt.models.seat import BumpStop, bump_stop_force, discretize_zoh
+from ride_opt.models.seat import BumpStop, bump_stop_force, count_contacts, discretize_zoh
 from ride_opt.models.truck import OUT, OUTPUT_NAMES, TruckModel
 from ride_opt.params import TruckParameters
 from ride_opt.excitation.bump import HalfSineBump
@@ -100,12 +104,6 @@ class SimulationResult:
             out["t_control"] = self.t_control.tolist()
             out["damping"] = self.damping.tolist()
         return out
-
-
-def count_contacts(stroke, z_linear):
-    """Number of entries into the bump-stop region ``|stroke| > z_linear``."""
-    outside = np.abs(np.asarray(stroke)) > z_linear
-    return int(np.count_nonzero(outside[1:] & ~outside[:-1]) + int(outside[0]))
 
 
 def ride_metrics_time(a_z, a_x, stroke, fs, z_linear=0.075, settle_s=2.0):
@@ -310,23 +308,48 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
             w_pad = np.concatenate([w, np.full(N, w[-1])])
         controller.reset()
         guard = CommandGuard(controller, stop.z_linear_m)
+        # truck-signal hook (ride_opt.control.preview.sources): the controller's plant-side sensor models get
+        # the run (road, positions, steps) and, every control step, the true state and the damping in effect
+        hook = controller if hasattr(controller, "start_truck_run") else None
+        if hook is not None:
+            hook.start_truck_run(model=model, road=road_obj, x_front0_m=x0_front, speed_m_s=v, dt=dt,
+                                 substeps=substeps, n_ctrl=n_ctrl, bump_stop=stop, c_ref=c_ref, seed=int(seed))
+        c_prev = c_ref
         Y = np.zeros((len(RECORDED), n_sub))
         ia, iz, iv = RECORDED.index("seat_accel"), RECORDED.index("seat_stroke"), RECORDED.index("seat_stroke_rate")
         y_now = np.zeros(len(RECORDED))
-        step = stepper.step
-        Us3 = U_start.reshape(10, n_ctrl, substeps)
-        Um3 = U_mid.reshape(10, n_ctrl, substeps)
+        # one Function call per control step through CasADi's buffer interface: bound numpy
+        # arrays, no per-call conversion (same Function, so bit-identical to a plain call)
+        ss, n_rec = substeps, len(RECORDED)
+        UsT = np.ascontiguousarray(U_start.T)     # rows k*ss..(k+1)*ss: step k's (10, ss) input, column-major
+        UmT = np.ascontiguousarray(U_mid.T)
+        YT = np.zeros((n_sub, n_rec))
+        bx, bxn, bc = np.zeros(30), np.zeros(30), np.zeros(1)
+        bus, bum, byk = np.zeros((ss, 10)), np.zeros((ss, 10)), np.zeros((ss, n_rec))
+        buf, step_eval = stepper.step.buffer()
+        for i, a in enumerate((bx, bus, bum, bc)):
+            buf.set_arg(i, memoryview(a))
+        for i, a in enumerate((bxn, byk)):
+            buf.set_res(i, memoryview(a))
         for k in range(n_ctrl):
             meas = SeatMeasurement(t=k * dt, seat_accel=float(y_now[ia]), stroke=float(y_now[iz]),
                                    stroke_rate=float(y_now[iv]),
                                    preview=w_pad[k:k + N].copy() if N > 0 else None)
+            if hook is not None:
+                hook.observe_truck(k, bx.copy(), c_prev)
             c = guard(controller.step(meas), meas.stroke)
+            c_prev = c
             damping[k] = c
-            x_next, Yk = step(x, Us3[:, k, :], Um3[:, k, :], c)
-            Yk = np.array(Yk)
-            Y[:, k * substeps:(k + 1) * substeps] = Yk
-            x = np.array(x_next).ravel()
-            y_now = Yk[:, -1]
+            bus[:] = UsT[k * ss:(k + 1) * ss]
+            bum[:] = UmT[k * ss:(k + 1) * ss]
+            bc[0] = c
+            step_eval()
+            YT[k * ss:(k + 1) * ss] = byk
+            bx[:] = bxn
+            y_now = byk[-1]
+        Y = np.ascontiguousarray(YT.T)
+        if hook is not None:
+            hook.end_truck_run(Y[RECORDED.index("seat_mount_accel"), ::substeps], settle)
         diagnostics = {**(controller.diagnostics() or {}), **guard.diagnostics()}
 
     t = np.arange(n_sub) * h

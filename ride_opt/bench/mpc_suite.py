@@ -9,13 +9,13 @@ the nonlinear 1-d.o.f. seat (:func:`ride_opt.analysis.seat_loop.simulate_seat`, 
 Preview sources (``preview_source``)
 ------------------------------------
 ``"truck"``
-    The thesis' setting: the seat-mount acceleration recorded from a passive 15-d.o.f.
-    truck run, :func:`ride_opt.analysis.simulate.record_seat_mount_acceleration` (road,
-    speed, duration, seed, dt).  The truck simulator takes control steps of 0.001-0.02 s,
-    so a ``"truck"`` problem must have ``dt`` in that range (checked when the file is
-    loaded); a recording that fails stops the problem with its reason.
+    The thesis' setting: the seat-mount acceleration recorded from a 15-d.o.f. truck
+    run, ``ride_opt.analysis.simulate.record_seat_mount_acceleration(road, speed_mph,
+    duration_s, seed, dt)``, on any registered road (:func:`ride_opt.excitation.psd.road_names`).
+    A recording that fails stops the problem with its reason (no switch to another source).
 ``"synthetic"``
-    Seeded Gaussian noise shaped in the frequency domain to a seat-mount-like
+    (``smooth_highway`` and ``gravel``, :data:`ROADS`): seeded Gaussian noise shaped in the
+    frequency domain to a seat-mount-like
     spectrum: the road acceleration PSD of Wong's power law ``S(n) = C_sp n^-N``
     (Table 3.2, ``N = 2.1``) at the vehicle speed, ``(2 pi f)^4 f^-N``, filtered by
     a lightly damped 1.5 Hz cab resonance (``zeta = 0.1``, transmissibility
@@ -27,10 +27,8 @@ Preview sources (``preview_source``)
 
 Metrics
 -------
-``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g.
-The weighting filter is :func:`ride_opt.comfort.digital_weighting_sos` at the control
-rate (its 100 Hz band limit is omitted when it lies above 0.45 fs; the ``W_k`` corners
-need ``fs > 27.8 Hz``, i.e. ``dt < 0.036 s``, checked when the file is loaded).
+``vertical_g``: RMS of the ``W_k``-weighted seat acceleration (ISO 2631-1), in g, with
+the digital filter of :func:`ride_opt.comfort.digital_weighting` (``weighting_source``).
 ``total_g`` equals ``vertical_g``: the 1-d.o.f.
 seat setting has only the vertical axis (the fore-aft share needs the truck model).
 """
@@ -43,12 +41,15 @@ from pathlib import Path
 import numpy as np
 import scipy.signal
 
+from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits
 from ride_opt.control.registry import build_controller, controller_entry, controller_names
+from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.excitation.psd import road_names
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",
@@ -57,8 +58,10 @@ __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_pro
 G = 9.81
 
 
-#: preview sources
-PREVIEW_SOURCES = ("truck", "synthetic")
+#: preview sources: excitation of the 1-d.o.f. loop ("truck" recording, "synthetic"), or previews a truck can
+#: have, run with the full truck in the loop (ride_opt.control.preview; a list runs several)
+PREVIEW_SOURCES = ("truck", "synthetic", "oracle", "road_sensor", "wheelbase", "none")
+TRUCK_LOOP_SOURCES = ("oracle", "road_sensor", "wheelbase", "none")
 #: control steps must be below this for the W_k metric filter to exist (12.5 Hz corner below 0.45 fs)
 DT_MAX_WEIGHTING = 0.45 / 12.5
 #: synthetic source: road -> (Wong N, reference RMS m/s^2, reference speed mph)
@@ -70,20 +73,27 @@ ROADS = {
 _FIELDS = {
     "name": "problem name (default: file stem)",
     "description": "free text",
-    "road": "one of " + ", ".join(ROADS),
+    "road": "a registered road (ride_opt.excitation.psd.road_names()); with preview_source = 'synthetic' one of "
+            + ", ".join(ROADS),
     "speed_mph": "vehicle speed, mph (> 0)",
     "duration_s": "simulated time, s (> 0)",
     "quick_duration_s": "simulated time with --quick, s (> 0; default 5)",
     "seed": "integer >= 0",
-    "horizon": "MPC prediction/preview steps N (integer >= 1)",
+    "horizon": "MPC prediction/preview steps N (integer, 1 to 200)",
     "dt": "control step, s (0.001-0.02 for preview_source 'truck'; < 0.036 for the W_k metric)",
     "weighting": "true: the qp_mpc variant uses the W_k-weighted cost (eq. 5.29)",
     "z_lim_m": "stroke bound of E.12, m (0 < z_lim <= 0.075)",
     "c_min": "minimum damping, N s/m (>= 0)",
     "c_max": "maximum damping, N s/m (> 0, >= c_min)",
     "c_passive": "passive damping, N s/m (default 730)",
-    "preview_source": "'truck' or 'synthetic'",
+    "preview_source": "'truck' or 'synthetic' (1-d.o.f. loop), or one or a list of 'oracle', 'road_sensor', "
+                      "'wheelbase', 'none' (full truck in the loop, ride_opt.control.preview)",
     "variants": "list of registered controllers (ride_opt.control.registry)",
+    "lookahead_m": "road_sensor: distance ahead of the front axle, m (default 10)",
+    "sensor_noise_mm": "road_sensor: noise per reading, mm (default 1)",
+    "sensor_latency_ms": "road_sensor: latency, ms (default 10)",
+    "sensor_rate_hz": "road_sensor: readings per second (default 1000)",
+    "truck": "truck file for the truck loop (default baseline_rear_cab)",
 }
 
 
@@ -108,16 +118,31 @@ class MPCProblem:
     quick_duration_s: float = 5.0
     description: str = ""
     path: str = ""
+    lookahead_m: float = 10.0
+    sensor_noise_mm: float = 1.0
+    sensor_latency_ms: float = 10.0
+    sensor_rate_hz: float = 1000.0
+    truck: str = "baseline_rear_cab"
 
     def __post_init__(self):
-        val.one_of("road", self.road, tuple(ROADS))
-        object.__setattr__(self, "speed_mph", val.positive("speed_mph", self.speed_mph, "mph"))
-        object.__setattr__(self, "duration_s", val.positive("duration_s", self.duration_s, "s"))
-        object.__setattr__(self, "quick_duration_s", val.positive("quick_duration_s", self.quick_duration_s, "s"))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ParameterError("seed", self.seed, "an integer >= 0")
+        for key in ("name", "description"):
+            if not isinstance(getattr(self, key), str):
+                raise ParameterError(key, getattr(self, key), "a string")
+        object.__setattr__(self, "speed_mph", val.in_range("speed_mph", self.speed_mph, *limits.SPEED_MPH, "mph"))
+        for key in ("duration_s", "quick_duration_s"):
+            d = val.positive(key, getattr(self, key), "s")
+            if d > limits.TIME_DURATION_S[1]:
+                raise ParameterError(key, d, f"a duration in (0, {limits.TIME_DURATION_S[1]:g}] s (ride_opt.limits)")
+            object.__setattr__(self, key, d)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed < 2**63:
+            raise ParameterError("seed", self.seed if isinstance(self.seed, (str, float, bool)) or
+                                 len(str(self.seed)) < 30 else "a huge integer", "an integer >= 0 (below 2**63)")
+        if isinstance(self.horizon, int) and not isinstance(self.horizon, bool) and self.horizon > limits.MPC_HORIZON:
+            raise ParameterError("horizon", "an integer of %d digits" % len(str(self.horizon))
+                                 if len(str(self.horizon)) > 30 else self.horizon,
+                                 f"an integer in [1, {limits.MPC_HORIZON}] (ride_opt.limits)")
         object.__setattr__(self, "horizon", val.positive_int("horizon", self.horizon))
-        dt = val.positive("dt", self.dt, "s")
+        dt = val.in_range("dt", self.dt, *limits.MPC_DT_S, "s")
         if self.preview_source == "truck" and not 1e-3 <= dt <= 0.02:
             raise ParameterError("dt", self.dt, "a step in [0.001, 0.02] s for preview_source 'truck' "
                                                 "(the 15-d.o.f. simulator's range)")
@@ -125,6 +150,9 @@ class MPCProblem:
             raise ParameterError("dt", self.dt, f"a step in (0, {DT_MAX_WEIGHTING:.4g}) s (the W_k weighting "
                                                 "of the metric needs its 12.5 Hz corner below 0.45/dt)")
         object.__setattr__(self, "dt", dt)
+        if max(self.duration_s, self.quick_duration_s) / dt > limits.STEPS:
+            raise ParameterError("duration_s", self.duration_s, f"at most {limits.STEPS} steps of dt = {dt:g} s "
+                                 "(ride_opt.limits)")
         if not isinstance(self.weighting, bool):
             raise ParameterError("weighting", self.weighting, "true or false")
         z = val.positive("z_lim_m", self.z_lim_m, "m")
@@ -136,7 +164,19 @@ class MPCProblem:
         object.__setattr__(self, "c_passive", val.positive("c_passive", self.c_passive, "N s/m"))
         if self.c_min > self.c_max:
             raise ParameterError("c_min", self.c_min, f"<= c_max = {self.c_max}")
-        val.one_of("preview_source", self.preview_source, PREVIEW_SOURCES)
+        sources = [self.preview_source] if isinstance(self.preview_source, str) else self.preview_source
+        if not isinstance(sources, (list, tuple)) or not sources:
+            raise ParameterError("preview_source", self.preview_source, "a source or a non-empty list of sources")
+        for src in sources:
+            val.one_of("preview_source", src, PREVIEW_SOURCES)
+        if len(sources) > 1 and not all(src in TRUCK_LOOP_SOURCES for src in sources):
+            raise ParameterError("preview_source", list(sources), "a list of " + ", ".join(TRUCK_LOOP_SOURCES))
+        object.__setattr__(self, "preview_source", sources[0] if len(sources) == 1 else tuple(sources))
+        for name in ("lookahead_m", "sensor_rate_hz"):
+            object.__setattr__(self, name, val.positive(name, getattr(self, name)))
+        for name in ("sensor_noise_mm", "sensor_latency_ms"):
+            object.__setattr__(self, name, val.non_negative(name, getattr(self, name)))
+        val.one_of("road", self.road, tuple(ROADS) if self.preview_source == "synthetic" else road_names())
         variants = self.variants
         if isinstance(variants, str) or not isinstance(variants, (list, tuple)) or not variants:
             raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(controller_names()))
@@ -150,9 +190,21 @@ class MPCProblem:
     def limits(self):
         return DamperLimits(c_min=self.c_min, c_max=self.c_max, c_passive=self.c_passive)
 
+    @property
+    def preview_sources(self):
+        """The preview source(s) as a tuple."""
+        return (self.preview_source,) if isinstance(self.preview_source, str) else tuple(self.preview_source)
+
+    @property
+    def truck_loop(self):
+        """True when the problem runs the full truck in the loop (a preview a truck can have)."""
+        return any(src in TRUCK_LOOP_SOURCES for src in self.preview_sources)
+
     def to_dict(self):
         d = asdict(self)
         d["variants"] = list(self.variants)
+        if not isinstance(self.preview_source, str):
+            d["preview_source"] = list(self.preview_source)
         return d
 
 
@@ -167,18 +219,20 @@ def load_problem(path):
         A field with a value outside its allowed range (names field, value, allowed).
     """
     path = Path(path)
+    if not path.is_file() and path.suffix == "" and len(path.parts) == 1:
+        from ride_opt.params import PROBLEMS_DIR
+        candidate = PROBLEMS_DIR / "mpc" / f"{path.name}.toml"     # a problem name: problems/mpc/<name>.toml
+        if candidate.is_file():
+            path = candidate
     if not path.is_file():
         raise ProblemFileError(f"MPC problem file {str(path)!r} does not exist")
     try:
         data = tomllib.loads(path.read_text())
+    except UnicodeDecodeError:
+        raise ProblemFileError(f"{path}: not a text (TOML) file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
-    unknown = sorted(set(data) - set(_FIELDS))
-    if unknown:
-        raise ProblemFileError(f"{path}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(_FIELDS)}")
-    missing = [k for k in ("road", "speed_mph", "duration_s") if k not in data]
-    if missing:
-        raise ProblemFileError(f"{path}: missing required key(s) {', '.join(missing)}")
+    val.check_table(str(path), "", data, tuple(_FIELDS), required=("road", "speed_mph", "duration_s"))
     data.setdefault("name", path.stem)
     try:
         return MPCProblem(path=str(path), **data)
@@ -191,7 +245,9 @@ def default_problem_paths():
     from ride_opt.params import PROBLEMS_DIR
 
     root = PROBLEMS_DIR / "mpc"
-    paths = sorted(root.glob("*.toml"))
+    from ride_opt.bench.horizon import is_horizon_sweep
+
+    paths = [p for p in sorted(root.glob("*.toml")) if not is_horizon_sweep(p)]
     if not paths:
         raise ProblemFileError(f"no MPC problem files found in {root}; pass --problem FILE")
     return paths
@@ -223,17 +279,21 @@ def synthetic_seat_mount_acceleration(road, speed_mph, duration_s, seed, dt):
     return y * rms / np.std(y)
 
 
-def base_acceleration(problem, duration_s=None):
-    """Seat-mount acceleration for ``problem`` (m/s^2) and the name of its source.
+def base_acceleration(problem, duration_s=None, truck=None):
+    """Seat-mount acceleration for ``problem`` and the name of the source actually used.
 
-    ``"truck"``: recorded from the 15-d.o.f. model; any failure propagates with its reason.
+    ``truck`` (TruckParameters or a name/path, default the baseline) is the truck the
+    ``"truck"`` preview source records the seat-mount acceleration of.
     """
     duration = problem.duration_s if duration_s is None else duration_s
     if problem.preview_source == "truck":
         from ride_opt.analysis.simulate import record_seat_mount_acceleration
 
-        w = record_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed, problem.dt)
-        return np.asarray(w, dtype=float).ravel(), "truck"
+        # a truck recording that fails is an error with its reason, never a silent switch of excitation
+        kw = {} if truck is None else {"truck": truck}
+        w = np.asarray(record_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed,
+                                                      problem.dt, **kw), dtype=float).ravel()
+        return w, "truck"
     return synthetic_seat_mount_acceleration(problem.road, problem.speed_mph, duration, problem.seed,
                                              problem.dt), "synthetic"
 
@@ -242,15 +302,19 @@ def base_acceleration(problem, duration_s=None):
 # Metrics
 # ---------------------------------------------------------------------------
 
-WEIGHTING_SOURCE = "ride_opt.comfort.digital_weighting_sos (Wk)"
+def _wk_digital(fs):
+    """The digital ISO 2631-1 ``W_k`` filter at ``fs`` (:func:`ride_opt.comfort.digital_weighting`)."""
+    from ride_opt.comfort import digital_weighting
+
+    b, a = digital_weighting("Wk", fs)
+    return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
 
 
 def weighted_rms(accel, dt):
     """RMS of the ``W_k``-weighted acceleration (m/s^2) and the weighting source name."""
-    from ride_opt.comfort import digital_weighting_sos
-
-    y = scipy.signal.sosfilt(digital_weighting_sos("Wk", 1.0 / dt), np.asarray(accel, dtype=float))
-    return float(np.sqrt(np.mean(y**2))), WEIGHTING_SOURCE
+    b, a, source = _wk_digital(1.0 / dt)
+    y = scipy.signal.lfilter(b, a, np.asarray(accel, dtype=float))
+    return float(np.sqrt(np.mean(y**2))), source
 
 
 # ---------------------------------------------------------------------------
@@ -281,7 +345,11 @@ class BenchRow:
     duration_s: float = 0.0
     preview_source_used: str = ""
     weighting_source: str = ""
+    preview_source: str = ""
+    preview: dict = field(default_factory=dict)
+    prediction_rms_m_s2: float | None = None
     diagnostics: dict = field(default_factory=dict)
+    accounting: dict | None = None
 
     def to_dict(self):
         return asdict(self)
@@ -314,17 +382,32 @@ def _pct(ref, x):
     return 100.0 * (x - ref) / ref
 
 
-def run_problem(problem, quick=False, variants=None):
+def run_problem(problem, quick=False, variants=None, truck=None, base=None, cache=None):
     """Run every variant of ``problem`` in closed loop; return a list of :class:`BenchRow`.
 
-    ``quick`` uses ``quick_duration_s`` instead of ``duration_s``.
+    ``quick`` uses ``quick_duration_s`` instead of ``duration_s``; ``truck`` is the truck whose
+    seat-mount acceleration the ``"truck"`` preview source records (default the baseline);
+    ``base`` is an already recorded ``(acceleration, source)`` of :func:`base_acceleration` to
+    reuse; ``cache`` (a dict) keeps the built controllers and reuses them (reset before each run)
+    for problems with the same controller settings, so ``wall_s`` of a reused one excludes its build.
     """
+    if problem.truck_loop:
+        from ride_opt.bench.preview_suite import run_truck_problem
+        rows = run_truck_problem(problem, quick=quick, row_class=BenchRow)
+        _add_relative(rows)
+        return rows
     duration = problem.quick_duration_s if quick else problem.duration_s
-    w, source = base_acceleration(problem, duration)
+    w, source = base if base is not None else base_acceleration(problem, duration, truck=truck)
     rows = []
     for variant in variants or problem.variants:
         t0 = time.perf_counter()
-        ctl = _build_controller(variant, problem)
+        key = (variant, problem.horizon, problem.dt, problem.z_lim_m, problem.c_min, problem.c_max,
+               problem.c_passive, problem.weighting)
+        ctl = cache.get(key) if cache is not None else None
+        if ctl is None:
+            ctl = _build_controller(variant, problem)
+            if cache is not None:
+                cache[key] = ctl
         res = simulate_seat(ctl, w, problem.dt, seat=SeatParameters(c_min=problem.c_min, c_max=problem.c_max,
                                                                     c_passive=problem.c_passive))
         wall = time.perf_counter() - t0
@@ -340,44 +423,72 @@ def run_problem(problem, quick=False, variants=None):
             iterations_mean=d.get("iterations_mean", d.get("osqp_iterations_mean")),
             failures=int(d.get("failures", 0)) + int(d.get("safe_law", 0)),
             unweighted_rms_m_s2=res.rms_accel,
-            weighted_cost=variant == "weighted_nmpc" or (variant == "qp_mpc" and problem.weighting),
+            weighted_cost=bool(getattr(ctl, "weighted", False)),
             duration_s=duration, preview_source_used=source, weighting_source=wsrc, diagnostics=d,
+            accounting=solver_accounting(d),
         ))
-    ref = {r.variant: r.vertical_g for r in rows}
-    for r in rows:
-        r.change_vs_passive_pct = _pct(ref.get("passive"), r.vertical_g)
-        r.change_vs_skyhook_pct = _pct(ref.get("skyhook"), r.vertical_g)
+    _add_relative(rows)
     return rows
 
 
-def run_suite(paths=None, quick=False):
-    """Load and run problem files (default: :func:`default_problem_paths`)."""
+def _add_relative(rows):
+    ref = {r.variant: r.vertical_g for r in rows if not r.preview_source}
+    for r in rows:
+        r.change_vs_passive_pct = _pct(ref.get("passive"), r.vertical_g)
+        r.change_vs_skyhook_pct = _pct(ref.get("skyhook"), r.vertical_g)
+
+
+def run_suite(paths=None, quick=False, truck=None):
+    """Load and run problem files (default: :func:`default_problem_paths` without the full-truck
+    preview-source problems ``preview_*``, which take minutes: name them with ``--problem``);
+    ``truck`` as in :func:`run_problem`."""
     problems = [load_problem(p) for p in (paths or default_problem_paths())]
+    if not paths:
+        problems = [p for p in problems if not p.truck_loop]
     rows = []
     for prob in problems:
-        rows += run_problem(prob, quick=quick)
-    notes = ["total_g = vertical_g: the 1-d.o.f. seat setting has only the vertical axis",
-             "chg%pa / chg%sk: change % of vertical_g vs passive / skyhook = 100 (variant - ref) / ref, "
+        rows += run_problem(prob, quick=quick, truck=truck)
+    notes = ["chg%pa / chg%sk: change % of vertical_g vs passive / skyhook = 100 (variant - ref) / ref, "
              "negative = better"]
+    if any(not p.truck_loop for p in problems):
+        notes.append("total_g equals vertical_g in the 1-d.o.f. seat problems, because that setting has only "
+                     "the vertical axis.")
+    if any(p.truck_loop for p in problems):
+        notes.append("Preview-source problems run the 15-d.o.f. truck in the loop (ride_opt.control.preview); "
+                     "prediction_rms_m_s2 is the RMS error of the previewed seat-mount acceleration over the horizon.")
     if rows:
-        notes.append(f"weighting: {rows[0].weighting_source}")
-        notes.append(f"preview source: {sorted({r.preview_source_used for r in rows})}")
+        notes.append(f"The W_k weighting comes from {rows[0].weighting_source}.")
+        used = sorted({r.preview_source_used for r in rows})
+        notes.append("The preview (seat-mount acceleration) source is " + " and ".join(used) + ".")
     return BenchResult(rows=rows, notes=notes)
 
 
 def format_table(result):
-    """Plain-text table of a :class:`BenchResult`."""
+    """Plain-text table of a :class:`BenchResult` with the solver accounting of every MPC row.
+
+    The accounting columns (:mod:`ride_opt.bench.accounting`, same definitions for every
+    variant, printed below the table): solver calls, solved, acceptable, max-iter, infeasible,
+    inaccurate, other statuses, soft-constraint steps and safe-law steps.
+    """
     def f(x, fmt):
         return "" if x is None else format(x, fmt)
-    head = (f"{'problem':22s} {'variant':14s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
+    wp = max([len("problem")] + [len(r.problem) for r in result.rows])
+    wv = max([len("variant")] + [len(r.variant) for r in result.rows])
+    keys = (("solves", 6), ("solved", 6), ("acceptable", 4), ("max_iter", 5), ("infeasible", 4),
+            ("inaccurate", 5), ("other", 5), ("soft", 4), ("safe_law", 4))
+    labels = ("solves", "ok", "acc", "maxit", "infs", "inacc", "other", "soft", "safe")
+    head = (f"{'problem':{wp}s} {'variant':{wv}s} {'preview':12s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
             f"{'stops':>5s} {'chg%pa':>6s} {'chg%sk':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
-            f"{'fail':>4s} {'fallb':>5s} {'wall s':>7s}")
+            + " ".join(f"{lab:>{w}s}" for lab, (_, w) in zip(labels, keys)) + f" {'wall s':>7s}")
     lines = [head, "-" * len(head)]
     for r in result.rows:
+        a = r.accounting
+        acc = " ".join(f"{a[k]:>{w}d}" if a else " " * w for k, w in keys)
         lines.append(
-            f"{r.problem:22s} {r.variant:14s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
+            f"{r.problem:{wp}s} {r.variant:{wv}s} {r.preview_source or '-':12s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
             f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.change_vs_passive_pct, '+6.1f'):>6s} "
             f"{f(r.change_vs_skyhook_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
-            f"{f(r.iterations_mean, '6.1f'):>6s} {r.failures:4d} {r.fallbacks:5d} {r.wall_s:7.2f}")
+            f"{f(r.iterations_mean, '6.1f'):>6s} {acc} {r.wall_s:7.2f}")
     lines += ["note: " + n for n in result.notes]
+    lines += definition_text()
     return "\n".join(lines)

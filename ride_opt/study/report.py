@@ -85,6 +85,7 @@ def write_report(results, out_dir):
     lines += _rls(results.get("rls"))
     lines += controllers_section(results.get("controllers"), deviations, _ok, _stage_ok)
     lines += mpc_section(results.get("mpc"), _stage_ok)
+    lines += _figure_index(out_dir)
     lines += _figures(out_dir)
     lines += ["## Deviations beyond tolerance", ""]
     if deviations:
@@ -302,6 +303,13 @@ def _rls(st):
             "Gains from the estimate (Fig. 5.18 scheme), weighted vertical RMS on the smooth highway at 60 mph: " + "; ".join(
                 f"{n}: {v['estimated']:.4f} g with estimated gains vs {v['nominal']:.4f} g nominal ({v['difference_pct']:+.2f} %)"
                 for n, v in (st.get("estimated_gains_ride") or {}).items()) + ".", ""]
+
+
+def _figure_index(out_dir):
+    """The figure index (one line per figure: the question it answers), see :mod:`ride_opt.study.figure_index`."""
+    from ride_opt.study.figure_index import figure_index_lines
+
+    return figure_index_lines(os.path.join(out_dir, "figures"))
 
 
 def _figures(out_dir):

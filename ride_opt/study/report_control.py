@@ -33,7 +33,7 @@ def controllers_section(st, dev, ok, stage_ok):
     out = ["## Seat controllers on the full truck (Tables 5.4, 5.5, §5.6)", "",
            f"Change %: {st.get('change_convention', CHANGE_CONVENTION)} (± two standard errors of the per-seed "
            "change). Every row ran the seeds listed; `weighted_nmpc` is our variant (eq. 5.29 plus the W_k "
-           "terminal cost), `weighted_nmpc_eq_5_29` the thesis' cost alone; FSO1/FSO2 are the fuzzy switch on "
+           "terminal cost), `weighted_nmpc_thesis` the thesis' cost alone; FSO1/FSO2 are the fuzzy switch on "
            "the optimal-mount trucks of Table 4.3. Controller diagnostics are summed over every seed.", ""]
     for road, table in st["by_road"].items():
         out += [f"**{road}** (mean ± 95 % CI over seeds)", "",
@@ -116,7 +116,7 @@ def explain_controller_row(r, key, st):
         if vals:
             parts.append("quadrant total g by bump-stop curve: " + ", ".join(f"{k} {v:.3f}" for k, v in vals.items()))
     if name.startswith("weighted_nmpc"):
-        a, b, n = _row(table, "weighted_nmpc_eq_5_29"), _row(table, "weighted_nmpc"), _row(table, "nmpc")
+        a, b, n = _row(table, "weighted_nmpc_thesis"), _row(table, "weighted_nmpc"), _row(table, "nmpc")
         if a and b and n:
             parts.append(f"vertical g in this run: eq. 5.29 cost {a['vertical_g']['mean']:.4f}, with terminal cost "
                          f"{b['vertical_g']['mean']:.4f}, plain NMPC {n['vertical_g']['mean']:.4f} (W_k's memory, "

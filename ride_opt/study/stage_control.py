@@ -12,9 +12,8 @@ from ride_opt.units import mph
 from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
 from ride_opt.analysis.simulate import simulate
 from ride_opt.control import diagnostics
-from ride_opt.study.common import (CHANGE_CONVENTION, change_pct, mean_ci, paired_change, parallel_map,
-                                   print_rounding_pp, ref, ref_pp, rounding_tolerance_pct, seed_accounting)
-from ride_opt.study.points import run_point
+from ride_opt.study.common import (CHANGE_CONVENTION, change_pct, mean_ci, paired_change, print_rounding_pp, ref,
+                                   ref_pp, rounding_tolerance_pct, run_points, seed_accounting, time_points)
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
@@ -68,25 +67,30 @@ def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0):
 
 def _summary(runs, name, road):
     """Seed statistics of one controller on one road, with the seed accounting and every seed's diagnostics."""
-    group = [r for r in runs if r["spec"]["controller"] == name and r["spec"]["road"] == road]
+    group = [r for r in runs if _name(r) == name and r["road"] == road]
     acct = seed_accounting(group)
     rs = [r for r in group if r["status"] == "ok"]
     if not rs:
         return {"status": "failed", "errors": [f["error"] for f in acct["failed"]][:3], **acct}
-    pick = lambda k, s=None: [r["metrics"][k][s] if s else r["metrics"][k] for r in rs]  # noqa: E731
-    out = {"seeds": [r["spec"]["seed"] for r in rs],
-           "vertical_g": mean_ci(pick("weighted_rms_g", "vertical")),
-           "longitudinal_g": mean_ci(pick("weighted_rms_g", "longitudinal")),
-           "total_g": mean_ci(pick("weighted_rms_g", "total")),
+    pick = lambda k: [r[k] for r in rs]  # noqa: E731
+    out = {"seeds": [r["seed"] for r in rs],
+           "vertical_g": mean_ci(pick("weighted_rms_vertical_g")),
+           "longitudinal_g": mean_ci(pick("weighted_rms_longitudinal_g")),
+           "total_g": mean_ci(pick("weighted_rms_total_g")),
            "max_stroke_m": mean_ci(pick("max_seat_stroke_m")),
            "bump_stop_contacts": {"per_seed": pick("bump_stop_contacts"), "mean": float(np.mean(pick("bump_stop_contacts")))},
-           "wall_s_per_run": float(np.median([r["wall_s"] for r in rs])),
-           "duration_s": rs[0]["spec"]["duration_s"], **acct,
-           "per_seed": {"vertical_g": {r["spec"]["seed"]: r["metrics"]["weighted_rms_g"]["vertical"] for r in rs},
-                        "total_g": {r["spec"]["seed"]: r["metrics"]["weighted_rms_g"]["total"] for r in rs}}}
+           "wall_s_per_run": float(np.median([r["details"]["sim_wall_s"] for r in rs])),
+           "duration_s": rs[0]["duration_s"], **acct,
+           "per_seed": {"vertical_g": {r["seed"]: r["weighted_rms_vertical_g"] for r in rs},
+                        "total_g": {r["seed"]: r["weighted_rms_total_g"] for r in rs}}}
     out["diagnostics"] = diagnostics.combine(r.get("diagnostics") or {} for r in rs)
-    out["diagnostics_per_seed"] = [dict(r.get("diagnostics") or {}, seed=r["spec"]["seed"]) for r in rs]
+    out["diagnostics_per_seed"] = [dict(r.get("diagnostics") or {}, seed=r["seed"]) for r in rs]
     return out
+
+
+def _name(row):
+    """The name a run is summarised under: a labelled configuration's label (FSO1, ...), else its controller."""
+    return row["controller"] if row["design"] == "baseline" else row["design"]
 
 
 def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, duration_s=120.0,
@@ -107,10 +111,8 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
     names_all = list(controller_names() if controllers is None else controllers)
     basic = [c for c in names_all if not controller_entry(c).predictive]
     mpc = [c for c in names_all if controller_entry(c).predictive]
-    mpc_extra = {}
-    if "weighted_nmpc" in mpc:   # the thesis' weighted cost (eq. 5.29) next to ours (with the terminal cost)
-        mpc_extra[EQ_5_29_LABEL] = {"truck": str(truck_file), "controller": "weighted_nmpc",
-                                    "controller_kwargs": {"terminal_weight": 0.0}}
+    if "weighted_nmpc" in mpc and EQ_5_29_NAME not in mpc:  # the thesis' weighted cost (eq. 5.29) beside ours
+        mpc.append(EQ_5_29_NAME)
     specs = []
     for road, speed in ROADS:
         n = seeds_smooth if road == "smooth_highway" else seeds_gravel
@@ -124,17 +126,10 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
         for label, cfg in (extra_configs or {}).items():
             specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label)
                       for s in range(n)]
-        for label, cfg in mpc_extra.items():
-            specs += [dict(cfg, road=road, speed_mph=speed, seed=s, dt=0.01, label=label,
-                           duration_s=duration_s if mpc_duration_s is None else mpc_duration_s)
-                      for s in range(n if seeds_mpc is None else seeds_mpc)]
-    runs = parallel_map(run_point, specs, workers, progress, "controller runs")
-    for r in runs:  # extra configurations are summarised under their label
-        if "label" in r["spec"]:
-            r["spec"]["controller"] = r["spec"]["label"]
+    runs = run_points(time_points(specs), workers, progress, "controller runs")
     out = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
-        names = basic + mpc + list(mpc_extra) + list((extra_configs or {}).keys())
+        names = basic + mpc + list((extra_configs or {}).keys())
         table = {n: _summary(runs, n, road) for n in names}
         base = table["passive"]
         for n, row in table.items():
@@ -152,16 +147,22 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
     out["tolerance_rule"] = TOLERANCE_RULE
     out["thesis_comparison"] = thesis_comparison(out["by_road"])
     if fig_dir:
-        out["figures"] = controller_figures(fig_dir, min(duration_s, 120.0), truck_file)
+        notes = {n: f"{mpc_duration_s:g} s runs" for n in mpc if mpc_duration_s not in (None, duration_s)}
+        notes.update({label: f"{cfg.get('controller')}, {os.path.splitext(os.path.basename(str(cfg.get('truck'))))[0]}"
+                             " with optimal mounts" for label, cfg in (extra_configs or {}).items()})
+        out["figures"] = controller_figures(fig_dir, min(duration_s, 120.0), truck_file, runs=runs,
+                                            by_road=out["by_road"], notes=notes)
+    for r in runs:  # the spectra were for the figures only
+        (r.get("details") or {}).pop("third_octave", None)
     return out
 
 
 #: our rows compared with each thesis row: the thesis' weighted MPC (eq. 5.29 cost) and our variant of it
 #: (eq. 5.29 plus the W_k terminal cost, ride_opt.control.mpc.controllers.WeightedNMPCController) both
-OURS_FOR_THESIS = {"weighted_nmpc": (("weighted_nmpc_eq_5_29", "eq. 5.29 cost (the thesis')"),
+OURS_FOR_THESIS = {"weighted_nmpc": (("weighted_nmpc_thesis", "eq. 5.29 cost (the thesis')"),
                                      ("weighted_nmpc", "ours: eq. 5.29 + W_k terminal cost"))}
-#: label of the extra study configuration running the thesis' weighted-MPC cost
-EQ_5_29_LABEL = "weighted_nmpc_eq_5_29"
+#: registry name of the thesis' weighted-MPC cost (eq. 5.29, no terminal cost), run beside ours
+EQ_5_29_NAME = "weighted_nmpc_thesis"
 
 
 def _g_tolerance(thesis_value, stats):
@@ -238,21 +239,21 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
     specs = [{"truck": str(truck_file), "road": "gravel", "speed_mph": 40.0, "duration_s": duration_s,
               "seed": s, "controller": n, "dt": 0.01, "bump_stop": stop, "label": label}
              for label, stop in BUMP_STOPS.items() for n in names for s in range(seeds)]
-    runs = parallel_map(run_point, specs, workers, progress, "bump-stop runs")
+    runs = run_points(time_points(specs), workers, progress, "bump-stop runs")
     out = {}
     for label in BUMP_STOPS:
         rows = {}
         for n in names:
-            group = [r for r in runs if r["spec"]["label"] == label and r["spec"]["controller"] == n]
+            group = [r for r in runs if r["design"] == label and r["controller"] == n]
             rs = [r for r in group if r["status"] == "ok"]
             if not rs:
                 rows[n] = {"status": "failed", **seed_accounting(group)}
                 continue
             rows[n] = {**seed_accounting(group),
                        "diagnostics": diagnostics.combine(r.get("diagnostics") or {} for r in rs),
-                       "vertical_g": float(np.mean([r["metrics"]["weighted_rms_g"]["vertical"] for r in rs])),
-                       "total_g": float(np.mean([r["metrics"]["weighted_rms_g"]["total"] for r in rs])),
-                       "contacts_per_run": float(np.mean([r["metrics"]["bump_stop_contacts"] for r in rs]))}
+                       "vertical_g": float(np.mean([r["weighted_rms_vertical_g"] for r in rs])),
+                       "total_g": float(np.mean([r["weighted_rms_total_g"] for r in rs])),
+                       "contacts_per_run": float(np.mean([r["bump_stop_contacts"] for r in rs]))}
         p = rows["passive"].get("vertical_g")
         for n in names[1:]:
             if p is not None and "vertical_g" in rows[n]:
@@ -262,22 +263,39 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
             "change_convention": CHANGE_CONVENTION}
 
 
-def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab"):
+def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs=None, by_road=None, notes=None):
+    """Fig. 5.19 / 5.21 (controller comparison per road) and Fig. 5.9 / 5.40 (gravel strokes).
+
+    ``runs`` (the controller stage's runs; seed 0 rows carry their 1/3-octave spectra in ``details``) give one spectrum per
+    configuration the study ran (every controller, MPC variants, FSO1/FSO2); ``by_road`` the
+    seed means for the summary panel.  Without ``runs`` the four basic controllers are
+    simulated here.
+    """
     from ride_opt.params import load_truck
 
     truck = load_truck(truck_file)
     paths = []
     for road, speed, fig in (("smooth_highway", 60.0, "fig5_19"), ("gravel", 40.0, "fig5_21")):
-        spectra, labels = [], []
-        for name in ("passive", "skyhook", "fuzzy", "quadrant"):
-            sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for_truck(name, truck))
-            spectra.append(sim.metrics["third_octave"])
-            labels.append(name)
-            if road == "gravel" and name in ("skyhook", "quadrant"):
-                num = "fig5_9" if name == "skyhook" else "fig5_40"
-                paths.append(figures.stroke_figure(os.path.join(fig_dir, f"{num}_strokes_{name}_gravel.png"), sim,
-                                                   f"{name}, gravel 40 mph"))
-        paths.append(figures.third_octave_figure(os.path.join(fig_dir, f"{fig}_controllers_{road}.png"), spectra, labels))
+        spectra = {}
+        for r in runs or []:
+            if r["road"] == road and r["seed"] == 0 and r["status"] == "ok" and "third_octave" in (r.get("details") or {}):
+                spectra[_name(r)] = r["details"]["third_octave"]
+        if not runs:
+            for name in ("passive", "skyhook", "fuzzy", "quadrant"):
+                sim = simulate(truck, road, mph(speed), duration_s, seed=0, controller=controller_for_truck(name, truck))
+                spectra[name] = sim.metrics["third_octave"]
+        summary = None
+        if by_road:
+            summary = {n: {"vertical_g": row["vertical_g"]["mean"], "max_stroke_m": row["max_stroke_m"]["mean"]}
+                       for n, row in by_road[road].items() if row.get("status") != "failed"}
+        label = f"{road.replace('_', ' ')} {speed:g} mph"
+        paths.append(figures.controller_comparison_figure(os.path.join(fig_dir, f"{fig}_controllers_{road}.png"),
+                                                          label + " (seed 0 spectra)", spectra, summary=summary,
+                                                          notes=notes))
+    for name, num in (("skyhook", "fig5_9"), ("quadrant", "fig5_40")):
+        sim = simulate(truck, "gravel", mph(40.0), duration_s, seed=0, controller=controller_for_truck(name, truck))
+        paths.append(figures.stroke_figure(os.path.join(fig_dir, f"{num}_strokes_{name}_gravel.png"), sim,
+                                           f"{name}, gravel 40 mph, seed 0"))
     return paths
 
 

@@ -9,9 +9,8 @@ from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import mean_ci, parallel_map, ref, rounding_tolerance_pct, seed_accounting
-from ride_opt.study.points import run_point
-from ride_opt.analysis.validation_bump import bump_run
+from ride_opt.study.common import mean_ci, ref, rounding_tolerance_pct, run_points, seed_accounting, time_points
+from ride_opt.analysis.validation_bump import bump_reference, bump_run
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
@@ -34,17 +33,17 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         }
     specs = [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s, "seed": s,
               "controller": "passive", "dt": 0.01} for road, speed in ROADS for s in range(seeds)]
-    runs = parallel_map(run_point, specs, workers, progress, "baseline runs")
+    runs = run_points(time_points(specs), workers, progress, "baseline runs")
     for road, speed in ROADS:
         t = reference.TABLE_4_2[road]
-        group = [r for r in runs if r["spec"]["road"] == road]
+        group = [r for r in runs if r["road"] == road]
         acct = seed_accounting(group)
         rs = [r for r in group if r["status"] == "ok"]
         if not rs:
             raise RuntimeError(f"every baseline run on {road} failed: {acct['failed'][0]['error']}")
-        get = lambda key, sub=None: [r["metrics"][key][sub] if sub else r["metrics"][key] for r in rs]  # noqa: E731
-        v, lo, tot = mean_ci(get("weighted_rms_g", "vertical")), mean_ci(get("weighted_rms_g", "longitudinal")), \
-            mean_ci(get("weighted_rms_g", "total"))
+        get = lambda key: [r[key] for r in rs]  # noqa: E731
+        v, lo, tot = mean_ci(get("weighted_rms_vertical_g")), mean_ci(get("weighted_rms_longitudinal_g")), \
+            mean_ci(get("weighted_rms_total_g"))
         mx, cont = mean_ci(get("max_seat_stroke_m")), get("bump_stop_contacts")
         from ride_opt.comfort import comfort_class
         from ride_opt.units import G
@@ -86,5 +85,6 @@ def ride_figures(truck, fig_dir, duration_s=120.0):
     for road, speed in ROADS:
         paths.append(figures.stroke_figure(os.path.join(fig_dir, f"fig4_7_strokes_{road}.png"), sims[road],
                                            f"{road.replace('_', ' ')} {speed:g} mph"))
-    paths.append(figures.bump_figure(os.path.join(fig_dir, "fig3_4_3_5_bump.png"), bump_run(truck)))
+    paths.append(figures.bump_figure(os.path.join(fig_dir, "fig3_4_3_5_bump.png"), bump_run(truck),
+                                     reference=bump_reference(truck)))
     return paths

@@ -14,6 +14,7 @@ import socket
 import time
 import traceback
 
+from ride_opt.analysis.ride_metrics import frequency_metrics, time_metrics
 from ride_opt.control.diagnostics import counters
 from ride_opt.sweep.spec import PointSpec, is_predictive
 from ride_opt.units import MPH
@@ -31,29 +32,31 @@ def _metrics_time(truck, point):
                              + ", ".join(available_controllers()) + " (its implementation is not importable here)")
     overrides = {"horizon": point.horizon} if (point.horizon is not None and is_predictive(point.controller)) else {}
     ctrl = controller_for_truck(point.controller, truck, dt=point.dt, **overrides)
+    stop = None
+    if point.bump_stop is not None:
+        from ride_opt.models.seat import BumpStop
+
+        stop = BumpStop(**point.bump_stop)
     sim = simulate(truck, point.road, point.speed_mph * MPH, point.duration_s, seed=point.seed, controller=ctrl,
-                   dt=point.dt)
-    m = sim.metrics
-    w = m["weighted_rms_g"]
-    return {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
-            "weighted_rms_total_g": w["total"], "max_seat_stroke_m": m["max_seat_stroke_m"],
-            "rms_seat_stroke_m": m["rms_seat_stroke_m"], "bump_stop_contacts": m["bump_stop_contacts"],
-            "vdv_vertical_m_s1_75": m["vdv_vertical_m_s1_75"], "mtvv_vertical_m_s2": m["mtvv_vertical_m_s2"],
-            "comfort_class": m["comfort_class"],
-            "_diagnostics": sim.controller.get("diagnostics") or {}}
+                   dt=point.dt, bump_stop=stop)
+    diag = sim.controller.get("diagnostics", {}) or {}
+    if point.details:
+        timing = {k: v for k, v in diag.items()
+                  if (k.startswith("solve_") or k in ("median_ms", "p99_ms", "iterations_mean", "mean_lambda"))
+                  and not isinstance(v, dict)}
+        details = {"sim_wall_s": sim.wall_s, "diagnostics": {**timing, **counters(diag)}}
+        if point.seed == 0:  # the study's controller-comparison figures show the seed-0 spectra
+            details["third_octave"] = sim.metrics["third_octave"]
+    else:
+        details = None
+    return details, time_metrics(sim, point.metrics), counters(diag)
 
 
 def _metrics_frequency(truck, point):
     from ride_opt.analysis.frequency import ride_frequency_domain
 
     fr = ride_frequency_domain(truck, point.road, point.speed_mph * MPH)
-    w = fr.weighted_rms_g
-    return {"weighted_rms_vertical_g": w["vertical"], "weighted_rms_longitudinal_g": w["longitudinal"],
-            "weighted_rms_total_g": w["total"],
-            "max_seat_stroke_m": fr.expected_max_seat_stroke_m(point.duration_s),
-            "rms_seat_stroke_m": fr.rms_seat_stroke_m,
-            "bump_stop_contacts": fr.expected_bump_stop_contacts(point.duration_s),
-            "comfort_class": fr.comfort_class}
+    return None, frequency_metrics(fr, point.duration_s, point.metrics), {}
 
 
 def evaluate_point(point):
@@ -72,7 +75,9 @@ def evaluate_point(point):
         non-finite commands, solver statuses; :func:`ride_opt.control.diagnostics.counters`),
         ``wall_s``, ``cpu_s`` (CPU time of the worker; ``cpu_s < wall_s`` shows a
         machine shared with other work), ``status`` ("ok" or "failed"), ``error`` (one line, or None),
-        ``traceback`` (failed points), ``worker`` (host:pid) and ``version``.
+        ``traceback`` (failed points), ``worker`` (host:pid) and ``version``; with
+        ``point.details``, ``details`` = ``{"sim_wall_s", "diagnostics"}`` (controller solve times and
+        every counter) of a successful time-domain point, plus ``third_octave`` for seed 0.
     """
     import ride_opt
 
@@ -85,10 +90,12 @@ def evaluate_point(point):
         truck = TruckParameters(**p.truck_parameters)
         if p.overrides:
             truck = truck.replace(**p.overrides)
-        values = _metrics_time(truck, p) if p.method == "time" else _metrics_frequency(truck, p)
-        row.update({m: _plain(values.get(m)) for m in p.metrics})
-        row["diagnostics"] = counters(values.get("_diagnostics"))
+        details, values, diag = _metrics_time(truck, p) if p.method == "time" else _metrics_frequency(truck, p)
+        row.update({m: _plain(values[m]) for m in p.metrics})
+        row["diagnostics"] = diag
         row.update(status="ok", error=None, traceback=None)
+        if details is not None:
+            row["details"] = details
     except Exception as exc:  # noqa: BLE001 -- a failed point is data, not a crash
         row.update({m: None for m in p.metrics})
         row["diagnostics"] = {}

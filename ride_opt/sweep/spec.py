@@ -41,11 +41,14 @@ point instead of refusing the whole sweep.
 import hashlib
 import itertools
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import ride_opt
+from ride_opt import limits
 from ride_opt import validation as val
+from ride_opt.analysis.ride_metrics import metric_entry, metric_names
 from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
@@ -53,18 +56,25 @@ from ride_opt.excitation.psd import road_names
 
 METHODS = ("time", "frequency")
 
-#: metric name -> (description, methods that provide it, numeric)
-METRICS = {
-    "weighted_rms_vertical_g": ("ISO 2631-1 Wk-weighted RMS seat vertical acceleration, g", METHODS, True),
-    "weighted_rms_longitudinal_g": ("Wd-weighted RMS seat fore-aft acceleration, g", METHODS, True),
-    "weighted_rms_total_g": ("total weighted RMS (eq. 3.18), g", METHODS, True),
-    "max_seat_stroke_m": ("maximum |seat stroke|, m (frequency: expected maximum over duration_s)", METHODS, True),
-    "rms_seat_stroke_m": ("RMS seat stroke, m", METHODS, True),
-    "bump_stop_contacts": ("entries into the bump-stop region (frequency: expected number)", METHODS, True),
-    "vdv_vertical_m_s1_75": ("vibration dose value, vertical, m/s^1.75", ("time",), True),
-    "mtvv_vertical_m_s2": ("maximum transient vibration value, vertical, m/s^2", ("time",), True),
-    "comfort_class": ("ISO 2631-1 Annex C comfort class of the total", METHODS, False),
-}
+class _MetricTable(Mapping):
+    """The metric registry (:mod:`ride_opt.analysis.ride_metrics`) seen as
+    ``name -> (description, methods that provide it, numeric)``; live, so a metric registered
+    later is known too."""
+
+    def __getitem__(self, name):
+        if name not in metric_names():
+            raise KeyError(name)
+        m = metric_entry(name)
+        return (m.description, m.methods, m.numeric)
+
+    def __iter__(self):
+        return iter(metric_names())
+
+    def __len__(self):
+        return len(metric_names())
+
+
+METRICS = _MetricTable()
 DEFAULT_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weighted_rms_total_g",
                    "max_seat_stroke_m", "rms_seat_stroke_m", "bump_stop_contacts", "comfort_class")
 TOP_KEYS = ("name", "description", "method", "duration_s", "dt", "metrics", "axes", "group_by", "baseline")
@@ -105,6 +115,11 @@ class PointSpec:
     metrics : tuple of str
     truck_parameters : dict
         The truck's parameters before the overrides (``TruckParameters.to_dict()``).
+    bump_stop : dict or None
+        :class:`ride_opt.models.seat.BumpStop` fields (None: the default curve).
+    details : bool
+        Also return the simulation's own wall time and the controller's diagnostics
+        (``row["details"]``; the study's tables use them).  Not part of the key.
     """
 
     index: int
@@ -121,14 +136,19 @@ class PointSpec:
     dt: float
     metrics: tuple
     truck_parameters: dict = field(repr=False)
+    bump_stop: object = None
+    details: bool = False
 
     def identity(self):
-        """The fields that determine the result (everything but ``index``)."""
-        return {"method": self.method, "road": self.road, "speed_mph": self.speed_mph, "seed": self.seed,
-                "controller": self.controller, "horizon": self.horizon, "truck": self.truck,
-                "design": self.design, "overrides": dict(sorted(self.overrides.items())),
-                "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
-                "truck_parameters": self.truck_parameters}
+        """The fields that determine the result (everything but ``index`` and ``details``)."""
+        out = {"method": self.method, "road": self.road, "speed_mph": self.speed_mph, "seed": self.seed,
+               "controller": self.controller, "horizon": self.horizon, "truck": self.truck,
+               "design": self.design, "overrides": dict(sorted(self.overrides.items())),
+               "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
+               "truck_parameters": self.truck_parameters}
+        if self.bump_stop is not None:  # only when set: the keys of stored sweeps stay valid
+            out["bump_stop"] = dict(sorted(self.bump_stop.items()))
+        return out
 
     @property
     def key(self):
@@ -158,6 +178,7 @@ class PointSpec:
         out = self.identity()
         out["index"] = self.index
         out["key"] = self.key
+        out["details"] = self.details
         return out
 
     @classmethod
@@ -167,7 +188,8 @@ class PointSpec:
                    speed_mph=float(data["speed_mph"]), seed=data["seed"], controller=data["controller"],
                    horizon=data["horizon"], truck=data["truck"], design=data["design"],
                    overrides=dict(data["overrides"]), duration_s=float(data["duration_s"]), dt=float(data["dt"]),
-                   metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]))
+                   metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]),
+                   bump_stop=data.get("bump_stop"), details=bool(data.get("details", False)))
 
 
 @dataclass(frozen=True)
@@ -236,9 +258,20 @@ def load_sweep(path):
 
 def sweep_file(name_or_path):
     """Resolve a sweep file path or a name in ``problems/sweeps``."""
+    try:
+        return _sweep_file(name_or_path)
+    except OSError as exc:  # e.g. a name too long for the file system
+        raise ProblemFileError(f"sweep file {str(name_or_path)[:40]!r} cannot be used as a path: {exc.strerror}") from None
+
+
+def _sweep_file(name_or_path):
     from ride_opt.params import PROBLEMS_DIR
 
+    if not isinstance(name_or_path, (str, Path)):
+        raise ParameterError("sweep file", name_or_path, "a sweep name (problems/sweeps) or a .toml path")
     p = Path(name_or_path)
+    if p.is_dir():
+        raise ProblemFileError(f"sweep file {str(name_or_path)!r} is a directory, expected a .toml file or a name")
     if p.exists():
         return p
     cand = PROBLEMS_DIR / "sweeps" / f"{name_or_path}.toml"
@@ -247,14 +280,6 @@ def sweep_file(name_or_path):
     known = sorted(x.stem for x in (PROBLEMS_DIR / "sweeps").glob("*.toml"))
     raise ProblemFileError(f"sweep file {str(name_or_path)!r} does not exist (known sweeps in problems/sweeps: "
                            f"{', '.join(known)})")
-
-
-def _check_keys(source, where, data, allowed):
-    if not isinstance(data, dict):
-        raise ProblemFileError(f"{source}: {where} must be a table, got {type(data).__name__}")
-    unknown = sorted(set(data) - set(allowed))
-    if unknown:
-        raise ProblemFileError(f"{source}: unknown key {unknown[0]!r} in {where}; allowed: {', '.join(allowed)}")
 
 
 def _axis_list(source, name, raw):
@@ -266,13 +291,22 @@ def _axis_list(source, name, raw):
 
 def _seeds(source, raw):
     if isinstance(raw, dict):
-        _check_keys(source, "axes.seeds", raw, ("start", "count"))
+        val.check_table(source, "axes.seeds", raw, ("start", "count"))
         if "count" not in raw:
             raise ProblemFileError(f"{source}: axes.seeds needs 'count' (and optionally 'start', default 0)")
         start = val.positive_int("axes.seeds.start", raw.get("start", 0), minimum=0)
         count = val.positive_int("axes.seeds.count", raw["count"], minimum=1)
+        if count > limits.SEEDS:
+            raise ParameterError("axes.seeds.count", count, f"at most {limits.SEEDS} seeds")
+        if start + count > 2**63:
+            raise ParameterError("axes.seeds.start", start, "seeds below 2**63")
         return list(range(start, start + count))
-    seeds = [val.positive_int(f"axes.seeds[{i}]", s, minimum=0) for i, s in enumerate(_axis_list(source, "seeds", raw))]
+    values = _axis_list(source, "seeds", raw)
+    if len(values) > limits.SEEDS:
+        raise ParameterError("axes.seeds", f"{len(values)} seeds", f"at most {limits.SEEDS} seeds")
+    seeds = [val.positive_int(f"axes.seeds[{i}]", s, minimum=0) for i, s in enumerate(values)]
+    if any(s >= 2**63 for s in seeds):
+        raise ParameterError("axes.seeds", "a seed of 2**63 or more", "seeds below 2**63")
     if len(set(seeds)) != len(seeds):
         raise ParameterError("axes.seeds", seeds, "distinct seeds")
     return seeds
@@ -343,11 +377,11 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     -------
     SweepSpec
     """
-    _check_keys(source, "the top level", data, TOP_KEYS)
+    val.check_table(source, "", data, TOP_KEYS)
     if "axes" not in data:
         raise ProblemFileError(f"{source}: missing table [axes] (keys: {', '.join(AXIS_KEYS)})")
     axes_raw = data["axes"]
-    _check_keys(source, "[axes]", axes_raw, AXIS_KEYS)
+    val.check_table(source, "axes", axes_raw, AXIS_KEYS)
     for required in ("road", "speed_mph"):
         if required not in axes_raw:
             raise ProblemFileError(f"{source}: missing axes.{required}")
@@ -355,24 +389,34 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     name = str(data.get("name", Path(source).stem))
     method = val.one_of("method", data.get("method", "time"), METHODS)
     duration = val.positive("duration_s", data.get("duration_s", 120.0), "s")
-    dt = val.in_range("dt", data.get("dt", 0.01), 1e-3, 0.02, "s")
+    if method == "time" and duration > limits.TIME_DURATION_S[1]:
+        raise ParameterError("duration_s", duration, f"at most {limits.TIME_DURATION_S[1]:g} s (ride_opt.limits)")
+    if method == "frequency" and not limits.FREQUENCY_DURATION_S[0] <= duration <= limits.FREQUENCY_DURATION_S[1]:
+        raise ParameterError("duration_s", duration, "a window of the expected maxima in [{:g}, {:g}] s".format(
+            *limits.FREQUENCY_DURATION_S))
+    dt = val.in_range("dt", data.get("dt", 0.01), *limits.DT_S, "s")
+    if duration / dt > limits.STEPS:
+        raise ParameterError("duration_s", duration, f"at most {limits.STEPS} steps of dt = {dt:g} s")
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise ParameterError(key, data[key], "a string")
     if method == "time" and duration <= 2.0:
         raise ParameterError("duration_s", duration, "more than the 2 s start-up transient excluded from the metrics")
 
-    metrics_raw = data.get("metrics", [m for m in DEFAULT_METRICS if method in METRICS[m][1]])
+    metrics_raw = data.get("metrics", [m for m in DEFAULT_METRICS if method in metric_entry(m).methods])
     if not isinstance(metrics_raw, list) or not metrics_raw:
-        raise ProblemFileError(f"{source}: metrics must be a non-empty list; allowed: {', '.join(METRICS)}")
+        raise ProblemFileError(f"{source}: metrics must be a non-empty list; allowed: {', '.join(metric_names())}")
     metrics = []
     for i, m in enumerate(metrics_raw):
-        val.one_of(f"metrics[{i}]", m, tuple(METRICS))
-        if method not in METRICS[m][1]:
+        val.one_of(f"metrics[{i}]", m, metric_names())
+        if method not in metric_entry(m).methods:
             raise ParameterError(f"metrics[{i}]", m, f"a metric available with method {method!r}: "
-                                 + ", ".join(k for k, v in METRICS.items() if method in v[1]))
+                                 + ", ".join(metric_names(method)))
         if m not in metrics:
             metrics.append(m)
 
     roads = [val.one_of(f"axes.road[{i}]", r, road_names()) for i, r in enumerate(_axis_list(source, "road", axes_raw["road"]))]
-    speeds = [val.positive(f"axes.speed_mph[{i}]", s, "mph")
+    speeds = [val.in_range(f"axes.speed_mph[{i}]", s, *limits.SPEED_MPH, "mph")
               for i, s in enumerate(_axis_list(source, "speed_mph", axes_raw["speed_mph"]))]
     controllers = [val.one_of(f"axes.controller[{i}]", c, controller_names())
                    for i, c in enumerate(_axis_list(source, "controller", axes_raw.get("controller", ["passive"])))]
@@ -380,6 +424,8 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     if "horizon" in axes_raw:
         horizons = [val.positive_int(f"axes.horizon[{i}]", h, minimum=1)
                     for i, h in enumerate(_axis_list(source, "horizon", axes_raw["horizon"]))]
+        if max(horizons) > limits.MPC_HORIZON:
+            raise ParameterError("axes.horizon", max(horizons), f"a horizon of at most {limits.MPC_HORIZON} steps")
         if not any(is_predictive(c) for c in controllers):
             raise ParameterError("axes.horizon", horizons, "no horizon unless axes.controller has an MPC controller ("
                                  + ", ".join(c for c in controller_names() if is_predictive(c)) + ")")
@@ -404,6 +450,10 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     baseline = val.one_of("baseline", data.get("baseline", "passive"), controller_names())
     description = str(data.get("description", ""))
 
+    n_points = len(trucks) * len(designs) * len(roads) * len(speeds) * len(seeds) * sum(
+        len(horizons) if (horizons is not None and is_predictive(c)) else 1 for c in controllers)
+    if n_points > limits.SWEEP_POINTS:
+        raise ParameterError("axes", f"{n_points} points", f"at most {limits.SWEEP_POINTS} points (ride_opt.limits)")
     points = []
     for (t_label, truck), (d_label, overrides), road, speed, controller in itertools.product(
             trucks, designs, roads, speeds, controllers):

@@ -1,7 +1,10 @@
 """``ride-opt ride``: seat ride on a road (Table 4.2), frequency or time domain, with a seat controller."""
 
-from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
+from ride_opt import limits
 from ride_opt.analysis.ride import run_ride
+from ride_opt.cli import checks
+from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_truck_argument, command_parser,
+                                           print_json, truck_from_args)
 from ride_opt.control.registry import controller_names
 
 
@@ -10,23 +13,76 @@ def register(subparsers):
                        "ride-opt ride --road gravel --speed-mph 40 --controller fuzzy --seed 3 --json")
     add_truck_argument(p)
     add_json_argument(p)
-    p.add_argument("--road", default="smooth_highway",
-                   help="road PSD: smooth_highway, gravel, smooth_runway, rough_runway, iso_A..iso_H (default %(default)s)")
-    p.add_argument("--speed-mph", type=float, default=60.0, help="speed, mph (default %(default)s)")
+    add_road_argument(p)
+    lo, hi = limits.SPEED_MPH
+    p.add_argument("--speed-mph", type=float, default=60.0, help=f"speed, mph, {lo:g} to {hi:g} (default %(default)s)")
     p.add_argument("--method", choices=["frequency", "time"], default="time",
                    help="frequency: exact for the linear model; time: nonlinear seat with bump stops (default)")
-    p.add_argument("--duration", type=float, default=120.0, help="simulated time, s (default %(default)s)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random road (default %(default)s)")
-    p.add_argument("--controller", default="passive", help="seat controller, a name of the controller registry: " + ", ".join(controller_names()))
-    p.add_argument("--dt", type=float, default=0.01, help="control step, s (default %(default)s)")
-    p.add_argument("--plots", metavar="DIR", help="write PNG figures (1/3-octave vs ISO 1974, strokes) into DIR")
+    p.add_argument("--duration", type=float, default=120.0,
+                   help=f"time domain: simulated time, s, above 2 up to {limits.TIME_DURATION_S[1]:g}; frequency "
+                        f"domain: the window of the expected maxima, {limits.FREQUENCY_DURATION_S[0]:g} to "
+                        f"{limits.FREQUENCY_DURATION_S[1]:g} s (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random road, an integer >= 0 (default %(default)s)")
+    p.add_argument("--controller", default="passive", choices=list(controller_names()), metavar="NAME",
+                   help="seat controller, a name of the controller registry ('ride-opt list controllers'): "
+                        + ", ".join(controller_names()) + " (default %(default)s)")
+    p.add_argument("--dt", type=float, default=0.01,
+                   help=f"control step, s, {limits.DT_S[0]:g} to {limits.DT_S[1]:g} (default %(default)s)")
+    p.add_argument("--plots", metavar="DIR",
+                   help="write PNG figures (1/3-octave vs ISO 1974, strokes) into DIR; file names carry the road, "
+                        "controller and seed")
+    p.add_argument("--preview", choices=["oracle", "road_sensor", "wheelbase", "none"],
+                   help="MPC preview source (ride_opt.control.preview): oracle = recorded passive run (default for "
+                        "MPC), road_sensor = look-ahead sensor + Kalman filter + truck-model prediction, wheelbase = "
+                        "front-axle road estimate for the axles behind, none = measured seat-mount acceleration held")
+    p.add_argument("--horizon", type=int, help="MPC horizon, steps (default: the controller's)")
+    p.add_argument("--lookahead-m", type=float, default=10.0, help="road_sensor: distance ahead of the front axle, m")
+    p.add_argument("--sensor-noise-mm", type=float, default=1.0, help="road_sensor: noise per reading, mm")
+    p.add_argument("--sensor-latency-ms", type=float, default=10.0, help="road_sensor: latency, ms")
+    p.add_argument("--sensor-rate-hz", type=float, default=1000.0, help="road_sensor: readings per second")
     p.set_defaults(func=run)
 
 
+def validate(args):
+    """Check every flag before any work (errors name the flag)."""
+    checks.input_path("--truck", args.truck)
+    checks.speed_mph("--speed-mph", args.speed_mph)
+    checks.duration("--duration", args.duration, args.method)
+    checks.seed("--seed", args.seed)
+    if args.method == "frequency":
+        if args.controller != "passive":
+            raise checks.ParameterError("--controller", args.controller, "'passive' with --method frequency (a "
+                                        "semi-active damper is nonlinear: use --method time)")
+    else:
+        checks.number("--dt", args.dt, *limits.DT_S, "s")
+        checks.steps("--duration", args.duration, args.dt)
+    checks.output_dir("--plots", args.plots)
+    if args.preview or args.horizon is not None:
+        from ride_opt.control.registry import controller_entry
+
+        if args.method != "time" or not controller_entry(args.controller).predictive:
+            flag = "--preview" if args.preview else "--horizon"
+            raise checks.ParameterError(flag, args.preview or args.horizon,
+                                        "only with --method time and a predictive (MPC) --controller")
+    if args.horizon is not None:
+        checks.number("--horizon", args.horizon, 1, limits.MPC_HORIZON, "steps")
+
+
+def _preview_spec(args):
+    if not args.preview:
+        return None
+    from ride_opt.control.preview.road import RoadSensorSpec
+    from ride_opt.control.preview.sources import PreviewSpec
+
+    return PreviewSpec(args.preview, RoadSensorSpec(lookahead_m=args.lookahead_m, noise_mm=args.sensor_noise_mm,
+                                                    latency_ms=args.sensor_latency_ms, rate_hz=args.sensor_rate_hz))
+
+
 def run(args):
+    validate(args)
     out = run_ride(truck_from_args(args), road=args.road, speed_mph=args.speed_mph, method=args.method,
                    duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
-                   plots_dir=args.plots)
+                   plots_dir=args.plots, preview=_preview_spec(args), horizon=args.horizon)
     if args.json:
         print_json(out)
         return 0
@@ -38,7 +94,15 @@ def run(args):
     print(f"  weighted RMS total        {w['total']:.4f} g   ({out['comfort_class']})")
     print(f"  max seat stroke           {100 * out['max_seat_stroke_m']:.2f} cm"
           + ("  (expected maximum of the Gaussian response)" if args.method == "frequency" else ""))
-    print(f"  bump-stop contacts        {out['bump_stop_contacts']}")
+    if args.method == "frequency":
+        print(f"  bump-stop contacts        {out['bump_stop_contacts']:.3g} expected in {args.duration:g} s "
+              "(Rice level crossings of the Gaussian response)")
+    else:
+        print(f"  bump-stop contacts        {out['bump_stop_contacts']}")
+    acc = (out.get("controller") or {}).get("diagnostics", {}).get("prediction_accuracy")
+    if acc:
+        print(f"  preview {out['controller']['diagnostics']['preview_label']}: RMS prediction error "
+              f"{acc['rms_m_s2']:.3f} m/s^2 over the horizon ({100 * acc['rms_relative']:.1f} % of the signal)")
     if out.get("thesis"):
         t = out["thesis"]
         print(f"  thesis Table 4.2 (passive): vertical {t['vertical_g']}, longitudinal {t['longitudinal_g']}, "
