@@ -25,8 +25,8 @@ def main(argv=None):
     for label, r in (("baseline", b), ("optimum", o)):
         print(f"  {label:8s} front {r['front_mount_m']:+.3f} m  rear {r['rear_mount_m']:+.3f} m  "
               f"total {r['total_g']:.4f} g  longitudinal {r['longitudinal_g']:.4f} g")
-    print(f"  change: total {study.improvement_pct['total']:+.1f} %, "
-          f"longitudinal {study.improvement_pct['longitudinal']:+.1f} %")
+    print(f"  change % vs baseline (negative = better): total {study.change_pct['total']:+.1f} %, "
+          f"longitudinal {study.change_pct['longitudinal']:+.1f} %")
     return study
 
 

@@ -31,7 +31,7 @@ def main(argv=None):
         s = g.metrics["weighted_rms_vertical_g"]
         ci = "" if s.half_width is None else f" ± {s.half_width:.4f}"
         change = g.vs_baseline.get("weighted_rms_vertical_g")
-        vs = "" if change is None or change.pct_mean is None else f"  ({change.pct_mean:+.1f} % vs passive)"
+        vs = "" if change is None or change.pct_mean is None else f"  (change {change.pct_mean:+.1f} % vs passive, negative = better)"
         print(f"  {g.group['road']:15s} {g.group['controller']:8s} vertical {s.mean:.4f}{ci} g (n = {s.n}){vs}")
     return run
 
