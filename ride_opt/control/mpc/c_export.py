@@ -30,7 +30,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ride_opt.control.mpc.sqp_compile import find_c_compiler
+from ride_opt.control.mpc.sqp_compile import find_c_compiler, patch_qp_flags
 from ride_opt.errors import ParameterError
 
 __all__ = ["export_controller", "ExportResult", "EXPORTABLE", "record_replay"]
@@ -323,6 +323,8 @@ def export_controller(variant, horizon, out_dir, problem=None, build=True, durat
     cg = ca.CodeGenerator(fn, {"with_header": True})
     cg.add(f)
     cg.generate(str(out) + "/")
+    c_src = out / f"{fn}.c"      # QP calls: the step checks their results itself (sqp_compile notes)
+    c_src.write_text(patch_qp_flags(c_src.read_text())[0])
     lim = ctl.limits
     (out / "ride_mpc.h").write_text(_HEADER.format(variant=variant, N=ctl.horizon, dt=ctl.dt, z_lim=ctl.z_lim,
                                                    c_min=lim.c_min, c_max=lim.c_max, c_pas=float(lim.c_passive),

@@ -10,10 +10,22 @@ benchmarks, processes) load the cached library.  The cache directory is
 When no compiler is found or the build fails, the Function is returned unchanged
 (CasADi's virtual machine, same numbers, slower) with the reason; the reason is
 printed once per process on stderr, never silently swallowed.
+
+QP failure flags (:func:`generate_source`): CasADi's generated code returns from the
+whole Function as soon as a called Function returns nonzero, and the generated
+``qrqp`` returns nonzero whenever the active-set QP stops unsolved -- even with
+``error_on_fail = False``, which only affects the virtual machine.  The control step
+checks every QP result itself (its bounds, then a cold / row-scaled retry, the soft
+problem, the safe law), so that early return would skip all of it and leave the
+outputs unwritten (stale from the previous call).  :func:`generate_source` therefore
+drops the flag test on the calls of the QP solvers only (one textual edit of the
+generated call statements, checked); every other call keeps it.  The compiled
+Function then computes exactly what the virtual machine computes.
 """
 
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -23,7 +35,8 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["find_c_compiler", "cache_dir", "compile_function", "CompileResult", "CFLAGS"]
+__all__ = ["find_c_compiler", "cache_dir", "compile_function", "CompileResult", "CFLAGS", "generate_source",
+           "patch_qp_flags"]
 
 #: flags of the shared library (ISO C99: no FP contraction, so the numbers match the exported C)
 CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared")
@@ -79,6 +92,47 @@ def _compiler_id(cc):
         return cc
 
 
+_CALL = re.compile(r"if \((casadi_f\d+)\(([^()]*)\)\) return 1;")
+_FN_DEF = re.compile(r"^static int (casadi_f\d+)\(", re.M)
+
+
+def patch_qp_flags(src):
+    """Drop the early return on the calls of the generated QP solvers (module notes).
+
+    A generated function is a QP solver when its body runs ``casadi_qrqp_reset``.
+    Returns ``(patched source, number of call sites changed)``; raises RuntimeError
+    when the source has QP solvers but no call of them was found (a changed CasADi
+    code generator: better to fail than to compile the early return).
+    """
+    starts = [(m.start(), m.group(1)) for m in _FN_DEF.finditer(src)]
+    qp_fns = set()
+    for i, (pos, fname) in enumerate(starts):
+        end = starts[i + 1][0] if i + 1 < len(starts) else len(src)
+        if "casadi_qrqp_reset(" in src[pos:end]:
+            qp_fns.add(fname)
+    count = 0
+
+    def repl(m):
+        nonlocal count
+        if m.group(1) in qp_fns:
+            count += 1
+            return f"{m.group(1)}({m.group(2)});  /* QP flag: result checked by the caller */"
+        return m.group(0)
+
+    out = _CALL.sub(repl, src)
+    if qp_fns and count == 0:
+        raise RuntimeError("generated code has QP solvers " + ", ".join(sorted(qp_fns)) +
+                           " but no call site matched: CasADi code generator changed")
+    return out, count
+
+
+def generate_source(f, with_header=False):
+    """C source of ``f`` (CasADi code generator) with :func:`patch_qp_flags` applied."""
+    cg = ca.CodeGenerator(f.name() + ".c", {"with_header": with_header})
+    cg.add(f)
+    return patch_qp_flags(cg.dump())[0]
+
+
 def compile_function(f, enabled=True):
     """Return :class:`CompileResult` with ``f`` compiled (cached) or, failing that, ``f`` itself.
 
@@ -97,9 +151,7 @@ def compile_function(f, enabled=True):
         _report_once(note)
         return CompileResult(f, False, note)
     name = f.name()
-    cg = ca.CodeGenerator(name + ".c", {"with_header": False})
-    cg.add(f)
-    src = cg.dump()
+    src = generate_source(f)
     key = hashlib.sha256("\n".join([src, _compiler_id(cc), " ".join(CFLAGS), ca.__version__]).encode()).hexdigest()
     d = cache_dir()
     so = d / f"{name}_{key[:20]}.so"

@@ -65,6 +65,15 @@ class LSProblem:
         Indices of ``u_i`` in ``y`` and (stage-wise) of ``z_{i+1}, v_{i+1}``.
     z_pred, v_pred : SX
         Predicted stroke and stroke rate ``i = 1..N`` as expressions of ``y, p``.
+    y_sim : SX
+        ``y`` with the stage-wise states replaced by the forward simulation of its
+        damping sequence (E.8; the dynamics then hold exactly); ``y`` itself when condensed.
+    slack_scale : float
+        Soft problem: the decision is ``sigma = s / slack_scale`` with
+        ``slack_scale = slack_weight^-1/2`` (1 otherwise), so the slack's cost coefficient is
+        ``slack_weight^1/2`` instead of ``slack_weight``: with 1e4 per unit slack ``qrqp``
+        stopped "converged" with its own bounds violated by ~6e-3 on the N = 50 gravel
+        run, scaled it solves the same QP to round-off.
     """
 
     y: ca.SX
@@ -81,6 +90,8 @@ class LSProblem:
     v_index: np.ndarray
     z_pred: ca.SX
     v_pred: ca.SX
+    y_sim: ca.SX
+    slack_scale: float
     form: str
     soft: bool
     N: int
@@ -124,6 +135,7 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
     N = int(horizon)
     m, k = seat.mass_kg, seat.k_N_per_m
     c_min, span = limits.c_min, limits.c_max - limits.c_min
+    slack_scale = 1.0 / np.sqrt(slack_weight) if soft else 1.0
     if weighted:
         Aw, Bw, Cw, Dw = wk_discrete(dt)
         if np.max(np.abs(Dw)) > 0:
@@ -170,10 +182,20 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
         v_pred.append(xs[1])
     if weighted and terminal_weight > 0:
         R.append(np.sqrt(terminal_weight) * (ca.DM(L.T) @ xs[2:]))
+    X_sim = []
+    if stagewise:       # the states the damping sequence u gives (E.8), for the feasibility projection
+        xsim = ca.vertcat(x0, xa0)
+        for i in range(N):
+            c = c_min + span * u[i]
+            nxt = [seat_zoh_step_expr(xsim[:2], c, wp[i], seat, dt, limits.c_max)]
+            if weighted:
+                nxt.append(ca.DM(Aw) @ xsim[2:] + ca.DM(Bw) * (-(k * xsim[0] + c * xsim[1]) / m))
+            xsim = ca.vertcat(*nxt)
+            X_sim.append(xsim)
     z_pred, v_pred = ca.vertcat(*z_pred), ca.vertcat(*v_pred)
     zs = z_pred / z_lim
     if soft:
-        g += [zs + s, zs - s]
+        g += [zs + slack_scale * s, zs - slack_scale * s]
         lbg += [np.full(N, -1.0), np.full(N, -np.inf)]
         ubg += [np.full(N, np.inf), np.full(N, 1.0)]
     elif not stagewise:
@@ -186,11 +208,16 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
         for i in range(N):
             parts += [u[i], X[i]]
         y = ca.vertcat(*parts, s)
+        sim_parts = []
+        for i in range(N):
+            sim_parts += [u[i], X_sim[i]]
+        y_sim = ca.vertcat(*sim_parts, s)
         blk = 1 + ns
         u_index = np.arange(N) * blk
         z_index, v_index = u_index + 1, u_index + 2
     else:
         y = ca.vertcat(u, s)
+        y_sim = y
         blk = 1
         u_index = np.arange(N)
         z_index = v_index = np.zeros(0, dtype=int)
@@ -203,11 +230,11 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
         lby[z_index], uby[z_index] = -z_lim, z_lim
     q = np.zeros(n_y)
     if soft:
-        q[n_y - N:] = slack_weight
+        q[n_y - N:] = slack_weight * slack_scale
     return LSProblem(y=y, p=p, R=ca.vertcat(*R), q=q, g=ca.vertcat(*g) if g else ca.SX(0, 1),
                      lby=lby, uby=uby, lbg=np.concatenate(lbg) if lbg else np.zeros(0),
                      ubg=np.concatenate(ubg) if ubg else np.zeros(0), u_index=u_index, z_index=z_index,
-                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, form=form, soft=soft, N=N, nw=nw,
+                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, y_sim=y_sim, slack_scale=slack_scale, form=form, soft=soft, N=N, nw=nw,
                      stage_size=blk)
 
 
@@ -235,7 +262,8 @@ def lin_merit_fn(prob, name):
     return ca.Function(name + "_merit", [prob.y, prob.p, mu], [cost + mu * viol])
 
 
-def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trials, armijo, full_below, name):
+def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trials, armijo, full_below, name,
+                 proj=None):
     """Step length of the backtracking search (see :func:`sqp_iteration_function`)."""
     mu = 1 + 2 * (ca.norm_1(lam_a) + ca.norm_1(lam_x))
     phi0 = cost0 + mu * viol0
@@ -244,7 +272,10 @@ def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trial
                                       ca.MX.sym(nm, prob.n_y if nm in ("y", "d") else prob.n_p)
                                       for nm in ("a", "y", "d", "p", "m", "f0", "D", "acc"))
     ins = [a, y_, d_, p_, m_, f0, D_, acc]
-    ok = merit(y_ + a * d_, p_, m_) <= f0 + armijo * a * D_ + 1e-14 * ca.fabs(f0)
+    y_try = y_ + a * d_
+    if proj is not None:
+        y_try = proj(y_try, p_)
+    ok = merit(y_try, p_, m_) <= f0 + armijo * a * D_ + 1e-14 * ca.fabs(f0)
     trial = ca.Function(name + "_ls_try", ins, [ca.if_else(ok, a, 0.5 * a), y_, d_, p_, m_, f0, D_, ok])
     keep = ca.Function(name + "_ls_keep", ins, ins)
     cond = ca.Function.if_else(name + "_ls", keep, trial)
@@ -256,7 +287,8 @@ def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trial
 
 
 def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=None, name="sqp_iter",
-                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8):
+                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8,
+                           project=True):
     """One Gauss-Newton SQP iteration with a full step, as a CasADi Function.
 
     ``(y, lam_y, lam_g, p) -> (y_next, lam_y_next, lam_g_next, step_inf, viol, cost, qp_fail)``:
@@ -275,6 +307,20 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     full-step Gauss-Newton iteration can cycle between two bang-bang damping plans.
     Steps below ``full_step_below`` are taken in full (the merit test is then at
     round-off level).  The step reported is the full QP step ``||d||_inf``.
+
+    ``project`` (stage-wise form): every trial point and the new iterate get the states
+    of the forward simulation of their damping sequence (``LSProblem.y_sim``), so the
+    dynamics hold exactly at every iterate.  The stage-wise QP at a dynamically
+    feasible point with the Gauss-Newton Hessian is the condensed QP, solved through
+    its banded sparse form: the iteration is the condensed one (same iterates), at the
+    stage-wise QP's cost, and the merit sees no second-order dynamics violation (which
+    otherwise rejects nearly every full step once the multipliers are large: the
+    Maratos effect of the L1-slack problem).
+
+    Also returned: ``pred = -(grad' d + d' H d / 2)``, the decrease of the QP model
+    (the convergence test of the caller: at a KKT point it is zero, and it measures the
+    distance to optimality in the cost's own units, also along the flat directions in
+    which ``||d||`` converges slowly and means nothing for the cost).
     """
     y, p = prob.y, prob.p
     JR = ca.jacobian(prob.R, y)
@@ -322,16 +368,20 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
                            [d, sol["lam_x"], sol["lam_a"] * Dr, fail_q])
 
     qp_fn, qp_scaled = qp_call(False), qp_call(True)
-    # 1) active-set warm start from the last multipliers; 2) if that QP fails (cycling on a degenerate
-    # initial active set) the same QP from an empty active set; 3) then with scaled rows
+    # 1) active-set warm start from the last multipliers; if that QP fails: 2), 3) the same QP again
+    # from the active set where the failed solve stopped (qrqp ends "converged" when the most violated
+    # constraint is already in its active set after a blocked step -- restarted, it refactorises and
+    # goes on: measured on the N = 50 gravel run, the restart solves those QPs to round-off); 4) from
+    # an empty active set; 5) with rows scaled to unit norm
     zy, zg = ca.MX.zeros(prob.n_y), ca.MX.zeros(prob.n_g)
     Dd, Dl, Da = ca.MX.sym("d", prob.n_y), ca.MX.sym("lx1", prob.n_y), ca.MX.sym("la1", prob.n_g)
     ins2 = qp_in + [Dd, Dl, Da]
     pass_fn = ca.Function(name + "_qp_pass", ins2, [Dd, Dl, Da, ca.MX(0)])
     retry_fns = []
-    for tag, fn in (("cold", qp_fn), ("scaled", qp_scaled)):
+    for tag, fn, lx0, la0 in (("restart", qp_fn, Dl, Da), ("restart2", qp_fn, Dl, Da), ("cold", qp_fn, zy, zg),
+                              ("scaled", qp_scaled, zy, zg)):
         retry_fns.append(ca.Function.if_else(
-            name + "_qp_" + tag, ca.Function(name + "_qp_r" + tag, ins2, fn(Hs, gs, As_, gvs, Ys, zy, zg)),
+            name + "_qp_" + tag, ca.Function(name + "_qp_r" + tag, ins2, fn(Hs, gs, As_, gvs, Ys, lx0, la0)),
             pass_fn))
 
     Y = ca.MX.sym("y", prob.n_y)
@@ -343,11 +393,18 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     for fn in retry_fns:
         d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
     sol = {"lam_x": lam_x, "lam_a": lam_a}
+    proj = None
+    if project and prob.form == "stagewise":
+        proj = ca.Function(name + "_proj", [prob.y, prob.p], [prob.y_sim])
     alpha = _line_search(prob, lin_merit_fn(prob, name), Y, P, d, gm, cm, vm, lam_x, lam_a, line_search, armijo,
-                         full_step_below, name)
-    y_next = ca.if_else(fail, Y, Y + alpha * d)
+                         full_step_below, name, proj)
+    y_new = Y + alpha * d
+    if proj is not None:
+        y_new = proj(y_new, P)
+    y_next = ca.if_else(fail, Y, y_new)
     step = ca.if_else(fail, np.inf, ca.norm_inf(d))
+    pred = ca.if_else(fail, np.inf, -(ca.dot(gm, d) + 0.5 * ca.bilin(Hm, d, d)))
     return ca.Function(name, [Y, LY, LG, P], [y_next, ca.if_else(fail, LY, sol["lam_x"]),
-                                              ca.if_else(fail, LG, sol["lam_a"]), step, vm, cm, fail],
+                                              ca.if_else(fail, LG, sol["lam_a"]), step, vm, cm, fail, pred],
                        ["y", "lam_y", "lam_g", "p"], ["y_next", "lam_y_next", "lam_g_next", "step_inf", "viol",
-                                                      "cost", "qp_fail"])
+                                                      "cost", "qp_fail", "pred"])

@@ -56,9 +56,12 @@ class SQPSettings:
 
     max_iter: int = 30
     tol: float = 1e-10
+    pred_tol: float = 1e-12
     constr_tol: float = 1e-8
     acceptable_tol: float = 1e-6
+    acceptable_pred_tol: float = 1e-9
     acceptable_constr_tol: float = 1e-6
+    elastic_slack_tol: float = 1e-9
     hessian_reg: float = 1e-10
     qp_dual_tol: float = 1e-8
     qp_primal_tol: float = 1e-8
@@ -84,26 +87,35 @@ class StepLayout:
         return 1 + 2 * self.n_y + self.n_g + self.nw
 
 
+def _converged(step, viol, pred, cost, tol, constr_tol, pred_tol):
+    """Convergence test of the module notes (MX expressions)."""
+    small = ca.logic_or(step <= tol, ca.fabs(pred) <= pred_tol * (1 + ca.fabs(cost)))
+    return ca.logic_and(small, viol <= constr_tol)
+
+
 def _sqp_loop(prob, it_fn, settings, name):
     """``(y, lam_y, lam_g, p) -> (y, lam_y, lam_g, status, iterations)`` with early exit."""
     n_y, n_g, n_p = prob.n_y, prob.n_g, prob.n_p
     Y, LY, LG = ca.MX.sym("y", n_y), ca.MX.sym("ly", n_y), ca.MX.sym("lg", n_g)
     P, K, S, V, F = ca.MX.sym("p", n_p), ca.MX.sym("k"), ca.MX.sym("step"), ca.MX.sym("viol"), ca.MX.sym("fail")
-    ins = [Y, LY, LG, P, K, S, V, F]
-    y1, ly1, lg1, st, vi, _, fl = it_fn(Y, LY, LG, P)
-    body = ca.Function(name + "_body", ins, [y1, ly1, lg1, P, K + 1, st, vi, fl])
-    skip = ca.Function(name + "_skip", ins, [Y, LY, LG, P, K, S, V, F])
+    PR, C = ca.MX.sym("pred"), ca.MX.sym("cost")
+    ins = [Y, LY, LG, P, K, S, V, F, PR, C]
+    y1, ly1, lg1, st, vi, co, fl, pr = it_fn(Y, LY, LG, P)
+    body = ca.Function(name + "_body", ins, [y1, ly1, lg1, P, K + 1, st, vi, fl, pr, co])
+    skip = ca.Function(name + "_skip", ins, ins)
     cond = ca.Function.if_else(name + "_cond", skip, body)
-    state = [Y, LY, LG, P, ca.MX(0), ca.MX(np.inf), ca.MX(np.inf), ca.MX(0)]
+    state = [Y, LY, LG, P, ca.MX(0), ca.MX(np.inf), ca.MX(np.inf), ca.MX(0), ca.MX(np.inf), ca.MX(0)]
     for _ in range(settings.max_iter):
-        done = ca.logic_or(ca.logic_and(state[5] <= settings.tol, state[6] <= settings.constr_tol), state[7])
+        done = ca.logic_or(_converged(state[5], state[6], state[8], state[9], settings.tol, settings.constr_tol,
+                                      settings.pred_tol), state[7])
         state = list(cond(done, *state))
-    y, ly, lg, _, k, step, viol, fail = state
+    y, ly, lg, _, k, step, viol, fail, pred, cost = state
     finite = ca.fabs(ca.sum1(y)) < np.inf     # False for NaN and inf
-    solved = ca.logic_and(step <= settings.tol, viol <= settings.constr_tol)
+    solved = _converged(step, viol, pred, cost, settings.tol, settings.constr_tol, settings.pred_tol)
     if settings.rti:
         solved = ca.logic_not(fail)
-    accept = ca.logic_and(step <= settings.acceptable_tol, viol <= settings.acceptable_constr_tol)
+    accept = _converged(step, viol, pred, cost, settings.acceptable_tol, settings.acceptable_constr_tol,
+                        settings.acceptable_pred_tol)
     # QP failure: infeasible linearisation if the iterate violates the constraints, else inaccurate
     status = ca.if_else(ca.logic_not(finite), 4,
                         ca.if_else(fail, ca.if_else(viol > settings.acceptable_constr_tol, 3, 4),
@@ -115,18 +127,22 @@ def _sqp_loop(prob, it_fn, settings, name):
 
 def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="condensed",
                         rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, settings=SQPSettings(),
-                        name="mpc_step", warm_duals=True):
+                        name="mpc_step", warm_duals=True, soft_form="condensed"):
     """Build the control-step Function of the module notes.
+
+    ``soft_form`` is the QP form of the exact-penalty problem (default condensed:
+    ``qrqp`` on the stage-wise L1-slack QP -- degenerate where ``s_i = 0`` and the stroke
+    is at its bound -- can stop "converged" with its own bounds violated by O(1)).
 
     Returns
     -------
     (casadi.Function, StepLayout)
     """
     N = int(horizon)
-    kw = dict(horizon=N, dt=dt, seat=seat, limits=limits, z_lim=z_lim, weighted=weighted, form=form,
+    kw = dict(horizon=N, dt=dt, seat=seat, limits=limits, z_lim=z_lim, weighted=weighted,
               rate_weight=rate_weight, slack_weight=slack_weight, terminal_weight=terminal_weight)
-    hard = build_ls_problem(soft=False, **kw)
-    soft = build_ls_problem(soft=True, **kw)
+    hard = build_ls_problem(soft=False, form=form, **kw)
+    soft = build_ls_problem(soft=True, form=soft_form, **kw)
     opts = settings.qp_options()
     loop_h = _sqp_loop(hard, sqp_iteration_function(hard, settings.hessian_reg, qp_options=opts,
                                                     name=name + "_hard_it"), settings, name + "_hard")
@@ -178,10 +194,15 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     # shifted warm start
     b = lay.stage_size
     y_sh = ca.vertcat(y_old[b:], y_old[lay.n_y - b:])
-    ly_sh = ca.vertcat(ly_old[b:], ly_old[lay.n_y - b:])
+    # multipliers shifted with the new last stage's set to zero (inactive): duplicating the old last
+    # stage's active bounds makes qrqp's initial active set singular (it then stops "converged" with
+    # its own bounds violated, measured on the N = 50 gravel run)
+    ly_sh = ca.vertcat(ly_old[b:], ca.MX.zeros(b))
     gb = dyn_rows if form == "stagewise" else 1
-    lg_sh = ca.vertcat(lg_old[gb:], lg_old[lay.n_g - gb:]) if lay.n_g else lg_old
+    lg_sh = ca.vertcat(lg_old[gb:], ca.MX.zeros(gb)) if lay.n_g else lg_old
     y_cold = cold_guess(hard, p)
+    if form == "stagewise":      # shifted states re-simulated: the dynamics hold at the warm start
+        y_sh = ca.Function(name + "_ws_proj", [hard.y, hard.p], [hard.y_sim])(y_sh, p)
     y_g = ca.if_else(valid, y_sh, y_cold)
     wd = valid if warm_duals else 0
     ly_g = ca.if_else(wd, ly_sh, ca.MX.zeros(lay.n_y))
@@ -205,14 +226,27 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
         reach, y_g, ly_g, lg_g, p)
     ok_h = ca.logic_or(st_h == 0, st_h == 1)
 
-    # soft (exact-penalty) retry from the cold guess
+    # exact-penalty (L1 slack) problem, from the hard problem's initial damping sequence (the shifted
+    # solution, or the cold guess); zero slacks at its end = a KKT point of the hard problem (elastic mode)
     ys_in = ca.MX.sym("ys", soft.n_y)
     ps = ca.MX.sym("ps", soft.n_p)
     sres = loop_s(ys_in, ca.MX.zeros(soft.n_y), ca.MX.zeros(soft.n_g), ps)
     soft_run = ca.Function(name + "_soft_run", [ys_in, ps], [sres[0], sres[3], sres[4]])
     soft_skip = ca.Function(name + "_soft_skip", [ys_in, ps], [ys_in, ca.MX(-1), ca.MX(0)])
-    y_s, st_s, it_s = ca.Function.if_else(name + "_soft_if", soft_skip, soft_run)(ok_h, cold_guess(soft, p), p)
+    u_start = y_g[hard.u_index.tolist()]
+    y_s0 = ca.vertcat(u_start, ca.MX.zeros(soft.n_y - N)) if soft.form == "condensed" else \
+        ca.Function(name + "_s0", [soft.y, soft.p], [soft.y_sim])(
+            ca.vertcat(*[ca.vertcat(u_start[i], ca.MX.zeros(soft.stage_size - 1)) for i in range(N)],
+                       ca.MX.zeros(N)), p)
+    y_s, st_s, it_s = ca.Function.if_else(name + "_soft_if", soft_skip, soft_run)(ok_h, y_s0, p)
     ok_s = ca.logic_or(st_s == 0, st_s == 1)
+    slack_max = soft.slack_scale * ca.mmax(y_s[soft.n_y - N:])
+    elastic = ca.logic_and(ca.logic_and(ca.logic_not(ok_h), ok_s), slack_max <= settings.elastic_slack_tol)
+    # the hard-problem layout of the elastic solution (stage-wise: states simulated from its damping)
+    u_s = y_s[soft.u_index.tolist()]
+    y_el = ca.vertcat(*[ca.vertcat(u_s[i], ca.MX.zeros(hard.stage_size - 1)) for i in range(N)])
+    if hard.form == "stagewise":
+        y_el = ca.Function(name + "_el", [hard.y, hard.p], [hard.y_sim])(y_el, p)
 
     # plans and predictions
     def plan(prob, tag):
@@ -227,6 +261,7 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     c_safe = ca.if_else(ca.fabs(x0[0]) >= _SAFE_FRACTION * z_lim, c_max, c_pas)
     traj_safe = ca.vertcat(c_safe * ca.MX.ones(N), ca.MX.nan(2 * N))
     safe = ca.logic_and(ca.logic_not(ok_h), ca.logic_not(ok_s))
+    soft_used = ca.logic_and(ca.logic_not(ok_h), ca.logic_not(elastic))
     traj = ca.if_else(ok_h, traj_h, ca.if_else(ok_s, traj_s, traj_safe))
     cost = ca.if_else(ok_h, cost_h, ca.if_else(ok_s, cost_s, ca.MX.nan()))
     c0 = traj[0]
@@ -237,9 +272,13 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
         xa_next = ca.DM(Aw) @ xa + ca.DM(Bw) * a0
     else:
         xa_next = xa
-    mem_next = ca.vertcat(ca.if_else(ok_h, 1, 0), ca.if_else(ok_h, ca.vertcat(y_h, ly_h, lg_h),
-                                                             ca.MX.zeros(2 * lay.n_y + lay.n_g)), xa_next)
-    info = ca.vertcat(st_h, st_s, ca.logic_not(reach), ca.logic_not(ok_h), safe, it_h, it_s, cost)
+    # warm start of the next step: the hard solution with its multipliers, or the elastic one (no duals)
+    mem_next = ca.vertcat(ca.logic_or(ok_h, elastic),
+                          ca.if_else(ok_h, ca.vertcat(y_h, ly_h, lg_h),
+                                     ca.if_else(elastic, ca.vertcat(y_el, ca.MX.zeros(lay.n_y + lay.n_g)),
+                                                ca.MX.zeros(2 * lay.n_y + lay.n_g))), xa_next)
+    st_out = ca.if_else(elastic, st_s, st_h)
+    info = ca.vertcat(st_out, st_s, ca.logic_not(reach), soft_used, safe, it_h, it_s, cost)
     f = ca.Function(name, [x0, w, c_prev, mem], [c0, info, traj, mem_next],
                     ["x0", "w", "c_prev", "mem"], ["c0", "info", "traj", "mem_next"])
     return f, lay
