@@ -43,14 +43,15 @@ def test_least_squares_objective_equals_ipopt_nlp(weighted, form):
         assert float(J(y, p)) == pytest.approx(float(f_nl(u, p)), rel=1e-9 if weighted else 1e-12)
 
 
-@pytest.mark.parametrize("weighted", [False, True])
-def test_sqp_reaches_ipopt_optimum_on_the_same_sequence(weighted):
+@pytest.mark.parametrize("weighted,N", [(False, 10), (True, 10), pytest.param(False, 50, marks=pytest.mark.slow)])
+def test_sqp_reaches_ipopt_optimum_on_the_same_sequence(weighted, N):
     """Per step, on the input sequence of a tight-IPOPT closed loop, the SQP optimum equals IPOPT's.
 
-    IPOPT at tol 1e-12 is at the KKT point to ~1e-10, the SQP stops at ||d||_inf <= 1e-10 of a
-    linearly converging iteration (and its QP at dual tolerance 1e-8); measured worst 2e-8
-    relative, asserted 1e-7 (ten times under the 1e-6 target)."""
-    N = 10
+    IPOPT at tol 1e-12 (no bound relaxation) is at the KKT point to ~1e-10; the SQP stops when
+    its QP model predicts a decrease below 1e-12 (1 + |J|) (or ||d||_inf <= 1e-10), its QP at dual
+    tolerance 1e-8.  Measured worst 2e-8 relative (N = 10), asserted 1e-7 (ten times under the
+    1e-6 target).  N = 50 (stage-wise form, 2 s of gravel: stroke bounds active) also checks
+    that no step needs the soft problem or the safe law where IPOPT solves the hard one."""
     kw = dict(horizon=N, dt=0.01, z_lim=0.07)
     ref_cls = "weighted_nmpc" if weighted else "nmpc"
     ipopt = build_controller(ref_cls, formulation="condensed", ipopt_options=TIGHT, **kw)
@@ -75,7 +76,7 @@ def test_sqp_reaches_ipopt_optimum_on_the_same_sequence(weighted):
         worst = max(worst, abs(sol.cost - ref.cost) / abs(ref.cost))
     assert worst <= 1e-7
     d = sqp.diagnostics()
-    assert d["solves"] == len(rec) and d["safe_law"] == 0
+    assert d["solves"] == len(rec) and d["safe_law"] == 0 and d["fallbacks"] == 0
 
 
 def test_unreachable_bound_goes_to_soft_and_is_counted():
@@ -103,3 +104,55 @@ def test_closed_loop_matches_ipopt_nmpc_on_smooth_road():
 def test_registry_names():
     for name in ("nmpc_sqp", "weighted_nmpc_sqp", "nmpc_rti", "weighted_nmpc_rti"):
         assert name in controller_names()
+
+
+@pytest.mark.slow
+def test_closed_loop_matches_ipopt_at_n50_on_gravel():
+    """N = 50 (stage-wise QP), 3 s of gravel at 40 mph: closed-loop cost of the SQP NMPC equals
+    tight IPOPT's (measured equal to 1e-10 over 10 s; 1e-6 asserted), with no fallback, elastic
+    restart or safe-law step (IPOPT solves every hard problem here)."""
+    w = synthetic_seat_mount_acceleration("gravel", 40.0, 3.0, 1, 0.01)
+    a = simulate_seat(NMPCController(horizon=50, ipopt_options=TIGHT), w, 0.01)
+    ctl = build_controller("nmpc_sqp", horizon=50)
+    b = simulate_seat(ctl, w, 0.01)
+    assert a.diagnostics["fallbacks"] == 0
+    d = ctl.diagnostics()
+    assert d["formulation"] == "stagewise"
+    assert d["fallbacks"] == 0 and d["safe_law"] == 0 and d["elastic"] == 0
+    assert set(d["statuses"]) <= {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+    cost = [np.mean(r.seat_accel ** 2) for r in (a, b)]
+    assert abs(cost[1] - cost[0]) / cost[0] <= 1e-6
+
+
+@pytest.mark.parametrize("N", [10, pytest.param(50, marks=pytest.mark.slow)])
+def test_soft_problem_matches_ipopt_soft_problem(N):
+    """Unreachable bound (stroke past z_lim, moving out): the exact-penalty problem's optimum equals
+    IPOPT's on the same soft NLP (build_seat_nlp soft=True; tight options; 1e-7 relative, as above)."""
+    pv = 3.0 * np.sin(np.arange(N) * 0.3)
+    sqp = build_controller("nmpc_sqp", horizon=N)
+    ref = NMPCController(horizon=N, ipopt_options=TIGHT, warm_start=False)
+    for x0 in ((0.074, 0.5), (-0.072, -0.2), (0.0705, 0.05)):
+        a = ref.solve(x0, pv, c_prev=LIM.c_passive)
+        b = sqp.solve(x0, pv, c_prev=LIM.c_passive)
+        assert a.soft and b.soft and a.success and b.success
+        assert abs(b.cost - a.cost) / abs(a.cost) <= 1e-7
+    assert sqp.diagnostics()["safe_law"] == 0
+
+
+def test_compiled_step_writes_outputs_when_a_qp_fails():
+    """The generated step Function must not return early when an inner qrqp reports failure
+    (CasADi's generated call sites do, unless patched): patch_qp_flags removes exactly those."""
+    from ride_opt.control.mpc.sqp_compile import patch_qp_flags
+
+    x = ca.MX.sym("x", 2)
+    qp = ca.conic("tqp", "qrqp", {"h": ca.Sparsity.dense(2, 2), "a": ca.Sparsity.dense(1, 2)},
+                  {"print_iter": False, "print_header": False, "print_info": False, "error_on_fail": False})
+    sol = qp(h=ca.DM.eye(2), g=x, a=ca.DM([[1, 1]]), lba=1, uba=1)
+    inner = ca.Function("inner", [x], [ca.sin(x)], {"never_inline": True})
+    f = ca.Function("tf", [x], [sol["x"] + inner(x)])
+    cg = ca.CodeGenerator("tf.c")
+    cg.add(f)
+    src = cg.dump()
+    out, n = patch_qp_flags(src)
+    assert n == 1                                   # the one QP call site
+    assert out.count(") return 1;") == src.count(") return 1;") - 1   # every other check kept

@@ -67,13 +67,15 @@ class LSProblem:
         Predicted stroke and stroke rate ``i = 1..N`` as expressions of ``y, p``.
     y_sim : SX
         ``y`` with the stage-wise states replaced by the forward simulation of its
-        damping sequence (E.8; the dynamics then hold exactly); ``y`` itself when condensed.
+        damping sequence (E.8; the dynamics then hold exactly) and, soft, the slacks by
+        the smallest ones the simulated strokes allow (the value they take at the soft
+        optimum, whatever the multipliers); ``y`` itself for the condensed hard problem.
     slack_scale : float
-        Soft problem: the decision is ``sigma = s / slack_scale`` with
-        ``slack_scale = slack_weight^-1/2`` (1 otherwise), so the slack's cost coefficient is
-        ``slack_weight^1/2`` instead of ``slack_weight``: with 1e4 per unit slack ``qrqp``
-        stopped "converged" with its own bounds violated by ~6e-3 on the N = 50 gravel
-        run, scaled it solves the same QP to round-off.
+        Soft problem: the decision is ``sigma = s / slack_scale`` (default 0.1; 1 for the
+        hard problem).  ``qrqp`` is sensitive to it: on the N = 50 soft problems of the
+        benchmarks, ``s`` itself (cost 1e4 per unit) or ``sigma = 100 s`` make it stop
+        "converged" with its own bounds violated or cycle at its iteration limit, while
+        ``sigma = 10 s`` (cost 1e3, row coefficients 0.1 beside ``1/z_lim``) solves them.
     """
 
     y: ca.SX
@@ -121,8 +123,13 @@ def _psd_sqrt(P):
     return V * np.sqrt(np.clip(ev, 0.0, None))
 
 
+def _min_slack(z, z_lim, slack_scale):
+    """Smallest feasible scaled slack ``max(0, |z|/z_lim - 1) / slack_scale`` (the soft optimum's)."""
+    return ca.fmax(0, ca.fabs(z) / z_lim - 1) / slack_scale
+
+
 def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=False, form="condensed",
-                     rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0):
+                     rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, slack_scale=None):
     """Build the MPC problem of :func:`ride_opt.control.mpc.build_seat_nlp` in least-squares form.
 
     Parameters are those of :func:`~ride_opt.control.mpc.build_seat_nlp` with ``form``
@@ -135,7 +142,9 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
     N = int(horizon)
     m, k = seat.mass_kg, seat.k_N_per_m
     c_min, span = limits.c_min, limits.c_max - limits.c_min
-    slack_scale = 1.0 / np.sqrt(slack_weight) if soft else 1.0
+    if slack_scale is None:
+        slack_scale = 0.1
+    slack_scale = float(slack_scale) if soft else 1.0
     if weighted:
         Aw, Bw, Cw, Dw = wk_discrete(dt)
         if np.max(np.abs(Dw)) > 0:
@@ -211,13 +220,14 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
         sim_parts = []
         for i in range(N):
             sim_parts += [u[i], X_sim[i]]
-        y_sim = ca.vertcat(*sim_parts, s)
+        z_sim = ca.vertcat(*[xx[0] for xx in X_sim])
+        y_sim = ca.vertcat(*sim_parts, _min_slack(z_sim, z_lim, slack_scale) if soft else s)
         blk = 1 + ns
         u_index = np.arange(N) * blk
         z_index, v_index = u_index + 1, u_index + 2
     else:
         y = ca.vertcat(u, s)
-        y_sim = y
+        y_sim = ca.vertcat(u, _min_slack(z_pred, z_lim, slack_scale)) if soft else y
         blk = 1
         u_index = np.arange(N)
         z_index = v_index = np.zeros(0, dtype=int)
@@ -288,7 +298,7 @@ def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trial
 
 def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=None, name="sqp_iter",
                            slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8,
-                           project=True):
+                           project=True, qp_dual_check_tol=1e-6):
     """One Gauss-Newton SQP iteration with a full step, as a CasADi Function.
 
     ``(y, lam_y, lam_g, p) -> (y_next, lam_y_next, lam_g_next, step_inf, viol, cost, qp_fail)``:
@@ -297,7 +307,8 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     (the active set) of the last iteration; ``step_inf = ||d||_inf``, ``viol`` is the
     largest constraint violation at ``y`` (stroke rows scaled by ``z_lim``), ``cost``
     the NLP objective at ``y``.  ``qp_fail`` is 1 when the QP step violates the QP's own
-    bounds by more than ``qp_check_tol`` (the active-set solver stopped without a
+    bounds by more than ``qp_check_tol``, or its KKT residual or complementarity exceeds
+    ``qp_dual_check_tol (1 + ||grad||_inf)`` (the active-set solver stopped without a
     solution, e.g. linearised stroke bounds that cannot all be met); ``y`` is then kept.
     The L1 slacks get the curvature ``slack_reg`` (the QP's only flat directions).
 
@@ -308,9 +319,10 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     Steps below ``full_step_below`` are taken in full (the merit test is then at
     round-off level).  The step reported is the full QP step ``||d||_inf``.
 
-    ``project`` (stage-wise form): every trial point and the new iterate get the states
-    of the forward simulation of their damping sequence (``LSProblem.y_sim``), so the
-    dynamics hold exactly at every iterate.  The stage-wise QP at a dynamically
+    ``project`` (stage-wise form, and soft problems): every trial point and the new
+    iterate get the states of the forward simulation of their damping sequence and the
+    smallest slacks those strokes need (``LSProblem.y_sim``), so the dynamics and the
+    slack rows hold exactly at every iterate.  The stage-wise QP at a dynamically
     feasible point with the Gauss-Newton Hessian is the condensed QP, solved through
     its banded sparse form: the iteration is the condensed one (same iterates), at the
     stage-wise QP's cost, and the merit sees no second-order dynamics violation (which
@@ -363,7 +375,20 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
             lba = ca.DM(np.where(np.isfinite(prob.lbg), prob.lbg, -big)) - gvs
             uba = ca.DM(np.where(np.isfinite(prob.ubg), prob.ubg, big)) - gvs
             err = ca.fmax(err, ca.fmax(ca.mmax(lba - Ad), ca.mmax(Ad - uba)))
-        fail_q = ca.logic_not(err <= qp_check_tol)        # also True for NaN
+        # optimality of the QP solution (qrqp can stop "converged" / at max_iter with a primal-feasible
+        # but non-optimal point, even d = 0): dual residual and complementarity, relative to ||g||
+        lam_a = sol["lam_a"] * Dr
+        lam_x = sol["lam_x"]
+        res = ca.mtimes(Hs, d) + gs + lam_x
+        compl = ca.mmax(ca.fmax(lam_x, 0) * (ubd - d) + ca.fmax(-lam_x, 0) * (d - lbd))
+        if prob.n_g:
+            res = res + ca.mtimes(As_.T, lam_a)
+            compl = ca.fmax(compl, ca.mmax(ca.fmax(lam_a, 0) * (uba - Ad) + ca.fmax(-lam_a, 0) * (Ad - lba)))
+        scale = 1 + ca.norm_inf(gs)
+        ok = ca.logic_and(err <= qp_check_tol,
+                          ca.logic_and(ca.norm_inf(res) <= qp_dual_check_tol * scale,
+                                       compl <= qp_dual_check_tol * scale))
+        fail_q = ca.logic_not(ok)        # also True for NaN
         return ca.Function(name + ("_qps" if scale_rows else "_qpc"), qp_in,
                            [d, sol["lam_x"], sol["lam_a"] * Dr, fail_q])
 
@@ -394,7 +419,7 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
         d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
     sol = {"lam_x": lam_x, "lam_a": lam_a}
     proj = None
-    if project and prob.form == "stagewise":
+    if project and (prob.form == "stagewise" or prob.soft):
         proj = ca.Function(name + "_proj", [prob.y, prob.p], [prob.y_sim])
     alpha = _line_search(prob, lin_merit_fn(prob, name), Y, P, d, gm, cm, vm, lam_x, lam_a, line_search, armijo,
                          full_step_below, name, proj)

@@ -9,23 +9,35 @@
   stage at the next call) and ``x_a`` the ``W_k`` filter state of this step;
 * ``info = [status_hard, status_soft, precheck_infeasible, soft_used, safe_law,
   iterations_hard, iterations_soft, cost]`` with status codes :data:`STATUS_NAMES`
-  (``-1``: not run);
+  (``-1``: not run; ``status_hard`` is the elastic solve's status when ``status_soft >= 0``
+  and ``soft_used = 0``);
 * ``traj = [c_0..c_{N-1}, z_1..z_N, v_1..v_N]`` the applied plan and its prediction.
 
-Logic (same as :class:`ride_opt.control.mpc.NMPCController`): if the stroke bound
-E.12 is reachable in one step (``z_1`` is monotone in ``c_0``: test ``c_min`` and
-``c_max``), solve the hard problem by Gauss-Newton SQP warm started from the shifted
-last solution (cold: constant ``c_prev``, eq. E.44); if it is unreachable or the SQP
-does not end solved/acceptable, solve the exact-penalty (L1 slack) problem from the
-cold guess; if that fails too, apply the safe law (``c_max`` within 80 % of ``z_lim``,
-else ``c_passive``).  Only the branches taken are evaluated (CasADi conditionals).
+Logic (as :class:`ride_opt.control.mpc.NMPCController`): if the stroke bound E.12 is
+reachable in one step (``z_1`` is monotone in ``c_0``: test ``c_min`` and ``c_max``), solve
+the hard problem by Gauss-Newton SQP warm started from the shifted last solution (the
+multipliers shifted too, the new last stage's set to zero; cold: constant ``c_prev``,
+eq. E.44).  If the bound is unreachable or the hard SQP does not end solved/acceptable
+(in an SQP that mostly means a linearisation whose QP ``qrqp`` could not solve), solve
+the exact-penalty (L1 slack) problem from the same initial damping sequence, then,
+failing that, from ``c_max`` everywhere.  A soft solution with all slacks zero
+(``<= elastic_slack_tol``) is a KKT point of the hard problem (elastic-mode SQP): it is
+reported as the hard solution (``info[3] = 0``, counted as ``elastic`` by the
+controller), not as a fallback.  If every soft attempt fails, apply the safe law
+(``c_max`` within 80 % of ``z_lim``, else ``c_passive``).  Only the branches taken are
+evaluated (CasADi conditionals).
 
 SQP loop: at most ``max_iter`` iterations of
-:func:`ride_opt.control.mpc.sqp_ocp.sqp_iteration_function`, each skipped once converged
-(``||d||_inf <= tol`` and violation ``<= constr_tol``).  End status: 0 solved, 1
-acceptable (``||d||_inf <= acceptable_tol`` and violation ``<= acceptable_constr_tol``
-at ``max_iter``), 2 max-iter, 3 infeasible (violation above the acceptable level), 4
-inaccurate (non-finite iterate).  ``max_iter = 1`` with ``rti=True`` is the
+:func:`ride_opt.control.mpc.sqp_ocp.sqp_iteration_function`, each skipped once
+converged: constraint violation ``<= constr_tol`` and either ``||d||_inf <= tol`` or a QP
+model decrease ``|pred| <= pred_tol (1 + |J|)``.  The decrease test is what ends most
+solves: along the nearly flat directions of the cost (stages whose predicted stroke rate
+is ~0, where only the 1e-4 rate penalty acts) Gauss-Newton converges linearly at rate
+~0.6 in ``d`` while the cost is already converged to 1e-12 (measured on the N = 50 gravel
+run: 37 iterations for ``||d|| <= 1e-10``, 17 for ``pred <= 1e-12 (1 + J)``).  End status:
+0 solved, 1 acceptable (the same test with ``acceptable_*`` at ``max_iter``), 2 max-iter,
+3 infeasible (violation above the acceptable level), 4 inaccurate (a QP failed at a
+feasible iterate, or a non-finite iterate).  ``max_iter = 1`` with ``rti=True`` is the
 real-time iteration: one QP per step, reported as solved whatever its step.
 """
 
@@ -50,8 +62,9 @@ class SQPSettings:
     """Termination and QP settings of the SQP (see module notes).
 
     ``tol`` is on ``||d||_inf`` in the decision units (normalised damping in
-    ``[0, 1]``, m, m/s); the Gauss-Newton rate is linear, so ``1e-10`` puts the iterate
-    ~1e-10 from the KKT point, far inside IPOPT's own ``tol = 1e-6``.
+    ``[0, 1]``, m, m/s; scaled slacks); ``pred_tol`` on the QP model decrease relative to
+    ``1 + |J|`` (module notes): either ends the solve.  ``elastic_slack_tol`` is the
+    largest slack (in units of ``z_lim``) of a soft solution accepted as the hard one.
     """
 
     max_iter: int = 30
@@ -127,12 +140,10 @@ def _sqp_loop(prob, it_fn, settings, name):
 
 def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="condensed",
                         rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, settings=SQPSettings(),
-                        name="mpc_step", warm_duals=True, soft_form="condensed"):
+                        name="mpc_step", warm_duals=True, soft_form=None):
     """Build the control-step Function of the module notes.
 
-    ``soft_form`` is the QP form of the exact-penalty problem (default condensed:
-    ``qrqp`` on the stage-wise L1-slack QP -- degenerate where ``s_i = 0`` and the stroke
-    is at its bound -- can stop "converged" with its own bounds violated by O(1)).
+    ``soft_form`` is the QP form of the exact-penalty problem (default: ``form``).
 
     Returns
     -------
@@ -142,6 +153,7 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     kw = dict(horizon=N, dt=dt, seat=seat, limits=limits, z_lim=z_lim, weighted=weighted,
               rate_weight=rate_weight, slack_weight=slack_weight, terminal_weight=terminal_weight)
     hard = build_ls_problem(soft=False, form=form, **kw)
+    soft_form = form if soft_form is None else soft_form
     soft = build_ls_problem(soft=True, form=soft_form, **kw)
     opts = settings.qp_options()
     loop_h = _sqp_loop(hard, sqp_iteration_function(hard, settings.hessian_reg, qp_options=opts,
@@ -233,13 +245,24 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     sres = loop_s(ys_in, ca.MX.zeros(soft.n_y), ca.MX.zeros(soft.n_g), ps)
     soft_run = ca.Function(name + "_soft_run", [ys_in, ps], [sres[0], sres[3], sres[4]])
     soft_skip = ca.Function(name + "_soft_skip", [ys_in, ps], [ys_in, ca.MX(-1), ca.MX(0)])
-    u_start = y_g[hard.u_index.tolist()]
-    y_s0 = ca.vertcat(u_start, ca.MX.zeros(soft.n_y - N)) if soft.form == "condensed" else \
-        ca.Function(name + "_s0", [soft.y, soft.p], [soft.y_sim])(
-            ca.vertcat(*[ca.vertcat(u_start[i], ca.MX.zeros(soft.stage_size - 1)) for i in range(N)],
-                       ca.MX.zeros(N)), p)
-    y_s, st_s, it_s = ca.Function.if_else(name + "_soft_if", soft_skip, soft_run)(ok_h, y_s0, p)
-    ok_s = ca.logic_or(st_s == 0, st_s == 1)
+    soft_proj = ca.Function(name + "_s0", [soft.y, soft.p], [soft.y_sim])
+
+    def soft_start(u_start):
+        if soft.form == "condensed":
+            return soft_proj(ca.vertcat(u_start, ca.MX.zeros(N)), p)
+        return soft_proj(ca.vertcat(*[ca.vertcat(u_start[i], ca.MX.zeros(soft.stage_size - 1)) for i in range(N)],
+                                    ca.MX.zeros(N)), p)
+
+    soft_if = ca.Function.if_else(name + "_soft_if", soft_skip, soft_run)
+    y_s1, st_s1, it_s1 = soft_if(ok_h, soft_start(y_g[hard.u_index.tolist()]), p)
+    ok_s1 = ca.logic_or(st_s1 == 0, st_s1 == 1)
+    # second attempt from c_max everywhere (stop the stroke motion): the cold guess c_prev can start the
+    # active-set QP so far from the optimum that qrqp cycles (measured: N = 50, stroke heading for 2 z_lim)
+    y_s2, st_s2, it_s2 = soft_if(ca.logic_or(ok_h, ok_s1), soft_start(ca.MX.ones(N)), p)
+    y_s = ca.if_else(ok_s1, y_s1, y_s2)
+    st_s = ca.if_else(ok_s1, st_s1, st_s2)
+    it_s = it_s1 + it_s2
+    ok_s = ca.logic_or(ok_s1, ca.logic_or(st_s2 == 0, st_s2 == 1))
     slack_max = soft.slack_scale * ca.mmax(y_s[soft.n_y - N:])
     elastic = ca.logic_and(ca.logic_and(ca.logic_not(ok_h), ok_s), slack_max <= settings.elastic_slack_tol)
     # the hard-problem layout of the elastic solution (stage-wise: states simulated from its damping)
