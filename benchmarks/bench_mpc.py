@@ -12,8 +12,13 @@ mostly in the p99 column).
 
 import argparse
 import json
+import os
+import statistics
+import subprocess
 import sys
 import time
+
+import numpy as np
 
 
 from ride_opt.control.mpc.controllers import NMPCController
@@ -71,61 +76,147 @@ def explore(horizons=(10, 50), seconds=10.0, names=None):
     return rows
 
 
-#: solver table: label -> (registry name, kwargs)
+#: IPOPT reference of the solver table: tight tolerance and no bound relaxation (IPOPT's default
+#: bound_relax_factor 1e-8 moves active bounds by ~1e-8, which lowers its cost by ~multiplier * 1e-8)
+IPOPT_TIGHT = {"tol": 1e-12, "bound_relax_factor": 0.0, "acceptable_tol": 1e-12, "acceptable_iter": 0,
+               "max_iter": 200}
+
+#: solver table: label -> (registry name, kwargs); the first row is the reference
 SOLVERS = {
-    "IPOPT (nmpc, multiple shooting)": ("nmpc", {}),
+    "IPOPT tight (nmpc, reference)": ("nmpc", {"ipopt_options": IPOPT_TIGHT}),
+    "IPOPT default (nmpc)": ("nmpc", {}),
     "SQP+qrqp converged (nmpc_sqp)": ("nmpc_sqp", {}),
     "RTI, 1 QP/step (nmpc_rti, approx.)": ("nmpc_rti", {}),
     "OSQP QP-MPC (qp_mpc)": ("qp_mpc", {}),
 }
 
+#: benchmark problems of the solver table (road, speed, seed, stroke bound, dt from the file; N overridden)
+SOLVER_PROBLEMS = ("gravel_40mph_n10.toml", "smooth_highway_60mph_n10.toml")
 
-def solver_table(horizons=(10, 50), seconds=10.0, repeat=3):
-    """method x N: median/p99 us per step (median of ``repeat`` runs), iterations, closed-loop cost vs IPOPT."""
-    import os
-    import statistics
+#: do-mpc is not a dependency and is not installed here; its figure is the one recorded on this machine
+#: (do-mpc's IPOPT-based MPC on the same seat NLP, N = 10) when the fast-MPC targets were set
+DO_MPC_REFERENCE_MS = 10.0
 
-    import numpy as np
 
+def _load():
+    return os.getloadavg()
+
+
+def _uptime():
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError) as exc:
+        return f"uptime unavailable ({exc})"
+
+
+def _recording(ctl):
+    """Wrap ``ctl.solve`` to record (x0, preview, c_prev, solution) per step."""
+    rec = []
+    solve = ctl.solve
+    span = ctl.limits.c_max - ctl.limits.c_min
+
+    def recording(x0, preview, c_prev=None, xa0=None):
+        u_prev = ctl._u_prev
+        sol = solve(x0, preview, c_prev, xa0)
+        rec.append((np.array(x0, float), ctl.padded_preview(preview), ctl.limits.c_min + u_prev * span, sol))
+        return sol
+
+    ctl.solve = recording
+    return rec
+
+
+def per_step_agreement(name, rec, N, kw):
+    """``name`` re-solving the reference's steps (same state, preview, previous damping; its own warm start):
+    worst ``|J - J_ref| / J_ref``, worst ``(J - J_ref) / J_ref`` (positive: ``name`` ends higher than the
+    reference; negative differences are steps where the reference stopped at a higher point of a nearly
+    flat optimum), and the number of steps where either did not solve."""
     from ride_opt.control.registry import build_controller
 
-    print(machine_line(), "| load average", os.getloadavg())
-    w = synthetic_seat_mount_acceleration("gravel", 40.0, seconds, 1, 0.01)
+    ctl = build_controller(name, horizon=N, **kw)
+    worst, higher, bad = 0.0, 0.0, 0
+    for x0, pv, c_prev, ref in rec:
+        sol = ctl.solve(x0, pv, c_prev=c_prev)
+        if not (ref.success and sol.success):
+            bad += 1
+            continue
+        rel = (sol.cost - ref.cost) / abs(ref.cost)
+        worst, higher = max(worst, abs(rel)), max(higher, rel)
+    return worst, higher, bad
+
+
+def solver_table(horizons=(10, 50), seconds=10.0, repeat=3, problems=SOLVER_PROBLEMS):
+    """method x N x problem: median/p99 us per step (median of ``repeat`` runs), iterations, closed-loop cost
+    difference vs tight IPOPT, per-step cost agreement on IPOPT's states, statuses, fallbacks."""
+    from ride_opt.bench.mpc_suite import base_acceleration, default_problem_paths, load_problem
+    from ride_opt.control.registry import build_controller
+    from ride_opt.models.seat import SeatParameters
+
+    print(machine_line())
+    print("uptime:", _uptime())
+    paths = {p.name: p for p in default_problem_paths()}
     rows = []
-    for N in horizons:
-        ref = None
-        for label, (name, kw) in SOLVERS.items():
-            meds, p99s = [], []
-            for _ in range(repeat):
-                ctl = build_controller(name, horizon=N, **kw)
-                res = simulate_seat(ctl, w, 0.01)
-                d = res.diagnostics
-                meds.append(1e3 * d["solve_median_ms"])
-                p99s.append(1e3 * d["solve_p99_ms"])
-            cost = float(np.mean(res.seat_accel ** 2))
-            if ref is None:
-                ref = cost
-            row = {"method": label, "N": N, "median_us": statistics.median(meds), "p99_us": statistics.median(p99s),
-                   "iterations_mean": d.get("iterations_mean", d.get("osqp_iterations_mean")),
-                   "cost_rel_diff_vs_ipopt": (cost - ref) / ref, "statuses": d.get("statuses"),
-                   "fallbacks": d.get("fallbacks"), "safe_law": d.get("safe_law")}
-            rows.append(row)
-            print(f"{label:38s} N={N:2d} med {row['median_us']:8.1f} us  p99 {row['p99_us']:8.1f} us  "
-                  f"it {row['iterations_mean']:5.2f}  dJ/J {row['cost_rel_diff_vs_ipopt']:+.2e}  "
-                  f"fb {row['fallbacks']} safe {row['safe_law']}  {row['statuses']}", flush=True)
+    for pname in problems:
+        prob = load_problem(paths[pname])
+        seat = SeatParameters(c_min=prob.c_min, c_max=prob.c_max, c_passive=prob.c_passive)
+        w, source = base_acceleration(prob, seconds)
+        ckw = dict(dt=prob.dt, z_lim=prob.z_lim_m, seat=seat, limits=prob.limits)
+        print(f"\n{pname}: {prob.road} {prob.speed_mph:.0f} mph, seed {prob.seed}, {seconds:.0f} s, "
+              f"seat-mount input {source}")
+        for N in horizons:
+            ref_cost, ref_rec, ref_c = None, None, None
+            for label, (name, kw) in SOLVERS.items():
+                meds, p99s = [], []
+                for r in range(repeat):
+                    ctl = build_controller(name, horizon=N, **kw, **ckw)
+                    rec = _recording(ctl) if (ref_cost is None and r == 0) else None
+                    res = simulate_seat(ctl, w, prob.dt, seat=seat)
+                    d = ctl.diagnostics()
+                    meds.append(1e3 * d["solve_median_ms"])
+                    p99s.append(1e3 * d["solve_p99_ms"])
+                    if rec is not None:
+                        ref_rec = rec
+                cost = float(np.mean(res.seat_accel ** 2))
+                if ref_cost is None:
+                    ref_cost, ref_c = cost, np.asarray(res.damping)
+                dc = np.abs(np.asarray(res.damping) - ref_c)
+                diverge = int(np.argmax(dc > 1e-3)) if np.any(dc > 1e-3) else None
+                row = {"problem": pname, "method": label, "N": N, "median_us": statistics.median(meds),
+                       "p99_us": statistics.median(p99s), "runs_median_us": meds,
+                       "iterations_mean": d.get("iterations_mean", d.get("osqp_iterations_mean")),
+                       "cost": cost, "cost_rel_diff_vs_ipopt": (cost - ref_cost) / ref_cost,
+                       "max_abs_dc_vs_ipopt": float(dc.max()), "first_step_dc_above_1e-3": diverge,
+                       "statuses": d.get("statuses"), "fallbacks": d.get("fallbacks"),
+                       "safe_law": d.get("safe_law"), "elastic": d.get("elastic"), "load": _load()}
+                if name in ("nmpc_sqp",):
+                    (row["per_step_worst_rel_cost_diff"], row["per_step_worst_rel_cost_excess"],
+                     row["per_step_unsolved"]) = per_step_agreement(name, ref_rec, N, ckw)
+                rows.append(row)
+                ps = (f"  per-step |dJ|/J {row['per_step_worst_rel_cost_diff']:.1e} "
+                      f"(max excess {row['per_step_worst_rel_cost_excess']:+.1e})"
+                      if "per_step_worst_rel_cost_diff" in row else "")
+                it = row["iterations_mean"]
+                print(f"{label:36s} N={N:2d} med {row['median_us']:8.1f} us  p99 {row['p99_us']:8.1f} us  "
+                      f"it {it if it is not None else float('nan'):5.2f}  dJ/J {row['cost_rel_diff_vs_ipopt']:+.2e}"
+                      f"{ps}  max|dc| {row['max_abs_dc_vs_ipopt']:.1e}  fb {row['fallbacks']} "
+                      f"safe {row['safe_law']} el {row['elastic']}  {row['statuses']}", flush=True)
+    ten = [r for r in rows if r["N"] == 10 and r["method"].startswith("SQP")]
+    if ten:
+        med = statistics.median(r["median_us"] for r in ten)
+        print(f"\ndo-mpc: not installed here; reference {DO_MPC_REFERENCE_MS:.0f} ms/step (do-mpc on the same seat "
+              f"NLP, N = 10, recorded on this machine when the fast-MPC targets were set) -> nmpc_sqp N = 10 "
+              f"median {med:.1f} us = {1e3 * DO_MPC_REFERENCE_MS / med:.0f}x faster")
+    print("uptime:", _uptime())
     return rows
 
 
 def truck_run(seconds=120.0, repeat=3, variant="nmpc_sqp", horizon=10):
-    """Wall time of a full-truck run (ride_opt.simulate) with the fast MPC; median of ``repeat``."""
-    import os
-    import statistics
-
+    """Wall time of a full-truck run (ride_opt.analysis.simulate) with the fast MPC; median of ``repeat``."""
+    from ride_opt.analysis.simulate import simulate
     from ride_opt.control.registry import build_controller
     from ride_opt.params import load_truck
-    from ride_opt.simulate import simulate
 
-    print(machine_line(), "| load average", os.getloadavg())
+    print(machine_line())
+    print("uptime:", _uptime())
     P = load_truck("baseline_rear_cab")
     walls = []
     for _ in range(repeat):
@@ -134,8 +225,8 @@ def truck_run(seconds=120.0, repeat=3, variant="nmpc_sqp", horizon=10):
         simulate(P, "smooth_highway", 26.8224, seconds, seed=0, controller=ctl)
         walls.append(time.perf_counter() - t0)
     print(f"full truck {seconds:.0f} s smooth highway, {variant} N={horizon}: median {statistics.median(walls):.2f} s "
-          f"(runs {', '.join(f'{x:.2f}' for x in walls)})")
-    return {"seconds": seconds, "variant": variant, "horizon": horizon, "wall_s": walls}
+          f"(runs {', '.join(f'{x:.2f}' for x in walls)}); uptime: {_uptime()}")
+    return {"seconds": seconds, "variant": variant, "horizon": horizon, "wall_s": walls, "load": _load()}
 
 
 def main(argv=None):
@@ -145,15 +236,18 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--explore", action="store_true", help="solver-variant speed table (10 s gravel, N = 10, 50)")
     ap.add_argument("--horizon", type=int, action="append", help="horizons for --explore / --solvers")
-    ap.add_argument("--solvers", action="store_true", help="solver table: method x N (10, 50), 10 s gravel")
+    ap.add_argument("--solvers", action="store_true",
+                    help="solver table: method x N (10, 50) on the gravel and smooth-highway problems")
+    ap.add_argument("--seconds", type=float, default=10.0, help="closed-loop length of --solvers runs, s")
+    ap.add_argument("--repeat", type=int, default=3, help="repeated runs per --solvers / --truck entry")
     ap.add_argument("--truck", action="store_true", help="120 s full-truck run with the fast N = 10 MPC")
     args = ap.parse_args(argv)
     if args.solvers or args.truck:
         out = {}
         if args.solvers:
-            out["solvers"] = solver_table(tuple(args.horizon or (10, 50)))
+            out["solvers"] = solver_table(tuple(args.horizon or (10, 50)), seconds=args.seconds, repeat=args.repeat)
         if args.truck:
-            out["truck"] = truck_run()
+            out["truck"] = truck_run(repeat=args.repeat)
         if args.json:
             print(json.dumps(out, indent=2, default=float))
         return 0

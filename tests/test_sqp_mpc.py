@@ -108,10 +108,10 @@ def test_registry_names():
 
 @pytest.mark.slow
 def test_closed_loop_matches_ipopt_at_n50_on_gravel():
-    """N = 50 (stage-wise QP), 3 s of gravel at 40 mph: closed-loop cost of the SQP NMPC equals
-    tight IPOPT's (measured equal to 1e-10 over 10 s; 1e-6 asserted), with no fallback, elastic
-    restart or safe-law step (IPOPT solves every hard problem here)."""
-    w = synthetic_seat_mount_acceleration("gravel", 40.0, 3.0, 1, 0.01)
+    """N = 50 (stage-wise QP), 10 s of gravel at 40 mph (stroke bounds active, bang-bang plans):
+    closed-loop cost of the SQP NMPC equals tight IPOPT's (measured equal to 1e-10; 1e-6 asserted),
+    with no fallback, elastic restart or safe-law step (IPOPT solves every hard problem here)."""
+    w = synthetic_seat_mount_acceleration("gravel", 40.0, 10.0, 1, 0.01)
     a = simulate_seat(NMPCController(horizon=50, ipopt_options=TIGHT), w, 0.01)
     ctl = build_controller("nmpc_sqp", horizon=50)
     b = simulate_seat(ctl, w, 0.01)

@@ -16,13 +16,15 @@
     prints ``{"steps", "median_us", "p99_us", "max_us", "max_abs_diff_vs_python"}``
     with ``--json``.
 ``Makefile``, ``build.sh``
-    Build with ``$CC`` (default ``cc``) ``-O3 -std=c99 ... -lm``.
+    Build with ``$CC`` (default ``cc``) and ``$CFLAGS`` (default ``-O2 -std=c99``, portable;
+    measured: ``-O3`` and ``-march=native`` change the N = 10 replay median by < 10 %) ``... -lm``.
 
 When a C compiler is found the harness is built (``build=True``); otherwise the files
 are written and the result says why nothing was built.
 """
 
 import json
+import os
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,7 +39,8 @@ __all__ = ["export_controller", "ExportResult", "EXPORTABLE", "record_replay"]
 
 #: registry names that can be exported
 EXPORTABLE = ("nmpc_sqp", "weighted_nmpc_sqp", "nmpc_rti", "weighted_nmpc_rti")
-_CFLAGS = "-O3 -std=c99"
+#: default flags of the export's build (portable: no -march); $CFLAGS replaces them (e.g. "-O3 -march=native")
+_CFLAGS = "-O2 -std=c99"
 
 
 @dataclass
@@ -106,10 +109,10 @@ _HEADER = """/* ride_mpc.h -- semi-active seat-damper NMPC, exported by ride_opt
  *
  * The state s holds the warm start, the W_k filter state (weighted variant) and the damping
  * applied at the previous step (s.c_prev, used by the rate penalty); ride_mpc_step_ex() takes
- * that previous damping explicitly instead.  Returns the generated code's flag: nonzero when an
- * inner QP reported a failure (the step then retried it cold / with scaled rows, fell back to the
- * soft problem or the safe law, as info[] says); c is always set.  Static work memory: one
- * controller per program, not re-entrant; no dynamic memory.
+ * that previous damping explicitly instead.  Returns the generated code's flag (0; the inner QP
+ * solvers' failure flags are not propagated: the step checks every QP result itself and retries it,
+ * falls back to the soft problem or the safe law, as info[] says); c is always set.  Static work
+ * memory: one controller per program, not re-entrant; no dynamic memory.
  */
 #ifndef RIDE_MPC_H
 #define RIDE_MPC_H
@@ -228,7 +231,7 @@ int main(int argc, char **argv) {
         if (fscanf(fp, "%la", &rec[k]) != 1) { fprintf(stderr, "bench: short file %s\n", path); return 2; }
     fclose(fp);
     double maxdiff = 0.0;
-    int errors = 0, flagged = 0;   /* flagged: an inner QP reported failure and the step retried it */
+    int errors = 0, flagged = 0;   /* flagged: nonzero return of the step (not expected) */
     for (k = 0; k < steps; ++k) t[k] = 1e300;
     for (r = 0; r < repeat; ++r) {
         ride_mpc_state s;
@@ -277,7 +280,7 @@ _BUILD_SH = """#!/bin/sh
 # Build the exported controller and its replay harness (C99 + libm).
 set -e
 cd "$(dirname "$0")"
-${{CC:-cc}} {cflags} -o bench bench.c ride_mpc.c {fn}.c -lm
+${{CC:-cc}} ${{CFLAGS:-{cflags}}} -o bench bench.c ride_mpc.c {fn}.c -lm
 """
 
 
@@ -351,13 +354,14 @@ def export_controller(variant, horizon, out_dir, problem=None, build=True, durat
         if cc is None:
             note = "no C compiler found ($CC, gcc, cc): sources written, nothing built"
         else:
-            proc = subprocess.run([cc, *_CFLAGS.split(), "-o", str(out / "bench"), str(out / "bench.c"),
+            flags = (os.environ.get("CFLAGS") or _CFLAGS).split()
+            proc = subprocess.run([cc, *flags, "-o", str(out / "bench"), str(out / "bench.c"),
                                    str(out / "ride_mpc.c"), str(out / f"{fn}.c"), "-lm"], capture_output=True,
                                   text=True, check=False)
             if proc.returncode != 0:
                 note = f"build with {cc} failed: {(proc.stderr or proc.stdout).strip()[:500]}"
             else:
-                built, note = True, f"built {out / 'bench'} with {cc}"
+                built, note = True, f"built {out / 'bench'} with {cc} {' '.join(flags)}"
     return ExportResult(out_dir=str(out), variant=variant, horizon=ctl.horizon, files=files,
                         replay_steps=int(rec.shape[0]), built=built, build_note=note, problem=str(problem),
                         python=json.loads(json.dumps(py)))

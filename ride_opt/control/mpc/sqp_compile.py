@@ -39,7 +39,7 @@ __all__ = ["find_c_compiler", "cache_dir", "compile_function", "CompileResult", 
            "patch_qp_flags"]
 
 #: flags of the shared library (ISO C99: no FP contraction, so the numbers match the exported C)
-CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared")
+CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")
 _REPORTED = set()
 
 
