@@ -3,11 +3,15 @@
 Same optimal control problem, fallbacks and status counting as
 :class:`ride_opt.control.mpc.NMPCController` (thesis §5.9, app. E: eq. E.8-E.13;
 weighted: eq. 5.29-5.30, E.31-E.43 with the terminal cost), solved by the SQP of
-:mod:`ride_opt.control.mpc.sqp_ocp` to convergence (``||d||_inf <= 1e-10``): a fixed point
-of Gauss-Newton SQP is a KKT point of the NLP, so it reaches IPOPT's optimum, not an
+:mod:`ride_opt.control.mpc.sqp_ocp` to convergence (QP model decrease ``<= 1e-10 (1 + J)``
+or ``||d||_inf <= 1e-10``, see :mod:`ride_opt.control.mpc.sqp_step`): a fixed point of
+Gauss-Newton SQP is a KKT point of the NLP, so it reaches IPOPT's optimum, not an
 approximation of it.  (IPOPT relaxes its bounds by ``bound_relax_factor = 1e-8``, so
 on an active bound its cost is lower than the exact optimum by about
-``multiplier * 1e-8``; compare with ``bound_relax_factor = 0``.)
+``multiplier * 1e-8``; compare with ``bound_relax_factor = 0``.)  The NLP is not convex
+(bilinear ``c v``): on a few steps of a closed loop the SQP and IPOPT, each warm started
+from its own last solution, end in different local minima (either lower), after which
+the closed-loop trajectories differ; ``benchmarks/bench_mpc.py --solvers`` counts them.
 
 Everything a control step needs -- one-step reachability precheck, warm-started hard
 SQP, exact-penalty retry, safe law, ``W_k`` state update, the shift of the warm start --
@@ -18,8 +22,10 @@ conversion), so a step costs the solve plus a few microseconds of Python.
 
 Forms: ``form="auto"`` takes the condensed QP up to :data:`CONDENSED_MAX_N` steps and
 the stage-wise (multiple-shooting) QP above, from the measurements of
-``benchmarks/bench_mpc.py`` (N = 10: condensed 0.16 ms vs stage-wise 0.21 ms per step,
-N = 50: condensed 8 ms vs stage-wise 0.9 ms, uncompiled, loaded 2-core machine).
+benchmark runs (compiled, gravel problem, 10 s, median per step from Python,
+load ~2 on this 2-core machine): N = 10 condensed 37 us vs stage-wise 41 us, N = 12
+54 vs 62 us, N = 15 94 vs 76 us, N = 20 275 vs 116 us.  The soft (L1 slack) problem uses
+the same form.
 
 ``rti=True`` is the real-time iteration: ONE QP per step from the shifted solution,
 reported as solved; it is an approximation of the optimum (labelled ``*_rti``).
@@ -40,7 +46,7 @@ __all__ = ["SQPNMPCController", "WeightedSQPNMPCController", "RTINMPCController"
            "CONDENSED_MAX_N", "choose_form"]
 
 #: largest horizon solved in the condensed form by ``form="auto"``
-CONDENSED_MAX_N = 20
+CONDENSED_MAX_N = 12
 
 
 def choose_form(horizon, form="auto"):
