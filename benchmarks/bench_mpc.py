@@ -126,22 +126,26 @@ def _recording(ctl):
 
 
 def per_step_agreement(name, rec, N, kw):
-    """``name`` re-solving the reference's steps (same state, preview, previous damping; its own warm start):
-    worst ``|J - J_ref| / J_ref``, worst ``(J - J_ref) / J_ref`` (positive: ``name`` ends higher than the
-    reference; negative differences are steps where the reference stopped at a higher point of a nearly
-    flat optimum), and the number of steps where either did not solve."""
+    """``name`` re-solving the reference's steps (same state, preview, previous damping; its own warm start).
+
+    Returns worst ``|J - J_ref| / J_ref`` overall and among the steps within 1e-6, the number of steps
+    within 1e-6, lower / higher by more (different local minima of the non-convex NLP), and unsolved."""
     from ride_opt.control.registry import build_controller
 
     ctl = build_controller(name, horizon=N, **kw)
-    worst, higher, bad = 0.0, 0.0, 0
+    rels, bad = [], 0
     for x0, pv, c_prev, ref in rec:
         sol = ctl.solve(x0, pv, c_prev=c_prev)
         if not (ref.success and sol.success):
             bad += 1
             continue
-        rel = (sol.cost - ref.cost) / abs(ref.cost)
-        worst, higher = max(worst, abs(rel)), max(higher, rel)
-    return worst, higher, bad
+        rels.append((sol.cost - ref.cost) / abs(ref.cost))
+    rels = np.asarray(rels)
+    ok = np.abs(rels) <= 1e-6
+    return {"worst_abs": float(np.abs(rels).max()), "worst_excess": float(rels.max()),
+            "worst_within_1e-6": float(np.abs(rels[ok]).max()) if ok.any() else float("nan"),
+            "steps_within_1e-6": int(ok.sum()), "steps_lower": int(np.sum(rels < -1e-6)),
+            "steps_higher": int(np.sum(rels > 1e-6)), "unsolved": bad}
 
 
 def solver_table(horizons=(10, 50), seconds=10.0, repeat=3, problems=SOLVER_PROBLEMS):
@@ -188,17 +192,19 @@ def solver_table(horizons=(10, 50), seconds=10.0, repeat=3, problems=SOLVER_PROB
                        "statuses": d.get("statuses"), "fallbacks": d.get("fallbacks"),
                        "safe_law": d.get("safe_law"), "elastic": d.get("elastic"), "load": _load()}
                 if name in ("nmpc_sqp",):
-                    (row["per_step_worst_rel_cost_diff"], row["per_step_worst_rel_cost_excess"],
-                     row["per_step_unsolved"]) = per_step_agreement(name, ref_rec, N, ckw)
+                    row["per_step"] = per_step_agreement(name, ref_rec, N, ckw)
                 rows.append(row)
-                ps = (f"  per-step |dJ|/J {row['per_step_worst_rel_cost_diff']:.1e} "
-                      f"(max excess {row['per_step_worst_rel_cost_excess']:+.1e})"
-                      if "per_step_worst_rel_cost_diff" in row else "")
+                q = row.get("per_step")
+                ps = (f"\n{'':36s}   per step on IPOPT's states: {q['steps_within_1e-6']}/{len(ref_rec)} within 1e-6 "
+                      f"(worst {q['worst_within_1e-6']:.1e}), other local minimum lower {q['steps_lower']} / "
+                      f"higher {q['steps_higher']} (worst {q['worst_abs']:.1e}), unsolved {q['unsolved']}"
+                      if q else "")
                 it = row["iterations_mean"]
                 print(f"{label:36s} N={N:2d} med {row['median_us']:8.1f} us  p99 {row['p99_us']:8.1f} us  "
-                      f"it {it if it is not None else float('nan'):5.2f}  dJ/J {row['cost_rel_diff_vs_ipopt']:+.2e}"
-                      f"{ps}  max|dc| {row['max_abs_dc_vs_ipopt']:.1e}  fb {row['fallbacks']} "
-                      f"safe {row['safe_law']} el {row['elastic']}  {row['statuses']}", flush=True)
+                      f"it {it if it is not None else float('nan'):5.2f}  closed-loop dJ/J "
+                      f"{row['cost_rel_diff_vs_ipopt']:+.2e}  max|dc| {row['max_abs_dc_vs_ipopt']:.1e} "
+                      f"(first >1e-3 at step {row['first_step_dc_above_1e-3']})  fb {row['fallbacks']} "
+                      f"safe {row['safe_law']} el {row['elastic']}  {row['statuses']}{ps}", flush=True)
     ten = [r for r in rows if r["N"] == 10 and r["method"].startswith("SQP")]
     if ten:
         med = statistics.median(r["median_us"] for r in ten)

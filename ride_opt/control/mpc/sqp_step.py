@@ -69,7 +69,7 @@ class SQPSettings:
 
     max_iter: int = 30
     tol: float = 1e-10
-    pred_tol: float = 1e-10
+    pred_tol: float = 1e-12
     constr_tol: float = 1e-8
     acceptable_tol: float = 1e-6
     acceptable_pred_tol: float = 1e-9
