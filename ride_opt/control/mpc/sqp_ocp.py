@@ -358,17 +358,28 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     lbd = ca.DM(np.where(np.isfinite(prob.lby), prob.lby, -big)) - Ys
     ubd = ca.DM(np.where(np.isfinite(prob.uby), prob.uby, big)) - Ys
 
-    def qp_call(scale_rows):
+    def qp_call(scale_rows, var_scale=None, tag=""):
         # scale_rows: constraint rows normalised to unit Euclidean norm (qrqp can mis-solve degenerate
-        # QPs whose stroke rows are ~1e-3 while the bounds are ~1); multipliers scaled back
+        # QPs whose stroke rows are ~1e-3 while the bounds are ~1); multipliers scaled back.
+        # var_scale: the QP solved in d = S e (S = diag(var_scale)), solution and multipliers mapped back
         if scale_rows and prob.n_g:
             Dr = 1.0 / ca.fmax(ca.sqrt(ca.mtimes(As_ * As_, ca.DM.ones(prob.n_y))), 1e-12)
         else:
             Dr = ca.MX.ones(prob.n_g)
-        sol = qp(h=Hs, g=gs, a=ca.mtimes(ca.diag(Dr), As_) if scale_rows else As_, lbx=ca.DM(prob.lby) - Ys,
-                 ubx=ca.DM(prob.uby) - Ys, lba=Dr * (ca.DM(prob.lbg) - gvs), uba=Dr * (ca.DM(prob.ubg) - gvs),
-                 x0=ca.DM.zeros(prob.n_y), lam_x0=LX, lam_a0=LA / Dr)
-        d = sol["x"]
+        A_ = ca.mtimes(ca.diag(Dr), As_) if scale_rows else As_
+        lbx_, ubx_ = ca.DM(prob.lby) - Ys, ca.DM(prob.uby) - Ys
+        if var_scale is None:
+            sol = qp(h=Hs, g=gs, a=A_, lbx=lbx_, ubx=ubx_, lba=Dr * (ca.DM(prob.lbg) - gvs),
+                     uba=Dr * (ca.DM(prob.ubg) - gvs), x0=ca.DM.zeros(prob.n_y), lam_x0=LX, lam_a0=LA / Dr)
+            d, lam_x = sol["x"], sol["lam_x"]
+        else:
+            Sv = ca.DM(var_scale)
+            Sd = ca.diag(Sv)
+            sol = qp(h=ca.mtimes(ca.mtimes(Sd, Hs), Sd), g=Sv * gs, a=ca.mtimes(A_, Sd), lbx=lbx_ / Sv,
+                     ubx=ubx_ / Sv, lba=Dr * (ca.DM(prob.lbg) - gvs), uba=Dr * (ca.DM(prob.ubg) - gvs),
+                     x0=ca.DM.zeros(prob.n_y), lam_x0=LX * Sv, lam_a0=LA / Dr)
+            d, lam_x = Sv * sol["x"], sol["lam_x"] / Sv
+        sol = {"lam_a": sol["lam_a"], "lam_x": lam_x}
         err = ca.fmax(ca.mmax(lbd - d), ca.mmax(d - ubd))
         if prob.n_g:
             Ad = ca.mtimes(As_, d)
@@ -389,7 +400,7 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
                           ca.logic_and(ca.norm_inf(res) <= qp_dual_check_tol * scale,
                                        compl <= qp_dual_check_tol * scale))
         fail_q = ca.logic_not(ok)        # also True for NaN
-        return ca.Function(name + ("_qps" if scale_rows else "_qpc"), qp_in,
+        return ca.Function(name + ("_qps" if scale_rows else "_qpc") + tag, qp_in,
                            [d, sol["lam_x"], sol["lam_a"] * Dr, fail_q])
 
     qp_fn, qp_scaled = qp_call(False), qp_call(True)
@@ -397,14 +408,22 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     # from the active set where the failed solve stopped (qrqp ends "converged" when the most violated
     # constraint is already in its active set after a blocked step -- restarted, it refactorises and
     # goes on: measured on the N = 50 gravel run, the restart solves those QPs to round-off); 4) from
-    # an empty active set; 5) with rows scaled to unit norm
+    # an empty active set; 5) with rows scaled to unit norm; soft problems also 6), 7) (below)
     zy, zg = ca.MX.zeros(prob.n_y), ca.MX.zeros(prob.n_g)
     Dd, Dl, Da = ca.MX.sym("d", prob.n_y), ca.MX.sym("lx1", prob.n_y), ca.MX.sym("la1", prob.n_g)
     ins2 = qp_in + [Dd, Dl, Da]
     pass_fn = ca.Function(name + "_qp_pass", ins2, [Dd, Dl, Da, ca.MX(0)])
     retry_fns = []
-    for tag, fn, lx0, la0 in (("restart", qp_fn, Dl, Da), ("restart2", qp_fn, Dl, Da), ("cold", qp_fn, zy, zg),
-                              ("scaled", qp_scaled, zy, zg)):
+    chain = [("restart", qp_fn, Dl, Da), ("restart2", qp_fn, Dl, Da), ("cold", qp_fn, zy, zg),
+             ("scaled", qp_scaled, zy, zg)]
+    if prob.soft:
+        # 6), 7) soft problems: the slacks rescaled by 10 and by 1/10 (qrqp's success on the L1-slack QP
+        # depends on their scale, see LSProblem.slack_scale), cold
+        for fac, tg in ((10.0, "s10"), (0.1, "s01")):
+            vs = np.ones(prob.n_y)
+            vs[prob.n_y - prob.N:] = fac
+            chain.append((tg, qp_call(False, vs, "_" + tg), zy, zg))
+    for tag, fn, lx0, la0 in chain:
         retry_fns.append(ca.Function.if_else(
             name + "_qp_" + tag, ca.Function(name + "_qp_r" + tag, ins2, fn(Hs, gs, As_, gvs, Ys, lx0, la0)),
             pass_fn))

@@ -20,7 +20,9 @@ multipliers shifted too, the new last stage's set to zero; cold: constant ``c_pr
 eq. E.44).  If the bound is unreachable or the hard SQP does not end solved/acceptable
 (in an SQP that mostly means a linearisation whose QP ``qrqp`` could not solve), solve
 the exact-penalty (L1 slack) problem from the same initial damping sequence, then,
-failing that, from ``c_max`` everywhere.  A soft solution with all slacks zero
+failing that, from ``c_max`` everywhere (stage-wise form: then the same two in the
+condensed form, whose QP ``qrqp`` solves on some states where it stops unsolved on the
+banded one).  A soft solution with all slacks zero
 (``<= elastic_slack_tol``) is a KKT point of the hard problem (elastic-mode SQP): it is
 reported as the hard solution (``info[3] = 0``, counted as ``elastic`` by the
 controller), not as a fallback.  If every soft attempt fails, apply the safe law
@@ -154,12 +156,16 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
               rate_weight=rate_weight, slack_weight=slack_weight, terminal_weight=terminal_weight)
     hard = build_ls_problem(soft=False, form=form, **kw)
     soft_form = form if soft_form is None else soft_form
-    soft = build_ls_problem(soft=True, form=soft_form, **kw)
+    # exact-penalty problems, tried in this order: the same form as the hard problem, then (stage-wise
+    # only) the condensed one, whose QP qrqp solves on states where it stops unsolved on the banded one
+    soft_forms = [soft_form] + (["condensed"] if soft_form == "stagewise" else [])
+    softs = [build_ls_problem(soft=True, form=f, **kw) for f in soft_forms]
     opts = settings.qp_options()
     loop_h = _sqp_loop(hard, sqp_iteration_function(hard, settings.hessian_reg, qp_options=opts,
                                                     name=name + "_hard_it"), settings, name + "_hard")
-    loop_s = _sqp_loop(soft, sqp_iteration_function(soft, settings.hessian_reg, qp_options=opts,
-                                                    name=name + "_soft_it"), settings, name + "_soft")
+    loops_s = [_sqp_loop(sp, sqp_iteration_function(sp, settings.hessian_reg, qp_options=opts,
+                                                    name=f"{name}_soft{j}_it"), settings, f"{name}_soft{j}")
+               for j, sp in enumerate(softs)]
     c_min, c_max, c_pas = limits.c_min, limits.c_max, limits.c_passive
     span = c_max - c_min
     m, k = seat.mass_kg, seat.k_N_per_m
@@ -240,33 +246,53 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
 
     # exact-penalty (L1 slack) problem, from the hard problem's initial damping sequence (the shifted
     # solution, or the cold guess); zero slacks at its end = a KKT point of the hard problem (elastic mode)
-    ys_in = ca.MX.sym("ys", soft.n_y)
-    ps = ca.MX.sym("ps", soft.n_p)
-    sres = loop_s(ys_in, ca.MX.zeros(soft.n_y), ca.MX.zeros(soft.n_g), ps)
-    soft_run = ca.Function(name + "_soft_run", [ys_in, ps], [sres[0], sres[3], sres[4]])
-    soft_skip = ca.Function(name + "_soft_skip", [ys_in, ps], [ys_in, ca.MX(-1), ca.MX(0)])
-    soft_proj = ca.Function(name + "_s0", [soft.y, soft.p], [soft.y_sim])
+    c_min_, span_ = c_min, span
 
-    def soft_start(u_start):
-        if soft.form == "condensed":
-            return soft_proj(ca.vertcat(u_start, ca.MX.zeros(N)), p)
-        return soft_proj(ca.vertcat(*[ca.vertcat(u_start[i], ca.MX.zeros(soft.stage_size - 1)) for i in range(N)],
-                                    ca.MX.zeros(N)), p)
+    def soft_attempt(j, sp, loop):
+        """``(skip, u_start, p) -> (u, slack_max, traj, cost, status, iterations)`` of one soft solve."""
+        sk, us, pp = ca.MX.sym("skip"), ca.MX.sym("us", N), ca.MX.sym("ps", sp.n_p)
+        proj = ca.Function(f"{name}_s{j}_0", [sp.y, sp.p], [sp.y_sim])
+        if sp.form == "condensed":
+            y0 = proj(ca.vertcat(us, ca.MX.zeros(N)), pp)
+        else:
+            y0 = proj(ca.vertcat(*[ca.vertcat(us[i], ca.MX.zeros(sp.stage_size - 1)) for i in range(N)],
+                                 ca.MX.zeros(N)), pp)
+        ys = ca.MX.sym("ys", sp.n_y)
+        res = loop(ys, ca.MX.zeros(sp.n_y), ca.MX.zeros(sp.n_g), pp)
+        yo = res[0]
+        c_seq = c_min_ + span_ * ca.fmin(ca.fmax(yo[sp.u_index.tolist()], 0), 1)
+        tr = ca.Function(f"{name}_s{j}_plan", [sp.y, sp.p], [ca.vertcat(sp.z_pred, sp.v_pred),
+                                                             ca.sumsqr(sp.R) + ca.dot(ca.DM(sp.q), sp.y)])
+        zv, cst = tr(yo, pp)
+        run = ca.Function(f"{name}_s{j}_run", [ys, pp],
+                          [yo[sp.u_index.tolist()], sp.slack_scale * ca.mmax(yo[sp.n_y - N:]),
+                           ca.vertcat(c_seq, zv), cst, res[3], res[4]])
+        skip = ca.Function(f"{name}_s{j}_skip", [ys, pp],
+                           [ca.MX.zeros(N), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan(), ca.MX(-1), ca.MX(0)])
+        cond = ca.Function.if_else(f"{name}_s{j}_if", skip, run)
+        return ca.Function(f"{name}_s{j}_try", [sk, us, pp], cond(sk, y0, pp))
 
-    soft_if = ca.Function.if_else(name + "_soft_if", soft_skip, soft_run)
-    y_s1, st_s1, it_s1 = soft_if(ok_h, soft_start(y_g[hard.u_index.tolist()]), p)
-    ok_s1 = ca.logic_or(st_s1 == 0, st_s1 == 1)
-    # second attempt from c_max everywhere (stop the stroke motion): the cold guess c_prev can start the
-    # active-set QP so far from the optimum that qrqp cycles (measured: N = 50, stroke heading for 2 z_lim)
-    y_s2, st_s2, it_s2 = soft_if(ca.logic_or(ok_h, ok_s1), soft_start(ca.MX.ones(N)), p)
-    y_s = ca.if_else(ok_s1, y_s1, y_s2)
-    st_s = ca.if_else(ok_s1, st_s1, st_s2)
-    it_s = it_s1 + it_s2
-    ok_s = ca.logic_or(ok_s1, ca.logic_or(st_s2 == 0, st_s2 == 1))
-    slack_max = soft.slack_scale * ca.mmax(y_s[soft.n_y - N:])
-    elastic = ca.logic_and(ca.logic_and(ca.logic_not(ok_h), ok_s), slack_max <= settings.elastic_slack_tol)
+    # attempts: from the hard problem's initial damping sequence (the shifted solution, or the cold guess),
+    # then from c_max everywhere (stop the stroke motion: from c_prev the active-set QP can start so far
+    # from the optimum that qrqp cycles, measured at N = 50 with the stroke heading for 2 z_lim)
+    done = ok_h
+    u_s, slack_max, traj_s, cost_s = ca.MX.zeros(N), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan()
+    st_s, it_s = ca.MX(-1), ca.MX(0)
+    for j, (sp, loop) in enumerate(zip(softs, loops_s)):
+        att = soft_attempt(j, sp, loop)
+        for u_start in (y_g[hard.u_index.tolist()], ca.MX.ones(N)):
+            u_a, sl_a, tr_a, co_a, st_a, it_a = att(done, u_start, p)
+            ok_a = ca.logic_and(ca.logic_not(done), ca.logic_or(st_a == 0, st_a == 1))
+            u_s = ca.if_else(ok_a, u_a, u_s)
+            slack_max = ca.if_else(ok_a, sl_a, slack_max)
+            traj_s = ca.if_else(ok_a, tr_a, traj_s)
+            cost_s = ca.if_else(ok_a, co_a, cost_s)
+            st_s = ca.if_else(ca.logic_not(done), st_a, st_s)
+            it_s = it_s + it_a
+            done = ca.logic_or(done, ok_a)
+    ok_s = ca.logic_and(ca.logic_not(ok_h), done)
+    elastic = ca.logic_and(ok_s, slack_max <= settings.elastic_slack_tol)
     # the hard-problem layout of the elastic solution (stage-wise: states simulated from its damping)
-    u_s = y_s[soft.u_index.tolist()]
     y_el = ca.vertcat(*[ca.vertcat(u_s[i], ca.MX.zeros(hard.stage_size - 1)) for i in range(N)])
     if hard.form == "stagewise":
         y_el = ca.Function(name + "_el", [hard.y, hard.p], [hard.y_sim])(y_el, p)
@@ -278,9 +304,7 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
                            [ca.vertcat(c_seq, prob.z_pred, prob.v_pred),
                             ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), prob.y)])
 
-    plan_h, plan_s = plan(hard, "hard"), plan(soft, "soft")
-    traj_h, cost_h = plan_h(y_h, p)
-    traj_s, cost_s = plan_s(y_s, p)
+    traj_h, cost_h = plan(hard, "hard")(y_h, p)
     c_safe = ca.if_else(ca.fabs(x0[0]) >= _SAFE_FRACTION * z_lim, c_max, c_pas)
     traj_safe = ca.vertcat(c_safe * ca.MX.ones(N), ca.MX.nan(2 * N))
     safe = ca.logic_and(ca.logic_not(ok_h), ca.logic_not(ok_s))
