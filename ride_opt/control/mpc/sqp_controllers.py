@@ -3,7 +3,7 @@
 Same optimal control problem, fallbacks and status counting as
 :class:`ride_opt.control.mpc.NMPCController` (thesis §5.9, app. E: eq. E.8-E.13;
 weighted: eq. 5.29-5.30, E.31-E.43 with the terminal cost), solved by the SQP of
-:mod:`ride_opt.control.mpc.sqp_ocp` to convergence (QP model decrease ``<= 1e-12 (1 + J)``
+:mod:`ride_opt.control.mpc.sqp_ocp` to convergence (QP model decrease ``<= 1e-10 (1 + J)``, weighted ``1e-12``
 or ``||d||_inf <= 1e-10``, see :mod:`ride_opt.control.mpc.sqp_step`): a fixed point of
 Gauss-Newton SQP is a KKT point of the NLP, so it reaches IPOPT's optimum, not an
 approximation of it.  (IPOPT relaxes its bounds by ``bound_relax_factor = 1e-8``, so
@@ -229,6 +229,8 @@ class WeightedSQPNMPCController(SQPNMPCController):
         kwargs["weighted"] = True
         kwargs.setdefault("terminal_weight", 1.0)
         kwargs.setdefault("form", "condensed")
+        if kwargs.get("settings") is None and not self.rti:
+            kwargs["settings"] = SQPSettings(pred_tol=1e-12)    # see SQPSettings
         super().__init__(horizon=horizon, dt=dt, z_lim=z_lim, seat=seat, limits=limits, **kwargs)
 
 

@@ -65,13 +65,16 @@ class SQPSettings:
 
     ``tol`` is on ``||d||_inf`` in the decision units (normalised damping in
     ``[0, 1]``, m, m/s; scaled slacks); ``pred_tol`` on the QP model decrease relative to
-    ``1 + |J|`` (module notes): either ends the solve.  ``elastic_slack_tol`` is the
+    ``1 + |J|`` (module notes): either ends the solve.  ``pred_tol = 1e-10`` leaves the plain
+    NMPC's per-step cost within 1e-9 of tight IPOPT's on the benchmark problems (measured) and
+    saves 20 % of the N = 50 step time against 1e-12; the weighted NMPC (ill-conditioned
+    companion-form ``W_k``, slower Gauss-Newton contraction) needs 1e-12 for 1e-7.  ``elastic_slack_tol`` is the
     largest slack (in units of ``z_lim``) of a soft solution accepted as the hard one.
     """
 
     max_iter: int = 30
     tol: float = 1e-10
-    pred_tol: float = 1e-12
+    pred_tol: float = 1e-10
     constr_tol: float = 1e-8
     acceptable_tol: float = 1e-6
     acceptable_pred_tol: float = 1e-9
