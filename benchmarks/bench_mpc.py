@@ -5,6 +5,10 @@ Usage::
     python benchmarks/bench_mpc.py                 # full suite (30 s runs), table
     python benchmarks/bench_mpc.py --quick --json  # short runs, JSON
     python benchmarks/bench_mpc.py --explore       # IPOPT/OSQP variants tried, N = 10 and 50
+    python benchmarks/bench_mpc.py --solvers --truck [--seconds 10 --repeat 3 --json]
+        # solver table (method x N in {10, 50} on the gravel and smooth-highway problems: median/p99 us,
+        # iterations, closed-loop and per-step cost vs tight IPOPT, statuses), the 120 s full-truck run
+        # with nmpc_sqp N = 10, the do-mpc ratio; machine and `uptime` printed
 
 Timing is measured here, never asserted in tests (shared 2-core machine: expect noise,
 mostly in the p99 column).

@@ -244,8 +244,8 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
     return LSProblem(y=y, p=p, R=ca.vertcat(*R), q=q, g=ca.vertcat(*g) if g else ca.SX(0, 1),
                      lby=lby, uby=uby, lbg=np.concatenate(lbg) if lbg else np.zeros(0),
                      ubg=np.concatenate(ubg) if ubg else np.zeros(0), u_index=u_index, z_index=z_index,
-                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, y_sim=y_sim, slack_scale=slack_scale, form=form, soft=soft, N=N, nw=nw,
-                     stage_size=blk)
+                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, y_sim=y_sim, slack_scale=slack_scale,
+                     form=form, soft=soft, N=N, nw=nw, stage_size=blk)
 
 
 def _viol(val, lo, hi):
