@@ -3,11 +3,15 @@
 Same optimal control problem, fallbacks and status counting as
 :class:`ride_opt.control.mpc.NMPCController` (thesis §5.9, app. E: eq. E.8-E.13;
 weighted: eq. 5.29-5.30, E.31-E.43 with the terminal cost), solved by the SQP of
-:mod:`ride_opt.control.mpc.sqp_ocp` to convergence (``||d||_inf <= 1e-10``): a fixed point
-of Gauss-Newton SQP is a KKT point of the NLP, so it reaches IPOPT's optimum, not an
+:mod:`ride_opt.control.mpc.sqp_ocp` to convergence (QP model decrease ``<= 1e-10 (1 + J)``, weighted ``1e-12``
+or ``||d||_inf <= 1e-10``, see :mod:`ride_opt.control.mpc.sqp_step`): a fixed point of
+Gauss-Newton SQP is a KKT point of the NLP, so it reaches IPOPT's optimum, not an
 approximation of it.  (IPOPT relaxes its bounds by ``bound_relax_factor = 1e-8``, so
 on an active bound its cost is lower than the exact optimum by about
-``multiplier * 1e-8``; compare with ``bound_relax_factor = 0``.)
+``multiplier * 1e-8``; compare with ``bound_relax_factor = 0``.)  The NLP is not convex
+(bilinear ``c v``): on a few steps of a closed loop the SQP and IPOPT, each warm started
+from its own last solution, end in different local minima (either lower), after which
+the closed-loop trajectories differ; ``benchmarks/bench_mpc.py --solvers`` counts them.
 
 Everything a control step needs -- one-step reachability precheck, warm-started hard
 SQP, exact-penalty retry, safe law, ``W_k`` state update, the shift of the warm start --
@@ -18,8 +22,10 @@ conversion), so a step costs the solve plus a few microseconds of Python.
 
 Forms: ``form="auto"`` takes the condensed QP up to :data:`CONDENSED_MAX_N` steps and
 the stage-wise (multiple-shooting) QP above, from the measurements of
-``benchmarks/bench_mpc.py`` (N = 10: condensed 0.16 ms vs stage-wise 0.21 ms per step,
-N = 50: condensed 8 ms vs stage-wise 0.9 ms, uncompiled, loaded 2-core machine).
+benchmark runs (compiled, gravel problem, 10 s, median per step from Python,
+load ~2 on this 2-core machine): N = 10 condensed 37 us vs stage-wise 41 us, N = 12
+54 vs 62 us, N = 15 94 vs 76 us, N = 20 275 vs 116 us.  The soft (L1 slack) problem uses
+the same form.
 
 ``rti=True`` is the real-time iteration: ONE QP per step from the shifted solution,
 reported as solved; it is an approximation of the optimum (labelled ``*_rti``).
@@ -40,7 +46,7 @@ __all__ = ["SQPNMPCController", "WeightedSQPNMPCController", "RTINMPCController"
            "CONDENSED_MAX_N", "choose_form"]
 
 #: largest horizon solved in the condensed form by ``form="auto"``
-CONDENSED_MAX_N = 20
+CONDENSED_MAX_N = 12
 
 
 def choose_form(horizon, form="auto"):
@@ -122,6 +128,7 @@ class SQPNMPCController(PreviewSeatController):
         self._mem[:] = 0.0
         self._c_last = self.limits.c_passive
         self.counters = _Counters()
+        self.elastic = 0
         self.timer = StepTimer()
         self.last_solution = None
         self.last_info = None
@@ -148,6 +155,8 @@ class SQPNMPCController(PreviewSeatController):
         if info[3]:
             cnt.fallbacks += 1
             cnt.count_status(STATUS_NAMES[st_s])
+        elif st_s >= 0:
+            self.elastic += 1      # hard problem solved through the L1-slack problem (slacks zero)
         if info[4]:
             cnt.safe_law += 1
         cnt.iterations.append(int(info[5] + info[6]))
@@ -205,6 +214,7 @@ class SQPNMPCController(PreviewSeatController):
             "statuses": dict(cnt.statuses), "fallbacks": cnt.fallbacks,
             "precheck_infeasible": cnt.precheck_infeasible, "infeasible": cnt.infeasible,
             "max_iter": cnt.max_iter, "failures": cnt.failures, "safe_law": cnt.safe_law,
+            "elastic": self.elastic,
         }
         out.update({f"solve_{k}": v for k, v in self.timer.summary().items()})
         return out
@@ -219,6 +229,8 @@ class WeightedSQPNMPCController(SQPNMPCController):
         kwargs["weighted"] = True
         kwargs.setdefault("terminal_weight", 1.0)
         kwargs.setdefault("form", "condensed")
+        if kwargs.get("settings") is None and not self.rti:
+            kwargs["settings"] = SQPSettings(pred_tol=1e-12)    # see SQPSettings
         super().__init__(horizon=horizon, dt=dt, z_lim=z_lim, seat=seat, limits=limits, **kwargs)
 
 

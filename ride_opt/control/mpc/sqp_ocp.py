@@ -65,6 +65,17 @@ class LSProblem:
         Indices of ``u_i`` in ``y`` and (stage-wise) of ``z_{i+1}, v_{i+1}``.
     z_pred, v_pred : SX
         Predicted stroke and stroke rate ``i = 1..N`` as expressions of ``y, p``.
+    y_sim : SX
+        ``y`` with the stage-wise states replaced by the forward simulation of its
+        damping sequence (E.8; the dynamics then hold exactly) and, soft, the slacks by
+        the smallest ones the simulated strokes allow (the value they take at the soft
+        optimum, whatever the multipliers); ``y`` itself for the condensed hard problem.
+    slack_scale : float
+        Soft problem: the decision is ``sigma = s / slack_scale`` (default 0.1; 1 for the
+        hard problem).  ``qrqp`` is sensitive to it: on the N = 50 soft problems of the
+        benchmarks, ``s`` itself (cost 1e4 per unit) or ``sigma = 100 s`` make it stop
+        "converged" with its own bounds violated or cycle at its iteration limit, while
+        ``sigma = 10 s`` (cost 1e3, row coefficients 0.1 beside ``1/z_lim``) solves them.
     """
 
     y: ca.SX
@@ -81,6 +92,8 @@ class LSProblem:
     v_index: np.ndarray
     z_pred: ca.SX
     v_pred: ca.SX
+    y_sim: ca.SX
+    slack_scale: float
     form: str
     soft: bool
     N: int
@@ -110,8 +123,13 @@ def _psd_sqrt(P):
     return V * np.sqrt(np.clip(ev, 0.0, None))
 
 
+def _min_slack(z, z_lim, slack_scale):
+    """Smallest feasible scaled slack ``max(0, |z|/z_lim - 1) / slack_scale`` (the soft optimum's)."""
+    return ca.fmax(0, ca.fabs(z) / z_lim - 1) / slack_scale
+
+
 def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=False, form="condensed",
-                     rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0):
+                     rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, slack_scale=None):
     """Build the MPC problem of :func:`ride_opt.control.mpc.build_seat_nlp` in least-squares form.
 
     Parameters are those of :func:`~ride_opt.control.mpc.build_seat_nlp` with ``form``
@@ -124,6 +142,9 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
     N = int(horizon)
     m, k = seat.mass_kg, seat.k_N_per_m
     c_min, span = limits.c_min, limits.c_max - limits.c_min
+    if slack_scale is None:
+        slack_scale = 0.1
+    slack_scale = float(slack_scale) if soft else 1.0
     if weighted:
         Aw, Bw, Cw, Dw = wk_discrete(dt)
         if np.max(np.abs(Dw)) > 0:
@@ -170,10 +191,20 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
         v_pred.append(xs[1])
     if weighted and terminal_weight > 0:
         R.append(np.sqrt(terminal_weight) * (ca.DM(L.T) @ xs[2:]))
+    X_sim = []
+    if stagewise:       # the states the damping sequence u gives (E.8), for the feasibility projection
+        xsim = ca.vertcat(x0, xa0)
+        for i in range(N):
+            c = c_min + span * u[i]
+            nxt = [seat_zoh_step_expr(xsim[:2], c, wp[i], seat, dt, limits.c_max)]
+            if weighted:
+                nxt.append(ca.DM(Aw) @ xsim[2:] + ca.DM(Bw) * (-(k * xsim[0] + c * xsim[1]) / m))
+            xsim = ca.vertcat(*nxt)
+            X_sim.append(xsim)
     z_pred, v_pred = ca.vertcat(*z_pred), ca.vertcat(*v_pred)
     zs = z_pred / z_lim
     if soft:
-        g += [zs + s, zs - s]
+        g += [zs + slack_scale * s, zs - slack_scale * s]
         lbg += [np.full(N, -1.0), np.full(N, -np.inf)]
         ubg += [np.full(N, np.inf), np.full(N, 1.0)]
     elif not stagewise:
@@ -186,11 +217,17 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
         for i in range(N):
             parts += [u[i], X[i]]
         y = ca.vertcat(*parts, s)
+        sim_parts = []
+        for i in range(N):
+            sim_parts += [u[i], X_sim[i]]
+        z_sim = ca.vertcat(*[xx[0] for xx in X_sim])
+        y_sim = ca.vertcat(*sim_parts, _min_slack(z_sim, z_lim, slack_scale) if soft else s)
         blk = 1 + ns
         u_index = np.arange(N) * blk
         z_index, v_index = u_index + 1, u_index + 2
     else:
         y = ca.vertcat(u, s)
+        y_sim = ca.vertcat(u, _min_slack(z_pred, z_lim, slack_scale)) if soft else y
         blk = 1
         u_index = np.arange(N)
         z_index = v_index = np.zeros(0, dtype=int)
@@ -203,12 +240,12 @@ def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=Fals
         lby[z_index], uby[z_index] = -z_lim, z_lim
     q = np.zeros(n_y)
     if soft:
-        q[n_y - N:] = slack_weight
+        q[n_y - N:] = slack_weight * slack_scale
     return LSProblem(y=y, p=p, R=ca.vertcat(*R), q=q, g=ca.vertcat(*g) if g else ca.SX(0, 1),
                      lby=lby, uby=uby, lbg=np.concatenate(lbg) if lbg else np.zeros(0),
                      ubg=np.concatenate(ubg) if ubg else np.zeros(0), u_index=u_index, z_index=z_index,
-                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, form=form, soft=soft, N=N, nw=nw,
-                     stage_size=blk)
+                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, y_sim=y_sim, slack_scale=slack_scale,
+                     form=form, soft=soft, N=N, nw=nw, stage_size=blk)
 
 
 def _viol(val, lo, hi):
@@ -235,7 +272,8 @@ def lin_merit_fn(prob, name):
     return ca.Function(name + "_merit", [prob.y, prob.p, mu], [cost + mu * viol])
 
 
-def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trials, armijo, full_below, name):
+def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trials, armijo, full_below, name,
+                 proj=None):
     """Step length of the backtracking search (see :func:`sqp_iteration_function`)."""
     mu = 1 + 2 * (ca.norm_1(lam_a) + ca.norm_1(lam_x))
     phi0 = cost0 + mu * viol0
@@ -244,7 +282,10 @@ def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trial
                                       ca.MX.sym(nm, prob.n_y if nm in ("y", "d") else prob.n_p)
                                       for nm in ("a", "y", "d", "p", "m", "f0", "D", "acc"))
     ins = [a, y_, d_, p_, m_, f0, D_, acc]
-    ok = merit(y_ + a * d_, p_, m_) <= f0 + armijo * a * D_ + 1e-14 * ca.fabs(f0)
+    y_try = y_ + a * d_
+    if proj is not None:
+        y_try = proj(y_try, p_)
+    ok = merit(y_try, p_, m_) <= f0 + armijo * a * D_ + 1e-14 * ca.fabs(f0)
     trial = ca.Function(name + "_ls_try", ins, [ca.if_else(ok, a, 0.5 * a), y_, d_, p_, m_, f0, D_, ok])
     keep = ca.Function(name + "_ls_keep", ins, ins)
     cond = ca.Function.if_else(name + "_ls", keep, trial)
@@ -256,7 +297,8 @@ def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trial
 
 
 def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=None, name="sqp_iter",
-                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8):
+                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8,
+                           project=True, qp_dual_check_tol=1e-6):
     """One Gauss-Newton SQP iteration with a full step, as a CasADi Function.
 
     ``(y, lam_y, lam_g, p) -> (y_next, lam_y_next, lam_g_next, step_inf, viol, cost, qp_fail)``:
@@ -265,7 +307,8 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     (the active set) of the last iteration; ``step_inf = ||d||_inf``, ``viol`` is the
     largest constraint violation at ``y`` (stroke rows scaled by ``z_lim``), ``cost``
     the NLP objective at ``y``.  ``qp_fail`` is 1 when the QP step violates the QP's own
-    bounds by more than ``qp_check_tol`` (the active-set solver stopped without a
+    bounds by more than ``qp_check_tol``, or its KKT residual or complementarity exceeds
+    ``qp_dual_check_tol (1 + ||grad||_inf)`` (the active-set solver stopped without a
     solution, e.g. linearised stroke bounds that cannot all be met); ``y`` is then kept.
     The L1 slacks get the curvature ``slack_reg`` (the QP's only flat directions).
 
@@ -275,6 +318,21 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     full-step Gauss-Newton iteration can cycle between two bang-bang damping plans.
     Steps below ``full_step_below`` are taken in full (the merit test is then at
     round-off level).  The step reported is the full QP step ``||d||_inf``.
+
+    ``project`` (stage-wise form, and soft problems): every trial point and the new
+    iterate get the states of the forward simulation of their damping sequence and the
+    smallest slacks those strokes need (``LSProblem.y_sim``), so the dynamics and the
+    slack rows hold exactly at every iterate.  The stage-wise QP at a dynamically
+    feasible point with the Gauss-Newton Hessian is the condensed QP, solved through
+    its banded sparse form: the iteration is the condensed one (same iterates), at the
+    stage-wise QP's cost, and the merit sees no second-order dynamics violation (which
+    otherwise rejects nearly every full step once the multipliers are large: the
+    Maratos effect of the L1-slack problem).
+
+    Also returned: ``pred = -(grad' d + d' H d / 2)``, the decrease of the QP model
+    (the convergence test of the caller: at a KKT point it is zero, and it measures the
+    distance to optimality in the cost's own units, also along the flat directions in
+    which ``||d||`` converges slowly and means nothing for the cost).
     """
     y, p = prob.y, prob.p
     JR = ca.jacobian(prob.R, y)
@@ -300,38 +358,74 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     lbd = ca.DM(np.where(np.isfinite(prob.lby), prob.lby, -big)) - Ys
     ubd = ca.DM(np.where(np.isfinite(prob.uby), prob.uby, big)) - Ys
 
-    def qp_call(scale_rows):
+    def qp_call(scale_rows, var_scale=None, tag=""):
         # scale_rows: constraint rows normalised to unit Euclidean norm (qrqp can mis-solve degenerate
-        # QPs whose stroke rows are ~1e-3 while the bounds are ~1); multipliers scaled back
+        # QPs whose stroke rows are ~1e-3 while the bounds are ~1); multipliers scaled back.
+        # var_scale: the QP solved in d = S e (S = diag(var_scale)), solution and multipliers mapped back
         if scale_rows and prob.n_g:
             Dr = 1.0 / ca.fmax(ca.sqrt(ca.mtimes(As_ * As_, ca.DM.ones(prob.n_y))), 1e-12)
         else:
             Dr = ca.MX.ones(prob.n_g)
-        sol = qp(h=Hs, g=gs, a=ca.mtimes(ca.diag(Dr), As_) if scale_rows else As_, lbx=ca.DM(prob.lby) - Ys,
-                 ubx=ca.DM(prob.uby) - Ys, lba=Dr * (ca.DM(prob.lbg) - gvs), uba=Dr * (ca.DM(prob.ubg) - gvs),
-                 x0=ca.DM.zeros(prob.n_y), lam_x0=LX, lam_a0=LA / Dr)
-        d = sol["x"]
+        A_ = ca.mtimes(ca.diag(Dr), As_) if scale_rows else As_
+        lbx_, ubx_ = ca.DM(prob.lby) - Ys, ca.DM(prob.uby) - Ys
+        if var_scale is None:
+            sol = qp(h=Hs, g=gs, a=A_, lbx=lbx_, ubx=ubx_, lba=Dr * (ca.DM(prob.lbg) - gvs),
+                     uba=Dr * (ca.DM(prob.ubg) - gvs), x0=ca.DM.zeros(prob.n_y), lam_x0=LX, lam_a0=LA / Dr)
+            d, lam_x = sol["x"], sol["lam_x"]
+        else:
+            Sv = ca.DM(var_scale)
+            Sd = ca.diag(Sv)
+            sol = qp(h=ca.mtimes(ca.mtimes(Sd, Hs), Sd), g=Sv * gs, a=ca.mtimes(A_, Sd), lbx=lbx_ / Sv,
+                     ubx=ubx_ / Sv, lba=Dr * (ca.DM(prob.lbg) - gvs), uba=Dr * (ca.DM(prob.ubg) - gvs),
+                     x0=ca.DM.zeros(prob.n_y), lam_x0=LX * Sv, lam_a0=LA / Dr)
+            d, lam_x = Sv * sol["x"], sol["lam_x"] / Sv
+        sol = {"lam_a": sol["lam_a"], "lam_x": lam_x}
         err = ca.fmax(ca.mmax(lbd - d), ca.mmax(d - ubd))
         if prob.n_g:
             Ad = ca.mtimes(As_, d)
             lba = ca.DM(np.where(np.isfinite(prob.lbg), prob.lbg, -big)) - gvs
             uba = ca.DM(np.where(np.isfinite(prob.ubg), prob.ubg, big)) - gvs
             err = ca.fmax(err, ca.fmax(ca.mmax(lba - Ad), ca.mmax(Ad - uba)))
-        fail_q = ca.logic_not(err <= qp_check_tol)        # also True for NaN
-        return ca.Function(name + ("_qps" if scale_rows else "_qpc"), qp_in,
+        # optimality of the QP solution (qrqp can stop "converged" / at max_iter with a primal-feasible
+        # but non-optimal point, even d = 0): dual residual and complementarity, relative to ||g||
+        lam_a = sol["lam_a"] * Dr
+        lam_x = sol["lam_x"]
+        res = ca.mtimes(Hs, d) + gs + lam_x
+        compl = ca.mmax(ca.fmax(lam_x, 0) * (ubd - d) + ca.fmax(-lam_x, 0) * (d - lbd))
+        if prob.n_g:
+            res = res + ca.mtimes(As_.T, lam_a)
+            compl = ca.fmax(compl, ca.mmax(ca.fmax(lam_a, 0) * (uba - Ad) + ca.fmax(-lam_a, 0) * (Ad - lba)))
+        scale = 1 + ca.norm_inf(gs)
+        ok = ca.logic_and(err <= qp_check_tol,
+                          ca.logic_and(ca.norm_inf(res) <= qp_dual_check_tol * scale,
+                                       compl <= qp_dual_check_tol * scale))
+        fail_q = ca.logic_not(ok)        # also True for NaN
+        return ca.Function(name + ("_qps" if scale_rows else "_qpc") + tag, qp_in,
                            [d, sol["lam_x"], sol["lam_a"] * Dr, fail_q])
 
     qp_fn, qp_scaled = qp_call(False), qp_call(True)
-    # 1) active-set warm start from the last multipliers; 2) if that QP fails (cycling on a degenerate
-    # initial active set) the same QP from an empty active set; 3) then with scaled rows
+    # 1) active-set warm start from the last multipliers; if that QP fails: 2), 3) the same QP again
+    # from the active set where the failed solve stopped (qrqp ends "converged" when the most violated
+    # constraint is already in its active set after a blocked step -- restarted, it refactorises and
+    # goes on: measured on the N = 50 gravel run, the restart solves those QPs to round-off); 4) from
+    # an empty active set; 5) with rows scaled to unit norm; soft problems also 6), 7) (below)
     zy, zg = ca.MX.zeros(prob.n_y), ca.MX.zeros(prob.n_g)
     Dd, Dl, Da = ca.MX.sym("d", prob.n_y), ca.MX.sym("lx1", prob.n_y), ca.MX.sym("la1", prob.n_g)
     ins2 = qp_in + [Dd, Dl, Da]
     pass_fn = ca.Function(name + "_qp_pass", ins2, [Dd, Dl, Da, ca.MX(0)])
     retry_fns = []
-    for tag, fn in (("cold", qp_fn), ("scaled", qp_scaled)):
+    chain = [("restart", qp_fn, Dl, Da), ("restart2", qp_fn, Dl, Da), ("cold", qp_fn, zy, zg),
+             ("scaled", qp_scaled, zy, zg)]
+    if prob.soft:
+        # 6), 7) soft problems: the slacks rescaled by 10 and by 1/10 (qrqp's success on the L1-slack QP
+        # depends on their scale, see LSProblem.slack_scale), cold
+        for fac, tg in ((10.0, "s10"), (0.1, "s01")):
+            vs = np.ones(prob.n_y)
+            vs[prob.n_y - prob.N:] = fac
+            chain.append((tg, qp_call(False, vs, "_" + tg), zy, zg))
+    for tag, fn, lx0, la0 in chain:
         retry_fns.append(ca.Function.if_else(
-            name + "_qp_" + tag, ca.Function(name + "_qp_r" + tag, ins2, fn(Hs, gs, As_, gvs, Ys, zy, zg)),
+            name + "_qp_" + tag, ca.Function(name + "_qp_r" + tag, ins2, fn(Hs, gs, As_, gvs, Ys, lx0, la0)),
             pass_fn))
 
     Y = ca.MX.sym("y", prob.n_y)
@@ -343,11 +437,18 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     for fn in retry_fns:
         d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
     sol = {"lam_x": lam_x, "lam_a": lam_a}
+    proj = None
+    if project and (prob.form == "stagewise" or prob.soft):
+        proj = ca.Function(name + "_proj", [prob.y, prob.p], [prob.y_sim])
     alpha = _line_search(prob, lin_merit_fn(prob, name), Y, P, d, gm, cm, vm, lam_x, lam_a, line_search, armijo,
-                         full_step_below, name)
-    y_next = ca.if_else(fail, Y, Y + alpha * d)
+                         full_step_below, name, proj)
+    y_new = Y + alpha * d
+    if proj is not None:
+        y_new = proj(y_new, P)
+    y_next = ca.if_else(fail, Y, y_new)
     step = ca.if_else(fail, np.inf, ca.norm_inf(d))
+    pred = ca.if_else(fail, np.inf, -(ca.dot(gm, d) + 0.5 * ca.bilin(Hm, d, d)))
     return ca.Function(name, [Y, LY, LG, P], [y_next, ca.if_else(fail, LY, sol["lam_x"]),
-                                              ca.if_else(fail, LG, sol["lam_a"]), step, vm, cm, fail],
+                                              ca.if_else(fail, LG, sol["lam_a"]), step, vm, cm, fail, pred],
                        ["y", "lam_y", "lam_g", "p"], ["y_next", "lam_y_next", "lam_g_next", "step_inf", "viol",
-                                                      "cost", "qp_fail"])
+                                                      "cost", "qp_fail", "pred"])

@@ -9,23 +9,37 @@
   stage at the next call) and ``x_a`` the ``W_k`` filter state of this step;
 * ``info = [status_hard, status_soft, precheck_infeasible, soft_used, safe_law,
   iterations_hard, iterations_soft, cost]`` with status codes :data:`STATUS_NAMES`
-  (``-1``: not run);
+  (``-1``: not run; ``status_hard`` is the elastic solve's status when ``status_soft >= 0``
+  and ``soft_used = 0``);
 * ``traj = [c_0..c_{N-1}, z_1..z_N, v_1..v_N]`` the applied plan and its prediction.
 
-Logic (same as :class:`ride_opt.control.mpc.NMPCController`): if the stroke bound
-E.12 is reachable in one step (``z_1`` is monotone in ``c_0``: test ``c_min`` and
-``c_max``), solve the hard problem by Gauss-Newton SQP warm started from the shifted
-last solution (cold: constant ``c_prev``, eq. E.44); if it is unreachable or the SQP
-does not end solved/acceptable, solve the exact-penalty (L1 slack) problem from the
-cold guess; if that fails too, apply the safe law (``c_max`` within 80 % of ``z_lim``,
-else ``c_passive``).  Only the branches taken are evaluated (CasADi conditionals).
+Logic (as :class:`ride_opt.control.mpc.NMPCController`): if the stroke bound E.12 is
+reachable in one step (``z_1`` is monotone in ``c_0``: test ``c_min`` and ``c_max``), solve
+the hard problem by Gauss-Newton SQP warm started from the shifted last solution (the
+multipliers shifted too, the new last stage's set to zero; cold: constant ``c_prev``,
+eq. E.44).  If the bound is unreachable or the hard SQP does not end solved/acceptable
+(in an SQP that mostly means a linearisation whose QP ``qrqp`` could not solve), solve
+the exact-penalty (L1 slack) problem from the same initial damping sequence, then,
+failing that, from ``c_max`` everywhere (stage-wise form: then the same two in the
+condensed form, whose QP ``qrqp`` solves on some states where it stops unsolved on the
+banded one).  A soft solution with all slacks zero
+(``<= elastic_slack_tol``) is a KKT point of the hard problem (elastic-mode SQP): it is
+reported as the hard solution (``info[3] = 0``, counted as ``elastic`` by the
+controller), not as a fallback.  If every soft attempt fails, apply the safe law
+(``c_max`` within 80 % of ``z_lim``, else ``c_passive``).  Only the branches taken are
+evaluated (CasADi conditionals).
 
 SQP loop: at most ``max_iter`` iterations of
-:func:`ride_opt.control.mpc.sqp_ocp.sqp_iteration_function`, each skipped once converged
-(``||d||_inf <= tol`` and violation ``<= constr_tol``).  End status: 0 solved, 1
-acceptable (``||d||_inf <= acceptable_tol`` and violation ``<= acceptable_constr_tol``
-at ``max_iter``), 2 max-iter, 3 infeasible (violation above the acceptable level), 4
-inaccurate (non-finite iterate).  ``max_iter = 1`` with ``rti=True`` is the
+:func:`ride_opt.control.mpc.sqp_ocp.sqp_iteration_function`, each skipped once
+converged: constraint violation ``<= constr_tol`` and either ``||d||_inf <= tol`` or a QP
+model decrease ``|pred| <= pred_tol (1 + |J|)``.  The decrease test is what ends most
+solves: along the nearly flat directions of the cost (stages whose predicted stroke rate
+is ~0, where only the 1e-4 rate penalty acts) Gauss-Newton converges linearly at rate
+~0.6 in ``d`` while the cost is already converged to 1e-12 (measured on the N = 50 gravel
+run: 37 iterations for ``||d|| <= 1e-10``, 17 for ``pred <= 1e-12 (1 + J)``).  End status:
+0 solved, 1 acceptable (the same test with ``acceptable_*`` at ``max_iter``), 2 max-iter,
+3 infeasible (violation above the acceptable level), 4 inaccurate (a QP failed at a
+feasible iterate, or a non-finite iterate).  ``max_iter = 1`` with ``rti=True`` is the
 real-time iteration: one QP per step, reported as solved whatever its step.
 """
 
@@ -50,15 +64,22 @@ class SQPSettings:
     """Termination and QP settings of the SQP (see module notes).
 
     ``tol`` is on ``||d||_inf`` in the decision units (normalised damping in
-    ``[0, 1]``, m, m/s); the Gauss-Newton rate is linear, so ``1e-10`` puts the iterate
-    ~1e-10 from the KKT point, far inside IPOPT's own ``tol = 1e-6``.
+    ``[0, 1]``, m, m/s; scaled slacks); ``pred_tol`` on the QP model decrease relative to
+    ``1 + |J|`` (module notes): either ends the solve.  ``pred_tol = 1e-10`` leaves the plain
+    NMPC's per-step cost within 1e-9 of tight IPOPT's on the benchmark problems (measured) and
+    saves 20 % of the N = 50 step time against 1e-12; the weighted NMPC (ill-conditioned
+    companion-form ``W_k``, slower Gauss-Newton contraction) needs 1e-12 for 1e-7.  ``elastic_slack_tol`` is the
+    largest slack (in units of ``z_lim``) of a soft solution accepted as the hard one.
     """
 
     max_iter: int = 30
     tol: float = 1e-10
+    pred_tol: float = 1e-10
     constr_tol: float = 1e-8
     acceptable_tol: float = 1e-6
+    acceptable_pred_tol: float = 1e-9
     acceptable_constr_tol: float = 1e-6
+    elastic_slack_tol: float = 1e-9
     hessian_reg: float = 1e-10
     qp_dual_tol: float = 1e-8
     qp_primal_tol: float = 1e-8
@@ -84,26 +105,35 @@ class StepLayout:
         return 1 + 2 * self.n_y + self.n_g + self.nw
 
 
+def _converged(step, viol, pred, cost, tol, constr_tol, pred_tol):
+    """Convergence test of the module notes (MX expressions)."""
+    small = ca.logic_or(step <= tol, ca.fabs(pred) <= pred_tol * (1 + ca.fabs(cost)))
+    return ca.logic_and(small, viol <= constr_tol)
+
+
 def _sqp_loop(prob, it_fn, settings, name):
     """``(y, lam_y, lam_g, p) -> (y, lam_y, lam_g, status, iterations)`` with early exit."""
     n_y, n_g, n_p = prob.n_y, prob.n_g, prob.n_p
     Y, LY, LG = ca.MX.sym("y", n_y), ca.MX.sym("ly", n_y), ca.MX.sym("lg", n_g)
     P, K, S, V, F = ca.MX.sym("p", n_p), ca.MX.sym("k"), ca.MX.sym("step"), ca.MX.sym("viol"), ca.MX.sym("fail")
-    ins = [Y, LY, LG, P, K, S, V, F]
-    y1, ly1, lg1, st, vi, _, fl = it_fn(Y, LY, LG, P)
-    body = ca.Function(name + "_body", ins, [y1, ly1, lg1, P, K + 1, st, vi, fl])
-    skip = ca.Function(name + "_skip", ins, [Y, LY, LG, P, K, S, V, F])
+    PR, C = ca.MX.sym("pred"), ca.MX.sym("cost")
+    ins = [Y, LY, LG, P, K, S, V, F, PR, C]
+    y1, ly1, lg1, st, vi, co, fl, pr = it_fn(Y, LY, LG, P)
+    body = ca.Function(name + "_body", ins, [y1, ly1, lg1, P, K + 1, st, vi, fl, pr, co])
+    skip = ca.Function(name + "_skip", ins, ins)
     cond = ca.Function.if_else(name + "_cond", skip, body)
-    state = [Y, LY, LG, P, ca.MX(0), ca.MX(np.inf), ca.MX(np.inf), ca.MX(0)]
+    state = [Y, LY, LG, P, ca.MX(0), ca.MX(np.inf), ca.MX(np.inf), ca.MX(0), ca.MX(np.inf), ca.MX(0)]
     for _ in range(settings.max_iter):
-        done = ca.logic_or(ca.logic_and(state[5] <= settings.tol, state[6] <= settings.constr_tol), state[7])
+        done = ca.logic_or(_converged(state[5], state[6], state[8], state[9], settings.tol, settings.constr_tol,
+                                      settings.pred_tol), state[7])
         state = list(cond(done, *state))
-    y, ly, lg, _, k, step, viol, fail = state
+    y, ly, lg, _, k, step, viol, fail, pred, cost = state
     finite = ca.fabs(ca.sum1(y)) < np.inf     # False for NaN and inf
-    solved = ca.logic_and(step <= settings.tol, viol <= settings.constr_tol)
+    solved = _converged(step, viol, pred, cost, settings.tol, settings.constr_tol, settings.pred_tol)
     if settings.rti:
         solved = ca.logic_not(fail)
-    accept = ca.logic_and(step <= settings.acceptable_tol, viol <= settings.acceptable_constr_tol)
+    accept = _converged(step, viol, pred, cost, settings.acceptable_tol, settings.acceptable_constr_tol,
+                        settings.acceptable_pred_tol)
     # QP failure: infeasible linearisation if the iterate violates the constraints, else inaccurate
     status = ca.if_else(ca.logic_not(finite), 4,
                         ca.if_else(fail, ca.if_else(viol > settings.acceptable_constr_tol, 3, 4),
@@ -115,23 +145,30 @@ def _sqp_loop(prob, it_fn, settings, name):
 
 def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="condensed",
                         rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, settings=SQPSettings(),
-                        name="mpc_step", warm_duals=True):
+                        name="mpc_step", warm_duals=True, soft_form=None):
     """Build the control-step Function of the module notes.
+
+    ``soft_form`` is the QP form of the exact-penalty problem (default: ``form``).
 
     Returns
     -------
     (casadi.Function, StepLayout)
     """
     N = int(horizon)
-    kw = dict(horizon=N, dt=dt, seat=seat, limits=limits, z_lim=z_lim, weighted=weighted, form=form,
+    kw = dict(horizon=N, dt=dt, seat=seat, limits=limits, z_lim=z_lim, weighted=weighted,
               rate_weight=rate_weight, slack_weight=slack_weight, terminal_weight=terminal_weight)
-    hard = build_ls_problem(soft=False, **kw)
-    soft = build_ls_problem(soft=True, **kw)
+    hard = build_ls_problem(soft=False, form=form, **kw)
+    soft_form = form if soft_form is None else soft_form
+    # exact-penalty problems, tried in this order: the same form as the hard problem, then (stage-wise
+    # only) the condensed one, whose QP qrqp solves on states where it stops unsolved on the banded one
+    soft_forms = [soft_form] + (["condensed"] if soft_form == "stagewise" else [])
+    softs = [build_ls_problem(soft=True, form=f, **kw) for f in soft_forms]
     opts = settings.qp_options()
     loop_h = _sqp_loop(hard, sqp_iteration_function(hard, settings.hessian_reg, qp_options=opts,
                                                     name=name + "_hard_it"), settings, name + "_hard")
-    loop_s = _sqp_loop(soft, sqp_iteration_function(soft, settings.hessian_reg, qp_options=opts,
-                                                    name=name + "_soft_it"), settings, name + "_soft")
+    loops_s = [_sqp_loop(sp, sqp_iteration_function(sp, settings.hessian_reg, qp_options=opts,
+                                                    name=f"{name}_soft{j}_it"), settings, f"{name}_soft{j}")
+               for j, sp in enumerate(softs)]
     c_min, c_max, c_pas = limits.c_min, limits.c_max, limits.c_passive
     span = c_max - c_min
     m, k = seat.mass_kg, seat.k_N_per_m
@@ -178,10 +215,15 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     # shifted warm start
     b = lay.stage_size
     y_sh = ca.vertcat(y_old[b:], y_old[lay.n_y - b:])
-    ly_sh = ca.vertcat(ly_old[b:], ly_old[lay.n_y - b:])
+    # multipliers shifted with the new last stage's set to zero (inactive): duplicating the old last
+    # stage's active bounds makes qrqp's initial active set singular (it then stops "converged" with
+    # its own bounds violated, measured on the N = 50 gravel run)
+    ly_sh = ca.vertcat(ly_old[b:], ca.MX.zeros(b))
     gb = dyn_rows if form == "stagewise" else 1
-    lg_sh = ca.vertcat(lg_old[gb:], lg_old[lay.n_g - gb:]) if lay.n_g else lg_old
+    lg_sh = ca.vertcat(lg_old[gb:], ca.MX.zeros(gb)) if lay.n_g else lg_old
     y_cold = cold_guess(hard, p)
+    if form == "stagewise":      # shifted states re-simulated: the dynamics hold at the warm start
+        y_sh = ca.Function(name + "_ws_proj", [hard.y, hard.p], [hard.y_sim])(y_sh, p)
     y_g = ca.if_else(valid, y_sh, y_cold)
     wd = valid if warm_duals else 0
     ly_g = ca.if_else(wd, ly_sh, ca.MX.zeros(lay.n_y))
@@ -205,14 +247,58 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
         reach, y_g, ly_g, lg_g, p)
     ok_h = ca.logic_or(st_h == 0, st_h == 1)
 
-    # soft (exact-penalty) retry from the cold guess
-    ys_in = ca.MX.sym("ys", soft.n_y)
-    ps = ca.MX.sym("ps", soft.n_p)
-    sres = loop_s(ys_in, ca.MX.zeros(soft.n_y), ca.MX.zeros(soft.n_g), ps)
-    soft_run = ca.Function(name + "_soft_run", [ys_in, ps], [sres[0], sres[3], sres[4]])
-    soft_skip = ca.Function(name + "_soft_skip", [ys_in, ps], [ys_in, ca.MX(-1), ca.MX(0)])
-    y_s, st_s, it_s = ca.Function.if_else(name + "_soft_if", soft_skip, soft_run)(ok_h, cold_guess(soft, p), p)
-    ok_s = ca.logic_or(st_s == 0, st_s == 1)
+    # exact-penalty (L1 slack) problem, from the hard problem's initial damping sequence (the shifted
+    # solution, or the cold guess); zero slacks at its end = a KKT point of the hard problem (elastic mode)
+    c_min_, span_ = c_min, span
+
+    def soft_attempt(j, sp, loop):
+        """``(skip, u_start, p) -> (u, slack_max, traj, cost, status, iterations)`` of one soft solve."""
+        sk, us, pp = ca.MX.sym("skip"), ca.MX.sym("us", N), ca.MX.sym("ps", sp.n_p)
+        proj = ca.Function(f"{name}_s{j}_0", [sp.y, sp.p], [sp.y_sim])
+        if sp.form == "condensed":
+            y0 = proj(ca.vertcat(us, ca.MX.zeros(N)), pp)
+        else:
+            y0 = proj(ca.vertcat(*[ca.vertcat(us[i], ca.MX.zeros(sp.stage_size - 1)) for i in range(N)],
+                                 ca.MX.zeros(N)), pp)
+        ys = ca.MX.sym("ys", sp.n_y)
+        res = loop(ys, ca.MX.zeros(sp.n_y), ca.MX.zeros(sp.n_g), pp)
+        yo = res[0]
+        c_seq = c_min_ + span_ * ca.fmin(ca.fmax(yo[sp.u_index.tolist()], 0), 1)
+        tr = ca.Function(f"{name}_s{j}_plan", [sp.y, sp.p], [ca.vertcat(sp.z_pred, sp.v_pred),
+                                                             ca.sumsqr(sp.R) + ca.dot(ca.DM(sp.q), sp.y)])
+        zv, cst = tr(yo, pp)
+        run = ca.Function(f"{name}_s{j}_run", [ys, pp],
+                          [yo[sp.u_index.tolist()], sp.slack_scale * ca.mmax(yo[sp.n_y - N:]),
+                           ca.vertcat(c_seq, zv), cst, res[3], res[4]])
+        skip = ca.Function(f"{name}_s{j}_skip", [ys, pp],
+                           [ca.MX.zeros(N), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan(), ca.MX(-1), ca.MX(0)])
+        cond = ca.Function.if_else(f"{name}_s{j}_if", skip, run)
+        return ca.Function(f"{name}_s{j}_try", [sk, us, pp], cond(sk, y0, pp))
+
+    # attempts: from the hard problem's initial damping sequence (the shifted solution, or the cold guess),
+    # then from c_max everywhere (stop the stroke motion: from c_prev the active-set QP can start so far
+    # from the optimum that qrqp cycles, measured at N = 50 with the stroke heading for 2 z_lim)
+    done = ok_h
+    u_s, slack_max, traj_s, cost_s = ca.MX.zeros(N), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan()
+    st_s, it_s = ca.MX(-1), ca.MX(0)
+    for j, (sp, loop) in enumerate(zip(softs, loops_s)):
+        att = soft_attempt(j, sp, loop)
+        for u_start in (y_g[hard.u_index.tolist()], ca.MX.ones(N)):
+            u_a, sl_a, tr_a, co_a, st_a, it_a = att(done, u_start, p)
+            ok_a = ca.logic_and(ca.logic_not(done), ca.logic_or(st_a == 0, st_a == 1))
+            u_s = ca.if_else(ok_a, u_a, u_s)
+            slack_max = ca.if_else(ok_a, sl_a, slack_max)
+            traj_s = ca.if_else(ok_a, tr_a, traj_s)
+            cost_s = ca.if_else(ok_a, co_a, cost_s)
+            st_s = ca.if_else(ca.logic_not(done), st_a, st_s)
+            it_s = it_s + it_a
+            done = ca.logic_or(done, ok_a)
+    ok_s = ca.logic_and(ca.logic_not(ok_h), done)
+    elastic = ca.logic_and(ok_s, slack_max <= settings.elastic_slack_tol)
+    # the hard-problem layout of the elastic solution (stage-wise: states simulated from its damping)
+    y_el = ca.vertcat(*[ca.vertcat(u_s[i], ca.MX.zeros(hard.stage_size - 1)) for i in range(N)])
+    if hard.form == "stagewise":
+        y_el = ca.Function(name + "_el", [hard.y, hard.p], [hard.y_sim])(y_el, p)
 
     # plans and predictions
     def plan(prob, tag):
@@ -221,12 +307,11 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
                            [ca.vertcat(c_seq, prob.z_pred, prob.v_pred),
                             ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), prob.y)])
 
-    plan_h, plan_s = plan(hard, "hard"), plan(soft, "soft")
-    traj_h, cost_h = plan_h(y_h, p)
-    traj_s, cost_s = plan_s(y_s, p)
+    traj_h, cost_h = plan(hard, "hard")(y_h, p)
     c_safe = ca.if_else(ca.fabs(x0[0]) >= _SAFE_FRACTION * z_lim, c_max, c_pas)
     traj_safe = ca.vertcat(c_safe * ca.MX.ones(N), ca.MX.nan(2 * N))
     safe = ca.logic_and(ca.logic_not(ok_h), ca.logic_not(ok_s))
+    soft_used = ca.logic_and(ca.logic_not(ok_h), ca.logic_not(elastic))
     traj = ca.if_else(ok_h, traj_h, ca.if_else(ok_s, traj_s, traj_safe))
     cost = ca.if_else(ok_h, cost_h, ca.if_else(ok_s, cost_s, ca.MX.nan()))
     c0 = traj[0]
@@ -237,9 +322,13 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
         xa_next = ca.DM(Aw) @ xa + ca.DM(Bw) * a0
     else:
         xa_next = xa
-    mem_next = ca.vertcat(ca.if_else(ok_h, 1, 0), ca.if_else(ok_h, ca.vertcat(y_h, ly_h, lg_h),
-                                                             ca.MX.zeros(2 * lay.n_y + lay.n_g)), xa_next)
-    info = ca.vertcat(st_h, st_s, ca.logic_not(reach), ca.logic_not(ok_h), safe, it_h, it_s, cost)
+    # warm start of the next step: the hard solution with its multipliers, or the elastic one (no duals)
+    mem_next = ca.vertcat(ca.logic_or(ok_h, elastic),
+                          ca.if_else(ok_h, ca.vertcat(y_h, ly_h, lg_h),
+                                     ca.if_else(elastic, ca.vertcat(y_el, ca.MX.zeros(lay.n_y + lay.n_g)),
+                                                ca.MX.zeros(2 * lay.n_y + lay.n_g))), xa_next)
+    st_out = ca.if_else(elastic, st_s, st_h)
+    info = ca.vertcat(st_out, st_s, ca.logic_not(reach), soft_used, safe, it_h, it_s, cost)
     f = ca.Function(name, [x0, w, c_prev, mem], [c0, info, traj, mem_next],
                     ["x0", "w", "c_prev", "mem"], ["c0", "info", "traj", "mem_next"])
     return f, lay
