@@ -221,7 +221,6 @@ def solver_table(horizons=(10, 50), seconds=10.0, repeat=3, problems=SOLVER_PROB
 
 def truck_run(seconds=120.0, repeat=3, variant="nmpc_sqp", horizon=10):
     """Wall time of a full-truck run (ride_opt.analysis.simulate) with the fast MPC; median of ``repeat``."""
-    import os
     import statistics
 
     from ride_opt.control.registry import build_controller

@@ -221,8 +221,37 @@ class PreviewSeatController(SeatController):
         self.preview_steps = self.horizon
         self.z_lim = val.positive("z_lim", z_lim, "m")
 
+    def __init_subclass__(cls, **kwargs):
+        """Every MPC's ``reset`` also zeroes, and its ``diagnostics`` also reports, the preview counters."""
+        super().__init_subclass__(**kwargs)
+        if "reset" in cls.__dict__:
+            own_reset = cls.__dict__["reset"]
+
+            def reset(self, _own=own_reset):
+                _own(self)
+                self.bad_preview_steps = 0
+                self.bad_preview_samples = 0
+            reset.__doc__ = own_reset.__doc__
+            cls.reset = reset
+        if "diagnostics" in cls.__dict__:
+            own_diag = cls.__dict__["diagnostics"]
+
+            def diagnostics(self, _own=own_diag):
+                out = _own(self)
+                out["bad_preview_steps"] = int(getattr(self, "bad_preview_steps", 0))
+                out["bad_preview_samples"] = int(getattr(self, "bad_preview_samples", 0))
+                return out
+            diagnostics.__doc__ = own_diag.__doc__
+            cls.diagnostics = diagnostics
+
     def padded_preview(self, preview):
-        """The preview as exactly ``horizon`` samples: truncated, or held at its last value (zeros if none)."""
+        """The preview as exactly ``horizon`` samples: truncated, or held at its last value (zeros if none).
+
+        A sample that is not finite (a failed sensor, a gap in the recording) is replaced by the
+        last finite sample before it in the window (0, no disturbance, if there is none), the same
+        way for every MPC variant, and counted: ``bad_preview_steps`` (control steps with at least
+        one such sample) and ``bad_preview_samples`` in :meth:`diagnostics`.
+        """
         N = self.horizon
         w = np.zeros(N)
         if preview is not None:
@@ -230,4 +259,14 @@ class PreviewSeatController(SeatController):
             w[:pv.size] = pv
             if 0 < pv.size < N:
                 w[pv.size:] = pv[-1]
+            bad = ~np.isfinite(w)
+            if bad.any():
+                self.bad_preview_steps = getattr(self, "bad_preview_steps", 0) + 1
+                self.bad_preview_samples = getattr(self, "bad_preview_samples", 0) + int(bad.sum())
+                last = 0.0
+                for i in range(N):
+                    if bad[i]:
+                        w[i] = last
+                    else:
+                        last = w[i]
         return w

@@ -139,6 +139,8 @@ class SQPNMPCController(PreviewSeatController):
         self._x0[1] = stroke_rate
         if preview is not None and len(preview) >= self.horizon:
             self._w[:] = preview[:self.horizon]
+            if not np.isfinite(self._w).all():   # the documented hold-and-count of padded_preview
+                self._w[:] = self.padded_preview(preview)
         else:
             self._w[:] = self.padded_preview(preview)
         self._cp[0] = c_prev
