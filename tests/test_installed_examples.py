@@ -15,7 +15,10 @@ ROOT = Path(__file__).resolve().parent.parent
 #: tests/test_cli_robustness.py and the runs by the other tests
 SKIP = ("ride-opt reproduce --out results --quick",
         "ride-opt sweep gravel_controllers --out results/gravel --workers 2 --truck full_cab",
-        "ride-opt mpc-bench --quick")
+        "ride-opt mpc-bench --quick",
+        "ride-opt bench controllers --quick --json",
+        "ride-opt mpc-bench --problem horizon_sweep --quick --figure horizon.png",
+        "ride-opt mpc-bench --optimality --json")
 
 
 @pytest.fixture(scope="module")
