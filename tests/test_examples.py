@@ -15,7 +15,7 @@ EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 SLOW = {"mpc_benchmark.py", "mount_optimisation.py", "sweep_demo.py"}
 #: a phrase each example prints when its work succeeded
 EXPECT = {"model_and_modes.py": "seat mode", "ride_on_a_road.py": "time domain, fuzzy",
-          "custom_controller.py": "mid_range", "mpc_benchmark.py": "qp_mpc", "mount_optimisation.py": "change: total",
+          "custom_controller.py": "mid_range", "mpc_benchmark.py": "qp_mpc", "mount_optimisation.py": "change % vs baseline (negative = better): total",
           "sweep_demo.py": "0 failed"}
 
 
