@@ -43,9 +43,8 @@ def _paired_change_band(runs, controller):
 
 @pytest.fixture(scope="module")
 def smooth():
-    # the smooth highway never reaches the stops: one seed is stable (the seed-to-seed spread of
-    # the weighted RMS is < 1 %, see the seed runs in report.md)
-    return _runs("smooth_highway", 60.0, ("passive", "skyhook", "fuzzy", "quadrant"), seeds=(0,))
+    # the smooth highway never reaches the stops; three seeds give the seed scatter the tolerance needs
+    return _runs("smooth_highway", 60.0, ("passive", "skyhook", "fuzzy", "quadrant"), seeds=range(3))
 
 
 @pytest.fixture(scope="module")
@@ -54,14 +53,48 @@ def gravel():
     return _runs("gravel", 40.0, ("passive", "skyhook", "fuzzy", "quadrant"), seeds=range(5))
 
 
+#: thesis §5.6.1 (Table 5.4/5.5 text): vertical improvement over passive on the smooth highway, % (+ = better);
+#: skyhook is printed as 45-48 %
+SMOOTH_THESIS = {"skyhook": (45.0, 48.0), "fuzzy": (45.0, 45.0), "quadrant": (42.0, 42.0)}
+
+
 @pytest.mark.slow
-def test_smooth_highway_improvements_within_10_pp(smooth):
-    p = smooth["passive"]["vertical"]
-    imp = {c: -change_pct(p, smooth[c]["vertical"]) for c in ("skyhook", "fuzzy", "quadrant")}   # + = better
-    assert 45 - 10 <= imp["skyhook"] <= 48 + 10, imp        # thesis: -45 ... -48 %
-    assert abs(imp["fuzzy"] - 45) <= 10, imp                 # thesis: -45 %
-    assert abs(imp["quadrant"] - 42) <= 10, imp              # thesis: -42 %
-    assert all(c == [0] for c in (smooth[k]["contacts"] for k in smooth))
+def test_smooth_highway_controllers_better_than_passive_without_contacts(smooth):
+    for c in SMOOTH_THESIS:
+        imp, band = _paired_change_band(smooth, c)
+        assert imp - band > 0.0, (c, imp, band)
+    assert all(c == [0, 0, 0] for c in (smooth[k]["contacts"] for k in smooth))
+
+
+def _smooth_magnitude(smooth, controller):
+    # tolerance: two standard errors of the 3-seed paired change plus the print's 0.5 pp rounding
+    imp, band = _paired_change_band(smooth, controller)
+    lo, hi = SMOOTH_THESIS[controller]
+    assert lo - band <= imp <= hi + band, (controller, imp, band)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="smooth highway skyhook: ours about 44.1 % better than passive, thesis 45-48 %, "
+                   "0.3 pp beyond the 3-seed scatter + print rounding; not diagnosed (the thesis' own road generator "
+                   "and its unpublished filter settings are the candidates)")
+def test_smooth_highway_skyhook_gain_matches_thesis(smooth):
+    _smooth_magnitude(smooth, "skyhook")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="smooth highway fuzzy: ours about 41.6 % better than passive, thesis 45 %, "
+                   "2.2 pp beyond the 3-seed scatter + print rounding; not diagnosed (the thesis' own road generator "
+                   "and its unpublished filter settings are the candidates)")
+def test_smooth_highway_fuzzy_gain_matches_thesis(smooth):
+    _smooth_magnitude(smooth, "fuzzy")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="smooth highway quadrant: ours about 38.7 % better than passive, thesis 42 %, "
+                   "2.3 pp beyond the 3-seed scatter + print rounding; not diagnosed (the thesis' own road generator "
+                   "and its unpublished filter settings are the candidates)")
+def test_smooth_highway_quadrant_gain_matches_thesis(smooth):
+    _smooth_magnitude(smooth, "quadrant")
 
 
 @pytest.mark.slow
