@@ -37,7 +37,7 @@ from ride_opt.control.base import PreviewSeatController, StepTimer
 from ride_opt.control.mpc.controllers import WeightedNMPCController
 from ride_opt.control.mpc.nlp import free_response_energy
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete
-from ride_opt.control.mpc.qp import OSQP_SETTINGS
+from ride_opt.control.mpc.qp import osqp_settings_with
 from ride_opt.errors import ParameterError
 
 __all__ = ["BlockedPreviewMPCController", "ThesisWeightedNMPCController", "DEFAULT_BLOCKS", "default_blocks"]
@@ -154,12 +154,7 @@ class BlockedPreviewMPCController(PreviewSeatController):
         self.stroke_soft = val.non_negative("stroke_soft", stroke_soft)
         self.slack_weight = val.positive("slack_weight", slack_weight)
         self.hessian_reg = val.non_negative("hessian_reg", hessian_reg)
-        settings = dict(OSQP_SETTINGS)
-        if osqp_settings:
-            if not isinstance(osqp_settings, dict):
-                raise ParameterError("osqp_settings", osqp_settings, "a dict of OSQP settings")
-            settings.update(osqp_settings)
-        self.osqp_settings = settings
+        self.osqp_settings = osqp_settings_with(osqp_settings)
         self.qp_solver = val.one_of("qp_solver", qp_solver, ("daqp", "osqp"))
         self._span = self.limits.c_max - self.limits.c_min
         self._lin, self._nw = _lin_function(N, self.blocks, self.dt, self.seat, self.limits, self.z_lim,

@@ -42,7 +42,7 @@ from ride_opt.control.mpc.nlp import free_response_energy
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete
 from ride_opt.errors import ParameterError
 
-__all__ = ["QPMPCController", "OSQP_SETTINGS"]
+__all__ = ["QPMPCController", "OSQP_SETTINGS", "osqp_settings_with"]
 
 #: OSQP settings (osqp 1.x names)
 OSQP_SETTINGS = {
@@ -104,6 +104,16 @@ def _residual_function(N, dt, seat, limits, z_lim, weighted, rate_weight, termin
     return f.expand(), nw
 
 
+def osqp_settings_with(overrides=None):
+    """:data:`OSQP_SETTINGS` updated with the user's ``overrides`` (a dict), validated."""
+    settings = dict(OSQP_SETTINGS)
+    if overrides:
+        if not isinstance(overrides, dict):
+            raise ParameterError("osqp_settings", overrides, "a dict of OSQP settings")
+        settings.update(overrides)
+    return settings
+
+
 class QPMPCController(PreviewSeatController):
     """Semi-active seat MPC as a Gauss-Newton QP solved by OSQP (see module notes).
 
@@ -145,12 +155,7 @@ class QPMPCController(PreviewSeatController):
         self.rate_weight = val.non_negative("rate_weight", rate_weight)
         self.slack_weight = val.positive("slack_weight", slack_weight)
         self.hessian_reg = val.non_negative("hessian_reg", hessian_reg)
-        settings = dict(OSQP_SETTINGS)
-        if osqp_settings:
-            if not isinstance(osqp_settings, dict):
-                raise ParameterError("osqp_settings", osqp_settings, "a dict of OSQP settings")
-            settings.update(osqp_settings)
-        self.osqp_settings = settings
+        self.osqp_settings = osqp_settings_with(osqp_settings)
         self._span = self.limits.c_max - self.limits.c_min
         self._lin, self._nw = _residual_function(self.horizon, self.dt, self.seat, self.limits, self.z_lim,
                                                  self.weighted, self.rate_weight, self.terminal_weight)
