@@ -79,6 +79,18 @@ def test_shipped_sweep_files_validate():
     assert quick.duration_s == 10.0 and len(quick.points) <= 16
 
 
+def test_controller_ensembles_include_every_registered_controller():
+    """The two 20-seed ensembles compare every controller of the registry (each MPC variant included),
+    so a variant added to the registry but not to the ensembles fails here."""
+    from ride_opt.control.registry import controller_names
+
+    for name in ("gravel_controllers", "smooth_controllers"):
+        spec = load_sweep(name)
+        missing = set(controller_names()) - set(spec.axes["controller"])
+        assert not missing, f"{name}.toml lacks {sorted(missing)}"
+        assert len(spec.axes["seeds"]) >= 20 and spec.duration_s == 120.0
+
+
 def test_points_are_the_product_of_the_axes_and_horizon_multiplies_only_mpc():
     spec = sweep_from_mapping(small(axes_controller=["passive", "qp_mpc"], axes_horizon=[5, 10],
                                     axes_design=[{"label": "baseline"}, {"label": "soft", "c_s": 300.0}]))
