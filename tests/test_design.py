@@ -5,15 +5,20 @@ import json
 import casadi as ca
 import numpy as np
 import pytest
+import scipy.optimize
 
 from ride_opt.design.mounts import (beaming_nodes, full_cab_rates, full_cab_space, mounts_truck, optimize_mounts,
                                     rear_cab_space)
-from ride_opt.design.objective import SpectralObjective
+from ride_opt import comfort
+from ride_opt.design.objective import DESIGN_FREQUENCIES_HZ, SpectralObjective
 from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.analysis.modal import modal_analysis
 from ride_opt.models.truck import parameter_vector
 from ride_opt.params import index_of, load_truck
+from ride_opt.units import G
+
+from _tolerances import evaluation_noise, print_half_unit, richardson_derivative
 
 
 @pytest.fixture(scope="module")
@@ -44,17 +49,52 @@ def full_study():
 # ------------------------------------------------------------------ objective
 @pytest.mark.parametrize("road,speed", [("smooth_highway", 60.0), ("gravel", 40.0)])
 def test_objective_matches_ride_frequency_domain(base, road, speed):
-    # same quantity (continuous weighting), different grids: 800 points 0.2-40 Hz vs 3000 points
-    # 0.08-100 Hz; 1 %: the seat response outside 0.2-40 Hz (W_k below 0.4 Hz and above 12.5 Hz
-    # falls as 1/f) carries well under 1 % of the weighted mean square.
     v = SpectralObjective(road, mph(speed)).evaluate(base)
-    ref = ride_frequency_domain(base, road, mph(speed), weighting_method="continuous").weighted_rms_g
-    assert v.total_g == pytest.approx(ref["total"], rel=1e-2)
-    assert v.vertical_g == pytest.approx(ref["vertical"], rel=1e-2)
-    assert v.longitudinal_g == pytest.approx(ref["longitudinal"], rel=1e-2)
-    # the band method (eq. 3.17, the thesis') differs from the continuous integral by < 1 % here
-    bands = ride_frequency_domain(base, road, mph(speed)).weighted_rms_g
-    assert v.total_g == pytest.approx(bands["total"], rel=1e-2)
+    # 1. the same integral on the same grid through the analysis path (road_transfer +
+    #    trapezoid): round-off only (sums of 800 terms: 1e-12 relative)
+    same = ride_frequency_domain(base, road, mph(speed), f_hz=DESIGN_FREQUENCIES_HZ,
+                                 weighting_method="continuous").weighted_rms_g
+    for ch in ("vertical", "longitudinal", "total"):
+        assert getattr(v, ch + "_g") == pytest.approx(same[ch], rel=1e-12)
+    # 2. against the dense default grid (3000 points, 0.08-100 Hz): the design grid misses the
+    #    weighted mean square outside 0.2-40 Hz (computed here from the dense PSD; a relative
+    #    mean-square loss e changes the RMS by e/2) and has the trapezoid error of its own grid,
+    #    estimated by Richardson from the same range at half the points (error ~ h^2, so the
+    #    800-point error is |I800 - I400| / 3)
+    dense = ride_frequency_domain(base, road, mph(speed), weighting_method="continuous")
+    half = ride_frequency_domain(base, road, mph(speed), f_hz=np.geomspace(0.2, 40.0, 400),
+                                 weighting_method="continuous").weighted_rms_g
+    f = dense.f_hz
+    inside = (f >= DESIGN_FREQUENCIES_HZ[0]) & (f <= DESIGN_FREQUENCIES_HZ[-1])
+    for ch, S, w in (("vertical", dense.psd_vertical, "Wk"), ("longitudinal", dense.psd_longitudinal, "Wd")):
+        w2s = comfort.weighting_gain(w, f) ** 2 * S
+        outside = 1.0 - np.trapezoid(w2s[inside], f[inside]) / np.trapezoid(w2s, f)
+        quad = abs(same[ch] ** 2 - half[ch] ** 2) / 3 / same[ch] ** 2
+        tol = outside / 2 + quad / 2
+        assert abs(getattr(v, ch + "_g") / dense.weighted_rms_g[ch] - 1.0) <= tol, (ch, outside, quad)
+
+
+@pytest.mark.parametrize("road,speed", [("smooth_highway", 60.0), ("gravel", 40.0)])
+def test_band_method_within_its_weighting_bound(base, road, speed):
+    # eq. 3.17 weights each band's mean square MS_b with W(f_c)^2 instead of W(f)^2 across the
+    # band, so |sum_b W(f_c)^2 MS_b - int W^2 S| <= sum_b MS_b max_band |W(f)^2 - W(f_c)^2|
+    # + the weighted mean square outside the bands (a bound, computed here from the bands)
+    bands = ride_frequency_domain(base, road, mph(speed))
+    dense = ride_frequency_domain(base, road, mph(speed), weighting_method="continuous")
+    f = dense.f_hz
+    for ch, spec, S, w in (("vertical", bands.bands_vertical, dense.psd_vertical, "Wk"),
+                           ("longitudinal", bands.bands_longitudinal, dense.psd_longitudinal, "Wd")):
+        b = spec.bands
+        bound = 0.0
+        for lo, hi, fc, ms in zip(b.lower_hz, b.upper_hz, b.centre_hz, spec.mean_square):
+            ff = np.geomspace(lo, hi, 200)
+            bound += ms * np.max(np.abs(comfort.weighting_gain(w, ff) ** 2 - comfort.weighting_gain(w, fc) ** 2))
+        w2s = comfort.weighting_gain(w, f) ** 2 * S
+        m = (f >= b.lower_hz[0]) & (f <= b.upper_hz[-1])
+        bound += np.trapezoid(w2s, f) - np.trapezoid(w2s[m], f[m])
+        ms_band = (bands.weighted_rms_g[ch] * G) ** 2
+        ms_cont = (dense.weighted_rms_g[ch] * G) ** 2
+        assert abs(ms_band - ms_cont) <= bound, (ch, ms_band, ms_cont, bound)
 
 
 @pytest.mark.parametrize("name", ["u", "i", "q", "r", "k_cr", "c_cr", "ds", "EI_t", "c_s", "m_t"])
@@ -62,13 +102,19 @@ def test_adjoint_gradient_matches_finite_differences(base, smooth, name):
     p = parameter_vector(base)
     _, g = smooth.mean_squares_and_gradient(p)
     j = index_of(name)
-    h = 1e-6 * max(abs(p[j]), 1.0)
-    pp, pm = p.copy(), p.copy()
-    pp[j] += h
-    pm[j] -= h
-    fd = (smooth.mean_squares(pp) - smooth.mean_squares(pm)) / (2 * h)
-    # central differences with h ~ 1e-6 relative: truncation + rounding ~1e-5 relative
-    np.testing.assert_allclose(g[:, j], fd, rtol=2e-4, atol=1e-12 * np.abs(fd).max())
+    e = np.eye(p.size)[j]
+    scale = max(abs(p[j]), 1.0)
+    h = 1e-3 * scale
+
+    def fun(d):
+        return smooth.mean_squares(p + d * e)
+
+    # 4th-order central difference D4(h): error = truncation (Richardson estimate |D4(h) - D4(h/2)|,
+    # 3x) + round-off of the 4 evaluations (1.5 delta / h for evaluation noise delta, measured here
+    # as the scatter about a straight line over steps of 1e-9; 5 delta / h ~ 3 sigma)
+    fd, err = richardson_derivative(fun, h)
+    noise = evaluation_noise(fun, 1e-9 * scale)
+    assert np.all(np.abs(g[:, j] - fd) <= 3 * err + 5 * noise / h), (g[:, j], fd, err, noise)
 
 
 def test_casadi_callback_jacobian_is_the_adjoint(base, smooth):
@@ -77,6 +123,7 @@ def test_casadi_callback_jacobian_is_the_adjoint(base, smooth):
     x = ca.MX.sym("x", p.size)
     J = ca.Function("J", [x], [ca.jacobian(F(x), x)])
     _, g = smooth.mean_squares_and_gradient(p)
+    # the callback wraps the same evaluation: only round-off in passing arrays (1e-12)
     np.testing.assert_allclose(np.array(J(p)), g, rtol=1e-12, atol=0)
     np.testing.assert_allclose(np.array(F(p)).ravel(), smooth.mean_squares(p), rtol=1e-12)
 
@@ -88,28 +135,64 @@ def test_design_space_gradient_chain_rule(base, smooth):
     f = ca.Function("f", [z], [ca.sqrt(ms[0] + ms[1]), ca.gradient(ca.sqrt(ms[0] + ms[1]), z)])
     z0 = np.array([1.6, -1.5])
     _, grad = f(z0)
-    h = 1e-6
-    fd = [(float(f(z0 + h * e)[0]) - float(f(z0 - h * e)[0])) / (2 * h) for e in np.eye(2)]
-    np.testing.assert_allclose(np.array(grad).ravel(), fd, rtol=1e-4)
+    for k, e in enumerate(np.eye(2)):
+        def fun(d):
+            return float(f(z0 + d * e)[0])
+
+        # 4th-order difference, h = 1 mm: Richardson truncation estimate (3x) + round-off
+        # (as in test_adjoint_gradient_matches_finite_differences)
+        fd, err = richardson_derivative(fun, 1e-3)
+        noise = evaluation_noise(fun, 1e-9)[0]
+        assert abs(float(grad[k]) - fd) <= 3 * err + 5 * noise / 1e-3, (k, float(grad[k]), fd, err, noise)
 
 
 # ------------------------------------------------------------------ eq. 4.4-4.7
+def _hinge_pitch_hz(t):
+    """Rigid cab pitching about a fixed front hinge (1 d.o.f.): sqrt(k_cr (q + r)^2 / (I_c + m_c q^2)) / 2 pi."""
+    return np.sqrt(t.k_cr * (t.q + t.r) ** 2 / (t.I_c + t.m_c * t.q**2)) / (2 * np.pi)
+
+
+def _cab_mode_hz(t):
+    return modal_analysis(t).matched()[10].frequency_hz
+
+
+POINTS = [(1.53, -2.9), (1.0, -1.5), (2.5, -0.5), (3.0, -2.9)]
+
+
 def test_eq_4_4_keeps_hinge_pitch_stiffness_and_documents_cab_mode(base):
-    nominal = modal_analysis(base).matched()[10].frequency_hz
-    assert nominal == pytest.approx(1.84, abs=0.01)             # Table 4.1: 1.84 Hz
-    for z in [(1.53, -2.9), (1.0, -1.5), (2.5, -0.5)]:
+    nominal = _cab_mode_hz(base)
+    assert nominal == pytest.approx(1.84, abs=print_half_unit("1.84"))   # Table 4.1 mode 11, printed 1.84 Hz
+    f1_nom = _hinge_pitch_hz(base)
+    # the 1-d.o.f. hinge model ignores the cab's coupling with the frame and sprung-mass modes at
+    # 1.36-1.98 Hz (Table 4.1); at the nominal mounts that coupling moves the cab mode by
+    # |f_15dof / f_1dof - 1| (6.4 %, computed here).  Ratios to the nominal cancel most of it; the
+    # full nominal coupling shift is the tolerance of the ratio predicted by the 1-d.o.f. model.
+    coupling = abs(nominal / f1_nom - 1.0)
+    for z in POINTS:
         t = mounts_truck(base, *z)
+        # eq. 4.4-4.5 exactly (round-off)
         assert t.k_cr * (t.q + t.r) ** 2 == pytest.approx(base.k_cr * (base.q + base.r) ** 2, rel=1e-12)
         assert t.c_cr * (t.q + t.r) ** 2 == pytest.approx(base.c_cr * (base.q + base.r) ** 2, rel=1e-12)
         assert t.u - t.q == pytest.approx(base.u - base.q) and t.r - t.i == pytest.approx(base.r - base.i)
-    # Documented: eq. 4.4 keeps the stiffness about the hinge, not the inertia I_c + m_c q^2, so the
-    # cab mode drifts (measured 2.00 Hz at the optimum, 1.40-2.38 Hz at these points) ...
-    f_opt = modal_analysis(mounts_truck(base, 1.53, -2.9)).matched()[10].frequency_hz
-    assert 1.9 < f_opt < 2.1
-    # ... and the inertia-corrected rule keeps it at 1.8 Hz within 5 % (measured 1.76-1.89 Hz)
-    for z in [(1.53, -2.9), (1.0, -1.5), (2.5, -0.5), (3.0, -2.9)]:
-        f = modal_analysis(mounts_truck(base, *z, rates="eq_4_4_inertia")).matched()[10].frequency_hz
-        assert f == pytest.approx(nominal, rel=0.05) and abs(f - 1.8) <= 0.1
+        # eq. 4.4 keeps the stiffness about the hinge, not the inertia I_c + m_c q^2, so the
+        # hinge-pitch frequency scales as sqrt(J0 / J): closed form, round-off
+        j0, j = base.I_c + base.m_c * base.q**2, t.I_c + t.m_c * t.q**2
+        assert _hinge_pitch_hz(t) == pytest.approx(f1_nom * np.sqrt(j0 / j), rel=1e-12)
+        assert _cab_mode_hz(t) / nominal == pytest.approx(np.sqrt(j0 / j), rel=coupling)
+        # the inertia-corrected rule keeps the 1-d.o.f. frequency exactly, the 15-d.o.f. one to the coupling
+        ti = mounts_truck(base, *z, rates="eq_4_4_inertia")
+        assert _hinge_pitch_hz(ti) == pytest.approx(f1_nom, rel=1e-12)
+        assert _cab_mode_hz(ti) == pytest.approx(nominal, rel=coupling)
+
+
+@pytest.mark.xfail(strict=True, reason="thesis §4.4.1: eq. 4.4-4.5 keep the cab mode 'close to the baseline cab mode "
+                   "frequency of 1.8 Hz' (printed 1.8: +-0.05 Hz); ours 1.99 Hz at our optimum (front mount "
+                   "1.55 m, rear -2.90 m): eq. 4.4 keeps the pitch stiffness about the hinge but the inertia "
+                   "about it, I_c + m_c q^2, falls as the hinge moves back (1-d.o.f. closed form: 1.93 Hz)")
+def test_eq_4_4_keeps_cab_mode_at_1_8_hz_at_the_optimum(base, rear_study):
+    o = rear_study.optimum
+    f = _cab_mode_hz(mounts_truck(base, o["front_mount_m"], o["rear_mount_m"]))
+    assert f == pytest.approx(1.8, abs=print_half_unit("1.8")), f
 
 
 def test_eq_4_6_4_7_solution_and_negative_exclusion(full):
@@ -130,20 +213,51 @@ def test_eq_4_6_4_7_solution_and_negative_exclusion(full):
 
 
 # ------------------------------------------------------------------ optimisation vs grid, targets
-def test_rear_cab_ipopt_matches_best_grid_point(rear_study):
+def test_rear_cab_ipopt_matches_best_grid_point(rear_study, base, smooth):
     d = rear_study.to_dict()
-    check = d["grid_check"]
+    check, grid = d["grid_check"], d["grid"]
     assert check["within_spacing"]
-    assert abs(check["objective_diff_pct"]) < 0.5
+    # IPOPT's local optimum (KKT tolerance 1e-8) is no worse than any grid point, to round-off
     assert rear_study.optimum["total_g"] <= check["grid_best"]["total_g"] * (1 + 1e-9)
     assert all(s["success"] for s in d["optimisation"]["starts"])
+    # how much worse the best grid point may be: a grid point lies within half a spacing of the
+    # optimum per coordinate (exactly on it for a coordinate at a bound, since the grid contains
+    # the bounds), so f_grid - f* <= sum |g_i| e_i + 1/2 sum |H_ij| e_i e_j, g and H by central
+    # differences (h = 2 cm) at the optimum
+    zs = np.array([rear_study.optimum["front_mount_m"], rear_study.optimum["rear_mount_m"]])
+    lo = np.array([grid["x"][0], grid["y"][0]])
+    hi = np.array([grid["x"][-1], grid["y"][-1]])
+    at_bound = (np.abs(zs - lo) < 1e-6) | (np.abs(zs - hi) < 1e-6)
+    e = np.where(at_bound, np.minimum(np.abs(zs - lo), np.abs(zs - hi)), np.array(grid["spacing"]) / 2)
+
+    def F(z):
+        return smooth.evaluate(mounts_truck(base, *z)).total_g
+
+    h, E = 0.02, np.eye(2)
+    g = np.array([(F(zs + h * u) - F(zs - h * u)) / (2 * h) for u in E])
+    H = np.array([[(F(zs + h * E[i] + h * E[j]) - F(zs + h * E[i] - h * E[j]) - F(zs - h * E[i] + h * E[j])
+                    + F(zs - h * E[i] - h * E[j])) / (4 * h * h) for j in range(2)] for i in range(2)])
+    bound_pct = 100 * (np.abs(g) @ e + 0.5 * e @ np.abs(H) @ e) / rear_study.optimum["total_g"]
+    assert -check["objective_diff_pct"] <= bound_pct, (check["objective_diff_pct"], bound_pct)
 
 
 def test_rear_cab_targets(rear_study, base):
     nodes = beaming_nodes(base)
-    assert nodes[0] == pytest.approx(1.724, abs=0.01) and nodes[-1] == pytest.approx(-base.j, abs=0.01)
-    front = rear_study.optimum["front_mount_m"]
-    assert 0.0 <= nodes[0] - front <= 0.3                       # inside the front node by <= 0.3 m (0.19)
+    # independent closed form: the first flexible mode of a beam pinned at the fifth wheel and free
+    # at the front end, written from the pin (xi = distance from the pin, l = pin to free end):
+    # X = sin(b xi) + sin(b l) / sinh(b l) sinh(b xi), with tan(b l) = tanh(b l); its node ahead of
+    # the pin is at xi = 0.736 l.  Tolerance: the root finders' xtol (1e-12 m) and round-off.
+    bl = scipy.optimize.brentq(lambda x: np.tan(x) - np.tanh(x), 3.5, 4.5, xtol=1e-14)
+    lp = base.x_fifth_wheel
+    ratio = np.sin(bl) / np.sinh(bl)
+    xi = scipy.optimize.brentq(lambda s: np.sin(bl * s / lp) + ratio * np.sinh(bl * s / lp), 0.5 * lp, 0.95 * lp,
+                               xtol=1e-13)
+    pin = base.x_cg_tractor - lp                     # the fifth wheel, m from the tractor CG (-j)
+    assert pin == pytest.approx(-base.j, abs=1e-12)
+    assert nodes[0] == pytest.approx(pin + xi, abs=1e-9) and nodes[-1] == pytest.approx(pin, abs=1e-9)
+    # §4.4.1: "the optimum locations are on the 'inside' of the frame nodal points"
+    assert rear_study.optimum["front_mount_m"] < nodes[0]
+    assert rear_study.optimum["rear_mount_m"] >= nodes[-1] - 1e-6      # at the fifth-wheel bound
     chg = rear_study.change_pct
     # the direction is the thesis' claim (§4.4.1: both channels reduced by the optimal mounts)
     assert chg["total"] < 0 and chg["longitudinal"] < 0
@@ -154,8 +268,8 @@ def test_rear_cab_targets(rear_study, base):
 PRINT_ROUNDING_PP = 0.5
 
 
-@pytest.mark.xfail(strict=True, reason="thesis Fig. 4.22: total -24 %, longitudinal -39 %; ours about -9 % and "
-                   "-20 %: our optimum keeps the front mount near the beaming node like the thesis, but the gain "
+@pytest.mark.xfail(strict=True, reason="thesis Fig. 4.22: total -24 %, longitudinal -39 % (+-0.5 pp print rounding); ours "
+                   "-9.7 % and -21.0 %: our optimum keeps the front mount near the beaming node like the thesis, but the gain "
                    "depends on the unpublished cab-mount stiffness split and seat height ds")
 def test_rear_cab_change_matches_thesis(rear_study):
     chg = rear_study.change_pct
@@ -173,7 +287,7 @@ def test_full_cab_targets(full_study, base, smooth):
 
 
 @pytest.mark.xfail(strict=True, reason="thesis §4.4.2: -17 % / -32 % against the nominal full cab and -31 % / "
-                   "-48 % against the baseline; ours about -12 % / -22 % and -27 % / -45 %: the full-cab "
+                   "-48 % against the baseline (+-0.5 pp); ours -9.2 % / -23.9 % and -22.8 % / -46.0 %: the full-cab "
                    "suspension's rates and dampers are partly unpublished (calibrated)")
 def test_full_cab_change_matches_thesis(full_study, base, smooth):
     chg = full_study.change_pct
@@ -191,8 +305,8 @@ def test_full_cab_against_baseline_fig_4_18_direction(base, full, smooth):
     assert f.total_g < b.total_g and f.longitudinal_g < b.longitudinal_g   # Fig. 4.18: the full cab rides better
 
 
-@pytest.mark.xfail(strict=True, reason="Fig. 4.18: full cab -18 % total, -26 % longitudinal against the baseline; "
-                   "ours about -16 % and -30 %: the full-cab rates/dampers are partly calibrated, not published")
+@pytest.mark.xfail(strict=True, reason="Fig. 4.18: full cab -18 % total, -26 % longitudinal against the baseline "
+                   "(+-0.5 pp); ours -15.0 % and -29.0 %: the full-cab rates/dampers are partly calibrated, not published")
 def test_full_cab_against_baseline_fig_4_18(base, full, smooth):
     b, f = smooth.evaluate(base), smooth.evaluate(full)
     assert abs(100 * (f.total_g / b.total_g - 1) - (-18.0)) <= PRINT_ROUNDING_PP
@@ -210,20 +324,26 @@ def test_damping_frequency_optimum_matches_grid():
 
 
 def test_frame_plates_for_10_5_hz(base):
-    from ride_opt.design.frame import frame_variant
+    from ride_opt.design.frame import frame_variant, nominal_beaming_hz
 
     tr, info = frame_variant(base, "plates", 10.5)
     # §4.2: "~625 kg ... an additional 16 % mass" of the 3783 kg frame; the printed 16 % (two digits)
-    # allows 15.5-16.5 % of 3783 kg = 586-624 kg
+    # allows 15.5-16.5 % of 3783 kg = 586-624 kg ("~625 kg" is itself approximate: 16.5 %)
     assert 0.155 * 3783.0 <= info["added_mass_kg"] <= 0.165 * 3783.0
-    assert info["frame_frequency_hz"] == pytest.approx(10.5, rel=1e-4)  # eq. 4.3 vs the section model
+    assert tr.m_t - base.m_t == pytest.approx(info["added_mass_kg"], rel=1e-12)
+    # eq. 4.3: f ~ sqrt(EI / m), recomputed from the modified truck (round-off) ...
+    f_eq_4_3 = nominal_beaming_hz(base) * np.sqrt(tr.EI_t / base.EI_t * base.m_t / tr.m_t)
+    assert info["frame_frequency_hz"] == pytest.approx(f_eq_4_3, rel=1e-12)
+    # ... on the §4.2 target, printed "~10.5 Hz" (+-0.05 Hz): the plates are sized on the section
+    # model, whose mass base differs slightly from the truck's 3783 kg
+    assert f_eq_4_3 == pytest.approx(10.5, abs=print_half_unit("10.5"))
     s = SpectralObjective("smooth_highway")
     chg = 100 * (s.evaluate(tr).total_g / s.evaluate(base).total_g - 1)
     assert chg < 0                                                    # Table 4.3: the stiffer frame rides better
 
 
-@pytest.mark.xfail(strict=True, reason="Table 4.3 smooth highway: the 10.5 Hz frame gives -14 % (0.045 vs 0.052 g); "
-                   "ours about -5 %: in our model the 5-10 Hz band carries less of the seat response, so moving "
+@pytest.mark.xfail(strict=True, reason="Table 4.3 smooth highway: the 10.5 Hz frame gives -14 % (0.045 vs 0.052 g, +-0.5 pp); "
+                   "ours -6.7 %: in our model the 5-10 Hz band carries less of the seat response, so moving "
                    "the beaming mode out of it gains less")
 def test_frame_plates_change_matches_table_4_3(base):
     from ride_opt.design.frame import frame_variant
@@ -288,8 +408,9 @@ def test_cli_optimize_mounts_json(capsys):
     b, o = out["baseline"]["total_g"], out["optimum"]["total_g"]
     assert out["change_pct"]["total"] == pytest.approx(100 * (o - b) / b, rel=1e-9)
     assert out["optimisation_status"] == "converged"
-    assert out["baseline"]["front_mount_m"] == pytest.approx(1.825)
-    assert out["baseline"]["rear_mount_m"] == pytest.approx(-0.725)
+    # Table A.1: u = 1.825 m ahead of, i = 0.725 m behind the tractor CG (the truck's own values)
+    assert out["baseline"]["front_mount_m"] == pytest.approx(1.825, rel=1e-12)
+    assert out["baseline"]["rear_mount_m"] == pytest.approx(-0.725, rel=1e-12)
 
 
 def test_cli_errors_are_one_line(capsys):

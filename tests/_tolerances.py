@@ -1,0 +1,44 @@
+"""Helpers that turn a reference's precision or a numerical method's error into a test tolerance."""
+
+from decimal import Decimal
+
+import numpy as np
+
+
+def print_half_unit(printed):
+    """Half a unit of the last printed digit of a number given as a string.
+
+    A value printed as ``"2.0"`` is known to +-0.05, ``"0.0312"`` to +-0.00005.
+    """
+    exponent = Decimal(str(printed)).as_tuple().exponent
+    return 0.5 * 10.0 ** exponent
+
+
+def richardson_derivative(fun, h):
+    """Fourth-order central difference of ``fun(delta)`` at ``delta = 0`` and its error estimate.
+
+    ``D4(h) = (8 (f(h) - f(-h)) - (f(2h) - f(-2h))) / (12 h)`` has error ``c h^4 + noise/h``;
+    ``D4(h) - D4(h/2) = (15/16) c h^4`` (plus noise), so ``|D4(h) - D4(h/2)|`` estimates the
+    error of ``D4(h)`` (Richardson).  Returns ``(D4(h), |D4(h) - D4(h/2)|)`` (arrays if
+    ``fun`` returns arrays).
+    """
+    def d4(s):
+        return (8.0 * (np.asarray(fun(s)) - np.asarray(fun(-s)))
+                - (np.asarray(fun(2 * s)) - np.asarray(fun(-2 * s)))) / (12.0 * s)
+
+    a = d4(h)
+    return a, np.abs(a - d4(h / 2))
+
+
+def evaluation_noise(fun, step, n=7):
+    """Round-off noise of ``fun(delta)`` near ``delta = 0``: the RMS residual of a straight-line fit.
+
+    ``fun`` is evaluated at ``n`` points ``delta = k step`` (``k = -(n-1)/2 .. (n-1)/2``) with
+    ``step`` so small that the function is linear to far below round-off; what the line does not
+    explain is the evaluation's round-off.  Returns one value per output of ``fun``.
+    """
+    d = (np.arange(n) - (n - 1) / 2) * step
+    y = np.array([np.atleast_1d(np.asarray(fun(x), dtype=float)) for x in d])
+    coef = np.polyfit(d, y, 1)
+    resid = y - (np.outer(d, coef[0]) + coef[1])
+    return np.sqrt(np.sum(resid**2, axis=0) / (n - 2))
