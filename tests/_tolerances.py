@@ -42,3 +42,29 @@ def evaluation_noise(fun, step, n=7):
     coef = np.polyfit(d, y, 1)
     resid = y - (np.outer(d, coef[0]) + coef[1])
     return np.sqrt(np.sum(resid**2, axis=0) / (n - 2))
+
+
+def periodic_spline_error(theta, m=400, sub=16):
+    """Worst interpolation error of a periodic cubic spline through a unit sinusoid, by grid phase step.
+
+    For ``exp(i theta j)`` sampled at the integer nodes ``j`` of a periodic grid, the interpolation
+    error depends only on ``theta = omega h``; it is computed here with
+    :class:`scipy.interpolate.CubicSpline` (``bc_type="periodic"``) on ``m`` nodes for
+    ``theta = 2 pi p / m`` (``sub`` points per interval) and interpolated linearly at ``theta``
+    (``theta <= pi``).  By linearity of the spline, ``sum_k |A_k| error(theta_k)`` bounds the
+    error of a sum of sinusoids with amplitudes ``A_k`` (triangle inequality).
+    """
+    import scipy.interpolate
+
+    p = np.arange(0, m // 2 + 1)
+    th = 2 * np.pi * p / m
+    j = np.arange(m + 1)
+    xx = (np.arange(m * sub) + 0.5) / sub
+    err = np.zeros(th.size)
+    for i, t in enumerate(th[1:], start=1):
+        ph = t * (j % m)
+        ec = scipy.interpolate.CubicSpline(j, np.cos(ph), bc_type="periodic")(xx) - np.cos(t * xx)
+        es = scipy.interpolate.CubicSpline(j, np.sin(ph), bc_type="periodic")(xx) - np.sin(t * xx)
+        err[i] = np.max(np.hypot(ec, es))
+    # the table is convex in theta (~theta^4): linear interpolation over-estimates, i.e. stays a bound
+    return np.interp(np.asarray(theta, dtype=float), th, err)
