@@ -103,6 +103,7 @@ def test_psd_conventions_and_eq_3_12():
 
 
 def test_road_table_values():
+    # thesis Table 3.2 (Wong), the printed values exactly
     assert road_psd("gravel").parameters == {"C_sp": 4.4e-6, "N": 2.1}
     assert road_psd("smooth_runway").parameters == {"C_sp": 4.3e-11, "N": 3.8}
     assert road_psd("rough_runway").parameters == {"C_sp": 8.1e-6, "N": 2.1}
