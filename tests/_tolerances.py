@@ -68,3 +68,24 @@ def periodic_spline_error(theta, m=400, sub=16):
         err[i] = np.max(np.hypot(ec, es))
     # the table is convex in theta (~theta^4): linear interpolation over-estimates, i.e. stays a bound
     return np.interp(np.asarray(theta, dtype=float), th, err)
+
+
+def band_method_bound(spectrum, f_hz, psd, weighting):
+    """Bound on |band-method mean square - int |W|^2 S df| (thesis eq. 3.17 vs the exact integral).
+
+    The band method weights each band's mean square ``MS_b`` with ``W(f_c)^2`` instead of ``W(f)^2``
+    across the band, so the difference is at most ``sum_b MS_b max_band |W(f)^2 - W(f_c)^2|`` plus
+    the weighted mean square outside the bands.  ``spectrum`` is the BandSpectrum of ``psd`` on the
+    grid ``f_hz``.
+    """
+    from ride_opt import comfort
+
+    b = spectrum.bands
+    bound = 0.0
+    for lo, hi, fc, ms in zip(b.lower_hz, b.upper_hz, b.centre_hz, spectrum.mean_square):
+        ff = np.geomspace(lo, hi, 200)
+        bound += ms * np.max(np.abs(comfort.weighting_gain(weighting, ff) ** 2
+                                    - comfort.weighting_gain(weighting, fc) ** 2))
+    w2s = comfort.weighting_gain(weighting, f_hz) ** 2 * psd
+    m = (f_hz >= b.lower_hz[0]) & (f_hz <= b.upper_hz[-1])
+    return bound + np.trapezoid(w2s, f_hz) - np.trapezoid(w2s[m], f_hz[m])

@@ -18,7 +18,7 @@ from ride_opt.models.truck import parameter_vector
 from ride_opt.params import index_of, load_truck
 from ride_opt.units import G
 
-from _tolerances import evaluation_noise, print_half_unit, richardson_derivative
+from _tolerances import band_method_bound, evaluation_noise, print_half_unit, richardson_derivative
 
 
 @pytest.fixture(scope="module")
@@ -81,17 +81,9 @@ def test_band_method_within_its_weighting_bound(base, road, speed):
     # + the weighted mean square outside the bands (a bound, computed here from the bands)
     bands = ride_frequency_domain(base, road, mph(speed))
     dense = ride_frequency_domain(base, road, mph(speed), weighting_method="continuous")
-    f = dense.f_hz
     for ch, spec, S, w in (("vertical", bands.bands_vertical, dense.psd_vertical, "Wk"),
                            ("longitudinal", bands.bands_longitudinal, dense.psd_longitudinal, "Wd")):
-        b = spec.bands
-        bound = 0.0
-        for lo, hi, fc, ms in zip(b.lower_hz, b.upper_hz, b.centre_hz, spec.mean_square):
-            ff = np.geomspace(lo, hi, 200)
-            bound += ms * np.max(np.abs(comfort.weighting_gain(w, ff) ** 2 - comfort.weighting_gain(w, fc) ** 2))
-        w2s = comfort.weighting_gain(w, f) ** 2 * S
-        m = (f >= b.lower_hz[0]) & (f <= b.upper_hz[-1])
-        bound += np.trapezoid(w2s, f) - np.trapezoid(w2s[m], f[m])
+        bound = band_method_bound(spec, dense.f_hz, S, w)
         ms_band = (bands.weighted_rms_g[ch] * G) ** 2
         ms_cont = (dense.weighted_rms_g[ch] * G) ** 2
         assert abs(ms_band - ms_cont) <= bound, (ch, ms_band, ms_cont, bound)

@@ -15,6 +15,8 @@ from ride_opt.params import load_truck
 from ride_opt.analysis.simulate import simulate
 from ride_opt.analysis.validation_bump import bump_run, stiffened_model
 
+from _tolerances import band_method_bound
+
 
 @pytest.fixture(scope="module")
 def truck():
@@ -71,12 +73,19 @@ def test_smooth_highway_comfort_class_is_a_known_miss(truck):
 
 
 def test_band_and_continuous_weighting_agree(truck):
-    # eq. 3.17 (W at band centres) vs the exact integral of |W|^2 S: within 3 %, the
-    # variation of W across a 1/3-octave band
-    a = ride_frequency_domain(truck, "gravel", mph(40), weighting_method="bands").weighted_rms_m_s2
-    b = ride_frequency_domain(truck, "gravel", mph(40), weighting_method="continuous").weighted_rms_m_s2
-    for k in a:
-        assert a[k] == pytest.approx(b[k], rel=0.03)
+    # eq. 3.17 (W at band centres) vs the exact integral of |W|^2 S: the difference of the mean
+    # squares is bounded by the variation of W^2 across each 1/3-octave band times the band's
+    # mean square, plus the weighted mean square outside the bands (bound computed here)
+    ra = ride_frequency_domain(truck, "gravel", mph(40), weighting_method="bands")
+    rb = ride_frequency_domain(truck, "gravel", mph(40), weighting_method="continuous")
+    a, b = ra.weighted_rms_m_s2, rb.weighted_rms_m_s2
+    total = 0.0
+    for k, spec, S, w in (("vertical", ra.bands_vertical, rb.psd_vertical, "Wk"),
+                          ("longitudinal", ra.bands_longitudinal, rb.psd_longitudinal, "Wd")):
+        bound = band_method_bound(spec, rb.f_hz, S, w)
+        assert abs(a[k] ** 2 - b[k] ** 2) <= bound, k
+        total += bound
+    assert abs(a["total"] ** 2 - b["total"] ** 2) <= total      # eq. 3.18: the mean squares add
 
 
 def test_time_domain_agrees_with_frequency_domain(truck):
