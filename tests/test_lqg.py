@@ -99,5 +99,9 @@ def test_lqg_controller_isolates_above_resonance():
         return math.hypot(1, 2 * zeta * r) / math.hypot(1 - r * r, 2 * zeta * r)
 
     base_rms = float(np.sqrt(np.mean(acc[t >= 10] ** 2)))
-    assert out["passive"] == pytest.approx(trans(seat.c_passive) * base_rms, rel=0.01)   # the simulator itself
+    # the simulator itself against the closed form: the base acceleration is held over each step
+    # (zero-order hold: gain sinc(w dt / 2), 1 - (w dt)^2/24) and the RMS is over 10 s, not whole
+    # periods (at most 1/(2 w T) on an RMS)
+    tol = (w * dt) ** 2 / 24 + 1 / (2 * w * 10.0)
+    assert out["passive"] == pytest.approx(trans(seat.c_passive) * base_rms, rel=tol)
     assert out["lqg"] < 0.5 * (trans(seat.c_min) + trans(seat.c_passive)) * base_rms

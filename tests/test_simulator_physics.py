@@ -77,10 +77,17 @@ def test_damper_removes_energy_by_the_energy_balance(seat_run):
     base_work = -seat.mass_kg * np.sum(w[:-1] * np.diff(z))
     removed = stored(0) - stored(-1) + base_work
     assert removed >= 0.0, (name, removed)
-    # and it is the damper's c v^2 integrated over the run (trapezoid on the step ends; its error
-    # ~(w dt)^2/12 = 0.3 % at the 15 Hz band edge with dt = 2 ms -> 2 % allowed)
-    p = run.damping[:-1] * 0.5 * (v[:-1] ** 2 + v[1:] ** 2) * DT
-    assert removed == pytest.approx(np.sum(p), rel=0.02), name
+    # and it is the damper's c v^2 integrated over the run: trapezoid on the step ends plus its
+    # Euler-Maclaurin correction -dt^2/12 [f']_step, f = c v^2, f' = 2 c v v' with v' from the
+    # equation of motion at both step ends (c and w held over the step); the next term is
+    # (2 omega dt)^2 / 60 of the correction for content at omega (15 Hz band edge of the input)
+    c = run.damping[:-1]
+    p = c * 0.5 * (v[:-1] ** 2 + v[1:] ** 2) * DT
+    acc0 = -(seat_spring_force(z[:-1], seat.k_N_per_m, stop) + c * v[:-1]) / seat.mass_kg - w[:-1]
+    acc1 = -(seat_spring_force(z[1:], seat.k_N_per_m, stop) + c * v[1:]) / seat.mass_kg - w[:-1]
+    em = -DT**2 / 12 * np.sum(2 * c * (v[1:] * acc1 - v[:-1] * acc0))
+    next_term = abs(em) * (2 * 2 * np.pi * 15.0 * DT) ** 2 / 60
+    assert removed == pytest.approx(np.sum(p) + em, abs=next_term + 1e-12 * np.sum(p)), name
     # the skyhook run (damping often at c_min) reaches the stops, so the balance covers them too
     if name == "skyhook":
         assert np.max(np.abs(z)) > run.z_linear_m

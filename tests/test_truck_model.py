@@ -126,7 +126,8 @@ def test_tractor_inertia_uniform_frame_is_the_literal_integral():
     M = TruckModel(P).matrices()[0]
     mu = P.m_t / P.L_t
     ref = scipy.integrate.quad(lambda x: mu * (x - (P.b_a1 + P.a)), 0.0, P.L_t)[0]
-    assert ref == pytest.approx(2080.65, abs=0.01)
+    # closed form of the integral (Table A.1 values); quad's default tolerance (1.5e-8 relative)
+    assert ref == pytest.approx(P.m_t * (P.L_t / 2 - (P.b_a1 + P.a)), rel=1.5e-8)
     zt, tt = DOF_NAMES.index("z_t"), DOF_NAMES.index("theta_t")
     assert M[zt, tt] == pytest.approx(ref, rel=1e-12) and M[tt, zt] == pytest.approx(ref, rel=1e-12)
     # the trailer's CG is at mid-length (l = L_tr/2), so its literal term vanishes too
