@@ -93,8 +93,9 @@ def test_third_octave_figure_starts_at_half_a_hertz(tmp_path, saved):
     for ax in fig.axes:
         curve = [ln for ln in ax.get_lines() if ln.get_label() == "baseline"][0]
         f = np.asarray(curve.get_xdata())
-        assert f.min() == pytest.approx(0.5, rel=0.03)
-        assert np.any(np.abs(f - 0.8) < 0.02)
+        # the curve is drawn at the exact band centres 10^(n/10) Hz (0.5 Hz band: n = -3; 0.8 Hz: n = -1)
+        assert f.min() == pytest.approx(10 ** (-3 / 10), rel=1e-12)
+        assert np.any(np.abs(f - 10 ** (-1 / 10)) < 1e-12)
         assert ax.get_xlim()[0] < 0.5
 
 
