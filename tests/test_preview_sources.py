@@ -41,8 +41,15 @@ def test_noise_gain_of_the_smoother_matches_monte_carlo():
     v = rng.standard_normal(4000)
     rk.append(v)
     z, _ = rk.query(0.02 * np.arange(100, 3900))
-    # variance of the smoothed white noise = sum of squared coefficients; 3800 samples -> ~5 % (correlated)
-    assert np.var(z) == pytest.approx(g0, rel=0.15)
+    # independent computation: inside the data the smoother is the centred 13-point quadratic
+    # Savitzky-Golay filter (scipy), to round-off
+    h = scipy.signal.savgol_coeffs(13, 2)
+    assert g0 == pytest.approx(np.sum(h**2), rel=1e-12)
+    np.testing.assert_allclose(z, np.convolve(v, h[::-1], mode="same")[100:3900], rtol=0, atol=1e-12)
+    # variance of the smoothed white noise = sum of squared coefficients, to the standard error of a
+    # sample variance of N correlated Gaussian samples, g0 sqrt(2 sum_k rho_k^2 / N) (rho from h): 3 SE
+    rho = np.correlate(h, h, mode="full") / np.sum(h**2)
+    assert abs(np.var(z) - g0) <= 3 * g0 * np.sqrt(2 * np.sum(rho**2) / z.size)
     assert g0 < 0.3      # a 13-point quadratic window removes most of the noise
 
 
