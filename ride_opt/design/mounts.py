@@ -134,7 +134,7 @@ def rear_cab_space(truck, bounds=None, rates="eq_4_4"):
         ``eq_4_4`` (thesis): ``(q + r)^2 k_cr`` and ``(q + r)^2 c_cr`` constant, i.e. the
         cab's pitch stiffness about the hinge is kept, but its inertia about the hinge
         ``I_c + m_c q^2`` changes with ``q``, so the cab mode drifts (measured: 1.84 Hz
-        nominal, 2.00 Hz at the optimum, 1.1-2.4 Hz over the bounds).  ``eq_4_4_inertia``
+        nominal, 1.99 Hz at the IPOPT optimum, 1.1-2.4 Hz over the bounds).  ``eq_4_4_inertia``
         also scales both by ``(I_c + m_c q^2) / (I_c + m_c q0^2)``, which keeps the
         hinge-pitch frequency and damping ratio of the rigid-hinge cab.
     """
