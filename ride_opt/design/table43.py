@@ -81,7 +81,7 @@ class Table43:
         return "\n".join(lines)
 
 
-def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
+def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None, progress=True):
     """Reproduce Table 4.3.
 
     Parameters
@@ -95,6 +95,12 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
         Gravel run length, s.
     n_starts : int, optional
         Multi-start count of each mount optimisation.
+    progress : bool, Progress, reporter or None
+        True: a progress line with ETA on stderr once the run passes ~3 s (live on a terminal,
+        a line per quarter or 30 s otherwise) and a final line; False: the final line only;
+        None: nothing; a :class:`~ride_opt.runtime.progress.Progress` or a ``to(fraction)``
+        reporter: advanced over the units (the two mount optimisations with their starts,
+        then each configuration x road) weighted by :func:`ride_opt.study.costs.table43_units`.
 
     Returns
     -------
@@ -104,12 +110,16 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
     seeds = tuple(seeds) if seeds is not None else ((0,) if quick else (0, 1, 2))
     duration = float(duration_s) if duration_s is not None else (60.0 if quick else 120.0)
     n_starts = int(n_starts) if n_starts is not None else (2 if quick else 5)
+    work, own = _progress(progress, quick, seeds, duration, n_starts)
     base = load_truck("baseline_rear_cab")
     full = load_truck("full_cab")
     smooth = SpectralObjective("smooth_highway")
     rear_opt = optimize_mounts("rear", base, objective=smooth, n_starts=n_starts)
+    work.done("rear-cab mount optimisation")
     full_opt = optimize_mounts("full", full, objective=smooth, n_starts=n_starts)
+    work.done("full-cab mount optimisation")
     frame, frame_info = frame_variant(base, "plates", 10.5)
+    work.done("frame 10.5 Hz variant")
     trucks = {"baseline": base, "frame_10_5_hz": frame, "rear_cab_optimal_mounts": rear_opt.optimum_truck,
               "full_cab": full, "full_cab_optimal_mounts": full_opt.optimum_truck}
     thesis = {road: {c: (g, imp) for c, g, imp in TABLE_4_3[road]} for road in ROADS}
@@ -131,6 +141,7 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
                                 "total_g_per_seed": td.total_g_per_seed, "bump_stop_contacts": td.bump_stop_contacts,
                                 "max_seat_stroke_m": td.max_seat_stroke_m,
                                 "method": f"time domain, nonlinear seat, mean of seeds {list(seeds)} x {duration:g} s"}
+            work.done(f"{road} {name}")
         b = values["baseline"]["total_g"]
         for name in CONFIGURATIONS:
             v = values[name]
@@ -154,4 +165,61 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None):
               "trucks": {k: v.to_dict() for k, v in trucks.items()}, "smooth_objective": smooth.to_dict(),
               "change_sign": "change % = 100 (ours - baseline) / baseline, negative = better (less acceleration); "
                              "thesis_change_pct is the thesis' printed improvement with the sign turned"}
-    return Table43(rows, ordering, designs, params, time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    if own is not None:
+        own.done("table 4.3")
+        own.finish(f"table_4_3: done in {wall:.1f} s ({len(rows)} rows)")
+    return Table43(rows, ordering, designs, params, wall)
+
+
+# ---------------------------------------------------------------- expected costs of the units (progress ETA)
+#: in reference seconds (one process, the 2-core Intel Xeon reference machine under the shared load they
+#: were measured at; see ride_opt.study.costs): only their ratios matter for the ETA of table_4_3
+#: one frequency-domain ride evaluation (:func:`ride_opt.analysis.frequency.ride_frequency_domain`), s
+FREQ_EVAL_S = 0.003
+#: one cell of a frequency-domain grid map (:func:`ride_opt.design.space.grid_map`), s
+GRID_CELL_S = 0.0013
+#: one IPOPT start of a mount optimisation (per branch), and the set-up of an optimisation, s
+IPOPT_START_S = 0.35
+MOUNT_SETUP_S = 0.8
+#: :func:`ride_opt.design.timedomain.time_domain_ride`: per simulated s of a seed, and per seed, s
+TD_SIM_S_PER_S = 0.0055
+TD_SEED_S = 0.15
+
+
+def td_ride_cost(n_seeds, duration_s):
+    """Expected wall s of :func:`ride_opt.design.timedomain.time_domain_ride`."""
+    return n_seeds * (TD_SEED_S + TD_SIM_S_PER_S * duration_s)
+
+
+def mount_cost(cab, n_starts=5, grid=None):
+    """Expected wall s of :func:`ride_opt.design.mounts.optimize_mounts` (the full cab has two branches)."""
+    branches = 1 if cab == "rear" else 2
+    cells = (grid or 0) ** 2 * branches
+    return MOUNT_SETUP_S + branches * n_starts * IPOPT_START_S + cells * GRID_CELL_S + 6 * FREQ_EVAL_S
+
+
+def table43_units(quick=False, seeds=None, duration_s=None, n_starts=None):
+    """The units of :func:`ride_opt.design.table43.table_4_3`: ``[(label, cost)]``."""
+    seeds = tuple(seeds) if seeds is not None else ((0,) if quick else (0, 1, 2))
+    duration = float(duration_s) if duration_s is not None else (60.0 if quick else 120.0)
+    n_starts = int(n_starts) if n_starts is not None else (2 if quick else 5)
+    units = [("rear-cab mount optimisation", mount_cost("rear", n_starts)),
+             ("full-cab mount optimisation", mount_cost("full", n_starts)),
+             ("frame 10.5 Hz variant", 0.05)]
+    for road in ROADS:
+        for name in CONFIGURATIONS:
+            units.append((f"{road} {name}", 3 * FREQ_EVAL_S if road == "smooth_highway"
+                          else td_ride_cost(len(seeds), duration)))
+    return units
+
+
+def _progress(progress, quick, seeds, duration, n_starts):
+    """The units of :func:`table_4_3` on ``progress``; returns ``(work, own Progress or None)``."""
+    from ride_opt.runtime.progress import Progress, StageWork
+
+    own = None
+    if progress is True or progress is False:
+        own = progress = Progress(enabled=progress)
+        own.start("table 4.3")
+    return StageWork(progress, table43_units(quick, seeds, duration, n_starts)), own

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from ride_opt.runtime.progress import Progress  # noqa: F401  (the study's progress lines)
+from ride_opt.runtime.progress import Progress, StageWork  # noqa: F401  (the study's progress lines and units)
 from ride_opt.sweep.results import t_interval
 
 
@@ -182,13 +182,27 @@ def run_points(points, workers=None, progress=None, label="runs"):
     where = {p.index: k for k, p in enumerate(points)}
     if len(where) != len(points):
         raise ValueError("run_points: two points with the same index")
-    executor = SerialExecutor() if workers <= 1 or len(points) <= 1 else LocalPoolExecutor(workers)
+    serial = workers <= 1 or len(points) <= 1
+    executor = SerialExecutor() if serial else LocalPoolExecutor(workers)
+    # a reporter with ``to`` (a StageWork unit) is moved by the runs' expected costs (ride_opt.study.costs)
+    from ride_opt.study.costs import POOL_START_S, point_cost
+
+    from ride_opt.runtime.progress import BatchEstimate
+
+    w = 1 if serial else min(workers, len(points))
+    start = 0.0 if serial else POOL_START_S
+    batch = BatchEstimate([point_cost(p) for p in points], w)
+    total = start + batch.total / w
     with executor:
         for done, (item, row, exc) in enumerate(executor.results(evaluate_point, [p.to_dict() for p in points]), 1):
             if exc is not None:  # evaluate_point records failures itself; this is a worker that was lost
                 row = dict(item_axes(item), status="failed", error=f"{type(exc).__name__}: {exc}".splitlines()[0],
                            details={})
             rows[where[item["index"]]] = row
-            if progress:
+            share = batch.complete(where[item["index"]])
+            if progress is not None and hasattr(progress, "to"):
+                progress.to((start + share * batch.total / w) / total, f"{label} {done}/{len(points)}")
+            elif progress:
                 progress.bar(label, done, len(points))
     return rows
+

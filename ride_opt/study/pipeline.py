@@ -66,8 +66,11 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         Short version (seeds, durations and grids reduced; < 2 min).
     workers : int, optional
         Processes for the simulation batches (default: all cores).
-    progress : bool
-        Print one line per stage (and progress bars) on stderr.
+    progress : bool or Progress
+        True: a line per stage and, for the work of a stage past ~3 s, its progress with the
+        stage's ETA and the run's ETA on stderr (a live line on a terminal; off a terminal a
+        line per quarter of a stage or every 30 s).  False: nothing but the final summary line.
+        A :class:`~ride_opt.runtime.progress.Progress`: that reporter (its mode decides).
     stages : sequence of str, optional
         Subset of stages to run (default all).
     truck_file : str
@@ -86,22 +89,30 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     cfg = SETTINGS["quick" if quick else "full"]
     fig_dir = os.path.join(out_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
-    prog = Progress(enabled=progress)
+    prog = progress if isinstance(progress, Progress) else Progress(enabled=bool(progress))
     truck = load_truck(truck_file)
     results = {k: None for k in REPRODUCE_KEYS}
     wall = {}
     wanted = set(stages or REPRODUCE_KEYS)
     extra = {}
+    from ride_opt.runtime.executors import default_workers
+    from ride_opt.study import costs
 
-    def run(name, fn):
+    prog.plan(costs.reproduce_plan(cfg, quick, wanted, workers or default_workers()))
+
+    def run(name, fn, units=None):
         if name not in wanted:
             results[name] = {"status": "skipped"}
             return
         prog.start(name)
+        if units:   # a stage of one piece of work: its units are declared here, advanced when it ends
+            prog.work(sum(c for _, c in units), len(units), label=units[0][0])
         t0 = time.perf_counter()
         try:
             results[name] = fn()
             status = ""
+            if units:
+                prog.advance(sum(c for _, c in units), len(units))
         except Exception as exc:  # recorded, the study goes on
             results[name] = {"status": "failed", "error": f"{type(exc).__name__}: {exc}",
                              "traceback": traceback.format_exc(limit=5)}
@@ -109,9 +120,10 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         wall[name] = time.perf_counter() - t0
         prog.done(name, status)
 
-    run("modes", lambda: stage_model.modes_stage(truck))
-    run("static_loads", lambda: stage_model.static_stage(truck))
-    run("beaming", stage_model.beaming_stage)
+    model = costs.model_units()
+    run("modes", lambda: stage_model.modes_stage(truck), model["modes"])
+    run("static_loads", lambda: stage_model.static_stage(truck), model["static_loads"])
+    run("beaming", stage_model.beaming_stage, model["beaming"])
     run("ride", lambda: stage_ride.ride_stage(truck, fig_dir, cfg["ride_seeds"], cfg["ride_duration_s"], workers, prog, truck_file))
 
     def design():
@@ -120,7 +132,7 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         return res
 
     run("design", design)
-    run("rls", lambda: stage_control.rls_stage(truck))
+    run("rls", lambda: stage_control.rls_stage(truck, progress=prog))
     run("controllers", lambda: stage_control.controllers_stage(
         fig_dir, cfg["seeds_smooth"], cfg["seeds_gravel"], cfg["seeds_mpc"], cfg["controller_duration_s"],
         cfg["mpc_duration_s"], extra_configs=extra, workers=workers, progress=prog, truck_file=truck_file))
@@ -129,7 +141,13 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         def gravel_sweep():
             from ride_opt.sweep import gravel_controller_comparison
 
-            return gravel_controller_comparison(seeds=cfg["gravel_sweep_seeds"], duration_s=120.0, workers=workers)
+            pts = costs.gravel_ensemble_points(cfg["gravel_sweep_seeds"], 120.0)
+            w = min(workers or default_workers(), len(pts))
+            prog.work(costs.POOL_START_S + sum(costs.point_cost(p) for p in pts) / w, len(pts),
+                      label="ensemble points")
+            prog.advance(costs.POOL_START_S if w > 1 else 0.0, 0)
+            return gravel_controller_comparison(seeds=cfg["gravel_sweep_seeds"], duration_s=120.0, workers=workers,
+                                                progress=prog.sweep_reporter(lambda p: costs.point_cost(p) / w))
         prog.start("controllers: gravel seed ensemble")
         t_stage = time.perf_counter()
         try:
@@ -137,7 +155,8 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         except Exception as exc:
             results["controllers"]["gravel_seed_ensemble"] = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
         wall["controllers: gravel seed ensemble"] = time.perf_counter() - t_stage
-        prog.done("controllers: gravel seed ensemble")
+        prog.done("controllers: gravel seed ensemble",
+                  "(FAILED)" if results["controllers"]["gravel_seed_ensemble"].get("status") == "failed" else "")
     if "controllers" in wanted and isinstance(results["controllers"], dict) and "by_road" in results["controllers"]:
         prog.start("controllers: bump-stop sensitivity")
         t_stage = time.perf_counter()
@@ -148,8 +167,9 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         except Exception as exc:
             results["controllers"]["bump_stop_sensitivity"] = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
         wall["controllers: bump-stop sensitivity"] = time.perf_counter() - t_stage
-        prog.done("controllers: bump-stop sensitivity")
-    run("mpc", lambda: stage_control.mpc_stage(quick=quick))
+        prog.done("controllers: bump-stop sensitivity",
+                  "(FAILED)" if results["controllers"]["bump_stop_sensitivity"].get("status") == "failed" else "")
+    run("mpc", lambda: stage_control.mpc_stage(quick=quick, progress=prog))
     results["timing"] = {"stage_wall_s": wall, "total_wall_s": prog.elapsed(), **_timing(results)}
     results["meta"] = {"quick": quick, "settings": cfg, "truck_file": str(truck_file), "versions": _versions(),
                        "machine": machine_info(),
@@ -161,6 +181,10 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     with open(os.path.join(out_dir, "results.json"), "w") as fh:
         json.dump(results, fh, indent=1, allow_nan=False)
     write_report(results, out_dir)
+    n_failed = len(results["meta"]["failures"])
+    prog.finish(f"reproduce: done in {results['timing']['total_wall_s']:.1f} s "
+                f"({len(wanted & set(REPRODUCE_KEYS) - {'timing', 'meta'})} stages"
+                + (f", {n_failed} failure(s)" if n_failed else "") + ")")
     return results
 
 

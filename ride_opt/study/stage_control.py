@@ -12,22 +12,29 @@ from ride_opt.units import mph
 from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
 from ride_opt.analysis.simulate import simulate
 from ride_opt.control import diagnostics
-from ride_opt.study.common import (CHANGE_CONVENTION, change_pct, mean_ci, paired_change, print_rounding_pp, ref,
-                                   ref_pp, rounding_tolerance_pct, run_points, seed_accounting, time_points)
+from ride_opt.study import costs
+from ride_opt.study.common import (CHANGE_CONVENTION, StageWork, change_pct, mean_ci, paired_change, print_rounding_pp,
+                                   ref, ref_pp, rounding_tolerance_pct, run_points, seed_accounting, time_points)
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
 
-def rls_stage(truck, duration_s=30.0, seed=0):
-    """RLS estimate of m_s and k_s on the full truck, smooth highway 60 mph, damper at c_min, 200 Hz (§5.5)."""
+def rls_stage(truck, duration_s=30.0, seed=0, progress=None):
+    """RLS estimate of m_s and k_s on the full truck, smooth highway 60 mph, damper at c_min, 200 Hz (§5.5).
+
+    ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (units of :func:`ride_opt.study.costs.rls_units`).
+    """
+    work = StageWork(progress, costs.rls_units(duration_s))
     seat = truck.seat
     ctrl = FixedDampingController(seat.c_min, limits=DamperLimits(seat.c_min, seat.c_max, seat.c_passive), dt=0.005)
     sim = simulate(truck, "smooth_highway", mph(60), duration_s, seed=seed, controller=ctrl, dt=0.005, substeps=1,
                    settle_s=0.0)
+    work.done("identification run")
     o = sim.outputs
     res = estimate_seat(o["seat_accel"], o["seat_stroke"], o["seat_stroke_rate"], sim.damping, dt=0.005,
                         forgetting=0.98, p0=1e4, snr=50.0, snr_kind="db", seed=seed + 1,
                         true_mass_kg=truck.m_s, true_k_N_per_m=truck.k_s)
+    work.done("RLS estimate")
     t52 = reference.TABLE_5_2
     d = res.to_dict()
     mass_err = 100 * (res.mass_kg / truck.m_s - 1)
@@ -41,13 +48,13 @@ def rls_stage(truck, duration_s=30.0, seed=0):
             "mass_error_pct": dict(ref_pp(mass_err, th_m), target="|error| < 1 %", met=abs(mass_err) < 1.0),
             "stiffness_error_pct": dict(ref_pp(k_err, th_k), target="|error| < 2 %", met=abs(k_err) < 2.0),
             "c_optimal_from_estimate": res.c_optimal,
-            "estimated_gains_ride": _estimated_gains_ride(truck, res, seat),
+            "estimated_gains_ride": _estimated_gains_ride(truck, res, seat, work=work),
             "settings": {"duration_s": duration_s, "fs_hz": 200, "forgetting": 0.98, "P0": "1e4 I", "snr": "50 dB",
                          "damper": f"c_min = {seat.c_min:g} N s/m", "road": "smooth_highway 60 mph", "seed": seed},
             "estimate": {k: d[k] for k in d if k in ("mass_kg", "k_N_per_m", "mass_error_pct", "k_error_pct")}}
 
 
-def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0):
+def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0, work=None):
     """The scheme of Fig. 5.18: skyhook and fuzzy gains from the RLS estimate vs the nominal ones (smooth highway)."""
     from ride_opt.control.fuzzy import FuzzySwitchController
     from ride_opt.control.skyhook import SkyhookController
@@ -60,6 +67,8 @@ def _estimated_gains_ride(truck, estimate, seat, duration_s=120.0):
                             ("nominal", controller_for_truck(name, truck))):
             sim = simulate(truck, "smooth_highway", mph(60), duration_s, seed=0, controller=ctrl)
             vals[label] = sim.metrics["weighted_rms_g"]["vertical"]
+            if work is not None:
+                work.done(f"ride {2 * len(out) + len(vals)}/4")
         vals["difference_pct"] = 100.0 * (vals["estimated"] / vals["nominal"] - 1.0)
         out[name] = vals
     return out
@@ -126,7 +135,13 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
         for label, cfg in (extra_configs or {}).items():
             specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label)
                       for s in range(n)]
-    runs = run_points(time_points(specs), workers, progress, "controller runs")
+    points = time_points(specs)
+    from ride_opt.runtime.executors import default_workers
+
+    work = StageWork(progress, costs.controllers_units([costs.point_cost(p) for p in points],
+                                                       workers or default_workers(), duration_s))
+    runs = run_points(points, workers, work.part("controller runs"), "controller runs")
+    work.done("controller runs")
     out = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
         names = basic + mpc + list((extra_configs or {}).keys())
@@ -152,6 +167,7 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
                              " with optimal mounts" for label, cfg in (extra_configs or {}).items()})
         out["figures"] = controller_figures(fig_dir, min(duration_s, 120.0), truck_file, runs=runs,
                                             by_road=out["by_road"], notes=notes)
+    work.done("figures")
     for r in runs:  # the spectra were for the figures only
         (r.get("details") or {}).pop("third_octave", None)
     return out
@@ -239,7 +255,13 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
     specs = [{"truck": str(truck_file), "road": "gravel", "speed_mph": 40.0, "duration_s": duration_s,
               "seed": s, "controller": n, "dt": 0.01, "bump_stop": stop, "label": label}
              for label, stop in BUMP_STOPS.items() for n in names for s in range(seeds)]
-    runs = run_points(time_points(specs), workers, progress, "bump-stop runs")
+    points = time_points(specs)
+    from ride_opt.runtime.executors import default_workers
+
+    work = StageWork(progress, [("bump-stop runs", costs.batch_cost([costs.point_cost(p) for p in points],
+                                                                    workers or default_workers()))])
+    runs = run_points(points, workers, work.part("bump-stop runs"), "bump-stop runs")
+    work.done("bump-stop runs")
     out = {}
     for label in BUMP_STOPS:
         rows = {}
@@ -299,8 +321,40 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs
     return paths
 
 
-def mpc_stage(quick=False):
-    """The MPC benchmark suite (problems/mpc) with every variant."""
+def mpc_stage(quick=False, progress=None):
+    """The MPC benchmark suite (problems/mpc) with every variant, one problem after the other.
+
+    The same as :func:`ride_opt.bench.mpc_suite.run_suite` (``run_suite(quick=quick).to_dict()``),
+    run problem by problem so that ``progress`` (a :class:`~ride_opt.runtime.progress.Progress`)
+    advances per problem, weighted by :func:`ride_opt.study.costs.mpc_units`.
+    """
     from ride_opt.bench.mpc_suite import run_suite
 
-    return run_suite(quick=quick).to_dict()
+    units = costs.mpc_units(quick)
+    work = StageWork(progress, [(u[0].name, u[1]) for u in units])
+    rows, notes = [], []
+    for prob, _ in units:
+        part = run_suite(paths=[prob.path], quick=quick) if getattr(prob, "path", None) else None
+        if part is None:
+            raise RuntimeError(f"MPC problem {prob.name}: no file path to run it from")
+        rows += part.rows
+        notes += [n for n in part.notes if n not in notes]
+        work.done(prob.name)
+    merged = type(part)(rows=rows, notes=_merge_notes(notes)) if units else run_suite(quick=quick)
+    return merged.to_dict()
+
+
+def _merge_notes(notes):
+    """The suite's notes of several problems, once each ("The preview ... source is" notes joined)."""
+    head = "The preview (seat-mount acceleration) source is "
+    sources = []
+    for n in notes:
+        if n.startswith(head):
+            for src in n[len(head):].rstrip(".").split(" and "):
+                if src not in sources:
+                    sources.append(src)
+    wk = [n for n in notes if n.startswith("The W_k weighting comes from")]
+    out = [n for n in notes if not n.startswith(head) and (n not in wk or n == wk[0])]
+    if sources:
+        out.append(head + " and ".join(sorted(sources)) + ".")
+    return out

@@ -19,6 +19,8 @@ def overrides_between(base, other):
 def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_cab"):
     """Table 4.3, the mount optimisations (with grid maps), cab damping and frame studies.
 
+    ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (the units of
+    :func:`ride_opt.study.costs.design_units`) or None.
     Returns ``(results, extra_configs)``; ``extra_configs`` holds the FSO1/FSO2 run
     specifications (fuzzy switch with the optimal rear-cab / full-cab mounts, §5.7-5.8)
     for the controller stage.
@@ -29,10 +31,16 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
     from ride_opt.design import plots as dp
     from ride_opt.design.table43 import table_4_3
 
+    from ride_opt.study.common import StageWork
+    from ride_opt.study.costs import design_units
+
+    work = StageWork(progress, design_units(quick))
     grid = 21 if quick else 41
     out = {"figures": []}
     rear = mounts.optimize_mounts(cab="rear", truck=load_truck(truck_file), grid=grid)
+    work.done("rear-cab mounts (map)")
     full = mounts.optimize_mounts(cab="full", grid=grid)
+    work.done("full-cab mounts (map)")
     out["rear_cab_mounts"] = rear.to_dict()
     out["full_cab_mounts"] = full.to_dict()
     base_rear, base_full = load_truck(truck_file), load_truck("full_cab")
@@ -44,7 +52,8 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
     }
     from ride_opt.study.common import CHANGE_CONVENTION, paired_change, print_rounding_pp, ref, ref_pp
 
-    t43 = table_4_3(quick=quick)
+    t43 = table_4_3(quick=quick, progress=work.part("Table 4.3"))
+    work.done("Table 4.3")
     out["table_4_3"] = t43.to_dict()
     out["table_4_3"]["change_convention"] = CHANGE_CONVENTION
     out["table_4_3"]["tolerance_rule"] = TABLE_4_3_TOLERANCE
@@ -61,12 +70,17 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
         row["change"] = ref_pp(row.get("change_pct"), th, None if th is None else print_rounding_pp(th) + 2.0 * se)
     dam_smooth = damping.damping_study(road="smooth_highway", n=9 if quick else 15)
     out["cab_damping_smooth"] = dam_smooth.to_dict()
+    work.done("cab damping, smooth highway")
     if not quick:
-        dam_gravel = damping.damping_study(road="gravel", n=9, seeds=(0, 1, 2), duration_s=60.0)
+        dam_gravel = damping.damping_study(road="gravel", n=9, seeds=(0, 1, 2), duration_s=60.0,
+                                           progress=work.part("cab damping, gravel"))
         out["cab_damping_gravel"] = dam_gravel.to_dict()
+        work.done("cab damping, gravel")
     out["full_cab_vs_baseline"] = damping.full_cab_comparison()
+    work.done("full cab vs baseline")
     fr = frame.frame_study()
     out["frame_study"] = fr.to_dict()
+    work.done("frame study")
     if fig_dir:
         p = lambda name: os.path.join(fig_dir, name)  # noqa: E731
         figs = [dp.plot_mount_map(rear, p("fig4_19_4_20_mount_map_rear_cab.png")),
@@ -80,6 +94,7 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
             figs.append(dp.plot_damping_map(dam_gravel, p("fig4_16_cab_damping_gravel.png")))
         figs.append(_plate_curve_figure(p("fig4_11_4_12_plates_and_channels.png")))
         out["figures"] = figs
+    work.done("figures")
     return out, extra
 
 

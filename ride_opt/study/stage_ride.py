@@ -9,13 +9,23 @@ from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import mean_ci, ref, rounding_tolerance_pct, run_points, seed_accounting, time_points
+from ride_opt.study.common import (StageWork, mean_ci, ref, rounding_tolerance_pct, run_points, seed_accounting,
+                                   time_points)
+from ride_opt.study.costs import ride_units
 from ride_opt.analysis.validation_bump import bump_reference, bump_run
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
 
 def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress=None, truck_file="baseline_rear_cab"):
+    """Table 4.2 in the frequency and time domains, the seat-height sensitivity and the ride figures.
+
+    ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (this stage's units of
+    :func:`ride_opt.study.costs.ride_units`) or None.
+    """
+    from ride_opt.runtime.executors import default_workers
+
+    work = StageWork(progress, ride_units(seeds, duration_s, workers or default_workers()))
     out = {"frequency_domain": {}, "time_domain": {}, "figures": []}
     for road, speed in ROADS:
         t = reference.TABLE_4_2[road]
@@ -33,7 +43,9 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         }
     specs = [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s, "seed": s,
               "controller": "passive", "dt": 0.01} for road, speed in ROADS for s in range(seeds)]
-    runs = run_points(time_points(specs), workers, progress, "baseline runs")
+    work.done("frequency domain")
+    runs = run_points(time_points(specs), workers, work.part("baseline runs"), "baseline runs")
+    work.done("baseline runs")
     for road, speed in ROADS:
         t = reference.TABLE_4_2[road]
         group = [r for r in runs if r["road"] == road]
@@ -67,6 +79,7 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
                         .weighted_rms_g.items()}} for ds in (0.8, 1.0, 1.2, 1.4)]
     if fig_dir:
         out["figures"] = ride_figures(truck, fig_dir, duration_s=min(duration_s, 120.0))
+    work.done("figures")
     return out
 
 

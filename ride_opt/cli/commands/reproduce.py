@@ -49,12 +49,13 @@ def run(args):
     checks.input_path("--truck", args.truck)
     checks.output_dir("--out", args.out)
     load_truck(args.truck)  # validate before any work starts
-    tty = getattr(sys.stderr, "isatty", lambda: False)()
+    from ride_opt.runtime.progress import Progress
+
+    # a live line on a terminal, a line per quarter of a stage (or 30 s) on a log file, with --json only the
+    # final summary line (printed by reproduce itself, in every mode)
+    progress = Progress(stream=sys.stderr, enabled=not args.json)
     results = reproduce(args.out, quick=args.quick, workers=args.workers, stages=stages,
-                        truck_file=str(truck_file(args.truck)), progress=tty and not args.json)
-    total = (results.get("timing") or {}).get("total_wall_s")
-    print(f"reproduce: done in {total:.1f} s ({len(stages or STAGES)} stages)" if total is not None
-          else "reproduce: done", file=sys.stderr)
+                        truck_file=str(truck_file(args.truck)), progress=progress)
     if args.json:
         print_json(results)
     else:

@@ -1,0 +1,200 @@
+"""Expected cost of the study's units of work, for the progress ETA of ``ride-opt reproduce`` and ``table_4_3()``.
+
+Every cost is in *reference seconds*: the wall time of the unit in one process on the
+reference machine (2-core Intel Xeon, Python 3.11.7) under the shared load the constants
+were measured at (load average about 5 on 2 cores).  Only the ratios inside a stage
+matter for that stage's ETA (:class:`ride_opt.runtime.progress.Progress` scales them by
+the speed measured on the finished units); the overall ETA of ``reproduce`` also uses the
+ratios between stages, scaled by the speed measured on the stages already done.
+
+A time-domain run costs ``build + SIM_S_PER_S * factor * duration * (0.01 / dt)``, with the
+controller's ``(factor, build)`` of :data:`CONTROLLER_COST` (measured per controller on the
+gravel road at 10 s and 30 s; a controller not listed takes the registry's
+``relative_cost``).  A batch on ``w`` workers costs :data:`POOL_START_S` plus its runs / ``w``.
+"""
+
+from ride_opt.control.registry import controller_entry
+from ride_opt.design.table43 import (FREQ_EVAL_S, GRID_CELL_S, IPOPT_START_S, MOUNT_SETUP_S,  # noqa: F401
+                                     TD_SEED_S, TD_SIM_S_PER_S, mount_cost, table43_units, td_ride_cost)
+
+#: wall s per simulated s of a passive run, dt = 0.01, details on (metrics, 1/3-octave spectra)
+SIM_S_PER_S = 0.0125
+#: fixed cost of one sweep-point evaluation (model build, metrics), s
+RUN_OVERHEAD_S = 0.05
+#: controller -> (rate factor vs passive, build s) of the full-truck closed loop
+CONTROLLER_COST = {
+    "passive": (1.0, 0.0), "skyhook": (1.0, 0.0), "quadrant": (1.0, 0.0), "fuzzy": (1.2, 0.1), "lqg": (1.3, 0.15),
+    "nmpc": (58.0, 0.25), "weighted_nmpc": (70.0, 0.8), "qp_mpc": (14.0, 0.1), "nmpc_sqp": (4.5, 0.6),
+    "weighted_nmpc_sqp": (4.2, 0.9), "nmpc_rti": (2.3, 0.45), "weighted_nmpc_rti": (2.5, 0.7),
+    "weighted_nmpc_thesis": (65.0, 0.7), "preview_mpc": (12.0, 0.8),
+}
+#: starting a local process pool (spawn: every worker imports numpy, scipy, CasADi), s
+POOL_START_S = 1.5
+#: one saved figure, s
+FIGURE_S = 0.5
+
+
+def controller_cost(name):
+    """``(factor, build_s)`` of a controller (:data:`CONTROLLER_COST`, else its registry ``relative_cost``)."""
+    if name in CONTROLLER_COST:
+        return CONTROLLER_COST[name]
+    try:
+        return float(controller_entry(name).relative_cost), 0.5
+    except Exception:  # an unknown name fails in the run itself, with its own error; here it only weighs the ETA
+        return 5.0, 0.5
+
+
+def run_cost(controller="passive", duration_s=120.0, dt=0.01):
+    """Expected wall s of one full-truck time-domain run."""
+    factor, build = controller_cost(controller)
+    return RUN_OVERHEAD_S + build + SIM_S_PER_S * factor * float(duration_s) * 0.01 / float(dt)
+
+
+def point_cost(point):
+    """Expected wall s of a sweep point (:class:`ride_opt.sweep.spec.PointSpec`)."""
+    if point.method == "frequency":
+        return FREQ_EVAL_S
+    c = run_cost(point.controller, point.duration_s, point.dt)
+    if point.horizon is not None:
+        c *= max(1.0, point.horizon / 10.0)
+    return c
+
+
+def batch_cost(costs, workers):
+    """Expected wall s of a batch of runs of ``costs`` on ``workers`` processes."""
+    costs = list(costs)
+    if not costs:
+        return 0.0
+    w = max(1, min(int(workers), len(costs)))
+    if w == 1:
+        return sum(costs)
+    return POOL_START_S + sum(costs) / w
+
+
+def ride_units(seeds, duration_s, workers, n_roads=2):
+    """The ride stage: frequency domain, the baseline runs (one batch), figures."""
+    runs = [run_cost("passive", duration_s)] * (n_roads * seeds)
+    fig_dur = min(duration_s, 120.0)
+    return [("frequency domain", 10 * FREQ_EVAL_S), ("baseline runs", batch_cost(runs, workers)),
+            ("figures", 2 * run_cost("passive", fig_dur) + 1.0 + 6 * FIGURE_S)]
+
+
+def design_units(quick=False):
+    """The design stage: mount maps, Table 4.3, cab damping, frame study, figures."""
+    grid = 21 if quick else 41
+    units = [("rear-cab mounts (map)", mount_cost("rear", 5, grid)),
+             ("full-cab mounts (map)", mount_cost("full", 5, grid)),
+             ("Table 4.3", sum(c for _, c in table43_units(quick))),
+             ("cab damping, smooth highway", (9 if quick else 15) ** 2 * GRID_CELL_S + 4 * IPOPT_START_S)]
+    if not quick:
+        from ride_opt.runtime.executors import default_workers
+
+        cells = [td_ride_cost(3, 60.0)] * 81
+        units.append(("cab damping, gravel", batch_cost(cells, default_workers()) + td_ride_cost(3, 60.0)))
+    units += [("full cab vs baseline", 0.05), ("frame study", 4.5), ("figures", 9 * FIGURE_S + 2.0)]
+    return units
+
+
+def rls_units(duration_s=30.0):
+    """The RLS stage: the identification run, the estimate, and four 120 s rides with the gains."""
+    return [("identification run", run_cost("passive", duration_s, 0.005)), ("RLS estimate", 0.3)] + \
+        [(f"ride {k + 1}/4", run_cost("fuzzy", 120.0)) for k in range(4)]
+
+
+def mpc_units(quick=False):
+    """The MPC benchmark stage: one unit per problem of the suite (its variants' expected cost)."""
+    from ride_opt.bench.mpc_suite import default_problem_paths, load_problem
+
+    units = []
+    for path in default_problem_paths():
+        prob = load_problem(path)
+        if prob.truck_loop:
+            continue
+        duration = prob.quick_duration_s if quick else prob.duration_s
+        h = max(1.0, (prob.horizon or 10) / 10.0) ** 0.5
+        units.append((prob, MPC_BASE_S + sum(MPC_SEAT_BUILD_S + MPC_SEAT_S_PER_S * controller_cost(v)[0] * duration
+                                             * 0.01 / prob.dt * h for v in prob.variants)))
+    return units
+
+
+#: the 1-d.o.f. seat loop of the MPC suite: s per simulated s (passive, dt 0.01; x sqrt(N / 10) for a
+#: horizon N), per variant build, and per problem (the recorded seat-mount acceleration)
+MPC_SEAT_S_PER_S = 0.005
+MPC_SEAT_BUILD_S = 0.07
+MPC_BASE_S = 0.4
+
+
+def model_units():
+    """The three model stages (each one unit): modes (two modal analyses), static loads, beaming."""
+    return {"modes": [("modal analyses", 0.6)], "static_loads": [("static loads", 0.02)],
+            "beaming": [("beaming", 0.05)]}
+
+
+def controller_spec_costs(seeds_smooth, seeds_gravel, seeds_mpc, duration_s, mpc_duration_s, n_extra=2,
+                          controllers=None):
+    """Expected wall s of each run of the controller stage (the specs of
+    :func:`ride_opt.study.stage_control.controllers_stage`; ``n_extra`` fuzzy configurations, FSO1/FSO2)."""
+    from ride_opt.control.registry import controller_names
+
+    names = list(controller_names() if controllers is None else controllers)
+    basic = [c for c in names if not controller_entry(c).predictive]
+    mpc = [c for c in names if controller_entry(c).predictive]
+    if "weighted_nmpc" in mpc and "weighted_nmpc_thesis" not in mpc:
+        mpc.append("weighted_nmpc_thesis")
+    costs = []
+    for n in (seeds_smooth, seeds_gravel):
+        costs += [run_cost(c, duration_s) for c in basic for _ in range(n)]
+        costs += [run_cost(c, duration_s if mpc_duration_s is None else mpc_duration_s)
+                  for c in mpc for _ in range(n if seeds_mpc is None else seeds_mpc)]
+        costs += [run_cost("fuzzy", duration_s)] * (n_extra * n)
+    return costs
+
+
+def controllers_units(run_costs, workers, duration_s):
+    """The controller stage: the runs (one batch), the figures (two gravel stroke runs and the plots)."""
+    fig = min(duration_s, 120.0)
+    return [("controller runs", batch_cost(run_costs, workers)),
+            ("figures", run_cost("skyhook", fig) + run_cost("quadrant", fig) + 4 * FIGURE_S)]
+
+
+def bump_stop_costs(seeds, duration_s, n_curves=3):
+    """Expected wall s of each run of the bump-stop sensitivity (passive, skyhook, fuzzy, quadrant per curve)."""
+    return [run_cost(c, duration_s) for _ in range(n_curves) for c in ("passive", "skyhook", "fuzzy", "quadrant")
+            for _ in range(seeds)]
+
+
+def gravel_ensemble_points(seeds, duration_s):
+    """The points of the gravel seed ensemble (``problems/sweeps/gravel_controllers.toml`` with ``seeds`` x
+    ``duration_s``, as :func:`ride_opt.sweep.runner.gravel_controller_comparison` builds them)."""
+    from ride_opt.params import read_toml
+    from ride_opt.sweep.spec import sweep_file, sweep_from_mapping
+
+    path = sweep_file("gravel_controllers")
+    data = read_toml(path)
+    data["duration_s"] = float(duration_s)
+    data["axes"]["seeds"] = {"start": 0, "count": int(seeds)}
+    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=None).points
+
+
+def reproduce_plan(cfg, quick, wanted, workers):
+    """Expected wall s of every stage ``ride-opt reproduce`` will run, in order: ``{stage: cost}``.
+
+    ``cfg`` is the run size (``ride_opt.study.pipeline.SETTINGS``), ``wanted`` the stages asked for.
+    """
+    plan = {}
+    for name, units in model_units().items():
+        plan[name] = sum(c for _, c in units)
+    plan["ride"] = sum(c for _, c in ride_units(cfg["ride_seeds"], cfg["ride_duration_s"], workers))
+    plan["design"] = sum(c for _, c in design_units(quick))
+    plan["rls"] = sum(c for _, c in rls_units())
+    costs = controller_spec_costs(cfg["seeds_smooth"], cfg["seeds_gravel"], cfg["seeds_mpc"],
+                                  cfg["controller_duration_s"], cfg["mpc_duration_s"])
+    plan["controllers"] = sum(c for _, c in controllers_units(costs, workers, cfg["controller_duration_s"]))
+    if "controllers" in wanted and cfg["gravel_sweep_seeds"]:
+        pts = gravel_ensemble_points(cfg["gravel_sweep_seeds"], 120.0)
+        plan["controllers: gravel seed ensemble"] = batch_cost([point_cost(p) for p in pts], workers)
+    if "controllers" in wanted:
+        plan["controllers: bump-stop sensitivity"] = batch_cost(
+            bump_stop_costs(1 if quick else 3, 30.0 if quick else 120.0), workers)
+    plan["mpc"] = sum(c for _, c in mpc_units(quick))
+    return {k: v for k, v in plan.items() if k in wanted or k.startswith("controllers: ")}
