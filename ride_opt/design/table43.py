@@ -180,8 +180,8 @@ FREQ_EVAL_S = 0.003
 #: one cell of a frequency-domain grid map (:func:`ride_opt.design.space.grid_map`), s
 GRID_CELL_S = 0.0013
 #: one IPOPT start of a mount optimisation (per branch), and the set-up of an optimisation, s
-IPOPT_START_S = 0.35
-MOUNT_SETUP_S = 0.8
+IPOPT_START_S = 0.45
+MOUNT_SETUP_S = 1.2
 #: :func:`ride_opt.design.timedomain.time_domain_ride`: per simulated s of a seed, and per seed, s
 TD_SIM_S_PER_S = 0.0055
 TD_SEED_S = 0.15

@@ -60,8 +60,8 @@ class Progress:
     min_s : float
         No progress line for work that has run less than this (s): short stages stay quiet.
     trace : list, optional
-        Appended on every advance: ``{"t", "stage", "fraction", "stage_eta_s", "run_eta_s"}``
-        (what the benchmark of the ETA reads).
+        Appended on every stage start and end and every advance: ``{"event", "t", "stage",
+        "fraction", "stage_eta_s", "run_eta_s"}`` (what the benchmark of the ETA reads).
 
     Notes
     -----
@@ -124,6 +124,9 @@ class Progress:
         self.units_total = self.units_done = 0
         self.label, self._last_quarter = "", 0
         self._last_line = self.stage_t0
+        if self.trace is not None:
+            self.trace.append({"event": "start", "t": self.stage_t0 - self.t0, "stage": name,
+                               "run_eta_s": self.overall_eta() if self.planned else None})
         expected = self.planned.get(name)
         tail = "" if expected is None else f" (expected {hms(expected * self.speed_factor())}" + (
             f", run ETA {hms(self.overall_eta())})" if len(self.planned) > 1 else ")")
@@ -140,6 +143,8 @@ class Progress:
         elif name in self.planned:
             self.finished[name] = (0.0, 0.0)
         self.stage, self.total_cost = None, None
+        if self.trace is not None:
+            self.trace.append({"event": "done", "t": self.clock() - self.t0, "stage": name, "wall_s": dt})
         self._print(f"[{self.elapsed():7.1f} s] {name} done in {dt:.1f} s {extra}".rstrip())
 
     # ---------------------------------------------------------------- units of work
@@ -236,6 +241,13 @@ class Progress:
         """A share ``cost`` (s) of the current stage for library code that calls ``start``/``bar``."""
         return _Part(self, float(cost), label, units)
 
+    def ticker(self, name, expected_s):
+        """A context manager for one piece of work that reports no units (one simulation, one
+        optimisation): past :attr:`min_s`, a line (live on a terminal, every ``log_interval_s`` on a
+        log) with the elapsed time and ``ETA ~ expected x speed - elapsed``, from a thread; the
+        speed factor is the measured one (1 in a fresh reporter: the ETA is then the cost model's)."""
+        return _Ticker(self, name, float(expected_s))
+
     def sweep_reporter(self, cost):
         """A reporter for :func:`ride_opt.sweep.runner.run_sweep` (``update(point, row)``) advancing
         the current stage by ``cost(point)`` per point."""
@@ -259,7 +271,7 @@ class Progress:
     def _report(self):
         now = self.clock()
         if self.trace is not None:
-            self.trace.append({"t": now - self.t0, "stage": self.stage, "label": self.label,
+            self.trace.append({"event": "advance", "t": now - self.t0, "stage": self.stage, "label": self.label,
                                "fraction": self.fraction(), "stage_eta_s": self.stage_eta(),
                                "run_eta_s": self.overall_eta() if self.planned else None})
         if not self.enabled or now - self.work_t0 < self.min_s:
@@ -367,6 +379,57 @@ class BatchEstimate:
         if rate:
             flying = sum(min((now - t) / rate, 0.9 * self.costs[j]) for j, t in self.begun.items())
         return min((self.done_cost + flying) / self.total, 1.0)
+
+
+class _Ticker:
+    """:meth:`Progress.ticker`: a thread printing the elapsed time and the ETA of one piece of work."""
+
+    def __init__(self, progress, name, expected_s):
+        self.p, self.name, self.expected = progress, name, expected_s
+        self._stop = None
+        self._thread = None
+        self.shown = False
+
+    def line(self):
+        el = self.p.clock() - self.t0
+        exp = self.expected * self.p.speed_factor()
+        eta = f"ETA ~{hms(exp - el)}" if exp > el else "longer than expected"
+        return f"    {self.name}: elapsed {hms(el)}, {eta} (expected {hms(exp)})"
+
+    def _run(self):
+        interval = 0.25 if self.p.mode == "tty" else self.p.log_interval_s
+        next_t = self.t0 + max(self.p.min_s, interval if self.p.mode != "tty" else self.p.min_s)
+        while not self._stop.wait(0.05 if self.p.mode == "tty" else 0.5):
+            now = self.p.clock()
+            if now >= next_t:
+                self.shown = True
+                if self.p.mode == "tty":
+                    self.p.stream.write("\r" + self.line().ljust(100))
+                    self.p._tty_dirty = True
+                else:
+                    self.p.stream.write(self.line() + "\n")
+                self.p.stream.flush()
+                next_t = now + interval
+
+    def __enter__(self):
+        import threading
+
+        self.t0 = self.p.clock()
+        if self.p.enabled:
+            self._stop = threading.Event()
+            self._thread = threading.Thread(target=self._run, daemon=True)
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        if self._thread is not None:
+            self._stop.set()
+            self._thread.join()
+            if self.shown:
+                self.p._end_line()
+                self.p.stream.write(f"    {self.name}: done in {self.p.clock() - self.t0:.1f} s\n")
+                self.p.stream.flush()
+        return False
 
 
 class _Part:

@@ -20,7 +20,7 @@ from ride_opt.design.table43 import (FREQ_EVAL_S, GRID_CELL_S, IPOPT_START_S, MO
 #: wall s per simulated s of a passive run, dt = 0.01, details on (metrics, 1/3-octave spectra)
 SIM_S_PER_S = 0.0125
 #: fixed cost of one sweep-point evaluation (model build, metrics), s
-RUN_OVERHEAD_S = 0.05
+RUN_OVERHEAD_S = 0.1
 #: controller -> (rate factor vs passive, build s) of the full-truck closed loop
 CONTROLLER_COST = {
     "passive": (1.0, 0.0), "skyhook": (1.0, 0.0), "quadrant": (1.0, 0.0), "fuzzy": (1.2, 0.1), "lqg": (1.3, 0.15),
@@ -28,10 +28,17 @@ CONTROLLER_COST = {
     "weighted_nmpc_sqp": (4.2, 0.9), "nmpc_rti": (2.3, 0.45), "weighted_nmpc_rti": (2.5, 0.7),
     "weighted_nmpc_thesis": (65.0, 0.7), "preview_mpc": (12.0, 0.8),
 }
-#: starting a local process pool (spawn: every worker imports numpy, scipy, CasADi), s
-POOL_START_S = 1.5
+#: starting a local process pool (spawn: every worker imports numpy, scipy, CasADi) and its first run's warm-up, s
+POOL_START_S = 3.0
 #: one saved figure, s
-FIGURE_S = 0.5
+FIGURE_S = 0.8
+#: the frequency-domain cab-damping map: fixed (objective set-up, IPOPT refinement) and per cell, s
+DAMPING_MAP_S = 3.2
+DAMPING_CELL_S = 0.0102
+#: :func:`ride_opt.analysis.simulate.simulate` (no sweep-point details): per simulated s of a passive run, s
+PLAIN_SIM_S_PER_S = 0.005
+#: the bump traverse and its stiffened-model reference (Fig. 3.4/3.5), s
+BUMP_RUNS_S = 3.0
 
 
 def controller_cost(name):
@@ -76,7 +83,7 @@ def ride_units(seeds, duration_s, workers, n_roads=2):
     runs = [run_cost("passive", duration_s)] * (n_roads * seeds)
     fig_dur = min(duration_s, 120.0)
     return [("frequency domain", 10 * FREQ_EVAL_S), ("baseline runs", batch_cost(runs, workers)),
-            ("figures", 2 * run_cost("passive", fig_dur) + 1.0 + 6 * FIGURE_S)]
+            ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig_dur) + BUMP_RUNS_S + 6 * FIGURE_S)]
 
 
 def design_units(quick=False):
@@ -85,7 +92,7 @@ def design_units(quick=False):
     units = [("rear-cab mounts (map)", mount_cost("rear", 5, grid)),
              ("full-cab mounts (map)", mount_cost("full", 5, grid)),
              ("Table 4.3", sum(c for _, c in table43_units(quick))),
-             ("cab damping, smooth highway", (9 if quick else 15) ** 2 * GRID_CELL_S + 4 * IPOPT_START_S)]
+             ("cab damping, smooth highway", DAMPING_MAP_S + (9 if quick else 15) ** 2 * DAMPING_CELL_S)]
     if not quick:
         from ride_opt.runtime.executors import default_workers
 
@@ -97,23 +104,63 @@ def design_units(quick=False):
 
 def rls_units(duration_s=30.0):
     """The RLS stage: the identification run, the estimate, and four 120 s rides with the gains."""
-    return [("identification run", run_cost("passive", duration_s, 0.005)), ("RLS estimate", 0.3)] + \
-        [(f"ride {k + 1}/4", run_cost("fuzzy", 120.0)) for k in range(4)]
+    return [("identification run", 0.1 + PLAIN_SIM_S_PER_S * duration_s * 2), ("RLS estimate", 0.3)] + \
+        [(f"ride {k + 1}/4", 0.1 + PLAIN_SIM_S_PER_S * 1.2 * 120.0) for k in range(4)]
 
 
-def mpc_units(quick=False):
-    """The MPC benchmark stage: one unit per problem of the suite (its variants' expected cost)."""
+def seat_variant_cost(variant, duration_s, dt=0.01, horizon=None):
+    """Expected wall s of one variant in the 1-d.o.f. seat loop of the MPC suite."""
+    h = max(1.0, (horizon or 10) / 10.0) ** 0.5
+    return MPC_SEAT_BUILD_S + MPC_SEAT_S_PER_S * controller_cost(variant)[0] * duration_s * 0.01 / dt * h
+
+
+def mpc_units(quick=False, paths=None):
+    """The MPC benchmark: one unit per problem of the suite (``paths``, default the suite's problems
+    without the full-truck ones) with its variants' expected cost: ``[(problem, cost)]``."""
     from ride_opt.bench.mpc_suite import default_problem_paths, load_problem
 
     units = []
-    for path in default_problem_paths():
+    for path in paths or default_problem_paths():
         prob = load_problem(path)
-        if prob.truck_loop:
+        if prob.truck_loop and not paths:
             continue
         duration = prob.quick_duration_s if quick else prob.duration_s
-        h = max(1.0, (prob.horizon or 10) / 10.0) ** 0.5
-        units.append((prob, MPC_BASE_S + sum(MPC_SEAT_BUILD_S + MPC_SEAT_S_PER_S * controller_cost(v)[0] * duration
-                                             * 0.01 / prob.dt * h for v in prob.variants)))
+        if prob.truck_loop:   # the 15-d.o.f. truck in the loop
+            cost = sum(run_cost(v, duration, prob.dt) for v in prob.variants)
+        else:
+            cost = MPC_BASE_S + sum(seat_variant_cost(v, duration, prob.dt, prob.horizon) for v in prob.variants)
+        units.append((prob, cost))
+    return units
+
+
+def horizon_sweep_units(sweep, quick=False):
+    """The units of :func:`ride_opt.bench.horizon.run_horizon_sweep`, one per road x seed x horizon
+    (the baselines with the first horizon), in the order it reports them."""
+    first = sweep.problem(sweep.roads[0][0], sweep.roads[0][1], sweep.seeds[0], sweep.horizons[0], sweep.mpc_variants)
+    duration = first.quick_duration_s if quick else first.duration_s
+    units = []
+    for road, _ in sweep.roads:
+        for seed in sweep.seeds:
+            for k, n in enumerate(sweep.horizons):
+                c = sum(seat_variant_cost(v, duration, first.dt, n) for v in sweep.mpc_variants)
+                if k == 0:
+                    c += MPC_BASE_S + sum(seat_variant_cost(v, duration, first.dt) for v in sweep.baselines)
+                units.append((f"{road} seed {seed} N = {n}", c))
+    return units
+
+
+def bench_controller_units(rows, quick=False, passes=None, loop_duration_s=None, step_duration_s=None):
+    """The units of :func:`ride_opt.bench.controller_timing.time_controllers`, one per ``(name, horizon)`` row:
+    ``passes`` timed 1-d.o.f. seat loops and one full-truck closed loop."""
+    passes = passes if passes is not None else (1 if quick else 3)
+    step_T = step_duration_s or (5.0 if quick else 20.0)
+    loop_T = loop_duration_s or (12.0 if quick else 120.0)
+    units = []
+    for name, horizon in rows:
+        f, build = controller_cost(name)
+        h = max(1.0, (horizon or 10) / 10.0) ** 0.5
+        units.append((f"{name} N={horizon}", passes * seat_variant_cost(name, step_T, 0.01, horizon)
+                      + build + PLAIN_SIM_S_PER_S * f * h * loop_T))
     return units
 
 
@@ -126,7 +173,7 @@ MPC_BASE_S = 0.4
 
 def model_units():
     """The three model stages (each one unit): modes (two modal analyses), static loads, beaming."""
-    return {"modes": [("modal analyses", 0.6)], "static_loads": [("static loads", 0.02)],
+    return {"modes": [("modal analyses", 0.05)], "static_loads": [("static loads", 0.02)],
             "beaming": [("beaming", 0.05)]}
 
 
@@ -154,7 +201,7 @@ def controllers_units(run_costs, workers, duration_s):
     """The controller stage: the runs (one batch), the figures (two gravel stroke runs and the plots)."""
     fig = min(duration_s, 120.0)
     return [("controller runs", batch_cost(run_costs, workers)),
-            ("figures", run_cost("skyhook", fig) + run_cost("quadrant", fig) + 4 * FIGURE_S)]
+            ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig) + 4 * FIGURE_S)]
 
 
 def bump_stop_costs(seeds, duration_s, n_curves=3):
@@ -198,3 +245,18 @@ def reproduce_plan(cfg, quick, wanted, workers):
             bump_stop_costs(1 if quick else 3, 30.0 if quick else 120.0), workers)
     plan["mpc"] = sum(c for _, c in mpc_units(quick))
     return {k: v for k, v in plan.items() if k in wanted or k.startswith("controllers: ")}
+
+
+#: ``ride-opt calibrate``: the least-squares fit of the modes and static loads, s
+CALIBRATE_S = 3.0
+
+
+def frame_study_cost(n_frequencies=17):
+    """Expected wall s of :func:`ride_opt.design.frame.frame_study` (about 4.5 s for the default 17 frequencies)."""
+    return 0.5 + 4.0 * n_frequencies / 17.0
+
+
+def ride_command_cost(method, controller, duration_s, dt=0.01, plots=False):
+    """Expected wall s of ``ride-opt ride`` (one run; figures if ``plots``)."""
+    c = 10 * FREQ_EVAL_S if method == "frequency" else run_cost(controller, duration_s, dt)
+    return c + (4 * FIGURE_S if plots else 0.0)

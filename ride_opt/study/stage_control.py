@@ -322,26 +322,27 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs
 
 
 def mpc_stage(quick=False, progress=None):
-    """The MPC benchmark suite (problems/mpc) with every variant, one problem after the other.
+    """The MPC benchmark suite (problems/mpc) with every variant: :func:`run_mpc_suite` as a dict."""
+    return run_mpc_suite(quick=quick, progress=progress).to_dict()
 
-    The same as :func:`ride_opt.bench.mpc_suite.run_suite` (``run_suite(quick=quick).to_dict()``),
-    run problem by problem so that ``progress`` (a :class:`~ride_opt.runtime.progress.Progress`)
-    advances per problem, weighted by :func:`ride_opt.study.costs.mpc_units`.
+
+def run_mpc_suite(paths=None, quick=False, truck=None, progress=None):
+    """:func:`ride_opt.bench.mpc_suite.run_suite`, problem by problem, so that ``progress`` (a
+    :class:`~ride_opt.runtime.progress.Progress`) advances per problem, weighted by
+    :func:`ride_opt.study.costs.mpc_units`.  Same problems (default: the suite without the
+    full-truck preview problems), rows and notes as ``run_suite(paths, quick, truck)``.
     """
-    from ride_opt.bench.mpc_suite import run_suite
+    from ride_opt.bench.mpc_suite import BenchResult, run_suite
 
-    units = costs.mpc_units(quick)
+    units = costs.mpc_units(quick, paths)
     work = StageWork(progress, [(u[0].name, u[1]) for u in units])
     rows, notes = [], []
     for prob, _ in units:
-        part = run_suite(paths=[prob.path], quick=quick) if getattr(prob, "path", None) else None
-        if part is None:
-            raise RuntimeError(f"MPC problem {prob.name}: no file path to run it from")
+        part = run_suite(paths=[prob.path], quick=quick, truck=truck)
         rows += part.rows
         notes += [n for n in part.notes if n not in notes]
         work.done(prob.name)
-    merged = type(part)(rows=rows, notes=_merge_notes(notes)) if units else run_suite(quick=quick)
-    return merged.to_dict()
+    return BenchResult(rows=rows, notes=_merge_notes(notes))
 
 
 def _merge_notes(notes):

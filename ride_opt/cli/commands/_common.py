@@ -151,22 +151,50 @@ def print_json(obj, stream=None):
     print(json.dumps(data, indent=2, allow_nan=False), file=stream or sys.stdout)
 
 
-def progress_for(args, command):
-    """Progress with ETA for long work: bars on a terminal, quiet with --json or a non-TTY stderr.
+def progress_for(args, command, min_s=0.0):
+    """Progress with ETA for long work: a live line on a terminal, a line per quarter or 30 s off a terminal
+    (a log, CI), nothing with --json.
 
-    Returns ``(progress, finish)``: ``progress`` is a :class:`ride_opt.study.common.Progress`
-    (disabled when quiet) and ``finish(text)`` prints the one final line on stderr in every mode.
+    Returns ``(progress, finish)``: ``progress`` is a :class:`ride_opt.runtime.progress.Progress`
+    (quiet with --json) and ``finish(text)`` prints the one final line on stderr in every mode, when
+    the command ran at least ``min_s`` seconds.
     """
     import time
 
-    from ride_opt.study.common import Progress
+    from ride_opt.runtime.progress import Progress
 
-    quiet = bool(getattr(args, "json", False)) or not getattr(sys.stderr, "isatty", lambda: False)()
-    progress = Progress(stream=sys.stderr, enabled=not quiet)
+    progress = Progress(stream=sys.stderr, enabled=not bool(getattr(args, "json", False)))
     t0 = time.perf_counter()
 
     def finish(text=""):
-        print(f"{command}: done in {time.perf_counter() - t0:.1f} s" + (f" ({text})" if text else ""),
-              file=sys.stderr, flush=True)
+        dt = time.perf_counter() - t0
+        if dt >= min_s:
+            progress.finish(f"{command}: done in {dt:.1f} s" + (f" ({text})" if text else ""))
 
     return progress, finish
+
+
+def counted_messages(progress, units, echo=True):
+    """A ``progress(message)`` callback for library code that reports one message per unit of work.
+
+    ``units`` are ``[(label, expected cost)]`` in the order the messages come; each message
+    advances the next unit of a stage of ``progress`` (begun here) and, unless ``progress``
+    is quiet, is printed with the count, the elapsed time and the cost-weighted ETA.
+    """
+    from ride_opt.runtime.progress import StageWork, hms
+
+    work = StageWork(progress, units)
+    labels = [u[0] for u in units]
+    seen = [0]
+
+    def callback(message):
+        k = seen[0]
+        if k < len(labels):
+            work.done(labels[k])
+        seen[0] += 1
+        if echo and progress.enabled:
+            eta = progress.stage_eta()
+            print(f"{message}  [{min(k + 1, len(labels))}/{len(labels)}, elapsed {hms(progress.clock() - progress.stage_t0)}"
+                  + (f", ETA {hms(eta)}]" if eta is not None else "]"), file=progress.stream, flush=True)
+
+    return callback

@@ -1,7 +1,6 @@
 """``ride-opt bench``: benchmarks of the seat controllers (thesis Table 5.4 run times)."""
 
 import argparse
-import sys
 
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import print_json
@@ -47,9 +46,18 @@ def run_controllers(args):
         checks.number("--passes", args.passes, 1, 100)
     if args.loop_duration is not None:
         checks.number("--loop-duration", args.loop_duration, 3, 3600, "s")
+    from ride_opt.bench.controller_timing import controller_rows
+    from ride_opt.cli.commands._common import counted_messages, progress_for
+    from ride_opt.study.costs import bench_controller_units
+
+    progress, finish = progress_for(args, "bench controllers", min_s=3.0)
+    progress.min_s = float("inf")   # the per-controller messages carry the count and the ETA
+    progress.start("bench controllers")
+    units = bench_controller_units(controller_rows(args.controller), quick=args.quick, passes=args.passes,
+                                   loop_duration_s=args.loop_duration)
     res = time_controllers(names=args.controller, quick=args.quick, passes=args.passes,
-                           loop_duration_s=args.loop_duration,
-                           progress=None if args.json else (lambda msg: print(msg, file=sys.stderr, flush=True)))
+                           loop_duration_s=args.loop_duration, progress=counted_messages(progress, units))
+    finish(f"{len(res.rows)} controller rows")
     if args.json:
         print_json(res.to_dict())
     else:

@@ -32,7 +32,13 @@ def run(args):
         raise ParameterError("--write", str(truck_file(args.truck)), "a truck file that can be written")
     if args.targets is not None:
         input_path("--targets", args.targets)
-    result = calibrate(args.truck, targets=args.targets)
+    from ride_opt.cli.commands._common import progress_for
+    from ride_opt.study.costs import CALIBRATE_S
+
+    progress, finish = progress_for(args, "calibrate", min_s=3.0)
+    with progress.ticker(f"calibrate: least-squares fit of {args.truck}", CALIBRATE_S):
+        result = calibrate(args.truck, targets=args.targets)
+    finish(f"{result.status}, cost {result.cost:.3g} %²")
     if args.write:
         write_calibration(result, truck_file(args.truck))
     if args.json:

@@ -37,7 +37,13 @@ def run(args):
     checks.number("--fmax", args.fmax, args.fmin, F_MAX_HZ, "Hz (above --fmin)", lo_open=True)
     checks.integer("--n", args.n, 2, limits.FRAME_FREQUENCIES)
     checks.output_dir("--plots", args.plots)
-    study = frame_study(load_truck(args.truck), np.linspace(args.fmin, args.fmax, args.n))
+    from ride_opt.cli.commands._common import progress_for
+    from ride_opt.study.costs import frame_study_cost
+
+    progress, finish = progress_for(args, "frame-study", min_s=3.0)
+    with progress.ticker(f"frame-study: {args.n} frequencies", frame_study_cost(args.n)):
+        study = frame_study(load_truck(args.truck), np.linspace(args.fmin, args.fmax, args.n))
+    finish(f"{len(study.rows)} frame variants")
     plots = []
     if args.plots:
         import os

@@ -45,7 +45,7 @@ def run(args):
     from ride_opt.bench.accounting import DEFINITIONS
     from ride_opt.bench.horizon import (format_summary, is_horizon_sweep, load_horizon_sweep, plot_horizon_sweep,
                                         run_horizon_sweep, summarize_horizons)
-    from ride_opt.bench.mpc_suite import BenchResult, format_table, load_problem, run_suite
+    from ride_opt.bench.mpc_suite import BenchResult, format_table, load_problem
 
     if args.optimality:
         if args.problem or args.figure:
@@ -78,16 +78,30 @@ def run(args):
 
         checks.input_path("--truck", args.truck)
         truck = load_truck(args.truck)
+    from ride_opt.cli.commands._common import counted_messages, progress_for
+    from ride_opt.study.costs import horizon_sweep_units
+    from ride_opt.study.stage_control import run_mpc_suite
+
+    # per problem (suite) or per road x seed x horizon (sweep): a line with the ETA weighted by the expected cost
+    progress, finish = progress_for(args, "mpc-bench", min_s=3.0)
     rows, notes, summary = [], [], []
     if paths is None or plain:
-        res = run_suite(plain or None, quick=args.quick, truck=truck)
+        progress.start("MPC suite")
+        res = run_mpc_suite(plain or None, quick=args.quick, truck=truck, progress=progress)
+        progress.done("MPC suite")
         rows += res.rows
         notes += res.notes
     for spec in sweep_specs:
-        hs = run_horizon_sweep(spec, quick=args.quick, progress=None if args.json else _progress)
+        progress.start(f"horizon sweep {spec.name}")
+        quiet_bar, progress.min_s = progress.min_s, float("inf")   # the sweep's own lines carry count and ETA
+        hs = run_horizon_sweep(spec, quick=args.quick,
+                               progress=counted_messages(progress, horizon_sweep_units(spec, args.quick)))
+        progress.min_s = quiet_bar
+        progress.done(f"horizon sweep {spec.name}")
         rows += hs.rows
         notes += hs.notes
         summary += summarize_horizons(hs.rows)
+    finish(f"{len(rows)} rows")
     if args.figure and summary:
         notes.append(f"figure: {plot_horizon_sweep(summary, args.figure)}")
     result = BenchResult(rows=rows, notes=notes)

@@ -1,5 +1,7 @@
 """``ride-opt optimize-damping``: front/rear cab damping of the fully suspended cab (thesis §4.3)."""
 
+import contextlib
+
 from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_seeds_argument, add_truck_argument,
@@ -95,10 +97,17 @@ def run(args):
     else:
         from ride_opt.units import mph
 
+        from ride_opt.study.costs import DAMPING_CELL_S, DAMPING_MAP_S
+
         speed = None if args.speed_mph is None else mph(args.speed_mph)
-        study = damping_study(load_truck(args.truck), args.road, settings["method"], settings["n"],
-                              seeds=tuple(args.seeds), duration_s=args.duration, speed_m_s=speed,
-                              workers=args.workers, progress=progress)
+        # the time-domain map reports per grid point; the frequency-domain one is one piece of work
+        ticker = progress.ticker(f"optimize-damping: {settings['n']}x{settings['n']} frequency-domain map",
+                                 DAMPING_MAP_S + settings["n"] ** 2 * DAMPING_CELL_S) \
+            if settings["method"] == "frequency" else contextlib.nullcontext()
+        with ticker:
+            study = damping_study(load_truck(args.truck), args.road, settings["method"], settings["n"],
+                                  seeds=tuple(args.seeds), duration_s=args.duration, speed_m_s=speed,
+                                  workers=args.workers, progress=progress)
     finish(f"{study.grid.x.size}x{study.grid.y.size} map, {study.method} domain, {study.wall_s:.1f} s")
     plots = []
     if args.plots:

@@ -61,10 +61,21 @@ def validate(args):
 
 
 def run(args):
+    validate(args)
+    from ride_opt.cli.commands._common import progress_for
+    from ride_opt.study.costs import mount_cost
+
+    progress, finish = progress_for(args, "optimize-mounts", min_s=3.0)
+    t0 = time.perf_counter()
+    with progress.ticker(f"optimize-mounts: {args.cab} cab", mount_cost(args.cab, args.starts, args.grid or None)):
+        study = _study(args)
+    finish(f"{study.cab} cab, IPOPT {study.optimisation.status}")
+    return _report(args, study, t0)
+
+
+def _study(args):
     from ride_opt.design.mounts import optimize_mounts
 
-    validate(args)
-    t0 = time.perf_counter()
     if args.problem:
         from ride_opt.design.problem import load_design_problem, run_design_problem
 
@@ -80,6 +91,10 @@ def run(args):
         speed = None if args.speed_mph is None else mph(args.speed_mph)
         study = optimize_mounts(args.cab, truck, args.road, speed_m_s=speed, grid=args.grid or None,
                                 n_starts=args.starts)
+    return study
+
+
+def _report(args, study, t0):
     plots = []
     if args.plots:
         import os

@@ -80,9 +80,17 @@ def _preview_spec(args):
 
 def run(args):
     validate(args)
-    out = run_ride(truck_from_args(args), road=args.road, speed_mph=args.speed_mph, method=args.method,
-                   duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
-                   plots_dir=args.plots, preview=_preview_spec(args), horizon=args.horizon)
+    from ride_opt.cli.commands._common import progress_for
+    from ride_opt.study.costs import ride_command_cost
+
+    progress, finish = progress_for(args, "ride", min_s=3.0)
+    truck = truck_from_args(args)
+    with progress.ticker(f"ride: {args.method} domain, {args.controller}",
+                         ride_command_cost(args.method, args.controller, args.duration, args.dt, bool(args.plots))):
+        out = run_ride(truck, road=args.road, speed_mph=args.speed_mph, method=args.method,
+                       duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
+                       plots_dir=args.plots, preview=_preview_spec(args), horizon=args.horizon)
+    finish(f"{args.duration:g} s of {args.road} at {args.speed_mph:g} mph, {args.method} domain")
     if args.json:
         print_json(out)
         return 0

@@ -47,20 +47,27 @@ def run(args):
     checks.speed_mph("--speed-mph", args.speed_mph)
     checks.output_dir("--plots", args.plots)
     truck = truck_from_args(args)
-    sim = bump_run(truck, speed_m_s=mph(args.speed_mph), stiffen=not args.no_stiffen)
-    peak = {k: float(abs(v).max()) for k, v in sim.outputs.items()}
-    ref = reference_values(truck, args.speed_mph, not args.no_stiffen)
-    out = {"peak": peak, "units": {k: UNITS.get(k, "N" if k.startswith("tyre_force") else "") for k in peak},
-           "reference": ref, "parameters": sim.parameters, "wall_s": sim.wall_s}
-    if args.plots:
-        from ride_opt.plotting.figures import bump_figure
+    from ride_opt.cli.commands._common import progress_for
+    from ride_opt.study.costs import BUMP_RUNS_S
 
-        reference_run = bump_reference(truck, speed_m_s=mph(args.speed_mph), stiffen=not args.no_stiffen)
-        out["reference_peak"] = reference_run.peaks()
-        os.makedirs(args.plots, exist_ok=True)
-        model = "stiffened model, Table G.1" if not args.no_stiffen else "nominal model"
-        out["figure"] = bump_figure(os.path.join(args.plots, "bump_validation.png"), sim, reference=reference_run,
-                                    title=f"Half-sine bump, 1 cm x 50 cm at {args.speed_mph:g} mph ({model})")
+    progress, finish = progress_for(args, "validate-bump", min_s=3.0)
+    with progress.ticker("validate-bump: bump traverse" + (" and its reference" if args.plots else ""),
+                         BUMP_RUNS_S * (1.0 if args.plots else 0.5)):
+        sim = bump_run(truck, speed_m_s=mph(args.speed_mph), stiffen=not args.no_stiffen)
+        peak = {k: float(abs(v).max()) for k, v in sim.outputs.items()}
+        ref = reference_values(truck, args.speed_mph, not args.no_stiffen)
+        out = {"peak": peak, "units": {k: UNITS.get(k, "N" if k.startswith("tyre_force") else "") for k in peak},
+               "reference": ref, "parameters": sim.parameters, "wall_s": sim.wall_s}
+        if args.plots:
+            from ride_opt.plotting.figures import bump_figure
+
+            reference_run = bump_reference(truck, speed_m_s=mph(args.speed_mph), stiffen=not args.no_stiffen)
+            out["reference_peak"] = reference_run.peaks()
+            os.makedirs(args.plots, exist_ok=True)
+            model = "stiffened model, Table G.1" if not args.no_stiffen else "nominal model"
+            out["figure"] = bump_figure(os.path.join(args.plots, "bump_validation.png"), sim, reference=reference_run,
+                                        title=f"Half-sine bump, 1 cm x 50 cm at {args.speed_mph:g} mph ({model})")
+    finish(f"{args.speed_mph:g} mph")
     if args.json:
         print_json(out)
         return 0
