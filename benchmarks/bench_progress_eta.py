@@ -9,7 +9,10 @@ the run's overall ETA at 10/25/50 % of the run's wall time.  The machine and its
 (before and after) are printed: the ETA calibrates itself on the measured speed, but a
 load that changes during the run moves the truth away from it.
 
-    python benchmarks/bench_progress_eta.py [--out DIR] [--skip-reproduce] [--skip-table]
+A reduced gravel seed ensemble (the sweep path of the full run's "controllers: gravel seed
+ensemble" stage, which ``--quick`` skips) runs too: ``--ensemble 2x30`` (seeds x seconds, 0 to skip).
+
+    python benchmarks/bench_progress_eta.py [--out DIR] [--skip-reproduce] [--skip-table] [--ensemble 2x30]
 """
 
 import argparse
@@ -101,6 +104,7 @@ def main(argv=None):
     ap.add_argument("--out", default=None, help="output folder of the reproduce run (default: a temporary one)")
     ap.add_argument("--skip-reproduce", action="store_true")
     ap.add_argument("--skip-table", action="store_true")
+    ap.add_argument("--ensemble", default="2x30", help="reduced gravel ensemble SEEDSxSECONDS (0: skip)")
     args = ap.parse_args(argv)
     print(machine_line())
     print(f"load average before: {loadavg()} (other work on the machine slows the runs; the ETA calibrates on "
@@ -116,6 +120,19 @@ def main(argv=None):
         print("\n--- progress stream of table_4_3(quick=True) (log mode) ---")
         print(stream.getvalue().rstrip())
         print_stages("table_4_3(quick=True)", stage_table(trace))
+    if args.ensemble not in ("0", ""):
+        from ride_opt.study.stage_control import gravel_ensemble_stage
+
+        seeds, duration = args.ensemble.lower().split("x")
+        trace, stream = [], io.StringIO()
+        prog = Progress(stream=stream, mode="log", trace=trace)
+        name = f"gravel ensemble {seeds} seeds x {duration} s"
+        prog.start(name)
+        gravel_ensemble_stage(int(seeds), float(duration), None, prog)
+        prog.done(name)
+        print(f"\n--- progress stream of the {name} (log mode) ---")
+        print(stream.getvalue().rstrip())
+        print_stages(name, stage_table(trace))
     if not args.skip_reproduce:
         from ride_opt.study.pipeline import reproduce
 

@@ -177,6 +177,8 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None, progress=
 #: were measured at; see ride_opt.study.costs): only their ratios matter for the ETA of table_4_3
 #: one frequency-domain ride evaluation (:func:`ride_opt.analysis.frequency.ride_frequency_domain`), s
 FREQ_EVAL_S = 0.003
+#: one :func:`ride_opt.analysis.frequency.ride_frequency_domain` (3000 frequencies, band method), s
+RIDE_FD_S = 0.06
 #: one cell of a frequency-domain grid map (:func:`ride_opt.design.space.grid_map`), s
 GRID_CELL_S = 0.0013
 #: one IPOPT start of a mount optimisation (per branch), and the set-up of an optimisation, s
@@ -209,7 +211,7 @@ def table43_units(quick=False, seeds=None, duration_s=None, n_starts=None):
              ("frame 10.5 Hz variant", 0.05)]
     for road in ROADS:
         for name in CONFIGURATIONS:
-            units.append((f"{road} {name}", 3 * FREQ_EVAL_S if road == "smooth_highway"
+            units.append((f"{road} {name}", RIDE_FD_S + FREQ_EVAL_S if road == "smooth_highway"
                           else td_ride_cost(len(seeds), duration)))
     return units
 

@@ -248,10 +248,11 @@ class Progress:
         speed factor is the measured one (1 in a fresh reporter: the ETA is then the cost model's)."""
         return _Ticker(self, name, float(expected_s))
 
-    def sweep_reporter(self, cost):
+    def sweep_reporter(self, cost, first=0.0):
         """A reporter for :func:`ride_opt.sweep.runner.run_sweep` (``update(point, row)``) advancing
-        the current stage by ``cost(point)`` per point."""
-        return _SweepPart(self, cost)
+        the current stage by ``cost(point)`` per point (and ``first`` more with the first point: e.g.
+        the pool start)."""
+        return _SweepPart(self, cost, first)
 
     # ---------------------------------------------------------------- output
     def status_line(self):
@@ -477,14 +478,16 @@ class _Part:
 class _SweepPart:
     """``run_sweep``'s reporter interface (``update(point, row)``) on a :class:`Progress` stage."""
 
-    def __init__(self, parent, cost):
-        self.parent, self.cost = parent, cost
+    def __init__(self, parent, cost, first=0.0):
+        self.parent, self.cost, self.first = parent, cost, float(first)
         self.enabled = parent.enabled
         self.failed = 0
 
     def update(self, point, row):
         self.failed += row.get("status") != "ok"
-        self.parent.advance(self.cost(point), 1)
+        extra, self.first = self.first, 0.0
+        self.parent.advance(self.cost(point) + extra, 1, label=f"ensemble points ({self.failed} failed)"
+                            if self.failed else None)
 
 
 class StageWork:

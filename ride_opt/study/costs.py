@@ -15,7 +15,7 @@ gravel road at 10 s and 30 s; a controller not listed takes the registry's
 
 from ride_opt.control.registry import controller_entry
 from ride_opt.design.table43 import (FREQ_EVAL_S, GRID_CELL_S, IPOPT_START_S, MOUNT_SETUP_S,  # noqa: F401
-                                     TD_SEED_S, TD_SIM_S_PER_S, mount_cost, table43_units, td_ride_cost)
+                                     RIDE_FD_S, TD_SEED_S, TD_SIM_S_PER_S, mount_cost, table43_units, td_ride_cost)
 
 #: wall s per simulated s of a passive run, dt = 0.01, details on (metrics, 1/3-octave spectra)
 SIM_S_PER_S = 0.0125
@@ -37,8 +37,12 @@ DAMPING_MAP_S = 3.2
 DAMPING_CELL_S = 0.0102
 #: :func:`ride_opt.analysis.simulate.simulate` (no sweep-point details): per simulated s of a passive run, s
 PLAIN_SIM_S_PER_S = 0.005
-#: the bump traverse and its stiffened-model reference (Fig. 3.4/3.5), s
-BUMP_RUNS_S = 3.0
+#: the bump traverse (:func:`ride_opt.analysis.validation_bump.bump_run`) and its stiffened-model
+#: reference (``bump_reference``, a fine-step run: most of the ride stage's figures), s
+BUMP_RUN_S = 0.3
+BUMP_REFERENCE_S = 12.0
+BUMP_RUNS_S = BUMP_RUN_S + BUMP_REFERENCE_S
+
 
 
 def controller_cost(name):
@@ -82,7 +86,7 @@ def ride_units(seeds, duration_s, workers, n_roads=2):
     """The ride stage: frequency domain, the baseline runs (one batch), figures."""
     runs = [run_cost("passive", duration_s)] * (n_roads * seeds)
     fig_dur = min(duration_s, 120.0)
-    return [("frequency domain", 10 * FREQ_EVAL_S), ("baseline runs", batch_cost(runs, workers)),
+    return [("frequency domain", 6 * RIDE_FD_S), ("baseline runs", batch_cost(runs, workers)),
             ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig_dur) + BUMP_RUNS_S + 6 * FIGURE_S)]
 
 
@@ -258,5 +262,5 @@ def frame_study_cost(n_frequencies=17):
 
 def ride_command_cost(method, controller, duration_s, dt=0.01, plots=False):
     """Expected wall s of ``ride-opt ride`` (one run; figures if ``plots``)."""
-    c = 10 * FREQ_EVAL_S if method == "frequency" else run_cost(controller, duration_s, dt)
+    c = RIDE_FD_S if method == "frequency" else run_cost(controller, duration_s, dt)
     return c + (4 * FIGURE_S if plots else 0.0)

@@ -139,15 +139,7 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     if cfg["gravel_sweep_seeds"] and "controllers" in wanted and isinstance(results["controllers"], dict) \
             and "by_road" in results["controllers"]:
         def gravel_sweep():
-            from ride_opt.sweep import gravel_controller_comparison
-
-            pts = costs.gravel_ensemble_points(cfg["gravel_sweep_seeds"], 120.0)
-            w = min(workers or default_workers(), len(pts))
-            prog.work(costs.POOL_START_S + sum(costs.point_cost(p) for p in pts) / w, len(pts),
-                      label="ensemble points")
-            prog.advance(costs.POOL_START_S if w > 1 else 0.0, 0)
-            return gravel_controller_comparison(seeds=cfg["gravel_sweep_seeds"], duration_s=120.0, workers=workers,
-                                                progress=prog.sweep_reporter(lambda p: costs.point_cost(p) / w))
+            return stage_control.gravel_ensemble_stage(cfg["gravel_sweep_seeds"], 120.0, workers, prog)
         prog.start("controllers: gravel seed ensemble")
         t_stage = time.perf_counter()
         try:

@@ -244,6 +244,25 @@ def thesis_comparison(by_road):
     return rows
 
 
+def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=None):
+    """The gravel seed ensemble (:func:`ride_opt.sweep.gravel_controller_comparison`) with ``progress`` (a
+    :class:`~ride_opt.runtime.progress.Progress` in its stage) advanced per point by its expected cost
+    (:func:`ride_opt.study.costs.point_cost`)."""
+    from ride_opt.runtime.executors import default_workers
+    from ride_opt.sweep import gravel_controller_comparison
+
+    reporter = None
+    if progress is not None:
+        pts = costs.gravel_ensemble_points(seeds, duration_s)
+        w = max(1, min(workers or default_workers(), len(pts)))
+        start = costs.POOL_START_S if w > 1 else 0.0
+        progress.work(start + sum(costs.point_cost(p) for p in pts) / w, len(pts), label="ensemble points")
+        # the pool start counts as done when the first point arrives
+        reporter = progress.sweep_reporter(lambda p: costs.point_cost(p) / w, first=start)
+    return gravel_controller_comparison(seeds=seeds, duration_s=duration_s, workers=workers,
+                                        progress=reporter if reporter is not None else False)
+
+
 BUMP_STOPS = {"soft (5e4 N/m, 5 mm)": {"k_stop_N_per_m": 5e4, "transition_m": 0.005},
               "default (1e5 N/m, 2 mm)": {"k_stop_N_per_m": 1e5, "transition_m": 0.002},
               "stiff (5e5 N/m, 2 mm)": {"k_stop_N_per_m": 5e5, "transition_m": 0.002}}

@@ -48,11 +48,11 @@ def run(args):
     checks.output_dir("--plots", args.plots)
     truck = truck_from_args(args)
     from ride_opt.cli.commands._common import progress_for
-    from ride_opt.study.costs import BUMP_RUNS_S
+    from ride_opt.study.costs import BUMP_REFERENCE_S, BUMP_RUN_S
 
     progress, finish = progress_for(args, "validate-bump", min_s=3.0)
     with progress.ticker("validate-bump: bump traverse" + (" and its reference" if args.plots else ""),
-                         BUMP_RUNS_S * (1.0 if args.plots else 0.5)):
+                         BUMP_RUN_S + (BUMP_REFERENCE_S if args.plots else 0.0)):
         sim = bump_run(truck, speed_m_s=mph(args.speed_mph), stiffen=not args.no_stiffen)
         peak = {k: float(abs(v).max()) for k, v in sim.outputs.items()}
         ref = reference_values(truck, args.speed_mph, not args.no_stiffen)
