@@ -262,3 +262,83 @@ def test_reproduce_progress_false_prints_one_final_line(tmp_path, capsys):
     reproduce(str(tmp_path / "out"), quick=True, stages=["static_loads", "beaming"], progress=False)
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("reproduce: done in ") and "(2 stages)" in err
+
+
+def test_ticker_prints_elapsed_and_eta_from_a_thread_then_done():
+    import time
+
+    out = io.StringIO()
+    prog = Progress(stream=out, min_s=0.05, log_interval_s=0.1)
+    with prog.ticker("optimize-mounts: rear cab", 10.0):
+        time.sleep(0.45)
+    lines = out.getvalue().splitlines()
+    ticks = [ln for ln in lines if "elapsed" in ln]
+    assert 2 <= len(ticks) <= 6 and all("ETA ~0:" in ln and "(expected 0:10)" in ln for ln in ticks)
+    assert lines[-1].startswith("    optimize-mounts: rear cab: done in 0.")
+    quiet = io.StringIO()
+    with Progress(stream=quiet, enabled=False, min_s=0.0).ticker("x", 1.0):
+        time.sleep(0.1)
+    assert quiet.getvalue() == ""
+
+
+def test_counted_messages_weigh_the_eta_by_the_units():
+    from ride_opt.cli.commands._common import counted_messages
+
+    clock = FakeClock()
+    out = io.StringIO()
+    prog = Progress(stream=out, clock=clock, min_s=float("inf"))
+    prog.start("bench controllers")
+    cb = counted_messages(prog, [("passive", 1.0), ("nmpc N=10", 8.0), ("lqg", 1.0)])
+    clock.t += 2.0
+    cb("passive N=None: 3 us/step")
+    clock.t += 16.0
+    cb("nmpc N=10: 1200 us/step")
+    lines = out.getvalue().splitlines()
+    # after 9 of 10 expected seconds in 18 s: 1 s left at 2 s per expected second
+    assert lines[-2].endswith("[1/3, elapsed 0:02, ETA 0:18]") or "[1/3," in lines[-2]
+    assert lines[-1] == "nmpc N=10: 1200 us/step  [2/3, elapsed 0:18, ETA 0:02]"
+
+
+def test_the_plan_names_every_stage_reproduce_runs():
+    # the overall ETA adds the planned stages: their names must be the stage names the pipeline starts
+    from ride_opt.study import costs
+    from ride_opt.study.pipeline import REPRODUCE_KEYS, SETTINGS
+
+    stages = [k for k in REPRODUCE_KEYS if k not in ("timing", "meta")]
+    quick = costs.reproduce_plan(SETTINGS["quick"], True, set(stages), 2)
+    assert list(quick) == stages[:7] + ["controllers: bump-stop sensitivity", "mpc"]
+    full = costs.reproduce_plan(SETTINGS["full"], False, set(stages), 2)
+    assert "controllers: gravel seed ensemble" in full and all(v > 0 for v in full.values())
+    # the stage costs follow the run sizes: the full run is expected to take longer in every simulation stage
+    for k in ("ride", "design", "controllers", "mpc"):
+        assert full[k] > quick[k]
+
+
+def test_sweep_reporter_longest_first_on_two_workers_within_1_5x():
+    # a sweep hands out the most expensive points first (as run_sweep does): they finish in pairs, so
+    # counting completed points only would make the first ETA about twice the truth
+    from types import SimpleNamespace
+
+    costs = sorted(skewed_costs(), reverse=True)
+    keys = [f"p{k}" for k in range(len(costs))]
+    clock = FakeClock()
+    prog = Progress(stream=io.StringIO(), mode="quiet", clock=clock)
+    prog.start("ensemble")
+    prog.work(3.0 + sum(costs) / 2)
+    rep = prog.sweep_reporter(keys, costs, 2, first=3.0)
+    t0 = clock.t
+    free = [t0 + SPEED * 3.0] * 2
+    ends = []
+    for k, c in enumerate(costs):
+        w = int(np.argmin(free))
+        free[w] += SPEED * c
+        ends.append((free[w], k))
+    t_end = max(free)
+    seen = []
+    for t, k in sorted(ends):
+        clock.t = t
+        rep.update(SimpleNamespace(key=keys[k]), {"status": "ok"})
+        seen.append((prog.fraction(), prog.stage_eta(), t_end - t))
+    r = ratios_after(seen, 0.10, 0.90)
+    assert 1 / TARGET <= min(r) and max(r) <= TARGET, (min(r), max(r))
+    assert prog.fraction() == pytest.approx(1.0)

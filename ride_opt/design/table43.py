@@ -87,8 +87,8 @@ def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None, progress=
     Parameters
     ----------
     quick : bool
-        Coarse settings for a fast check (< 30 s): 2 IPOPT starts per branch, gravel on
-        one 60 s seed.  Default: 5 starts, gravel on seeds 0-2 of 120 s.
+        Coarse settings for a fast check (8 s on the 2-core Xeon at load average 10-13): 2 IPOPT
+        starts per branch, gravel on one 60 s seed.  Default: 5 starts, gravel on seeds 0-2 of 120 s.
     seeds : sequence of int, optional
         Gravel seeds (overrides the default).
     duration_s : float, optional

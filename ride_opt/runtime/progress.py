@@ -69,8 +69,9 @@ class Progress:
     * :meth:`start` / :meth:`done` -- one line per stage;
     * :meth:`work` then :meth:`advance` -- the units of a stage and their expected costs;
     * :meth:`bar` -- ``k`` of ``n`` equal units (the batch runners' interface);
-    * :meth:`part` -- a share of the current stage for library code that reports its own
-      ``start``/``bar`` (e.g. :func:`ride_opt.runtime.executors.map_ordered`);
+    * :class:`StageWork` -- named units of a stage; its ``part(label)`` is a reporter for library
+      code that reports its own ``start``/``bar`` (e.g. :func:`ride_opt.runtime.executors.map_ordered`);
+    * :meth:`ticker` -- one piece of work without units: elapsed time and the cost model's ETA;
     * :meth:`points` then :meth:`update` -- a sweep: a line per point;
     * :meth:`finish` -- the one final line, in every mode.
     """
@@ -159,14 +160,6 @@ class Progress:
             self.planned[self.stage] = self.total_cost
         return self
 
-    def add_work(self, cost, units=0):
-        """More work in the current stage (found as it ran)."""
-        if self.total_cost is None:
-            return self.work(cost, units)
-        self.total_cost += max(float(cost), 0.0)
-        self.units_total += int(units)
-        return self
-
     def advance(self, cost=1.0, units=1, label=None):
         """``units`` units of expected ``cost`` (s) are done."""
         if self.total_cost is None:
@@ -237,10 +230,6 @@ class Progress:
         step = self.total_cost / n
         self.advance(step * (k - self.units_done), k - self.units_done)
 
-    def part(self, cost, units=1, label=None):
-        """A share ``cost`` (s) of the current stage for library code that calls ``start``/``bar``."""
-        return _Part(self, float(cost), label, units)
-
     def ticker(self, name, expected_s):
         """A context manager for one piece of work that reports no units (one simulation, one
         optimisation): past :attr:`min_s`, a line (live on a terminal, every ``log_interval_s`` on a
@@ -248,11 +237,15 @@ class Progress:
         speed factor is the measured one (1 in a fresh reporter: the ETA is then the cost model's)."""
         return _Ticker(self, name, float(expected_s))
 
-    def sweep_reporter(self, cost, first=0.0):
-        """A reporter for :func:`ride_opt.sweep.runner.run_sweep` (``update(point, row)``) advancing
-        the current stage by ``cost(point)`` per point (and ``first`` more with the first point: e.g.
-        the pool start)."""
-        return _SweepPart(self, cost, first)
+    def sweep_reporter(self, keys, costs, workers, first=0.0):
+        """A reporter for :func:`ride_opt.sweep.runner.run_sweep` (``update(point, row)``) over the
+        current stage's work (declared with :meth:`work` as ``first + sum(costs) / workers``).
+
+        ``keys`` and ``costs`` are the points' keys and expected costs in the order the sweep hands
+        them out; the share done is a :class:`BatchEstimate` (points in flight counted by their
+        time), ``first`` (e.g. the pool start) counts as done with the first point.
+        """
+        return _SweepPart(self, list(keys), list(costs), workers, first)
 
     # ---------------------------------------------------------------- output
     def status_line(self):
@@ -400,7 +393,8 @@ class _Ticker:
     def _run(self):
         interval = 0.25 if self.p.mode == "tty" else self.p.log_interval_s
         next_t = self.t0 + max(self.p.min_s, interval if self.p.mode != "tty" else self.p.min_s)
-        while not self._stop.wait(0.05 if self.p.mode == "tty" else 0.5):
+        poll = 0.05 if self.p.mode == "tty" else min(0.5, interval / 4)
+        while not self._stop.wait(poll):
             now = self.p.clock()
             if now >= next_t:
                 self.shown = True
@@ -433,61 +427,24 @@ class _Ticker:
         return False
 
 
-class _Part:
-    """A share of the current stage of a :class:`Progress`, for code that reports with ``start``/``bar``
-    (or :meth:`to`); it counts as ``units`` units of the stage when it finishes."""
-
-    def __init__(self, parent, cost, label=None, units=1):
-        self.parent, self.cost, self.label, self.units = parent, cost, label, units
-        self.enabled = parent.enabled
-        self._done = 0.0
-        self._finished = False
-
-    def start(self, name, cost=None):
-        self.label = name
-        self.parent.label = name
-
-    def done(self, name=None, extra=""):
-        self.finish_part()
-
-    def bar(self, label, k, n):
-        self.to(k / max(int(n), 1), label=self.label or label)
-
-    def to(self, fraction, label=None):
-        """Advance the parent to ``fraction`` of this share."""
-        target = self.cost * min(max(float(fraction), 0.0), 1.0)
-        if target > self._done:
-            self.parent.advance(target - self._done, 0, label=label or self.label)
-            self._done = target
-
-    def finish_part(self):
-        if not self._finished:
-            self._finished = True
-            self.parent.advance(max(self.cost - self._done, 0.0), self.units, label=self.label)
-            self._done = self.cost
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        if exc[0] is None:
-            self.finish_part()
-        return False
-
-
 class _SweepPart:
     """``run_sweep``'s reporter interface (``update(point, row)``) on a :class:`Progress` stage."""
 
-    def __init__(self, parent, cost, first=0.0):
-        self.parent, self.cost, self.first = parent, cost, float(first)
+    def __init__(self, parent, keys, costs, workers, first=0.0):
+        self.parent, self.first = parent, float(first)
+        self.position = {k: i for i, k in enumerate(keys)}
+        self.batch = BatchEstimate(costs, workers, clock=parent.clock)
+        self.span = self.batch.total / self.batch.workers
         self.enabled = parent.enabled
         self.failed = 0
 
     def update(self, point, row):
         self.failed += row.get("status") != "ok"
-        extra, self.first = self.first, 0.0
-        self.parent.advance(self.cost(point) + extra, 1, label=f"ensemble points ({self.failed} failed)"
-                            if self.failed else None)
+        k = self.position.get(getattr(point, "key", None))
+        share = self.batch.complete(k) if k is not None else self.batch.done_cost / self.batch.total
+        target = self.first + share * self.span
+        self.parent.advance(max(target - self.parent.done_cost, 0.0), 1,
+                            label=f"ensemble points ({self.failed} failed)" if self.failed else None)
 
 
 class StageWork:

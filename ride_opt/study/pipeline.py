@@ -63,7 +63,8 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     ----------
     out_dir : str
     quick : bool
-        Short version (seeds, durations and grids reduced; < 2 min).
+        Short version (seeds, durations and grids reduced; 3.5 min on the 2-core Xeon at load
+        average 10-14).
     workers : int, optional
         Processes for the simulation batches (default: all cores).
     progress : bool or Progress
@@ -86,6 +87,7 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     """
     from ride_opt.study.report import write_report
 
+    t_run = time.perf_counter()
     cfg = SETTINGS["quick" if quick else "full"]
     fig_dir = os.path.join(out_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
@@ -99,6 +101,7 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     from ride_opt.study import costs
 
     prog.plan(costs.reproduce_plan(cfg, quick, wanted, workers or default_workers()))
+    load_start = _load_average()
 
     def run(name, fn, units=None):
         if name not in wanted:
@@ -162,9 +165,11 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         prog.done("controllers: bump-stop sensitivity",
                   "(FAILED)" if results["controllers"]["bump_stop_sensitivity"].get("status") == "failed" else "")
     run("mpc", lambda: stage_control.mpc_stage(quick=quick, progress=prog))
-    results["timing"] = {"stage_wall_s": wall, "total_wall_s": prog.elapsed(), **_timing(results)}
+    results["timing"] = {"stage_wall_s": wall, "total_wall_s": time.perf_counter() - t_run, **_timing(results)}
     results["meta"] = {"quick": quick, "settings": cfg, "truck_file": str(truck_file), "versions": _versions(),
                        "machine": machine_info(),
+                       "load_average": {"start": load_start, "end": _load_average(),
+                                        "note": "1, 5, 15 min load averages of the machine (None: not available)"},
                        "trucks": {"baseline": truck.to_dict(), "full_cab": load_truck("full_cab").to_dict()},
                        "seeds": "road seeds 0..n-1 per configuration (see settings)",
                        "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
@@ -178,6 +183,14 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
                 f"({len(wanted & set(REPRODUCE_KEYS) - {'timing', 'meta'})} stages"
                 + (f", {n_failed} failure(s)" if n_failed else "") + ")")
     return results
+
+
+def _load_average():
+    """The 1, 5, 15 min load averages (None where the OS has none): the times of a run depend on them."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):  # pragma: no cover - not Unix
+        return None
 
 
 def collect_failures(results):

@@ -256,9 +256,14 @@ def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=Non
         pts = costs.gravel_ensemble_points(seeds, duration_s)
         w = max(1, min(workers or default_workers(), len(pts)))
         start = costs.POOL_START_S if w > 1 else 0.0
-        progress.work(start + sum(costs.point_cost(p) for p in pts) / w, len(pts), label="ensemble points")
+        # the order run_sweep hands the points out (longest expected first, by the sweep's own estimate)
+        from ride_opt.sweep.runner import estimated_cost
+
+        order = sorted(pts, key=lambda p: (-estimated_cost(p), p.index))
+        cost = [costs.point_cost(p) for p in order]
+        progress.work(start + sum(cost) / w, len(pts), label="ensemble points")
         # the pool start counts as done when the first point arrives
-        reporter = progress.sweep_reporter(lambda p: costs.point_cost(p) / w, first=start)
+        reporter = progress.sweep_reporter([p.key for p in order], cost, w, first=start)
     return gravel_controller_comparison(seeds=seeds, duration_s=duration_s, workers=workers,
                                         progress=reporter if reporter is not None else False)
 
