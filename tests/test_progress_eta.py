@@ -342,3 +342,19 @@ def test_sweep_reporter_longest_first_on_two_workers_within_1_5x():
     r = ratios_after(seen, 0.10, 0.90)
     assert 1 / TARGET <= min(r) and max(r) <= TARGET, (min(r), max(r))
     assert prog.fraction() == pytest.approx(1.0)
+
+
+def test_heartbeat_refreshes_the_log_line_during_a_long_unit():
+    # one unit that runs 0.8 s without reporting: the heartbeat prints the line every log interval
+    import time
+
+    out = io.StringIO()
+    prog = Progress(stream=out, min_s=0.0, log_interval_s=0.2)
+    prog.start("figures")
+    prog.work(10.0)
+    prog.advance(1.0)
+    time.sleep(0.8)
+    prog.done("figures")
+    status = [ln for ln in out.getvalue().splitlines() if "ETA" in ln and "%" in ln]
+    assert len(status) >= 3
+    assert all("  10 %" in ln for ln in status)        # no unit finished: the share stays, the ETA counts down

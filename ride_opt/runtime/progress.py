@@ -20,6 +20,7 @@ plus a line per stage start and end; ``"quiet"``: nothing but the final summary 
 """
 
 import sys
+import threading
 import time
 
 MODES = ("tty", "log", "quiet")
@@ -59,6 +60,9 @@ class Progress:
         In the log mode, a line at least this often while a stage runs (and at each quarter).
     min_s : float
         No progress line for work that has run less than this (s): short stages stay quiet.
+    heartbeat : bool, optional
+        A thread that refreshes the line while a long unit runs (every second on a terminal, every
+        ``log_interval_s`` on a log); default on with the real clock, off with a fake one.
     trace : list, optional
         Appended on every stage start and end and every advance: ``{"event", "t", "stage",
         "fraction", "stage_eta_s", "run_eta_s"}`` (what the benchmark of the ETA reads).
@@ -76,7 +80,8 @@ class Progress:
     * :meth:`finish` -- the one final line, in every mode.
     """
 
-    def __init__(self, stream=None, enabled=True, mode=None, clock=None, log_interval_s=30.0, min_s=3.0, trace=None):
+    def __init__(self, stream=None, enabled=True, mode=None, clock=None, log_interval_s=30.0, min_s=3.0, trace=None,
+                 heartbeat=None):
         self.stream = stream or sys.stderr
         self.mode = mode or stream_mode(self.stream, enabled)
         if self.mode not in MODES:
@@ -86,6 +91,10 @@ class Progress:
         self.log_interval_s = float(log_interval_s)
         self.min_s = float(min_s)
         self.trace = trace
+        self.heartbeat = (clock is None) if heartbeat is None else bool(heartbeat)
+        self._lock = threading.RLock()
+        self._beat_stop = None
+        self._eta_mark = None
         self.t0 = self.clock()
         self.stage_t0 = self.work_t0 = self.t0
         self.stage = None
@@ -124,6 +133,7 @@ class Progress:
         self.total_cost, self.done_cost = None, 0.0
         self.units_total = self.units_done = 0
         self.label, self._last_quarter = "", 0
+        self._eta_mark = None
         self._last_line = self.stage_t0
         if self.trace is not None:
             self.trace.append({"event": "start", "t": self.stage_t0 - self.t0, "stage": name,
@@ -132,8 +142,29 @@ class Progress:
         tail = "" if expected is None else f" (expected {hms(expected * self.speed_factor())}" + (
             f", run ETA {hms(self.overall_eta())})" if len(self.planned) > 1 else ")")
         self._print(f"[{self.elapsed():7.1f} s] {name} ...{tail}")
+        self._start_beat()
+
+    def _start_beat(self):
+        self._stop_beat()
+        if not (self.enabled and self.heartbeat):
+            return
+        stop = self._beat_stop = threading.Event()
+        interval = 1.0 if self.mode == "tty" else self.log_interval_s
+        poll = min(0.5, interval / 4)
+
+        def beat():
+            while not stop.wait(poll):
+                self._report(beat=True)
+
+        threading.Thread(target=beat, daemon=True, name="progress-heartbeat").start()
+
+    def _stop_beat(self):
+        if self._beat_stop is not None:
+            self._beat_stop.set()
+            self._beat_stop = None
 
     def done(self, name, extra=""):
+        self._stop_beat()
         self._end_line()
         dt = self.clock() - self.stage_t0
         # what this stage measured: its declared work done (a stage that failed part-way counts what it did),
@@ -156,6 +187,7 @@ class Progress:
         self.work_t0 = self.clock()
         self.units_total, self.units_done = int(units or 0), 0
         self.label = label
+        self._eta_mark = None
         if self.stage is not None and self.stage not in self.planned:
             self.planned[self.stage] = self.total_cost
         return self
@@ -164,10 +196,13 @@ class Progress:
         """``units`` units of expected ``cost`` (s) are done."""
         if self.total_cost is None:
             self.work(cost, units)
-        self.done_cost = min(self.done_cost + max(float(cost), 0.0), self.total_cost)
-        self.units_done += int(units)
-        if label:
-            self.label = label
+        with self._lock:
+            self.done_cost = min(self.done_cost + max(float(cost), 0.0), self.total_cost)
+            self.units_done += int(units)
+            if label:
+                self.label = label
+            self._eta_mark = None
+            self._eta_mark = (self.clock(), self.stage_eta())
         self._report()
 
     def fraction(self):
@@ -195,6 +230,12 @@ class Progress:
             return None
         left = max(self.total_cost - self.done_cost, 0.0)
         wall = self.clock() - self.work_t0
+        if self._eta_mark is not None and self.done_cost > 0:
+            # between units: count down from the ETA at the last unit; past it, the measured speed again
+            t_mark, eta_mark = self._eta_mark
+            left_now = eta_mark - (self.clock() - t_mark)
+            if left_now > 0:
+                return left_now
         if self.done_cost > 0:
             # this stage's measured speed, steadied on its first units by a small prior share of the
             # speed measured before it (PRIOR_SHARE of the stage's cost at the earlier speed)
@@ -262,28 +303,29 @@ class Progress:
             text += f" (run ETA {hms(self.overall_eta())})"
         return text
 
-    def _report(self):
-        now = self.clock()
-        if self.trace is not None:
-            self.trace.append({"event": "advance", "t": now - self.t0, "stage": self.stage, "label": self.label,
-                               "fraction": self.fraction(), "stage_eta_s": self.stage_eta(),
-                               "run_eta_s": self.overall_eta() if self.planned else None})
-        if not self.enabled or now - self.work_t0 < self.min_s:
-            return
-        quarter = int(4 * self.fraction() + 1e-9)
-        if self.mode == "tty":
-            complete = self.fraction() >= 1.0
-            if complete or self._last_line is None or now - self._last_line >= 0.25:
-                self.stream.write("\r" + self.status_line().ljust(110))
-                self._tty_dirty = True
+    def _report(self, beat=False):
+        with self._lock:
+            now = self.clock()
+            if self.trace is not None and not beat:
+                self.trace.append({"event": "advance", "t": now - self.t0, "stage": self.stage, "label": self.label,
+                                   "fraction": self.fraction(), "stage_eta_s": self.stage_eta(),
+                                   "run_eta_s": self.overall_eta() if self.planned else None})
+            if not self.enabled or self.total_cost is None or now - self.work_t0 < self.min_s:
+                return
+            since = now - (self._last_line or self.stage_t0)
+            if self.mode == "tty":
+                if (beat and since >= 1.0) or (not beat and (self.fraction() >= 1.0 or since >= 0.25)):
+                    self.stream.write("\r" + self.status_line().ljust(110))
+                    self._tty_dirty = True
+                    self._last_line = now
+                    self.stream.flush()
+                return
+            quarter = int(4 * self.fraction() + 1e-9)
+            if (quarter > self._last_quarter and not beat) or since >= self.log_interval_s:
+                self._last_quarter = max(quarter, self._last_quarter)
                 self._last_line = now
+                self.stream.write(self.status_line() + "\n")
                 self.stream.flush()
-            return
-        if quarter > self._last_quarter or now - (self._last_line or self.stage_t0) >= self.log_interval_s:
-            self._last_quarter = max(quarter, self._last_quarter)
-            self._last_line = now
-            self.stream.write(self.status_line() + "\n")
-            self.stream.flush()
 
     def _end_line(self):
         if self._tty_dirty:
@@ -293,6 +335,7 @@ class Progress:
 
     def finish(self, text):
         """The one final summary line (printed in every mode, quiet included)."""
+        self._stop_beat()
         self._end_line()
         print(text, file=self.stream, flush=True)
 
@@ -326,8 +369,9 @@ class Progress:
 
     def _print(self, text):
         if self.enabled:
-            self._end_line()
-            print(text, file=self.stream, flush=True)
+            with self._lock:
+                self._end_line()
+                print(text, file=self.stream, flush=True)
 
 
 class BatchEstimate:

@@ -87,7 +87,7 @@ def ride_units(seeds, duration_s, workers, n_roads=2):
     runs = [run_cost("passive", duration_s)] * (n_roads * seeds)
     fig_dur = min(duration_s, 120.0)
     return [("frequency domain", 6 * RIDE_FD_S), ("baseline runs", batch_cost(runs, workers)),
-            ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig_dur) + BUMP_RUNS_S + 6 * FIGURE_S)]
+            ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig_dur) + BUMP_RUNS_S + 6 * FIGURE_S)]  # = ride_figures' units
 
 
 def design_units(quick=False):

@@ -179,8 +179,9 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         json.dump(results, fh, indent=1, allow_nan=False)
     write_report(results, out_dir)
     n_failed = len(results["meta"]["failures"])
+    n_stages = len(wanted & set(REPRODUCE_KEYS) - {"timing", "meta"})
     prog.finish(f"reproduce: done in {results['timing']['total_wall_s']:.1f} s "
-                f"({len(wanted & set(REPRODUCE_KEYS) - {'timing', 'meta'})} stages"
+                f"({n_stages} stage{'s' if n_stages != 1 else ''}"
                 + (f", {n_failed} failure(s)" if n_failed else "") + ")")
     return results
 

@@ -78,26 +78,40 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         {"ds_m": ds, **{k: v for k, v in ride_frequency_domain(truck.replace(ds=ds), "smooth_highway", mph(60))
                         .weighted_rms_g.items()}} for ds in (0.8, 1.0, 1.2, 1.4)]
     if fig_dir:
-        out["figures"] = ride_figures(truck, fig_dir, duration_s=min(duration_s, 120.0))
+        out["figures"] = ride_figures(truck, fig_dir, duration_s=min(duration_s, 120.0), progress=work.part("figures"))
     work.done("figures")
     return out
 
 
-def ride_figures(truck, fig_dir, duration_s=120.0):
+def ride_figures(truck, fig_dir, duration_s=120.0, progress=None):
+    """Fig. 3.2 (road PSDs), 4.5-4.7 (spectra, strokes) and 3.4/3.5 (bump, with its stiffened-model reference).
+
+    ``progress``: a ``to(fraction)`` reporter (a :class:`~ride_opt.runtime.progress.StageWork` part) or None.
+    """
+    from ride_opt.study.costs import BUMP_REFERENCE_S, BUMP_RUN_S, FIGURE_S, PLAIN_SIM_S_PER_S
+
+    sim_s = 0.1 + PLAIN_SIM_S_PER_S * duration_s
+    work = StageWork(progress, [("road PSDs", FIGURE_S), ("simulations", 2 * sim_s), ("spectra", 2 * FIGURE_S),
+                                ("strokes", 2 * FIGURE_S), ("bump", BUMP_RUN_S + BUMP_REFERENCE_S + FIGURE_S)])
     paths = []
     profiles = [generate_profile("smooth_highway", duration_s=duration_s, speed_m_s=mph(60), seed=0),
                 generate_profile("gravel", duration_s=duration_s, speed_m_s=mph(40), seed=0)]
     paths.append(plotting.plot_road_psd(profiles, [mph(60), mph(40)], os.path.join(fig_dir, "fig3_2_road_psd.png"),
                                         labels=["smooth highway @ 60 mph", "gravel @ 40 mph"]))
+    work.done("road PSDs")
     sims = {road: simulate(truck, road, mph(speed), duration_s, seed=0) for road, speed in ROADS}
+    work.done("simulations")
     paths.append(figures.third_octave_figure(os.path.join(fig_dir, "fig4_5_seat_rms_smooth_highway.png"),
                                              sims["smooth_highway"].metrics["third_octave"], "baseline, smooth highway 60 mph"))
     paths.append(figures.third_octave_figure(os.path.join(fig_dir, "fig4_6_seat_rms_roads.png"),
                                              [sims[r].metrics["third_octave"] for r, _ in ROADS],
                                              ["smooth highway 60 mph", "gravel 40 mph"]))
+    work.done("spectra")
     for road, speed in ROADS:
         paths.append(figures.stroke_figure(os.path.join(fig_dir, f"fig4_7_strokes_{road}.png"), sims[road],
                                            f"{road.replace('_', ' ')} {speed:g} mph"))
+    work.done("strokes")
     paths.append(figures.bump_figure(os.path.join(fig_dir, "fig3_4_3_5_bump.png"), bump_run(truck),
                                      reference=bump_reference(truck)))
+    work.done("bump")
     return paths
