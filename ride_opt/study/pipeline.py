@@ -63,8 +63,8 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     ----------
     out_dir : str
     quick : bool
-        Short version (seeds, durations and grids reduced; 3.5 min on the 2-core Xeon at load
-        average 10-14).
+        Short version (seeds, durations and grids reduced; 3.6 min on the 2-core Xeon at load
+        average 12-13).
     workers : int, optional
         Processes for the simulation batches (default: all cores).
     progress : bool or Progress

@@ -20,7 +20,7 @@ def register(subparsers):
                                   "and rear-cab mount stages; Table 4.3, the fully suspended cab studies, the gravel "
                                   "ensemble and the MPC problems use the default problem files")
     p.add_argument("--quick", action="store_true",
-                   help="short version (3.5 min on a 2-core Xeon at load average 10-14): fewer seeds, shorter runs")
+                   help="short version (3.6 min on a 2-core Xeon at load average 12-13): fewer seeds, shorter runs")
     add_workers_argument(p, what="simulation batches")
     p.add_argument("--stages", default=None, metavar="LIST",
                    help="comma-separated subset of the stages: " + ",".join(STAGES) + " (default: all)")
