@@ -358,3 +358,41 @@ def test_heartbeat_refreshes_the_log_line_during_a_long_unit():
     status = [ln for ln in out.getvalue().splitlines() if "ETA" in ln and "%" in ln]
     assert len(status) >= 3
     assert all("  10 %" in ln for ln in status)        # no unit finished: the share stays, the ETA counts down
+
+
+def test_the_ensemble_reporter_knows_the_points_the_sweep_runs(monkeypatch):
+    # the gravel ensemble's ETA follows the points gravel_controller_comparison hands to run_sweep:
+    # captured from the real call (run_sweep stopped there), same identities, none twice
+    from ride_opt.study import costs
+    from ride_opt.study.stage_control import _ensemble_id
+    from ride_opt.sweep import runner
+
+    class Captured(Exception):
+        pass
+
+    seen = {}
+
+    def capture(spec, out_dir, **kw):
+        seen["points"] = spec.points
+        raise Captured
+
+    monkeypatch.setattr(runner, "run_sweep", capture)
+    with pytest.raises(Captured):
+        runner.gravel_controller_comparison(seeds=2, duration_s=30.0)
+    mine = costs.gravel_ensemble_points(2, 30.0)
+    assert sorted(map(_ensemble_id, mine)) == sorted(map(_ensemble_id, seen["points"]))
+    assert len(set(map(_ensemble_id, mine))) == len(mine)
+
+
+def test_sweep_reporter_counts_an_unplanned_point_and_says_so():
+    from types import SimpleNamespace
+
+    out = io.StringIO()
+    clock = FakeClock()
+    prog = Progress(stream=out, clock=clock, min_s=0.0)
+    prog.start("ensemble")
+    prog.work(2.0)
+    rep = prog.sweep_reporter(["a", "b"], [2.0, 2.0], 2)
+    clock.t += 1.0
+    rep.update(SimpleNamespace(key="zz"), {"status": "ok"})
+    assert prog.fraction() == pytest.approx(0.5) and "1 not in the ETA plan" in out.getvalue()

@@ -278,15 +278,17 @@ class Progress:
         speed factor is the measured one (1 in a fresh reporter: the ETA is then the cost model's)."""
         return _Ticker(self, name, float(expected_s))
 
-    def sweep_reporter(self, keys, costs, workers, first=0.0):
+    def sweep_reporter(self, keys, costs, workers, first=0.0, ident=None):
         """A reporter for :func:`ride_opt.sweep.runner.run_sweep` (``update(point, row)``) over the
         current stage's work (declared with :meth:`work` as ``first + sum(costs) / workers``).
 
-        ``keys`` and ``costs`` are the points' keys and expected costs in the order the sweep hands
-        them out; the share done is a :class:`BatchEstimate` (points in flight counted by their
-        time), ``first`` (e.g. the pool start) counts as done with the first point.
+        ``keys`` and ``costs`` are the points' identities (``ident(point)``, default ``point.key``)
+        and expected costs in the order the sweep hands them out; the share done is a
+        :class:`BatchEstimate` (points in flight counted by their time); ``first`` (e.g. the pool
+        start) counts as done with the first point.  A point whose identity is not in ``keys`` counts
+        as an average point, and the line says how many there were (the ETA is then approximate).
         """
-        return _SweepPart(self, list(keys), list(costs), workers, first)
+        return _SweepPart(self, list(keys), list(costs), workers, first, ident)
 
     # ---------------------------------------------------------------- output
     def status_line(self):
@@ -474,21 +476,32 @@ class _Ticker:
 class _SweepPart:
     """``run_sweep``'s reporter interface (``update(point, row)``) on a :class:`Progress` stage."""
 
-    def __init__(self, parent, keys, costs, workers, first=0.0):
+    def __init__(self, parent, keys, costs, workers, first=0.0, ident=None):
         self.parent, self.first = parent, float(first)
+        self.ident = ident or (lambda point: point.key)
         self.position = {k: i for i, k in enumerate(keys)}
+        if len(self.position) != len(keys):
+            raise ValueError("sweep_reporter: two points with the same identity")
         self.batch = BatchEstimate(costs, workers, clock=parent.clock)
         self.span = self.batch.total / self.batch.workers
         self.enabled = parent.enabled
-        self.failed = 0
+        self.failed = self.unplanned = 0
+        self.extra = 0.0
 
     def update(self, point, row):
         self.failed += row.get("status") != "ok"
-        k = self.position.get(getattr(point, "key", None))
-        share = self.batch.complete(k) if k is not None else self.batch.done_cost / self.batch.total
-        target = self.first + share * self.span
+        k = self.position.get(self.ident(point))
+        if k is None:   # not a planned point: an average one, said on the line
+            self.unplanned += 1
+            self.extra += self.batch.total / max(len(self.batch.costs), 1)
+            share = self.batch.done_cost / self.batch.total
+        else:
+            share = self.batch.complete(k)
+        target = self.first + min(share + self.extra / self.batch.total, 1.0) * self.span
+        notes = ([f"{self.failed} failed"] if self.failed else []) + \
+            ([f"{self.unplanned} not in the ETA plan"] if self.unplanned else [])
         self.parent.advance(max(target - self.parent.done_cost, 0.0), 1,
-                            label=f"ensemble points ({self.failed} failed)" if self.failed else None)
+                            label=f"ensemble points ({', '.join(notes)})" if notes else None)
 
 
 class StageWork:

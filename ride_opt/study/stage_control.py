@@ -244,6 +244,11 @@ def thesis_comparison(by_road):
     return rows
 
 
+def _ensemble_id(point):
+    """What tells the ensemble's points apart (their ``key`` also hashes the sweep's metrics and name)."""
+    return (point.road, point.speed_mph, point.controller, point.horizon, point.seed, point.truck)
+
+
 def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=None):
     """The gravel seed ensemble (:func:`ride_opt.sweep.gravel_controller_comparison`) with ``progress`` (a
     :class:`~ride_opt.runtime.progress.Progress` in its stage) advanced per point by its expected cost
@@ -263,7 +268,7 @@ def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=Non
         cost = [costs.point_cost(p) for p in order]
         progress.work(start + sum(cost) / w, len(pts), label="ensemble points")
         # the pool start counts as done when the first point arrives
-        reporter = progress.sweep_reporter([p.key for p in order], cost, w, first=start)
+        reporter = progress.sweep_reporter([_ensemble_id(p) for p in order], cost, w, first=start, ident=_ensemble_id)
     return gravel_controller_comparison(seeds=seeds, duration_s=duration_s, workers=workers,
                                         progress=reporter if reporter is not None else False)
 
