@@ -4,15 +4,18 @@ Every MPC table (``mpc-bench``, ``bench controllers``, the horizon sweep) report
 the counts defined in :data:`DEFINITIONS`, computed from the controller's ``diagnostics()``
 by :func:`solver_accounting`.  Status counts are per *solver call*: an IPOPT NMPC step may
 call the hard problem and then the exact-penalty problem, a QP-MPC step runs
-``sqp_iterations`` OSQP solves.  ``soft`` and ``safe_law`` are per *control step*.
+``sqp_iterations`` OSQP solves.  ``soft`` and ``safe_law`` are per *control step*: every MPC
+variant follows the one fallback rule of :mod:`ride_opt.control.mpc.fallback` (hard problem,
+else the exact-penalty problem of eq. E.12 softened, else the safe law) and reports it under the
+same keys, ``soft_steps`` and ``safe_law``.
 
 IPOPT statuses map as ``Solve_Succeeded`` -> solved, ``Solved_To_Acceptable_Level`` ->
 acceptable, ``Maximum_Iterations_Exceeded`` -> max_iter, ``Infeasible_Problem_Detected``
 -> infeasible; OSQP statuses as ``solved`` -> solved, ``solved inaccurate`` -> inaccurate,
 ``maximum iterations reached`` -> max_iter, ``primal infeasible`` / ``dual infeasible``
 (and their ``inaccurate`` forms) -> infeasible.  Any other status string -> other.  The QP-MPC
-*uses* the iterate of "solved inaccurate" and "maximum iterations reached" solves (clipped
-to the damper range); they are counted here, not hidden.
+*uses* the iterate of "solved inaccurate" solves (clipped to the damper range), never that of a
+"maximum iterations reached" one (safe law instead); both are counted here, not hidden.
 """
 
 __all__ = ["DEFINITIONS", "STATUS_KEYS", "solver_accounting", "definition_text"]
@@ -23,13 +26,13 @@ DEFINITIONS = {
     "solved": "calls that converged to the requested tolerance (IPOPT Solve_Succeeded, OSQP solved)",
     "acceptable": "IPOPT Solved_To_Acceptable_Level (acceptable_tol 1e-4)",
     "max_iter": "calls stopped at the iteration limit (IPOPT Maximum_Iterations_Exceeded, OSQP maximum "
-                "iterations reached); OSQP's iterate is still applied",
+                "iterations reached); the iterate is never applied",
     "infeasible": "calls reporting infeasibility (IPOPT Infeasible_Problem_Detected, OSQP primal/dual infeasible)",
     "inaccurate": "OSQP solved inaccurate (iterate applied)",
     "other": "any other solver status (restoration failure, numerical error, ...)",
-    "soft": "control steps whose applied damping came from the stroke-softened problem with a slack in use "
-            "(IPOPT: exact-penalty fallback solved; QP-MPC: L1 stroke slack > 1e-6)",
-    "safe_law": "control steps on the safe law (c_max within 80 % of z_lim, else c_passive): no usable solution",
+    "soft": "control steps whose applied damping came from a converged solve of the stroke-softened "
+            "(exact-penalty, E.12) problem with a slack in use (> 1e-6 z_lim; SQP NMPC > 1e-9 z_lim)",
+    "safe_law": "control steps on the safe law (c_max within 80 % of z_lim, else c_passive): no converged solution",
 }
 STATUS_KEYS = ("solved", "acceptable", "max_iter", "infeasible", "inaccurate", "other")
 
@@ -50,9 +53,9 @@ def solver_accounting(diagnostics):
     Parameters
     ----------
     diagnostics : dict
-        ``statuses`` (status string -> count), ``fallbacks``, ``safe_law`` as written by
-        :class:`ride_opt.control.mpc.NMPCController` and
-        :class:`ride_opt.control.mpc.qp.QPMPCController` (and any variant that follows them).
+        ``statuses`` (status string -> count), ``soft_steps``, ``safe_law`` as written by every MPC
+        variant (:mod:`ride_opt.control.mpc.fallback`).  Without ``soft_steps`` (diagnostics
+        recorded before it existed) ``soft`` is inferred from ``fallbacks``.
 
     Returns
     -------
@@ -69,9 +72,12 @@ def solver_accounting(diagnostics):
         out[key] += int(n)
         out["solves"] += int(n)
     safe = int(d.get("safe_law", 0))
-    fallbacks = int(d.get("fallbacks", 0))
-    # IPOPT NMPC: 'fallbacks' counts steps that went to the soft problem, safe-law steps among them
-    soft = fallbacks - safe if "precheck_infeasible" in d else fallbacks
+    if "soft_steps" in d:
+        soft = int(d["soft_steps"])
+    else:
+        fallbacks = int(d.get("fallbacks", 0))
+        # IPOPT NMPC: 'fallbacks' counts steps that went to the soft problem, safe-law steps among them
+        soft = fallbacks - safe if "precheck_infeasible" in d else fallbacks
     out["soft"] = max(soft, 0)
     out["safe_law"] = safe
     return out

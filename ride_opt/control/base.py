@@ -63,7 +63,12 @@ SAFE_FRACTION = 0.8
 
 
 def safe_law_damping(limits, stroke, z_lim):
-    """The documented safe law: ``c_max`` if ``|stroke| >= 0.8 z_lim`` (stop the motion), else ``c_passive``."""
+    """The documented safe law: ``c_max`` if ``|stroke| >= 0.8 z_lim`` (stop the motion), else ``c_passive``.
+
+    The last resort of every MPC variant when no converged solution of its problem (hard or
+    with the stroke bound E.12 softened) exists, and of the simulators for a non-finite command.
+    ``c_max`` and ``c_passive`` are those of eq. 5.17-5.19 (Table A.4: 1460 and 730 N s/m).
+    """
     return limits.c_max if abs(float(stroke)) >= SAFE_FRACTION * z_lim else limits.c_passive
 
 
@@ -197,6 +202,13 @@ class FixedDampingController(SeatController):
 
 class PreviewSeatController(SeatController):
     """Base of the preview (MPC) controllers: a seat model, limits from it, horizon and stroke bound.
+
+    Every subclass answers a step the same documented way (:mod:`ride_opt.control.mpc.fallback`):
+    the converged hard problem (stroke bound ``|z_i| <= z_lim``, eq. E.12); if the bound is
+    unreachable or that solve fails, the converged exact-penalty problem (E.12 softened with an
+    L1/L-infinity slack: the minimum-violation plan), counted in ``soft_steps``; if no converged
+    solution exists, the safe law :func:`safe_law_damping`, counted in ``safe_law``.  A solver
+    iterate that did not converge is never applied.
 
     Parameters
     ----------

@@ -19,10 +19,12 @@ the preview pay off (see the README section "Choosing an MPC" for the measuremen
   soft step.
 
 Each control step solves one Gauss-Newton QP (real-time iteration, as
-:class:`ride_opt.control.mpc_qp.QPMPCController`) about the previous solution, OSQP set up once,
-values updated and warm started every step.  Statuses are counted; "solved inaccurate" and
-"maximum iterations reached" iterates are applied (clipped) and counted, anything else is the
-safe law.
+:class:`ride_opt.control.mpc.qp.QPMPCController`) about the previous solution, OSQP set up once,
+values updated and warm started every step.  Fallbacks follow the rule of
+:mod:`ride_opt.control.mpc.fallback`, as every MPC variant: a converged QP (DAQP solved; OSQP
+"solved" / "solved inaccurate") is applied -- a soft-constraint solve (``soft_steps``) when its
+stroke slack exceeds ``SLACK_TOL`` --, any other status (infeasible, "maximum iterations
+reached", ...) gives the safe law (``safe_law``); statuses are counted per solve.
 """
 
 import time
@@ -33,8 +35,9 @@ import osqp
 import scipy.sparse as sp
 
 from ride_opt import validation as val
-from ride_opt.control.base import PreviewSeatController, StepTimer
+from ride_opt.control.base import PreviewSeatController, StepTimer, safe_law_damping
 from ride_opt.control.mpc.controllers import WeightedNMPCController
+from ride_opt.control.mpc.fallback import SLACK_TOL, QPStatusCounter, daqp_status
 from ride_opt.control.mpc.nlp import free_response_energy
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete
 from ride_opt.control.mpc.qp import osqp_settings_with
@@ -43,8 +46,6 @@ from ride_opt.errors import ParameterError
 __all__ = ["BlockedPreviewMPCController", "ThesisWeightedNMPCController", "DEFAULT_BLOCKS", "default_blocks"]
 
 DEFAULT_BLOCKS = (1, 1, 1, 2, 2, 3, 4, 6, 10, 20)
-_SAFE_FRACTION = 0.8
-_USABLE = ("solved", "solved inaccurate", "maximum iterations reached")
 
 
 def default_blocks(N):
@@ -131,7 +132,7 @@ class BlockedPreviewMPCController(PreviewSeatController):
     hessian_reg : float
         Added to the Gauss-Newton Hessian diagonal.
     osqp_settings : dict, optional
-        Overrides of :data:`ride_opt.control.mpc_qp.OSQP_SETTINGS`.
+        Overrides of :data:`ride_opt.control.mpc.qp.OSQP_SETTINGS`.
     """
 
     name = "preview_mpc"
@@ -187,22 +188,11 @@ class BlockedPreviewMPCController(PreviewSeatController):
                                                            "a": ca.Sparsity.dense(2 * N, nb + 1)},
                                {"error_on_fail": False})
 
-    #: DAQP exit flags -> the status names of :mod:`ride_opt.bench.accounting`
-    _DAQP_STATUS = {1: "solved", 2: "solved", -1: "primal infeasible", -4: "maximum iterations reached"}
-
     def _solve_daqp(self, x0, w, ubar, xa0):
         H, g, A, lba, uba, lbx, ubx = self._qpdata(x0, w, ubar, self._u_prev, xa0)
         sol = self._conic(h=H, g=g, a=A, lba=lba, uba=uba, lbx=lbx, ubx=ubx)
         st = self._conic.stats()
-        flag = st.get("return_status")
-        try:
-            flag = int(flag)
-        except (TypeError, ValueError):
-            pass
-        status = self._DAQP_STATUS.get(flag, f"daqp exit {flag}")
-        if not st.get("success", False) and status == "solved":
-            status = f"daqp exit {flag}"
-        return np.array(sol["x"]).ravel(), status, int(st.get("iter_count", 0) or 0)
+        return np.array(sol["x"]).ravel(), daqp_status(st), int(st.get("iter_count", 0) or 0)
 
     def _setup_qp(self):
         N, nb = self.horizon, len(self.blocks)
@@ -240,17 +230,31 @@ class BlockedPreviewMPCController(PreviewSeatController):
         self._warm = None
         self.timer = StepTimer()
         self.qp_iterations = []
-        self.statuses = {}
-        self.fallbacks = 0
-        self.failures = 0
-        self.safe_law = 0
+        self.counters = QPStatusCounter()
+
+    @property
+    def statuses(self):
+        """QP status -> solves of this run."""
+        return self.counters.statuses
+
+    @property
+    def fallbacks(self):
+        """Steps not answered by the hard problem: soft-constraint solves plus safe-law steps."""
+        return self.counters.soft_steps + self.counters.safe_law
+
+    @property
+    def safe_law(self):
+        """Steps on the safe law (no converged QP)."""
+        return self.counters.safe_law
 
     def diagnostics(self):
+        """Run statistics: solves, QP iterations, statuses, the fallback counters of
+        :mod:`ride_opt.control.mpc.fallback` (``soft_steps``, ``safe_law``, ...), solve times (ms)."""
         it = np.asarray(self.qp_iterations) if self.qp_iterations else np.zeros(1)
         out = {"controller": self.name, "horizon": self.horizon, "blocks": list(self.blocks),
                "solves": len(self.qp_iterations), "osqp_iterations_mean": float(it.mean()),
-               "osqp_iterations_max": int(it.max()), "statuses": dict(self.statuses), "fallbacks": self.fallbacks,
-               "failures": self.failures, "safe_law": self.safe_law}
+               "osqp_iterations_max": int(it.max())}
+        out.update(self.counters.to_dict())
         out.update({f"solve_{k}": v for k, v in self.timer.summary().items()})
         return out
 
@@ -263,12 +267,11 @@ class BlockedPreviewMPCController(PreviewSeatController):
         ubar = self._ubar
         if self.qp_solver == "daqp":
             xs, status, iters = self._solve_daqp(x0, w, ubar, xa0)
-            self.statuses[status] = self.statuses.get(status, 0) + 1
             self.qp_iterations.append(iters)
-            if status != "solved":
+            if not self.counters.count_status(status):
                 return self._safe(x0)
-            if xs[nb] > 1e-6:
-                self.fallbacks += 1
+            if xs[nb] > SLACK_TOL:
+                self.counters.soft_steps += 1
             self._ubar = np.clip(ubar + xs[:nb], 0.0, 1.0)
             return self.limits.c_min + self._span * self._ubar, True
         r, Jr, z, Jz = (np.array(v) for v in self._lin(x0, w, ubar, self._u_prev, xa0))
@@ -288,25 +291,22 @@ class BlockedPreviewMPCController(PreviewSeatController):
         if self._warm is not None:
             self._osqp.warm_start(x=self._warm[0], y=self._warm[1])
         res = self._osqp.solve(raise_error=False)
-        status = res.info.status
-        self.statuses[status] = self.statuses.get(status, 0) + 1
         self.qp_iterations.append(int(res.info.iter))
-        if status not in _USABLE:
+        if not self.counters.count_status(res.info.status):
             return self._safe(x0)
         du = np.asarray(res.x[:nb])
-        if res.x[nb] > 1e-6:
-            self.fallbacks += 1
+        if res.x[nb] > SLACK_TOL:
+            self.counters.soft_steps += 1
         self._ubar = np.clip(ubar + du, 0.0, 1.0)
         self._warm = (np.concatenate([np.zeros(nb), res.x[nb:]]), np.asarray(res.y).copy())
         return self.limits.c_min + self._span * self._ubar, True
 
     def _safe(self, x0):
-        """Safe law (c_max within 80 % of z_lim, else c_passive) when no usable QP solution exists."""
+        """Safe law (c_max within 80 % of z_lim, else c_passive) when no converged QP solution exists."""
         nb = len(self.blocks)
-        self.failures += 1
-        self.safe_law += 1
+        self.counters.safe_law += 1
         self._warm = None
-        c_safe = self.limits.c_max if abs(x0[0]) >= _SAFE_FRACTION * self.z_lim else self.limits.c_passive
+        c_safe = safe_law_damping(self.limits, x0[0], self.z_lim)
         self._ubar = np.full(nb, (c_safe - self.limits.c_min) / self._span if self._span > 0 else 0.0)
         return np.full(nb, c_safe), False
 

@@ -46,9 +46,14 @@ is unreachable, or IPOPT reports infeasibility / no convergence on the hard
 problem, it solves the *exact-penalty* problem: ``|z_i| / z_lim <= 1 + s_i``,
 ``s_i >= 0`` and ``slack_weight * sum s_i`` added to the cost (an L1 penalty, exact
 for a weight above the largest multiplier, so it returns the hard solution
-whenever one exists).  Should that also fail, the documented *safe law* is applied:
-``c_max`` when the stroke is within 80 % of ``z_lim`` (stop the motion), otherwise
-``c_passive``.  Every case is counted in :meth:`NMPCController.diagnostics`.
+whenever one exists, and the minimum-violation plan otherwise).  Should that also fail
+(any IPOPT status but ``Solve_Succeeded`` / ``Solved_To_Acceptable_Level``), the documented
+*safe law* is applied: ``c_max`` when the stroke is within 80 % of ``z_lim`` (stop the
+motion), otherwise ``c_passive``.  This is the rule of every MPC variant
+(:mod:`ride_opt.control.mpc.fallback`); every case is counted in
+:meth:`NMPCController.diagnostics` under its keys: ``soft_steps`` (soft solve applied with a
+slack > ``SLACK_TOL``), ``elastic`` (soft solve with zero slacks: a hard solution),
+``safe_law``, ``fallbacks`` (all steps that went to the soft problem).
 
 Speed (see ``benchmarks/bench_mpc.py`` and the README for the figures): the NLP is
 built once as an ``nlpsol`` Function (``expand=True``), in the multiple-shooting form
@@ -63,7 +68,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ride_opt import validation as val
-from ride_opt.control.base import PreviewSeatController, StepTimer
+from ride_opt.control.base import PreviewSeatController, StepTimer, safe_law_damping
+from ride_opt.control.mpc.fallback import SLACK_TOL
 from ride_opt.control.mpc.nlp import (IPOPT_OPTIONS, IPOPT_WARM_OPTIONS, SUCCESS_STATUSES, _IpoptProblem,
                                      build_seat_nlp)
 from ride_opt.control.mpc.seat_step import wk_discrete
@@ -72,8 +78,6 @@ from ride_opt.models.seat import seat_discrete_function
 
 __all__ = ["NMPCController", "WeightedNMPCController", "MPCSolution"]
 
-
-_SAFE_FRACTION = 0.8
 
 
 @dataclass
@@ -117,7 +121,9 @@ class _Counters:
     solves: int = 0
     iterations: list = field(default_factory=list)
     statuses: dict = field(default_factory=dict)
-    fallbacks: int = 0            # exact-penalty (soft) solves
+    fallbacks: int = 0            # steps that went to the exact-penalty (soft) problem
+    soft_steps: int = 0           # ... whose converged soft solution (slack > SLACK_TOL) was applied
+    elastic: int = 0              # ... whose converged soft solution had zero slacks (a hard solution)
     precheck_infeasible: int = 0  # bound unreachable in one step -> straight to soft
     infeasible: int = 0           # IPOPT reported infeasibility on the hard problem
     max_iter: int = 0             # IPOPT stopped on max_iter (hard or soft)
@@ -244,6 +250,7 @@ class NMPCController(PreviewSeatController):
             "statuses": dict(cnt.statuses), "fallbacks": cnt.fallbacks,
             "precheck_infeasible": cnt.precheck_infeasible, "infeasible": cnt.infeasible,
             "max_iter": cnt.max_iter, "failures": cnt.failures, "safe_law": cnt.safe_law,
+            "soft_steps": cnt.soft_steps, "elastic": cnt.elastic,
         }
         out.update({f"solve_{k}": v for k, v in self.timer.summary().items()})
         return out
@@ -347,10 +354,14 @@ class NMPCController(PreviewSeatController):
             cnt.count_status(status)
             if status in SUCCESS_STATUSES:
                 xo = np.array(res["x"]).ravel()
+                if float(np.max(xo[b["n_x"] - self.horizon:])) > SLACK_TOL:
+                    cnt.soft_steps += 1
+                else:
+                    cnt.elastic += 1
                 sol = MPCSolution(self._u_to_c(xo[b["u_index"]]), float(res["f"]), status, iters, soft=True)
             else:
                 cnt.safe_law += 1
-                c_safe = self.limits.c_max if abs(x0[0]) >= _SAFE_FRACTION * self.z_lim else self.limits.c_passive
+                c_safe = safe_law_damping(self.limits, x0[0], self.z_lim)
                 sol = MPCSolution(np.full(self.horizon, c_safe), float("nan"), "safe_law:" + status, iters)
         cnt.iterations.append(iters)
         sol.solve_s = time.perf_counter() - t0

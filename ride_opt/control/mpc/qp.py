@@ -19,8 +19,21 @@ where ``r(u)`` stacks the predicted accelerations ``a_s(i)`` (or the weighted
 ``a_w(i)``) and the damping-step regularisation of the NLP, ``J_r`` its Jacobian,
 ``z~ = z/z_lim`` the predicted strokes and ``J_z`` their Jacobian (lower triangular),
 all evaluated by one prebuilt CasADi Function.  The stroke bound is softened with an
-L1 slack (exact penalty, weight ``slack_weight``) so that the QP is always feasible;
-a positive slack is counted as a fallback.
+L1 slack (exact penalty, weight ``slack_weight``) so that the QP is always feasible.
+
+Fallbacks follow the rule of :mod:`ride_opt.control.mpc.fallback`, the same as every MPC
+variant: a converged QP ("solved", "solved inaccurate") with every slack <= ``SLACK_TOL``
+is the hard answer (E.12 met); with a larger slack it is a soft-constraint solve (the
+minimum-violation plan, counted in ``soft_steps``).  A QP that OSQP did not converge
+("maximum iterations reached", a spurious "primal infeasible" of the always-feasible QP, ...)
+is never applied: the step gets the safe law (counted in ``safe_law``).  With an unreachable
+bound and a tiny ``z_lim`` (e.g. 1e-8 m: rows scaled by ``1/z_lim``) OSQP converges on no QP, and
+the safe law (``c_max`` there) is what stops the stroke; applying the unconverged iterates instead
+drove the damper towards ``c_min`` (3x the NMPC's weighted RMS, measured).  On the gravel
+benchmarks at ``z_lim = 0.07 m`` ~1.5-5 % of the QPs stop at OSQP's iteration limit; their safe-law
+steps cost under 1 % of weighted RMS against applying the iterate, and solving them exactly
+(DAQP, or 20x OSQP's iteration limit) was measured worse (+2 to +8 %): the exact full
+Gauss-Newton step of this real-time iteration is not better than a partly converged one.
 
 The OSQP problem is set up **once** (``osqp.OSQP().setup``) with the full sparsity
 pattern (dense upper triangle of ``P``; identity, ``J_z`` lower triangle and slack
@@ -37,7 +50,8 @@ import osqp
 import scipy.sparse as sp
 
 from ride_opt import validation as val
-from ride_opt.control.base import PreviewSeatController, StepTimer
+from ride_opt.control.base import PreviewSeatController, StepTimer, safe_law_damping
+from ride_opt.control.mpc.fallback import SLACK_TOL, QPStatusCounter
 from ride_opt.control.mpc.nlp import free_response_energy
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete
 from ride_opt.errors import ParameterError
@@ -54,11 +68,6 @@ OSQP_SETTINGS = {
     "warm_starting": True,
     "adaptive_rho": True,
 }
-
-_SAFE_FRACTION = 0.8
-
-#: OSQP statuses whose iterate is used (clipped to the damper range); others -> safe law
-_USABLE = ("solved", "solved inaccurate", "maximum iterations reached")
 
 
 def _residual_function(N, dt, seat, limits, z_lim, weighted, rate_weight, terminal_weight=0.0):
@@ -207,18 +216,32 @@ class QPMPCController(PreviewSeatController):
         self._y_warm = None
         self.timer = StepTimer()
         self.qp_iterations = []
-        self.statuses = {}
-        self.fallbacks = 0          # steps whose QP needed a positive stroke slack
-        self.failures = 0           # OSQP did not solve -> safe law
-        self.safe_law = 0
+        self.counters = QPStatusCounter()
         self.last_c = None
 
+    @property
+    def statuses(self):
+        """OSQP status -> QP solves of this run."""
+        return self.counters.statuses
+
+    @property
+    def fallbacks(self):
+        """Steps not answered by the hard problem: soft-constraint solves plus safe-law steps."""
+        return self.counters.soft_steps + self.counters.safe_law
+
+    @property
+    def safe_law(self):
+        """Steps on the safe law (no converged QP)."""
+        return self.counters.safe_law
+
     def diagnostics(self):
+        """Run statistics: solves, OSQP iterations, statuses, the fallback counters of
+        :mod:`ride_opt.control.mpc.fallback` (``soft_steps``, ``safe_law``, ...), solve times (ms)."""
         it = np.asarray(self.qp_iterations) if self.qp_iterations else np.zeros(1)
         out = {"controller": self.name, "horizon": self.horizon, "solves": len(self.qp_iterations),
                "setup_calls": self.setup_calls, "osqp_iterations_mean": float(it.mean()),
-               "osqp_iterations_max": int(it.max()), "statuses": dict(self.statuses),
-               "fallbacks": self.fallbacks, "failures": self.failures, "safe_law": self.safe_law}
+               "osqp_iterations_max": int(it.max())}
+        out.update(self.counters.to_dict())
         out.update({f"solve_{k}": v for k, v in self.timer.summary().items()})
         return out
 
@@ -236,7 +259,7 @@ class QPMPCController(PreviewSeatController):
         xa0 = np.zeros(self._nw) if xa0 is None else np.asarray(xa0, dtype=float).ravel()
         ubar = self._ubar.copy()
         slack_used = False
-        ok = True
+        converged = 0
         for _ in range(self.sqp_iterations):
             r, Jr, z, Jz = (np.array(v) for v in self._lin(x0, w, ubar, self._u_prev, xa0))
             r = r.ravel()
@@ -257,25 +280,23 @@ class QPMPCController(PreviewSeatController):
             if self._y_warm is not None:
                 self._osqp.warm_start(x=self._x_warm, y=self._y_warm)
             res = self._osqp.solve(raise_error=False)
-            status = res.info.status
-            self.statuses[status] = self.statuses.get(status, 0) + 1
             self.qp_iterations.append(int(res.info.iter))
-            if status not in _USABLE:
-                ok = False
-                break
-            du = np.asarray(res.x[:N])
-            self._x_warm = np.concatenate([np.zeros(N), res.x[N:]])
+            if not self.counters.count_status(res.info.status):
+                break       # not converged: never applied (module notes); an earlier converged iterate stands
+            xs = np.asarray(res.x)
+            self._x_warm = np.concatenate([np.zeros(N), xs[N:]])
             self._y_warm = np.asarray(res.y).copy()
-            slack_used = slack_used or bool(np.max(res.x[N:]) > 1e-6)
+            converged += 1
+            du = xs[:N]
+            slack_used = bool(np.max(xs[N:]) > SLACK_TOL)
             ubar = np.clip(ubar + du, 0.0, 1.0)
-        if ok:
+        if converged:
             self._ubar = ubar
             if slack_used:
-                self.fallbacks += 1
+                self.counters.soft_steps += 1
             return self.limits.c_min + self._span * ubar, True
-        self.failures += 1
-        self.safe_law += 1
-        c_safe = self.limits.c_max if abs(x0[0]) >= _SAFE_FRACTION * self.z_lim else self.limits.c_passive
+        self.counters.safe_law += 1
+        c_safe = safe_law_damping(self.limits, x0[0], self.z_lim)
         self._ubar = np.full(N, (c_safe - self.limits.c_min) / self._span if self._span > 0 else 0.0)
         return np.full(N, c_safe), False
 

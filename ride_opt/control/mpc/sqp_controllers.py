@@ -128,7 +128,6 @@ class SQPNMPCController(PreviewSeatController):
         self._mem[:] = 0.0
         self._c_last = self.limits.c_passive
         self.counters = _Counters()
-        self.elastic = 0
         self.timer = StepTimer()
         self.last_solution = None
         self.last_info = None
@@ -157,8 +156,11 @@ class SQPNMPCController(PreviewSeatController):
         if info[3]:
             cnt.fallbacks += 1
             cnt.count_status(STATUS_NAMES[st_s])
+            if not info[4]:
+                cnt.soft_steps += 1    # the converged soft (minimum-violation) plan is applied
         elif st_s >= 0:
-            self.elastic += 1      # hard problem solved through the L1-slack problem (slacks zero)
+            cnt.fallbacks += 1
+            cnt.elastic += 1       # hard problem solved through the L1-slack problem (slacks zero)
         if info[4]:
             cnt.safe_law += 1
         cnt.iterations.append(int(info[5] + info[6]))
@@ -216,7 +218,7 @@ class SQPNMPCController(PreviewSeatController):
             "statuses": dict(cnt.statuses), "fallbacks": cnt.fallbacks,
             "precheck_infeasible": cnt.precheck_infeasible, "infeasible": cnt.infeasible,
             "max_iter": cnt.max_iter, "failures": cnt.failures, "safe_law": cnt.safe_law,
-            "elastic": self.elastic,
+            "soft_steps": cnt.soft_steps, "elastic": cnt.elastic,
         }
         out.update({f"solve_{k}": v for k, v in self.timer.summary().items()})
         return out
