@@ -200,6 +200,23 @@ class FixedDampingController(SeatController):
         return self.c
 
 
+class SafeLawController(SeatController):
+    """The safe law (:func:`safe_law_damping`) at every step: the MPC variants' last resort on its own.
+
+    The reference of what the fallback rule of the MPC controllers guarantees when their stroke
+    bound ``z_lim`` is unreachable (``tests/test_mpc_unreachable_stroke.py``).
+    """
+
+    name = "safe_law"
+
+    def __init__(self, z_lim=0.07, limits=None, dt=0.01):
+        super().__init__(limits=limits, dt=dt)
+        self.z_lim = val.positive("z_lim", z_lim, "m")
+
+    def step(self, meas):
+        return safe_law_damping(self.limits, meas.stroke, self.z_lim)
+
+
 class PreviewSeatController(SeatController):
     """Base of the preview (MPC) controllers: a seat model, limits from it, horizon and stroke bound.
 
