@@ -63,7 +63,8 @@ def test_accounting_maps_osqp_and_ipopt_statuses():
 
 def test_qp_mpc_inexact_solves_are_counted_not_hidden():
     # an OSQP iteration cap of 3 leaves most QPs at "maximum iterations reached": the QP-MPC applies
-    # the iterate (its documented behaviour) and the accounting must show every one of them
+    # the safe law there, never the iterate (ride_opt.control.mpc.fallback), and the accounting must
+    # show every one of them
     w = synthetic_seat_mount_acceleration("gravel", 40.0, 1.0, seed=3, dt=0.01)
     ctl = QPMPCController(horizon=10, osqp_settings={"max_iter": 3, "polishing": False})
     simulate_seat(ctl, w, 0.01)
@@ -72,4 +73,5 @@ def test_qp_mpc_inexact_solves_are_counted_not_hidden():
     assert acc["max_iter"] > 0
     assert acc["max_iter"] + acc["solved"] + acc["inaccurate"] + acc["infeasible"] + acc["other"] == w.size
     assert acc["max_iter"] == ctl.statuses.get("maximum iterations reached", 0)
+    assert acc["safe_law"] == w.size - acc["solved"] - acc["inaccurate"]
     assert np.isfinite(acc["solves"])

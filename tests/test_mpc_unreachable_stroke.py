@@ -25,7 +25,7 @@ import pytest
 from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.bench.accounting import solver_accounting
 from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration, weighted_rms
-from ride_opt.control.base import SafeLawController
+from ride_opt.control.base import SafeLawController, SeatMeasurement
 from ride_opt.control.registry import build_controller, controller_entry, controller_names
 from ride_opt.models.seat import SeatParameters
 
@@ -127,3 +127,22 @@ def test_full_truck_unreachable_stroke_limit(variant):
                    controller=SafeLawController(z_lim=z_lim, limits=lim, dt=DT))
     tot = res.metrics["weighted_rms_g"]["total"] / ref.metrics["weighted_rms_g"]["total"]
     assert tot <= RATIO_MAX
+
+
+@pytest.mark.parametrize("make", [
+    lambda: build_controller("qp_mpc", SEAT, dt=DT, z_lim=0.005, osqp_settings={"max_iter": 1, "polishing": False}),
+    lambda: build_controller("preview_mpc", SEAT, dt=DT, z_lim=0.005, qp_solver="osqp",
+                             osqp_settings={"max_iter": 1, "polishing": False}),
+], ids=["qp_mpc", "preview_mpc_osqp"])
+@pytest.mark.parametrize("stroke, expected", [(0.002, "c_passive"), (0.0045, "c_max")])
+def test_unconverged_qp_iterate_is_never_applied(make, stroke, expected):
+    """One OSQP iteration cannot converge: the step must be the safe law (c_max at |z| >= 0.8 z_lim =
+    4 mm, else c_passive), counted, whatever the iterate says."""
+    ctl = make()
+    ctl.reset()
+    pv = np.full(ctl.horizon, 3.0)       # m/s^2, pushing the stroke outwards
+    c = ctl.step(SeatMeasurement(t=0.0, seat_accel=0.0, stroke=stroke, stroke_rate=0.2, preview=pv))
+    d = ctl.diagnostics()
+    assert d["statuses"] == {"maximum iterations reached": 1}
+    assert (d["safe_law"], d["soft_steps"], d["max_iter"]) == (1, 0, 1)
+    assert c == getattr(ctl.limits, expected)
