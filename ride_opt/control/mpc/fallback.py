@@ -12,10 +12,12 @@ counts it under the same diagnostics keys:
    stroke is already beyond ``z_lim`` and moving outwards, or the road forces more stroke than
    ``c_max`` can stop) or the hard solve fails, the controller solves the *exact-penalty*
    problem: ``|z_i| / z_lim <= 1 + s_i``, ``s_i >= 0`` and ``slack_weight * sum s_i`` (QP-MPC:
-   per step; blocked MPC: one L-infinity slack) added to the cost.  For a weight above the
-   largest multiplier this is the minimum-violation plan.  Its plan is applied only if that
-   solve *converged* (:data:`CONVERGED`); a step is counted in ``soft_steps`` when a slack
-   larger than :data:`SLACK_TOL` (units of ``z_lim``) is in use.
+   per step; blocked MPC: one L-infinity slack) added to the cost.  With a weight above the
+   largest multiplier it returns the hard solution whenever one exists; otherwise, at the
+   weights used (1e3-1e4 per unit of ``z_lim`` against (m/s^2)^2), the violation dominates the
+   cost: the minimum-violation plan.  It is applied only if that solve *converged*
+   (:data:`CONVERGED`); a step is counted in ``soft_steps`` when a slack larger than
+   :data:`SLACK_TOL` (units of ``z_lim``) is in use.
 3. **safe law** (``safe_law``) -- when no converged solution exists (the soft solve also failed,
    stopped at its iteration limit, or reported infeasibility), the documented safe law of
    :func:`ride_opt.control.base.safe_law_damping` is applied: ``c_max`` when
