@@ -27,13 +27,14 @@ is the hard answer (E.12 met); with a larger slack it is a soft-constraint solve
 minimum-violation plan, counted in ``soft_steps``).  A QP that OSQP did not converge
 ("maximum iterations reached", a spurious "primal infeasible" of the always-feasible QP, ...)
 is never applied: the step gets the safe law (counted in ``safe_law``).  With an unreachable
-bound and a tiny ``z_lim`` (e.g. 1e-8 m: rows scaled by ``1/z_lim``) OSQP converges on no QP, and
+bound and a tiny ``z_lim`` (1e-8 m: stroke rows scaled by ``1/z_lim``) OSQP converges on no QP and
 the safe law (``c_max`` there) is what stops the stroke; applying the unconverged iterates instead
-drove the damper towards ``c_min`` (3x the NMPC's weighted RMS, measured).  On the gravel
-benchmarks at ``z_lim = 0.07 m`` ~1.5-5 % of the QPs stop at OSQP's iteration limit; their safe-law
-steps cost under 1 % of weighted RMS against applying the iterate, and solving them exactly
-(DAQP, or 20x OSQP's iteration limit) was measured worse (+2 to +8 %): the exact full
-Gauss-Newton step of this real-time iteration is not better than a partly converged one.
+drove the damper towards ``c_min`` (mean 575 N s/m, 2.6x the NMPC's weighted RMS, 10 s of gravel
+at 40 mph).  The price at ``z_lim = 0.07 m``: OSQP stops at its iteration limit on 0.5-2 % of the
+gravel steps, and the safe law there instead of the iterate costs +0.6 to +4 % weighted RMS on the
+gravel benchmark problems (none on the smooth highway; ``mpc-bench``, measured); solving those
+QPs exactly (DAQP, 20x OSQP's iteration limit, a cold OSQP restart) was measured worse still: the
+full Gauss-Newton step of this real-time iteration is poor exactly where OSQP struggles.
 
 The OSQP problem is set up **once** (``osqp.OSQP().setup``) with the full sparsity
 pattern (dense upper triangle of ``P``; identity, ``J_z`` lower triangle and slack
