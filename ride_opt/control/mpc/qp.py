@@ -32,9 +32,11 @@ the safe law (``c_max`` there) is what stops the stroke; applying the unconverge
 drove the damper towards ``c_min`` (mean 575 N s/m, 2.6x the NMPC's weighted RMS, 10 s of gravel
 at 40 mph).  The price at ``z_lim = 0.07 m``: OSQP stops at its iteration limit on 0.5-2 % of the
 gravel steps, and the safe law there instead of the iterate costs +0.6 to +4 % weighted RMS on the
-gravel benchmark problems (none on the smooth highway; ``mpc-bench``, measured); solving those
-QPs exactly (DAQP, 20x OSQP's iteration limit, a cold OSQP restart) was measured worse still: the
-full Gauss-Newton step of this real-time iteration is poor exactly where OSQP struggles.
+gravel benchmark problems (none on the smooth highway; ``mpc-bench``, measured) and +5 % vertical
+(+1.3 % total) in 10 s of the 15-d.o.f. truck on gravel; solving those QPs exactly (DAQP, 20x
+OSQP's iteration limit, a cold OSQP restart) or holding the previous plan was measured worse still
+(up to +17 %): the full Gauss-Newton step of this real-time iteration is poor exactly where OSQP
+struggles.
 
 The OSQP problem is set up **once** (``osqp.OSQP().setup``) with the full sparsity
 pattern (dense upper triangle of ``P``; identity, ``J_z`` lower triangle and slack
