@@ -79,7 +79,6 @@ from ride_opt.models.seat import seat_discrete_function
 __all__ = ["NMPCController", "WeightedNMPCController", "MPCSolution"]
 
 
-
 @dataclass
 class MPCSolution:
     """One MPC solve.
