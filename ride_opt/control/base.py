@@ -221,7 +221,7 @@ class PreviewSeatController(SeatController):
     """Base of the preview (MPC) controllers: a seat model, limits from it, horizon and stroke bound.
 
     Every subclass answers a step the same documented way (:mod:`ride_opt.control.mpc.fallback`):
-    the converged hard problem (stroke bound ``|z_i| <= z_lim``, eq. E.12); if the bound is
+    the converged hard problem (stroke bound ``|z_i| <= z_lim``, eq. 5.28 / E.12); if the bound is
     unreachable or that solve fails, the converged exact-penalty problem (E.12 softened with an
     L1/L-infinity slack: the minimum-violation plan), counted in ``soft_steps``; if no converged
     solution exists, the safe law :func:`safe_law_damping`, counted in ``safe_law``.  A solver
