@@ -196,10 +196,11 @@ def _ensemble(ens):
 
 #: what the mpc-bench counters mean (the controllers' own definitions)
 MPC_COUNTER_DEFINITIONS = (
-    "fallbacks: steps not answered by the controller's regular problem -- NMPC: the exact-penalty (soft stroke "
-    "bound) problem was solved because the hard bound E.12 was unreachable or IPOPT failed on it; QP-MPC: the QP "
-    "needed a positive stroke slack. failures: steps with no usable solution, where the safe law (c_max within 80 % "
-    "of z_lim, else c_passive) was applied.")
+    "The same rule and counters for every MPC variant (ride_opt.control.mpc.fallback): soft_steps: the hard "
+    "stroke bound E.12 was unreachable (or its solve did not converge) and the converged exact-penalty problem "
+    "(L1 slack, the minimum-violation plan) was applied; safe_law: neither converged and the safe law (c_max "
+    "within 80 % of z_lim, else c_passive) was applied; fallbacks: steps not answered by the regular problem "
+    "(soft or safe law); failures: steps with no usable solution. A non-converged iterate is never applied.")
 
 
 def mpc_section(st, stage_ok):
