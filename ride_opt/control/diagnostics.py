@@ -13,10 +13,10 @@ import numbers
 __all__ = ["COUNTER_KEYS", "PROBLEM_KEYS", "counters", "combine", "problem_text"]
 
 #: counters of a run that mean a step was not the controller's regular answer
-PROBLEM_KEYS = ("fallbacks", "failures", "safe_law", "nonfinite_commands", "max_iter", "infeasible",
+PROBLEM_KEYS = ("fallbacks", "soft_steps", "failures", "safe_law", "nonfinite_commands", "max_iter", "infeasible",
                 "precheck_infeasible")
 #: the counters kept (others: timing figures, not summed)
-COUNTER_KEYS = PROBLEM_KEYS + ("solves", "steps")
+COUNTER_KEYS = PROBLEM_KEYS + ("elastic", "solves", "steps")
 
 
 def _is_count(v):
