@@ -16,6 +16,7 @@ import traceback
 
 from ride_opt.analysis.ride_metrics import frequency_metrics, time_metrics
 from ride_opt.control.diagnostics import counters
+from ride_opt.sweep.preview import preview_spec
 from ride_opt.sweep.spec import PointSpec, is_predictive
 from ride_opt.units import MPH
 
@@ -32,6 +33,11 @@ def _metrics_time(truck, point):
                              + ", ".join(available_controllers()) + " (its implementation is not importable here)")
     overrides = {"horizon": point.horizon} if (point.horizon is not None and is_predictive(point.controller)) else {}
     ctrl = controller_for_truck(point.controller, truck, dt=point.dt, **overrides)
+    spec = preview_spec(point)
+    if spec is not None:  # the preview machinery of ``ride-opt ride --preview`` (ride_opt.analysis.ride.run_ride)
+        from ride_opt.control.preview.sources import PreviewMPCController
+
+        ctrl = PreviewMPCController(ctrl, spec)
     stop = None
     if point.bump_stop is not None:
         from ride_opt.models.seat import BumpStop

@@ -29,10 +29,11 @@ import numpy as np
 from scipy import stats
 
 from ride_opt.control.diagnostics import PROBLEM_KEYS, combine, problem_text
+from ride_opt.sweep.preview import PREVIEW_AXES, retained_shares
 from ride_opt.sweep.spec import GROUP_KEYS, METRICS
 
 AXIS_COLUMNS = ("index", "key", "method", "road", "speed_mph", "seed", "controller", "horizon", "truck", "design",
-                "overrides", "duration_s", "dt")
+                "overrides", "duration_s", "dt") + PREVIEW_AXES
 TRAILING_COLUMNS = ("diagnostics", "wall_s", "cpu_s", "status", "error", "worker", "version")
 
 
@@ -208,7 +209,7 @@ class GroupSummary:
             v = self.group.get(k)
             if v is None:
                 continue
-            parts.append(f"{v:g} mph" if k == "speed_mph" else (f"N={v}" if k == "horizon" else str(v)))
+            parts.append(_LABELS[k](v) if k in _LABELS else str(v))
         return " ".join(parts)
 
     def to_dict(self):
@@ -219,14 +220,24 @@ class GroupSummary:
                 "wall_s_mean": self.wall_s_mean, "diagnostics": self.diagnostics}
 
 
+_LABELS = {"speed_mph": lambda v: f"{v:g} mph", "horizon": lambda v: f"N={v}", "lookahead_m": lambda v: f"L={v:g}m",
+           "sensor_noise_mm": lambda v: f"{v:g}mm", "sensor_latency_ms": lambda v: f"{v:g}ms"}
+
+
 @dataclass
 class SweepSummary:
-    """Per-group statistics of a sweep (see the module docstring for the method)."""
+    """Per-group statistics of a sweep (see the module docstring for the method).
+
+    ``preview_shares`` (sweeps with a ``preview_source`` axis): the
+    :class:`~ride_opt.sweep.preview.RetainedShare` of every preview group, the share of the
+    oracle preview's gain over the baseline in ``weighted_rms_vertical_g`` it keeps.
+    """
 
     group_by: tuple
     baseline: str
     metrics: tuple
     groups: list
+    preview_shares: list = field(default_factory=list)
 
     def find(self, **group):
         """The first group whose keys match ``group`` (e.g. ``controller="lqg"``), or None."""
@@ -240,7 +251,12 @@ class SweepSummary:
                 "method": "mean, sample std, 95 % Student-t CI of the mean over the points of each group; change % vs "
                           "baseline paired by seed, change_pct = 100 mean(x_i - b_i) / mean(b_i), negative = less "
                           "than the baseline (better for accelerations, strokes and contacts)",
-                "groups": [g.to_dict() for g in self.groups]}
+                "groups": [g.to_dict() for g in self.groups],
+                **({"preview_shares": [s.to_dict() for s in self.preview_shares],
+                    "preview_share_method": "share = (mean b - mean x) / (mean b - mean oracle) of "
+                                            "weighted_rms_vertical_g over the seeds the configuration, the baseline "
+                                            "b and the oracle preview of the same MPC all have"}
+                   if self.preview_shares else {})}
 
     def table_rows(self):
         """Flat rows (one per group) for ``summary.csv``."""
@@ -330,6 +346,15 @@ class SweepSummary:
                 fail = f"  [{'; '.join(notes)}]" if notes else ""
                 lines.append(lab.ljust(w0) + f"{f'{g.n_ok}/{g.n_expected}':>{wn}s}  "
                              + "".join(f"{cols[m][k]:>{cw}s}" for m, cw in block) + fail)
+        if self.preview_shares:
+            lines += ["", f"share of the oracle preview's gain over {self.baseline} (a_w vert., paired seeds; "
+                      "per-seed mean ± sd):"]
+            for sh in self.preview_shares:
+                lab = GroupSummary(sh.group, 0, 0, 0, []).label(keys) or "all"
+                txt = "-" if sh.share is None else f"{100 * sh.share:.0f} %"
+                if sh.share_seed_mean is not None and sh.share_seed_std is not None:
+                    txt += f"  ({100 * sh.share_seed_mean:.0f} ± {100 * sh.share_seed_std:.0f} %)"
+                lines.append(f"  {lab.ljust(w0)} {sh.n_seeds:>3d} seeds  {txt}")
         return "\n".join(lines)
 
 
@@ -407,6 +432,9 @@ def summarize(rows, metrics, group_by, baseline="passive", expected=None):
             bkey[ic] = baseline
             if ih is not None:
                 bkey[ih] = None
+            for k in PREVIEW_AXES:  # the baseline has no preview
+                if k in group_by:
+                    bkey[group_by.index(k)] = None
             base = by_key.get(tuple(bkey))
             if not base:
                 continue
@@ -432,7 +460,9 @@ def summarize(rows, metrics, group_by, baseline="passive", expected=None):
                     pct = (None, None, None)
                 g.vs_baseline[m] = BaselineComparison(n_pairs=len(pairs), diff=d, baseline_mean=bmean,
                                                       pct_mean=pct[0], pct_ci95_low=pct[1], pct_ci95_high=pct[2])
-    return SweepSummary(group_by=group_by, baseline=baseline, metrics=tuple(metrics), groups=[g for _, g, _ in out])
+    shares = retained_shares(rows, group_by, baseline) if "weighted_rms_vertical_g" in metrics else []
+    return SweepSummary(group_by=group_by, baseline=baseline, metrics=tuple(metrics), groups=[g for _, g, _ in out],
+                        preview_shares=shares)
 
 
 def write_summary(out_dir, summary):

@@ -37,6 +37,7 @@ from ride_opt.analysis.ride_metrics import metric_entry
 from ride_opt.sweep.lock import DirectoryLock
 from ride_opt.sweep.lock import describe as describe_holder
 from ride_opt.runtime.progress import Progress
+from ride_opt.sweep.preview import PREVIEW_AXES, preview_metric_applies
 from ride_opt.sweep.results import summarize, write_json, write_summary, write_tables
 from ride_opt.sweep.store import ResultStore, is_finite_number, strict_row
 from ride_opt.sweep.spec import SweepSpec, load_sweep, sweep_file, sweep_from_mapping
@@ -67,6 +68,8 @@ def estimated_cost(point):
     c = controller_entry(point.controller).relative_cost
     if point.horizon is not None:
         c *= max(1.0, point.horizon / 10.0)
+    if point.preview_source in ("road_sensor", "wheelbase"):  # Kalman filter + truck-model prediction every step
+        c *= 3.0
     return c * point.duration_s * 0.01 / point.dt
 
 
@@ -144,7 +147,7 @@ def _failed_row(point, exc):
 
 #: the columns of a stored row that must equal its point's (the key is a hash of them, so a mismatch is corruption)
 IDENTITY_COLUMNS = ("method", "road", "speed_mph", "seed", "controller", "horizon", "truck", "design", "overrides",
-                    "duration_s", "dt")
+                    "duration_s", "dt") + PREVIEW_AXES
 
 
 def row_problem(row, point):
@@ -162,6 +165,8 @@ def row_problem(row, point):
         for m in point.metrics:
             if m not in row:
                 return f"an ok row without metric {m}"
+            if row[m] is None and not preview_metric_applies(m, point):
+                continue  # a preview metric of a point without that preview: None by definition
             if metric_entry(m).numeric and not is_finite_number(row[m]):
                 return f"an ok row with {m} = {row[m]!r}, not a finite number"
     return None

@@ -16,6 +16,10 @@ collect and how each point is evaluated::
     controller = ["passive", "skyhook", "lqg", "qp_mpc"]
     truck = ["baseline_rear_cab"]              # names in problems/trucks or TOML paths
     horizon = [10]                             # MPC horizon (MPC controllers only)
+    preview_source = ["oracle", "road_sensor"] # MPC preview source (MPC controllers only; ride_opt.sweep.preview)
+    lookahead_m = [5.0, 10.0]                  # road-sensor look-ahead, noise, latency (road_sensor points only)
+    sensor_noise_mm = [1.0]
+    sensor_latency_ms = [10.0]
 
     [[axes.design]]                            # design parameter overrides, one table per design
     label = "baseline"
@@ -24,7 +28,8 @@ collect and how each point is evaluated::
     c_cr = 3000.0
 
 The points are the Cartesian product of the axes (``horizon`` only multiplies the MPC
-controllers).  Each point is a :class:`PointSpec`, a pure description from which any
+controllers; ``preview_source`` too, and the road-sensor axes only its ``road_sensor``
+points: :mod:`ride_opt.sweep.preview`).  Each point is a :class:`PointSpec`, a pure description from which any
 worker -- a local process or a Dask worker on another machine -- rebuilds the model and
 evaluates the ride; the truck's parameters travel inside the point, so remote workers
 need the package but not the truck files.
@@ -53,6 +58,7 @@ from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
 from ride_opt.excitation.psd import road_names
+from ride_opt.sweep.preview import PREVIEW_AXES, preview_axes, preview_label, preview_variants
 
 METHODS = ("time", "frequency")
 
@@ -83,10 +89,10 @@ def is_predictive(controller):
     return controller_entry(controller).predictive
 
 
-AXIS_KEYS = ("road", "speed_mph", "seeds", "controller", "truck", "design", "horizon")
+AXIS_KEYS = ("road", "speed_mph", "seeds", "controller", "truck", "design", "horizon") + PREVIEW_AXES
 #: columns of a point that a summary may group by
-GROUP_KEYS = ("method", "road", "speed_mph", "controller", "horizon", "truck", "design")
-DEFAULT_GROUP_BY = ("truck", "design", "road", "speed_mph", "controller", "horizon")
+GROUP_KEYS = ("method", "road", "speed_mph", "controller", "horizon", "truck", "design") + PREVIEW_AXES
+DEFAULT_GROUP_BY = ("truck", "design", "road", "speed_mph", "controller", "horizon") + PREVIEW_AXES
 
 
 @dataclass(frozen=True)
@@ -120,6 +126,11 @@ class PointSpec:
     details : bool
         Also return the simulation's own wall time and the controller's diagnostics
         (``row["details"]``; the study's tables use them).  Not part of the key.
+    preview_source : str or None
+        MPC preview source (:mod:`ride_opt.sweep.preview`; None: the simulator's recorded
+        preview, no wrapper).
+    lookahead_m, sensor_noise_mm, sensor_latency_ms : float or None
+        The road sensor of a ``road_sensor`` point (None otherwise).
     """
 
     index: int
@@ -138,6 +149,14 @@ class PointSpec:
     truck_parameters: dict = field(repr=False)
     bump_stop: object = None
     details: bool = False
+    preview_source: object = None
+    lookahead_m: object = None
+    sensor_noise_mm: object = None
+    sensor_latency_ms: object = None
+
+    def preview_axes(self):
+        """The preview columns of the point (all None without a preview source)."""
+        return {k: getattr(self, k) for k in PREVIEW_AXES}
 
     def identity(self):
         """The fields that determine the result (everything but ``index`` and ``details``)."""
@@ -148,6 +167,8 @@ class PointSpec:
                "truck_parameters": self.truck_parameters}
         if self.bump_stop is not None:  # only when set: the keys of stored sweeps stay valid
             out["bump_stop"] = dict(sorted(self.bump_stop.items()))
+        if self.preview_source is not None:  # likewise: only points with a preview source have it in their key
+            out["preview"] = self.preview_axes()
         return out
 
     @property
@@ -162,7 +183,8 @@ class PointSpec:
         return {"index": self.index, "key": self.key, "method": self.method, "road": self.road,
                 "speed_mph": self.speed_mph, "seed": self.seed, "controller": self.controller,
                 "horizon": self.horizon, "truck": self.truck, "design": self.design,
-                "overrides": dict(self.overrides), "duration_s": self.duration_s, "dt": self.dt}
+                "overrides": dict(self.overrides), "duration_s": self.duration_s, "dt": self.dt,
+                **self.preview_axes()}
 
     def label(self):
         """Short human-readable description for progress lines."""
@@ -170,6 +192,8 @@ class PointSpec:
         if self.seed is not None:
             parts.append(f"seed {self.seed}")
         parts.append(self.controller + (f" N={self.horizon}" if self.horizon is not None else ""))
+        if self.preview_source is not None:
+            parts.append(preview_label(self.preview_axes()))
         if self.design != "baseline":
             parts.append(self.design)
         return " ".join(parts)
@@ -179,6 +203,7 @@ class PointSpec:
         out["index"] = self.index
         out["key"] = self.key
         out["details"] = self.details
+        out.update(self.preview_axes())
         return out
 
     @classmethod
@@ -189,7 +214,8 @@ class PointSpec:
                    horizon=data["horizon"], truck=data["truck"], design=data["design"],
                    overrides=dict(data["overrides"]), duration_s=float(data["duration_s"]), dt=float(data["dt"]),
                    metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]),
-                   bump_stop=data.get("bump_stop"), details=bool(data.get("details", False)))
+                   bump_stop=data.get("bump_stop"), details=bool(data.get("details", False)),
+                   **{k: data.get(k) for k in PREVIEW_AXES})
 
 
 @dataclass(frozen=True)
@@ -429,6 +455,7 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
         if not any(is_predictive(c) for c in controllers):
             raise ParameterError("axes.horizon", horizons, "no horizon unless axes.controller has an MPC controller ("
                                  + ", ".join(c for c in controller_names() if is_predictive(c)) + ")")
+    pax = preview_axes(source, axes_raw, controllers, method, is_predictive, _axis_list)
     if method == "frequency":
         bad = [c for c in controllers if c != "passive"]
         if bad:
@@ -451,20 +478,22 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     description = str(data.get("description", ""))
 
     n_points = len(trucks) * len(designs) * len(roads) * len(speeds) * len(seeds) * sum(
-        len(horizons) if (horizons is not None and is_predictive(c)) else 1 for c in controllers)
+        (len(horizons) if (horizons is not None and is_predictive(c)) else 1)
+        * len(preview_variants(pax, is_predictive(c))) for c in controllers)
     if n_points > limits.SWEEP_POINTS:
         raise ParameterError("axes", f"{n_points} points", f"at most {limits.SWEEP_POINTS} points (ride_opt.limits)")
     points = []
     for (t_label, truck), (d_label, overrides), road, speed, controller in itertools.product(
             trucks, designs, roads, speeds, controllers):
         hs = horizons if (horizons is not None and is_predictive(controller)) else [None]
-        for horizon, seed in itertools.product(hs, seeds):
+        pvs = preview_variants(pax, is_predictive(controller))
+        for horizon, pv, seed in itertools.product(hs, pvs, seeds):
             points.append(PointSpec(index=len(points), method=method, road=road, speed_mph=speed, seed=seed,
                                     controller=controller, horizon=horizon, truck=t_label, design=d_label,
                                     overrides=overrides, duration_s=duration, dt=dt, metrics=tuple(metrics),
-                                    truck_parameters=truck.to_dict()))
+                                    truck_parameters=truck.to_dict(), **dict(zip(PREVIEW_AXES, pv))))
     axes = {"road": roads, "speed_mph": speeds, "seeds": seeds, "controller": controllers,
-            "horizon": horizons, "truck": [lab for lab, _ in trucks], "design": designs}
+            "horizon": horizons, "truck": [lab for lab, _ in trucks], "design": designs, **pax.to_dict()}
     src = {"path": source, "text": text, "data": data}
     return SweepSpec(name=name, description=description, method=method, duration_s=duration, dt=dt,
                      metrics=tuple(metrics), axes=axes, group_by=group_by, baseline=baseline, source=src,
