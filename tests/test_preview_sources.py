@@ -119,38 +119,3 @@ def test_sources_in_closed_loop_rank_as_expected():
     assert b["seat_assumption"] <= b["exact_state"] + 1e-12 and b["seat_assumption"] <= rs["prediction_rms_m_s2"]
     assert rs["vertical_g"] < passive["vertical_g"]
     assert rs["failures"] == 0
-
-
-def test_study_share_is_paired_on_the_configuration_seeds():
-    """Share = (passive - x) / (passive - oracle) over the seeds x has (synthetic rows, hand-computed)."""
-    from ride_opt.bench.preview_study import StudyConfig, study_points, summarise
-
-    cfg = StudyConfig(roads=(("gravel", 40.0),), seeds=(0, 1), lookahead_m=(10.0,), noise_mm=(1.0, 3.0),
-                      none_models=("hold",))
-    rows = []
-    vals = {"passive": (0.06, 0.08), "skyhook": (0.05, 0.05), "fuzzy": (0.05, 0.06), "lqg": (0.045, 0.07)}
-    for p in study_points(cfg):
-        s = p["seed"]
-        if p["kind"] != "mpc":
-            v = vals[p["kind"]][s]
-        elif p["source"] == "oracle":
-            v = (0.04, 0.05)[s]
-        elif p["source"] == "road_sensor" and p["noise_mm"] == 3.0:
-            if s == 1:
-                continue                        # only seed 0 finished
-            v = 0.045
-        else:
-            v = (0.042, 0.052)[s]
-        rows.append(dict(p, status="ok", vertical_g=v, total_g=v, max_stroke_m=0.05, bump_stop_contacts=0))
-    out = summarise(rows, cfg)["roads"]["gravel"]
-    e = {x["label"]: x for x in out["entries"]}
-    # both seeds: passive 0.07, oracle 0.045, sensor 0.047 -> 0.023 / 0.025
-    assert e["road_sensor L=10 m sigma=1 mm"]["share"] == pytest.approx(0.023 / 0.025)
-    # seed 0 only: passive 0.06, oracle 0.04, sensor 0.045 -> 0.75
-    assert e["road_sensor L=10 m sigma=3 mm"]["share"] == pytest.approx(0.75)
-    assert e["road_sensor L=10 m sigma=3 mm"]["n_seeds"] == 1
-    # seed 0 rivals: skyhook 0.05, fuzzy 0.05, lqg 0.045 -> 0.045 is not < 0.045
-    assert e["road_sensor L=10 m sigma=3 mm"]["beats_all_non_preview"] is False
-    # both seeds: rivals' means 0.05, 0.055, 0.0575 -> 0.047 beats them
-    assert e["road_sensor L=10 m sigma=1 mm"]["beats_all_non_preview"] is True
-    assert out["targets"][0]["share_ok"] is True

@@ -31,12 +31,12 @@ import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.analysis.ride_metrics import Metric, metric_names, register_metric
+from ride_opt.control.preview.sources import PREVIEW_SOURCES
 from ride_opt.errors import ParameterError
 
 __all__ = ["PREVIEW_AXES", "PREVIEW_METRICS", "BUDGET_METRICS", "preview_metric_applies", "PREVIEW_SOURCES", "SENSOR_AXES", "PreviewAxes", "preview_axes", "preview_variants",
            "preview_spec", "preview_label", "RetainedShare", "retained_shares"]
 
-PREVIEW_SOURCES = ("oracle", "road_sensor", "wheelbase", "none")
 #: sweep axes of the road sensor (they multiply only ``road_sensor`` points) -> (unit, low, high, low open)
 SENSOR_AXES = {"lookahead_m": ("m", 0.0, 200.0, True), "sensor_noise_mm": ("mm", 0.0, 50.0, False),
                "sensor_latency_ms": ("ms", 0.0, 1000.0, False)}

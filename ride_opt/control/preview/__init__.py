@@ -5,7 +5,7 @@ Modules: :mod:`~ride_opt.control.preview.model` (linear 15-d.o.f. predictor and 
 :mod:`~ride_opt.control.preview.road` (look-ahead sensor spec, road knowledge buffer),
 :mod:`~ride_opt.control.preview.sources` (the sources and :class:`PreviewMPCController`),
 :mod:`~ride_opt.bench.preview_suite` (full-truck runs, MPC problem files),
-:mod:`~ride_opt.bench.preview_study` (the sources x L x sigma x roads x seeds study).
+:mod:`~ride_opt.sweep.preview_study` (the sources x L x sigma x roads x seeds study).
 """
 
 from ride_opt.control.preview.road import RoadSensorSpec
