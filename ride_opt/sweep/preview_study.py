@@ -206,7 +206,10 @@ def format_table(summary):
                          f"{_f(None if e['max_stroke_m'] is None else 100 * e['max_stroke_m'], '.2f')} | "
                          f"{_f(e['bump_stop_contacts'], '.1f')} | {sh} | {ss} | {beats} | {pr} | {fb} |")
         for t in d["targets"]:
-            lines.append(f"\ntarget {t['label']}: share {_f(None if t['share'] is None else 100 * t['share'], '.0f')} % "
+            if t["share"] is None:
+                lines.append(f"\ntarget {t['label']}: not measured (no passive or oracle rows on its seeds)")
+                continue
+            lines.append(f"\ntarget {t['label']}: share {100 * t['share']:.0f} % "
                          f"({'met' if t['share_ok'] else 'missed'} >= 80 %), beats skyhook, fuzzy and LQG: "
                          f"{'met' if t['beats_all_non_preview'] else 'missed'} ({t['n_seeds']} seeds)")
     lines.append(f"\nfailed runs: {summary['failed_runs']}")
