@@ -221,3 +221,22 @@ def test_tiny_preview_sweep_runs_end_to_end_through_the_cli(tmp_path, capsys):
     assert main(["sweep", str(f), "--out", str(out), "--workers", "1", "--no-plots", "--json"]) == 0
     again = json.loads(capsys.readouterr().out)
     assert again["n_evaluated"] == 0 and again["n_skipped"] == 6
+
+
+def test_rows_stored_before_the_preview_axes_are_still_used(tmp_path):
+    """A store written before the preview columns existed (rows without them) resumes without re-evaluation."""
+    from ride_opt.sweep import SerialExecutor, run_sweep
+
+    data = {"name": "freq", "method": "frequency", "duration_s": 60.0, "metrics": ["weighted_rms_vertical_g"],
+            "axes": {"road": ["gravel", "smooth_highway"], "speed_mph": [40.0, 60.0]}}
+    spec = sweep_from_mapping(data)
+    first = run_sweep(spec, tmp_path, executor=SerialExecutor(), progress=False, plots=False)
+    assert first.n_evaluated == 4
+    store = tmp_path / "results.jsonl"
+    rows = [json.loads(x) for x in store.read_text().splitlines()]
+    for r in rows:
+        for k in ("preview_source", "lookahead_m", "sensor_noise_mm", "sensor_latency_ms"):
+            del r[k]
+    store.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    again = run_sweep(spec, tmp_path, executor=SerialExecutor(), progress=False, plots=False, warn=None)
+    assert again.n_evaluated == 0 and again.n_skipped == 4 and not again.warnings

@@ -19,10 +19,12 @@ import signal
 from collections import OrderedDict
 from pathlib import Path
 
+from ride_opt.sweep.preview import PREVIEW_AXES
 from ride_opt.sweep.results import AXIS_COLUMNS, _json_default, finite_or_none
 
-#: columns every stored row must have (the axes of its point, its status and wall time)
-REQUIRED_COLUMNS = tuple(c for c in AXIS_COLUMNS if c != "index") + ("status", "wall_s")
+#: columns every stored row must have (the axes of its point, its status and wall time); the preview
+#: columns only when set (rows of stores written before the preview axes stay usable: their points have none)
+REQUIRED_COLUMNS = tuple(c for c in AXIS_COLUMNS if c != "index" and c not in PREVIEW_AXES) + ("status", "wall_s")
 STATUSES = ("ok", "failed")
 _HELD = {signal.SIGINT, signal.SIGTERM}
 
