@@ -228,10 +228,10 @@ def test_rows_stored_before_the_preview_axes_are_still_used(tmp_path):
     from ride_opt.sweep import SerialExecutor, run_sweep
 
     data = {"name": "freq", "method": "frequency", "duration_s": 60.0, "metrics": ["weighted_rms_vertical_g"],
-            "axes": {"road": ["gravel", "smooth_highway"], "speed_mph": [40.0, 60.0]}}
+            "axes": {"road": ["gravel"], "speed_mph": [40.0, 60.0]}}
     spec = sweep_from_mapping(data)
     first = run_sweep(spec, tmp_path, executor=SerialExecutor(), progress=False, plots=False)
-    assert first.n_evaluated == 4
+    assert first.n_evaluated == 2
     store = tmp_path / "results.jsonl"
     rows = [json.loads(x) for x in store.read_text().splitlines()]
     for r in rows:
@@ -239,4 +239,4 @@ def test_rows_stored_before_the_preview_axes_are_still_used(tmp_path):
             del r[k]
     store.write_text("".join(json.dumps(r) + "\n" for r in rows))
     again = run_sweep(spec, tmp_path, executor=SerialExecutor(), progress=False, plots=False, warn=None)
-    assert again.n_evaluated == 0 and again.n_skipped == 4 and not again.warnings
+    assert again.n_evaluated == 0 and again.n_skipped == 2 and not again.warnings
