@@ -35,6 +35,8 @@ STUDY_SWEEPS = ("preview_smooth", "preview_gravel")
 NON_PREVIEW = ("skyhook", "fuzzy", "lqg")
 BASELINE = "passive"
 METRIC = "weighted_rms_vertical_g"
+#: lower end of the share axis of the figure, %: lines below it are named in the legend with their value
+SHARE_AXIS_MIN = 30.0
 QUICK = {"duration_s": 4.0, "seeds": [0], "lookahead_m": [5.0, 20.0], "sensor_noise_mm": [0.0, 3.0]}
 
 
@@ -262,14 +264,16 @@ def plot_share(summary, path):
             ax2.plot([e["lookahead_m"] for e in g2], [100 * e["prediction_rms_relative"] for e in g2], marker="o",
                      label=f"road sensor, σ = {s:g} mm")
         styles = {"wheelbase": ("k", "--"), "none": ("tab:red", ":")}
+        off = lambda v: "" if 100 * v >= SHARE_AXIS_MIN else ", below the axis"  # noqa: E731
         rival_ls = {"skyhook": (0, (1, 1)), "fuzzy": (0, (3, 1)), "lqg": "-."}
         for e in d["entries"]:
             if e["source"] in styles and e.get("share") is not None:
                 col, ls = styles[e["source"]]
-                ax.axhline(100 * e["share"], color=col, ls=ls, lw=1.2, label=f"{e['label']}: {100 * e['share']:.0f} %")
+                ax.axhline(100 * e["share"], color=col, ls=ls, lw=1.2,
+                           label=f"{e['label']}: {100 * e['share']:.0f} %{off(e['share'])}")
             if e["source"] is None and e["controller"] in rival_ls and e.get("share") is not None:
                 ax.axhline(100 * e["share"], color="0.55", lw=1.0, ls=rival_ls[e["controller"]],
-                           label=f"{e['controller']} (no preview): {100 * e['share']:.0f} %")
+                           label=f"{e['controller']} (no preview): {100 * e['share']:.0f} %{off(e['share'])}")
             if e["source"] in ("oracle", "wheelbase", "none") and e["prediction_rms_relative"] is not None:
                 ax2.axhline(100 * e["prediction_rms_relative"], color={"oracle": "0.5", "wheelbase": "k",
                                                                        "none": "tab:red"}[e["source"]],
@@ -278,6 +282,7 @@ def plot_share(summary, path):
         ax.axhline(80, color="tab:green", lw=0.8)
         ax.text(Ls[0], 81, "target 80 %", fontsize=7, color="tab:green")
         ax.axhline(100, color="0.3", lw=0.8)
+        ax.set_ylim(SHARE_AXIS_MIN, 106)
         nmin = min((e["n_seeds"] for e in es), default=0)
         ax.set_title(f"{road} ({nmin}+ seeds, {d['duration_s']:g} s runs)", fontsize=10)
         for a in (ax, ax2):
