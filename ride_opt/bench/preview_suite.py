@@ -21,7 +21,7 @@ MPH = 0.44704
 #: non-preview controllers a truck-loop problem may list
 TRUCK_VARIANTS = ("passive", "skyhook", "fuzzy", "lqg", "quadrant")
 #: MPC variants that take a preview
-MPC_VARIANTS = ("nmpc", "weighted_nmpc", "qp_mpc", "nmpc_sqp")
+MPC_VARIANTS = ("nmpc", "weighted_nmpc", "qp_mpc", "nmpc_sqp", "preview_mpc")
 
 
 def preview_controller(variant, truck, spec, horizon=25, dt=0.01, weighted=True, z_lim=0.07):
@@ -64,6 +64,8 @@ def run_preview_ride(truck, variant, spec, road, speed_mph, duration_s, seed, ho
         prediction_last_step_rms_m_s2=acc.get("last_step_rms_m_s2"),
         error_budget_rms_m_s2={k: (v or {}).get("rms_m_s2") for k, v in budget.items()},
         fallbacks=int(d.get("fallbacks", 0)), failures=int(d.get("failures", 0)) + int(d.get("safe_law", 0)),
+        solver_failures=int(d.get("failures", 0)), safe_law=int(d.get("safe_law", 0)),
+        max_iter=int(d.get("max_iter", 0)),
         median_solve_ms=d.get("solve_median_ms"), preview_median_ms=(d.get("preview_step_timing") or {}).get("median_ms"),
         kalman_iterations=(d.get("kalman") or {}).get("iterations"), wall_s=time.perf_counter() - t0)
     return out
