@@ -259,25 +259,103 @@ def test_plate_curve_fig_4_11():
     assert curve[3].to_dict()["plate_model"] == "thesis"
 
 
-def test_plates_for_fifty_percent():
-    # §4.2: "+50 % (~10.5 Hz) ... ~625 kg". With eq. C.15: 32.8 mm and 605 kg (3 % below
-    # the value read off Fig. 4.11); 625 kg of plates gives 10.60 Hz
-    res = plates_for_frequency(10.5)
-    assert res.frequency_hz == pytest.approx(10.5, rel=1e-9)
-    assert res.plate_thickness_mm == pytest.approx(32.84, abs=0.01)
-    assert res.added_mass_kg == pytest.approx(625.0, rel=0.04)
-    assert res.added_mass_kg == pytest.approx(604.7, abs=0.1)
-    t625 = 625.0 / (7800 * 4 * 0.075 * 7.87) * 1e3
-    assert plate_result(t625).frequency_hz == pytest.approx(10.60, abs=0.01)
-    # exactly +50 % of the nominal 6.876 Hz (10.31 Hz): 567 kg
+# ---------------------------------------------------------------- §4.2 plates for +50 %
+# Independent re-derivation (not through ride_opt.models.frame_section): app. C's two 300 x 75 x 7 mm
+# channels (C.3-C.8, h - 2t = 286 mm as in C.6), E = 200 GPa, rho = 7800 kg/m^3, l = 7.87 m,
+# 3408 kg of components (C.9), beta*l the first root of tan x = tanh x (C.11/C.17), eq. C.1 for the
+# frequency. Plates: 4 plates of the flange width b = 75 mm (C.14); their second moment by the
+# parallel-axis theorem integrated over each plate, int y^2 dA = b (y_out^3 - y_in^3) / 3 with
+# y_in = h/2 and y_out = h/2 + t_add/2 (C.15 as printed: ((h + t_add)/2)^3 - (h/2)^3) or
+# y_out = h/2 + t_add ("exact": the plate really sits on the flange). Plate mass = rho * 4 b t_add * l.
+
+_E, _RHO, _L, _H, _B, _T, _M_COMP = 200e9, 7800.0, 7.87, 300.0, 75.0, 7.0, 3408.0
+_ROOT_XTOL_MM = 1e-12        # this test's own root find
+_CODE_XTOL_MM = 1e-10        # brentq xtol in plates_for_frequency
+# scipy's brentq returns x0 with |x0 - root| <= xtol + rtol |root| (rtol = 4 eps); the two root finds
+# differ by at most the sum; f(t) round-off (~1e-15 Hz, slope ~0.15 Hz/mm) adds < 1e-13 mm
+_T_TOL_MM = _ROOT_XTOL_MM + _CODE_XTOL_MM + 1e-12
+_KG_PER_MM = _RHO * 4 * _B * 1e-3 * _L * 1e-3      # plate mass per mm of thickness, 18.4 kg/mm
+
+
+def _ref_beta_l():
+    import scipy.optimize
+
+    return scipy.optimize.brentq(lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5, xtol=1e-15)
+
+
+def _ref_frequency_hz(t_add_mm, model="thesis"):
+    """Beaming frequency (eq. C.1) of the frame with plates t_add_mm thick, written from app. C."""
+    I_ch = 2 * (_B * _H**3 - (_B - _T) * (_H - 2 * _T) ** 3) / 12.0          # mm^4, C.2/C.5
+    A_ch = 2 * (_B * _H - (_B - _T) * (_H - 2 * _T))                          # mm^2, C.6/C.8
+    y_in = _H / 2.0
+    y_out = y_in + (t_add_mm / 2.0 if model == "thesis" else t_add_mm)
+    I_pl = 4 * _B * (y_out**3 - y_in**3) / 3.0                                # mm^4, C.15
+    A_pl = 4 * _B * t_add_mm                                                  # mm^2, C.14
+    mu = _RHO * (A_ch + A_pl) * 1e-6 + _M_COMP / _L                           # kg/m
+    omega = _ref_beta_l() ** 2 / _L**2 * math.sqrt(_E * (I_ch + I_pl) * 1e-12 / mu)
+    return omega / (2 * math.pi)
+
+
+def _ref_thickness_mm(target_hz, model="thesis"):
+    import scipy.optimize
+
+    return scipy.optimize.brentq(lambda t: _ref_frequency_hz(t, model) - target_hz, 0.0, 200.0,
+                                 xtol=_ROOT_XTOL_MM)
+
+
+def test_reference_derivation_reproduces_appendix_c():
+    # the independent formula against app. C's own printed results: C.13 6.89 Hz (the thesis rounds
+    # the factor 2.802 to 2.81, +0.3 %: 6.876 Hz here -> 3e-3) and C.17 11.93 Hz (4 digits; C.15's
+    # 198.4e-6 rounding moves f by < 1e-4, print half-unit 0.005 Hz = 4e-4)
+    assert _ref_frequency_hz(0.0) == pytest.approx(6.89, rel=3e-3)
+    assert _ref_frequency_hz(50.0) == pytest.approx(11.93, abs=0.005 + 11.93 * 1e-4)
+    # and the plate mass at 50 mm: 0.015 m^2 (C.14) * 7.87 m * 7800
+    assert 50.0 * _KG_PER_MM == pytest.approx(0.015 * 7.87 * 7800, rel=1e-12)
+
+
+@pytest.mark.parametrize("model", ["thesis", "exact"])
+def test_plates_for_10_5_hz_matches_independent_root(model):
+    # §4.2 "+50 % (~10.5 Hz)": code vs this file's own root find, tolerance = both root-find
+    # tolerances (see _T_TOL_MM); measured: 32.84 mm / 604.8 kg (C.15), 14.60 mm / 268.8 kg (exact)
+    t_ref = _ref_thickness_mm(10.5, model)
+    res = plates_for_frequency(10.5, plate_model=model)
+    assert res.frequency_hz == pytest.approx(10.5, abs=1e-9)   # |df/dt| * _T_TOL_MM < 1e-10 Hz
+    assert res.plate_thickness_mm == pytest.approx(t_ref, abs=_T_TOL_MM)
+    assert res.added_mass_kg == pytest.approx(t_ref * _KG_PER_MM, abs=_T_TOL_MM * _KG_PER_MM + 1e-9)
+
+
+def test_plates_for_fifty_percent_of_nominal_matches_independent_root():
+    # exactly +50 % of the nominal frequency (6.876 Hz -> 10.31 Hz), both computed independently
+    target = 1.5 * _ref_frequency_hz(0.0)
     nom = frame_beaming().frequency_hz
-    assert plates_for_frequency(1.5 * nom).added_mass_kg == pytest.approx(566.6, abs=0.2)
-    # plates really spanning h/2 .. h/2 + t_add: 14.6 mm, 269 kg
-    ex = plates_for_frequency(10.5, plate_model="exact")
-    assert ex.plate_thickness_mm == pytest.approx(14.59, abs=0.01)
-    assert ex.added_mass_kg == pytest.approx(268.8, abs=0.2)
-    # "the mass of the plates represents an additional 16 %" of 3783 kg
-    assert 625.0 / frame_beaming().total_mass_kg == pytest.approx(0.165, abs=5e-3)
+    assert nom == pytest.approx(_ref_frequency_hz(0.0), rel=1e-12)   # same formula, round-off only
+    t_ref = _ref_thickness_mm(target)
+    res = plates_for_frequency(1.5 * nom)
+    assert res.plate_thickness_mm == pytest.approx(t_ref, abs=_T_TOL_MM)
+    assert res.added_mass_kg == pytest.approx(t_ref * _KG_PER_MM, abs=_T_TOL_MM * _KG_PER_MM + 1e-9)
+
+
+def test_plate_result_at_625_kg_matches_independent_formula():
+    # the plate thickness whose mass is §4.2's 625 kg (33.94 mm) -> frequency by eq. C.1 here;
+    # pure function evaluation, round-off only (measured 10.598 Hz)
+    t625 = 625.0 / _KG_PER_MM
+    assert plate_result(t625).frequency_hz == pytest.approx(_ref_frequency_hz(t625), rel=1e-12)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "§4.2 prints ~625 kg of plates for ~10.5 Hz (read off Fig. 4.11); eq. C.1 with C.15's plate "
+    "inertia and C.9's 3408 kg gives 32.84 mm / 604.8 kg (-3.2 %), the exact plate inertia "
+    "268.8 kg; 625 kg of plates gives 10.60 Hz"))
+def test_plates_for_10_5_hz_match_thesis_625_kg():
+    # print precision of "625": +-0.5 kg
+    assert plates_for_frequency(10.5).added_mass_kg == pytest.approx(625.0, abs=0.5)
+
+
+def test_plate_mass_fraction_section_4_2():
+    # "The mass of the plates represents an additional 16 %" of 3783 kg: print half-unit 0.5 %.
+    # ours: 604.8 / 3783 = 15.99 %; the thesis' own 625 / 3783 = 16.52 % is just outside it
+    frac = plates_for_frequency(10.5).added_mass_kg / frame_beaming().total_mass_kg
+    assert frac == pytest.approx(0.16, abs=0.005)
 
 
 def test_plates_for_frequency_validation():
