@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from _tolerances import print_half_unit
 
 from ride_opt.errors import ParameterError
 from ride_opt.models.beam import beaming_omega_rad_per_s, first_mode_beta_l
@@ -199,35 +200,54 @@ def test_standard_channel_study_reproduces_table_c1():
     assert [r.designation for r in rows] == list(TABLE_C1)
     for r in rows:
         mpl, f, m, mt = TABLE_C1[r.designation]
-        # mass columns printed to 4 digits / whole kg: 0.1 % and 1 kg
-        assert r.mass_per_length_kg_per_m == pytest.approx(mpl, rel=1e-3), r.designation
-        assert r.channel_mass_kg == pytest.approx(m, abs=1.0), r.designation
-        assert r.total_mass_kg == pytest.approx(mt, abs=1.0), r.designation
-        # beaming: brief asks 1 %; with 3300 kg components the match is < 0.1 %
-        assert r.frequency_hz == pytest.approx(f, rel=1e-3), r.designation
+        # every column at its print precision (half a unit of the last printed digit):
+        # kg/m to 0.1 (+-0.05), masses to whole kg (+-0.5), beaming to 0.01 Hz (+-0.005);
+        # measured worst: 0.038 kg/m, 0.47 kg, 0.00496 Hz (C10x30: 7.27496 vs 7.27)
+        assert r.mass_per_length_kg_per_m == pytest.approx(mpl, abs=print_half_unit(str(mpl))), \
+            r.designation
+        assert r.channel_mass_kg == pytest.approx(m, abs=print_half_unit(str(m))), r.designation
+        assert r.total_mass_kg == pytest.approx(mt, abs=print_half_unit(str(mt))), r.designation
+        assert r.frequency_hz == pytest.approx(f, abs=print_half_unit(str(f))), r.designation
     assert rows[0].to_dict()["designation"] == "C15x50"
-    # I_x (m^4) column, one channel, printed to 2 digits
-    assert rows[0].I_x_m4 == pytest.approx(1.7e-4, rel=2e-2)
+    # I_x (m^4) column, one channel, printed 1.7E-04: +-0.05e-4
+    assert rows[0].I_x_m4 == pytest.approx(1.7e-4, abs=print_half_unit("1.7e-4"))
 
 
 def test_table_c1_needs_its_own_components_mass():
     # 3300 kg / 7.87 m = 419.3 kg/m (footer, 4 digits)
-    assert COMPONENTS_MASS_KG_TABLE_C1 / 7.87 == pytest.approx(419.3, abs=0.05)
-    # with C.9's 3408 kg (433 kg/m) every row is 1.1-1.6 % below the table
+    assert COMPONENTS_MASS_KG_TABLE_C1 / 7.87 == pytest.approx(419.3, abs=print_half_unit("419.3"))
     rows = standard_channel_study(components_mass_kg=COMPONENTS_MASS_KG_C9)
+    base = {r.designation: r for r in standard_channel_study()}
     for r in rows:
-        dev = r.frequency_hz / TABLE_C1[r.designation][1] - 1.0
-        assert -0.016 < dev < -0.011, (r.designation, dev)
+        mu_ch = base[r.designation].mass_per_length_kg_per_m
+        # closed form, eq. C.1: only mu changes, f(3408)/f(3300) = sqrt((mu_ch + 3300/l)/(mu_ch + 3408/l))
+        ratio = math.sqrt((mu_ch + 3300.0 / 7.87) / (mu_ch + 3408.0 / 7.87))
+        assert r.frequency_hz / base[r.designation].frequency_hz == pytest.approx(ratio, rel=1e-12)
+        # and with C.9's 3408 kg no row reproduces the table at its print precision (1.1-1.6 % low)
+        f_tab = TABLE_C1[r.designation][1]
+        assert abs(r.frequency_hz - f_tab) > print_half_unit(str(f_tab)), r.designation
 
 
 def test_section_2_c12_to_c15_mass_increase():
-    # §4.2: C12x20.7 -> C15x33.9 "an increase of 315 kg", "8.3 %" of 3783 kg; the table's
-    # own columns give 309 kg (2 %: the thesis multiplies the rounded 100 - 60 kg/m)
+    # §4.2: C12x20.7 -> C15x33.9 "an increase of 315 kg", "8.3 %" of 3783 kg.
     rows = {r.designation: r for r in standard_channel_study()}
     dm = rows["C15x33.9"].channel_mass_kg - rows["C12x20.7"].channel_mass_kg
-    assert dm == pytest.approx(315.0, rel=2.5e-2)
-    assert (100 - 60) * 7.87 == pytest.approx(315.0, abs=0.5)
-    assert 315.0 / frame_beaming().total_mass_kg == pytest.approx(0.083, abs=5e-4)
+    # closed form: 2 channels x (33.9 - 20.7) lb/ft, exact lb and ft, over 7.87 m
+    assert dm == pytest.approx(2 * (33.9 - 20.7) * 0.45359237 / 0.3048 * 7.87, rel=1e-12)
+    # Table C.1's own mass column: 794 - 485 = 309 kg, each to +-0.5 kg
+    assert dm == pytest.approx(794 - 485, abs=1.0)
+    # the thesis' 315 kg is its rounded arithmetic (100 - 60 kg/m) x 7.87 m
+    assert (100 - 60) * 7.87 == pytest.approx(315.0, abs=print_half_unit("315"))
+    assert 315.0 / frame_beaming().total_mass_kg == pytest.approx(0.083, abs=print_half_unit("0.083"))
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "§4.2 prints an increase of 315 kg (C12x20.7 -> C15x33.9); the AISC weights give "
+    "309.2 kg (Table C.1's own columns 794 - 485 = 309 kg); 315 = (100 - 60) kg/m x 7.87 m"))
+def test_section_2_c12_to_c15_mass_increase_thesis_315_kg():
+    rows = {r.designation: r for r in standard_channel_study()}
+    dm = rows["C15x33.9"].channel_mass_kg - rows["C12x20.7"].channel_mass_kg
+    assert dm == pytest.approx(315.0, abs=print_half_unit("315"))
 
 
 def test_standard_channel_study_validation_and_area_basis():
