@@ -11,14 +11,19 @@ from ride_opt.analysis.seat_loop import simulate_seat
 
 
 def test_qp_converged_matches_nlp_on_mild_case():
-    # Gauss-Newton fixed points are stationary points of the same least-squares NLP; with
-    # 8 GN iterations and OSQP eps 1e-4 the damping agrees within 2 % of the range
+    # Gauss-Newton fixed points are stationary points of the same least-squares NLP. Both solve in
+    # the scaled damping u = (c - c_min)/(c_max - c_min); tolerance = the two solvers' stopping
+    # tolerances in u (IPOPT tol 1e-6, nlp.IPOPT_OPTIONS; OSQP eps_abs 1e-7 here) times the span
+    # 1387 N s/m. (Measured: both at c_min = 73 N s/m in every step, difference 0.)
+    from ride_opt.control.mpc.nlp import IPOPT_OPTIONS
+
     x0, w = (0.01, 0.1), np.linspace(0.5, -0.3, 10)
     nlp = NMPCController(warm_start=False).solve(x0, w, c_prev=730.0)
     qp = QPMPCController(sqp_iterations=8, osqp_settings={"eps_abs": 1e-7, "eps_rel": 1e-7})
     c_qp, ok = qp.solve(x0, w, c_prev=730.0)
-    assert ok
-    np.testing.assert_allclose(c_qp, nlp.c, atol=0.02 * 1387.0)
+    assert ok and nlp.status == "Solve_Succeeded"
+    span = qp.limits.c_max - qp.limits.c_min
+    np.testing.assert_allclose(c_qp, nlp.c, rtol=0, atol=(IPOPT_OPTIONS["tol"] + 1e-7) * span)
 
 
 def test_qp_closed_loop_close_to_nlp_on_smooth_road():
