@@ -75,8 +75,21 @@ def test_lqg_controller_gains_blend_skyhook_and_passive():
     g = LQGController().force_gain
     assert g[0] == pytest.approx(2500.0, rel=1e-9) and g[1] == pytest.approx(c_opt, rel=1e-9)
     assert -c_opt < g[2] < 0.0
-    assert LQGController(f_b=200.0).force_gain[2] == pytest.approx(0.0, abs=0.02 * c_opt)
-    assert LQGController(f_b=0.005).force_gain[2] == pytest.approx(-c_opt, rel=0.02)
+
+
+@pytest.mark.parametrize("f_b", [0.005, 0.1, 1.0, 2.5, 10.0, 200.0])
+def test_lqg_base_velocity_gain_closed_form(f_b):
+    # Riccati entries coupling the exogenous v_base' = -w_b v_base with (z_rel, v_abs), cost
+    # z^2 + r a^2: the (1,3) and (2,3) equations give, with w_n = r^-1/4 and the 2x2 block of
+    # eq. D.16 (p11 = sqrt2/w_n, p12 = 1/w_n^2, p22 = sqrt2 r^3/4),
+    #   p23 = -(p11 + w_b p12) / (w_b^2 + w_b p22/r + p12/r),  gain = (m/r) p23
+    #       = -m w_n^2 (w_b + sqrt2 w_n) / (w_b^2 + sqrt2 w_n w_b + w_n^2)
+    # -> -sqrt(2 m k) (passive) as w_b -> 0 and 0 (skyhook) as w_b -> inf.  Tolerance RTOL (CARE
+    # forward error, see top); measured worst 3e-11 at f_b = 200 Hz.
+    m, k = 106.7, 2500.0
+    wn, wb = math.sqrt(k / m), 2 * math.pi * f_b
+    closed = -m * wn**2 * (wb + math.sqrt(2) * wn) / (wb**2 + math.sqrt(2) * wn * wb + wn**2)
+    assert LQGController(f_b=f_b).force_gain[2] == pytest.approx(closed, rel=RTOL)
 
 
 def test_lqg_controller_isolates_above_resonance():
