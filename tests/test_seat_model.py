@@ -1,5 +1,7 @@
 """Tests of the 1-d.o.f. seat model (thesis eq. 5.1, E.1-E.8, Fig. B.2)."""
 
+import math
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -53,11 +55,25 @@ def test_force_input_discretisation_matches_integration():
 def test_bump_stop_is_zero_inside_and_stiff_outside():
     stop = BumpStop()
     assert abs(bump_stop_force(0.0, stop)) < 1e-12
-    # 1.5 cm inside the stop: below 0.5 N, i.e. < 0.4 % of the linear spring force k_s z = 150 N
-    assert abs(bump_stop_force(0.06, stop)) < 0.5
-    # 1 cm beyond the stop: close to k_stop * 1 cm (transition 2 mm wide)
-    assert bump_stop_force(0.085, stop) == pytest.approx(1e5 * 0.01, rel=0.01)
-    assert bump_stop_force(-0.085, stop) == pytest.approx(-1e5 * 0.01, rel=0.01)
+    k, zl, d = stop.k_stop_N_per_m, stop.z_linear_m, stop.transition_m
+
+    def softplus(x):  # d ln(1 + e^(x/d)), the smooth max(x, 0) of Fig. B.2's stop
+        return d * math.log(1.0 + math.exp(x / d))
+
+    def reference(z):
+        return k * (softplus(z - zl) - softplus(-z - zl))
+
+    # closed form of the curve (round-off only: a few ulps of the log1p/exp evaluation)
+    for z in (0.06, 0.074, 0.075, 0.076, 0.085, -0.085, 0.1):
+        assert bump_stop_force(z, stop) == pytest.approx(reference(z), rel=1e-12, abs=1e-12)
+    # softplus bounds, 0 <= softplus(x) - max(x, 0) <= d e^(-|x|/d):
+    # 1.5 cm inside the stop the force is at most k d e^(-7.5) = 0.11 N (k_s z = 150 N there)
+    assert 0.0 < bump_stop_force(0.06, stop) <= k * d * math.exp(-0.015 / d) * (1 + 1e-12)
+    # 1 cm beyond the stop it exceeds k * 1 cm = 1000 N by at most k d e^(-5) = 1.35 N
+    # (+ k d e^(-80) from the far stop, negligible)
+    for z, sign in ((0.085, 1.0), (-0.085, -1.0)):
+        excess = sign * bump_stop_force(z, stop) - k * 0.01
+        assert 0.0 < excess <= k * d * (math.exp(-0.01 / d) + math.exp(-0.16 / d)) * (1 + 1e-9)
 
 
 def test_continuous_dynamics_function():
