@@ -113,8 +113,11 @@ def test_fuzzy_memberships_and_rules():
     # product AND with complementary memberships: lambda = High_stroke exactly
     assert fuzzy_switch_output(0.5, 0.025, t_norm="product") == pytest.approx(0.5)
     # min AND: with both inputs in transition, the surface is pulled towards 0.5
+    # by hand: a = 0.4725 -> Low_acc = High_acc = 0.5; s = 0.022 -> Low_stroke = 0.8, High = 0.2;
+    # min weights (0.5, 0.2, 0.5, 0.2) on outputs (0, 1, 0, 1): lambda = 0.4 / 1.4 = 2/7
+    # (product AND would give High_stroke = 0.2); round-off of the breakpoint arithmetic only
     lam = fuzzy_switch_output(0.4725, 0.022)
-    assert 0.2 < lam < 0.5
+    assert lam == pytest.approx(2.0 / 7.0, rel=1e-12)
     assert fuzzy_switch_output(2.0, 0.022) == pytest.approx(0.2)
 
 
