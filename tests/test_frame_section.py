@@ -123,16 +123,20 @@ def test_frame_section_validation(kwargs, field):
 
 def test_nominal_beaming_c9_c13():
     res = frame_beaming()
-    # C.10: omega = (beta l)^2 * 2.81; exact factor 2.802 (thesis rounds) -> 0.5 %
-    assert res.omega_rad_per_s / res.beta_l**2 == pytest.approx(2.81, rel=5e-3)
+    # C.10: omega = (beta l)^2 * 2.81; C.9 evaluated with its own printed inputs gives 2.8020
+    # (so 2.81 is the thesis' slip, -0.3 %); ours within the inputs' print rounding
+    # (I 7.237e-5 +-0.0005e-5, mu +-(7800 * 0.05e-3 + 0.5) of 480.6 kg/m; f ~ sqrt(I/mu))
+    c9 = math.sqrt(200e9 * 7.237e-5 / (7800 * 6.1e-3 + 433)) / 7.87**2
+    rel_inputs = 0.5 * (0.0005 / 7.237 + (7800 * 0.05e-3 + 0.5) / 480.58)
+    assert res.omega_rad_per_s / res.beta_l**2 == pytest.approx(c9, rel=rel_inputs)
     # C.13: 6.89 Hz; exact root and unrounded factor give 6.876 Hz (-0.2 %)
     assert res.frequency_hz == pytest.approx(6.89, rel=3e-3)
     # the thesis' own arithmetic (3.923^2 * 2.81 rad/s) is 6.883 Hz, printed 6.89
     assert 3.923**2 * 2.81 / (2 * math.pi) == pytest.approx(6.89, rel=2e-3)
     # C.9: mu_comp = 3408 kg / 7.87 m = 433 kg/m (printed to 3 digits)
-    assert res.components_mass_per_length_kg_per_m == pytest.approx(433.0, rel=1e-3)
-    # §4.2: total mass of the nominal frame 3783 kg (4 digits)
-    assert res.total_mass_kg == pytest.approx(3783.0, abs=1.0)
+    assert res.components_mass_per_length_kg_per_m == pytest.approx(433.0, abs=print_half_unit("433"))
+    # §4.2: total mass of the nominal frame 3783 kg (whole kg: +-0.5; ours 3782.7)
+    assert res.total_mass_kg == pytest.approx(3783.0, abs=print_half_unit("3783"))
     d = res.to_dict()
     assert set(d) >= {"frequency_hz", "total_mass_kg", "beta_l"}
 
@@ -140,9 +144,14 @@ def test_nominal_beaming_c9_c13():
 def test_beaming_with_50mm_plates_c17():
     res = frame_beaming(FrameSection(plate_thickness_mm=50.0))
     # C.17: 74.97 rad/s = 11.93 Hz; printed I sum (0.7237 + 198.4)e-6 is a typo for
-    # 72.37e-6 (0.7237e-6 would give 10.2 Hz); 4-digit rounding of I -> 0.1 %
-    assert res.omega_rad_per_s == pytest.approx(74.97, rel=1e-3)
-    assert res.frequency_hz == pytest.approx(11.93, rel=1e-3)
+    # 72.37e-6 (0.7237e-6 would give 10.2 Hz). The thesis' own line with its printed inputs:
+    w_thesis = 3.9266**2 / 7.87**2 * math.sqrt(2e11 * (72.37 + 198.4) * 1e-6
+                                               / (7800 * (6.1 + 15) * 1e-3 + 433))   # 74.938 rad/s
+    # ours differs from it only by the inputs' print rounding: I +-(0.005 + 0.05)e-6 of 270.8e-6,
+    # mu +-(7800 * 0.05e-3 + 0.5) of 597.8 kg/m; f ~ sqrt(I/mu) -> half the sum of the relative errors
+    rel_inputs = 0.5 * ((0.005 + 0.05) / 270.77 + (7800 * 0.05e-3 + 0.5) / 597.8)   # 8.5e-4
+    assert res.omega_rad_per_s == pytest.approx(w_thesis, rel=rel_inputs)
+    assert res.frequency_hz == pytest.approx(11.93, abs=print_half_unit("11.93"))
     # exact plate inertia: much stiffer (closed form below)
     ex = frame_beaming(FrameSection(plate_thickness_mm=50.0, plate_model="exact"))
     # closed form (C.1) with the plates' exact second moment: 2 channels (C.3, C.6: b = 75, h = 300,
@@ -156,6 +165,14 @@ def test_beaming_with_50mm_plates_c17():
     bl = scipy.optimize.brentq(lambda x: np.tan(x) - np.tanh(x), 3.5, 4.5, xtol=1e-14)
     f_closed = bl**2 / 7.87**2 * np.sqrt(200e9 * (I_ch + I_pl) / mu) / (2 * np.pi)
     assert ex.frequency_hz == pytest.approx(f_closed, rel=1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "C.17 prints 74.97 rad/s; its own line evaluated with its printed inputs gives 74.938 rad/s and "
+    "ours 74.939 rad/s (-0.04 %), outside the print half-unit 0.005 rad/s (11.93 Hz matches)"))
+def test_beaming_with_50mm_plates_c17_printed_rad_per_s():
+    res = frame_beaming(FrameSection(plate_thickness_mm=50.0))
+    assert res.omega_rad_per_s == pytest.approx(74.97, abs=print_half_unit("74.97"))
 
 
 def test_eq_4_3_ratio_equals_direct_computation():
