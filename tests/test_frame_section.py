@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from _tolerances import print_half_unit
 
 from ride_opt.errors import ParameterError
 from ride_opt.models.beam import beaming_omega_rad_per_s, first_mode_beta_l
@@ -122,16 +123,20 @@ def test_frame_section_validation(kwargs, field):
 
 def test_nominal_beaming_c9_c13():
     res = frame_beaming()
-    # C.10: omega = (beta l)^2 * 2.81; exact factor 2.802 (thesis rounds) -> 0.5 %
-    assert res.omega_rad_per_s / res.beta_l**2 == pytest.approx(2.81, rel=5e-3)
+    # C.10: omega = (beta l)^2 * 2.81; C.9 evaluated with its own printed inputs gives 2.8020
+    # (so 2.81 is the thesis' slip, -0.3 %); ours within the inputs' print rounding
+    # (I 7.237e-5 +-0.0005e-5, mu +-(7800 * 0.05e-3 + 0.5) of 480.6 kg/m; f ~ sqrt(I/mu))
+    c9 = math.sqrt(200e9 * 7.237e-5 / (7800 * 6.1e-3 + 433)) / 7.87**2
+    rel_inputs = 0.5 * (0.0005 / 7.237 + (7800 * 0.05e-3 + 0.5) / 480.58)
+    assert res.omega_rad_per_s / res.beta_l**2 == pytest.approx(c9, rel=rel_inputs)
     # C.13: 6.89 Hz; exact root and unrounded factor give 6.876 Hz (-0.2 %)
     assert res.frequency_hz == pytest.approx(6.89, rel=3e-3)
     # the thesis' own arithmetic (3.923^2 * 2.81 rad/s) is 6.883 Hz, printed 6.89
     assert 3.923**2 * 2.81 / (2 * math.pi) == pytest.approx(6.89, rel=2e-3)
     # C.9: mu_comp = 3408 kg / 7.87 m = 433 kg/m (printed to 3 digits)
-    assert res.components_mass_per_length_kg_per_m == pytest.approx(433.0, rel=1e-3)
-    # §4.2: total mass of the nominal frame 3783 kg (4 digits)
-    assert res.total_mass_kg == pytest.approx(3783.0, abs=1.0)
+    assert res.components_mass_per_length_kg_per_m == pytest.approx(433.0, abs=print_half_unit("433"))
+    # §4.2: total mass of the nominal frame 3783 kg (whole kg: +-0.5; ours 3782.7)
+    assert res.total_mass_kg == pytest.approx(3783.0, abs=print_half_unit("3783"))
     d = res.to_dict()
     assert set(d) >= {"frequency_hz", "total_mass_kg", "beta_l"}
 
@@ -139,9 +144,14 @@ def test_nominal_beaming_c9_c13():
 def test_beaming_with_50mm_plates_c17():
     res = frame_beaming(FrameSection(plate_thickness_mm=50.0))
     # C.17: 74.97 rad/s = 11.93 Hz; printed I sum (0.7237 + 198.4)e-6 is a typo for
-    # 72.37e-6 (0.7237e-6 would give 10.2 Hz); 4-digit rounding of I -> 0.1 %
-    assert res.omega_rad_per_s == pytest.approx(74.97, rel=1e-3)
-    assert res.frequency_hz == pytest.approx(11.93, rel=1e-3)
+    # 72.37e-6 (0.7237e-6 would give 10.2 Hz). The thesis' own line with its printed inputs:
+    w_thesis = 3.9266**2 / 7.87**2 * math.sqrt(2e11 * (72.37 + 198.4) * 1e-6
+                                               / (7800 * (6.1 + 15) * 1e-3 + 433))   # 74.938 rad/s
+    # ours differs from it only by the inputs' print rounding: I +-(0.005 + 0.05)e-6 of 270.8e-6,
+    # mu +-(7800 * 0.05e-3 + 0.5) of 597.8 kg/m; f ~ sqrt(I/mu) -> half the sum of the relative errors
+    rel_inputs = 0.5 * ((0.005 + 0.05) / 270.77 + (7800 * 0.05e-3 + 0.5) / 597.8)   # 8.5e-4
+    assert res.omega_rad_per_s == pytest.approx(w_thesis, rel=rel_inputs)
+    assert res.frequency_hz == pytest.approx(11.93, abs=print_half_unit("11.93"))
     # exact plate inertia: much stiffer (closed form below)
     ex = frame_beaming(FrameSection(plate_thickness_mm=50.0, plate_model="exact"))
     # closed form (C.1) with the plates' exact second moment: 2 channels (C.3, C.6: b = 75, h = 300,
@@ -155,6 +165,14 @@ def test_beaming_with_50mm_plates_c17():
     bl = scipy.optimize.brentq(lambda x: np.tan(x) - np.tanh(x), 3.5, 4.5, xtol=1e-14)
     f_closed = bl**2 / 7.87**2 * np.sqrt(200e9 * (I_ch + I_pl) / mu) / (2 * np.pi)
     assert ex.frequency_hz == pytest.approx(f_closed, rel=1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "C.17 prints 74.97 rad/s; its own line evaluated with its printed inputs gives 74.938 rad/s and "
+    "ours 74.939 rad/s (-0.04 %), outside the print half-unit 0.005 rad/s (11.93 Hz matches)"))
+def test_beaming_with_50mm_plates_c17_printed_rad_per_s():
+    res = frame_beaming(FrameSection(plate_thickness_mm=50.0))
+    assert res.omega_rad_per_s == pytest.approx(74.97, abs=print_half_unit("74.97"))
 
 
 def test_eq_4_3_ratio_equals_direct_computation():
@@ -199,35 +217,54 @@ def test_standard_channel_study_reproduces_table_c1():
     assert [r.designation for r in rows] == list(TABLE_C1)
     for r in rows:
         mpl, f, m, mt = TABLE_C1[r.designation]
-        # mass columns printed to 4 digits / whole kg: 0.1 % and 1 kg
-        assert r.mass_per_length_kg_per_m == pytest.approx(mpl, rel=1e-3), r.designation
-        assert r.channel_mass_kg == pytest.approx(m, abs=1.0), r.designation
-        assert r.total_mass_kg == pytest.approx(mt, abs=1.0), r.designation
-        # beaming: brief asks 1 %; with 3300 kg components the match is < 0.1 %
-        assert r.frequency_hz == pytest.approx(f, rel=1e-3), r.designation
+        # every column at its print precision (half a unit of the last printed digit):
+        # kg/m to 0.1 (+-0.05), masses to whole kg (+-0.5), beaming to 0.01 Hz (+-0.005);
+        # measured worst: 0.038 kg/m, 0.47 kg, 0.00496 Hz (C10x30: 7.27496 vs 7.27)
+        assert r.mass_per_length_kg_per_m == pytest.approx(mpl, abs=print_half_unit(str(mpl))), \
+            r.designation
+        assert r.channel_mass_kg == pytest.approx(m, abs=print_half_unit(str(m))), r.designation
+        assert r.total_mass_kg == pytest.approx(mt, abs=print_half_unit(str(mt))), r.designation
+        assert r.frequency_hz == pytest.approx(f, abs=print_half_unit(str(f))), r.designation
     assert rows[0].to_dict()["designation"] == "C15x50"
-    # I_x (m^4) column, one channel, printed to 2 digits
-    assert rows[0].I_x_m4 == pytest.approx(1.7e-4, rel=2e-2)
+    # I_x (m^4) column, one channel, printed 1.7E-04: +-0.05e-4
+    assert rows[0].I_x_m4 == pytest.approx(1.7e-4, abs=print_half_unit("1.7e-4"))
 
 
 def test_table_c1_needs_its_own_components_mass():
     # 3300 kg / 7.87 m = 419.3 kg/m (footer, 4 digits)
-    assert COMPONENTS_MASS_KG_TABLE_C1 / 7.87 == pytest.approx(419.3, abs=0.05)
-    # with C.9's 3408 kg (433 kg/m) every row is 1.1-1.6 % below the table
+    assert COMPONENTS_MASS_KG_TABLE_C1 / 7.87 == pytest.approx(419.3, abs=print_half_unit("419.3"))
     rows = standard_channel_study(components_mass_kg=COMPONENTS_MASS_KG_C9)
+    base = {r.designation: r for r in standard_channel_study()}
     for r in rows:
-        dev = r.frequency_hz / TABLE_C1[r.designation][1] - 1.0
-        assert -0.016 < dev < -0.011, (r.designation, dev)
+        mu_ch = base[r.designation].mass_per_length_kg_per_m
+        # closed form, eq. C.1: only mu changes, f(3408)/f(3300) = sqrt((mu_ch + 3300/l)/(mu_ch + 3408/l))
+        ratio = math.sqrt((mu_ch + 3300.0 / 7.87) / (mu_ch + 3408.0 / 7.87))
+        assert r.frequency_hz / base[r.designation].frequency_hz == pytest.approx(ratio, rel=1e-12)
+        # and with C.9's 3408 kg no row reproduces the table at its print precision (1.1-1.6 % low)
+        f_tab = TABLE_C1[r.designation][1]
+        assert abs(r.frequency_hz - f_tab) > print_half_unit(str(f_tab)), r.designation
 
 
 def test_section_2_c12_to_c15_mass_increase():
-    # §4.2: C12x20.7 -> C15x33.9 "an increase of 315 kg", "8.3 %" of 3783 kg; the table's
-    # own columns give 309 kg (2 %: the thesis multiplies the rounded 100 - 60 kg/m)
+    # §4.2: C12x20.7 -> C15x33.9 "an increase of 315 kg", "8.3 %" of 3783 kg.
     rows = {r.designation: r for r in standard_channel_study()}
     dm = rows["C15x33.9"].channel_mass_kg - rows["C12x20.7"].channel_mass_kg
-    assert dm == pytest.approx(315.0, rel=2.5e-2)
-    assert (100 - 60) * 7.87 == pytest.approx(315.0, abs=0.5)
-    assert 315.0 / frame_beaming().total_mass_kg == pytest.approx(0.083, abs=5e-4)
+    # closed form: 2 channels x (33.9 - 20.7) lb/ft, exact lb and ft, over 7.87 m
+    assert dm == pytest.approx(2 * (33.9 - 20.7) * 0.45359237 / 0.3048 * 7.87, rel=1e-12)
+    # Table C.1's own mass column: 794 - 485 = 309 kg, each to +-0.5 kg
+    assert dm == pytest.approx(794 - 485, abs=1.0)
+    # the thesis' 315 kg is its rounded arithmetic (100 - 60 kg/m) x 7.87 m
+    assert (100 - 60) * 7.87 == pytest.approx(315.0, abs=print_half_unit("315"))
+    assert 315.0 / frame_beaming().total_mass_kg == pytest.approx(0.083, abs=print_half_unit("0.083"))
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "§4.2 prints an increase of 315 kg (C12x20.7 -> C15x33.9); the AISC weights give "
+    "309.2 kg (Table C.1's own columns 794 - 485 = 309 kg); 315 = (100 - 60) kg/m x 7.87 m"))
+def test_section_2_c12_to_c15_mass_increase_thesis_315_kg():
+    rows = {r.designation: r for r in standard_channel_study()}
+    dm = rows["C15x33.9"].channel_mass_kg - rows["C12x20.7"].channel_mass_kg
+    assert dm == pytest.approx(315.0, abs=print_half_unit("315"))
 
 
 def test_standard_channel_study_validation_and_area_basis():
@@ -259,25 +296,103 @@ def test_plate_curve_fig_4_11():
     assert curve[3].to_dict()["plate_model"] == "thesis"
 
 
-def test_plates_for_fifty_percent():
-    # §4.2: "+50 % (~10.5 Hz) ... ~625 kg". With eq. C.15: 32.8 mm and 605 kg (3 % below
-    # the value read off Fig. 4.11); 625 kg of plates gives 10.60 Hz
-    res = plates_for_frequency(10.5)
-    assert res.frequency_hz == pytest.approx(10.5, rel=1e-9)
-    assert res.plate_thickness_mm == pytest.approx(32.84, abs=0.01)
-    assert res.added_mass_kg == pytest.approx(625.0, rel=0.04)
-    assert res.added_mass_kg == pytest.approx(604.7, abs=0.1)
-    t625 = 625.0 / (7800 * 4 * 0.075 * 7.87) * 1e3
-    assert plate_result(t625).frequency_hz == pytest.approx(10.60, abs=0.01)
-    # exactly +50 % of the nominal 6.876 Hz (10.31 Hz): 567 kg
+# ---------------------------------------------------------------- §4.2 plates for +50 %
+# Independent re-derivation (not through ride_opt.models.frame_section): app. C's two 300 x 75 x 7 mm
+# channels (C.3-C.8, h - 2t = 286 mm as in C.6), E = 200 GPa, rho = 7800 kg/m^3, l = 7.87 m,
+# 3408 kg of components (C.9), beta*l the first root of tan x = tanh x (C.11/C.17), eq. C.1 for the
+# frequency. Plates: 4 plates of the flange width b = 75 mm (C.14); their second moment by the
+# parallel-axis theorem integrated over each plate, int y^2 dA = b (y_out^3 - y_in^3) / 3 with
+# y_in = h/2 and y_out = h/2 + t_add/2 (C.15 as printed: ((h + t_add)/2)^3 - (h/2)^3) or
+# y_out = h/2 + t_add ("exact": the plate really sits on the flange). Plate mass = rho * 4 b t_add * l.
+
+_E, _RHO, _L, _H, _B, _T, _M_COMP = 200e9, 7800.0, 7.87, 300.0, 75.0, 7.0, 3408.0
+_ROOT_XTOL_MM = 1e-12        # this test's own root find
+_CODE_XTOL_MM = 1e-10        # brentq xtol in plates_for_frequency
+# scipy's brentq returns x0 with |x0 - root| <= xtol + rtol |root| (rtol = 4 eps); the two root finds
+# differ by at most the sum; f(t) round-off (~1e-15 Hz, slope ~0.15 Hz/mm) adds < 1e-13 mm
+_T_TOL_MM = _ROOT_XTOL_MM + _CODE_XTOL_MM + 1e-12
+_KG_PER_MM = _RHO * 4 * _B * 1e-3 * _L * 1e-3      # plate mass per mm of thickness, 18.4 kg/mm
+
+
+def _ref_beta_l():
+    import scipy.optimize
+
+    return scipy.optimize.brentq(lambda x: math.tan(x) - math.tanh(x), 3.5, 4.5, xtol=1e-15)
+
+
+def _ref_frequency_hz(t_add_mm, model="thesis"):
+    """Beaming frequency (eq. C.1) of the frame with plates t_add_mm thick, written from app. C."""
+    I_ch = 2 * (_B * _H**3 - (_B - _T) * (_H - 2 * _T) ** 3) / 12.0          # mm^4, C.2/C.5
+    A_ch = 2 * (_B * _H - (_B - _T) * (_H - 2 * _T))                          # mm^2, C.6/C.8
+    y_in = _H / 2.0
+    y_out = y_in + (t_add_mm / 2.0 if model == "thesis" else t_add_mm)
+    I_pl = 4 * _B * (y_out**3 - y_in**3) / 3.0                                # mm^4, C.15
+    A_pl = 4 * _B * t_add_mm                                                  # mm^2, C.14
+    mu = _RHO * (A_ch + A_pl) * 1e-6 + _M_COMP / _L                           # kg/m
+    omega = _ref_beta_l() ** 2 / _L**2 * math.sqrt(_E * (I_ch + I_pl) * 1e-12 / mu)
+    return omega / (2 * math.pi)
+
+
+def _ref_thickness_mm(target_hz, model="thesis"):
+    import scipy.optimize
+
+    return scipy.optimize.brentq(lambda t: _ref_frequency_hz(t, model) - target_hz, 0.0, 200.0,
+                                 xtol=_ROOT_XTOL_MM)
+
+
+def test_reference_derivation_reproduces_appendix_c():
+    # the independent formula against app. C's own printed results: C.13 6.89 Hz (the thesis rounds
+    # the factor 2.802 to 2.81, +0.3 %: 6.876 Hz here -> 3e-3) and C.17 11.93 Hz (4 digits; C.15's
+    # 198.4e-6 rounding moves f by < 1e-4, print half-unit 0.005 Hz = 4e-4)
+    assert _ref_frequency_hz(0.0) == pytest.approx(6.89, rel=3e-3)
+    assert _ref_frequency_hz(50.0) == pytest.approx(11.93, abs=0.005 + 11.93 * 1e-4)
+    # and the plate mass at 50 mm: 0.015 m^2 (C.14) * 7.87 m * 7800
+    assert 50.0 * _KG_PER_MM == pytest.approx(0.015 * 7.87 * 7800, rel=1e-12)
+
+
+@pytest.mark.parametrize("model", ["thesis", "exact"])
+def test_plates_for_10_5_hz_matches_independent_root(model):
+    # §4.2 "+50 % (~10.5 Hz)": code vs this file's own root find, tolerance = both root-find
+    # tolerances (see _T_TOL_MM); measured: 32.84 mm / 604.8 kg (C.15), 14.60 mm / 268.8 kg (exact)
+    t_ref = _ref_thickness_mm(10.5, model)
+    res = plates_for_frequency(10.5, plate_model=model)
+    assert res.frequency_hz == pytest.approx(10.5, abs=1e-9)   # |df/dt| * _T_TOL_MM < 1e-10 Hz
+    assert res.plate_thickness_mm == pytest.approx(t_ref, abs=_T_TOL_MM)
+    assert res.added_mass_kg == pytest.approx(t_ref * _KG_PER_MM, abs=_T_TOL_MM * _KG_PER_MM + 1e-9)
+
+
+def test_plates_for_fifty_percent_of_nominal_matches_independent_root():
+    # exactly +50 % of the nominal frequency (6.876 Hz -> 10.31 Hz), both computed independently
+    target = 1.5 * _ref_frequency_hz(0.0)
     nom = frame_beaming().frequency_hz
-    assert plates_for_frequency(1.5 * nom).added_mass_kg == pytest.approx(566.6, abs=0.2)
-    # plates really spanning h/2 .. h/2 + t_add: 14.6 mm, 269 kg
-    ex = plates_for_frequency(10.5, plate_model="exact")
-    assert ex.plate_thickness_mm == pytest.approx(14.59, abs=0.01)
-    assert ex.added_mass_kg == pytest.approx(268.8, abs=0.2)
-    # "the mass of the plates represents an additional 16 %" of 3783 kg
-    assert 625.0 / frame_beaming().total_mass_kg == pytest.approx(0.165, abs=5e-3)
+    assert nom == pytest.approx(_ref_frequency_hz(0.0), rel=1e-12)   # same formula, round-off only
+    t_ref = _ref_thickness_mm(target)
+    res = plates_for_frequency(1.5 * nom)
+    assert res.plate_thickness_mm == pytest.approx(t_ref, abs=_T_TOL_MM)
+    assert res.added_mass_kg == pytest.approx(t_ref * _KG_PER_MM, abs=_T_TOL_MM * _KG_PER_MM + 1e-9)
+
+
+def test_plate_result_at_625_kg_matches_independent_formula():
+    # the plate thickness whose mass is §4.2's 625 kg (33.94 mm) -> frequency by eq. C.1 here;
+    # pure function evaluation, round-off only (measured 10.598 Hz)
+    t625 = 625.0 / _KG_PER_MM
+    assert plate_result(t625).frequency_hz == pytest.approx(_ref_frequency_hz(t625), rel=1e-12)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "§4.2 prints ~625 kg of plates for ~10.5 Hz (read off Fig. 4.11); eq. C.1 with C.15's plate "
+    "inertia and C.9's 3408 kg gives 32.84 mm / 604.8 kg (-3.2 %), the exact plate inertia "
+    "268.8 kg; 625 kg of plates gives 10.60 Hz"))
+def test_plates_for_10_5_hz_match_thesis_625_kg():
+    # print precision of "625": +-0.5 kg
+    assert plates_for_frequency(10.5).added_mass_kg == pytest.approx(625.0, abs=0.5)
+
+
+def test_plate_mass_fraction_section_4_2():
+    # "The mass of the plates represents an additional 16 %" of 3783 kg: print half-unit 0.5 %.
+    # ours: 604.8 / 3783 = 15.99 %; the thesis' own 625 / 3783 = 16.52 % is just outside it
+    frac = plates_for_frequency(10.5).added_mass_kg / frame_beaming().total_mass_kg
+    assert frac == pytest.approx(0.16, abs=0.005)
 
 
 def test_plates_for_frequency_validation():
