@@ -161,15 +161,23 @@ def test_clip_limits_keep_an_outlier_off_the_axis():
 @pytest.mark.slow
 def test_bump_reference_agrees_with_the_time_simulation_and_the_figure_shows_it(tmp_path, saved):
     # independent computation: SciPy Radau (rtol 1e-8) on the continuous model with the exact half-sine input,
-    # against the simulator's zero-order hold of mid-step samples (dt 1 ms / 4 sub-steps). Peaks agree within
-    # 1 % (the ZOH of a 26.8 Hz input sampled at 4 kHz is second-order accurate: ~0.1 % measured)
+    # against the simulator's zero-order hold of mid-step samples. Tolerance from the two discretisations, for a
+    # response whose content near the peak is at most the bump's 26.8 Hz (omega_b): each peak is read on a
+    # grid (reference dt_ref, simulator dt_sim), which can miss a peak by up to 1 - cos(omega_b dt / 2)
+    # ~ (omega_b dt)^2 / 8; the mid-step ZOH of the input errs by (omega_b h)^2 / 24 per sub-step h; plus the
+    # reference's rtol.
     from ride_opt.analysis.validation_bump import bump_reference, bump_run
 
     truck = load_truck()
     sim = bump_run(truck)
     ref = bump_reference(truck)
+    omega_b = 2 * np.pi * 26.8
+    dt_sim = float(np.median(np.diff(sim.t)))
+    dt_ref = float(np.median(np.diff(ref.t)))
+    h = dt_sim  # outputs are written every sub-step
+    tol = (omega_b * dt_ref) ** 2 / 8 + (omega_b * dt_sim) ** 2 / 8 + (omega_b * h) ** 2 / 24 + 1e-8
     for key in ("seat_accel", "tyre_force_1", "tyre_force_2", "tyre_force_3", "tyre_force_4", "tyre_force_5"):
-        assert np.max(np.abs(sim.outputs[key])) == pytest.approx(ref.peaks()[key], rel=0.01), key
+        assert np.max(np.abs(sim.outputs[key])) == pytest.approx(ref.peaks()[key], rel=tol), key
     # axle deflection (Fig. 3.5) peaks near the 1 cm bump height: the tyre compresses ~ by the bump under the
     # heavy unsprung mass at 26.8 Hz (well above the 8-12 Hz wheel hop)
     assert 0.006 < np.max(ref.axle_deflection_m) < 0.0105

@@ -30,8 +30,9 @@ def test_qp_closed_loop_close_to_nlp_on_smooth_road():
     w = synthetic_seat_mount_acceleration("smooth_highway", 60.0, 3.0, 1, 0.01)
     a = simulate_seat(NMPCController(), w, 0.01)
     b = simulate_seat(QPMPCController(), w, 0.01)
-    # one real-time GN iteration per step: closed-loop RMS within 5 % of the IPOPT NMPC
-    assert b.rms_accel == pytest.approx(a.rms_accel, rel=0.05)
+    # one real-time GN iteration per step: the README promises the closed-loop cost of IPOPT "within ~1 %"
+    # for qp_mpc (README, MPC with preview); this checks that promise, not a measured margin
+    assert b.rms_accel == pytest.approx(a.rms_accel, rel=0.01)
 
 
 def test_qp_update_path_never_sets_up_again(monkeypatch):
