@@ -37,7 +37,7 @@ import scipy.sparse as sp
 from ride_opt import validation as val
 from ride_opt.control.base import PreviewSeatController, StepTimer, safe_law_damping
 from ride_opt.control.mpc.controllers import WeightedNMPCController
-from ride_opt.control.mpc.fallback import SLACK_TOL, QPStatusCounter, daqp_status
+from ride_opt.control.mpc.fallback import SLACK_TOL, QPCounterViews, QPStatusCounter, daqp_status
 from ride_opt.control.mpc.nlp import free_response_energy
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete
 from ride_opt.control.mpc.qp import osqp_settings_with
@@ -108,7 +108,7 @@ def _lin_function(N, blocks, dt, seat, limits, z_lim, rate_weight, terminal_weig
     return f.expand(), nw
 
 
-class BlockedPreviewMPCController(PreviewSeatController):
+class BlockedPreviewMPCController(QPCounterViews, PreviewSeatController):
     """Long-preview, ``W_k``-weighted, move-blocked Gauss-Newton MPC on OSQP (see module notes).
 
     Parameters
@@ -231,21 +231,6 @@ class BlockedPreviewMPCController(PreviewSeatController):
         self.timer = StepTimer()
         self.qp_iterations = []
         self.counters = QPStatusCounter()
-
-    @property
-    def statuses(self):
-        """QP status -> solves of this run."""
-        return self.counters.statuses
-
-    @property
-    def fallbacks(self):
-        """Steps not answered by the hard problem: soft-constraint solves plus safe-law steps."""
-        return self.counters.soft_steps + self.counters.safe_law
-
-    @property
-    def safe_law(self):
-        """Steps on the safe law (no converged QP)."""
-        return self.counters.safe_law
 
     def diagnostics(self):
         """Run statistics: solves, QP iterations, statuses, the fallback counters of

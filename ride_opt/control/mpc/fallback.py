@@ -34,7 +34,7 @@ soft problem returned zero slacks, ``elastic``) and ``failures`` (solver calls w
 other than converged, max_iter or infeasible) keep their meaning for every variant.
 """
 
-__all__ = ["SLACK_TOL", "CONVERGED", "QPStatusCounter", "DAQP_STATUS", "daqp_status"]
+__all__ = ["SLACK_TOL", "CONVERGED", "QPStatusCounter", "QPCounterViews", "DAQP_STATUS", "daqp_status"]
 
 #: a slack above this (units of z_lim) means the stroke-softened problem's slack is in use
 SLACK_TOL = 1e-6
@@ -103,3 +103,22 @@ class QPStatusCounter:
         return {"statuses": dict(self.statuses), "fallbacks": self.soft_steps + self.safe_law,
                 "soft_steps": self.soft_steps, "safe_law": self.safe_law, "max_iter": self.max_iter,
                 "infeasible": self.infeasible, "failures": self.failures}
+
+
+class QPCounterViews:
+    """The counters of a QP-based MPC (``self.counters``, a :class:`QPStatusCounter`) as attributes."""
+
+    @property
+    def statuses(self):
+        """QP status -> solves of this run."""
+        return self.counters.statuses
+
+    @property
+    def fallbacks(self):
+        """Steps not answered by the hard problem: soft-constraint solves plus safe-law steps."""
+        return self.counters.soft_steps + self.counters.safe_law
+
+    @property
+    def safe_law(self):
+        """Steps on the safe law (no converged QP)."""
+        return self.counters.safe_law

@@ -54,7 +54,7 @@ import scipy.sparse as sp
 
 from ride_opt import validation as val
 from ride_opt.control.base import PreviewSeatController, StepTimer, safe_law_damping
-from ride_opt.control.mpc.fallback import SLACK_TOL, QPStatusCounter
+from ride_opt.control.mpc.fallback import SLACK_TOL, QPCounterViews, QPStatusCounter
 from ride_opt.control.mpc.nlp import free_response_energy
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete
 from ride_opt.errors import ParameterError
@@ -126,7 +126,7 @@ def osqp_settings_with(overrides=None):
     return settings
 
 
-class QPMPCController(PreviewSeatController):
+class QPMPCController(QPCounterViews, PreviewSeatController):
     """Semi-active seat MPC as a Gauss-Newton QP solved by OSQP (see module notes).
 
     Parameters
@@ -221,21 +221,6 @@ class QPMPCController(PreviewSeatController):
         self.qp_iterations = []
         self.counters = QPStatusCounter()
         self.last_c = None
-
-    @property
-    def statuses(self):
-        """OSQP status -> QP solves of this run."""
-        return self.counters.statuses
-
-    @property
-    def fallbacks(self):
-        """Steps not answered by the hard problem: soft-constraint solves plus safe-law steps."""
-        return self.counters.soft_steps + self.counters.safe_law
-
-    @property
-    def safe_law(self):
-        """Steps on the safe law (no converged QP)."""
-        return self.counters.safe_law
 
     def diagnostics(self):
         """Run statistics: solves, OSQP iterations, statuses, the fallback counters of
