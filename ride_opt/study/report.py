@@ -3,7 +3,7 @@
 import os
 
 from ride_opt.study.common import CHANGE_CONVENTION
-from ride_opt.study.report_control import controllers_section, mpc_section
+from ride_opt.study.report_control import _fmt, controllers_section, mpc_section
 
 # Why a number deviates beyond its tolerance: model facts that do not depend on the run (each names what it
 # explains); explanations that depend on the run's numbers are computed where the row is written.
@@ -37,14 +37,6 @@ TOLERANCES = {
     "4.2": "half a unit of the thesis' last printed digit + two standard errors of our seed mean (time domain); "
            "the frequency domain is exact (no scatter)",
 }
-
-
-def _fmt(x, nd=4):
-    if x is None:
-        return "–"
-    if isinstance(x, float):
-        return f"{x:.{nd}g}"
-    return str(x)
 
 
 def _pct(x):
