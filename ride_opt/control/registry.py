@@ -19,7 +19,7 @@ from ride_opt.control.base import DamperLimits
 from ride_opt.errors import ParameterError
 
 __all__ = ["ControllerEntry", "SEAT_ARGUMENTS", "register_controller", "controller_entry", "controller_names",
-           "available_controllers", "build_controller", "controller_for_truck"]
+           "available_controllers", "build_controller", "controller_for_truck", "solver_twin"]
 
 #: seat quantity a constructor may take -> how it is computed from :class:`~ride_opt.models.seat.SeatParameters`
 SEAT_ARGUMENTS = {
@@ -151,6 +151,27 @@ def controller_for_truck(name, truck, dt=0.01, **overrides):
     if name in (None, "passive") and not overrides:
         return None
     return build_controller(name, truck.seat, dt=dt, **overrides)
+
+
+#: IPOPT presets -> the registry name and overrides of the converged Gauss-Newton SQP controller that solves
+#: the same NLP (same horizon, cost, weights, stroke bound and fallback rule) to a KKT point
+_SOLVER_TWINS = {
+    "nmpc": ("nmpc_sqp", {}),
+    "weighted_nmpc": ("weighted_nmpc_sqp", {}),
+    "weighted_nmpc_thesis": ("weighted_nmpc_sqp", {"terminal_weight": 0.0}),
+}
+
+
+def solver_twin(name):
+    """``(twin_name, overrides)`` of the converged SQP controller solving the same NLP as ``name``, or None.
+
+    Only the IPOPT presets have one: their optimum is reached by the SQP twin (a fixed point of
+    Gauss-Newton SQP is a KKT point of the NLP, :mod:`ride_opt.control.mpc.sqp_controllers`), at a
+    tenth of the cost, so studies may run the twin and cross-check IPOPT on a subset of seeds.
+    """
+    controller_entry(name)
+    twin = _SOLVER_TWINS.get(name)
+    return None if twin is None else (twin[0], dict(twin[1]))
 
 
 register_controller("passive", "ride_opt.control.base:PassiveController", relative_cost=1.0)
