@@ -25,8 +25,8 @@ import time
 import numpy as np
 
 
-from ride_opt.control.mpc.controllers import NMPCController
-from ride_opt.control.mpc.qp import QPMPCController
+from ride_opt.control.registry import build_controller as _build
+from ride_opt.control.registry import build_controller as _build
 from ride_opt.bench.mpc_suite import format_table, run_suite, synthetic_seat_mount_acceleration
 from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.machine import machine_line

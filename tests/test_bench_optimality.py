@@ -7,7 +7,7 @@ import scipy.linalg
 from ride_opt.bench.optimality import (SeatCost, blocked_grid_search, exhaustive_grid_search, global_search,
                                        multistart_local, run_optimality)
 from ride_opt.control.base import DamperLimits
-from ride_opt.control.mpc.controllers import NMPCController
+from _mpc_presets import preset
 from ride_opt.models.seat import SeatParameters
 
 SEAT = SeatParameters()
@@ -29,7 +29,7 @@ def test_closed_form_zoh_matches_scipy_expm(c):
 def test_numpy_cost_equals_ipopt_objective():
     # two independent implementations of E.9 + regularisation (CasADi series ZOH vs numpy
     # eigen-form ZOH); 1e-6 because IPOPT relaxes the box of u by ~1e-8 and c is clipped
-    ctl = NMPCController(horizon=6, seat=SEAT, limits=LIM)
+    ctl = preset("nmpc", horizon=6, seat=SEAT, limits=LIM)
     x0, w = (0.01, 0.15), np.array([1.0, 0.4, -0.3, -1.2, 0.2, 0.8])
     sol = ctl.solve(x0, w, c_prev=730.0)
     u = (sol.c - LIM.c_min) / (LIM.c_max - LIM.c_min)
@@ -85,7 +85,7 @@ def test_blocked_grid_respects_stroke_bound():
     assert np.max(np.abs(z)) == pytest.approx(0.07, rel=1e-6)
     u2, J2, _ = global_search(COST, x0, w, 0.5, starts=4)
     assert J2 <= J * (1 + 1e-12)
-    sol = NMPCController(horizon=10, seat=SEAT, limits=LIM).solve(x0, w, c_prev=LIM.c_min + 0.5 * COST.span)
+    sol = preset("nmpc", horizon=10, seat=SEAT, limits=LIM).solve(x0, w, c_prev=LIM.c_min + 0.5 * COST.span)
     J_ip, _ = COST.evaluate((sol.c - LIM.c_min) / COST.span, x0, w, 0.5)
     assert J_ip == pytest.approx(J2, rel=1e-5)
 

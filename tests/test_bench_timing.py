@@ -9,7 +9,7 @@ from ride_opt.analysis import reference as thesis_data
 from ride_opt.bench.accounting import solver_accounting
 from ride_opt.bench.controller_timing import controller_rows, is_mpc, time_controllers
 from ride_opt.control.registry import available_controllers, controller_names
-from ride_opt.control.mpc.qp import QPMPCController
+from _mpc_presets import preset
 from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
 from ride_opt.analysis.seat_loop import simulate_seat
 
@@ -66,7 +66,7 @@ def test_qp_mpc_inexact_solves_are_counted_not_hidden():
     # the safe law there, never the iterate (ride_opt.control.mpc.fallback), and the accounting must
     # show every one of them
     w = synthetic_seat_mount_acceleration("gravel", 40.0, 1.0, seed=3, dt=0.01)
-    ctl = QPMPCController(horizon=10, osqp_settings={"max_iter": 3, "polishing": False})
+    ctl = preset("qp_mpc", horizon=10, osqp_settings={"max_iter": 3, "polishing": False})
     simulate_seat(ctl, w, 0.01)
     acc = solver_accounting(ctl.diagnostics())
     assert acc["solves"] == w.size

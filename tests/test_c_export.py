@@ -1,4 +1,4 @@
-"""C export of the fast NMPC (ride_opt.bench.c_export): builds, replays, matches Python."""
+"""C export of the fast NMPC (ride_opt.control.mpc.export): builds, replays, matches Python."""
 
 import json
 import subprocess

@@ -10,7 +10,7 @@ import scipy.optimize
 
 from ride_opt.control import build_controller
 from ride_opt.control.base import PassiveController
-from ride_opt.control.mpc.controllers import NMPCController, WeightedNMPCController
+from _mpc_presets import preset
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete, wk_state_space
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters, seat_discrete_function
@@ -44,7 +44,7 @@ def test_nlp_optimum_matches_independent_optimisation(case):
         x0, w, z_lim = (0.02, 0.25), np.array([1.5, 1.0, 0.5]), 0.07
     else:
         x0, w, z_lim = (0.06, 0.4), np.array([-0.5, -0.5, -0.5]), 0.07
-    ctl = NMPCController(horizon=3, z_lim=z_lim)
+    ctl = preset("nmpc", horizon=3, z_lim=z_lim)
     sol = ctl.solve(x0, w, c_prev=730.0)
     assert sol.success and not sol.soft
 
@@ -106,7 +106,7 @@ def test_stroke_bound_respected_in_closed_loop_where_passive_hits_stops():
     w = _aggressive_input()
     passive = simulate_seat(PassiveController(), w, 0.01)
     assert passive.bump_stop_contacts > 0
-    ctl = NMPCController()
+    ctl = preset("nmpc")
     res = simulate_seat(ctl, w, 0.01)
     assert res.bump_stop_contacts == 0
     # z_lim = 7 cm; the plant (bump-stop curve, RK4) differs slightly from the linear model
@@ -116,19 +116,19 @@ def test_stroke_bound_respected_in_closed_loop_where_passive_hits_stops():
 
 
 def test_fallback_counted_from_infeasible_state():
-    ctl = NMPCController()
+    ctl = preset("nmpc")
     sol = ctl.solve((0.08, 0.4), np.zeros(10))        # beyond z_lim, moving outwards
     assert sol.soft and ctl.diagnostics()["fallbacks"] == 1
     assert np.all((sol.c >= 73.0 - 1e-6) & (sol.c <= 1460.0 + 1e-6))
     assert sol.c[0] == pytest.approx(1460.0, abs=1.0)  # brake the outward motion
-    res = simulate_seat(NMPCController(), np.zeros(200), 0.01, x0=(0.08, 0.4))
+    res = simulate_seat(preset("nmpc"), np.zeros(200), 0.01, x0=(0.08, 0.4))
     assert res.diagnostics["fallbacks"] >= 1 and res.diagnostics["safe_law"] == 0
     assert abs(res.stroke[-1]) < 0.07
 
 
 def test_safe_law_when_ipopt_fails():
     # max_iter = 0: IPOPT cannot converge -> soft fallback fails too -> safe law (c_max near the limit)
-    ctl = NMPCController(ipopt_options={"max_iter": 0}, warm_start=False)
+    ctl = preset("nmpc", ipopt_options={"max_iter": 0}, warm_start=False)
     sol = ctl.solve((0.065, 0.1), np.zeros(10))
     assert sol.status.startswith("safe_law")
     assert sol.c[0] == 1460.0
@@ -140,15 +140,15 @@ def test_safe_law_when_ipopt_fails():
 
 def test_warm_start_reduces_iterations():
     w = _aggressive_input(seconds=2.0, rms=1.5)
-    warm = simulate_seat(NMPCController(), w, 0.01).diagnostics
-    cold = simulate_seat(NMPCController(warm_start=False), w, 0.01).diagnostics
+    warm = simulate_seat(preset("nmpc"), w, 0.01).diagnostics
+    cold = simulate_seat(preset("nmpc", warm_start=False), w, 0.01).diagnostics
     assert warm["iterations_mean"] < 0.8 * cold["iterations_mean"]
 
 
 def test_formulations_agree():
     x0, w = (0.03, 0.3), np.linspace(1.0, -1.0, 10)
-    a = NMPCController(formulation="condensed", warm_start=False).solve(x0, w, c_prev=500.0)
-    b = NMPCController(formulation="multiple_shooting", warm_start=False).solve(x0, w, c_prev=500.0)
+    a = preset("nmpc", formulation="condensed", warm_start=False).solve(x0, w, c_prev=500.0)
+    b = preset("nmpc", formulation="multiple_shooting", warm_start=False).solve(x0, w, c_prev=500.0)
     # same NLP, two transcriptions; IPOPT tol 1e-6
     assert a.cost == pytest.approx(b.cost, rel=1e-5, abs=1e-8)
 
@@ -169,18 +169,18 @@ def test_wk_filter_against_iso_table():
 
 def test_weighted_nmpc_and_registry():
     ctl = build_controller("weighted_nmpc")
-    assert isinstance(ctl, WeightedNMPCController) and ctl.preview_steps == 10
-    assert isinstance(build_controller("nmpc"), NMPCController)
+    assert (ctl.name == "weighted_nmpc") and ctl.preview_steps == 10
+    assert (build_controller("nmpc").name == "nmpc")
     w = _aggressive_input(seconds=1.0, rms=1.0)
     res = simulate_seat(ctl, w, 0.01)
     assert res.diagnostics["solves"] == w.size and res.diagnostics["safe_law"] == 0
 
 
 @pytest.mark.parametrize("kw,field", [({"horizon": 0}, "horizon"), ({"z_lim": -0.1}, "z_lim"),
-                                      ({"formulation": "direct"}, "formulation"), ({"warm_start": "x"}, "warm_start")])
+                                      ({"formulation": "direct"}, "form"), ({"warm_start": "x"}, "warm_start")])
 def test_controller_argument_errors(kw, field):
     with pytest.raises(ParameterError) as exc:
-        NMPCController(**kw)
+        preset("nmpc", **kw)
     assert exc.value.field == field
 
 
@@ -260,7 +260,7 @@ def test_shipped_problem_files_are_valid():
 def test_free_response_energy_matches_brute_force_sum():
     # independent computation: sum_k (C A^k x)^2 over 20000 steps (the slowest W_k pole at dt = 0.01
     # is |lambda| ~ 0.98, so the tail beyond is < 1e-150); agreement to 1e-9 relative
-    from ride_opt.control.mpc.nlp import free_response_energy
+    from ride_opt.control.mpc.problem import free_response_energy
     from ride_opt.control.mpc.seat_step import wk_discrete
 
     A, B, C, D = wk_discrete(0.01)
@@ -278,7 +278,7 @@ def test_free_response_energy_matches_scipy_discrete_lyapunov():
     # 1e-9 relative to max |P| covers its ill-conditioning on the 0.4 Hz band-limit pole (cond(P) ~ 1e14)
     import scipy.linalg
 
-    from ride_opt.control.mpc.nlp import free_response_energy
+    from ride_opt.control.mpc.problem import free_response_energy
     from ride_opt.control.mpc.seat_step import wk_discrete
 
     for dt in (0.01, 0.005):
@@ -293,13 +293,13 @@ def test_weighted_mpc_terminal_cost_improves_weighted_ride():
     # On a recorded truck seat-mount acceleration (smooth highway, 10 s) the terminal cost on the
     # W_k state lowers the closed-loop weighted RMS against the thesis' cost (eq. 5.29) alone
     from ride_opt.comfort import weighted_rms
-    from ride_opt.control.mpc.controllers import WeightedNMPCController
+    from _mpc_presets import preset
     from ride_opt.analysis.seat_loop import simulate_seat
     from ride_opt.analysis.simulate import record_seat_mount_acceleration
 
     w = record_seat_mount_acceleration("smooth_highway", 60.0, 10.0, seed=0, dt=0.01)
     out = {}
     for tw in (0.0, 1.0):
-        run = simulate_seat(WeightedNMPCController(terminal_weight=tw), w, 0.01)
+        run = simulate_seat(preset("weighted_nmpc", terminal_weight=tw), w, 0.01)
         out[tw] = weighted_rms(run.seat_accel[200:], 100.0, "Wk")
     assert out[1.0] < out[0.0], out

@@ -131,7 +131,7 @@ def test_full_truck_unreachable_stroke_limit(variant):
 
 @pytest.mark.parametrize("make", [
     lambda: build_controller("qp_mpc", SEAT, dt=DT, z_lim=0.005, osqp_settings={"max_iter": 1, "polishing": False}),
-    lambda: build_controller("preview_mpc", SEAT, dt=DT, z_lim=0.005, qp_solver="osqp",
+    lambda: build_controller("preview_mpc", SEAT, dt=DT, z_lim=0.005, qp="osqp",
                              osqp_settings={"max_iter": 1, "polishing": False}),
 ], ids=["qp_mpc", "preview_mpc_osqp"])
 @pytest.mark.parametrize("stroke, expected", [(0.002, "c_passive"), (0.0045, "c_max")])

@@ -6,10 +6,10 @@ import pytest
 
 from ride_opt.control.registry import build_controller, controller_names
 from ride_opt.control.base import DamperLimits, SeatMeasurement
-from ride_opt.control.mpc.controllers import NMPCController
-from ride_opt.control.mpc.nlp import build_seat_nlp
-from ride_opt.control.mpc.sqp_ocp import build_ls_problem
-from ride_opt.models.seat import SeatParameters
+from _mpc_presets import preset
+from ride_opt.control.mpc.problem import SeatMPCProblem, free_response_energy, transcribe
+from ride_opt.control.mpc.seat_step import wk_discrete
+from ride_opt.models.seat import SeatParameters, seat_discrete_function
 from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
 from ride_opt.analysis.seat_loop import simulate_seat
 
@@ -20,27 +20,48 @@ LIM = DamperLimits(SEAT.c_min, SEAT.c_max, SEAT.c_passive)
 TIGHT = {"tol": 1e-12, "bound_relax_factor": 0.0, "acceptable_tol": 1e-12, "acceptable_iter": 0, "max_iter": 200}
 
 
-@pytest.mark.parametrize("weighted,form", [(False, "condensed"), (False, "stagewise"), (True, "condensed")])
-def test_least_squares_objective_equals_ipopt_nlp(weighted, form):
-    """||R||^2 of the SQP problem equals the objective of build_seat_nlp (built independently) at random points."""
+def _numpy_objective(u, p, N, weighted, tw, rate_weight=1e-4):
+    """The MPC cost (E.9 / E.31 + rate term + W_k terminal cost) by a plain numpy forward simulation with
+    the seat's matrix-exponential ZOH map (models.seat, independent of the closed form of seat_step)."""
+    step = seat_discrete_function(SEAT, 0.01)
+    Aw, Bw, Cw, _ = wk_discrete(0.01)
+    x, xa = p[:2].copy(), p[3 + N:].copy()
+    c = LIM.c_min + (LIM.c_max - LIM.c_min) * u
+    J, u_last = 0.0, p[2 + N]
+    for i in range(N):
+        a = -(SEAT.k_N_per_m * x[0] + c[i] * x[1]) / SEAT.mass_kg
+        if weighted:
+            xa = Aw @ xa + Bw.ravel() * a
+            J += float((Cw @ xa).item()) ** 2
+        else:
+            J += a * a
+        J += rate_weight * (u[i] - u_last) ** 2
+        u_last = u[i]
+        x = np.array(step(x, c[i], p[2 + i])).ravel()
+    if weighted and tw > 0:
+        J += tw * float(xa @ free_response_energy(Aw, Cw) @ xa)
+    return J
+
+
+@pytest.mark.parametrize("weighted,form", [(False, "condensed"), (False, "stagewise"), (True, "condensed"),
+                                           (True, "multiple_shooting")])
+def test_transcribed_objective_equals_a_numpy_simulation(weighted, form):
+    """||R||^2 of the one transcription equals the cost simulated in numpy at random points."""
     N, tw = 8, (1.0 if weighted else 0.0)
-    ls = build_ls_problem(N, 0.01, SEAT, LIM, 0.07, weighted=weighted, form=form, terminal_weight=tw)
-    nl = build_seat_nlp(N, 0.01, SEAT, LIM, 0.07, weighted=weighted, formulation="condensed", terminal_weight=tw)
-    f_nl = ca.Function("f", [nl["nlp"]["x"], nl["nlp"]["p"]], [nl["nlp"]["f"]])
-    J = ls.cost_function()
+    tr = transcribe(SeatMPCProblem(seat=SEAT, limits=LIM, horizon=N, cost="wk" if weighted else "accel",
+                                   terminal_weight=tw), form)
+    J = ca.Function("J", [tr.y, tr.p], [tr.objective])
+    sim = ca.Function("sim", [tr.y, tr.p], [tr.y_sim])
     rng = np.random.default_rng(3)
     for _ in range(5):
-        p = np.concatenate([rng.normal(0, 0.02, 2), rng.normal(0, 2, N), [0.4], rng.normal(0, 1e-3, ls.nw)])
+        p = np.concatenate([rng.normal(0, 0.02, 2), rng.normal(0, 2, N), [0.4], rng.normal(0, 1e-3, tr.nw)])
         u = rng.uniform(0, 1, N)
-        y = np.zeros(ls.n_y)
-        y[ls.u_index] = u
-        if form == "stagewise":          # states consistent with u: simulate the condensed prediction
-            ls_c = build_ls_problem(N, 0.01, SEAT, LIM, 0.07, weighted=weighted, form="condensed")
-            zv = ca.Function("zv", [ls_c.y, ls_c.p], [ls_c.z_pred, ls_c.v_pred])(u, p)
-            y[ls.z_index], y[ls.v_index] = np.array(zv[0]).ravel(), np.array(zv[1]).ravel()
-        # same value to round-off: 1e-12 relative; weighted 1e-9 (the companion-form W_k terminal
-        # cost sums terms up to ~1e15 times the result, so round-off is larger)
-        assert float(J(y, p)) == pytest.approx(float(f_nl(u, p)), rel=1e-9 if weighted else 1e-12)
+        y = np.zeros(tr.n_y)
+        y[tr.u_index] = u
+        y = np.array(sim(y, p)).ravel()          # states consistent with u (the forward simulation)
+        # same value to round-off of the two ZOH maps (expm vs closed form, 1e-13 per step): 1e-10 relative;
+        # weighted 1e-8 (the companion-form W_k terminal cost sums terms up to ~1e15 times the result)
+        assert float(J(y, p)) == pytest.approx(_numpy_objective(u, p, N, weighted, tw), rel=1e-8 if weighted else 1e-10)
 
 
 @pytest.mark.parametrize("weighted,N", [(False, 10), (True, 10), pytest.param(False, 50, marks=pytest.mark.slow)])
@@ -54,25 +75,23 @@ def test_sqp_reaches_ipopt_optimum_on_the_same_sequence(weighted, N):
     that no step needs the soft problem or the safe law where IPOPT solves the hard one."""
     kw = dict(horizon=N, dt=0.01, z_lim=0.07)
     ref_cls = "weighted_nmpc" if weighted else "nmpc"
-    ipopt = build_controller(ref_cls, formulation="condensed", ipopt_options=TIGHT, **kw)
+    ipopt = build_controller(ref_cls, form="condensed", ipopt_options=TIGHT, **kw)
     sqp = build_controller("weighted_nmpc_sqp" if weighted else "nmpc_sqp", **kw)
     w = synthetic_seat_mount_acceleration("gravel", 40.0, 2.0, 5, 0.01)
     rec = []
-    solve = ipopt.solve
+    solve = ipopt.solver.solve
 
-    def recording(x0, preview, c_prev=None, xa0=None):
-        u_prev = ipopt._u_prev
-        sol = solve(x0, preview, c_prev, xa0)
-        rec.append((np.array(x0, float), ipopt.padded_preview(preview), u_prev, sol))
-        return sol
+    def recording(x0, w_prev, c_prev, xa0):
+        out = solve(x0, w_prev, c_prev, xa0)
+        rec.append((np.array(x0, float), w_prev.copy(), c_prev, out))
+        return out
 
-    ipopt.solve = recording
+    ipopt.solver.solve = recording
     simulate_seat(ipopt, w, 0.01)
     worst = 0.0
-    for x0, pv, u_prev, ref in rec:
-        c_prev = LIM.c_min + u_prev * (LIM.c_max - LIM.c_min)
+    for x0, pv, c_prev, ref in rec:
         sol = sqp.solve(x0, pv, c_prev=c_prev)
-        assert ref.success and sol.success
+        assert not ref.safe_law and sol.success
         worst = max(worst, abs(sol.cost - ref.cost) / abs(ref.cost))
     assert worst <= 1e-7
     d = sqp.diagnostics()
@@ -94,7 +113,7 @@ def test_closed_loop_matches_ipopt_nmpc_on_smooth_road():
     On this road no stroke bound is active and every step's optimum is unique, so the
     histories agree to IPOPT's own accuracy (tight options; 1e-6 relative closed-loop cost)."""
     w = synthetic_seat_mount_acceleration("smooth_highway", 60.0, 3.0, 1, 0.01)
-    a = simulate_seat(NMPCController(horizon=10, ipopt_options=TIGHT), w, 0.01)
+    a = simulate_seat(preset("nmpc", horizon=10, ipopt_options=TIGHT), w, 0.01)
     b = simulate_seat(build_controller("nmpc_sqp", horizon=10), w, 0.01)
     cost = [np.mean(r.seat_accel ** 2) for r in (a, b)]
     assert abs(cost[1] - cost[0]) / cost[0] <= 1e-6
@@ -112,7 +131,7 @@ def test_closed_loop_matches_ipopt_at_n50_on_gravel():
     closed-loop cost of the SQP NMPC equals tight IPOPT's (measured equal to 1e-10; 1e-6 asserted),
     with no fallback, elastic restart or safe-law step (IPOPT solves every hard problem here)."""
     w = synthetic_seat_mount_acceleration("gravel", 40.0, 10.0, 1, 0.01)
-    a = simulate_seat(NMPCController(horizon=50, ipopt_options=TIGHT), w, 0.01)
+    a = simulate_seat(preset("nmpc", horizon=50, ipopt_options=TIGHT), w, 0.01)
     ctl = build_controller("nmpc_sqp", horizon=50)
     b = simulate_seat(ctl, w, 0.01)
     assert a.diagnostics["fallbacks"] == 0
@@ -127,10 +146,10 @@ def test_closed_loop_matches_ipopt_at_n50_on_gravel():
 @pytest.mark.parametrize("N", [10, pytest.param(50, marks=pytest.mark.slow)])
 def test_soft_problem_matches_ipopt_soft_problem(N):
     """Unreachable bound (stroke past z_lim, moving out): the exact-penalty problem's optimum equals
-    IPOPT's on the same soft NLP (build_seat_nlp soft=True; tight options; 1e-7 relative, as above)."""
+    IPOPT's on the same soft NLP (transcribe(soft=True); tight options; 1e-7 relative, as above)."""
     pv = 3.0 * np.sin(np.arange(N) * 0.3)
     sqp = build_controller("nmpc_sqp", horizon=N)
-    ref = NMPCController(horizon=N, ipopt_options=TIGHT, warm_start=False)
+    ref = preset("nmpc", horizon=N, ipopt_options=TIGHT, warm_start=False)
     for x0 in ((0.074, 0.5), (-0.072, -0.2), (0.0705, 0.05)):
         a = ref.solve(x0, pv, c_prev=LIM.c_passive)
         b = sqp.solve(x0, pv, c_prev=LIM.c_passive)

@@ -370,8 +370,8 @@ def _build_controller(variant, problem):
     """Registry controller ``variant`` for the problem's seat; preview (MPC) controllers get its horizon and z_lim."""
     seat = SeatParameters(c_min=problem.c_min, c_max=problem.c_max, c_passive=problem.c_passive)
     kw = dict(horizon=problem.horizon, z_lim=problem.z_lim_m) if controller_entry(variant).predictive else {}
-    if variant == "qp_mpc":
-        kw["weighted"] = problem.weighting
+    if controller_entry(variant).cost_follows_problem:
+        kw["cost"] = "wk" if problem.weighting else "accel"
     return build_controller(variant, seat, dt=problem.dt, **kw)
 
 

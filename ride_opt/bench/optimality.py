@@ -2,7 +2,7 @@
 
 The thesis solved the MPC with ``fmincon`` and suspected local optima.  This module samples MPC
 problems -- the state ``(z, v)``, the preview ``w_0..w_{N-1}`` and the previous damping; half where
-the predicted stroke comes nearest the bound, half at random -- from closed-loop runs of :class:`ride_opt.control.mpc.NMPCController` (1-d.o.f. nonlinear seat driven
+the predicted stroke comes nearest the bound, half at random -- from closed-loop runs of :class:`ride_opt.control.mpc.controller.SeatMPC` (preset ``nmpc``) (1-d.o.f. nonlinear seat driven
 by the recorded seat-mount acceleration of the 15-d.o.f. truck, gravel 40 mph and smooth highway
 60 mph), keeps the damping sequence IPOPT returned in the loop (warm started, as used) and
 compares its cost with an independent global search of the same problem:
@@ -264,7 +264,7 @@ def sample_problems(n_per_run, horizons=(3, 4, 10), roads=(("gravel", 40.0), ("s
         damper limits used.
     """
     from ride_opt.control.base import DamperLimits
-    from ride_opt.control.mpc.controllers import NMPCController
+    from ride_opt.control.registry import build_controller
     from ride_opt.models.seat import SeatParameters
     from ride_opt.analysis.seat_loop import simulate_seat
     from ride_opt.analysis.simulate import record_seat_mount_acceleration
@@ -277,12 +277,12 @@ def sample_problems(n_per_run, horizons=(3, 4, 10), roads=(("gravel", 40.0), ("s
     for r, (road, speed) in enumerate(roads):
         base = record_seat_mount_acceleration(road, speed, duration_s, seed=seed + r, dt=dt)
         for N in horizons:
-            ctl = NMPCController(horizon=N, dt=dt, z_lim=z_lim, seat=seat, limits=limits)
+            ctl = build_controller("nmpc", seat, dt=dt, horizon=N, z_lim=z_lim, limits=limits)
             rec = []
             orig_step = ctl.step
 
             def step(meas, ctl=ctl, rec=rec, N=N, road=road):
-                c_prev = ctl.limits.c_min + ctl._span * ctl._u_prev
+                c_prev = ctl._c_last
                 c0 = orig_step(meas)
                 s = ctl.last_solution
                 rec.append(SampledProblem(road, N, len(rec), (meas.stroke, meas.stroke_rate),

@@ -13,6 +13,7 @@ fore-aft value (eq. 3.18).
 import time
 
 from ride_opt.control.preview.road import RoadSensorSpec
+from ride_opt.control.registry import controller_entry
 from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
 
 __all__ = ["TRUCK_VARIANTS", "MPC_VARIANTS", "run_truck_problem", "preview_controller", "run_preview_ride"]
@@ -29,8 +30,8 @@ def preview_controller(variant, truck, spec, horizon=25, dt=0.01, weighted=True,
     from ride_opt.control.registry import controller_for_truck
 
     kw = {"horizon": horizon, "z_lim": z_lim}
-    if variant == "qp_mpc":
-        kw["weighted"] = weighted
+    if controller_entry(variant).cost_follows_problem:
+        kw["cost"] = "wk" if weighted else "accel"
     mpc = controller_for_truck(variant, truck, dt=dt, **kw)
     return PreviewMPCController(mpc, spec)
 
@@ -99,7 +100,8 @@ def run_truck_problem(problem, quick=False, row_class=None):
                 vertical_g=r["vertical_g"], total_g=r["total_g"], max_stroke_m=r["max_stroke_m"],
                 bump_stop_contacts=r["bump_stop_contacts"], median_solve_ms=r["median_solve_ms"], p99_solve_ms=None,
                 wall_s=r["wall_s"], fallbacks=r["fallbacks"], failures=r["failures"],
-                weighted_cost=bool(spec is not None and problem.weighting and var == "qp_mpc"),
+                weighted_cost=bool(spec is not None and problem.weighting
+                                   and controller_entry(var).cost_follows_problem),
                 duration_s=duration, preview_source_used="15-dof truck in the loop",
                 weighting_source="ride_opt.comfort (time filtering)",
                 preview_source=spec.source if spec is not None else "",

@@ -13,7 +13,7 @@ controller comparison and ``ride-opt mpc-bench`` (``variants``) accept it.
 """
 
 import importlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ride_opt.control.base import DamperLimits
 from ride_opt.errors import ParameterError
@@ -49,6 +49,13 @@ class ControllerEntry:
         A preview (MPC) controller: takes ``horizon`` (sweep axis ``horizon``, benchmark horizons).
     relative_cost : float
         Rough cost of a simulated second relative to the passive run (orders sweep points, ETA).
+    options : dict
+        Constructor keywords of the entry (an MPC preset of :mod:`ride_opt.control.mpc.presets`); a
+        caller's overrides win over them.
+    description : str
+        One line for ``ride-opt list controllers``.
+    cost_follows_problem : bool
+        MPC presets whose stage cost an MPC benchmark problem's ``weighting`` sets (option ``cost``).
     """
 
     name: str
@@ -56,6 +63,9 @@ class ControllerEntry:
     seat_args: tuple = ("limits",)
     predictive: bool = False
     relative_cost: float = 5.0
+    options: dict = field(default_factory=dict)
+    description: str = ""
+    cost_follows_problem: bool = False
 
     def load(self):
         """The controller class (ImportError / AttributeError if its module is not importable)."""
@@ -75,13 +85,15 @@ class ControllerEntry:
     def to_dict(self):
         target = self.target if isinstance(self.target, str) else f"{self.target.__module__}:{self.target.__qualname__}"
         return {"name": self.name, "target": target, "seat_args": list(self.seat_args),
-                "predictive": self.predictive, "relative_cost": self.relative_cost}
+                "predictive": self.predictive, "relative_cost": self.relative_cost, "options": dict(self.options),
+                "description": self.description}
 
 
 _REGISTRY = {}
 
 
-def register_controller(name, target, seat_args=("limits",), predictive=False, relative_cost=5.0, replace=False):
+def register_controller(name, target, seat_args=("limits",), predictive=False, relative_cost=5.0, replace=False,
+                        options=None, description="", cost_follows_problem=False):
     """Add a controller to the registry and return its :class:`ControllerEntry`."""
     if not isinstance(name, str) or not name.isidentifier():
         raise ParameterError("controller", name, "an identifier-like name")
@@ -92,7 +104,8 @@ def register_controller(name, target, seat_args=("limits",), predictive=False, r
     bad = [a for a in seat_args if a not in SEAT_ARGUMENTS]
     if bad:
         raise ParameterError(f"controller {name!r} seat_args", bad[0], "one of " + ", ".join(SEAT_ARGUMENTS))
-    entry = ControllerEntry(name, target, tuple(seat_args), bool(predictive), float(relative_cost))
+    entry = ControllerEntry(name, target, tuple(seat_args), bool(predictive), float(relative_cost),
+                            dict(options or {}), str(description), bool(cost_follows_problem))
     _REGISTRY[name] = entry
     return entry
 
@@ -138,6 +151,9 @@ def build_controller(name, seat=None, dt=0.01, **overrides):
     kwargs = {"dt": dt}
     if seat is not None:
         kwargs.update({a: SEAT_ARGUMENTS[a](seat) for a in entry.seat_args})
+    kwargs.update(entry.options)
+    if entry.options:
+        kwargs["preset"] = name
     kwargs.update(overrides)
     return cls(**kwargs)
 
@@ -153,24 +169,17 @@ def controller_for_truck(name, truck, dt=0.01, **overrides):
     return build_controller(name, truck.seat, dt=dt, **overrides)
 
 
-#: IPOPT presets -> the registry name and overrides of the converged Gauss-Newton SQP controller that solves
-#: the same NLP (same horizon, cost, weights, stroke bound and fallback rule) to a KKT point
-_SOLVER_TWINS = {
-    "nmpc": ("nmpc_sqp", {}),
-    "weighted_nmpc": ("weighted_nmpc_sqp", {}),
-    "weighted_nmpc_thesis": ("weighted_nmpc_sqp", {"terminal_weight": 0.0}),
-}
-
-
 def solver_twin(name):
     """``(twin_name, overrides)`` of the converged SQP controller solving the same NLP as ``name``, or None.
 
     Only the IPOPT presets have one: their optimum is reached by the SQP twin (a fixed point of
-    Gauss-Newton SQP is a KKT point of the NLP, :mod:`ride_opt.control.mpc.sqp_controllers`), at a
+    Gauss-Newton SQP is a KKT point of the NLP, :mod:`ride_opt.control.mpc.sqp_ocp`), at a
     tenth of the cost, so studies may run the twin and cross-check IPOPT on a subset of seeds.
     """
+    from ride_opt.control.mpc.presets import SQP_TWINS
+
     controller_entry(name)
-    twin = _SOLVER_TWINS.get(name)
+    twin = SQP_TWINS.get(name)
     return None if twin is None else (twin[0], dict(twin[1]))
 
 
@@ -181,23 +190,17 @@ register_controller("quadrant", "ride_opt.control.quadrant:QuadrantController", 
 register_controller("fuzzy", "ride_opt.control.fuzzy:FuzzySwitchController", relative_cost=3.5)
 register_controller("lqg", "ride_opt.control.lqg:LQGController", seat_args=("limits", "mass_kg", "k_spring"),
                     relative_cost=3.5)
-register_controller("nmpc", "ride_opt.control.mpc.controllers:NMPCController", seat_args=("seat", "limits"),
-                    predictive=True, relative_cost=80.0)
-register_controller("weighted_nmpc", "ride_opt.control.mpc.controllers:WeightedNMPCController",
-                    seat_args=("seat", "limits"), predictive=True, relative_cost=90.0)
-register_controller("qp_mpc", "ride_opt.control.mpc.qp:QPMPCController", seat_args=("seat", "limits"),
-                    predictive=True, relative_cost=15.0)
-register_controller("nmpc_sqp", "ride_opt.control.mpc.sqp_controllers:SQPNMPCController", seat_args=("seat", "limits"),
-                    predictive=True, relative_cost=6.0)
-register_controller("weighted_nmpc_sqp", "ride_opt.control.mpc.sqp_controllers:WeightedSQPNMPCController",
-                    seat_args=("seat", "limits"), predictive=True, relative_cost=8.0)
-register_controller("nmpc_rti", "ride_opt.control.mpc.sqp_controllers:RTINMPCController", seat_args=("seat", "limits"),
-                    predictive=True, relative_cost=5.0)
-register_controller("weighted_nmpc_rti", "ride_opt.control.mpc.sqp_controllers:WeightedRTINMPCController",
-                    seat_args=("seat", "limits"), predictive=True, relative_cost=6.0)
-# the thesis' weighted MPC (eq. 5.29, N = 10, no terminal cost), beside ours
-register_controller("weighted_nmpc_thesis", "ride_opt.control.mpc.blocked:ThesisWeightedNMPCController",
-                    seat_args=("seat", "limits"), predictive=True, relative_cost=90.0)
-# ours: N = 50 weighted MPC with blocked damping and the W_k terminal cost (the best controller in the ensembles)
-register_controller("preview_mpc", "ride_opt.control.mpc.blocked:BlockedPreviewMPCController",
-                    seat_args=("seat", "limits"), predictive=True, relative_cost=10.0)
+
+
+def _register_mpc_presets():
+    """One registry entry per preset of :mod:`ride_opt.control.mpc.presets`, all of them :class:`SeatMPC`."""
+    from ride_opt.control.mpc import presets
+
+    for name, options in presets.PRESETS.items():
+        register_controller(name, "ride_opt.control.mpc.controller:SeatMPC", seat_args=("seat", "limits"),
+                            predictive=True, relative_cost=presets.PRESET_COSTS[name], options=options,
+                            description=presets.PRESET_NOTES.get(name, ""),
+                            cost_follows_problem=name in presets.COST_FOLLOWS_PROBLEM)
+
+
+_register_mpc_presets()

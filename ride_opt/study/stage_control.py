@@ -174,7 +174,7 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
 
 
 #: our rows compared with each thesis row: the thesis' weighted MPC (eq. 5.29 cost) and our variant of it
-#: (eq. 5.29 plus the W_k terminal cost, ride_opt.control.mpc.controllers.WeightedNMPCController) both
+#: (eq. 5.29 plus the W_k terminal cost, preset weighted_nmpc of ride_opt.control.mpc.presets) both
 OURS_FOR_THESIS = {"weighted_nmpc": (("weighted_nmpc_thesis", "eq. 5.29 cost (the thesis')"),
                                      ("weighted_nmpc", "ours: eq. 5.29 + W_k terminal cost"))}
 #: registry name of the thesis' weighted-MPC cost (eq. 5.29, no terminal cost), run beside ours

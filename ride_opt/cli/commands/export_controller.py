@@ -6,7 +6,10 @@ from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import print_json, problem_file
 
-VARIANTS = ("nmpc_sqp", "weighted_nmpc_sqp", "nmpc_rti", "weighted_nmpc_rti")
+from ride_opt.control.mpc.presets import PRESETS
+
+#: the presets that export: every MPC preset not solved by IPOPT (ride_opt.control.mpc.export.exportable)
+VARIANTS = tuple(name for name, opts in PRESETS.items() if opts.get("solver") in ("sqp", "qp"))
 
 
 def register(subparsers):

@@ -34,12 +34,14 @@ soft problem returned zero slacks, ``elastic``) and ``failures`` (solver calls w
 other than converged, max_iter or infeasible) keep their meaning for every variant.
 """
 
-__all__ = ["SLACK_TOL", "CONVERGED", "QPStatusCounter", "QPCounterViews", "DAQP_STATUS", "daqp_status"]
+import numpy as np
+
+__all__ = ["SLACK_TOL", "CONVERGED", "MPCCounters", "DAQP_STATUS", "daqp_status"]
 
 #: a slack above this (units of z_lim) means the stroke-softened problem's slack is in use
 SLACK_TOL = 1e-6
 
-#: solver statuses whose solution is applied: IPOPT, OSQP, DAQP (as mapped in ride_opt.control.mpc.blocked)
+#: solver statuses whose solution is applied: IPOPT, OSQP, DAQP (DAQP as mapped by :func:`daqp_status`)
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "solved", "solved inaccurate")
 
 #: DAQP exit flags -> the status names of :mod:`ride_opt.bench.accounting`
@@ -64,28 +66,38 @@ _INFEASIBLE = ("Infeasible_Problem_Detected", "primal infeasible", "dual infeasi
                "primal infeasible inaccurate", "dual infeasible inaccurate")
 
 
-class QPStatusCounter:
-    """Per-call status and per-step outcome counters of the QP variants (same keys as the NMPC's).
+class MPCCounters:
+    """Per-call status and per-step outcome counters of every MPC variant (one set of keys).
 
     Attributes
     ----------
+    solves : int
+        Control steps.
+    iterations : list of int
+        Solver iterations per step.
     statuses : dict
         Status string -> solver calls.
     max_iter, infeasible, failures : int
         Calls stopped at the iteration limit, reporting infeasibility, any other non-converged status.
-    soft_steps, safe_law : int
-        Control steps answered by the soft-constraint solve (slack > :data:`SLACK_TOL`) / the safe law.
+    soft_steps, elastic, safe_law, precheck_infeasible, budget_steps : int
+        Steps answered by the soft solve with a slack > :data:`SLACK_TOL` / by the soft solve with zero
+        slacks (a hard solution) / by the safe law; steps whose bound was unreachable in one step; steps
+        that applied the feasible iterate at the iteration budget.
     """
 
     def __init__(self):
+        self.solves = 0
+        self.iterations = []
         self.statuses = {}
-        self.max_iter = 0
-        self.infeasible = 0
-        self.failures = 0
-        self.soft_steps = 0
-        self.safe_law = 0
+        self.max_iter = self.infeasible = self.failures = 0
+        self.soft_steps = self.elastic = self.safe_law = self.precheck_infeasible = self.budget_steps = 0
 
-    def count_status(self, status):
+    @property
+    def fallbacks(self) -> int:
+        """Steps not answered by the hard problem directly: soft solves (elastic included) and the safe law."""
+        return self.soft_steps + self.elastic + self.safe_law
+
+    def count_status(self, status: str) -> bool:
         """Count one solver call; return True if its solution may be applied (:data:`CONVERGED`)."""
         self.statuses[status] = self.statuses.get(status, 0) + 1
         if status in CONVERGED:
@@ -98,27 +110,24 @@ class QPStatusCounter:
             self.failures += 1
         return False
 
-    def to_dict(self):
+    def count_step(self, outcome) -> None:
+        """Count one control step's :class:`~ride_opt.control.mpc.solvers.StepOutcome`."""
+        self.solves += 1
+        for status in outcome.statuses:
+            self.count_status(status)
+        self.iterations.append(int(outcome.iterations))
+        self.soft_steps += bool(outcome.soft)
+        self.elastic += bool(outcome.elastic)
+        self.safe_law += bool(outcome.safe_law)
+        self.precheck_infeasible += bool(outcome.precheck_infeasible)
+        self.budget_steps += bool(outcome.budget)
+
+    def to_dict(self) -> dict:
         """The counters under the keys every MPC variant reports."""
-        return {"statuses": dict(self.statuses), "fallbacks": self.soft_steps + self.safe_law,
-                "soft_steps": self.soft_steps, "safe_law": self.safe_law, "max_iter": self.max_iter,
-                "infeasible": self.infeasible, "failures": self.failures}
-
-
-class QPCounterViews:
-    """The counters of a QP-based MPC (``self.counters``, a :class:`QPStatusCounter`) as attributes."""
-
-    @property
-    def statuses(self):
-        """QP status -> solves of this run."""
-        return self.counters.statuses
-
-    @property
-    def fallbacks(self):
-        """Steps not answered by the hard problem: soft-constraint solves plus safe-law steps."""
-        return self.counters.soft_steps + self.counters.safe_law
-
-    @property
-    def safe_law(self):
-        """Steps on the safe law (no converged QP)."""
-        return self.counters.safe_law
+        it = np.asarray(self.iterations) if self.iterations else np.zeros(1, dtype=int)
+        return {"solves": self.solves, "iterations_total": int(it.sum()), "iterations_mean": float(it.mean()),
+                "iterations_median": float(np.median(it)), "iterations_max": int(it.max()),
+                "statuses": dict(self.statuses), "fallbacks": self.fallbacks, "soft_steps": self.soft_steps,
+                "elastic": self.elastic, "safe_law": self.safe_law, "precheck_infeasible": self.precheck_infeasible,
+                "budget_steps": self.budget_steps, "max_iter": self.max_iter, "infeasible": self.infeasible,
+                "failures": self.failures}

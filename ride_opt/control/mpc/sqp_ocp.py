@@ -1,251 +1,23 @@
-"""The seat MPC problem in least-squares form, and one Gauss-Newton SQP iteration on it.
+"""One Gauss-Newton SQP iteration on the transcribed seat-MPC problem, as a CasADi Function.
 
-Same optimal control problem as :func:`ride_opt.control.mpc.build_seat_nlp`
-(thesis eq. E.8-E.13; weighted: eq. 5.29-5.30, E.31-E.43 with the terminal cost
-``x_a' P x_a``), written as
-
-.. math::
-
-    \\min_y \\; \\|R(y, p)\\|^2 + q^T y \\quad
-    \\text{s.t.} \\; l_g \\le g(y, p) \\le u_g, \\; l_y \\le y \\le u_y
-
-with the residuals ``R`` = the seat accelerations ``a_s(i)`` (eq. E.5-E.6; weighted:
-``a_w(i+1) = C_w x_a(i+1)``), ``sqrt(rho_delta) (u_i - u_{i-1})`` and, weighted,
-``sqrt(terminal_weight) L' x_a(N)`` with ``P = L L'``; ``q`` carries the L1 slack
-penalty of the soft (exact-penalty) fallback.
-
-Gauss-Newton SQP: the QP of each iteration uses ``H = 2 J_R' J_R`` (positive
-semi-definite by construction, where the exact Hessian is indefinite because of the
-bilinear ``c v`` term) and the exact gradient ``2 J_R' R + q`` and constraint
-Jacobian, so a fixed point of the iteration (zero step) is a KKT point of the NLP
-itself: the iteration converges to the same optimum as IPOPT, only at a linear
-rate.  A tiny multiple of the identity is added to ``H`` (``hessian_reg``): it makes
-the QP strictly convex in the slack and terminal-state directions and changes the
-step, never the fixed point.
-
-Forms (``form``):
-
-``"condensed"``
-    decisions ``u_0..u_{N-1}`` (+ slacks); states eliminated by the exact ZOH map
-    (E.14); dense QP of ``N`` variables and ``N`` stroke constraints.
-``"stagewise"``
-    decisions in stage order ``u_0, X_1, u_1, X_2, ...`` with ``X = [z, v, x_a]``
-    and the dynamics as equality constraints (multiple shooting); a banded sparse
-    QP, cheaper than the condensed one for long horizons.
+The problem is :func:`ride_opt.control.mpc.problem.transcribe`'s least-squares form
+``min ||R(y, p)||^2 + q' y`` s.t. ``l_g <= g(y, p) <= u_g``, ``l_y <= y <= u_y`` (thesis eq. E.8-E.13;
+weighted: eq. 5.29-5.30, E.31-E.43).  The QP of each iteration uses ``H = 2 J_R' J_R`` (positive
+semi-definite by construction, where the exact Hessian is indefinite because of the bilinear ``c v``
+term) with the exact gradient ``2 J_R' R + q`` and constraint Jacobian, so a fixed point of the
+iteration (zero step) is a KKT point of the NLP itself: it converges to IPOPT's optimum, at a linear
+rate.  A tiny multiple of the identity is added to ``H`` (``hessian_reg``): it makes the QP strictly
+convex in the slack and terminal-state directions and changes the step, never the fixed point.
 """
-
-from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
-from ride_opt.control.mpc.nlp import free_response_energy
-from ride_opt.control.mpc.seat_step import seat_zoh_step_expr, wk_discrete
-
-__all__ = ["LSProblem", "build_ls_problem", "sqp_iteration_function", "QP_OPTIONS"]
+__all__ = ["sqp_iteration_function", "QP_OPTIONS"]
 
 #: qrqp options: quiet, failures reported through the iterate (see the step Function)
 QP_OPTIONS = {"print_iter": False, "print_header": False, "print_info": False,
               "error_on_fail": False, "max_iter": 200}
-
-
-@dataclass
-class LSProblem:
-    """Symbolic least-squares MPC problem (see module notes); all expressions are SX.
-
-    Attributes
-    ----------
-    y, p : SX
-        Decisions and parameters ``p = [z0, v0, w_0..w_{N-1}, u_prev, x_a0]``.
-    R, q, g : SX
-        Residuals, linear cost vector, constraints.
-    lby, uby, lbg, ubg : ndarray
-        Bounds.
-    u_index, z_index, v_index : ndarray
-        Indices of ``u_i`` in ``y`` and (stage-wise) of ``z_{i+1}, v_{i+1}``.
-    z_pred, v_pred : SX
-        Predicted stroke and stroke rate ``i = 1..N`` as expressions of ``y, p``.
-    y_sim : SX
-        ``y`` with the stage-wise states replaced by the forward simulation of its
-        damping sequence (E.8; the dynamics then hold exactly) and, soft, the slacks by
-        the smallest ones the simulated strokes allow (the value they take at the soft
-        optimum, whatever the multipliers); ``y`` itself for the condensed hard problem.
-    slack_scale : float
-        Soft problem: the decision is ``sigma = s / slack_scale`` (default 0.1; 1 for the
-        hard problem).  ``qrqp`` is sensitive to it: on the N = 50 soft problems of the
-        benchmarks, ``s`` itself (cost 1e4 per unit) or ``sigma = 100 s`` make it stop
-        "converged" with its own bounds violated or cycle at its iteration limit, while
-        ``sigma = 10 s`` (cost 1e3, row coefficients 0.1 beside ``1/z_lim``) solves them.
-    """
-
-    y: ca.SX
-    p: ca.SX
-    R: ca.SX
-    q: np.ndarray
-    g: ca.SX
-    lby: np.ndarray
-    uby: np.ndarray
-    lbg: np.ndarray
-    ubg: np.ndarray
-    u_index: np.ndarray
-    z_index: np.ndarray
-    v_index: np.ndarray
-    z_pred: ca.SX
-    v_pred: ca.SX
-    y_sim: ca.SX
-    slack_scale: float
-    form: str
-    soft: bool
-    N: int
-    nw: int
-    stage_size: int
-
-    @property
-    def n_y(self):
-        return int(self.y.numel())
-
-    @property
-    def n_g(self):
-        return int(self.g.numel())
-
-    @property
-    def n_p(self):
-        return int(self.p.numel())
-
-    def cost_function(self):
-        """``J(y, p) = ||R||^2 + q' y`` as a Function (the NLP objective)."""
-        return ca.Function("J", [self.y, self.p], [ca.sumsqr(self.R) + ca.dot(ca.DM(self.q), self.y)])
-
-
-def _psd_sqrt(P):
-    """``L`` with ``L L' = P`` for a symmetric positive semi-definite ``P`` (eigen-decomposition)."""
-    ev, V = np.linalg.eigh(0.5 * (P + P.T))
-    return V * np.sqrt(np.clip(ev, 0.0, None))
-
-
-def _min_slack(z, z_lim, slack_scale):
-    """Smallest feasible scaled slack ``max(0, |z|/z_lim - 1) / slack_scale`` (the soft optimum's)."""
-    return ca.fmax(0, ca.fabs(z) / z_lim - 1) / slack_scale
-
-
-def build_ls_problem(horizon, dt, seat, limits, z_lim, weighted=False, soft=False, form="condensed",
-                     rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, slack_scale=None):
-    """Build the MPC problem of :func:`ride_opt.control.mpc.build_seat_nlp` in least-squares form.
-
-    Parameters are those of :func:`~ride_opt.control.mpc.build_seat_nlp` with ``form``
-    in ``{"condensed", "stagewise"}``; the objective equals that NLP's (tested).
-
-    Returns
-    -------
-    LSProblem
-    """
-    N = int(horizon)
-    m, k = seat.mass_kg, seat.k_N_per_m
-    c_min, span = limits.c_min, limits.c_max - limits.c_min
-    if slack_scale is None:
-        slack_scale = 0.1
-    slack_scale = float(slack_scale) if soft else 1.0
-    if weighted:
-        Aw, Bw, Cw, Dw = wk_discrete(dt)
-        if np.max(np.abs(Dw)) > 0:
-            raise ValueError("the ZOH W_k must be strictly proper (D = 0)")
-        nw = Aw.shape[0]
-        L = _psd_sqrt(free_response_energy(Aw, Cw)) if terminal_weight > 0 else None
-    else:
-        nw = 0
-    x0 = ca.SX.sym("x0", 2)
-    wp = ca.SX.sym("w", N)
-    u_prev = ca.SX.sym("u_prev")
-    xa0 = ca.SX.sym("xa0", nw)
-    p = ca.vertcat(x0, wp, u_prev, xa0)
-    u = ca.SX.sym("u", N)
-    s = ca.SX.sym("s", N if soft else 0)
-    stagewise = form == "stagewise"
-    ns = 2 + nw
-    X = [ca.SX.sym(f"X{i + 1}", ns) for i in range(N)] if stagewise else []
-
-    R, g, lbg, ubg = [], [], [], []
-    z_pred, v_pred = [], []
-    xs = ca.vertcat(x0, xa0)
-    for i in range(N):
-        c = c_min + span * u[i]
-        z, v = xs[0], xs[1]
-        a = -(k * z + c * v) / m
-        nxt = [seat_zoh_step_expr(xs[:2], c, wp[i], seat, dt, limits.c_max)]
-        if weighted:
-            xa_next = ca.DM(Aw) @ xs[2:] + ca.DM(Bw) * a
-            nxt.append(xa_next)
-            R.append(ca.DM(Cw) @ xa_next)
-        else:
-            R.append(a)
-        R.append(np.sqrt(rate_weight) * (u[i] - (u_prev if i == 0 else u[i - 1])))
-        x_next = ca.vertcat(*nxt)
-        if stagewise:
-            g.append(X[i] - x_next)
-            lbg.append(np.zeros(ns))
-            ubg.append(np.zeros(ns))
-            xs = X[i]
-        else:
-            xs = x_next
-        z_pred.append(xs[0])
-        v_pred.append(xs[1])
-    if weighted and terminal_weight > 0:
-        R.append(np.sqrt(terminal_weight) * (ca.DM(L.T) @ xs[2:]))
-    X_sim = []
-    if stagewise:       # the states the damping sequence u gives (E.8), for the feasibility projection
-        xsim = ca.vertcat(x0, xa0)
-        for i in range(N):
-            c = c_min + span * u[i]
-            nxt = [seat_zoh_step_expr(xsim[:2], c, wp[i], seat, dt, limits.c_max)]
-            if weighted:
-                nxt.append(ca.DM(Aw) @ xsim[2:] + ca.DM(Bw) * (-(k * xsim[0] + c * xsim[1]) / m))
-            xsim = ca.vertcat(*nxt)
-            X_sim.append(xsim)
-    z_pred, v_pred = ca.vertcat(*z_pred), ca.vertcat(*v_pred)
-    zs = z_pred / z_lim
-    if soft:
-        g += [zs + slack_scale * s, zs - slack_scale * s]
-        lbg += [np.full(N, -1.0), np.full(N, -np.inf)]
-        ubg += [np.full(N, np.inf), np.full(N, 1.0)]
-    elif not stagewise:
-        g.append(zs)
-        lbg.append(np.full(N, -1.0))
-        ubg.append(np.full(N, 1.0))
-
-    if stagewise:
-        parts = []
-        for i in range(N):
-            parts += [u[i], X[i]]
-        y = ca.vertcat(*parts, s)
-        sim_parts = []
-        for i in range(N):
-            sim_parts += [u[i], X_sim[i]]
-        z_sim = ca.vertcat(*[xx[0] for xx in X_sim])
-        y_sim = ca.vertcat(*sim_parts, _min_slack(z_sim, z_lim, slack_scale) if soft else s)
-        blk = 1 + ns
-        u_index = np.arange(N) * blk
-        z_index, v_index = u_index + 1, u_index + 2
-    else:
-        y = ca.vertcat(u, s)
-        y_sim = ca.vertcat(u, _min_slack(z_pred, z_lim, slack_scale)) if soft else y
-        blk = 1
-        u_index = np.arange(N)
-        z_index = v_index = np.zeros(0, dtype=int)
-    n_y = int(y.numel())
-    lby, uby = np.full(n_y, -np.inf), np.full(n_y, np.inf)
-    lby[u_index], uby[u_index] = 0.0, 1.0
-    if soft:
-        lby[n_y - N:] = 0.0
-    elif stagewise:
-        lby[z_index], uby[z_index] = -z_lim, z_lim
-    q = np.zeros(n_y)
-    if soft:
-        q[n_y - N:] = slack_weight * slack_scale
-    return LSProblem(y=y, p=p, R=ca.vertcat(*R), q=q, g=ca.vertcat(*g) if g else ca.SX(0, 1),
-                     lby=lby, uby=uby, lbg=np.concatenate(lbg) if lbg else np.zeros(0),
-                     ubg=np.concatenate(ubg) if ubg else np.zeros(0), u_index=u_index, z_index=z_index,
-                     v_index=v_index, z_pred=z_pred, v_pred=v_pred, y_sim=y_sim, slack_scale=slack_scale,
-                     form=form, soft=soft, N=N, nw=nw, stage_size=blk)
 
 
 def _viol(val, lo, hi):
@@ -321,7 +93,7 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
 
     ``project`` (stage-wise form, and soft problems): every trial point and the new
     iterate get the states of the forward simulation of their damping sequence and the
-    smallest slacks those strokes need (``LSProblem.y_sim``), so the dynamics and the
+    smallest slacks those strokes need (``Transcription.y_sim``), so the dynamics and the
     slack rows hold exactly at every iterate.  The stage-wise QP at a dynamically
     feasible point with the Gauss-Newton Hessian is the condensed QP, solved through
     its banded sparse form: the iteration is the condensed one (same iterates), at the
@@ -338,7 +110,7 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
     JR = ca.jacobian(prob.R, y)
     reg = np.full(prob.n_y, hessian_reg)
     if prob.soft:
-        reg[prob.n_y - prob.N:] = slack_reg
+        reg[prob.n_y - prob.n_s:] = slack_reg
     H = 2 * ca.mtimes(JR.T, JR) + ca.diag(ca.DM(reg))
     H = ca.triu(H) + ca.triu(H, False).T  # exact symmetry of the sparsity
     grad = 2 * ca.mtimes(JR.T, prob.R) + ca.DM(prob.q)
@@ -418,10 +190,10 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
              ("scaled", qp_scaled, zy, zg)]
     if prob.soft:
         # 6), 7) soft problems: the slacks rescaled by 10 and by 1/10 (qrqp's success on the L1-slack QP
-        # depends on their scale, see LSProblem.slack_scale), cold
+        # depends on their scale, see SeatMPCProblem.slack_scale), cold
         for fac, tg in ((10.0, "s10"), (0.1, "s01")):
             vs = np.ones(prob.n_y)
-            vs[prob.n_y - prob.N:] = fac
+            vs[prob.n_y - prob.n_s:] = fac
             chain.append((tg, qp_call(False, vs, "_" + tg), zy, zg))
     for tag, fn, lx0, la0 in chain:
         retry_fns.append(ca.Function.if_else(
@@ -438,7 +210,7 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
         d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
     sol = {"lam_x": lam_x, "lam_a": lam_a}
     proj = None
-    if project and (prob.form == "stagewise" or prob.soft):
+    if project and (prob.form != "condensed" or prob.soft):
         proj = ca.Function(name + "_proj", [prob.y, prob.p], [prob.y_sim])
     alpha = _line_search(prob, lin_merit_fn(prob, name), Y, P, d, gm, cm, vm, lam_x, lam_a, line_search, armijo,
                          full_step_below, name, proj)

@@ -48,8 +48,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ride_opt.control.mpc.problem import transcribe
 from ride_opt.control.mpc.seat_step import seat_zoh_step_expr, wk_discrete
-from ride_opt.control.mpc.sqp_ocp import build_ls_problem, sqp_iteration_function
+from ride_opt.control.mpc.sqp_ocp import sqp_iteration_function
 
 __all__ = ["SQPSettings", "STATUS_NAMES", "build_step_function", "StepLayout"]
 
@@ -70,6 +71,9 @@ class SQPSettings:
     saves 20 % of the N = 50 step time against 1e-12; the weighted NMPC (ill-conditioned
     companion-form ``W_k``, slower Gauss-Newton contraction) needs 1e-12 for 1e-7.  ``elastic_slack_tol`` is the
     largest slack (in units of ``z_lim``) of a soft solution accepted as the hard one.
+    ``budget_accept``: at ``max_iter`` (the step's iteration budget) the hard SQP's last iterate,
+    which satisfies the constraints (status 2 means violation ``<= acceptable_constr_tol``), is
+    applied and counted (``budget_steps``) instead of going on to the soft problem.
     """
 
     max_iter: int = 30
@@ -84,6 +88,7 @@ class SQPSettings:
     qp_dual_tol: float = 1e-8
     qp_primal_tol: float = 1e-8
     rti: bool = False
+    budget_accept: bool = False
 
     def qp_options(self):
         return {"dual_inf_tol": self.qp_dual_tol, "constr_viol_tol": self.qp_primal_tol}
@@ -99,10 +104,7 @@ class StepLayout:
     nw: int
     stage_size: int
     dyn_rows: int
-
-    @property
-    def n_mem(self):
-        return 1 + 2 * self.n_y + self.n_g + self.nw
+    n_mem: int
 
 
 def _converged(step, viol, pred, cost, tol, constr_tol, pred_tol):
@@ -143,58 +145,43 @@ def _sqp_loop(prob, it_fn, settings, name):
                        ["y", "lam_y", "lam_g", "status", "iterations"])
 
 
-def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="condensed",
-                        rate_weight=1e-4, slack_weight=1e4, terminal_weight=0.0, settings=SQPSettings(),
-                        name="mpc_step", warm_duals=True, soft_form=None):
-    """Build the control-step Function of the module notes.
-
-    ``soft_form`` is the QP form of the exact-penalty problem (default: ``form``).
+def build_step_function(problem, form="condensed", settings=SQPSettings(), name="mpc_step", warm_duals=True):
+    """Build the control-step Function of the module notes for ``problem`` (a :class:`SeatMPCProblem`).
 
     Returns
     -------
     (casadi.Function, StepLayout)
     """
-    N = int(horizon)
-    kw = dict(horizon=N, dt=dt, seat=seat, limits=limits, z_lim=z_lim, weighted=weighted,
-              rate_weight=rate_weight, slack_weight=slack_weight, terminal_weight=terminal_weight)
-    hard = build_ls_problem(soft=False, form=form, **kw)
-    soft_form = form if soft_form is None else soft_form
+    pr = problem
+    N = pr.horizon
+    hard = transcribe(pr, form, soft=False)
     # exact-penalty problems, tried in this order: the same form as the hard problem, then (stage-wise
     # only) the condensed one, whose QP qrqp solves on states where it stops unsolved on the banded one
-    soft_forms = [soft_form] + (["condensed"] if soft_form == "stagewise" else [])
-    softs = [build_ls_problem(soft=True, form=f, **kw) for f in soft_forms]
+    softs = [transcribe(pr, f, soft=True) for f in [form] + (["condensed"] if form == "stagewise" else [])]
     opts = settings.qp_options()
     loop_h = _sqp_loop(hard, sqp_iteration_function(hard, settings.hessian_reg, qp_options=opts,
                                                     name=name + "_hard_it"), settings, name + "_hard")
     loops_s = [_sqp_loop(sp, sqp_iteration_function(sp, settings.hessian_reg, qp_options=opts,
                                                     name=f"{name}_soft{j}_it"), settings, f"{name}_soft{j}")
                for j, sp in enumerate(softs)]
-    c_min, c_max, c_pas = limits.c_min, limits.c_max, limits.c_passive
+    lim, seat, z_lim = pr.limits, pr.seat, pr.z_lim
+    c_min, c_max, c_pas = lim.c_min, lim.c_max, lim.c_passive
     span = c_max - c_min
     m, k = seat.mass_kg, seat.k_N_per_m
-    nw = hard.nw
-    dyn_rows = (2 + nw) if form == "stagewise" else 0
-    lay = StepLayout(N=N, n_y=hard.n_y, n_g=hard.n_g, nw=nw, stage_size=hard.stage_size, dyn_rows=dyn_rows)
+    nw, n_u = hard.nw, hard.n_u
+    lay = StepLayout(N=N, n_y=hard.n_y, n_g=hard.n_g, nw=nw, stage_size=hard.stage_size, dyn_rows=hard.dyn_rows,
+                     n_mem=1 + 2 * hard.n_y + hard.n_g + nw)
+    steps = hard.owner.tolist()
 
-    # cold guess (eq. E.44): constant damping; stage-wise states simulated with it
-    def cold_guess(prob, p_sym):
-        u_prev = p_sym[2 + N]
-        parts = []
-        xs = ca.vertcat(p_sym[0:2], p_sym[3 + N:3 + N + nw])
-        c = c_min + span * u_prev
-        for i in range(N):
-            parts.append(u_prev)
-            if prob.form == "stagewise":
-                a = -(k * xs[0] + c * xs[1]) / m
-                nxt = [seat_zoh_step_expr(xs[:2], c, p_sym[2 + i], seat, dt, c_max)]
-                if weighted:
-                    Aw, Bw, _, _ = wk_discrete(dt)
-                    nxt.append(ca.DM(Aw) @ xs[2:] + ca.DM(Bw) * a)
-                xs = ca.vertcat(*nxt)
-                parts.append(xs)
-        if prob.soft:
-            parts.append(ca.MX.zeros(N))
-        return ca.vertcat(*parts)
+    def sim_fn(prob, tag):
+        return ca.Function(f"{name}_{tag}_sim", [prob.y, prob.p], [prob.y_sim])
+
+    def from_u(prob, u_seq):
+        """A ``y`` of ``prob`` holding the damping decisions ``u_seq`` (states and slacks zero)."""
+        if prob.form == "condensed":
+            return ca.vertcat(u_seq, ca.MX.zeros(prob.n_s))
+        return ca.vertcat(*[ca.vertcat(u_seq[i], ca.MX.zeros(prob.stage_size - 1)) for i in range(prob.n_u)],
+                          ca.MX.zeros(prob.n_s))
 
     x0 = ca.MX.sym("x0", 2)
     w = ca.MX.sym("w", N)
@@ -210,7 +197,8 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     o += lay.n_g
     xa = mem[o:o + nw]
     u_prev = ca.fmin(ca.fmax((c_prev - c_min) / span, 0), 1) if span > 0 else ca.MX(0)
-    p = ca.vertcat(x0, w, u_prev, xa)
+    xa_start = xa if pr.filter_state == "carried" else ca.MX.zeros(nw)
+    p = ca.vertcat(x0, w, u_prev, xa_start)
 
     # shifted warm start
     b = lay.stage_size
@@ -219,59 +207,54 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     # stage's active bounds makes qrqp's initial active set singular (it then stops "converged" with
     # its own bounds violated, measured on the N = 50 gravel run)
     ly_sh = ca.vertcat(ly_old[b:], ca.MX.zeros(b))
-    gb = dyn_rows if form == "stagewise" else 1
+    gb = hard.dyn_rows if form != "condensed" else 1
     lg_sh = ca.vertcat(lg_old[gb:], ca.MX.zeros(gb)) if lay.n_g else lg_old
-    y_cold = cold_guess(hard, p)
-    if form == "stagewise":      # shifted states re-simulated: the dynamics hold at the warm start
-        y_sh = ca.Function(name + "_ws_proj", [hard.y, hard.p], [hard.y_sim])(y_sh, p)
+    # cold guess (eq. E.44): constant damping c_prev; stage-wise states simulated with it
+    y_cold = sim_fn(hard, "cold")(from_u(hard, u_prev * ca.MX.ones(n_u)), p)
+    if form != "condensed":      # shifted states re-simulated: the dynamics hold at the warm start
+        y_sh = sim_fn(hard, "ws")(y_sh, p)
     y_g = ca.if_else(valid, y_sh, y_cold)
     wd = valid if warm_duals else 0
     ly_g = ca.if_else(wd, ly_sh, ca.MX.zeros(lay.n_y))
     lg_g = ca.if_else(wd, lg_sh, ca.MX.zeros(lay.n_g))
 
     # one-step reachability of E.12 (z_1 monotone in c_0)
-    z_lo = seat_zoh_step_expr(x0, c_min, w[0], seat, dt, c_max)[0]
-    z_hi = seat_zoh_step_expr(x0, c_max, w[0], seat, dt, c_max)[0]
+    z_lo = seat_zoh_step_expr(x0, c_min, w[0], seat, pr.dt, c_max)[0]
+    z_hi = seat_zoh_step_expr(x0, c_max, w[0], seat, pr.dt, c_max)[0]
     reach = ca.logic_and(ca.fmax(z_lo, z_hi) >= -z_lim, ca.fmin(z_lo, z_hi) <= z_lim)
 
     # hard solve, only when reachable
-    yh_in = ca.MX.sym("yh", lay.n_y)
-    lyh_in = ca.MX.sym("lyh", lay.n_y)
-    lgh_in = ca.MX.sym("lgh", lay.n_g)
-    ph = ca.MX.sym("ph", hard.n_p)
-    hres = loop_h(yh_in, lyh_in, lgh_in, ph)
-    hard_run = ca.Function(name + "_hard_run", [yh_in, lyh_in, lgh_in, ph], list(hres))
+    yh_in, lyh_in = ca.MX.sym("yh", lay.n_y), ca.MX.sym("lyh", lay.n_y)
+    lgh_in, ph = ca.MX.sym("lgh", lay.n_g), ca.MX.sym("ph", hard.n_p)
+    hard_run = ca.Function(name + "_hard_run", [yh_in, lyh_in, lgh_in, ph], list(loop_h(yh_in, lyh_in, lgh_in, ph)))
     hard_skip = ca.Function(name + "_hard_skip", [yh_in, lyh_in, lgh_in, ph],
                             [yh_in, lyh_in, lgh_in, ca.MX(-1), ca.MX(0)])
     y_h, ly_h, lg_h, st_h, it_h = ca.Function.if_else(name + "_hard_if", hard_run, hard_skip)(
         reach, y_g, ly_g, lg_g, p)
+    # solved, acceptable, or (settings.budget_accept) the feasible iterate at the iteration budget
     ok_h = ca.logic_or(st_h == 0, st_h == 1)
+    if settings.budget_accept:
+        ok_h = ca.logic_or(ok_h, st_h == 2)
 
-    # exact-penalty (L1 slack) problem, from the hard problem's initial damping sequence (the shifted
-    # solution, or the cold guess); zero slacks at its end = a KKT point of the hard problem (elastic mode)
-    c_min_, span_ = c_min, span
+    def plan(prob, tag):
+        """``(y, p) -> ([c per step, z_1..z_N, v_1..v_N], cost)``."""
+        c_dec = c_min + span * ca.fmin(ca.fmax(prob.y[prob.u_index.tolist()], 0), 1)
+        return ca.Function(f"{name}_plan_{tag}", [prob.y, prob.p],
+                           [ca.vertcat(c_dec[steps], prob.z_pred, prob.v_pred), prob.objective])
 
     def soft_attempt(j, sp, loop):
         """``(skip, u_start, p) -> (u, slack_max, traj, cost, status, iterations)`` of one soft solve."""
-        sk, us, pp = ca.MX.sym("skip"), ca.MX.sym("us", N), ca.MX.sym("ps", sp.n_p)
-        proj = ca.Function(f"{name}_s{j}_0", [sp.y, sp.p], [sp.y_sim])
-        if sp.form == "condensed":
-            y0 = proj(ca.vertcat(us, ca.MX.zeros(N)), pp)
-        else:
-            y0 = proj(ca.vertcat(*[ca.vertcat(us[i], ca.MX.zeros(sp.stage_size - 1)) for i in range(N)],
-                                 ca.MX.zeros(N)), pp)
+        sk, us, pp = ca.MX.sym("skip"), ca.MX.sym("us", n_u), ca.MX.sym("ps", sp.n_p)
+        y0 = sim_fn(sp, f"s{j}0")(from_u(sp, us), pp)
         ys = ca.MX.sym("ys", sp.n_y)
         res = loop(ys, ca.MX.zeros(sp.n_y), ca.MX.zeros(sp.n_g), pp)
         yo = res[0]
-        c_seq = c_min_ + span_ * ca.fmin(ca.fmax(yo[sp.u_index.tolist()], 0), 1)
-        tr = ca.Function(f"{name}_s{j}_plan", [sp.y, sp.p], [ca.vertcat(sp.z_pred, sp.v_pred),
-                                                             ca.sumsqr(sp.R) + ca.dot(ca.DM(sp.q), sp.y)])
-        zv, cst = tr(yo, pp)
+        zv, cst = plan(sp, f"s{j}")(yo, pp)
         run = ca.Function(f"{name}_s{j}_run", [ys, pp],
-                          [yo[sp.u_index.tolist()], sp.slack_scale * ca.mmax(yo[sp.n_y - N:]),
-                           ca.vertcat(c_seq, zv), cst, res[3], res[4]])
+                          [yo[sp.u_index.tolist()], sp.slack_scale * ca.mmax(yo[sp.n_y - sp.n_s:]), zv, cst,
+                           res[3], res[4]])
         skip = ca.Function(f"{name}_s{j}_skip", [ys, pp],
-                           [ca.MX.zeros(N), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan(), ca.MX(-1), ca.MX(0)])
+                           [ca.MX.zeros(n_u), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan(), ca.MX(-1), ca.MX(0)])
         cond = ca.Function.if_else(f"{name}_s{j}_if", skip, run)
         return ca.Function(f"{name}_s{j}_try", [sk, us, pp], cond(sk, y0, pp))
 
@@ -279,11 +262,11 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     # then from c_max everywhere (stop the stroke motion: from c_prev the active-set QP can start so far
     # from the optimum that qrqp cycles, measured at N = 50 with the stroke heading for 2 z_lim)
     done = ok_h
-    u_s, slack_max, traj_s, cost_s = ca.MX.zeros(N), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan()
+    u_s, slack_max, traj_s, cost_s = ca.MX.zeros(n_u), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan()
     st_s, it_s = ca.MX(-1), ca.MX(0)
     for j, (sp, loop) in enumerate(zip(softs, loops_s)):
         att = soft_attempt(j, sp, loop)
-        for u_start in (y_g[hard.u_index.tolist()], ca.MX.ones(N)):
+        for u_start in (y_g[hard.u_index.tolist()], ca.MX.ones(n_u)):
             u_a, sl_a, tr_a, co_a, st_a, it_a = att(done, u_start, p)
             ok_a = ca.logic_and(ca.logic_not(done), ca.logic_or(st_a == 0, st_a == 1))
             u_s = ca.if_else(ok_a, u_a, u_s)
@@ -296,16 +279,7 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     ok_s = ca.logic_and(ca.logic_not(ok_h), done)
     elastic = ca.logic_and(ok_s, slack_max <= settings.elastic_slack_tol)
     # the hard-problem layout of the elastic solution (stage-wise: states simulated from its damping)
-    y_el = ca.vertcat(*[ca.vertcat(u_s[i], ca.MX.zeros(hard.stage_size - 1)) for i in range(N)])
-    if hard.form == "stagewise":
-        y_el = ca.Function(name + "_el", [hard.y, hard.p], [hard.y_sim])(y_el, p)
-
-    # plans and predictions
-    def plan(prob, tag):
-        c_seq = c_min + span * ca.fmin(ca.fmax(prob.y[prob.u_index.tolist()], 0), 1)
-        return ca.Function("plan_" + tag, [prob.y, prob.p],
-                           [ca.vertcat(c_seq, prob.z_pred, prob.v_pred),
-                            ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), prob.y)])
+    y_el = sim_fn(hard, "el")(from_u(hard, u_s), p)
 
     traj_h, cost_h = plan(hard, "hard")(y_h, p)
     c_safe = ca.if_else(ca.fabs(x0[0]) >= _SAFE_FRACTION * z_lim, c_max, c_pas)
@@ -315,9 +289,9 @@ def build_step_function(horizon, dt, seat, limits, z_lim, weighted=False, form="
     traj = ca.if_else(ok_h, traj_h, ca.if_else(ok_s, traj_s, traj_safe))
     cost = ca.if_else(ok_h, cost_h, ca.if_else(ok_s, cost_s, ca.MX.nan()))
     c0 = traj[0]
-    # W_k state of the next step, advanced with the acceleration this step's c0 gives (as NMPCController.step)
-    if weighted:
-        Aw, Bw, _, _ = wk_discrete(dt)
+    # W_k state of the next step, advanced with the acceleration this step's c0 gives
+    if pr.weighted:
+        Aw, Bw, _, _ = wk_discrete(pr.dt)
         a0 = -(k * x0[0] + c0 * x0[1]) / m
         xa_next = ca.DM(Aw) @ xa + ca.DM(Bw) * a0
     else:

@@ -1,0 +1,473 @@
+"""Solvers of the seat-MPC problem: each takes any :class:`~ride_opt.control.mpc.problem.SeatMPCProblem`.
+
+* :class:`IpoptSolver` -- the NLP of :func:`~ride_opt.control.mpc.problem.transcribe` (multiple
+  shooting by default) through ``nlpsol("ipopt")``, built once (``expand=True``), warm started from
+  the shifted previous primal and dual solution (``warm_start_init_point``).
+* :class:`CompiledSQPSolver` -- Gauss-Newton SQP with the ``qrqp`` active-set QP, line search on the
+  exact-penalty merit, the whole control step (precheck, hard SQP, soft retries, safe law, warm start)
+  ONE CasADi Function (:mod:`ride_opt.control.mpc.sqp_step`) compiled with the system C compiler and
+  exportable to C (:mod:`ride_opt.control.mpc.export`).  ``max_iter = 1`` is the real-time iteration.
+* :class:`QPIterationSolver` -- Gauss-Newton SQP iterations (default one: the real-time iteration) on the
+  condensed problem with the stroke bound as an exact penalty in the QP (L1: a slack per step,
+  L-infinity: one), so every QP is feasible; the QP by OSQP (set up once, values updated and warm
+  started every step) or by DAQP (dense active set, through ``casadi.conic``).
+
+Every solver answers a step with a :class:`StepOutcome`; the controller
+(:class:`~ride_opt.control.mpc.controller.SeatMPC`) counts it under the fallback rule of
+:mod:`ride_opt.control.mpc.fallback` (hard -> soft -> safe law).
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ride_opt.control.base import safe_law_damping
+from ride_opt.control.mpc.fallback import CONVERGED, SLACK_TOL, daqp_status
+from ride_opt.control.mpc.problem import SeatMPCProblem, transcribe
+from ride_opt.control.mpc.sqp_compile import compile_function
+from ride_opt.control.mpc.sqp_step import STATUS_NAMES, SQPSettings, build_step_function
+from ride_opt.errors import ParameterError
+
+__all__ = ["StepOutcome", "IpoptSolver", "CompiledSQPSolver", "QPIterationSolver", "IPOPT_OPTIONS",
+           "IPOPT_WARM_OPTIONS", "OSQP_SETTINGS", "CONDENSED_MAX_N", "choose_form"]
+
+#: Default IPOPT options (chosen by the measurements in benchmarks/bench_mpc.py)
+IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 5,
+                 "max_iter": 50, "hessian_approximation": "exact", "mu_strategy": "adaptive"}
+#: Options added when warm starting (primal + dual) from the shifted previous solution
+IPOPT_WARM_OPTIONS = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6,
+                      "warm_start_slack_bound_push": 1e-6, "warm_start_slack_bound_frac": 1e-6,
+                      "warm_start_mult_bound_push": 1e-6, "mu_init": 1e-4}
+#: OSQP settings (osqp 1.x names)
+OSQP_SETTINGS = {"verbose": False, "eps_abs": 1e-4, "eps_rel": 1e-4, "max_iter": 1000, "polishing": True,
+                 "warm_starting": True, "adaptive_rho": True}
+#: largest horizon solved in the condensed form by ``form="auto"`` (measured: N = 12 condensed 54 us vs
+#: stage-wise 62 us, N = 15 94 vs 76 us, compiled, gravel, median per step from Python)
+CONDENSED_MAX_N = 12
+
+
+def choose_form(horizon: int, form: str = "auto", blocked: bool = False,
+                allowed: tuple = ("auto", "condensed", "stagewise")) -> str:
+    """``"condensed"`` or ``"stagewise"`` (``"auto"``: condensed up to :data:`CONDENSED_MAX_N` or when blocked)."""
+    if form not in allowed:
+        raise ParameterError("form", form, "one of " + ", ".join(allowed))
+    if form == "auto":
+        return "condensed" if blocked or horizon <= CONDENSED_MAX_N else "stagewise"
+    return form
+
+
+@dataclass
+class StepOutcome:
+    """How one control step was answered.
+
+    Attributes
+    ----------
+    c : ndarray
+        The applied plan, damping per prediction step, N s/m.
+    statuses : list of str
+        Solver status of every solve of this step, in order.
+    soft : bool
+        A converged soft (exact-penalty) solution with a slack above ``SLACK_TOL`` was applied.
+    elastic : bool
+        The soft problem returned the hard solution (zero slacks).
+    safe_law : bool
+        No converged solution: the safe law was applied.
+    precheck_infeasible : bool
+        The stroke bound was unreachable in one step (hard problem skipped).
+    iterations : int
+        Solver iterations of the step.
+    cost : float
+        Objective of the applied plan (NaN for the safe law).
+    z_pred, v_pred : ndarray or None
+        Predicted stroke and stroke rate of the plan.
+    """
+
+    c: np.ndarray
+    statuses: list
+    soft: bool = False
+    elastic: bool = False
+    safe_law: bool = False
+    precheck_infeasible: bool = False
+    iterations: int = 0
+    cost: float = float("nan")
+    budget: bool = False
+    z_pred: np.ndarray | None = None
+    v_pred: np.ndarray | None = None
+
+
+def _u_prev(problem, c_prev):
+    span = problem.limits.c_max - problem.limits.c_min
+    return float(np.clip((c_prev - problem.limits.c_min) / span, 0.0, 1.0)) if span > 0 else 0.0
+
+
+def _safe(problem, x0, statuses, iterations):
+    c = safe_law_damping(problem.limits, x0[0], problem.z_lim)
+    return StepOutcome(np.full(problem.horizon, c), statuses, safe_law=True, iterations=iterations)
+
+
+class _IpoptNLP:
+    """A prebuilt ``nlpsol`` of one transcription with pre-allocated arguments."""
+
+    def __init__(self, tr, options, name):
+        self.tr = tr
+        self.solver = ca.nlpsol(name, "ipopt", {"x": tr.y, "p": tr.p, "f": tr.objective, "g": tr.g}, options)
+        self.args = {"x0": ca.DM.zeros(tr.n_y), "p": ca.DM.zeros(tr.n_p), "lbx": ca.DM(tr.lby),
+                     "ubx": ca.DM(tr.uby), "lbg": ca.DM(tr.lbg), "ubg": ca.DM(tr.ubg),
+                     "lam_x0": ca.DM.zeros(tr.n_y), "lam_g0": ca.DM.zeros(tr.n_g)}
+        self.sim = ca.Function(name + "_sim", [tr.y, tr.p], [tr.y_sim])
+        self.plan = ca.Function(name + "_plan", [tr.y, tr.p], [tr.z_pred, tr.v_pred])
+
+    def guess(self, u, p):
+        """The decision vector holding the damping ``u`` with its simulated states and smallest slacks."""
+        y = np.zeros(self.tr.n_y)
+        y[self.tr.u_index] = u
+        return np.array(self.sim(y, p)).ravel()
+
+    def solve(self, x0, p, lam_x0=None, lam_g0=None):
+        a = self.args
+        a["x0"], a["p"] = x0, p
+        a["lam_x0"] = lam_x0 if lam_x0 is not None else 0.0 * a["lam_x0"]
+        a["lam_g0"] = lam_g0 if lam_g0 is not None else 0.0 * a["lam_g0"]
+        res = self.solver(**a)
+        st = self.solver.stats()
+        return res, st["return_status"], int(st["iter_count"])
+
+
+class IpoptSolver:
+    """IPOPT on the transcribed NLP (module notes), with the fallback chain in Python.
+
+    Parameters
+    ----------
+    problem : SeatMPCProblem
+    form : {"auto", "multiple_shooting", "stagewise", "condensed"}
+        Multiple shooting with the seat states (sparse Hessian, scales best with ``N``), with the
+        ``W_k`` states too, or condensed; "auto": multiple shooting, condensed with move blocking.
+    warm_start : {True, "primal", False}
+        Shifted primal and dual / shifted primal only / the constant-damping guess of E.44.
+    ipopt_options : dict, optional
+        Overrides of :data:`IPOPT_OPTIONS`.
+    """
+
+    kind = "ipopt"
+    owns_filter_state = False
+
+    def __init__(self, problem: SeatMPCProblem, form: str = "auto", warm_start=True,
+                 ipopt_options: dict | None = None, name: str = "nmpc"):
+        self.problem = problem
+        choose_form(problem.horizon, form, allowed=("auto", "condensed", "stagewise", "multiple_shooting"))
+        if form == "auto":
+            form = "condensed" if problem.blocks is not None else "multiple_shooting"
+        self.form = form
+        if warm_start not in (True, False, "primal"):
+            raise ParameterError("warm_start", warm_start, "True, False or 'primal'")
+        self.warm_start = warm_start
+        if ipopt_options is not None and not isinstance(ipopt_options, dict):
+            raise ParameterError("ipopt_options", ipopt_options, "a dict of IPOPT options")
+        opts = dict(IPOPT_OPTIONS, **(ipopt_options or {}))
+        self.ipopt_options = opts
+        base = {"expand": True, "print_time": False, "error_on_fail": False}
+        cold = dict(base, ipopt=dict(opts))
+        warm = dict(base, ipopt=dict(opts, **IPOPT_WARM_OPTIONS))
+        for key in ("warm_start_init_point", "mu_init"):
+            if key in opts:           # an explicit user choice wins
+                warm["ipopt"][key] = opts[key]
+        hard = transcribe(problem, self.form)
+        self._cold = _IpoptNLP(hard, cold, name + "_cold")
+        self._warm = _IpoptNLP(hard, warm, name + "_warm") if warm_start is True else None
+        self._soft = _IpoptNLP(transcribe(problem, self.form, soft=True), cold, name + "_soft")
+        # Phi, Gamma of z_1 at c_min and c_max for the one-step reachability test (z_1 monotone in c_0)
+        from ride_opt.control.mpc.seat_step import seat_zoh_step_function
+        step = seat_zoh_step_function(problem.seat, problem.dt, problem.limits.c_max)
+        self._edges = [(np.array([float(step([1, 0], c, 0)[0]), float(step([0, 1], c, 0)[0])]),
+                        float(step([0, 0], c, 1)[0])) for c in (problem.limits.c_min, problem.limits.c_max)]
+        self.reset()
+
+    def reset(self):
+        """Forget the warm start."""
+        self._prev = None
+
+    def _reachable(self, x0, w0):
+        zs = [float(row @ x0 + g * w0) for row, g in self._edges]
+        return max(zs) >= -self.problem.z_lim and min(zs) <= self.problem.z_lim
+
+    def _shifted(self, tr):
+        xo, lx, lg = self._prev
+        b = tr.stage_size
+        gb = tr.dyn_rows if tr.form != "condensed" else 1
+        return (np.concatenate([xo[b:], xo[-b:]]), np.concatenate([lx[b:], lx[-b:]]),
+                np.concatenate([lg[gb:], lg[-gb:]]))
+
+    def _outcome(self, nlp, res, p, statuses, iterations, **flags):
+        xo = np.array(res["x"]).ravel()
+        lim = self.problem.limits
+        u = np.clip(xo[nlp.tr.u_index], 0.0, 1.0)
+        z, v = (np.array(e).ravel() for e in nlp.plan(xo, p))
+        return StepOutcome(lim.c_min + (lim.c_max - lim.c_min) * u[nlp.tr.owner], statuses,
+                           iterations=iterations, cost=float(res["f"]), z_pred=z, v_pred=v, **flags)
+
+    def solve(self, x0, w, c_prev, xa0) -> StepOutcome:
+        """One control step from state ``x0`` with preview ``w`` (module notes)."""
+        pr = self.problem
+        u_prev = _u_prev(pr, c_prev)
+        p = np.concatenate([x0, w, [u_prev], xa0])
+        statuses, iters = [], 0
+        if self._reachable(x0, w[0]):
+            nlp = self._warm if (self._warm is not None and self._prev is not None) else self._cold
+            if self.warm_start and self._prev is not None:
+                xg, lxg, lgg = self._shifted(nlp.tr)
+                if nlp is not self._warm:
+                    lxg = lgg = None
+            else:
+                xg, lxg, lgg = nlp.guess(u_prev, p), None, None
+            res, status, it = nlp.solve(xg, p, lxg, lgg)
+            statuses.append(status)
+            iters += it
+            if status in CONVERGED:
+                self._prev = tuple(np.array(res[k]).ravel() for k in ("x", "lam_x", "lam_g"))
+                return self._outcome(nlp, res, p, statuses, iters)
+            precheck = False
+        else:
+            precheck = True
+        # exact-penalty fallback (ride_opt.control.mpc.fallback)
+        self._prev = None
+        res, status, it = self._soft.solve(self._soft.guess(u_prev, p), p)
+        statuses.append(status)
+        iters += it
+        if status not in CONVERGED:
+            out = _safe(pr, x0, statuses, iters)
+            out.precheck_infeasible = precheck
+            return out
+        tr = self._soft.tr
+        slack = tr.slack_scale * float(np.max(np.array(res["x"]).ravel()[tr.n_y - tr.n_s:]))
+        return self._outcome(self._soft, res, p, statuses, iters, soft=slack > SLACK_TOL,
+                             elastic=slack <= SLACK_TOL, precheck_infeasible=precheck)
+
+
+class CompiledSQPSolver:
+    """Gauss-Newton SQP with ``qrqp``, the whole step one compiled CasADi Function (module notes).
+
+    Parameters
+    ----------
+    problem : SeatMPCProblem
+    form : {"auto", "condensed", "stagewise"}
+        QP form (:func:`choose_form`).
+    settings : SQPSettings
+        Tolerances, ``max_iter`` (the per-step iteration budget) and ``rti``.
+    compiled : {"auto", True, False}
+        Compile with the system C compiler (cached); "auto" falls back to CasADi's virtual machine
+        with the reason printed once; True raises instead.
+    """
+
+    kind = "sqp"
+    owns_filter_state = True
+
+    def __init__(self, problem: SeatMPCProblem, form: str = "auto", settings: SQPSettings | None = None,
+                 compiled="auto", name: str = "mpc_step"):
+        self.problem = problem
+        self.form = choose_form(problem.horizon, form, problem.blocks is not None)
+        if compiled not in ("auto", True, False):
+            raise ParameterError("compiled", compiled, "'auto', True or False")
+        if settings is None:
+            settings = SQPSettings()
+        if not isinstance(settings, SQPSettings):
+            raise ParameterError("settings", settings, "an SQPSettings")
+        self.settings = settings
+        fn, self.layout = build_step_function(problem, self.form, settings, name=name)
+        self.step_function_uncompiled = fn
+        res = compile_function(fn, enabled=compiled is not False)
+        if compiled is True and not res.compiled:
+            raise ParameterError("compiled", True, f"a working C compiler ({res.note})")
+        self.compile_info = res
+        self.step_function = res.function
+        N, lay = problem.horizon, self.layout
+        self._x0, self._w, self._cp, self._mem = np.zeros(2), np.zeros(N), np.zeros(1), np.zeros(lay.n_mem)
+        self._c0, self._info, self._traj, self._mem_out = np.zeros(1), np.zeros(8), np.zeros(3 * N), np.zeros(lay.n_mem)
+        buf, self._eval = self.step_function.buffer()
+        for i, a in enumerate((self._x0, self._w, self._cp, self._mem)):
+            buf.set_arg(i, memoryview(a))
+        for i, a in enumerate((self._c0, self._info, self._traj, self._mem_out)):
+            buf.set_res(i, memoryview(a))
+        self._buf = buf        # keep alive
+        self.reset()
+
+    def reset(self):
+        """Forget the warm start and the ``W_k`` state (the Function's memory)."""
+        self._mem[:] = 0.0
+
+    def set_filter_state(self, xa0):
+        """Overwrite the ``W_k`` state held in the Function's memory."""
+        xa0 = np.asarray(xa0, dtype=float).ravel()
+        if xa0.size != self.layout.nw:
+            raise ParameterError("xa0", f"{xa0.size} values", f"{self.layout.nw} W_k filter states")
+        self._mem[self.layout.n_mem - self.layout.nw:] = xa0
+
+    def solve(self, x0, w, c_prev, xa0=None) -> StepOutcome:
+        """One control step (``xa0`` is ignored: the ``W_k`` state lives in the Function's memory)."""
+        self._x0[:] = x0
+        self._w[:] = w
+        self._cp[0] = c_prev
+        self._eval()
+        np.copyto(self._mem, self._mem_out)
+        info = self._info
+        st_h, st_s = int(info[0]), int(info[1])
+        statuses = ([STATUS_NAMES[st_h]] if st_h >= 0 else []) + ([STATUS_NAMES[st_s]] if st_s >= 0 and info[3]
+                                                                   else [])
+        N = self.problem.horizon
+        return StepOutcome(self._traj[:N].copy(), statuses, soft=bool(info[3]) and not info[4],
+                           elastic=st_s >= 0 and not info[3], safe_law=bool(info[4]),
+                           precheck_infeasible=bool(info[2]), iterations=int(info[5] + info[6]), cost=float(info[7]),
+                           budget=st_h == 2 and not info[3], z_pred=self._traj[N:2 * N].copy(),
+                           v_pred=self._traj[2 * N:].copy())
+
+
+class QPIterationSolver:
+    """Gauss-Newton QP iterations on the condensed problem, the stroke bound an exact penalty in the QP.
+
+    Parameters
+    ----------
+    problem : SeatMPCProblem
+        Its ``slack`` ("l1" / "linf") and ``slack_weight`` define the QP's penalty.
+    qp : {"osqp", "daqp"}
+        QP solver.
+    max_iter : int
+        QPs per control step (1 = real-time iteration); a QP that does not converge ends the step, and an
+        earlier converged iterate stands.
+    hessian_reg : float
+        Added to the Gauss-Newton Hessian diagonal (strict convexity).
+    osqp_settings : dict, optional
+        Overrides of :data:`OSQP_SETTINGS`.
+    """
+
+    kind = "qp"
+    owns_filter_state = False
+
+    def __init__(self, problem: SeatMPCProblem, qp: str = "osqp", max_iter: int = 1, hessian_reg: float = 1e-8,
+                 osqp_settings: dict | None = None, name: str = "mpc_qp"):
+        if qp not in ("osqp", "daqp"):
+            raise ParameterError("qp", qp, "osqp or daqp with this solver (qrqp: solver 'sqp')")
+        self.problem, self.qp, self.max_iter, self.hessian_reg = problem, qp, int(max_iter), float(hessian_reg)
+        if osqp_settings is not None and not isinstance(osqp_settings, dict):
+            raise ParameterError("osqp_settings", osqp_settings, "a dict of OSQP settings")
+        self.osqp_settings = dict(OSQP_SETTINGS, **(osqp_settings or {}))
+        tr = transcribe(problem, "condensed")
+        zs = tr.z_pred / problem.z_lim
+        self._lin = ca.Function(name + "_lin", [tr.y, tr.p], [tr.R, ca.densify(ca.jacobian(tr.R, tr.y)), zs,
+                                                             ca.densify(ca.jacobian(zs, tr.y))]).expand()
+        self._tr = tr
+        self.n_u, N = tr.n_u, problem.horizon
+        self.n_s = N if problem.slack == "l1" else 1
+        self._S = np.eye(N) if self.n_s == N else np.ones((N, 1))
+        self._setup_daqp(name) if qp == "daqp" else self._setup_osqp()
+        self.setup_calls = 1
+        self.reset()
+
+    def _setup_daqp(self, name):
+        nu, ns, N = self.n_u, self.n_s, self.problem.horizon
+        y, p = ca.SX.sym("u", nu), ca.SX.sym("p", self._tr.n_p)
+        r, Jr, z, Jz = self._lin(y, p)
+        reg = self.hessian_reg
+        H = ca.blockcat([[Jr.T @ Jr + reg * ca.DM.eye(nu), ca.DM.zeros(nu, ns)], [ca.DM.zeros(ns, nu),
+                                                                                 reg * ca.DM.eye(ns)]])
+        S = ca.DM(self._S)
+        inf = np.inf * ca.DM.ones(N, 1)
+        self._qpdata = ca.Function(name + "_qpdata", [y, p], [
+            ca.densify(H), ca.vertcat(Jr.T @ r, self.problem.slack_weight * ca.DM.ones(ns)),
+            ca.densify(ca.vertcat(ca.horzcat(Jz, S), ca.horzcat(Jz, -S))), ca.vertcat(-1 - z, -inf),
+            ca.vertcat(inf, 1 - z), ca.vertcat(-y, ca.DM.zeros(ns)), ca.vertcat(1 - y, np.inf * ca.DM.ones(ns))
+        ]).expand()
+        self._conic = ca.conic(name + "_daqp", "daqp", {"h": ca.Sparsity.dense(nu + ns, nu + ns),
+                                                        "a": ca.Sparsity.dense(2 * N, nu + ns)},
+                               {"error_on_fail": False})
+
+    def _setup_osqp(self):
+        import osqp
+        import scipy.sparse as sp
+
+        nu, ns, N = self.n_u, self.n_s, self.problem.horizon
+        P_pat = np.zeros((nu + ns, nu + ns))
+        P_pat[:nu, :nu] = np.triu(np.ones((nu, nu)))
+        P_pat[nu:, nu:] = np.eye(ns)          # tiny weight on s keeps P's pattern fixed
+        # z_{i+1} depends on the decisions up to its own block
+        Lpat = (np.arange(nu)[None, :] <= self._tr.owner[:, None]).astype(float)
+        A_pat = np.block([[np.eye(nu), np.zeros((nu, ns))], [Lpat, self._S], [Lpat, -self._S],
+                          [np.zeros((ns, nu)), np.eye(ns)]])
+        self._P, self._A = sp.csc_matrix(P_pat), sp.csc_matrix(A_pat)
+        self._P_rc = (self._P.indices.copy(), np.repeat(np.arange(nu + ns), np.diff(self._P.indptr)))
+        self._A_rc = (self._A.indices.copy(), np.repeat(np.arange(nu + ns), np.diff(self._A.indptr)))
+        self._Pd, self._Ad = np.zeros((nu + ns, nu + ns)), A_pat.copy()
+        self._q = np.concatenate([np.zeros(nu), np.full(ns, self.problem.slack_weight)])
+        self._l = np.concatenate([np.zeros(nu), -np.ones(N), np.full(N, -np.inf), np.zeros(ns)])
+        self._u = np.concatenate([np.ones(nu), np.full(N, np.inf), np.ones(N), np.full(ns, np.inf)])
+        self._osqp = osqp.OSQP()
+        self._osqp.setup(P=self._P, q=self._q, A=self._A, l=self._l, u=self._u, **self.osqp_settings)
+
+    def reset(self):
+        """Forget the linearisation point and the warm start."""
+        self._ubar = np.full(self.n_u, _u_prev(self.problem, self.problem.limits.c_passive))
+        self._x_warm = self._y_warm = None
+
+    def _qp_osqp(self, ubar, p):
+        nu, N = self.n_u, self.problem.horizon
+        r, Jr, z, Jz = (np.array(v) for v in self._lin(ubar, p))
+        H = Jr.T @ Jr
+        H[np.diag_indices(nu)] += self.hessian_reg
+        self._Pd[:nu, :nu] = H
+        self._Pd[nu:, nu:] = np.eye(self.n_s) * self.hessian_reg
+        self._q[:nu] = Jr.T @ r.ravel()
+        self._Ad[nu:nu + N, :nu] = Jz
+        self._Ad[nu + N:nu + 2 * N, :nu] = Jz
+        z = z.ravel()
+        self._l[:nu], self._u[:nu] = -ubar, 1.0 - ubar
+        self._l[nu:nu + N], self._u[nu + N:nu + 2 * N] = -1.0 - z, 1.0 - z
+        self._osqp.update(q=self._q, l=self._l, u=self._u, Px=self._Pd[self._P_rc], Ax=self._Ad[self._A_rc])
+        if self._y_warm is not None:
+            self._osqp.warm_start(x=self._x_warm, y=self._y_warm)
+        res = self._osqp.solve(raise_error=False)
+        if res.info.status in CONVERGED:
+            self._x_warm = np.concatenate([np.zeros(nu), res.x[nu:]])
+            self._y_warm = np.asarray(res.y).copy()
+        return np.asarray(res.x), res.info.status, int(res.info.iter)
+
+    def _qp_daqp(self, ubar, p):
+        H, g, A, lba, uba, lbx, ubx = self._qpdata(ubar, p)
+        sol = self._conic(h=H, g=g, a=A, lba=lba, uba=uba, lbx=lbx, ubx=ubx)
+        st = self._conic.stats()
+        return np.array(sol["x"]).ravel(), daqp_status(st), int(st.get("iter_count", 0) or 0)
+
+    def solve(self, x0, w, c_prev, xa0) -> StepOutcome:
+        """``max_iter`` Gauss-Newton QPs from the shifted plan (module notes)."""
+        pr, nu = self.problem, self.n_u
+        p = np.concatenate([x0, w, [_u_prev(pr, c_prev)], xa0])
+        ubar = self._ubar.copy()
+        statuses, iters, converged, slack_used = [], 0, 0, False
+        solve_qp = self._qp_daqp if self.qp == "daqp" else self._qp_osqp
+        for _ in range(self.max_iter):
+            xs, status, it = solve_qp(ubar, p)
+            statuses.append(status)
+            iters += it
+            if status not in CONVERGED:
+                break       # never applied (ride_opt.control.mpc.fallback); an earlier converged iterate stands
+            converged += 1
+            slack_used = bool(np.max(xs[nu:]) > SLACK_TOL)
+            ubar = np.clip(ubar + xs[:nu], 0.0, 1.0)
+        if not converged:
+            out = _safe(pr, x0, statuses, iters)
+            self._ubar = np.full(nu, _u_prev(pr, out.c[0]))
+            return out
+        self._ubar = ubar
+        lim = pr.limits
+        return StepOutcome(lim.c_min + (lim.c_max - lim.c_min) * ubar[self._tr.owner], statuses, soft=slack_used,
+                           iterations=iters)
+
+    def shift(self):
+        """Shift the linearisation point by one decision and (one decision a step) the OSQP warm start."""
+        self._ubar = np.concatenate([self._ubar[1:], self._ubar[-1:]])
+        N = self.problem.horizon
+        if self._y_warm is not None and self.n_u == N and self.n_s == N:
+            def shift(v):
+                return np.concatenate([b for j in range(v.size // N)
+                                       for b in (v[j * N + 1:(j + 1) * N], v[(j + 1) * N - 1:(j + 1) * N])])
+            self._x_warm = shift(self._x_warm)
+            self._x_warm[:N] = 0.0
+            self._y_warm = shift(self._y_warm)
