@@ -12,7 +12,7 @@ Tolerances (relative):
   below any physical effect (the smallest controller difference on these runs is 4e-6 relative,
   nmpc vs nmpc_sqp on gravel).
 * 1e-4 for the IPOPT presets: IPOPT stops at ``tol = 1e-6`` with ``acceptable_tol = 1e-4``
-  (:data:`ride_opt.control.mpc.IPOPT_OPTIONS`), so two transcriptions of the same NLP may stop at
+  (:data:`ride_opt.control.mpc.ipopt.IPOPT_OPTIONS`), so two transcriptions of the same NLP may stop at
   different points of that tolerance ball.
 
 A preset whose result is changed on purpose is listed in :data:`CHANGED_ON_PURPOSE` with its new value

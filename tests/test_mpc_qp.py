@@ -13,9 +13,9 @@ from ride_opt.analysis.seat_loop import simulate_seat
 def test_qp_converged_matches_nlp_on_mild_case():
     # Gauss-Newton fixed points are stationary points of the same least-squares NLP. Both solve in
     # the scaled damping u = (c - c_min)/(c_max - c_min); tolerance = the two solvers' stopping
-    # tolerances in u (IPOPT tol 1e-6, nlp.IPOPT_OPTIONS; OSQP eps_abs 1e-7 here) times the span
+    # tolerances in u (IPOPT tol 1e-6, ride_opt.control.mpc.ipopt.IPOPT_OPTIONS; OSQP eps_abs 1e-7 here) times the span
     # 1387 N s/m. (Measured: both at c_min = 73 N s/m in every step, difference 0.)
-    from ride_opt.control.mpc.solvers import IPOPT_OPTIONS
+    from ride_opt.control.mpc.ipopt import IPOPT_OPTIONS
 
     x0, w = (0.01, 0.1), np.linspace(0.5, -0.3, 10)
     nlp = preset("nmpc", warm_start=False).solve(x0, w, c_prev=730.0)

@@ -22,7 +22,7 @@ from ride_opt.control.base import PreviewSeatController, StepTimer
 from ride_opt.control.mpc.fallback import MPCCounters
 from ride_opt.control.mpc.problem import SeatMPCProblem, default_blocks
 from ride_opt.control.mpc.seat_step import wk_discrete
-from ride_opt.control.mpc.solvers import CompiledSQPSolver, IpoptSolver, QPIterationSolver
+from ride_opt.control.mpc.solvers import CompiledStepSolver, QPIterationSolver
 from ride_opt.control.mpc.sqp_step import SQPSettings
 from ride_opt.errors import ParameterError
 
@@ -77,8 +77,8 @@ class SeatMPC(PreviewSeatController):
         Problem options (:data:`PROBLEM_OPTIONS`: ``cost``, ``terminal_weight``, ``filter_state``,
         ``rate_weight``, ``slack``, ``slack_weight``, ``slack_scale``, ``blocks`` (or ``"default"``),
         ``stroke_weight``, ``stroke_soft``) and solver options (:data:`SOLVER_OPTIONS`): ``solver``
-        "ipopt" | "sqp" (compiled Gauss-Newton SQP, qrqp) | "qp" (Gauss-Newton QP iterations, OSQP or
-        DAQP); ``max_iter`` (the per-step iteration budget; 1 = real-time iteration), ``form``, ...
+        "ipopt" | "sqp" (compiled Gauss-Newton SQP, qrqp) | "qp" (Gauss-Newton penalty-QP iterations on
+        OSQP or DAQP); ``max_iter`` (the per-step iteration budget; 1 = real-time iteration), ``form``, ...
     """
 
     name = "seat_mpc"
@@ -113,6 +113,8 @@ class SeatMPC(PreviewSeatController):
         self.solver_name, self.qp = solver, qp
         tag = f"ride_{self.name}_n{self.horizon}"
         if solver == "ipopt":
+            from ride_opt.control.mpc.ipopt import IpoptSolver
+
             self.solver = IpoptSolver(self.problem, name=tag, **options)
         elif solver == "qp":
             self.solver = QPIterationSolver(self.problem, qp=qp, name=tag, **options)
@@ -123,7 +125,7 @@ class SeatMPC(PreviewSeatController):
                 settings = SQPSettings(**extra)
             elif extra:
                 raise ParameterError(f"{self.name} option", sorted(extra)[0], "not together with settings")
-            self.solver = CompiledSQPSolver(self.problem, settings=settings, name=tag, **options)
+            self.solver = CompiledStepSolver(self.problem, settings=settings, name=tag, **options)
         self.weighted = self.problem.weighted
         if self.weighted:
             self._Aw, self._Bw = (np.asarray(M) for M in wk_discrete(self.dt)[:2])

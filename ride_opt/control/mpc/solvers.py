@@ -1,9 +1,9 @@
 """Solvers of the seat-MPC problem: each takes any :class:`~ride_opt.control.mpc.problem.SeatMPCProblem`.
 
-* :class:`IpoptSolver` -- the NLP of :func:`~ride_opt.control.mpc.problem.transcribe` (multiple
+* :class:`~ride_opt.control.mpc.ipopt.IpoptSolver` -- the NLP of :func:`~ride_opt.control.mpc.problem.transcribe` (multiple
   shooting by default) through ``nlpsol("ipopt")``, built once (``expand=True``), warm started from
   the shifted previous primal and dual solution (``warm_start_init_point``).
-* :class:`CompiledSQPSolver` -- Gauss-Newton SQP with the ``qrqp`` active-set QP, line search on the
+* :class:`CompiledStepSolver` -- Gauss-Newton SQP with the ``qrqp`` active-set QP, line search on the
   exact-penalty merit, the whole control step (precheck, hard SQP, soft retries, safe law, warm start)
   ONE CasADi Function (:mod:`ride_opt.control.mpc.sqp_step`) compiled with the system C compiler and
   exportable to C (:mod:`ride_opt.control.mpc.export`).  ``max_iter = 1`` is the real-time iteration.
@@ -29,16 +29,9 @@ from ride_opt.control.mpc.sqp_compile import compile_function
 from ride_opt.control.mpc.sqp_step import STATUS_NAMES, SQPSettings, build_step_function
 from ride_opt.errors import ParameterError
 
-__all__ = ["StepOutcome", "IpoptSolver", "CompiledSQPSolver", "QPIterationSolver", "IPOPT_OPTIONS",
-           "IPOPT_WARM_OPTIONS", "OSQP_SETTINGS", "CONDENSED_MAX_N", "choose_form"]
+__all__ = ["StepOutcome", "CompiledStepSolver", "QPIterationSolver", "OSQP_SETTINGS", "CONDENSED_MAX_N",
+           "choose_form"]
 
-#: Default IPOPT options (chosen by the measurements in benchmarks/bench_mpc.py)
-IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 5,
-                 "max_iter": 50, "hessian_approximation": "exact", "mu_strategy": "adaptive"}
-#: Options added when warm starting (primal + dual) from the shifted previous solution
-IPOPT_WARM_OPTIONS = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6,
-                      "warm_start_slack_bound_push": 1e-6, "warm_start_slack_bound_frac": 1e-6,
-                      "warm_start_mult_bound_push": 1e-6, "mu_init": 1e-4}
 #: OSQP settings (osqp 1.x names)
 OSQP_SETTINGS = {"verbose": False, "eps_abs": 1e-4, "eps_rel": 1e-4, "max_iter": 1000, "polishing": True,
                  "warm_starting": True, "adaptive_rho": True}
@@ -96,178 +89,41 @@ class StepOutcome:
     v_pred: np.ndarray | None = None
 
 
-def _u_prev(problem, c_prev):
+def u_prev_of(problem, c_prev) -> float:
+    """The normalised damping ``u = (c - c_min)/(c_max - c_min)`` of ``c_prev``, in [0, 1]."""
     span = problem.limits.c_max - problem.limits.c_min
     return float(np.clip((c_prev - problem.limits.c_min) / span, 0.0, 1.0)) if span > 0 else 0.0
 
 
-def _safe(problem, x0, statuses, iterations):
+def safe_outcome(problem, x0, statuses, iterations) -> StepOutcome:
+    """The safe law's step (:func:`ride_opt.control.base.safe_law_damping`), counted as such."""
     c = safe_law_damping(problem.limits, x0[0], problem.z_lim)
     return StepOutcome(np.full(problem.horizon, c), statuses, safe_law=True, iterations=iterations)
 
 
-class _IpoptNLP:
-    """A prebuilt ``nlpsol`` of one transcription with pre-allocated arguments."""
-
-    def __init__(self, tr, options, name):
-        self.tr = tr
-        self.solver = ca.nlpsol(name, "ipopt", {"x": tr.y, "p": tr.p, "f": tr.objective, "g": tr.g}, options)
-        self.args = {"x0": ca.DM.zeros(tr.n_y), "p": ca.DM.zeros(tr.n_p), "lbx": ca.DM(tr.lby),
-                     "ubx": ca.DM(tr.uby), "lbg": ca.DM(tr.lbg), "ubg": ca.DM(tr.ubg),
-                     "lam_x0": ca.DM.zeros(tr.n_y), "lam_g0": ca.DM.zeros(tr.n_g)}
-        self.sim = ca.Function(name + "_sim", [tr.y, tr.p], [tr.y_sim])
-        self.plan = ca.Function(name + "_plan", [tr.y, tr.p], [tr.z_pred, tr.v_pred])
-
-    def guess(self, u, p):
-        """The decision vector holding the damping ``u`` with its simulated states and smallest slacks."""
-        y = np.zeros(self.tr.n_y)
-        y[self.tr.u_index] = u
-        return np.array(self.sim(y, p)).ravel()
-
-    def solve(self, x0, p, lam_x0=None, lam_g0=None):
-        a = self.args
-        a["x0"], a["p"] = x0, p
-        a["lam_x0"] = lam_x0 if lam_x0 is not None else 0.0 * a["lam_x0"]
-        a["lam_g0"] = lam_g0 if lam_g0 is not None else 0.0 * a["lam_g0"]
-        res = self.solver(**a)
-        st = self.solver.stats()
-        return res, st["return_status"], int(st["iter_count"])
-
-
-class IpoptSolver:
-    """IPOPT on the transcribed NLP (module notes), with the fallback chain in Python.
-
-    Parameters
-    ----------
-    problem : SeatMPCProblem
-    form : {"auto", "multiple_shooting", "stagewise", "condensed"}
-        Multiple shooting with the seat states (sparse Hessian, scales best with ``N``), with the
-        ``W_k`` states too, or condensed; "auto": multiple shooting, condensed with move blocking.
-    warm_start : {True, "primal", False}
-        Shifted primal and dual / shifted primal only / the constant-damping guess of E.44.
-    ipopt_options : dict, optional
-        Overrides of :data:`IPOPT_OPTIONS`.
-    """
-
-    kind = "ipopt"
-    owns_filter_state = False
-
-    def __init__(self, problem: SeatMPCProblem, form: str = "auto", warm_start=True,
-                 ipopt_options: dict | None = None, name: str = "nmpc"):
-        self.problem = problem
-        choose_form(problem.horizon, form, allowed=("auto", "condensed", "stagewise", "multiple_shooting"))
-        if form == "auto":
-            form = "condensed" if problem.blocks is not None else "multiple_shooting"
-        self.form = form
-        if warm_start not in (True, False, "primal"):
-            raise ParameterError("warm_start", warm_start, "True, False or 'primal'")
-        self.warm_start = warm_start
-        if ipopt_options is not None and not isinstance(ipopt_options, dict):
-            raise ParameterError("ipopt_options", ipopt_options, "a dict of IPOPT options")
-        opts = dict(IPOPT_OPTIONS, **(ipopt_options or {}))
-        self.ipopt_options = opts
-        base = {"expand": True, "print_time": False, "error_on_fail": False}
-        cold = dict(base, ipopt=dict(opts))
-        warm = dict(base, ipopt=dict(opts, **IPOPT_WARM_OPTIONS))
-        for key in ("warm_start_init_point", "mu_init"):
-            if key in opts:           # an explicit user choice wins
-                warm["ipopt"][key] = opts[key]
-        hard = transcribe(problem, self.form)
-        self._cold = _IpoptNLP(hard, cold, name + "_cold")
-        self._warm = _IpoptNLP(hard, warm, name + "_warm") if warm_start is True else None
-        self._soft = _IpoptNLP(transcribe(problem, self.form, soft=True), cold, name + "_soft")
-        # Phi, Gamma of z_1 at c_min and c_max for the one-step reachability test (z_1 monotone in c_0)
-        from ride_opt.control.mpc.seat_step import seat_zoh_step_function
-        step = seat_zoh_step_function(problem.seat, problem.dt, problem.limits.c_max)
-        self._edges = [(np.array([float(step([1, 0], c, 0)[0]), float(step([0, 1], c, 0)[0])]),
-                        float(step([0, 0], c, 1)[0])) for c in (problem.limits.c_min, problem.limits.c_max)]
-        self.reset()
-
-    def reset(self):
-        """Forget the warm start."""
-        self._prev = None
-
-    def _reachable(self, x0, w0):
-        zs = [float(row @ x0 + g * w0) for row, g in self._edges]
-        return max(zs) >= -self.problem.z_lim and min(zs) <= self.problem.z_lim
-
-    def _shifted(self, tr):
-        xo, lx, lg = self._prev
-        b = tr.stage_size
-        gb = tr.dyn_rows if tr.form != "condensed" else 1
-        return (np.concatenate([xo[b:], xo[-b:]]), np.concatenate([lx[b:], lx[-b:]]),
-                np.concatenate([lg[gb:], lg[-gb:]]))
-
-    def _outcome(self, nlp, res, p, statuses, iterations, **flags):
-        xo = np.array(res["x"]).ravel()
-        lim = self.problem.limits
-        u = np.clip(xo[nlp.tr.u_index], 0.0, 1.0)
-        z, v = (np.array(e).ravel() for e in nlp.plan(xo, p))
-        return StepOutcome(lim.c_min + (lim.c_max - lim.c_min) * u[nlp.tr.owner], statuses,
-                           iterations=iterations, cost=float(res["f"]), z_pred=z, v_pred=v, **flags)
-
-    def solve(self, x0, w, c_prev, xa0) -> StepOutcome:
-        """One control step from state ``x0`` with preview ``w`` (module notes)."""
-        pr = self.problem
-        u_prev = _u_prev(pr, c_prev)
-        p = np.concatenate([x0, w, [u_prev], xa0])
-        statuses, iters = [], 0
-        if self._reachable(x0, w[0]):
-            nlp = self._warm if (self._warm is not None and self._prev is not None) else self._cold
-            if self.warm_start and self._prev is not None:
-                xg, lxg, lgg = self._shifted(nlp.tr)
-                if nlp is not self._warm:
-                    lxg = lgg = None
-            else:
-                xg, lxg, lgg = nlp.guess(u_prev, p), None, None
-            res, status, it = nlp.solve(xg, p, lxg, lgg)
-            statuses.append(status)
-            iters += it
-            if status in CONVERGED:
-                self._prev = tuple(np.array(res[k]).ravel() for k in ("x", "lam_x", "lam_g"))
-                return self._outcome(nlp, res, p, statuses, iters)
-            precheck = False
-        else:
-            precheck = True
-        # exact-penalty fallback (ride_opt.control.mpc.fallback)
-        self._prev = None
-        res, status, it = self._soft.solve(self._soft.guess(u_prev, p), p)
-        statuses.append(status)
-        iters += it
-        if status not in CONVERGED:
-            out = _safe(pr, x0, statuses, iters)
-            out.precheck_infeasible = precheck
-            return out
-        tr = self._soft.tr
-        slack = tr.slack_scale * float(np.max(np.array(res["x"]).ravel()[tr.n_y - tr.n_s:]))
-        return self._outcome(self._soft, res, p, statuses, iters, soft=slack > SLACK_TOL,
-                             elastic=slack <= SLACK_TOL, precheck_infeasible=precheck)
-
-
-class CompiledSQPSolver:
-    """Gauss-Newton SQP with ``qrqp``, the whole step one compiled CasADi Function (module notes).
+class CompiledStepSolver:
+    """Gauss-Newton SQP (``qrqp``), the whole step one compiled CasADi Function called through bound buffers.
 
     Parameters
     ----------
     problem : SeatMPCProblem
     form : {"auto", "condensed", "stagewise"}
-        QP form (:func:`choose_form`).
+        QP form of the SQP (:func:`choose_form`).
     settings : SQPSettings
-        Tolerances, ``max_iter`` (the per-step iteration budget) and ``rti``.
+        SQP tolerances, ``max_iter`` (the per-step iteration budget), ``rti``, ``budget_accept``.
     compiled : {"auto", True, False}
         Compile with the system C compiler (cached); "auto" falls back to CasADi's virtual machine
         with the reason printed once; True raises instead.
     """
 
-    kind = "sqp"
     owns_filter_state = True
 
     def __init__(self, problem: SeatMPCProblem, form: str = "auto", settings: SQPSettings | None = None,
                  compiled="auto", name: str = "mpc_step"):
         self.problem = problem
-        self.form = choose_form(problem.horizon, form, problem.blocks is not None)
         if compiled not in ("auto", True, False):
             raise ParameterError("compiled", compiled, "'auto', True or False")
+        self.form = choose_form(problem.horizon, form, problem.blocks is not None)
         if settings is None:
             settings = SQPSettings()
         if not isinstance(settings, SQPSettings):
@@ -321,6 +177,25 @@ class CompiledSQPSolver:
                            v_pred=self._traj[2 * N:].copy())
 
 
+def penalty_qp_data(problem: SeatMPCProblem, hessian_reg: float, name: str) -> ca.Function:
+    """``(u_bar, p) -> (H, g, A, lba, uba, lbx, ubx)`` of the Gauss-Newton penalty QP in the step ``(du, s)``."""
+    tr = transcribe(problem, "condensed")
+    nu, N = tr.n_u, problem.horizon
+    ns = N if problem.slack == "l1" else 1
+    S = ca.DM(np.eye(N) if ns == N else np.ones((N, 1)))
+    zs = tr.z_pred / problem.z_lim
+    y, p = tr.y, tr.p
+    r, Jr, Jz = tr.R, ca.densify(ca.jacobian(tr.R, y)), ca.densify(ca.jacobian(zs, y))
+    H = ca.blockcat([[Jr.T @ Jr + hessian_reg * ca.DM.eye(nu), ca.DM.zeros(nu, ns)],
+                     [ca.DM.zeros(ns, nu), hessian_reg * ca.DM.eye(ns)]])
+    inf = np.inf * ca.DM.ones(N, 1)
+    return ca.Function(name + "_qpdata", [y, p], [
+        ca.densify(H), ca.vertcat(Jr.T @ r, problem.slack_weight * ca.DM.ones(ns)),
+        ca.densify(ca.vertcat(ca.horzcat(Jz, S), ca.horzcat(Jz, -S))), ca.vertcat(-1 - zs, -inf),
+        ca.vertcat(inf, 1 - zs), ca.vertcat(-y, ca.DM.zeros(ns)), ca.vertcat(1 - y, np.inf * ca.DM.ones(ns))
+    ]).expand()
+
+
 class QPIterationSolver:
     """Gauss-Newton QP iterations on the condensed problem, the stroke bound an exact penalty in the QP.
 
@@ -339,13 +214,12 @@ class QPIterationSolver:
         Overrides of :data:`OSQP_SETTINGS`.
     """
 
-    kind = "qp"
     owns_filter_state = False
 
     def __init__(self, problem: SeatMPCProblem, qp: str = "osqp", max_iter: int = 1, hessian_reg: float = 1e-8,
                  osqp_settings: dict | None = None, name: str = "mpc_qp"):
         if qp not in ("osqp", "daqp"):
-            raise ParameterError("qp", qp, "osqp or daqp with this solver (qrqp: solver 'sqp')")
+            raise ParameterError("qp", qp, "osqp or daqp (qrqp: CompiledStepSolver)")
         self.problem, self.qp, self.max_iter, self.hessian_reg = problem, qp, int(max_iter), float(hessian_reg)
         if osqp_settings is not None and not isinstance(osqp_settings, dict):
             raise ParameterError("osqp_settings", osqp_settings, "a dict of OSQP settings")
@@ -364,18 +238,7 @@ class QPIterationSolver:
 
     def _setup_daqp(self, name):
         nu, ns, N = self.n_u, self.n_s, self.problem.horizon
-        y, p = ca.SX.sym("u", nu), ca.SX.sym("p", self._tr.n_p)
-        r, Jr, z, Jz = self._lin(y, p)
-        reg = self.hessian_reg
-        H = ca.blockcat([[Jr.T @ Jr + reg * ca.DM.eye(nu), ca.DM.zeros(nu, ns)], [ca.DM.zeros(ns, nu),
-                                                                                 reg * ca.DM.eye(ns)]])
-        S = ca.DM(self._S)
-        inf = np.inf * ca.DM.ones(N, 1)
-        self._qpdata = ca.Function(name + "_qpdata", [y, p], [
-            ca.densify(H), ca.vertcat(Jr.T @ r, self.problem.slack_weight * ca.DM.ones(ns)),
-            ca.densify(ca.vertcat(ca.horzcat(Jz, S), ca.horzcat(Jz, -S))), ca.vertcat(-1 - z, -inf),
-            ca.vertcat(inf, 1 - z), ca.vertcat(-y, ca.DM.zeros(ns)), ca.vertcat(1 - y, np.inf * ca.DM.ones(ns))
-        ]).expand()
+        self._qpdata = penalty_qp_data(self.problem, self.hessian_reg, name)
         self._conic = ca.conic(name + "_daqp", "daqp", {"h": ca.Sparsity.dense(nu + ns, nu + ns),
                                                         "a": ca.Sparsity.dense(2 * N, nu + ns)},
                                {"error_on_fail": False})
@@ -404,7 +267,7 @@ class QPIterationSolver:
 
     def reset(self):
         """Forget the linearisation point and the warm start."""
-        self._ubar = np.full(self.n_u, _u_prev(self.problem, self.problem.limits.c_passive))
+        self._ubar = np.full(self.n_u, u_prev_of(self.problem, self.problem.limits.c_passive))
         self._x_warm = self._y_warm = None
 
     def _qp_osqp(self, ubar, p):
@@ -438,7 +301,7 @@ class QPIterationSolver:
     def solve(self, x0, w, c_prev, xa0) -> StepOutcome:
         """``max_iter`` Gauss-Newton QPs from the shifted plan (module notes)."""
         pr, nu = self.problem, self.n_u
-        p = np.concatenate([x0, w, [_u_prev(pr, c_prev)], xa0])
+        p = np.concatenate([x0, w, [u_prev_of(pr, c_prev)], xa0])
         ubar = self._ubar.copy()
         statuses, iters, converged, slack_used = [], 0, 0, False
         solve_qp = self._qp_daqp if self.qp == "daqp" else self._qp_osqp
@@ -452,8 +315,8 @@ class QPIterationSolver:
             slack_used = bool(np.max(xs[nu:]) > SLACK_TOL)
             ubar = np.clip(ubar + xs[:nu], 0.0, 1.0)
         if not converged:
-            out = _safe(pr, x0, statuses, iters)
-            self._ubar = np.full(nu, _u_prev(pr, out.c[0]))
+            out = safe_outcome(pr, x0, statuses, iters)
+            self._ubar = np.full(nu, u_prev_of(pr, out.c[0]))
             return out
         self._ubar = ubar
         lim = pr.limits

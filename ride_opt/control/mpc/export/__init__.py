@@ -42,8 +42,6 @@ __all__ = ["write_export", "ExportResult", "exportable", "export_options", "TEMP
 TEMPLATES = Path(__file__).with_name("templates")
 #: default flags of the export's build (portable: no -march); $CFLAGS replaces them (e.g. "-O3 -march=native")
 _CFLAGS = "-O2 -std=c99"
-#: export of a QP-iteration preset: the same problem and iteration budget on the compiled SQP (qrqp)
-_AS_SQP = {"solver": "sqp", "qp": "qrqp"}
 
 
 def exportable() -> tuple:
@@ -55,19 +53,20 @@ def exportable() -> tuple:
 
 
 def export_options(name: str) -> dict:
-    """Overrides that turn preset ``name`` into its compiled-SQP form (QP-iteration presets: qrqp, rti).
+    """Overrides that compile preset ``name``'s step into one Function.
 
-    ``None`` unsets a preset option the compiled SQP does not take (the QP-iteration solver's own).
+    A QP-iteration preset (OSQP / DAQP, which CasADi cannot generate code for) exports as the same problem
+    and iteration budget on the compiled Gauss-Newton SQP with ``qrqp`` (``max_iter`` QPs, real-time
+    iteration at 1); ``None`` unsets the options the SQP does not take.
     """
     from ride_opt.control.registry import controller_entry
 
     if name not in exportable():
         raise ParameterError("variant", name, "an MPC preset solved by SQP or QP iterations: " + ", ".join(exportable()))
-    opts = controller_entry(name).options
-    if opts.get("solver") != "qp":
+    if controller_entry(name).options.get("solver") != "qp":
         return {}
-    extra = {k: None for k in ("hessian_reg", "osqp_settings") if k in opts}
-    return dict(_AS_SQP, max_iter=opts.get("max_iter", 1), rti=opts.get("max_iter", 1) == 1, **extra)
+    n = controller_entry(name).options.get("max_iter", 1)
+    return {"solver": "sqp", "qp": "qrqp", "max_iter": n, "rti": n == 1, "hessian_reg": None, "osqp_settings": None}
 
 
 @dataclass
