@@ -23,13 +23,12 @@ naming the field, the value and what is allowed.
 """
 
 import dataclasses
+import math
 import os
 import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
@@ -211,6 +210,8 @@ class TruckParameters:
     @property
     def axle_positions(self):
         """Distances of the five axles behind axle 1, m (the road reaches axle k after x_k/V)."""
+        import numpy as np  # numpy only when used: the command line imports this module to parse its flags
+
         return np.array([0.0, self.a + self.b, self.a + self.d,
                          self.a + self.j + self.l + self.e, self.a + self.j + self.l + self.f])
 
@@ -231,10 +232,14 @@ class TruckParameters:
     # ----- vector form -----
     def to_vector(self):
         """Parameter vector ``p`` in :data:`PARAMETER_NAMES` order (numpy array)."""
+        import numpy as np
+
         return np.array([getattr(self, k) for k in PARAMETER_NAMES], dtype=float)
 
     def with_vector(self, p):
         """Copy with the numeric fields taken from the vector ``p``."""
+        import numpy as np
+
         p = np.asarray(p, dtype=float).ravel()
         if p.size != len(PARAMETER_NAMES):
             raise ParameterError("p", f"vector of length {p.size}", f"length {len(PARAMETER_NAMES)}")
@@ -342,8 +347,8 @@ def parameters_from_mapping(data, source="<mapping>"):
                 bad = sorted(set(raw) - {"value", "lower", "upper", "method"})
                 if bad or "value" not in raw:
                     raise ProblemFileError(f"{source}: {table}.{key} must be a number or a table with keys value, lower, upper, method")
-                lo = val.finite(f"{table}.{key}.lower", raw["lower"]) if "lower" in raw else -np.inf
-                hi = val.finite(f"{table}.{key}.upper", raw["upper"]) if "upper" in raw else np.inf
+                lo = val.finite(f"{table}.{key}.lower", raw["lower"]) if "lower" in raw else -math.inf
+                hi = val.finite(f"{table}.{key}.upper", raw["upper"]) if "upper" in raw else math.inf
                 if not isinstance(raw.get("method", ""), str):
                     raise ParameterError(f"{table}.{key}.method", raw["method"], "a string (how the value was obtained)")
                 v = val.finite(f"{table}.{key}", raw["value"])

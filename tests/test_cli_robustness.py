@@ -443,12 +443,12 @@ def test_problem_files_fuzzed(schema, data, tmp_path):
 
 #: the work each command starts once its flags are accepted (patched: the test stops there)
 WORK = {
-    "ride": "ride_opt.cli.commands.ride.run_ride",
+    "ride": "ride_opt.analysis.ride.run_ride",
     "frame-study": "ride_opt.design.frame.frame_study",
     "optimize-mounts": "ride_opt.design.mounts.optimize_mounts",
     "optimize-damping": "ride_opt.design.damping.damping_study",
     "reproduce": "ride_opt.study.pipeline.reproduce",
-    "validate-bump": "ride_opt.cli.commands.validate_bump.bump_run",
+    "validate-bump": "ride_opt.analysis.validation_bump.bump_run",
 }
 FLAGS = {
     "ride": ["--duration", "--speed-mph", "--dt", "--seed", "--road", "--controller", "--method", "--plots", "--truck"],

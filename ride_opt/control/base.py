@@ -17,10 +17,9 @@ damper force on the seated mass ``-c * stroke_rate``; with ``c >= 0`` the damper
 never do positive work (the dissipativity constraints of eq. E.11).
 """
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-
-import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
@@ -53,7 +52,7 @@ class DamperLimits:
         bound: the simulators' :class:`CommandGuard` counts it and applies the safe law.
         """
         c = float(c)
-        if not np.isfinite(c):
+        if not math.isfinite(c):
             return float("nan")
         return min(max(c, self.c_min), self.c_max)
 
@@ -94,7 +93,7 @@ class CommandGuard:
 
     def __call__(self, c_cmd, stroke):
         c = self.limits.clip(c_cmd)
-        if np.isfinite(c):
+        if math.isfinite(c):
             return c
         self.nonfinite += 1
         return safe_law_damping(self.limits, stroke, self.z_lim)
@@ -127,7 +126,7 @@ class SeatMeasurement:
     seat_accel: float
     stroke: float
     stroke_rate: float
-    preview: np.ndarray | None = None
+    preview: "numpy.ndarray | None" = None
 
 
 class SeatController(ABC):
@@ -178,6 +177,8 @@ class StepTimer:
     def summary(self):
         if not self.times:
             return {"median_ms": None, "p99_ms": None, "max_ms": None, "steps": 0}
+        import numpy as np
+
         arr = np.asarray(self.times) * 1e3
         return {
             "median_ms": float(np.median(arr)),
@@ -281,6 +282,8 @@ class PreviewSeatController(SeatController):
         way for every MPC variant, and counted: ``bad_preview_steps`` (control steps with at least
         one such sample) and ``bad_preview_samples`` in :meth:`diagnostics`.
         """
+        import numpy as np
+
         N = self.horizon
         w = np.zeros(N)
         if preview is not None:

@@ -25,9 +25,8 @@ For the power law this is ``S_t(f) = C_sp V^(N-1) f^-N``: a faster vehicle sees 
 power at a given temporal frequency (for ``N > 1``).
 """
 
+import math
 from dataclasses import dataclass, field
-
-import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
@@ -97,6 +96,8 @@ class RoadPSD:
 
     def spatial_psd(self, n_cycles_per_m):
         """One-sided spatial PSD ``S(n)`` in m²/(cycle/m) (vectorised, n > 0)."""
+        import numpy as np  # numpy only when used: the command line reads the road names
+
         n = np.asarray(n_cycles_per_m, dtype=float)
         if np.any(~np.isfinite(n)) or np.any(n <= 0):
             raise ParameterError("n_cycles_per_m", n_cycles_per_m, "positive spatial frequencies in cycles/m")
@@ -104,6 +105,8 @@ class RoadPSD:
 
     def temporal_psd(self, f_hz, speed_m_s):
         """One-sided temporal PSD ``S_t(f) = S(f/V)/V`` in m²/Hz at speed ``V``."""
+        import numpy as np
+
         v = val.positive("speed_m_s", speed_m_s, "m/s")
         f = np.asarray(f_hz, dtype=float)
         if np.any(~np.isfinite(f)) or np.any(f <= 0):
@@ -115,12 +118,14 @@ class RoadPSD:
 
         Equal to ``temporal_psd(ω/2π, V) / 2π``.
         """
+        import numpy as np
+
         v = val.positive("speed_m_s", speed_m_s, "m/s")
         w = np.asarray(omega_rad_s, dtype=float)
         if np.any(~np.isfinite(w)) or np.any(w <= 0):
             raise ParameterError("omega_rad_s", omega_rad_s, "positive angular frequencies in rad/s")
         N = self.exponent
-        return (2 * np.pi * v) ** (N - 1) * self.coefficient / w**N
+        return (2 * math.pi * v) ** (N - 1) * self.coefficient / w**N
 
     def to_dict(self):
         """Plain-dict form (JSON-serialisable)."""

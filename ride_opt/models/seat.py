@@ -23,13 +23,14 @@ i.e. a stop of stiffness ``k_stop`` engaging over a transition of width ``delta`
 Defaults (``BumpStop``): ``k_stop = 1e5 N/m``, ``delta = 2 mm``.
 """
 
+import math
+import sys
 from dataclasses import dataclass
 
-import casadi as ca
-import numpy as np
-import scipy.linalg
-
 from ride_opt import validation as val
+
+# numpy, scipy and CasADi are imported inside the functions that use them: the controller registry
+# imports this module (SeatParameters), and the command line reads the registry to parse its flags.
 
 
 @dataclass(frozen=True)
@@ -57,9 +58,12 @@ class BumpStop:
 
 
 def _softplus(x, delta):
-    # numerically safe softplus for CasADi and numpy alike
-    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+    # numerically safe softplus for CasADi and numpy alike (a CasADi object exists only once casadi is imported)
+    ca = sys.modules.get("casadi")
+    if ca is not None and isinstance(x, (ca.SX, ca.MX, ca.DM)):
         return delta * ca.log1p(ca.exp(-ca.fabs(x) / delta)) + ca.fmax(x, 0)
+    import numpy as np
+
     x = np.asarray(x, dtype=float)
     return delta * np.log1p(np.exp(-np.abs(x) / delta)) + np.maximum(x, 0.0)
 
@@ -85,6 +89,8 @@ def count_contacts(stroke, z_linear):
 
     A history that starts inside the region counts one entry.
     """
+    import numpy as np
+
     outside = np.abs(np.asarray(stroke)) > z_linear
     return int(np.count_nonzero(outside[1:] & ~outside[:-1]) + int(outside[0]))
 
@@ -124,12 +130,12 @@ class SeatParameters:
     @property
     def natural_frequency_hz(self):
         """Undamped seat natural frequency sqrt(k/m)/2pi, Hz."""
-        return float(np.sqrt(self.k_N_per_m / self.mass_kg) / (2 * np.pi))
+        return math.sqrt(self.k_N_per_m / self.mass_kg) / (2 * math.pi)
 
     @property
     def c_optimal(self):
         """Optimal passive/skyhook damping sqrt(2 m k) of eq. 5.12, N s/m."""
-        return float(np.sqrt(2.0 * self.mass_kg * self.k_N_per_m))
+        return math.sqrt(2.0 * self.mass_kg * self.k_N_per_m)
 
 
 def seat_dynamics_function(params=SeatParameters(), nonlinear=True):
@@ -139,6 +145,8 @@ def seat_dynamics_function(params=SeatParameters(), nonlinear=True):
     (N s/m) and base acceleration ``w`` (m/s^2); ``a_s`` is the absolute seat
     acceleration.  With ``nonlinear=True`` the spring includes the bump stops.
     """
+    import casadi as ca
+
     x = ca.SX.sym("x", 2)
     c = ca.SX.sym("c")
     w = ca.SX.sym("w")
@@ -166,6 +174,8 @@ def seat_state_space(params=SeatParameters(), c=None):
     -------
     A, B, Bw : ndarray
     """
+    import numpy as np
+
     m = params.mass_kg
     if c is None:
         A = np.array([[0.0, 1.0], [0.0, 0.0]])
@@ -180,6 +190,9 @@ def seat_state_space(params=SeatParameters(), c=None):
 
 def discretize_zoh(A, B, dt):
     """Exact zero-order-hold discretisation (eq. E.8): ``(Ad, Bd)`` via the matrix exponential."""
+    import numpy as np
+    import scipy.linalg
+
     dt = val.positive("dt", dt, "s")
     A = np.atleast_2d(np.asarray(A, dtype=float))
     B = np.asarray(B, dtype=float).reshape(A.shape[0], -1)
@@ -196,6 +209,8 @@ def seat_discrete_model(params=SeatParameters(), dt=0.01):
 
     Returns ``(Ad, Bd, Bwd)`` for ``x[i+1] = Ad x[i] + Bd u[i] + Bwd w[i]``.
     """
+    import numpy as np
+
     A, B, Bw = seat_state_space(params)
     Ad, BB = discretize_zoh(A, np.hstack([B, Bw]), dt)
     return Ad, BB[:, :1], BB[:, 1:]
@@ -210,6 +225,8 @@ def seat_discrete_function(params=SeatParameters(), dt=0.01):
     (:func:`expm_taylor`), exact to machine precision for the damping and step sizes
     of a seat (``||A dt|| < 1``) and differentiable in ``c``.
     """
+    import casadi as ca
+
     dt = val.positive("dt", dt, "s")
     m, k = params.mass_kg, params.k_N_per_m
     x = ca.SX.sym("x", 2)
@@ -227,6 +244,8 @@ def expm_taylor(M, order=12, squarings=2):
     With ``||M|| / 2**squarings <= 0.5`` the truncation error of order 12 is below
     ``0.5**13 / 13! ~ 2e-14`` relative, i.e. machine precision for our use.
     """
+    import casadi as ca
+
     n = M.shape[0]
     S = M / (2.0**squarings)
     term = ca.SX.eye(n) if isinstance(M, ca.SX) else ca.DM.eye(n)

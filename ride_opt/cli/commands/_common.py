@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ride_opt.errors import ProblemFileError
-from ride_opt.params import DEFAULT_TRUCK, load_truck
+from ride_opt.params import DEFAULT_TRUCK
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
@@ -62,6 +62,7 @@ def add_plots_argument(parser, what="PNG figures"):
 
 def truck_from_args(args):
     from ride_opt.cli.checks import input_path
+    from ride_opt.params import load_truck
 
     input_path("--truck", args.truck)
     return load_truck(args.truck)

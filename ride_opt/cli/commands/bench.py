@@ -36,7 +36,6 @@ def register(subparsers):
 
 
 def run_controllers(args):
-    from ride_opt.bench.controller_timing import format_timing, time_controllers
     from ride_opt.control.registry import controller_names
 
     for name in args.controller or ():
@@ -46,7 +45,7 @@ def run_controllers(args):
         checks.number("--passes", args.passes, 1, 100)
     if args.loop_duration is not None:
         checks.number("--loop-duration", args.loop_duration, 3, 3600, "s")
-    from ride_opt.bench.controller_timing import controller_rows
+    from ride_opt.bench.controller_timing import controller_rows, format_timing, time_controllers
     from ride_opt.cli.commands._common import counted_messages, progress_for
     from ride_opt.study.costs import bench_controller_units
 

@@ -32,8 +32,6 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.bench.c_export import export_controller
-
     checks.integer("--horizon", args.horizon, 1, limits.MPC_HORIZON)
     checks.output_dir("--out", args.out)
     if args.duration is not None:
@@ -44,6 +42,8 @@ def run(args):
 
         problem = str(problem_file("mpc", args.problem))
         load_problem(problem)
+    from ride_opt.bench.c_export import export_controller
+
     res = export_controller(args.variant, args.horizon, args.out, problem=problem, build=not args.no_build,
                             duration_s=args.duration)
     print_json(res.to_dict())

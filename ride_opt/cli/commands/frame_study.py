@@ -1,11 +1,8 @@
 """``ride-opt frame-study``: ride against tractor frame beaming frequency (thesis §4.2, Fig. 4.13/4.14)."""
 
-import numpy as np
-
 from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
-from ride_opt.params import load_truck
 
 F_MAX_HZ = 100.0
 
@@ -30,14 +27,16 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.design.frame import frame_study
-
     checks.input_path("--truck", args.truck)
     checks.number("--fmin", args.fmin, 0.0, F_MAX_HZ, "Hz", lo_open=True)
     checks.number("--fmax", args.fmax, args.fmin, F_MAX_HZ, "Hz (above --fmin)", lo_open=True)
     checks.integer("--n", args.n, 2, limits.FRAME_FREQUENCIES)
     checks.output_dir("--plots", args.plots)
+    import numpy as np
+
     from ride_opt.cli.commands._common import progress_for
+    from ride_opt.design.frame import frame_study
+    from ride_opt.params import load_truck
     from ride_opt.study.costs import frame_study_cost
 
     progress, finish = progress_for(args, "frame-study", min_s=3.0)

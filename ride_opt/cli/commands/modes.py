@@ -1,7 +1,6 @@
 """``ride-opt modes``: natural frequencies and damping ratios beside Table 4.1."""
 
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
-from ride_opt.analysis.modal import modal_analysis
 
 
 def register(subparsers):
@@ -20,6 +19,8 @@ def register(subparsers):
 
 def run(args):
     truck = truck_from_args(args)
+    from ride_opt.analysis.modal import modal_analysis
+
     result = modal_analysis(truck, match=args.targets or True)
     rows = result.comparison(args.seat_reading)
     readings = thesis_readings(truck)
@@ -44,6 +45,8 @@ def run(args):
 
 def thesis_readings(truck):
     """The two self-contradictions of the thesis' modal table, with both readings evaluated."""
+    from ride_opt.analysis.modal import modal_analysis
+
     out = []
     if truck.k_cf > 1e6:  # rear-suspended cab: stiff front hinge
         alt = modal_analysis(truck.replace(c_cf=227000.0))

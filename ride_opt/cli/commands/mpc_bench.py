@@ -41,16 +41,22 @@ def _progress(message):
     print(message, file=sys.stderr, flush=True)
 
 
-def run(args):
-    from ride_opt.bench.accounting import DEFINITIONS
-    from ride_opt.bench.horizon import (format_summary, is_horizon_sweep, load_horizon_sweep, plot_horizon_sweep,
-                                        run_horizon_sweep, summarize_horizons)
-    from ride_opt.bench.mpc_suite import BenchResult, format_table, load_problem
-
+def validate(args):
+    """The checks that need no problem file, before anything is imported or read."""
     if args.optimality:
         if args.problem or args.figure:
             raise checks.ParameterError("--optimality", True, "without --problem and --figure")
         checks.number("--problems", args.problems, 1, 5000)
+        return
+    if args.figure and not str(args.figure).endswith(".png"):
+        raise checks.ParameterError("--figure", args.figure, "a .png file name")
+    if args.truck is not None:
+        checks.input_path("--truck", args.truck)
+
+
+def run(args):
+    validate(args)
+    if args.optimality:
         from ride_opt.bench.optimality import format_optimality, run_optimality
 
         res = run_optimality(n_problems=int(args.problems), quick=args.quick,
@@ -61,22 +67,23 @@ def run(args):
             print(format_optimality(res))
         return 0
 
+    from ride_opt.bench.accounting import DEFINITIONS
+    from ride_opt.bench.horizon import (format_summary, is_horizon_sweep, load_horizon_sweep, plot_horizon_sweep,
+                                        run_horizon_sweep, summarize_horizons)
+    from ride_opt.bench.mpc_suite import BenchResult, format_table, load_problem
+
     paths = [problem_file("mpc", name) for name in args.problem] if args.problem else None
     sweeps = [p for p in paths or [] if is_horizon_sweep(p)]
     plain = [p for p in paths or [] if not is_horizon_sweep(p)]
     for path in plain:
         load_problem(path)  # every problem validated before any run
     sweep_specs = [load_horizon_sweep(sp) for sp in sweeps]
-    if args.figure:
-        if not sweeps:
-            raise checks.ParameterError("--figure", args.figure, "only with a horizon-sweep --problem")
-        if not str(args.figure).endswith(".png"):
-            raise checks.ParameterError("--figure", args.figure, "a .png file name")
+    if args.figure and not sweeps:
+        raise checks.ParameterError("--figure", args.figure, "only with a horizon-sweep --problem")
     truck = None
     if args.truck is not None:
         from ride_opt.params import load_truck
 
-        checks.input_path("--truck", args.truck)
         truck = load_truck(args.truck)
     from ride_opt.cli.commands._common import counted_messages, progress_for
     from ride_opt.study.costs import horizon_sweep_units

@@ -6,7 +6,6 @@ from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_seeds_argument, add_truck_argument,
                                            add_workers_argument, command_parser, print_json, progress_for)
-from ride_opt.params import load_truck
 
 GRID_FLAGS = ("road", "speed_mph", "truck", "method", "grid", "seeds", "duration")
 
@@ -81,9 +80,10 @@ def validate(args):
 
 
 def run(args):
-    from ride_opt.design.damping import damping_study
-
     settings = validate(args)
+    from ride_opt.design.damping import damping_study
+    from ride_opt.params import load_truck
+
     progress, finish = progress_for(args, "optimize-damping")
     if args.problem:
         from ride_opt.cli.commands._common import problem_file

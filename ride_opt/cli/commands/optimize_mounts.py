@@ -6,7 +6,6 @@ from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, command_parser, print_json,
                                            problem_file)
-from ride_opt.params import load_truck
 
 #: flags that describe the problem; a --problem file sets them all
 PROBLEM_FLAGS = {"cab": "rear", "road": "smooth_highway", "speed_mph": None, "truck": None, "grid": 0, "starts": 5}
@@ -85,6 +84,7 @@ def _study(args):
                                         f"has study = {prob.study!r}: use 'ride-opt optimize-damping' or frame-study")
         study = run_design_problem(prob)
     else:
+        from ride_opt.params import load_truck
         from ride_opt.units import mph
 
         truck = load_truck(args.truck) if args.truck else None

@@ -43,7 +43,6 @@ def parse_stages(text):
 
 def run(args):
     from ride_opt.params import load_truck, truck_file
-    from ride_opt.study.pipeline import reproduce
 
     stages = parse_stages(args.stages)
     checks.workers("--workers", args.workers)
@@ -51,6 +50,7 @@ def run(args):
     checks.output_dir("--out", args.out)
     load_truck(args.truck)  # validate before any work starts
     from ride_opt.runtime.progress import Progress
+    from ride_opt.study.pipeline import reproduce
 
     # a live line on a terminal, a line per quarter of a stage (or 30 s) on a log file, with --json only the
     # final summary line (printed by reproduce itself, in every mode)

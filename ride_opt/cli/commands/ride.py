@@ -1,7 +1,6 @@
 """``ride-opt ride``: seat ride on a road (Table 4.2), frequency or time domain, with a seat controller."""
 
 from ride_opt import limits
-from ride_opt.analysis.ride import run_ride
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_truck_argument, command_parser,
                                            print_json, truck_from_args)
@@ -80,6 +79,7 @@ def _preview_spec(args):
 
 def run(args):
     validate(args)
+    from ride_opt.analysis.ride import run_ride
     from ride_opt.cli.commands._common import progress_for
     from ride_opt.study.costs import ride_command_cost
 

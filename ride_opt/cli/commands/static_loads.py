@@ -1,7 +1,6 @@
 """``ride-opt static-loads``: static axle loads beside Table 3.5."""
 
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
-from ride_opt.analysis.static import static_loads
 
 
 def register(subparsers):
@@ -13,7 +12,10 @@ def register(subparsers):
 
 
 def run(args):
-    result = static_loads(truck_from_args(args))
+    truck = truck_from_args(args)
+    from ride_opt.analysis.static import static_loads
+
+    result = static_loads(truck)
     if args.json:
         print_json(result.to_dict())
         return 0

@@ -36,16 +36,15 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.sweep import run_sweep
-
-    from ride_opt.sweep.runner import SweepTerminated
-
     checks.input_path("FILE", args.file)
     checks.output_dir("--out", args.out)
     checks.workers("--workers", args.workers)
     if args.truck is not None:
         checks.input_path("--truck", args.truck)
     spec = _load(args)
+    from ride_opt.sweep import run_sweep
+    from ride_opt.sweep.runner import SweepTerminated
+
     try:
         result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
                            retry_failed=not args.keep_failed, plots=not args.no_plots, wait=args.wait)

@@ -3,10 +3,8 @@
 import os
 
 from ride_opt import limits
-from ride_opt.analysis.validation_bump import TABLE_G_1, bump_reference, bump_run, frame_beaming_hz, stiffened_model
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
-from ride_opt.units import mph
 
 #: units of the recorded outputs (ride_opt.analysis.simulate.RECORDED)
 UNITS = {"seat_accel": "m/s²", "seat_fore_aft_accel": "m/s²", "seat_mount_accel": "m/s²", "seat_stroke": "m",
@@ -29,6 +27,8 @@ def register(subparsers):
 def reference_values(truck, speed_mph, stiffen):
     """What the traverse is checked against (thesis §3.4.2, Table G.1, Table 3.5)."""
     from ride_opt.analysis import reference
+    from ride_opt.analysis.validation_bump import TABLE_G_1, frame_beaming_hz, stiffened_model
+    from ride_opt.units import mph
 
     model = stiffened_model(truck) if stiffen else truck
     v = mph(speed_mph)
@@ -47,8 +47,10 @@ def run(args):
     checks.speed_mph("--speed-mph", args.speed_mph)
     checks.output_dir("--plots", args.plots)
     truck = truck_from_args(args)
+    from ride_opt.analysis.validation_bump import bump_reference, bump_run
     from ride_opt.cli.commands._common import progress_for
     from ride_opt.study.costs import BUMP_REFERENCE_S, BUMP_RUN_S
+    from ride_opt.units import mph
 
     progress, finish = progress_for(args, "validate-bump", min_s=3.0)
     with progress.ticker("validate-bump: bump traverse" + (" and its reference" if args.plots else ""),
