@@ -43,6 +43,6 @@ def main(duration_s=8.0):
 if __name__ == "__main__":
     import argparse
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="4 s instead of 8 s")
     main(duration_s=4.0 if ap.parse_args().quick else 8.0)

@@ -14,7 +14,7 @@ from ride_opt.params import load_truck
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="(no effect: this example is already fast)")
     ap.add_argument("--truck", default="baseline_rear_cab")
     ap.add_argument("--targets", default=None, help="targets file (default problems/targets/thesis_baseline.toml)")

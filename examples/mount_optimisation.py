@@ -13,7 +13,7 @@ from ride_opt.params import load_truck
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one IPOPT start")
     ap.add_argument("--cab", default="rear", choices=("rear", "full"))
     args = ap.parse_args(argv)

@@ -12,7 +12,7 @@ from ride_opt.bench.mpc_suite import BenchResult, default_problem_paths, format_
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="the problem's quick duration (5 s) instead of its own")
     ap.add_argument("--problem", default=str(default_problem_paths()[0]))
     ap.add_argument("--variants", default="skyhook,nmpc,qp_mpc", help="registered controllers, comma-separated")

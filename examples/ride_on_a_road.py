@@ -16,7 +16,7 @@ from ride_opt.units import mph
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="10 s runs instead of 120 s")
     ap.add_argument("--road", default="gravel", choices=road_names())
     ap.add_argument("--speed-mph", type=float, default=40.0)

@@ -14,7 +14,7 @@ from ride_opt.sweep.spec import sweep_file
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="4 points of 5 s")
     ap.add_argument("--out", default="sweep_demo_out")
     ap.add_argument("--workers", type=int, default=2)

@@ -12,8 +12,10 @@ quantity                   allowed            why / thesis use
 =========================  =================  =============================================
 speed                      1 .. 100 mph       road PSDs are given per metre; below 1 mph the
                                               profile needs > 10^6 samples per minute [40, 60]
-time-domain duration       > 2 .. 3600 s      2 s start-up transient excluded; one hour of
-                                              driving at 10 ms is 3.6e5 steps [120 s]
+time-domain duration       3 .. 3600 s        2 s start-up transient excluded, then at least
+                                              the 1 s running-RMS window of the MTVV (ISO
+                                              2631-1 §6.3.3); one hour of driving at 10 ms
+                                              is 3.6e5 steps [120 s]
 frequency-domain duration  1 .. 86400 s       only sets the window of the expected maximum
                                               stroke and expected bump-stop contacts; it
                                               needs many seat periods (1.3 s) [120 s]
@@ -28,11 +30,19 @@ IPOPT starts               1 .. 50            [5]
 seeds (one list)           <= 1000            [20]
 sweep points               <= 100 000         after expanding every axis
 frame-study frequencies    2 .. 200           [17]
+road-sensor look-ahead     (0, 200] m         the sensed profile is stored ahead of the truck
+                                              at the sensor's spacing [10 m]
+road-sensor noise          0 .. 50 mm         [1 mm]
+road-sensor latency        0 .. 1000 ms       [10 ms]
+road-sensor rate           10 .. 20000 Hz     readings per second [1000 Hz]
+input file (TOML)          <= 10 MiB          the shipped problem files are below 10 kB
 =========================  =================  =============================================
 """
 
 SPEED_MPH = (1.0, 100.0)
-TIME_DURATION_S = (2.0, 3600.0)          # lower bound exclusive (the settle transient)
+SETTLE_S = 2.0                           # start-up transient excluded from the time-domain metrics
+MTVV_WINDOW_S = 1.0                      # running-RMS window of the MTVV (ISO 2631-1 §6.3.3)
+TIME_DURATION_S = (SETTLE_S + MTVV_WINDOW_S, 3600.0)
 FREQUENCY_DURATION_S = (1.0, 86400.0)
 DT_S = (1e-3, 0.02)
 MPC_DT_S = (1e-3, 0.1)
@@ -44,3 +54,8 @@ STARTS = 50
 SEEDS = 1000
 SWEEP_POINTS = 100_000
 FRAME_FREQUENCIES = 200
+SENSOR_LOOKAHEAD_M = (0.0, 200.0)        # lower bound exclusive
+SENSOR_NOISE_MM = (0.0, 50.0)
+SENSOR_LATENCY_MS = (0.0, 1000.0)
+SENSOR_RATE_HZ = (10.0, 20000.0)
+INPUT_FILE_BYTES = 10 * 2**20

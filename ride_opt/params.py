@@ -32,6 +32,7 @@ from pathlib import Path
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
+from ride_opt.files import read_input_text
 
 # name: (table, unit, sign, description)   sign: "positive", "nonneg" or "any"
 PARAMETER_INFO = {
@@ -313,22 +314,18 @@ def _truck_file(name_or_path):
     raise ProblemFileError(f"truck {name_or_path!r} is neither a .toml file nor a known truck ({', '.join(known)})")
 
 
-def read_toml(path):
-    """Read a TOML file, turning syntax errors into :class:`ProblemFileError`."""
-    path = Path(path)
+def read_toml(path, what="problem file"):
+    """Read a TOML input file through the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
+    UTF-8 file of at most 10 MiB), turning every failure into one-line :class:`ProblemFileError`."""
+    return parse_toml(read_input_text(path, what), path)
+
+
+def parse_toml(text, source):
+    """Parse the TOML ``text`` of the file ``source``; a syntax error is a :class:`ProblemFileError`."""
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise ProblemFileError(f"problem file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise ProblemFileError(f"problem file {str(path)!r} is a directory, expected a .toml file") from None
-    except PermissionError:
-        raise ProblemFileError(f"problem file {str(path)!r} cannot be read (permission denied)") from None
-    except OSError as exc:
-        raise ProblemFileError(f"problem file {str(path)[:60]!r} cannot be read: {exc.strerror}") from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
+        raise ProblemFileError(f"{source}: invalid TOML: {exc}") from None
 
 
 def parameters_from_mapping(data, source="<mapping>"):
@@ -375,7 +372,7 @@ def load_truck(name_or_path=DEFAULT_TRUCK):
     with usable semi-active limits, natural frequencies in the model's range.
     """
     path = truck_file(name_or_path)
-    truck = parameters_from_mapping(read_toml(path), source=str(path))
+    truck = parameters_from_mapping(read_toml(path, "truck file"), source=str(path))
     from ride_opt.analysis.consistency import check_physical_consistency
 
     check_physical_consistency(truck, source=str(path))
@@ -384,7 +381,7 @@ def load_truck(name_or_path=DEFAULT_TRUCK):
 
 def calibration_bounds(name_or_path=DEFAULT_TRUCK):
     """``{name: (value, lower, upper, method)}`` of the [calibrated] table of a truck file."""
-    data = read_toml(truck_file(name_or_path))
+    data = read_toml(truck_file(name_or_path), "truck file")
     out = {}
     for key, raw in data.get("calibrated", {}).items():
         if isinstance(raw, dict):

@@ -95,3 +95,167 @@ def test_parsing_help_and_refusals_import_no_numerical_library():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]", out.stdout
+
+
+# ------------------------------------------------------------------------ abbreviations and command groups
+def test_every_parser_refuses_abbreviated_flags():
+    parser = build_parser()
+    stack = [parser]
+    while stack:
+        p = stack.pop()
+        assert p.allow_abbrev is False, p.prog
+        for a in p._actions:
+            if hasattr(a, "choices") and isinstance(a.choices, dict):
+                stack += list(a.choices.values())
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["ride", "--speed", "30"], "--speed 30"),
+    (["ride", "--speed-mph", "40", "--speed", "30"], "--speed 30"),
+    (["ride", "--dur", "30"], "--dur"),
+    (["sweep", "quick_demo", "--o", "x"], "--o"),
+])
+def test_abbreviated_flags_are_errors(argv, flag):
+    code, out, err = run_cli(argv)
+    assert_one_line_error(code, err, flag)
+
+
+@pytest.mark.parametrize("argv, metavar", [([], "COMMAND"), (["bench"], "BENCH")])
+def test_a_command_group_without_its_command_prints_usage_and_exits_2(argv, metavar):
+    code, out, err = run_cli(argv)
+    lines = err.strip().splitlines()
+    assert code == 2 and out == ""
+    assert lines[0].startswith("usage: ride-opt") and len(lines) == 2, err
+    assert f"a {metavar} is required" in lines[1] and "Traceback" not in err
+
+
+# ---------------------------------------------------------------------------- outputs that cannot be written
+def _unwritable(tmp_path):
+    """Locations no output can go to, whatever the user's privileges: a path under a regular file, and
+    (where the kernel mounts them) under /sys and /proc, which refuse new files even to root."""
+    (tmp_path / "file").write_text("x")
+    out = [str(tmp_path / "file" / "sub")]
+    out += [d + "/ride_opt_out" for d in ("/sys", "/proc") if os.path.isdir(d + "/self" if d == "/proc" else d)]
+    return out
+
+
+WRITERS = [  # (argv before the output flag, output flag, argv after it)
+    (["ride", "--duration", "3"], "--plots", []),
+    (["frame-study", "--n", "2"], "--plots", []),
+    (["validate-bump"], "--plots", []),
+    (["optimize-mounts", "--starts", "1"], "--plots", []),
+    (["optimize-damping", "--grid", "2"], "--plots", []),
+    (["sweep", "quick_demo", "--workers", "1"], "--out", []),
+    (["reproduce", "--quick", "--stages", "modes"], "--out", []),
+    (["export-controller", "--variant", "nmpc_sqp", "--horizon", "2", "--no-build"], "--out", []),
+]
+
+
+@pytest.mark.parametrize("before, flag, after", WRITERS, ids=[w[0][0] for w in WRITERS])
+def test_outputs_that_cannot_be_written_are_refused_before_work(before, flag, after, tmp_path, monkeypatch):
+    import ride_opt.cli.checks as checks
+
+    # the refusal must come from the one output check, before anything is computed
+    calls = []
+    real = checks.output_dir
+    monkeypatch.setattr(checks, "output_dir", lambda f, p: (calls.append(f), real(f, p))[1])
+    for target in _unwritable(tmp_path):
+        calls.clear()
+        code, out, err = run_cli(before + [flag, target] + after)
+        assert_one_line_error(code, err, flag)
+        assert flag in calls
+    assert not any(p.name.startswith(".ride-opt-probe") for p in tmp_path.rglob("*"))
+
+
+def test_figure_file_checked_before_the_sweep(tmp_path):
+    (tmp_path / "file").write_text("x")
+    for figure, words in [(tmp_path / "file" / "h.png", ["--figure", "folder"]), (tmp_path, ["--figure", ".png"]),
+                          (tmp_path / "h.svg", ["--figure", ".png"])]:
+        code, out, err = run_cli(["mpc-bench", "--problem", "horizon_sweep", "--quick", "--figure", figure])
+        assert_one_line_error(code, err, *words)
+    if os.path.isdir("/sys"):
+        code, out, err = run_cli(["mpc-bench", "--problem", "horizon_sweep", "--quick", "--figure", "/sys/h.png"])
+        assert_one_line_error(code, err, "--figure", "/sys/h.png")
+
+
+def test_output_check_leaves_no_trace(tmp_path):
+    """A new output folder is created for the probe and removed again with the parents it needed."""
+    from ride_opt.cli import checks
+
+    target = tmp_path / "a" / "b" / "c"
+    assert checks.output_dir("--out", target) == target
+    assert list(tmp_path.iterdir()) == []
+    assert checks.output_dir("--out", tmp_path) == tmp_path and list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------------------------- input files: one bounded reader
+def _bad_inputs(tmp_path):
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    zero = tmp_path / "zero.toml"
+    zero.symlink_to("/dev/zero")
+    latin = tmp_path / "latin1.toml"
+    latin.write_bytes('name = "Gr\xfcn"\n'.encode("latin-1"))
+    big = tmp_path / "big.toml"
+    with open(big, "wb") as fh:
+        fh.truncate(10 * 2**20 + 1)    # sparse: 10 MiB + 1 byte
+    return {fifo: "FIFO", zero: "character device", latin: "not UTF-8", big: "10 MiB"}
+
+
+@pytest.mark.parametrize("argv", [
+    ["modes", "--truck", "{}"],
+    ["ride", "--truck", "{}", "--duration", "3"],
+    ["sweep", "{}", "--out", "{out}"],
+    ["optimize-mounts", "--problem", "{}"],
+    ["optimize-damping", "--problem", "{}"],
+    ["mpc-bench", "--problem", "{}", "--quick"],
+    ["export-controller", "--variant", "nmpc_sqp", "--horizon", "2", "--no-build", "--out", "{out}", "--problem", "{}"],
+], ids=lambda a: a[0])
+def test_input_files_that_are_not_what_they_claim(argv, tmp_path):
+    import threading
+
+    for path, words in _bad_inputs(tmp_path).items():
+        args = [a.replace("{}", str(path)).replace("{out}", str(tmp_path / "out")) for a in argv]
+        result = {}
+        t = threading.Thread(target=lambda: result.update(r=run_cli(args)), daemon=True)
+        t.start()
+        t.join(60)   # a FIFO read would block for ever, /dev/zero would fill the memory
+        assert "r" in result, f"{args} did not return"
+        code, out, err = result["r"]
+        assert_one_line_error(code, err, path.name, words)
+
+
+def test_bounded_reader_directly(tmp_path):
+    from ride_opt.errors import ProblemFileError
+    from ride_opt.files import read_input_text
+
+    ok = tmp_path / "ok.toml"
+    ok.write_text("a = 'Grün'\n", encoding="utf-8")
+    assert read_input_text(ok) == "a = 'Grün'\n"
+    with pytest.raises(ProblemFileError, match="at most 4 bytes"):
+        read_input_text(ok, max_bytes=4)
+    with pytest.raises(ProblemFileError, match="a directory"):
+        read_input_text(tmp_path)
+    with pytest.raises(ProblemFileError, match="does not exist"):
+        read_input_text(tmp_path / "nope.toml")
+    for path, words in _bad_inputs(tmp_path).items():
+        with pytest.raises(ProblemFileError, match=words.replace(" ", ".")):
+            read_input_text(path, "truck file")
+
+
+def test_every_toml_input_goes_through_the_bounded_reader():
+    """No module outside the reader opens a TOML input by itself (structural: the source is searched)."""
+    import re
+
+    allowed = {"ride_opt/files.py", "ride_opt/params.py",
+               # owned elsewhere (the MPC problem loader); the command line checks its files first
+               "ride_opt/bench/mpc_suite.py"}
+    offenders = []
+    for path in (ROOT / "ride_opt").rglob("*.py"):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel in allowed:
+            continue
+        text = path.read_text()
+        if re.search(r"tomllib\.loads?\(|tomlkit\.parse\((?!read_input_text)", text):
+            offenders.append(rel)
+    assert offenders == []

@@ -186,7 +186,9 @@ def write_calibration(result, path):
     import tomlkit
 
     path = Path(path)
-    doc = tomlkit.parse(path.read_text())
+    from ride_opt.files import read_input_text
+
+    doc = tomlkit.parse(read_input_text(path, "truck file"))
     table = doc.get("calibrated")
     if table is None:
         raise ProblemFileError(f"{path}: no [calibrated] table to write the fit into")

@@ -11,7 +11,6 @@ seat on it (:func:`ride_opt.mpc_bench.run_problem`).  Rows are the ``results`` r
 comfort and per-step time against N.
 """
 
-import tomllib
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -63,9 +62,11 @@ class HorizonSweep:
 
 def is_horizon_sweep(path):
     """True if the TOML file at ``path`` declares ``kind = "horizon_sweep"``."""
+    from ride_opt.params import read_toml
+
     try:
-        return tomllib.loads(Path(path).read_text()).get("kind") == "horizon_sweep"
-    except (OSError, tomllib.TOMLDecodeError):
+        return read_toml(path, "MPC problem file").get("kind") == "horizon_sweep"
+    except ProblemFileError:
         return False
 
 
@@ -94,13 +95,10 @@ def load_horizon_sweep(path):
     from ride_opt.bench.controller_timing import is_mpc
     from ride_opt.bench.mpc_suite import ROADS
 
+    from ride_opt.params import read_toml
+
     path = Path(path)
-    if not path.is_file():
-        raise ProblemFileError(f"horizon-sweep file {str(path)!r} does not exist")
-    try:
-        d = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
+    d = read_toml(path, "horizon-sweep file")
     unknown = sorted(set(d) - set(_FIELDS))
     if unknown:
         raise ProblemFileError(f"{path}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(_FIELDS)}")

@@ -18,7 +18,7 @@ from ride_opt.errors import RideOptError
 
 def build_parser():
     """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
-    from ride_opt.cli.commands._common import HelpFormatter, OneLineErrorParser
+    from ride_opt.cli.commands._common import HelpFormatter, OneLineErrorParser, add_command_group
 
     parser = OneLineErrorParser(
         prog="ride-opt", formatter_class=HelpFormatter,
@@ -28,7 +28,7 @@ def build_parser():
         "'ride-opt list trucks|roads|controllers|problems|sweeps' for the names they accept.",
     )
     parser.add_argument("--version", action="version", version=f"ride-opt {ride_opt.__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = add_command_group(parser, "command", "COMMAND")
     for info in sorted(pkgutil.iter_modules(_commands_pkg.__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue
@@ -43,9 +43,8 @@ def main(argv=None):
     """Entry point of the ``ride-opt`` console script."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+    if not getattr(args, "func", None):  # pragma: no cover - every parser sets one (add_command_group)
+        parser.error("a COMMAND is required")
     try:
         return int(args.func(args) or 0)
     except (RideOptError, FileNotFoundError) as exc:

@@ -2,10 +2,11 @@
 
 Every check raises :class:`ride_opt.errors.ParameterError` whose field is the flag the
 user typed (``--duration``, ``--plots``), so the command line prints one line such as
-``ride-opt ride: error: --duration = 1e9 is invalid: expected a duration in (2, 3600] s``.
+``ride-opt ride: error: --duration = 1e9 is invalid: expected a number in [3, 3600] s ...``.
 The numeric bounds are those of :mod:`ride_opt.limits`.
 """
 
+import contextlib
 import math
 import os
 from pathlib import Path
@@ -75,7 +76,8 @@ def duration(flag, value, method="time"):
     if method == "frequency":
         return number(flag, value, *limits.FREQUENCY_DURATION_S, "s (frequency domain: the window of the expected "
                       "maximum stroke and bump-stop contacts)")
-    return number(flag, value, *limits.TIME_DURATION_S, "s (more than the 2 s start-up transient)", lo_open=True)
+    return number(flag, value, *limits.TIME_DURATION_S, f"s (the {limits.SETTLE_S:g} s start-up transient and at "
+                  f"least the {limits.MTVV_WINDOW_S:g} s window of the MTVV)")
 
 
 def steps(flag, duration_s, dt_s):
@@ -98,32 +100,91 @@ def _short(path):
 
 
 def output_dir(flag, path):
-    """Check, before any work, that ``path`` is or can become a writable directory."""
+    """Check, before any work, that ``path`` is or can become a writable directory.
+
+    The check writes: a probe file is created (and removed) in the directory, and a missing
+    directory is created for it (and removed again with the parents it needed), so a location
+    that refuses files although its permissions allow them (``/sys``, ``/proc``, a read-only
+    mount, root on a read-only folder) is refused here, not after the work.
+    """
     if path is None:
         return None
     try:
         return _output_dir(flag, path)
     except OSError as exc:
-        raise _err(flag, _short(path), f"a usable directory path ({exc.strerror})") from None
+        raise _err(flag, _short(path), f"a usable directory path ({exc.strerror or exc})") from None
+
+
+def output_file(flag, path, suffix=None):
+    """Check, before any work, that the file ``path`` can be written (its folder as :func:`output_dir`).
+
+    An existing file is opened for appending and closed, nothing written; ``suffix`` (e.g. ``".png"``) is the required file name ending.
+    """
+    if path is None:
+        return None
+    text = str(path)
+    if text.strip() == "" or text.endswith(("/", os.sep)):
+        raise _err(flag, text, "a file name")
+    if suffix and not text.lower().endswith(suffix):
+        raise _err(flag, _short(text), f"a {suffix} file name")
+    p = Path(path)
+    try:
+        if p.is_dir():
+            raise _err(flag, _short(text), "a file name (this path is a directory)")
+        if p.exists():
+            if not p.is_file():
+                raise _err(flag, _short(text), "a regular file (this path is a device, FIFO or socket)")
+            with open(p, "ab"):   # opened for writing, nothing written: it is rewritten in place
+                pass
+            return p
+    except OSError as exc:
+        raise _err(flag, _short(text), f"a file that can be written ({exc.strerror or exc})") from None
+    folder = p.absolute().parent
+    try:
+        output_dir(flag, folder)
+    except ParameterError as exc:
+        raise _err(flag, _short(text), f"a file whose folder {_short(folder)!r} is {exc.allowed}") from None
+    return p
 
 
 def _output_dir(flag, path):
+    import tempfile
+
     p = Path(path)
     if str(path).strip() == "":
         raise _err(flag, path, "a directory path")
     if p.exists():
         if not p.is_dir():
-            raise _err(flag, str(path), "a directory (this path is a file)")
-        if not os.access(p, os.W_OK | os.X_OK):
-            raise _err(flag, str(path), "a writable directory")
+            raise _err(flag, _short(path), "a directory (this path is a file)")
+        try:
+            fd, probe = tempfile.mkstemp(prefix=".ride-opt-probe-", dir=p)
+        except OSError as exc:
+            raise _err(flag, _short(path), f"a writable directory ({exc.strerror or exc})") from None
+        os.close(fd)
+        os.unlink(probe)
         return p
-    anc = p.absolute().parent
+    missing = []
+    anc = p.absolute()
     while not anc.exists():
+        missing.append(anc)
         anc = anc.parent
     if not anc.is_dir():
-        raise _err(flag, str(path), f"a directory path (its parent {str(anc)!r} is a file)")
-    if not os.access(anc, os.W_OK | os.X_OK):
-        raise _err(flag, str(path), f"a directory that can be created ({str(anc)!r} is not writable)")
+        raise _err(flag, _short(path), f"a directory path (its parent {_short(anc)!r} is a file)")
+    created = []
+    try:
+        for d in reversed(missing):
+            d.mkdir()
+            created.append(d)
+        fd, probe = tempfile.mkstemp(prefix=".ride-opt-probe-", dir=p)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise _err(flag, _short(path), f"a directory that can be created in {_short(anc)!r} "
+                                       f"({exc.strerror or exc})") from None
+    finally:
+        for d in reversed(created):
+            with contextlib.suppress(OSError):
+                d.rmdir()
     return p
 
 

@@ -306,7 +306,8 @@ def plot_share(summary, path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m ride_opt.sweep.preview_study", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m ride_opt.sweep.preview_study", description=__doc__.splitlines()[0],
+                                 allow_abbrev=False)
     ap.add_argument("--out", default="results/preview_study", help="output directory (default %(default)s); the "
                     "sweeps are in OUT/<sweep name>/")
     ap.add_argument("--run", action="store_true", help="run (or resume) the sweeps; default: only read their rows")

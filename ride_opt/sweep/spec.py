@@ -56,7 +56,8 @@ from ride_opt import validation as val
 from ride_opt.analysis.ride_metrics import metric_entry, metric_names
 from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.params import PARAMETER_NAMES, load_truck, read_toml
+from ride_opt.files import read_input_text
+from ride_opt.params import PARAMETER_NAMES, load_truck, parse_toml, read_toml
 from ride_opt.excitation.psd import road_names
 from ride_opt.sweep.preview import PREVIEW_AXES, preview_axes, preview_label, preview_variants
 
@@ -278,8 +279,8 @@ def load_sweep(path):
     SweepSpec
     """
     p = sweep_file(path)
-    text = p.read_text()
-    return sweep_from_mapping(read_toml(p), source=str(p), base_dir=p.parent, text=text)
+    text = read_input_text(p, "sweep file")
+    return sweep_from_mapping(parse_toml(text, p), source=str(p), base_dir=p.parent, text=text)
 
 
 def sweep_file(name_or_path):
@@ -426,8 +427,10 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise ParameterError(key, data[key], "a string")
-    if method == "time" and duration <= 2.0:
-        raise ParameterError("duration_s", duration, "more than the 2 s start-up transient excluded from the metrics")
+    if method == "time" and duration < limits.TIME_DURATION_S[0]:
+        raise ParameterError("duration_s", duration, f"at least {limits.TIME_DURATION_S[0]:g} s (the "
+                             f"{limits.SETTLE_S:g} s start-up transient excluded from the metrics and the "
+                             f"{limits.MTVV_WINDOW_S:g} s window of the MTVV)")
 
     metrics_raw = data.get("metrics", [m for m in DEFAULT_METRICS if method in metric_entry(m).methods])
     if not isinstance(metrics_raw, list) or not metrics_raw:

@@ -11,10 +11,31 @@ from ride_opt.params import DEFAULT_TRUCK
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
-    """An argument parser whose usage errors are one line (and exit code 2), naming the flag."""
+    """An argument parser whose usage errors are one line (and exit code 2), naming the flag.
+
+    Abbreviated flags are refused (``allow_abbrev=False``): ``--speed 30`` is not ``--speed-mph 30``.
+    Sub-command parsers (``add_parser``) are of this class too.
+    """
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def add_command_group(parser, dest, metavar):
+    """Sub-commands of ``parser`` (``ride-opt COMMAND``, ``ride-opt bench BENCH``); without one, the usage
+    and a one-line error naming the choices are printed on stderr and the exit code is 2."""
+    sub = parser.add_subparsers(dest=dest, metavar=metavar, parser_class=OneLineErrorParser)
+
+    def missing(args):
+        parser.print_usage(sys.stderr)
+        parser.error(f"a {metavar} is required: one of {', '.join(sub.choices)}")
+
+    parser.set_defaults(func=missing)
+    return sub
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):
@@ -69,15 +90,21 @@ def truck_from_args(args):
 
 
 def problem_file(kind, name_or_path, flag="--problem"):
-    """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file (checked to be a file)."""
+    """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file.
+
+    The file is checked by the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
+    UTF-8 file of at most 10 MiB) before the library that parses it opens it.
+    """
     from ride_opt.cli.checks import input_path
+    from ride_opt.files import read_input_text
     from ride_opt.params import PROBLEMS_DIR
 
     input_path(flag, name_or_path)
     p = Path(name_or_path)
     if p.is_dir():
         raise ProblemFileError(f"{flag} {name_or_path}: is a directory, expected a problem file (.toml) or a name")
-    if p.is_file():
+    if p.exists() or p.is_symlink():
+        read_input_text(p, f"{flag} file")
         return p
     cand = PROBLEMS_DIR / kind / f"{name_or_path}.toml"
     if p.suffix != ".toml" and cand.is_file():

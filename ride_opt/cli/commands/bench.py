@@ -3,7 +3,7 @@
 import argparse
 
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import print_json
+from ride_opt.cli.commands._common import add_command_group, print_json
 
 
 def register(subparsers):
@@ -12,7 +12,7 @@ def register(subparsers):
         description="Benchmarks of the semi-active seat controllers.",
         epilog="example:\n  ride-opt bench controllers --quick --json",
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = p.add_subparsers(dest="bench_command", metavar="BENCH")
+    sub = add_command_group(p, "bench_command", "BENCH")
     c = sub.add_parser(
         "controllers",
         help="per-step controller time (1-d.o.f. loop) and 120 s full-truck closed-loop wall time",
@@ -32,7 +32,6 @@ def register(subparsers):
     c.add_argument("--loop-duration", type=float, default=None, metavar="S",
                    help="full-truck loop length, s (default 120, quick 12; scaled to 120 s if shorter)")
     c.set_defaults(func=run_controllers)
-    p.set_defaults(func=lambda args: (p.print_help(), 0)[1])
 
 
 def run_controllers(args):

@@ -1,7 +1,6 @@
 """``ride-opt calibrate``: fit tyre, fifth-wheel and frame parameters to Table 4.1 and Table 3.5."""
 
 from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
-from ride_opt.errors import ParameterError
 
 
 def register(subparsers):
@@ -18,15 +17,14 @@ def register(subparsers):
 
 
 def run(args):
-    import os
-
+    from ride_opt.cli import checks
     from ride_opt.cli.checks import input_path
     from ride_opt.params import PARAMETER_INFO, load_truck, truck_file
 
     input_path("--truck", args.truck)
     load_truck(args.truck)  # validate before the fit
-    if args.write and not os.access(truck_file(args.truck), os.W_OK):
-        raise ParameterError("--write", str(truck_file(args.truck)), "a truck file that can be written")
+    if args.write:
+        checks.output_file("--write", truck_file(args.truck))
     if args.targets is not None:
         input_path("--targets", args.targets)
     from ride_opt.analysis.calibration import calibrate, write_calibration

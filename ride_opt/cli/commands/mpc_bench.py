@@ -48,8 +48,7 @@ def validate(args):
             raise checks.ParameterError("--optimality", True, "without --problem and --figure")
         checks.number("--problems", args.problems, 1, 5000)
         return
-    if args.figure and not str(args.figure).endswith(".png"):
-        raise checks.ParameterError("--figure", args.figure, "a .png file name")
+    checks.output_file("--figure", args.figure, suffix=".png")
     if args.truck is not None:
         checks.input_path("--truck", args.truck)
 

@@ -18,7 +18,8 @@ def register(subparsers):
     p.add_argument("--method", choices=["frequency", "time"], default="time",
                    help="frequency: exact for the linear model; time: nonlinear seat with bump stops (default)")
     p.add_argument("--duration", type=float, default=120.0,
-                   help=f"time domain: simulated time, s, above 2 up to {limits.TIME_DURATION_S[1]:g}; frequency "
+                   help=f"time domain: simulated time, s, {limits.TIME_DURATION_S[0]:g} to {limits.TIME_DURATION_S[1]:g}; "
+                        f"frequency "
                         f"domain: the window of the expected maxima, {limits.FREQUENCY_DURATION_S[0]:g} to "
                         f"{limits.FREQUENCY_DURATION_S[1]:g} s (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random road, an integer >= 0 (default %(default)s)")

@@ -86,14 +86,16 @@ def _exit_status(result):
 
 def _load(args):
     """The sweep spec, with ``--truck`` replacing the file's truck axis."""
-    from ride_opt.params import read_toml
+    from ride_opt.files import read_input_text
+    from ride_opt.params import parse_toml
     from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
 
     if args.truck is None:
         return load_sweep(args.file)
     path = sweep_file(args.file)
-    data = read_toml(path)
+    text = read_input_text(path, "sweep file")
+    data = parse_toml(text, path)
     if isinstance(data.get("axes"), dict):
         data["axes"]["truck"] = [str(args.truck)]
-    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=path.read_text()
+    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=text
                               + f"\n# ride-opt sweep --truck {args.truck}: axes.truck = [{str(args.truck)!r}]\n")
