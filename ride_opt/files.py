@@ -15,7 +15,7 @@ from pathlib import Path
 from ride_opt import limits
 from ride_opt.errors import ProblemFileError
 
-__all__ = ["read_input_text", "read_input_bytes"]
+__all__ = ["read_input_text", "read_input_bytes", "resolve_relative"]
 
 
 def _kind(mode):
@@ -101,3 +101,19 @@ def read_input_text(path, what="input file", max_bytes=None):
         line = data.count(b"\n", 0, exc.start) + 1
         raise ProblemFileError(f"{what} {_name(Path(path))} is not UTF-8 text: byte 0x{data[exc.start]:02x} at "
                                f"offset {exc.start} (line {line})") from None
+
+
+def resolve_relative(name_or_path, base_dir):
+    """A truck (or other input) written inside an input file, resolved against that file's folder.
+
+    A name (``"baseline_rear_cab"``: no ``.toml`` suffix, no folder) and an absolute path are returned
+    as given; a relative ``.toml`` path (``"../trucks/x.toml"``) is joined to ``base_dir``, the folder
+    of the file that names it, never to the working directory.  ``base_dir`` None (a mapping built in
+    Python) leaves the path as given.
+    """
+    if not isinstance(name_or_path, (str, os.PathLike)) or base_dir is None:
+        return name_or_path
+    p = Path(name_or_path)
+    if p.is_absolute() or (p.suffix != ".toml" and len(p.parts) <= 1):
+        return name_or_path
+    return str(Path(base_dir) / p)

@@ -81,7 +81,9 @@ def test_parsing_help_and_refusals_import_no_numerical_library():
                ["mpc-bench", "--optimality", "--problems", "0"], ["reproduce", "--out", "/tmp/x", "--stages", "x"],
                ["export-controller", "--variant", "nmpc_sqp", "--horizon", "0", "--out", "/tmp/x"],
                ["validate-bump", "--speed-mph", "0"], ["bench", "controllers", "--passes", "0"], ["list", "x"],
-               ["ride", "--bogus"]]
+               ["ride", "--bogus"], ["ride", "--sensor-latency-ms", "-5", "--controller", "qp_mpc", "--preview", "road_sensor"],
+               ["ride", "--lookahead-m", "1e9", "--controller", "qp_mpc", "--preview", "road_sensor"],
+               ["sweep", "quick_demo", "--out", "/sys/x"], [], ["bench"]]
         for argv in bad:
             with contextlib.redirect_stderr(io.StringIO()):
                 try:
@@ -259,3 +261,169 @@ def test_every_toml_input_goes_through_the_bounded_reader():
         if re.search(r"tomllib\.loads?\(|tomlkit\.parse\((?!read_input_text)", text):
             offenders.append(rel)
     assert offenders == []
+
+
+# -------------------------------------------------------------------------- errors name the user's flag
+@pytest.mark.parametrize("argv, words", [
+    (["ride", "--duration", "2.05"], ["--duration", "[3, 3600]"]),
+    (["ride", "--duration", "1e-9"], ["--duration"]),
+    (["ride", "--controller", "qp_mpc", "--preview", "road_sensor", "--sensor-latency-ms", "-5"],
+     ["--sensor-latency-ms", "[0, 1000] ms"]),
+    (["ride", "--controller", "qp_mpc", "--preview", "road_sensor", "--sensor-rate-hz", "1e12"],
+     ["--sensor-rate-hz", "[10, 20000] Hz"]),
+    (["ride", "--controller", "qp_mpc", "--preview", "road_sensor", "--sensor-noise-mm", "nan"], ["--sensor-noise-mm"]),
+    # a size without a bound: 278 GiB were allocated for this before
+    (["ride", "--controller", "qp_mpc", "--preview", "road_sensor", "--lookahead-m", "1e9"],
+     ["--lookahead-m", "(0, 200] m"]),
+    # silently ignored before
+    (["ride", "--controller", "qp_mpc", "--preview", "oracle", "--lookahead-m", "5"], ["--lookahead-m", "road_sensor"]),
+    (["ride", "--sensor-latency-ms", "5"], ["--sensor-latency-ms", "road_sensor"]),
+])
+def test_ride_errors_name_the_flag_before_work(argv, words, monkeypatch):
+    import ride_opt.analysis.ride as ride_mod
+
+    monkeypatch.setattr(ride_mod, "run_ride", lambda *a, **k: pytest.fail("the ride started"))
+    code, out, err = run_cli(argv)
+    assert_one_line_error(code, err, *words)
+    for internal in ("tau_s", "latency_ms =", "rate_hz =", "array of shape"):
+        assert internal not in err
+
+
+def test_ride_sensor_flags_use_the_sweep_bounds_and_the_sensor_defaults():
+    """One description: the ride flags' bounds are the sweep axes' (ride_opt.limits), their defaults the sensor's."""
+    import dataclasses
+
+    from ride_opt.cli.commands.ride import SENSOR_FLAGS
+    from ride_opt.control.preview.road import RoadSensorSpec
+    from ride_opt.sweep.preview import SENSOR_AXES
+
+    defaults = {f.name: f.default for f in dataclasses.fields(RoadSensorSpec)}
+    for flag, (field, _, unit, bounds, default) in SENSOR_FLAGS.items():
+        assert defaults[field] == default, flag
+        axis = SENSOR_AXES.get(flag[2:].replace("-", "_"))
+        if axis is not None:
+            assert axis[:3] == (unit, *bounds), flag
+
+
+def test_sensor_spec_error_is_renamed_to_the_flag():
+    from ride_opt.cli import checks
+    from ride_opt.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=r"^--sensor-latency-ms = -1"):
+        with checks.fields_as_flags({"latency_ms": "--sensor-latency-ms"}):
+            raise ParameterError("latency_ms", -1, "a number >= 0")
+    with pytest.raises(ParameterError, match=r"^other = 1"):  # a field without a flag is left alone
+        with checks.fields_as_flags({"latency_ms": "--sensor-latency-ms"}):
+            raise ParameterError("other", 1, "x")
+
+
+# ------------------------------------------------------------------------------------ design files
+def _design(tmp_path, text, name="d.toml", folder="designs"):
+    d = tmp_path / folder
+    d.mkdir(parents=True, exist_ok=True)
+    src = (ROOT / "problems" / "design" / "rear_cab_mounts.toml").read_text()
+    path = d / name
+    path.write_text(text(src))
+    return path
+
+
+def test_design_truck_path_is_relative_to_the_design_file(tmp_path, monkeypatch):
+    import re
+
+    from ride_opt.design.problem import load_design_problem
+
+    (tmp_path / "trucks").mkdir()
+    truck = (ROOT / "problems" / "trucks" / "baseline_rear_cab.toml").read_text()
+    (tmp_path / "trucks" / "x.toml").write_text(re.sub(r'(?m)^name = .*$', 'name = "next_to_the_design"', truck))
+    path = _design(tmp_path, lambda s: re.sub(r'(?m)^truck = .*$', 'truck = "../trucks/x.toml"', s))
+    # a decoy where the working directory would resolve the same relative path
+    elsewhere = tmp_path / "cwd" / "sub"
+    elsewhere.mkdir(parents=True)
+    (tmp_path / "cwd" / "trucks").mkdir()
+    (tmp_path / "cwd" / "trucks" / "x.toml").write_text(re.sub(r'(?m)^name = .*$', 'name = "decoy"', truck))
+    monkeypatch.chdir(elsewhere)
+    assert load_design_problem(path).truck.name == "next_to_the_design"
+    (tmp_path / "trucks" / "x.toml").unlink()
+    code, out, err = run_cli(["optimize-mounts", "--problem", path])
+    assert_one_line_error(code, err, "trucks/x.toml", "does not exist")
+
+
+@pytest.mark.parametrize("cab, lever, words", [
+    ("rear", 5.0, ["mounts.min_cab_lever_m = 5", "at most 2.692 m"]),
+    ("full", 2.0, ["mounts = ", "feasible design"]),
+])
+def test_design_without_a_feasible_point_is_refused_before_work(cab, lever, words, tmp_path, monkeypatch):
+    import re
+
+    import ride_opt.design.space as space
+
+    monkeypatch.setattr(space, "minimise", lambda *a, **k: pytest.fail("the optimisation started"))
+    src = "rear_cab_mounts" if cab == "rear" else "full_cab_mounts"
+    path = tmp_path / f"{src}_lever.toml"
+    path.write_text(re.sub(r"(?m)^min_cab_lever_m = .*$", f"min_cab_lever_m = {lever}",
+                           (ROOT / "problems" / "design" / f"{src}.toml").read_text()))
+    code, out, err = run_cli(["optimize-mounts", "--problem", path])
+    assert_one_line_error(code, err, path.name, *words)
+    assert "empty sequence" not in err
+
+
+# ------------------------------------------------------------------------------ export-controller's folder
+def test_export_controller_refuses_a_folder_of_the_users_and_takes_json(tmp_path, monkeypatch):
+    import ride_opt.bench.c_export as c_export
+    from ride_opt.bench.c_export import ExportResult
+
+    def fake_export(variant, horizon, out_dir, **kw):  # writes what the real export writes (names only)
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        for name in ("Makefile", "bench.c", "ride_mpc.c"):
+            (out / name).write_text(f"generated {variant}\n")
+        return ExportResult(str(out), variant, horizon, sorted(p.name for p in out.iterdir()), 10, False,
+                            "build not requested")
+
+    monkeypatch.setattr(c_export, "export_controller", fake_export)
+    user = tmp_path / "user"
+    user.mkdir()
+    (user / "Makefile").write_text("my own\n")
+    base = ["export-controller", "--variant", "nmpc_sqp", "--horizon", "5", "--no-build"]
+    code, out, err = run_cli(base + ["--out", user])
+    assert_one_line_error(code, err, "--out", "did not write (Makefile)")
+    assert (user / "Makefile").read_text() == "my own\n"
+
+    mine = tmp_path / "export"
+    code, out, err = run_cli(base + ["--out", mine, "--json"])
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["variant"] == "nmpc_sqp" and data["out_dir"] == str(mine)
+    manifest = json.loads((mine / ".ride_opt_export.json").read_text())
+    assert manifest["files"] == ["Makefile", "bench.c", "ride_mpc.c"]
+    (mine / "Makefile").write_text("edited\n")
+    code, out, err = run_cli(base + ["--out", mine])          # its own earlier output may be replaced
+    assert code == 0 and (mine / "Makefile").read_text() == "generated nmpc_sqp\n", err
+    (mine / "notes.txt").write_text("mine\n")
+    code, out, err = run_cli(base + ["--out", mine])
+    assert_one_line_error(code, err, "--out", "notes.txt")
+
+
+# ----------------------------------------------------------------------------- examples write nowhere else
+def test_sweep_demo_writes_into_a_temporary_folder_not_the_working_directory(tmp_path, monkeypatch):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("sweep_demo", ROOT / "examples" / "sweep_demo.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def fake_run(spec_, out, **kw):
+        seen["out"] = Path(out)
+        raise Stop
+
+    monkeypatch.setattr(mod, "run_sweep", fake_run)
+    monkeypatch.chdir(tmp_path)
+    with contextlib.redirect_stdout(io.StringIO()), pytest.raises(Stop):
+        mod.main(["--quick"])
+    assert tmp_path not in seen["out"].absolute().parents and seen["out"].absolute() != tmp_path
+    assert list(tmp_path.iterdir()) == []
+    seen["out"].rmdir()

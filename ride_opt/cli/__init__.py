@@ -8,6 +8,7 @@ code 2, never a traceback.
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -54,6 +55,10 @@ def main(argv=None):
     except KeyboardInterrupt:  # pragma: no cover
         print("ride-opt: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of stdout went away ('ride-opt ... | head'): no traceback
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # the interpreter's final flush must not fail again
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -188,6 +188,21 @@ def _output_dir(flag, path):
     return p
 
 
+@contextlib.contextmanager
+def fields_as_flags(flags):
+    """Within the block, a :class:`ParameterError` of a library field is re-raised with the user's flag.
+
+    ``flags`` maps field names (``"latency_ms"``) to the flags that set them (``"--sensor-latency-ms"``),
+    so the error names what the user typed, never an internal field.
+    """
+    try:
+        yield
+    except ParameterError as exc:
+        if exc.field in flags:
+            raise ParameterError(flags[exc.field], exc.value, exc.allowed) from None
+        raise
+
+
 def input_path(flag, path):
     """An input given as a path must not be a directory (names are resolved by the library)."""
     if path is None:

@@ -100,6 +100,15 @@ def check_bounds(truck, bounds):
     if bounds.front_m[1] - bounds.rear_m[0] < bounds.min_spacing_m:
         raise ParameterError("bounds.min_spacing_m", bounds.min_spacing_m,
                              "a spacing the bounds can satisfy (front upper - rear lower >= spacing)")
+    # cab-side levers q (front mount ahead of the cab CG) and r (rear mount behind it) of _geometry: both
+    # grow as the front mount moves forward and the rear mount back, so the bounds allow at most these
+    q_max = bounds.front_m[1] - (truck.u - truck.q)
+    r_max = (truck.r - truck.i) - bounds.rear_m[0]
+    if bounds.min_cab_lever_m > min(q_max, r_max):
+        raise ParameterError("bounds.min_cab_lever_m", bounds.min_cab_lever_m,
+                             f"a lever the mount bounds allow: at most {min(q_max, r_max):.3f} m (front mount "
+                             f"lever up to {q_max:.3f} m at front_mount_m <= {bounds.front_m[1]:g}, rear up to "
+                             f"{r_max:.3f} m at rear_mount_m >= {bounds.rear_m[0]:g})")
     return bounds
 
 
@@ -188,12 +197,35 @@ def default_starts(space, baseline_z, n=5):
         cand.append(lo + np.array([fx, fy]) * (hi - lo))
     starts = [c for c in cand if space.feasible(c)]
     if len(starts) < n:   # push infeasible candidates inside along the feasible grid points
-        xs = np.linspace(lo[0], hi[0], 15)
-        ys = np.linspace(lo[1], hi[1], 15)
-        pts = [np.array([a, b]) for a in xs for b in ys if space.feasible(np.array([a, b]))]
+        pts = feasible_grid_points(space)
         step = max(1, len(pts) // (n + 1))
         starts += pts[step::step]
     return starts[:n]
+
+
+def feasible_grid_points(space, n=15):
+    """The points of an ``n x n`` grid of the bounds of ``space`` that meet its constraints."""
+    lo, hi = space.lower, space.upper
+    return [np.array([a, b]) for a in np.linspace(lo[0], hi[0], n) for b in np.linspace(lo[1], hi[1], n)
+            if space.feasible(np.array([a, b]))]
+
+
+def mount_spaces(truck, cab, bounds, rates="eq_4_4"):
+    """The design space(s) of ``cab``: one for the rear cab, the two branches of eq. 4.6-4.7 for the full cab.
+
+    Raises :class:`ParameterError` (field ``bounds``) when no point of a 15 x 15 grid of the bounds is
+    feasible on any of them, before any optimisation.
+    """
+    if cab == "rear":
+        spaces = [rear_cab_space(truck, bounds, rates)]
+    else:
+        spaces = [full_cab_space(truck, bounds, "q<r"), full_cab_space(truck, bounds, "q>r")]
+    if not any(feasible_grid_points(sp) for sp in spaces):
+        raise ParameterError("bounds", bounds.to_dict(), "bounds with a feasible design: no point of a 15 x 15 "
+                             "grid of the bounds meets the spacing, lever" + (" and positive-rate (eq. 4.6-4.7)"
+                                                                               if cab == "full" else "")
+                             + " constraints")
+    return spaces
 
 
 @dataclass
@@ -305,13 +337,11 @@ def optimize_mounts(cab="rear", truck=None, road="smooth_highway", speed_m_s=Non
     objective = objective or SpectralObjective(road, speed_m_s)
     bounds = bounds or default_bounds(truck)
     z_base = np.array([truck.u, -truck.i])
-    if cab == "rear":
-        spaces = [rear_cab_space(truck, bounds, rates)]
-    else:
-        spaces = [full_cab_space(truck, bounds, "q<r"), full_cab_space(truck, bounds, "q>r")]
+    spaces = mount_spaces(truck, cab, bounds, rates)
     results = []
-    for sp in spaces:
-        st = starts if starts is not None else default_starts(sp, z_base, n_starts)
+    starts_of = [starts if starts is not None else default_starts(sp, z_base, n_starts) for sp in spaces]
+    spaces = [sp for sp, st in zip(spaces, starts_of) if len(st)]   # a branch without a feasible point is dropped
+    for sp, st in zip(spaces, [st for st in starts_of if len(st)]):
         st = [s for s in st if sp.feasible(s)] or st
         results.append(minimise(sp, objective, st))
     # the best branch among those with a converged start (all branches only if none converged)

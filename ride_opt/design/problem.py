@@ -43,6 +43,7 @@ from pathlib import Path
 from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
+from ride_opt.files import resolve_relative
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
 from ride_opt.excitation.psd import road_names
 from ride_opt.units import MPH
@@ -97,8 +98,12 @@ def _bounded_int(field_name, value, lo, hi):
 
 
 
-def parse_design_problem(data, source="<mapping>"):
-    """Validate a parsed design-problem mapping and return a :class:`DesignProblem`."""
+def parse_design_problem(data, source="<mapping>", base_dir=None):
+    """Validate a parsed design-problem mapping and return a :class:`DesignProblem`.
+
+    A relative ``truck = "../trucks/x.toml"`` is a path relative to ``base_dir`` (the folder of the
+    design file), never to the working directory.
+    """
     val.check_table(source, "", data, TOP_KEYS)
     study = val.one_of("study", data.get("study"), STUDIES)
     for key in ("name", "description"):
@@ -112,7 +117,8 @@ def parse_design_problem(data, source="<mapping>"):
     for sec in ("mounts", "damping", "frame"):
         if sec in data and sec != study:
             raise ProblemFileError(f"{source}: table [{sec}] does not belong to study = {study!r} (use [{study}])")
-    truck = load_truck(data.get("truck", "baseline_rear_cab" if study != "damping" else "full_cab"))
+    truck = load_truck(resolve_relative(data.get("truck", "baseline_rear_cab" if study != "damping" else "full_cab"),
+                                        base_dir))
     obj = data.get("objective", {})
     road = val.one_of("objective.road", obj.get("road", "smooth_highway"), road_names())
     speed = None
@@ -121,7 +127,7 @@ def parse_design_problem(data, source="<mapping>"):
     sec = data.get(study, {})
     settings = {}
     if study == "mounts":
-        from ride_opt.design.mounts import MountBounds, check_bounds, default_bounds
+        from ride_opt.design.mounts import MountBounds, check_bounds, default_bounds, mount_spaces
 
         settings["cab"] = val.one_of("mounts.cab", sec.get("cab", "rear"), ("rear", "full"))
         d = default_bounds(truck)
@@ -134,7 +140,11 @@ def parse_design_problem(data, source="<mapping>"):
                                                      f"{hi_frame:.3f} m from the tractor CG (positive ahead)")
         spacing = val.positive("mounts.min_spacing_m", sec.get("min_spacing_m", d.min_spacing_m), "m")
         lever = val.non_negative("mounts.min_cab_lever_m", sec.get("min_cab_lever_m", d.min_cab_lever_m), "m")
-        settings["bounds"] = check_bounds(truck, MountBounds(front, rear, spacing, lever))
+        try:
+            settings["bounds"] = check_bounds(truck, MountBounds(front, rear, spacing, lever))
+            mount_spaces(truck, settings["cab"], settings["bounds"])   # a feasible design exists, before any work
+        except ParameterError as exc:  # named by the file's key, not the library's
+            raise ParameterError(exc.field.replace("bounds", "mounts", 1), exc.value, exc.allowed) from None
         settings["n_starts"] = _bounded_int("mounts.n_starts", sec.get("n_starts", 5), 1, limits.STARTS)
         settings["grid"] = _bounded_int("mounts.grid", sec.get("grid", 0), 0, limits.GRID)
         if settings["grid"] == 1:
@@ -188,7 +198,12 @@ def design_problem_file(name_or_path):
 def load_design_problem(name_or_path):
     """Load and validate a design problem file (a name in ``problems/design`` or a path)."""
     path = design_problem_file(name_or_path)
-    return parse_design_problem(read_toml(path), str(path))
+    try:
+        return parse_design_problem(read_toml(path, "design problem file"), str(path), base_dir=path.parent)
+    except ParameterError as exc:  # the file and its key
+        if exc.field.startswith(f"{path.name}: "):
+            raise
+        raise ParameterError(f"{path.name}: {exc.field}", exc.value, exc.allowed) from None
 
 
 def run_design_problem(problem, workers=None, progress=None):

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.analysis.ride_metrics import Metric, metric_names, register_metric
 from ride_opt.control.preview.sources import PREVIEW_SOURCES
@@ -38,8 +39,9 @@ __all__ = ["PREVIEW_AXES", "PREVIEW_METRICS", "BUDGET_METRICS", "preview_metric_
            "preview_spec", "preview_label", "RetainedShare", "retained_shares"]
 
 #: sweep axes of the road sensor (they multiply only ``road_sensor`` points) -> (unit, low, high, low open)
-SENSOR_AXES = {"lookahead_m": ("m", 0.0, 200.0, True), "sensor_noise_mm": ("mm", 0.0, 50.0, False),
-               "sensor_latency_ms": ("ms", 0.0, 1000.0, False)}
+SENSOR_AXES = {"lookahead_m": ("m", *limits.SENSOR_LOOKAHEAD_M, True),
+               "sensor_noise_mm": ("mm", *limits.SENSOR_NOISE_MM, False),
+               "sensor_latency_ms": ("ms", *limits.SENSOR_LATENCY_MS, False)}
 PREVIEW_AXES = ("preview_source",) + tuple(SENSOR_AXES)
 #: the sensor defaults (RoadSensorSpec) recorded in a road_sensor point when its axis is not given
 SENSOR_DEFAULTS = {"lookahead_m": 10.0, "sensor_noise_mm": 1.0, "sensor_latency_ms": 10.0}

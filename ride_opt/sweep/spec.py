@@ -56,7 +56,7 @@ from ride_opt import validation as val
 from ride_opt.analysis.ride_metrics import metric_entry, metric_names
 from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.files import read_input_text
+from ride_opt.files import read_input_text, resolve_relative
 from ride_opt.params import PARAMETER_NAMES, load_truck, parse_toml, read_toml
 from ride_opt.excitation.psd import road_names
 from ride_opt.sweep.preview import PREVIEW_AXES, preview_axes, preview_label, preview_variants
@@ -373,12 +373,7 @@ def _trucks(source, raw, base_dir):
     for i, t in enumerate(_axis_list(source, "truck", raw)):
         if not isinstance(t, str):
             raise ParameterError(f"axes.truck[{i}]", t, "a truck name (problems/trucks) or a .toml path")
-        path = Path(t)
-        if path.suffix == ".toml" and not path.is_absolute() and base_dir is not None and (Path(base_dir) / path).exists():
-            t_resolved = str(Path(base_dir) / path)
-        else:
-            t_resolved = t
-        truck = load_truck(t_resolved)
+        truck = load_truck(resolve_relative(t, base_dir))   # a relative path: to the sweep file's folder
         out.append((Path(t).stem, truck))
     labels = [lab for lab, _ in out]
     if len(set(labels)) != len(labels):

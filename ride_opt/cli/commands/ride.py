@@ -36,11 +36,24 @@ def register(subparsers):
                         "MPC), road_sensor = look-ahead sensor + Kalman filter + truck-model prediction, wheelbase = "
                         "front-axle road estimate for the axles behind, none = measured seat-mount acceleration held")
     p.add_argument("--horizon", type=int, help="MPC horizon, steps (default: the controller's)")
-    p.add_argument("--lookahead-m", type=float, default=10.0, help="road_sensor: distance ahead of the front axle, m")
-    p.add_argument("--sensor-noise-mm", type=float, default=1.0, help="road_sensor: noise per reading, mm")
-    p.add_argument("--sensor-latency-ms", type=float, default=10.0, help="road_sensor: latency, ms")
-    p.add_argument("--sensor-rate-hz", type=float, default=1000.0, help="road_sensor: readings per second")
+    for flag, (_, what, unit, (lo, hi), default) in SENSOR_FLAGS.items():
+        p.add_argument(flag, type=float, default=None,
+                       help=f"with --preview road_sensor only: {what}, {'above ' if flag == '--lookahead-m' else ''}"
+                            f"{lo:g} to {hi:g} {unit} (default {default:g})")
     p.set_defaults(func=run)
+
+
+#: road-sensor flags -> (RoadSensorSpec field, what, unit, bounds of ride_opt.limits, default of RoadSensorSpec)
+SENSOR_FLAGS = {
+    "--lookahead-m": ("lookahead_m", "distance ahead of the front axle", "m", limits.SENSOR_LOOKAHEAD_M, 10.0),
+    "--sensor-noise-mm": ("noise_mm", "noise per reading", "mm", limits.SENSOR_NOISE_MM, 1.0),
+    "--sensor-latency-ms": ("latency_ms", "latency", "ms", limits.SENSOR_LATENCY_MS, 10.0),
+    "--sensor-rate-hz": ("rate_hz", "readings per second", "Hz", limits.SENSOR_RATE_HZ, 1000.0),
+}
+
+
+def _dest(flag):
+    return flag[2:].replace("-", "_")
 
 
 def validate(args):
@@ -66,6 +79,13 @@ def validate(args):
                                         "only with --method time and a predictive (MPC) --controller")
     if args.horizon is not None:
         checks.number("--horizon", args.horizon, 1, limits.MPC_HORIZON, "steps")
+    for flag, (_, _, unit, (lo, hi), _) in SENSOR_FLAGS.items():
+        value = getattr(args, _dest(flag))
+        if value is None:
+            continue
+        if args.preview != "road_sensor":
+            raise checks.ParameterError(flag, value, "only with --preview road_sensor (it sets the road sensor)")
+        checks.number(flag, value, lo, hi, unit, lo_open=flag == "--lookahead-m")
 
 
 def _preview_spec(args):
@@ -74,8 +94,10 @@ def _preview_spec(args):
     from ride_opt.control.preview.road import RoadSensorSpec
     from ride_opt.control.preview.sources import PreviewSpec
 
-    return PreviewSpec(args.preview, RoadSensorSpec(lookahead_m=args.lookahead_m, noise_mm=args.sensor_noise_mm,
-                                                    latency_ms=args.sensor_latency_ms, rate_hz=args.sensor_rate_hz))
+    given = {field: getattr(args, _dest(flag)) for flag, (field, *_) in SENSOR_FLAGS.items()
+             if getattr(args, _dest(flag)) is not None}
+    with checks.fields_as_flags({field: flag for flag, (field, *_) in SENSOR_FLAGS.items()}):
+        return PreviewSpec(args.preview, RoadSensorSpec(**given))
 
 
 def run(args):
@@ -85,12 +107,13 @@ def run(args):
     from ride_opt.study.costs import ride_command_cost
 
     progress, finish = progress_for(args, "ride", min_s=3.0)
+    preview = _preview_spec(args)
     truck = truck_from_args(args)
     with progress.ticker(f"ride: {args.method} domain, {args.controller}",
                          ride_command_cost(args.method, args.controller, args.duration, args.dt, bool(args.plots))):
         out = run_ride(truck, road=args.road, speed_mph=args.speed_mph, method=args.method,
                        duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
-                       plots_dir=args.plots, preview=_preview_spec(args), horizon=args.horizon)
+                       plots_dir=args.plots, preview=preview, horizon=args.horizon)
     finish(f"{args.duration:g} s of {args.road} at {args.speed_mph:g} mph, {args.method} domain")
     if args.json:
         print_json(out)

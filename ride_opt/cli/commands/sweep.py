@@ -1,6 +1,7 @@
 """``ride-opt sweep``: run a sweep file (ensembles over seeds, grids over designs/controllers/roads) in parallel."""
 
 import sys
+from pathlib import Path
 
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
@@ -95,7 +96,7 @@ def _load(args):
     path = sweep_file(args.file)
     text = read_input_text(path, "sweep file")
     data = parse_toml(text, path)
-    if isinstance(data.get("axes"), dict):
-        data["axes"]["truck"] = [str(args.truck)]
+    if isinstance(data.get("axes"), dict):   # a path typed on the command line is relative to the working directory
+        data["axes"]["truck"] = [str(Path(args.truck).absolute()) if args.truck.endswith(".toml") else str(args.truck)]
     return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=text
                               + f"\n# ride-opt sweep --truck {args.truck}: axes.truck = [{str(args.truck)!r}]\n")
