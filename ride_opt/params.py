@@ -23,16 +23,16 @@ naming the field, the value and what is allowed.
 """
 
 import dataclasses
+import math
 import os
 import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
+from ride_opt.files import read_input_text
 
 # name: (table, unit, sign, description)   sign: "positive", "nonneg" or "any"
 PARAMETER_INFO = {
@@ -211,6 +211,8 @@ class TruckParameters:
     @property
     def axle_positions(self):
         """Distances of the five axles behind axle 1, m (the road reaches axle k after x_k/V)."""
+        import numpy as np  # numpy only when used: the command line imports this module to parse its flags
+
         return np.array([0.0, self.a + self.b, self.a + self.d,
                          self.a + self.j + self.l + self.e, self.a + self.j + self.l + self.f])
 
@@ -231,10 +233,14 @@ class TruckParameters:
     # ----- vector form -----
     def to_vector(self):
         """Parameter vector ``p`` in :data:`PARAMETER_NAMES` order (numpy array)."""
+        import numpy as np
+
         return np.array([getattr(self, k) for k in PARAMETER_NAMES], dtype=float)
 
     def with_vector(self, p):
         """Copy with the numeric fields taken from the vector ``p``."""
+        import numpy as np
+
         p = np.asarray(p, dtype=float).ravel()
         if p.size != len(PARAMETER_NAMES):
             raise ParameterError("p", f"vector of length {p.size}", f"length {len(PARAMETER_NAMES)}")
@@ -308,22 +314,18 @@ def _truck_file(name_or_path):
     raise ProblemFileError(f"truck {name_or_path!r} is neither a .toml file nor a known truck ({', '.join(known)})")
 
 
-def read_toml(path):
-    """Read a TOML file, turning syntax errors into :class:`ProblemFileError`."""
-    path = Path(path)
+def read_toml(path, what="problem file"):
+    """Read a TOML input file through the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
+    UTF-8 file of at most 10 MiB), turning every failure into one-line :class:`ProblemFileError`."""
+    return parse_toml(read_input_text(path, what), path)
+
+
+def parse_toml(text, source):
+    """Parse the TOML ``text`` of the file ``source``; a syntax error is a :class:`ProblemFileError`."""
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise ProblemFileError(f"problem file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise ProblemFileError(f"problem file {str(path)!r} is a directory, expected a .toml file") from None
-    except PermissionError:
-        raise ProblemFileError(f"problem file {str(path)!r} cannot be read (permission denied)") from None
-    except OSError as exc:
-        raise ProblemFileError(f"problem file {str(path)[:60]!r} cannot be read: {exc.strerror}") from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
+        raise ProblemFileError(f"{source}: invalid TOML: {exc}") from None
 
 
 def parameters_from_mapping(data, source="<mapping>"):
@@ -342,8 +344,8 @@ def parameters_from_mapping(data, source="<mapping>"):
                 bad = sorted(set(raw) - {"value", "lower", "upper", "method"})
                 if bad or "value" not in raw:
                     raise ProblemFileError(f"{source}: {table}.{key} must be a number or a table with keys value, lower, upper, method")
-                lo = val.finite(f"{table}.{key}.lower", raw["lower"]) if "lower" in raw else -np.inf
-                hi = val.finite(f"{table}.{key}.upper", raw["upper"]) if "upper" in raw else np.inf
+                lo = val.finite(f"{table}.{key}.lower", raw["lower"]) if "lower" in raw else -math.inf
+                hi = val.finite(f"{table}.{key}.upper", raw["upper"]) if "upper" in raw else math.inf
                 if not isinstance(raw.get("method", ""), str):
                     raise ParameterError(f"{table}.{key}.method", raw["method"], "a string (how the value was obtained)")
                 v = val.finite(f"{table}.{key}", raw["value"])
@@ -370,7 +372,7 @@ def load_truck(name_or_path=DEFAULT_TRUCK):
     with usable semi-active limits, natural frequencies in the model's range.
     """
     path = truck_file(name_or_path)
-    truck = parameters_from_mapping(read_toml(path), source=str(path))
+    truck = parameters_from_mapping(read_toml(path, "truck file"), source=str(path))
     from ride_opt.analysis.consistency import check_physical_consistency
 
     check_physical_consistency(truck, source=str(path))
@@ -379,7 +381,7 @@ def load_truck(name_or_path=DEFAULT_TRUCK):
 
 def calibration_bounds(name_or_path=DEFAULT_TRUCK):
     """``{name: (value, lower, upper, method)}`` of the [calibrated] table of a truck file."""
-    data = read_toml(truck_file(name_or_path))
+    data = read_toml(truck_file(name_or_path), "truck file")
     out = {}
     for key, raw in data.get("calibrated", {}).items():
         if isinstance(raw, dict):

@@ -8,6 +8,7 @@ code 2, never a traceback.
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 
@@ -18,7 +19,7 @@ from ride_opt.errors import RideOptError
 
 def build_parser():
     """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
-    from ride_opt.cli.commands._common import HelpFormatter, OneLineErrorParser
+    from ride_opt.cli.commands._common import HelpFormatter, OneLineErrorParser, add_command_group
 
     parser = OneLineErrorParser(
         prog="ride-opt", formatter_class=HelpFormatter,
@@ -28,7 +29,7 @@ def build_parser():
         "'ride-opt list trucks|roads|controllers|problems|sweeps' for the names they accept.",
     )
     parser.add_argument("--version", action="version", version=f"ride-opt {ride_opt.__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = add_command_group(parser, "command", "COMMAND")
     for info in sorted(pkgutil.iter_modules(_commands_pkg.__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue
@@ -43,9 +44,8 @@ def main(argv=None):
     """Entry point of the ``ride-opt`` console script."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+    if not getattr(args, "func", None):  # pragma: no cover - every parser sets one (add_command_group)
+        parser.error("a COMMAND is required")
     try:
         return int(args.func(args) or 0)
     except (RideOptError, FileNotFoundError) as exc:
@@ -55,6 +55,10 @@ def main(argv=None):
     except KeyboardInterrupt:  # pragma: no cover
         print("ride-opt: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of stdout went away ('ride-opt ... | head'): no traceback
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # the interpreter's final flush must not fail again
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover

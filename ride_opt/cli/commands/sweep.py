@@ -1,6 +1,7 @@
 """``ride-opt sweep``: run a sweep file (ensembles over seeds, grids over designs/controllers/roads) in parallel."""
 
 import sys
+from pathlib import Path
 
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
@@ -36,16 +37,15 @@ def register(subparsers):
 
 
 def run(args):
-    from ride_opt.sweep import run_sweep
-
-    from ride_opt.sweep.runner import SweepTerminated
-
     checks.input_path("FILE", args.file)
     checks.output_dir("--out", args.out)
     checks.workers("--workers", args.workers)
     if args.truck is not None:
         checks.input_path("--truck", args.truck)
     spec = _load(args)
+    from ride_opt.sweep import run_sweep
+    from ride_opt.sweep.runner import SweepTerminated
+
     try:
         result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
                            retry_failed=not args.keep_failed, plots=not args.no_plots, wait=args.wait)
@@ -87,14 +87,16 @@ def _exit_status(result):
 
 def _load(args):
     """The sweep spec, with ``--truck`` replacing the file's truck axis."""
-    from ride_opt.params import read_toml
+    from ride_opt.files import read_input_text
+    from ride_opt.params import parse_toml
     from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
 
     if args.truck is None:
         return load_sweep(args.file)
     path = sweep_file(args.file)
-    data = read_toml(path)
-    if isinstance(data.get("axes"), dict):
-        data["axes"]["truck"] = [str(args.truck)]
-    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=path.read_text()
+    text = read_input_text(path, "sweep file")
+    data = parse_toml(text, path)
+    if isinstance(data.get("axes"), dict):   # a path typed on the command line is relative to the working directory
+        data["axes"]["truck"] = [str(Path(args.truck).absolute()) if args.truck.endswith(".toml") else str(args.truck)]
+    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=text
                               + f"\n# ride-opt sweep --truck {args.truck}: axes.truck = [{str(args.truck)!r}]\n")
