@@ -6,7 +6,7 @@ import subprocess
 import pytest
 
 from ride_opt.bench.c_export import export_controller
-from ride_opt.control.mpc.sqp_compile import find_c_compiler
+from ride_opt.runtime.casadi_compile import find_c_compiler
 from ride_opt.errors import ParameterError
 
 CC = find_c_compiler()

@@ -11,7 +11,7 @@ PKG = Path(__file__).resolve().parent.parent / "ride_opt"
 #: README "Architecture", bottom to top
 LAYERS = (
     ("errors",),
-    ("__init__", "params", "units", "validation", "machine", "limits", "runtime"),   # the package root re-exports the errors
+    ("__init__", "params", "units", "validation", "machine", "limits", "runtime", "files"),   # the package root re-exports the errors
     ("models",),
     ("excitation", "comfort", "plotting"),
     ("control",),

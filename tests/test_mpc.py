@@ -127,15 +127,20 @@ def test_fallback_counted_from_infeasible_state():
 
 
 def test_safe_law_when_ipopt_fails():
-    # max_iter = 0: IPOPT cannot converge -> soft fallback fails too -> safe law (c_max near the limit)
+    # max_iter = 0: IPOPT stops at its (constant-damping, E.44) guess.  Where the guess meets E.12 it is the
+    # feasible iterate at the per-step budget: applied and counted.  Where it does not, the soft problem
+    # cannot converge either -> safe law (c_max within 0.8 z_lim, else c_passive)
     ctl = preset("nmpc", ipopt_options={"max_iter": 0}, warm_start=False)
-    sol = ctl.solve((0.065, 0.1), np.zeros(10))
+    sol = ctl.solve((0.0, 0.1), np.zeros(10))
+    assert not sol.status.startswith("safe_law") and np.all(sol.c == 730.0)
+    assert ctl.diagnostics()["budget_steps"] == 1
+    sol = ctl.solve((0.069, 0.5), np.zeros(10))     # c_passive would carry the stroke past z_lim
     assert sol.status.startswith("safe_law")
     assert sol.c[0] == 1460.0
-    sol = ctl.solve((0.0, 0.1), np.zeros(10))
-    assert sol.c[0] == 730.0
+    sol = ctl.solve((0.05, 1.0), np.zeros(10))
+    assert sol.status.startswith("safe_law") and sol.c[0] == 730.0
     d = ctl.diagnostics()
-    assert d["safe_law"] == 2 and d["max_iter"] >= 2
+    assert d["safe_law"] == 2 and d["max_iter"] >= 4 and d["budget_steps"] == 1
 
 
 def test_warm_start_reduces_iterations():

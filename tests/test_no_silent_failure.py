@@ -107,12 +107,12 @@ def test_no_converged_start_is_flagged_not_reported_as_optimum():
 def test_cli_bug_is_not_reported_as_bad_input(monkeypatch):
     """Only ride_opt's own errors are bad input (exit 2); any other exception is a bug and propagates."""
     from ride_opt.cli import main
-    import ride_opt.cli.commands.ride as ride_cmd
+    import ride_opt.analysis.ride as ride_api      # the ride command imports run_ride when it runs
 
     def boom(*a, **k):
         raise ValueError("internal bug")
 
-    monkeypatch.setattr(ride_cmd, "run_ride", boom)
+    monkeypatch.setattr(ride_api, "run_ride", boom)
     with pytest.raises(ValueError, match="internal bug"):
         main(["ride", "--method", "frequency", "--json"])
 

@@ -370,7 +370,7 @@ def test_design_without_a_feasible_point_is_refused_before_work(cab, lever, word
 # ------------------------------------------------------------------------------ export-controller's folder
 def test_export_controller_refuses_a_folder_of_the_users_and_takes_json(tmp_path, monkeypatch):
     import ride_opt.bench.c_export as c_export
-    from ride_opt.bench.c_export import ExportResult
+    from ride_opt.control.mpc.export import ExportResult
 
     def fake_export(variant, horizon, out_dir, **kw):  # writes what the real export writes (names only)
         out = Path(out_dir)

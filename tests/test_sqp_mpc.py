@@ -161,7 +161,7 @@ def test_soft_problem_matches_ipopt_soft_problem(N):
 def test_compiled_step_writes_outputs_when_a_qp_fails():
     """The generated step Function must not return early when an inner qrqp reports failure
     (CasADi's generated call sites do, unless patched): patch_qp_flags removes exactly those."""
-    from ride_opt.control.mpc.sqp_compile import patch_qp_flags
+    from ride_opt.runtime.casadi_compile import patch_qp_flags
 
     x = ca.MX.sym("x", 2)
     qp = ca.conic("tqp", "qrqp", {"h": ca.Sparsity.dense(2, 2), "a": ca.Sparsity.dense(1, 2)},
@@ -175,3 +175,20 @@ def test_compiled_step_writes_outputs_when_a_qp_fails():
     out, n = patch_qp_flags(src)
     assert n == 1                                   # the one QP call site
     assert out.count(") return 1;") == src.count(") return 1;") - 1   # every other check kept
+
+
+@pytest.mark.slow
+def test_iteration_budget_applies_the_feasible_iterate_and_counts_it():
+    """At its per-step budget (max_iter) the SQP applies its last, feasible iterate (budget_steps) instead of
+    going on to the soft problem; without budget_accept those steps take the soft problem (measured at max_iter 2,
+    2 s of gravel: 25 budget steps and 7 safe-law steps with it, 133 safe-law steps without)."""
+    w = synthetic_seat_mount_acceleration("gravel", 40.0, 2.0, 5, 0.01)
+    a = build_controller("nmpc_sqp", horizon=10, max_iter=2)
+    b = build_controller("nmpc_sqp", horizon=10, max_iter=2, budget_accept=False)
+    simulate_seat(a, w, 0.01)
+    simulate_seat(b, w, 0.01)
+    da, db = a.diagnostics(), b.diagnostics()
+    assert da["budget_steps"] > 0
+    assert da["budget_steps"] <= da["max_iter"]            # every budget stop counted under its status too
+    # without it, a budget stop goes to the soft problem, whose own 2 iterations rarely converge: safe law
+    assert db["budget_steps"] == 0 and db["safe_law"] > da["safe_law"]

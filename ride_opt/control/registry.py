@@ -183,13 +183,16 @@ def solver_twin(name):
     return None if twin is None else (twin[0], dict(twin[1]))
 
 
-register_controller("passive", "ride_opt.control.base:PassiveController", relative_cost=1.0)
-register_controller("skyhook", "ride_opt.control.skyhook:SkyhookController", relative_cost=3.0)
+register_controller("passive", "ride_opt.control.base:PassiveController", relative_cost=1.0,
+                    description="passive damper c = c_passive (Table A.4)")
+register_controller("skyhook", "ride_opt.control.skyhook:SkyhookController", relative_cost=3.0,
+                    description="semi-active skyhook (§5.2, eq. 5.13-5.17)")
 register_controller("quadrant", "ride_opt.control.quadrant:QuadrantController", seat_args=("limits", "k_spring"),
-                    relative_cost=3.0)
-register_controller("fuzzy", "ride_opt.control.fuzzy:FuzzySwitchController", relative_cost=3.5)
+                    relative_cost=3.0, description="Rakheja-Sankar quadrant law (§5.10, eq. 5.31-5.36)")
+register_controller("fuzzy", "ride_opt.control.fuzzy:FuzzySwitchController", relative_cost=3.5,
+                    description="fuzzy switch between skyhook and passive (§5.4, Fig. 5.12)")
 register_controller("lqg", "ride_opt.control.lqg:LQGController", seat_args=("limits", "mass_kg", "k_spring"),
-                    relative_cost=3.5)
+                    relative_cost=3.5, description="LQG optimal policy, clipped to the damper (§5.1, app. D)")
 
 
 def _register_mpc_presets():

@@ -45,8 +45,8 @@ def entries(kind):
         out = []
         for n in controller_names():
             e = controller_entry(n)
-            out.append({"name": n, "description": str(getattr(e, "description", "") or ""),
-                        "predictive": bool(getattr(e, "predictive", False))})
+            out.append({"name": n, "description": e.description, "predictive": e.predictive,
+                        "options": dict(e.options)})
         return out
     if kind == "problems":
         return ([dict(r, kind="mpc", used_by="mpc-bench --problem") for r in _files("mpc")]
@@ -65,4 +65,6 @@ def run(args):
     for r in rows:
         extra = f"  [{r['kind']}]" if "kind" in r else ("  (MPC, preview)" if r.get("predictive") else "")
         print(f"{r['name']:{width}s}  {r['description']}{extra}".rstrip())
+        if r.get("options"):
+            print(" " * (width + 2) + "options: " + ", ".join(f"{k}={v}" for k, v in r["options"].items()))
     return 0

@@ -4,7 +4,9 @@ The NLP of :func:`ride_opt.control.mpc.problem.transcribe` (multiple shooting by
 ``nlpsol("ipopt")``, built once (``expand=True``) with pre-allocated arguments, warm started from the
 shifted previous primal and dual solution (``warm_start_init_point``).  A step: the one-step
 reachability precheck of E.12, the hard NLP, the exact-penalty NLP, the safe law
-(:mod:`ride_opt.control.mpc.fallback`).
+(:mod:`ride_opt.control.mpc.fallback`).  The per-step budget is IPOPT's ``max_iter`` (50) and, where
+set, ``max_wall_time`` (s): a hard solve stopped by it at a feasible iterate applies that iterate
+(counted in ``budget_steps``) instead of going on to the exact-penalty problem.
 """
 
 import casadi as ca
@@ -16,7 +18,10 @@ from ride_opt.control.mpc.seat_step import seat_zoh_step_function
 from ride_opt.control.mpc.solvers import StepOutcome, choose_form, safe_outcome, u_prev_of
 from ride_opt.errors import ParameterError
 
-__all__ = ["IpoptSolver", "IPOPT_OPTIONS", "IPOPT_WARM_OPTIONS"]
+__all__ = ["IpoptSolver", "IPOPT_OPTIONS", "IPOPT_WARM_OPTIONS", "BUDGET_STATUSES"]
+
+#: IPOPT statuses of a solve stopped by its per-step budget (``max_iter``, ``max_wall_time``)
+BUDGET_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded")
 
 #: Default IPOPT options (chosen by the measurements in benchmarks/bench_mpc.py)
 IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 5,
@@ -106,6 +111,15 @@ class IpoptSolver:
         """Forget the warm start."""
         self._prev = None
 
+    @staticmethod
+    def _feasible(nlp, res, tol=1e-6):
+        """The iterate meets the bounds and constraints to ``tol`` (stroke rows in units of ``z_lim``)."""
+        tr = nlp.tr
+        g, y = np.array(res["g"]).ravel(), np.array(res["x"]).ravel()
+        viol = max(np.max(tr.lbg - g, initial=0.0), np.max(g - tr.ubg, initial=0.0),
+                   np.max(tr.lby - y, initial=0.0), np.max(y - tr.uby, initial=0.0))
+        return bool(np.isfinite(viol) and viol <= tol)
+
     def _reachable(self, x0, w0):
         zs = [float(row @ x0 + g * w0) for row, g in self._edges]
         return max(zs) >= -self.problem.z_lim and min(zs) <= self.problem.z_lim
@@ -145,6 +159,10 @@ class IpoptSolver:
             if status in CONVERGED:
                 self._prev = tuple(np.array(res[k]).ravel() for k in ("x", "lam_x", "lam_g"))
                 return self._outcome(nlp, res, p, statuses, iters)
+            if status in BUDGET_STATUSES and self._feasible(nlp, res):
+                # the per-step budget (max_iter, max_wall_time) reached at a feasible iterate: applied, counted
+                self._prev = None
+                return self._outcome(nlp, res, p, statuses, iters, budget=True)
             precheck = False
         else:
             precheck = True

@@ -88,7 +88,7 @@ class SQPSettings:
     qp_dual_tol: float = 1e-8
     qp_primal_tol: float = 1e-8
     rti: bool = False
-    budget_accept: bool = False
+    budget_accept: bool = True
 
     def qp_options(self):
         return {"dual_inf_tol": self.qp_dual_tol, "constr_viol_tol": self.qp_primal_tol}

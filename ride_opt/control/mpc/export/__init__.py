@@ -33,7 +33,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ride_opt.control.mpc.sqp_compile import find_c_compiler, patch_qp_flags
+from ride_opt.runtime.casadi_compile import find_c_compiler, patch_qp_flags
 from ride_opt.errors import ParameterError
 
 __all__ = ["write_export", "ExportResult", "exportable", "export_options", "TEMPLATES"]
@@ -121,7 +121,7 @@ def write_export(ctl, replay: np.ndarray, out_dir, variant: str, build: bool = T
     cg = ca.CodeGenerator(fn, {"with_header": True})
     cg.add(f)
     cg.generate(str(out) + "/")
-    c_src = out / f"{fn}.c"      # QP calls: the step checks their results itself (sqp_compile notes)
+    c_src = out / f"{fn}.c"      # QP calls: the step checks their results itself (ride_opt.runtime.casadi_compile notes)
     c_src.write_text(patch_qp_flags(c_src.read_text())[0])
     lim = ctl.limits
     (out / "ride_mpc.h").write_text(_template("ride_mpc.h.in", variant=variant, N=ctl.horizon, dt=ctl.dt,
