@@ -48,7 +48,12 @@ RECORDED = {
 }
 
 #: presets whose result changed on purpose: preset -> road -> ((vertical g, max stroke m), reason)
-CHANGED_ON_PURPOSE: dict = {}
+_BUDGET = ("per-step budget: the one step of this run whose hard SQP reached max_iter = 30 now applies its "
+           "feasible last iterate (budget_steps = 1) instead of solving the soft problem from scratch")
+CHANGED_ON_PURPOSE: dict = {
+    "nmpc_sqp": {"gravel": ((0.05922082585107252, 0.06983059401010963), _BUDGET)},            # +1.5e-5 relative
+    "weighted_nmpc_sqp": {"gravel": ((0.06609609721994275, 0.06998458742255924), _BUDGET)},   # +3.7e-6 relative
+}
 
 IPOPT_PRESETS = ("nmpc", "weighted_nmpc", "weighted_nmpc_thesis")
 SPEED_MPH = {"gravel": 40.0, "smooth_highway": 60.0}

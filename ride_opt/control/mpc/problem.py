@@ -262,21 +262,36 @@ def _min_slack(z_scaled, slack, slack_scale):
     return s if slack == "l1" else ca.mmax(s)
 
 
+def _decision_bounds(pr, n_y, u_index, z_index, n_s, soft, stagewise, slack_scale):
+    """Bounds ``lby, uby`` and linear cost ``q`` of the decisions: u in [0, 1], slacks >= 0 (cost
+    ``slack_weight * slack_scale`` per scaled unit), stage-wise hard strokes in [-z_lim, z_lim]."""
+    lby, uby = np.full(n_y, -np.inf), np.full(n_y, np.inf)
+    lby[u_index], uby[u_index] = 0.0, 1.0
+    q = np.zeros(n_y)
+    if soft:
+        lby[n_y - n_s:] = 0.0
+        q[n_y - n_s:] = pr.slack_weight * slack_scale
+    elif stagewise:
+        lby[z_index], uby[z_index] = -pr.z_lim, pr.z_lim
+    return lby, uby, q
+
+
+def _stroke_rows(zs, s, slack, slack_scale, soft, stagewise):
+    """``[(rows, lower, upper)]`` of E.12 on ``z / z_lim``: softened by the slacks, or hard (condensed form;
+    the stage-wise form bounds the stroke states themselves)."""
+    N = zs.numel()
+    if soft:
+        s_rows = slack_scale * (s if slack == "l1" else ca.repmat(s, N, 1))
+        return [(zs + s_rows, np.full(N, -1.0), np.full(N, np.inf)), (zs - s_rows, np.full(N, -np.inf), np.full(N, 1.0))]
+    return [] if stagewise else [(zs, np.full(N, -1.0), np.full(N, 1.0))]
+
+
 def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = False) -> Transcription:
     """Write ``problem`` in least-squares form (module notes): the one prediction loop every solver uses.
 
-    Parameters
-    ----------
-    problem : SeatMPCProblem
-    form : {"condensed", "stagewise", "multiple_shooting"}
-        Condensed (decisions only, E.14) or multiple shooting (states as decisions; all of them, or
-        the seat's only).
-    soft : bool
-        The exact-penalty version of E.12 with the problem's slack kind.
-
-    Returns
-    -------
-    Transcription
+    ``form``: "condensed" (decisions only, E.14), "stagewise" or "multiple_shooting" (states as decisions:
+    all of them, or the seat's only); ``soft``: the exact-penalty version of E.12 with the problem's slack
+    kind.  Returns a :class:`Transcription`.
     """
     pr = problem
     val.one_of("form", form, ("condensed", "stagewise", "multiple_shooting"))
@@ -341,15 +356,10 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
         R.append(np.sqrt(pr.terminal_weight) * (ca.DM(L.T) @ xs[2:]))
     z_pred, v_pred = ca.vertcat(*z_pred), ca.vertcat(*v_pred)
     zs = z_pred / pr.z_lim
-    if soft:
-        s_rows = slack_scale * (s if pr.slack == "l1" else ca.repmat(s, N, 1))
-        g += [zs + s_rows, zs - s_rows]
-        lbg += [np.full(N, -1.0), np.full(N, -np.inf)]
-        ubg += [np.full(N, np.inf), np.full(N, 1.0)]
-    elif not stagewise:
-        g.append(zs)
-        lbg.append(np.full(N, -1.0))
-        ubg.append(np.full(N, 1.0))
+    for rows, lo, hi in _stroke_rows(zs, s, pr.slack, slack_scale, soft, stagewise):
+        g.append(rows)
+        lbg.append(lo)
+        ubg.append(hi)
 
     if stagewise:
         y = ca.vertcat(*[ca.vertcat(u[i], X[i]) for i in range(N)], s)
@@ -365,15 +375,7 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
         blk = 1
         u_index = np.arange(pr.n_decisions)
         z_index = np.zeros(0, dtype=int)
-    n_y = int(y.numel())
-    lby, uby = np.full(n_y, -np.inf), np.full(n_y, np.inf)
-    lby[u_index], uby[u_index] = 0.0, 1.0
-    q = np.zeros(n_y)
-    if soft:
-        lby[n_y - n_s:] = 0.0
-        q[n_y - n_s:] = pr.slack_weight * slack_scale
-    elif stagewise:
-        lby[z_index], uby[z_index] = -pr.z_lim, pr.z_lim
+    lby, uby, q = _decision_bounds(pr, int(y.numel()), u_index, z_index, n_s, soft, stagewise, slack_scale)
     return Transcription(y=y, p=p, R=ca.vertcat(*R), q=q, g=ca.vertcat(*g) if g else ca.SX(0, 1),
                          lby=lby, uby=uby, lbg=np.concatenate(lbg) if lbg else np.zeros(0),
                          ubg=np.concatenate(ubg) if ubg else np.zeros(0), u_index=u_index, z_index=z_index,

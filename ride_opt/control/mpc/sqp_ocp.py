@@ -68,62 +68,11 @@ def _line_search(prob, merit, Y, P, d, grad, cost0, viol0, lam_x, lam_a, n_trial
     return ca.if_else(state[7], state[0], 2 * state[0])
 
 
-def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=None, name="sqp_iter",
-                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8,
-                           project=True, qp_dual_check_tol=1e-6):
-    """One Gauss-Newton SQP iteration with a full step, as a CasADi Function.
-
-    ``(y, lam_y, lam_g, p) -> (y_next, lam_y_next, lam_g_next, step_inf, viol, cost, qp_fail)``:
-    the QP in the step ``d`` (module notes) is solved by the active-set ``qpsol``
-    (``qrqp``: dense or sparse, code-generatable), warm started from the multipliers
-    (the active set) of the last iteration; ``step_inf = ||d||_inf``, ``viol`` is the
-    largest constraint violation at ``y`` (stroke rows scaled by ``z_lim``), ``cost``
-    the NLP objective at ``y``.  ``qp_fail`` is 1 when the QP step violates the QP's own
-    bounds by more than ``qp_check_tol``, or its KKT residual or complementarity exceeds
-    ``qp_dual_check_tol (1 + ||grad||_inf)`` (the active-set solver stopped without a
-    solution, e.g. linearised stroke bounds that cannot all be met); ``y`` is then kept.
-    The L1 slacks get the curvature ``slack_reg`` (the QP's only flat directions).
-
-    Globalisation: backtracking (``alpha = 1, 1/2, ..., 2^-(line_search-1)``, only the
-    trials needed are evaluated) on the exact-penalty merit ``J + mu * viol`` with
-    ``mu = 1 + 2 (||lam_g||_1 + ||lam_y||_1)`` and the Armijo condition; without it the
-    full-step Gauss-Newton iteration can cycle between two bang-bang damping plans.
-    Steps below ``full_step_below`` are taken in full (the merit test is then at
-    round-off level).  The step reported is the full QP step ``||d||_inf``.
-
-    ``project`` (stage-wise form, and soft problems): every trial point and the new
-    iterate get the states of the forward simulation of their damping sequence and the
-    smallest slacks those strokes need (``Transcription.y_sim``), so the dynamics and the
-    slack rows hold exactly at every iterate.  The stage-wise QP at a dynamically
-    feasible point with the Gauss-Newton Hessian is the condensed QP, solved through
-    its banded sparse form: the iteration is the condensed one (same iterates), at the
-    stage-wise QP's cost, and the merit sees no second-order dynamics violation (which
-    otherwise rejects nearly every full step once the multipliers are large: the
-    Maratos effect of the L1-slack problem).
-
-    Also returned: ``pred = -(grad' d + d' H d / 2)``, the decrease of the QP model
-    (the convergence test of the caller: at a KKT point it is zero, and it measures the
-    distance to optimality in the cost's own units, also along the flat directions in
-    which ``||d||`` converges slowly and means nothing for the cost).
-    """
-    y, p = prob.y, prob.p
-    JR = ca.jacobian(prob.R, y)
-    reg = np.full(prob.n_y, hessian_reg)
-    if prob.soft:
-        reg[prob.n_y - prob.n_s:] = slack_reg
-    H = 2 * ca.mtimes(JR.T, JR) + ca.diag(ca.DM(reg))
-    H = ca.triu(H) + ca.triu(H, False).T  # exact symmetry of the sparsity
-    grad = 2 * ca.mtimes(JR.T, prob.R) + ca.DM(prob.q)
-    Jg = ca.jacobian(prob.g, y)
-    viol = ca.fmax(_viol(prob.g, prob.lbg, prob.ubg), _viol(y, prob.lby, prob.uby))
-    cost = ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), y)
-    lin = ca.Function(name + "_lin", [y, p], [H, grad, Jg, prob.g, viol, cost])
-    opts = dict(QP_OPTIONS, **(qp_options or {}))
-    qp = ca.conic(name + "_qp", qpsol, {"h": H.sparsity(), "a": Jg.sparsity()}, opts)
-
-    # QP call and the check of its result against its own bounds
+def _qp_with_retries(prob, qp, H_sp, Jg_sp, qp_check_tol, qp_dual_check_tol, name):
+    """``solve(H, g, A, g_val, y, lam_y, lam_g) -> (d, lam_x, lam_a, fail)``: the QP of one SQP iteration,
+    checked against its own bounds and optimality, with the retries of :func:`sqp_iteration_function`."""
     Hs, gs, As_, gvs = (ca.MX.sym(nm, sp) for nm, sp in
-                        (("h", H.sparsity()), ("g", prob.n_y), ("a", Jg.sparsity()), ("gv", prob.n_g)))
+                        (("h", H_sp), ("g", prob.n_y), ("a", Jg_sp), ("gv", prob.n_g)))
     Ys, LX, LA = ca.MX.sym("y", prob.n_y), ca.MX.sym("lx", prob.n_y), ca.MX.sym("la", prob.n_g)
     qp_in = [Hs, gs, As_, gvs, Ys, LX, LA]
     big = 1e300
@@ -200,14 +149,75 @@ def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=Non
             name + "_qp_" + tag, ca.Function(name + "_qp_r" + tag, ins2, fn(Hs, gs, As_, gvs, Ys, lx0, la0)),
             pass_fn))
 
+
+    def solve(Hm, gm, Am, gv, Y, LY, LG):
+        d, lam_x, lam_a, fail = qp_fn(Hm, gm, Am, gv, Y, LY, LG)
+        for fn in retry_fns:
+            d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
+        return d, lam_x, lam_a, fail
+    return solve
+
+
+def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=None, name="sqp_iter",
+                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8,
+                           project=True, qp_dual_check_tol=1e-6):
+    """One Gauss-Newton SQP iteration with a full step, as a CasADi Function.
+
+    ``(y, lam_y, lam_g, p) -> (y_next, lam_y_next, lam_g_next, step_inf, viol, cost, qp_fail)``:
+    the QP in the step ``d`` (module notes) is solved by the active-set ``qpsol``
+    (``qrqp``: dense or sparse, code-generatable), warm started from the multipliers
+    (the active set) of the last iteration; ``step_inf = ||d||_inf``, ``viol`` is the
+    largest constraint violation at ``y`` (stroke rows scaled by ``z_lim``), ``cost``
+    the NLP objective at ``y``.  ``qp_fail`` is 1 when the QP step violates the QP's own
+    bounds by more than ``qp_check_tol``, or its KKT residual or complementarity exceeds
+    ``qp_dual_check_tol (1 + ||grad||_inf)`` (the active-set solver stopped without a
+    solution, e.g. linearised stroke bounds that cannot all be met); ``y`` is then kept.
+    The L1 slacks get the curvature ``slack_reg`` (the QP's only flat directions).
+
+    Globalisation: backtracking (``alpha = 1, 1/2, ..., 2^-(line_search-1)``, only the
+    trials needed are evaluated) on the exact-penalty merit ``J + mu * viol`` with
+    ``mu = 1 + 2 (||lam_g||_1 + ||lam_y||_1)`` and the Armijo condition; without it the
+    full-step Gauss-Newton iteration can cycle between two bang-bang damping plans.
+    Steps below ``full_step_below`` are taken in full (the merit test is then at
+    round-off level).  The step reported is the full QP step ``||d||_inf``.
+
+    ``project`` (stage-wise form, and soft problems): every trial point and the new
+    iterate get the states of the forward simulation of their damping sequence and the
+    smallest slacks those strokes need (``Transcription.y_sim``), so the dynamics and the
+    slack rows hold exactly at every iterate.  The stage-wise QP at a dynamically
+    feasible point with the Gauss-Newton Hessian is the condensed QP, solved through
+    its banded sparse form: the iteration is the condensed one (same iterates), at the
+    stage-wise QP's cost, and the merit sees no second-order dynamics violation (which
+    otherwise rejects nearly every full step once the multipliers are large: the
+    Maratos effect of the L1-slack problem).
+
+    Also returned: ``pred = -(grad' d + d' H d / 2)``, the decrease of the QP model
+    (the convergence test of the caller: at a KKT point it is zero, and it measures the
+    distance to optimality in the cost's own units, also along the flat directions in
+    which ``||d||`` converges slowly and means nothing for the cost).
+    """
+    y, p = prob.y, prob.p
+    JR = ca.jacobian(prob.R, y)
+    reg = np.full(prob.n_y, hessian_reg)
+    if prob.soft:
+        reg[prob.n_y - prob.n_s:] = slack_reg
+    H = 2 * ca.mtimes(JR.T, JR) + ca.diag(ca.DM(reg))
+    H = ca.triu(H) + ca.triu(H, False).T  # exact symmetry of the sparsity
+    grad = 2 * ca.mtimes(JR.T, prob.R) + ca.DM(prob.q)
+    Jg = ca.jacobian(prob.g, y)
+    viol = ca.fmax(_viol(prob.g, prob.lbg, prob.ubg), _viol(y, prob.lby, prob.uby))
+    cost = ca.sumsqr(prob.R) + ca.dot(ca.DM(prob.q), y)
+    lin = ca.Function(name + "_lin", [y, p], [H, grad, Jg, prob.g, viol, cost])
+    opts = dict(QP_OPTIONS, **(qp_options or {}))
+    qp = ca.conic(name + "_qp", qpsol, {"h": H.sparsity(), "a": Jg.sparsity()}, opts)
+
+    qp_solve = _qp_with_retries(prob, qp, H.sparsity(), Jg.sparsity(), qp_check_tol, qp_dual_check_tol, name)
     Y = ca.MX.sym("y", prob.n_y)
     LY = ca.MX.sym("lam_y", prob.n_y)
     LG = ca.MX.sym("lam_g", prob.n_g)
     P = ca.MX.sym("p", prob.n_p)
     Hm, gm, Am, gv, vm, cm = lin(Y, P)
-    d, lam_x, lam_a, fail = qp_fn(Hm, gm, Am, gv, Y, LY, LG)
-    for fn in retry_fns:
-        d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
+    d, lam_x, lam_a, fail = qp_solve(Hm, gm, Am, gv, Y, LY, LG)
     sol = {"lam_x": lam_x, "lam_a": lam_a}
     proj = None
     if project and (prob.form != "condensed" or prob.soft):

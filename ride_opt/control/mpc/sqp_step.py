@@ -145,6 +145,92 @@ def _sqp_loop(prob, it_fn, settings, name):
                        ["y", "lam_y", "lam_g", "status", "iterations"])
 
 
+def _sim_function(prob, name):
+    """``(y, p) -> y_sim``: the states of the forward simulation of ``y``'s damping, the smallest slacks."""
+    return ca.Function(name + "_sim", [prob.y, prob.p], [prob.y_sim])
+
+
+def _from_u(prob, u_seq):
+    """A ``y`` of ``prob`` holding the damping decisions ``u_seq`` (states and slacks zero)."""
+    if prob.form == "condensed":
+        return ca.vertcat(u_seq, ca.MX.zeros(prob.n_s))
+    return ca.vertcat(*[ca.vertcat(u_seq[i], ca.MX.zeros(prob.stage_size - 1)) for i in range(prob.n_u)],
+                      ca.MX.zeros(prob.n_s))
+
+
+def _plan_function(prob, lim, steps, name):
+    """``(y, p) -> ([c per step, z_1..z_N, v_1..v_N], cost)``."""
+    c_dec = lim.c_min + (lim.c_max - lim.c_min) * ca.fmin(ca.fmax(prob.y[prob.u_index.tolist()], 0), 1)
+    return ca.Function(name, [prob.y, prob.p], [ca.vertcat(c_dec[steps], prob.z_pred, prob.v_pred), prob.objective])
+
+
+def _soft_attempt(sp, loop, lim, steps, name):
+    """``(skip, u_start, p) -> (u, slack_max, traj, cost, status, iterations)`` of one soft solve."""
+    N, n_u = sp.N, sp.n_u
+    sk, us, pp = ca.MX.sym("skip"), ca.MX.sym("us", n_u), ca.MX.sym("ps", sp.n_p)
+    y0 = _sim_function(sp, name + "0")(_from_u(sp, us), pp)
+    ys = ca.MX.sym("ys", sp.n_y)
+    res = loop(ys, ca.MX.zeros(sp.n_y), ca.MX.zeros(sp.n_g), pp)
+    yo = res[0]
+    zv, cst = _plan_function(sp, lim, steps, name + "_plan")(yo, pp)
+    run = ca.Function(name + "_run", [ys, pp], [yo[sp.u_index.tolist()], sp.slack_scale * ca.mmax(yo[sp.n_y - sp.n_s:]),
+                                                 zv, cst, res[3], res[4]])
+    skip = ca.Function(name + "_skip", [ys, pp],
+                       [ca.MX.zeros(n_u), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan(), ca.MX(-1), ca.MX(0)])
+    cond = ca.Function.if_else(name + "_if", skip, run)
+    return ca.Function(name + "_try", [sk, us, pp], cond(sk, y0, pp))
+
+
+def _warm_start(hard, lay, mem, p, u_prev, warm_duals, name):
+    """``(y, lam_y, lam_g)`` to start the hard SQP: the last solution shifted by one stage, or the cold guess."""
+    valid = mem[0]
+    y_old = mem[1:1 + lay.n_y]
+    ly_old = mem[1 + lay.n_y:1 + 2 * lay.n_y]
+    lg_old = mem[1 + 2 * lay.n_y:1 + 2 * lay.n_y + lay.n_g]
+    form = hard.form
+    b = lay.stage_size
+    y_sh = ca.vertcat(y_old[b:], y_old[lay.n_y - b:])
+    # multipliers shifted with the new last stage's set to zero (inactive): duplicating the old last
+    # stage's active bounds makes qrqp's initial active set singular (it then stops "converged" with
+    # its own bounds violated, measured on the N = 50 gravel run)
+    ly_sh = ca.vertcat(ly_old[b:], ca.MX.zeros(b))
+    gb = hard.dyn_rows if form != "condensed" else 1
+    lg_sh = ca.vertcat(lg_old[gb:], ca.MX.zeros(gb)) if lay.n_g else lg_old
+    # cold guess (eq. E.44): constant damping c_prev; stage-wise states simulated with it
+    y_cold = _sim_function(hard, name + "_cold")(_from_u(hard, u_prev * ca.MX.ones(hard.n_u)), p)
+    if form != "condensed":      # shifted states re-simulated: the dynamics hold at the warm start
+        y_sh = _sim_function(hard, name + "_ws")(y_sh, p)
+    y_g = ca.if_else(valid, y_sh, y_cold)
+    wd = valid if warm_duals else 0
+    ly_g = ca.if_else(wd, ly_sh, ca.MX.zeros(lay.n_y))
+    lg_g = ca.if_else(wd, lg_sh, ca.MX.zeros(lay.n_g))
+
+    return y_g, ly_g, lg_g
+
+
+def _soft_chain(softs, loops, hard, lim, steps, done, u_first, p, name):
+    """The exact-penalty attempts of the module notes, each only if no earlier one (nor the hard solve) succeeded."""
+    N, n_u = hard.N, hard.n_u
+    # attempts: from the hard problem's initial damping sequence (the shifted solution, or the cold guess),
+    # then from c_max everywhere (stop the stroke motion: from c_prev the active-set QP can start so far
+    # from the optimum that qrqp cycles, measured at N = 50 with the stroke heading for 2 z_lim)
+    u_s, slack_max, traj_s, cost_s = ca.MX.zeros(n_u), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan()
+    st_s, it_s = ca.MX(-1), ca.MX(0)
+    for j, (sp, loop) in enumerate(zip(softs, loops)):
+        att = _soft_attempt(sp, loop, lim, steps, f"{name}_s{j}")
+        for u_start in (u_first, ca.MX.ones(n_u)):
+            u_a, sl_a, tr_a, co_a, st_a, it_a = att(done, u_start, p)
+            ok_a = ca.logic_and(ca.logic_not(done), ca.logic_or(st_a == 0, st_a == 1))
+            u_s = ca.if_else(ok_a, u_a, u_s)
+            slack_max = ca.if_else(ok_a, sl_a, slack_max)
+            traj_s = ca.if_else(ok_a, tr_a, traj_s)
+            cost_s = ca.if_else(ok_a, co_a, cost_s)
+            st_s = ca.if_else(ca.logic_not(done), st_a, st_s)
+            it_s = it_s + it_a
+            done = ca.logic_or(done, ok_a)
+    return u_s, slack_max, traj_s, cost_s, st_s, it_s, done
+
+
 def build_step_function(problem, form="condensed", settings=SQPSettings(), name="mpc_step", warm_duals=True):
     """Build the control-step Function of the module notes for ``problem`` (a :class:`SeatMPCProblem`).
 
@@ -168,55 +254,21 @@ def build_step_function(problem, form="condensed", settings=SQPSettings(), name=
     c_min, c_max, c_pas = lim.c_min, lim.c_max, lim.c_passive
     span = c_max - c_min
     m, k = seat.mass_kg, seat.k_N_per_m
-    nw, n_u = hard.nw, hard.n_u
+    nw = hard.nw
     lay = StepLayout(N=N, n_y=hard.n_y, n_g=hard.n_g, nw=nw, stage_size=hard.stage_size, dyn_rows=hard.dyn_rows,
                      n_mem=1 + 2 * hard.n_y + hard.n_g + nw)
     steps = hard.owner.tolist()
-
-    def sim_fn(prob, tag):
-        return ca.Function(f"{name}_{tag}_sim", [prob.y, prob.p], [prob.y_sim])
-
-    def from_u(prob, u_seq):
-        """A ``y`` of ``prob`` holding the damping decisions ``u_seq`` (states and slacks zero)."""
-        if prob.form == "condensed":
-            return ca.vertcat(u_seq, ca.MX.zeros(prob.n_s))
-        return ca.vertcat(*[ca.vertcat(u_seq[i], ca.MX.zeros(prob.stage_size - 1)) for i in range(prob.n_u)],
-                          ca.MX.zeros(prob.n_s))
 
     x0 = ca.MX.sym("x0", 2)
     w = ca.MX.sym("w", N)
     c_prev = ca.MX.sym("c_prev")
     mem = ca.MX.sym("mem", lay.n_mem)
-    valid = mem[0]
-    o = 1
-    y_old = mem[o:o + lay.n_y]
-    o += lay.n_y
-    ly_old = mem[o:o + lay.n_y]
-    o += lay.n_y
-    lg_old = mem[o:o + lay.n_g]
-    o += lay.n_g
-    xa = mem[o:o + nw]
+    xa = mem[1 + 2 * lay.n_y + lay.n_g:]
     u_prev = ca.fmin(ca.fmax((c_prev - c_min) / span, 0), 1) if span > 0 else ca.MX(0)
     xa_start = xa if pr.filter_state == "carried" else ca.MX.zeros(nw)
     p = ca.vertcat(x0, w, u_prev, xa_start)
 
-    # shifted warm start
-    b = lay.stage_size
-    y_sh = ca.vertcat(y_old[b:], y_old[lay.n_y - b:])
-    # multipliers shifted with the new last stage's set to zero (inactive): duplicating the old last
-    # stage's active bounds makes qrqp's initial active set singular (it then stops "converged" with
-    # its own bounds violated, measured on the N = 50 gravel run)
-    ly_sh = ca.vertcat(ly_old[b:], ca.MX.zeros(b))
-    gb = hard.dyn_rows if form != "condensed" else 1
-    lg_sh = ca.vertcat(lg_old[gb:], ca.MX.zeros(gb)) if lay.n_g else lg_old
-    # cold guess (eq. E.44): constant damping c_prev; stage-wise states simulated with it
-    y_cold = sim_fn(hard, "cold")(from_u(hard, u_prev * ca.MX.ones(n_u)), p)
-    if form != "condensed":      # shifted states re-simulated: the dynamics hold at the warm start
-        y_sh = sim_fn(hard, "ws")(y_sh, p)
-    y_g = ca.if_else(valid, y_sh, y_cold)
-    wd = valid if warm_duals else 0
-    ly_g = ca.if_else(wd, ly_sh, ca.MX.zeros(lay.n_y))
-    lg_g = ca.if_else(wd, lg_sh, ca.MX.zeros(lay.n_g))
+    y_g, ly_g, lg_g = _warm_start(hard, lay, mem, p, u_prev, warm_duals, name)
 
     # one-step reachability of E.12 (z_1 monotone in c_0)
     z_lo = seat_zoh_step_expr(x0, c_min, w[0], seat, pr.dt, c_max)[0]
@@ -236,52 +288,14 @@ def build_step_function(problem, form="condensed", settings=SQPSettings(), name=
     if settings.budget_accept:
         ok_h = ca.logic_or(ok_h, st_h == 2)
 
-    def plan(prob, tag):
-        """``(y, p) -> ([c per step, z_1..z_N, v_1..v_N], cost)``."""
-        c_dec = c_min + span * ca.fmin(ca.fmax(prob.y[prob.u_index.tolist()], 0), 1)
-        return ca.Function(f"{name}_plan_{tag}", [prob.y, prob.p],
-                           [ca.vertcat(c_dec[steps], prob.z_pred, prob.v_pred), prob.objective])
-
-    def soft_attempt(j, sp, loop):
-        """``(skip, u_start, p) -> (u, slack_max, traj, cost, status, iterations)`` of one soft solve."""
-        sk, us, pp = ca.MX.sym("skip"), ca.MX.sym("us", n_u), ca.MX.sym("ps", sp.n_p)
-        y0 = sim_fn(sp, f"s{j}0")(from_u(sp, us), pp)
-        ys = ca.MX.sym("ys", sp.n_y)
-        res = loop(ys, ca.MX.zeros(sp.n_y), ca.MX.zeros(sp.n_g), pp)
-        yo = res[0]
-        zv, cst = plan(sp, f"s{j}")(yo, pp)
-        run = ca.Function(f"{name}_s{j}_run", [ys, pp],
-                          [yo[sp.u_index.tolist()], sp.slack_scale * ca.mmax(yo[sp.n_y - sp.n_s:]), zv, cst,
-                           res[3], res[4]])
-        skip = ca.Function(f"{name}_s{j}_skip", [ys, pp],
-                           [ca.MX.zeros(n_u), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan(), ca.MX(-1), ca.MX(0)])
-        cond = ca.Function.if_else(f"{name}_s{j}_if", skip, run)
-        return ca.Function(f"{name}_s{j}_try", [sk, us, pp], cond(sk, y0, pp))
-
-    # attempts: from the hard problem's initial damping sequence (the shifted solution, or the cold guess),
-    # then from c_max everywhere (stop the stroke motion: from c_prev the active-set QP can start so far
-    # from the optimum that qrqp cycles, measured at N = 50 with the stroke heading for 2 z_lim)
-    done = ok_h
-    u_s, slack_max, traj_s, cost_s = ca.MX.zeros(n_u), ca.MX(np.inf), ca.MX.nan(3 * N), ca.MX.nan()
-    st_s, it_s = ca.MX(-1), ca.MX(0)
-    for j, (sp, loop) in enumerate(zip(softs, loops_s)):
-        att = soft_attempt(j, sp, loop)
-        for u_start in (y_g[hard.u_index.tolist()], ca.MX.ones(n_u)):
-            u_a, sl_a, tr_a, co_a, st_a, it_a = att(done, u_start, p)
-            ok_a = ca.logic_and(ca.logic_not(done), ca.logic_or(st_a == 0, st_a == 1))
-            u_s = ca.if_else(ok_a, u_a, u_s)
-            slack_max = ca.if_else(ok_a, sl_a, slack_max)
-            traj_s = ca.if_else(ok_a, tr_a, traj_s)
-            cost_s = ca.if_else(ok_a, co_a, cost_s)
-            st_s = ca.if_else(ca.logic_not(done), st_a, st_s)
-            it_s = it_s + it_a
-            done = ca.logic_or(done, ok_a)
+    u_s, slack_max, traj_s, cost_s, st_s, it_s, done = _soft_chain(softs, loops_s, hard, lim, steps, ok_h,
+                                                                   y_g[hard.u_index.tolist()], p, name)
     ok_s = ca.logic_and(ca.logic_not(ok_h), done)
     elastic = ca.logic_and(ok_s, slack_max <= settings.elastic_slack_tol)
     # the hard-problem layout of the elastic solution (stage-wise: states simulated from its damping)
-    y_el = sim_fn(hard, "el")(from_u(hard, u_s), p)
+    y_el = _sim_function(hard, name + "_el")(_from_u(hard, u_s), p)
 
-    traj_h, cost_h = plan(hard, "hard")(y_h, p)
+    traj_h, cost_h = _plan_function(hard, lim, steps, f"{name}_plan_hard")(y_h, p)
     c_safe = ca.if_else(ca.fabs(x0[0]) >= _SAFE_FRACTION * z_lim, c_max, c_pas)
     traj_safe = ca.vertcat(c_safe * ca.MX.ones(N), ca.MX.nan(2 * N))
     safe = ca.logic_and(ca.logic_not(ok_h), ca.logic_not(ok_s))
