@@ -232,6 +232,7 @@ class QPIterationSolver:
         self.n_u, N = tr.n_u, problem.horizon
         self.n_s = N if problem.slack == "l1" else 1
         self._S = np.eye(N) if self.n_s == N else np.ones((N, 1))
+        self._used = False
         self._setup_daqp(name) if qp == "daqp" else self._setup_osqp()
         self.setup_calls = 1
         self.reset()
@@ -264,11 +265,16 @@ class QPIterationSolver:
         self._u = np.concatenate([np.ones(nu), np.full(N, np.inf), np.ones(N), np.full(ns, np.inf)])
         self._osqp = osqp.OSQP()
         self._osqp.setup(P=self._P, q=self._q, A=self._A, l=self._l, u=self._u, **self.osqp_settings)
+        self._used = False
 
     def reset(self):
-        """Forget the linearisation point and the warm start."""
+        """Forget the linearisation point and the warm start (OSQP: set up anew once it has solved, since it
+        keeps its own iterate and adapted step size between solves)."""
         self._ubar = np.full(self.n_u, u_prev_of(self.problem, self.problem.limits.c_passive))
         self._x_warm = self._y_warm = None
+        if self.qp == "osqp" and self._used:
+            self._setup_osqp()
+            self.setup_calls += 1
 
     def _qp_osqp(self, ubar, p):
         nu, N = self.n_u, self.problem.horizon
@@ -284,6 +290,7 @@ class QPIterationSolver:
         self._l[:nu], self._u[:nu] = -ubar, 1.0 - ubar
         self._l[nu:nu + N], self._u[nu + N:nu + 2 * N] = -1.0 - z, 1.0 - z
         self._osqp.update(q=self._q, l=self._l, u=self._u, Px=self._Pd[self._P_rc], Ax=self._Ad[self._A_rc])
+        self._used = True
         if self._y_warm is not None:
             self._osqp.warm_start(x=self._x_warm, y=self._y_warm)
         res = self._osqp.solve(raise_error=False)
