@@ -26,16 +26,20 @@ preview, damping applied last, per step); every tool then solves every recorded 
 (per step: each tool once, the order rotated by one tool per step), timed with
 ``time.process_time`` (CPU of the whole process: every thread) beside ``time.perf_counter``.  The
 replay is repeated (fresh warm starts each time) and the median over repeats of each tool's median
-and p99 per step is reported.  Control differences are against ``nmpc_sqp`` on the steps both
-solved the hard problem; the cost of every plan is evaluated by one function
-(:class:`PlanEvaluator`), never taken from the tool (it is checked against the cost ``nmpc_sqp``
-reports).  Table columns: ``x sqp`` / ``x rti`` the CPU-time ratio of the medians to ``nmpc_sqp`` /
-``nmpc_rti``; ``max|dc0|`` the largest ``|c_0 - c_0(nmpc_sqp)|``; ``dJ/J`` the relative cost difference
-(largest and median absolute value); ``lower`` the steps whose plan costs less than ``nmpc_sqp``'s by
-more than 1e-6 relative, ``l+feas`` those of them whose plan keeps ``|z_i| <= z_lim`` exactly;
-``z excess`` the largest ``max_i |z_i| / z_lim - 1`` of the plans.  IPOPT's default
-``bound_relax_factor = 1e-8`` lets a peer's plan pass the stroke bound by up to 1e-8 m (``z excess``
-1.4e-7), which lowers its cost where the bound is active (``lower`` without ``l+feas``).
+and p99 per step is reported; our solvers are then timed once more each alone (interleaved, they
+take more CPU per step; the caches IPOPT's solves leave behind are the likely cause, not measured).
+Control differences are against ``nmpc_sqp`` on the steps both solved the hard problem; the cost
+of every plan is evaluated by one function (:class:`PlanEvaluator`), never taken from the tool (it
+is checked against the cost ``nmpc_sqp`` reports on the steps it solved the hard problem).
+
+Table columns: ``x sqp`` / ``x rti`` the CPU-time ratio of the medians to ``nmpc_sqp`` /
+``nmpc_rti``; ``max|dc0|`` the largest ``|c_0 - c_0(nmpc_sqp)|``; ``dJ/J`` the relative cost
+difference (largest and median absolute value); ``lower`` the steps whose plan costs less than
+``nmpc_sqp``'s by more than 1e-6 relative, ``l+feas`` those of them whose plan keeps
+``|z_i| <= z_lim`` exactly; ``z excess`` the largest ``max_i |z_i| / z_lim - 1`` of the plans.
+IPOPT's default ``bound_relax_factor = 1e-8`` lets a peer's plan pass the stroke bound by up to
+1e-8 m (``z excess`` 1.4e-7), which lowers its cost where the bound is active (``lower`` without
+``l+feas``); a lower feasible plan is another local minimum of the non-convex NLP.
 
 Usage::
 
@@ -363,6 +367,7 @@ class ToolRow:
     unsolved_steps: int
     statuses: dict
     cpu_ratio_vs: dict = field(default_factory=dict)
+    cpu_ratio_vs_alone: dict = field(default_factory=dict)
     max_abs_dc0_vs_ref: float | None = None
     compared_steps: int = 0
     max_rel_cost_diff_vs_ref: float | None = None
@@ -370,6 +375,9 @@ class ToolRow:
     steps_lower_cost_by_1e_6: int = 0
     steps_lower_cost_and_feasible: int = 0
     max_stroke_excess: float | None = None
+    worst_steps: list = field(default_factory=list)
+    solo_cpu_median_ms: float | None = None
+    solo_cpu_p99_ms: float | None = None
 
 
 def _stats(answers, key):
@@ -406,6 +414,11 @@ def summarise(runs, steps, problem, horizon):
                 row.steps_lower_cost_by_1e_6 = int(np.sum(rel < -1e-6))
                 row.steps_lower_cost_and_feasible = int(np.sum((rel < -1e-6) & (excess <= 0)))
                 row.max_stroke_excess = float(excess.max())
+                dc0 = np.array([first[i].c[0] - ref[i].c[0] for i in both])
+                row.worst_steps = [{"step": both[j], "c0_ref": float(ref[both[j]].c[0]),
+                                    "c0": float(first[both[j]].c[0]), "rel_cost_diff": float(rel[j]),
+                                    "stroke_excess": float(excess[j])}
+                                   for j in np.argsort(-np.abs(dc0))[:3]]
         rows.append(row)
     by = {r.tool: r for r in rows}
     for r in rows:
@@ -442,8 +455,17 @@ def run_horizon(horizon, seconds, seed, repeat, peers):
     load1 = os.getloadavg()
     ref = runs[OURS[0]][0]
     replay_dc = max(abs(a.c[0] - st.c_applied) for a, st in zip(ref, steps))
-    cost_check = max(abs(ev(a.c, st.x0, st.preview, st.c_prev)[0] - a.cost) / a.cost for a, st in zip(ref, steps))
+    cost_check = max(abs(ev(a.c, st.x0, st.preview, st.c_prev)[0] - a.cost) / a.cost
+                     for a, st in zip(ref, steps) if a.solved)      # the soft problem's cost has the slacks
     rows = summarise(runs, steps, pr, horizon)
+    for row, tool in zip(rows, tools):     # ours once more, each alone: what the interleaving costs it
+        if tool.name in OURS:
+            per = [_stats(rep, "cpu_s") for rep in replay([tool], steps, repeat)[tool.name]]
+            row.solo_cpu_median_ms = statistics.median(m for m, _ in per)
+            row.solo_cpu_p99_ms = statistics.median(q for _, q in per)
+    solo = {r.tool: r.solo_cpu_median_ms for r in rows if r.solo_cpu_median_ms is not None}
+    for row in rows:
+        row.cpu_ratio_vs_alone = {o: row.cpu_median_ms / m for o, m in solo.items()}
     return {"horizon": horizon, "steps": len(steps), "repeat": repeat, "seconds": seconds, "seed": seed,
             "road": ROAD, "speed_mph": SPEED_MPH, "max_abs_stroke_recorded_m": float(max(abs(s.x0[0]) for s in steps)),
             "replay_vs_closed_loop_max_abs_dc0": float(replay_dc),
@@ -476,7 +498,16 @@ def format_table(res):
                      f"{num(r['median_rel_cost_diff_vs_ref'], '9.1e')} {r['steps_lower_cost_by_1e_6']:5d} "
                      f"{r['steps_lower_cost_and_feasible']:6d} "
                      f"{num(r['max_stroke_excess'], '9.1e')}")
-        lines.append(f"{'':18s} statuses {r['statuses']}")
+        solo = (f"; alone (not interleaved): CPU median {r['solo_cpu_median_ms']:.3f} ms, "
+                f"p99 {r['solo_cpu_p99_ms']:.3f} ms" if r["solo_cpu_median_ms"] is not None else "")
+        if r["tool"] not in OURS:
+            solo = "; CPU ratio to ours alone: " + ", ".join(f"{o} {x:.0f}x"
+                                                             for o, x in r["cpu_ratio_vs_alone"].items())
+        lines.append(f"{'':18s} statuses {r['statuses']}{solo}")
+        if r["worst_steps"]:
+            lines.append(f"{'':18s} largest |dc0| at steps: " + "; ".join(
+                f"{w['step']} (c0 {w['c0_ref']:.2f} -> {w['c0']:.2f} N s/m, dJ/J {w['rel_cost_diff']:+.1e}, "
+                f"z excess {w['stroke_excess']:+.1e})" for w in r["worst_steps"]))
     return "\n".join(lines)
 
 
@@ -544,7 +575,7 @@ def main(argv=None):
         print(format_table(res), flush=True)
     print("\nuptime:", _uptime())
     if args.json:
-        out = {"machine": machine_info(), "peer_versions": _versions(peers), "missing_peers": missing,
+        out = {"machine": machine_info(), "peer_versions": _versions(), "missing_peers": missing,
                "peer_ipopt_options": PEER_IPOPT, "results": results}
         with open(args.json, "w") as fh:
             json.dump(out, fh, indent=2, default=float)
@@ -552,7 +583,7 @@ def main(argv=None):
     return 0
 
 
-def _versions(peers):
+def _versions():
     from importlib.metadata import PackageNotFoundError, version
 
     out = {}

@@ -30,7 +30,7 @@ pytestmark = pytest.mark.slow
 try:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")        # do-mpc warns about its optional features on import
-        import do_mpc  # noqa: F401
+        import do_mpc  # noqa: F401  (importable or not: the skip condition)
     HAVE_DO_MPC = True
 except ImportError:
     HAVE_DO_MPC = False
