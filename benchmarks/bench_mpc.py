@@ -8,7 +8,7 @@ Usage::
     python benchmarks/bench_mpc.py --solvers --truck [--seconds 10 --repeat 3 --json]
         # solver table (method x N in {10, 50} on the gravel and smooth-highway problems: median/p99 us,
         # iterations, closed-loop and per-step cost vs tight IPOPT, statuses), the 120 s full-truck run
-        # with nmpc_sqp N = 10, the do-mpc ratio; machine and `uptime` printed
+        # machine and `uptime` printed (peers: benchmarks/bench_peers.py)
 
 Timing is measured here, never asserted in tests (shared 2-core machine: expect noise,
 mostly in the p99 column).
@@ -25,8 +25,7 @@ import time
 import numpy as np
 
 
-from ride_opt.control.registry import build_controller as _build
-from ride_opt.control.registry import build_controller as _build
+from ride_opt.control.registry import build_controller
 from ride_opt.bench.mpc_suite import format_table, run_suite, synthetic_seat_mount_acceleration
 from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.machine import machine_line
@@ -34,25 +33,25 @@ from ride_opt.machine import machine_line
 #: what was tried: name -> (class, kwargs)
 EXPLORE = {
     "condensed, exact Hessian, monotone mu, cold (E.44 guess)": (
-        NMPCController, dict(formulation="condensed", warm_start=False, ipopt_options={"mu_strategy": "monotone"})),
+        "nmpc", dict(form="condensed", warm_start=False, ipopt_options={"mu_strategy": "monotone"})),
     "condensed, exact, monotone, primal warm start": (
-        NMPCController, dict(formulation="condensed", warm_start="primal", ipopt_options={"mu_strategy": "monotone"})),
+        "nmpc", dict(form="condensed", warm_start="primal", ipopt_options={"mu_strategy": "monotone"})),
     "condensed, exact, monotone, primal-dual warm start": (
-        NMPCController, dict(formulation="condensed", ipopt_options={"mu_strategy": "monotone"})),
+        "nmpc", dict(form="condensed", ipopt_options={"mu_strategy": "monotone"})),
     "condensed, L-BFGS, monotone, primal-dual warm": (
-        NMPCController, dict(formulation="condensed", ipopt_options={"mu_strategy": "monotone",
+        "nmpc", dict(form="condensed", ipopt_options={"mu_strategy": "monotone",
                                                                      "hessian_approximation": "limited-memory"})),
     "condensed, exact, adaptive mu, primal-dual warm": (
-        NMPCController, dict(formulation="condensed")),
+        "nmpc", dict(form="condensed")),
     "multiple shooting, exact, monotone, primal-dual warm": (
-        NMPCController, dict(ipopt_options={"mu_strategy": "monotone"})),
-    "multiple shooting, exact, adaptive, cold": (NMPCController, dict(warm_start=False)),
-    "multiple shooting, exact, adaptive, primal-dual warm [default]": (NMPCController, dict()),
+        "nmpc", dict(ipopt_options={"mu_strategy": "monotone"})),
+    "multiple shooting, exact, adaptive, cold": ("nmpc", dict(warm_start=False)),
+    "multiple shooting, exact, adaptive, primal-dual warm [default]": ("nmpc", dict()),
     "multiple shooting, exact, adaptive, warm, spral": (
-        NMPCController, dict(ipopt_options={"linear_solver": "spral"})),
-    "multiple shooting, exact, adaptive, warm, tol 1e-8": (NMPCController, dict(ipopt_options={"tol": 1e-8})),
-    "QP-MPC (OSQP), 1 Gauss-Newton iteration [default]": (QPMPCController, dict()),
-    "QP-MPC (OSQP), 2 Gauss-Newton iterations": (QPMPCController, dict(sqp_iterations=2)),
+        "nmpc", dict(ipopt_options={"linear_solver": "spral"})),
+    "multiple shooting, exact, adaptive, warm, tol 1e-8": ("nmpc", dict(ipopt_options={"tol": 1e-8})),
+    "QP-MPC (OSQP), 1 Gauss-Newton iteration [default]": ("qp_mpc", dict()),
+    "QP-MPC (OSQP), 2 Gauss-Newton iterations": ("qp_mpc", dict(max_iter=2)),
 }
 
 
@@ -60,17 +59,17 @@ def explore(horizons=(10, 50), seconds=10.0, names=None):
     w = synthetic_seat_mount_acceleration("gravel", 40.0, seconds, 1, 0.01)
     rows = []
     for N in horizons:
-        for name, (cls, kw) in EXPLORE.items():
+        for name, (preset, kw) in EXPLORE.items():
             if names and not any(n in name for n in names):
                 continue
             t0 = time.perf_counter()
-            ctl = cls(horizon=N, **kw)
+            ctl = build_controller(preset, horizon=N, **kw)
             build = time.perf_counter() - t0
             res = simulate_seat(ctl, w, 0.01)
             d = res.diagnostics
             rows.append({"variant": name, "N": N, "build_s": build, "median_ms": d["solve_median_ms"],
                          "p99_ms": d["solve_p99_ms"],
-                         "iterations_mean": d.get("iterations_mean", d.get("osqp_iterations_mean")),
+                         "iterations_mean": d["iterations_mean"],
                          "fallbacks": d["fallbacks"], "rms_m_s2": res.rms_accel, "max_stroke_m": res.max_stroke,
                          "contacts": res.bump_stop_contacts})
             r = rows[-1]
@@ -96,10 +95,6 @@ SOLVERS = {
 
 #: benchmark problems of the solver table (road, speed, seed, stroke bound, dt from the file; N overridden)
 SOLVER_PROBLEMS = ("gravel_40mph_n10.toml", "smooth_highway_60mph_n10.toml")
-
-#: do-mpc is not a dependency and is not installed here; its figure is the one recorded on this machine
-#: (do-mpc's IPOPT-based MPC on the same seat NLP, N = 10) when the fast-MPC targets were set
-DO_MPC_REFERENCE_MS = 10.0
 
 
 def _load():
@@ -209,12 +204,7 @@ def solver_table(horizons=(10, 50), seconds=10.0, repeat=3, problems=SOLVER_PROB
                       f"{row['cost_rel_diff_vs_ipopt']:+.2e}  max|dc| {row['max_abs_dc_vs_ipopt']:.1e} "
                       f"(first >1e-3 at step {row['first_step_dc_above_1e-3']})  fb {row['fallbacks']} "
                       f"safe {row['safe_law']} el {row['elastic']}  {row['statuses']}{ps}", flush=True)
-    ten = [r for r in rows if r["N"] == 10 and r["method"].startswith("SQP")]
-    if ten:
-        med = statistics.median(r["median_us"] for r in ten)
-        print(f"\ndo-mpc: not installed here; reference {DO_MPC_REFERENCE_MS:.0f} ms/step (do-mpc on the same seat "
-              f"NLP, N = 10, recorded on this machine when the fast-MPC targets were set) -> nmpc_sqp N = 10 "
-              f"median {med:.1f} us = {1e3 * DO_MPC_REFERENCE_MS / med:.0f}x faster")
+    print("peers (do-mpc, rockit) on the same NLP, measured in one process: benchmarks/bench_peers.py")
     print("uptime:", _uptime())
     return rows
 
