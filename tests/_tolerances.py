@@ -89,3 +89,16 @@ def band_method_bound(spectrum, f_hz, psd, weighting):
     w2s = comfort.weighting_gain(weighting, f_hz) ** 2 * psd
     m = (f_hz >= b.lower_hz[0]) & (f_hz <= b.upper_hz[-1])
     return bound + np.trapezoid(w2s, f_hz) - np.trapezoid(w2s[m], f_hz[m])
+
+
+def record_rms_relative_se(f_hz, psd, duration_s):
+    """Relative standard error of the RMS of one ``duration_s`` record of a Gaussian response.
+
+    For a stationary Gaussian process with one-sided PSD ``G(f)`` the mean square measured over
+    ``T`` has variance ``(1/T) int G^2 df`` (Bendat & Piersol, Random Data, eq. 8.108 with the
+    bandwidth-time product ``B_e T``, ``B_e = (int G)^2 / int G^2``); the RMS's relative error is
+    half the mean square's.  For a sum of fixed-amplitude sinusoids (thesis eq. 3.14) it is an
+    upper bound: with frequencies on a ``1/T`` grid the cross terms average out and the error is 0.
+    """
+    ms = np.trapezoid(psd, f_hz)
+    return float(0.5 * np.sqrt(np.trapezoid(psd ** 2, f_hz) / duration_s) / ms)
