@@ -11,6 +11,11 @@ trailer beaming (8.1 Hz), drive-axle hop (8.6-9.7 Hz) and engine (14 Hz) modes a
 so the frame frequency is the unambiguous design variable; the coupled-model mode
 with the largest ``q_t`` share is reported next to it.
 
+Where the frame bending veers with another mode (engine heave ``z_e`` near 14 Hz: between the 12.0
+and 12.5 Hz plate targets the pick moves from 11.77 Hz to 14.20 Hz, over the 12.12 Hz partner that
+holds 0.52 of ``q_t`` against the leader's 0.57) the coupled model has no single beaming mode in
+that band; :func:`veering_note` marks the row where the pick jumps (:class:`BeamingModes`).
+
 Variants
 --------
 ``stiffness``  ``EI_t`` scaled by ``(f/f0)^2``, no mass change (the pure frequency effect).
@@ -39,12 +44,77 @@ from ride_opt.params import load_truck
 VARIANTS = ("stiffness", "plates", "channels")
 
 
+@dataclass(frozen=True)
+class BeamingModes:
+    """The two coupled-model modes with the largest share of the tractor frame bending ``q_t``.
+
+    The share of mode ``r`` is ``Re(v_qr w_rq)`` summed over its conjugate pair, with ``V`` the
+    eigenvectors of the state matrix ``A`` and ``W = V^-1``: the modal expansion of the identity,
+    so the shares of all modes sum to exactly 1 (unit-free, unlike comparing shape entries of
+    ``q_t`` with entries in metres).  The leader is the model's beaming mode.
+
+    Attributes
+    ----------
+    frequency_hz, share : float
+        The leading mode (``|lambda| / 2 pi``) and its ``q_t`` share.
+    dominant_dof : str
+        Its largest shape entry (Table A.7 style).
+    partner_hz, partner_share : float
+        The runner-up mode.
+    partner_dof : str
+    """
+
+    frequency_hz: float
+    share: float
+    dominant_dof: str
+    partner_hz: float
+    partner_share: float
+    partner_dof: str
+
+    def to_dict(self):
+        return {"frequency_hz": self.frequency_hz, "share": self.share, "dominant_dof": self.dominant_dof,
+                "partner_hz": self.partner_hz, "partner_share": self.partner_share, "partner_dof": self.partner_dof}
+
+
+def model_beaming(truck) -> BeamingModes:
+    """The coupled model's tractor-beaming mode and the runner-up by share of ``q_t`` (see :class:`BeamingModes`)."""
+    from ride_opt.models.truck import N_DOF, TruckModel
+
+    iq = DOF_NAMES.index("q_t")
+    lam, V = np.linalg.eig(TruckModel(truck).state_space()[0])
+    W = np.linalg.inv(V)
+    osc = np.flatnonzero(lam.imag > 1e-9 * np.max(np.abs(lam)))
+    share = 2.0 * np.real(V[iq, osc] * W[osc, iq])
+    first, second = osc[np.argsort(-share)[:2]]
+    s_first, s_second = np.sort(share)[::-1][:2]
+
+    def dof(k):
+        return DOF_NAMES[int(np.argmax(np.abs(V[:N_DOF, k])))]
+
+    return BeamingModes(float(abs(lam[first]) / (2 * np.pi)), float(s_first), dof(first),
+                        float(abs(lam[second]) / (2 * np.pi)), float(s_second), dof(second))
+
+
 def model_beaming_hz(truck):
     """Tractor-beaming frequency of the coupled model: the mode with the largest ``q_t`` share."""
-    iq = DOF_NAMES.index("q_t")
-    modes = modal_analysis(truck, match=False).modes
-    best = max(modes, key=lambda m: m.shape_magnitude[iq] / max(max(m.shape_magnitude), 1e-300))
-    return float(best.frequency_hz)
+    return model_beaming(truck).frequency_hz
+
+
+def veering_note(previous: BeamingModes, current: BeamingModes):
+    """One line when the beaming pick jumped across its partner mode since the previous frame frequency, else None.
+
+    Near the engine-heave (``z_e``, Table 4.1: 14 Hz) and drive-axle modes the frame bending veers:
+    two modes share ``q_t`` and the pick moves from one branch to the other, so the model's beaming
+    frequency jumps over the partner's frequency band (no mode of the coupled model is "the" beaming
+    mode there).
+    """
+    lo, hi = sorted((previous.frequency_hz, current.frequency_hz))
+    if not lo < current.partner_hz < hi:
+        return None
+    return (f"beaming veers with {current.partner_dof}: frame bending shared by {current.partner_hz:.2f} Hz "
+            f"({current.partner_dof}, q_t share {current.partner_share:.2f}) and {current.frequency_hz:.2f} Hz "
+            f"({current.dominant_dof}, {current.share:.2f}); the pick jumps from {previous.frequency_hz:.2f} Hz "
+            f"across the partner mode")
 
 
 def nominal_beaming_hz(truck):
@@ -117,8 +187,9 @@ class FrameStudy:
     Attributes
     ----------
     rows : list of dict
-        One per (variant, frequency or channel): frame and model beaming frequency,
-        added mass, ride per road (total/vertical/longitudinal, g; change % vs the nominal frame, negative = better;
+        One per (variant, frequency or channel): frame and model beaming frequency
+        (``model_beaming``: :class:`BeamingModes` as a dict; ``model_beaming_note``: one line where the
+        pick jumps across a veering partner, else None), added mass, ride per road (total/vertical/longitudinal, g; change % vs the nominal frame, negative = better;
         5-10 Hz band share) .
     baseline : dict
         The nominal frame's ride per road.
@@ -148,6 +219,19 @@ def _ride(objectives, truck):
             "vertical": bands["seat_accel"]["beaming_5_10Hz"]["share_pct"],
             "longitudinal": bands["seat_fore_aft_accel"]["beaming_5_10Hz"]["share_pct"]}}
     return out
+
+
+def _annotate_veering(rows):
+    """Set ``model_beaming_hz``, ``model_beaming`` (dict) and ``model_beaming_note`` on each row.
+
+    The note (:func:`veering_note`) compares a row with the variant's row at the next lower frame frequency.
+    """
+    for variant in {r["variant"] for r in rows}:
+        previous = None
+        for r in sorted((r for r in rows if r["variant"] == variant), key=lambda r: r["frame_frequency_hz"]):
+            mb = r["model_beaming"]
+            r["model_beaming_note"] = None if previous is None else veering_note(previous, mb)
+            r["model_beaming_hz"], r["model_beaming"], previous = mb.frequency_hz, mb.to_dict(), mb
 
 
 def frame_study(truck=None, frequencies_hz=None, variants=("stiffness", "plates", "channels"),
@@ -185,8 +269,9 @@ def frame_study(truck=None, frequencies_hz=None, variants=("stiffness", "plates"
             ride = _ride(objectives, tr)
             for road in roads:
                 ride[road]["change_pct"] = 100.0 * (ride[road]["total_g"] / base[road]["total_g"] - 1.0)
-            rows.append({**info, "model_beaming_hz": model_beaming_hz(tr), "ride": ride,
+            rows.append({**info, "model_beaming_hz": 0.0, "model_beaming": model_beaming(tr), "ride": ride,
                          "EI_t": tr.EI_t, "m_t": tr.m_t, "I_t": tr.I_t})
+    _annotate_veering(rows)
     params = {"truck": truck.to_dict(), "roads": {r: o.to_dict() for r, o in objectives.items()},
               "frequencies_hz": freqs.tolist(), "variants": list(variants),
               "plate_model": "thesis (eq. C.15)", "f0_hz": f0}

@@ -63,6 +63,8 @@ def run(args):
         print(f"{r['variant']:10s} {item:10s} {r['frame_frequency_hz']:7.2f} {r['model_beaming_hz']:7.2f} "
               f"{r['added_mass_kg']:8.0f} {r['ride']['smooth_highway']['change_pct']:8.1f} "
               f"{r['ride']['gravel']['change_pct']:8.1f}")
+        if r["model_beaming_note"]:
+            print(f"{'':21s}note: {r['model_beaming_note']}")
     for pth in plots:
         print(f"wrote {pth}")
     return 0
