@@ -4,8 +4,10 @@ another directory (the problem files come from ``<prefix>/share/ride_opt/problem
 import os
 import re
 import shlex
+import site
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
@@ -21,11 +23,33 @@ SKIP = ("ride-opt reproduce --out results --quick",
         "ride-opt mpc-bench --optimality --json")
 
 
+def _outer_site_dirs():
+    """The site-packages directories of the interpreter running the tests (its venv's, if any)."""
+    dirs = list(site.getsitepackages())
+    if site.ENABLE_USER_SITE:
+        dirs.append(site.getusersitepackages())
+    dirs += [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
+    out = []
+    for d in dirs:
+        if d not in out and Path(d).is_dir():
+            out.append(d)
+    return out
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     base = tmp_path_factory.mktemp("install")
     venv = base / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    # the run-time dependencies come from the environment running the tests: a venv made with
+    # ``--system-site-packages`` would see the *base* interpreter's site-packages, not this environment's
+    # (a venv's), so the nested venv gets a plain .pth listing this environment's site directories instead.
+    # Plain path lines do not run the .pth files found there, so an editable install of the checkout
+    # (an import hook installed by a .pth) stays invisible.
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    purelib = subprocess.run([str(venv / "bin" / "python"), "-c",
+                              "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             check=True, capture_output=True, text=True).stdout.strip()
+    (Path(purelib) / "_outer_env.pth").write_text("\n".join(_outer_site_dirs()) + "\n")
     pip = venv / "bin" / "pip"
     # a copy of the source without build artefacts: the install must not depend on the checkout
     src = base / "src"
@@ -35,7 +59,7 @@ def installed(tmp_path_factory):
             (src / rel).parent.mkdir(parents=True, exist_ok=True)
             (src / rel).write_bytes((ROOT / rel).read_bytes())
     # a regular install: isolated build (setuptools/wheel from the configured index), no editable mode;
-    # the run-time dependencies come from the system site-packages
+    # the run-time dependencies come from the outer environment (see above)
     p = subprocess.run([str(pip), "install", "--no-deps", "-q", str(src)], capture_output=True, text=True)
     if p.returncode != 0:
         pytest.fail("pip install . failed: " + p.stderr[-1500:])
