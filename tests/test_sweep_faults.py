@@ -183,12 +183,15 @@ def test_a_point_that_always_kills_its_worker_fails_alone_after_its_retries(tmp_
 
 #: the CLI in a subprocess, with the slow test evaluator in place of the real one
 SWEEP_SCRIPT = """
+import os
 import sys
 sys.path.insert(0, {tests!r})
 import sweep_fault_workers
 import ride_opt.sweep.runner as runner
 runner.evaluate_point = sweep_fault_workers.slow_point
 from ride_opt.cli import main
+with open(os.path.join(os.environ[sweep_fault_workers.FAULT_DIR_ENV], "main"), "w") as fh:
+    fh.write(str(os.getpid()))  # imports done: the command starts
 sys.exit(main(sys.argv[1:]))
 """
 
@@ -274,6 +277,38 @@ def test_sigterm_and_sigint_write_the_tables_and_leave_no_worker(tmp_path, fault
     runs = json.loads((out / "sweep_parameters.json").read_text())["runs"]
     assert runs[-1]["interrupted"] is True and runs[-1]["n_evaluated"] == 4
     wait_for(lambda: not any(running(p) for p in kids), timeout=5.0, what="the workers to exit")
+
+
+#: seconds between the start of the command (its imports done) and Ctrl-C, one run each: the interrupt lands
+#: in the argument checks, the build of the sweep's truck model (CasADi, which swallowed the KeyboardInterrupt
+#: before ride_opt.runtime.interrupts latched it), the pool's start-up, the fast points or the slow ones
+CTRL_C_DELAYS_S = (0.0, 0.15, 0.3, 0.5, 0.8, 1.2)
+
+
+@linux_only
+@pytest.mark.slow  # six subprocesses with a 2-worker pool: 15-25 s on the loaded 2-core machine
+def test_ctrl_c_at_any_moment_ends_the_run_within_seconds(tmp_path):
+    for k, delay in enumerate(CTRL_C_DELAYS_S):
+        faults = tmp_path / f"faults{k}"
+        faults.mkdir()
+        proc = start_sweep(tmp_path, tmp_path / f"run{k}", faults)
+        try:
+            wait_for(lambda: (faults / "main").exists(), what="the command to start")
+            time.sleep(delay)
+            kids = set(children(proc.pid))
+            os.killpg(proc.pid, signal.SIGINT)
+            t0 = time.monotonic()
+            try:
+                _, err = proc.communicate(timeout=15)  # the slow points take 60 s: an ignored Ctrl-C shows
+            except subprocess.TimeoutExpired:
+                pytest.fail(f"run {k} (Ctrl-C {delay} s after start) still running 15 s after the interrupt")
+            kids |= set(children(proc.pid))
+        finally:
+            proc.kill()
+        what = f"run {k} (Ctrl-C {delay} s after start, ended {time.monotonic() - t0:.1f} s later)"
+        assert proc.returncode == 130, (what, err)
+        assert "interrupted" in err and "Traceback" not in err, (what, err)
+        wait_for(lambda: not any(running(p) for p in kids), timeout=5.0, what=f"the workers of {what} to exit")
 
 
 @linux_only

@@ -41,8 +41,12 @@ def build_parser():
 
 def main(argv=None):
     """Entry point of the ``ride-opt`` console script."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:  # Ctrl-C while the commands are imported: no traceback either
+        print("ride-opt: interrupted", file=sys.stderr)
+        return 130
     if not getattr(args, "func", None):
         parser.print_help()
         return 0

@@ -22,6 +22,7 @@ import signal
 import sys
 
 from ride_opt import validation as val
+from ride_opt.runtime import interrupts
 from ride_opt.errors import RideOptError
 
 DASK_INSTALL_HINT = "pip install -e '.[dask]'"
@@ -59,11 +60,15 @@ def _worker_init(parent_pid):
     daemon thread polls ``os.getppid()`` once a second instead.
 
     Ctrl-C reaches the whole process group; the workers ignore it and the parent, which
-    handles it, kills them after saving the finished rows.
+    handles it, kills them after saving the finished rows.  A worker starts with SIGINT
+    blocked (a Ctrl-C while it imports would kill it with a traceback); it is ignored
+    here, which also drops one that arrived meanwhile, and then unblocked.
     """
     import signal as _signal
 
     _signal.signal(_signal.SIGINT, _signal.SIG_IGN)
+    if hasattr(_signal, "pthread_sigmask"):  # started with SIGINT blocked (LocalPoolExecutor._start_workers)
+        _signal.pthread_sigmask(_signal.SIG_UNBLOCK, {_signal.SIGINT})
     armed = False
     if sys.platform.startswith("linux"):
         try:
@@ -184,15 +189,20 @@ class LocalPoolExecutor(SerialExecutor):
         self._processes()
 
     def _start_workers(self):
-        """Start every worker now, with one BLAS thread each (the environment a spawned child inherits)."""
+        """Start every worker now, with one BLAS thread each (the environment a spawned child inherits)
+        and SIGINT blocked (the signal mask it inherits) until :func:`_worker_init` ignores it."""
         saved = {k: os.environ.get(k) for k in SINGLE_THREAD_ENV}
         if self.single_thread:
             for k, v in SINGLE_THREAD_ENV.items():
                 os.environ.setdefault(k, v)
+        masked = hasattr(signal, "pthread_sigmask")
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if masked else None
         try:
             for _ in range(self.workers):  # each submit to a pool without an idle worker starts a process
                 self._pool.submit(_worker_ready)
         finally:
+            if masked:  # a Ctrl-C meanwhile went to another thread: raised at the next wait (see _wait_first)
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
             for k, v in saved.items():
                 if v is None:
                     os.environ.pop(k, None)
@@ -225,7 +235,7 @@ class LocalPoolExecutor(SerialExecutor):
 
     def results(self, fn, items):
         from collections import deque
-        from concurrent.futures import FIRST_COMPLETED, wait
+        from concurrent.futures import wait
         from concurrent.futures.process import BrokenProcessPool
 
         items = list(items)
@@ -246,7 +256,7 @@ class LocalPoolExecutor(SerialExecutor):
                         broken = True
                         break
                 if not broken:
-                    done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                    done = _wait_first(inflight)
                     for fut in done:
                         if isinstance(fut.exception(), BrokenProcessPool):
                             broken = True
@@ -300,6 +310,31 @@ class LocalPoolExecutor(SerialExecutor):
     def describe(self):
         return {"executor": self.name, "workers": self.workers, "start_method": self.start_method,
                 "single_thread_blas": self.single_thread, "max_retries": self.max_retries}
+
+
+#: longest time the main thread sleeps in one wait for the workers (s); see :func:`_wait_first`
+POLL_S = 0.25
+
+
+def _wait_first(futures):
+    """The futures of ``futures`` that are done, waiting until there is one, in waits of at most :data:`POLL_S`.
+
+    A signal sent to this process (Ctrl-C to the process group, ``kill``) may be taken by a
+    thread other than the main one -- the pool's management and queue threads, a BLAS
+    thread -- while the main thread blocks it, and CPython then runs its Python handler
+    (``KeyboardInterrupt``, the SIGTERM handler of the sweep) only once the main thread
+    runs again; and an interrupt that a C extension swallowed is only raised again by
+    :func:`ride_opt.runtime.interrupts.check`.  An untimed wait would hold either until a
+    point finishes (minutes); this one returns to the interpreter, and checks, every
+    :data:`POLL_S`.
+    """
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    while True:
+        done, _ = wait(futures, timeout=POLL_S, return_when=FIRST_COMPLETED)
+        if done:
+            return done
+        interrupts.check()  # an interrupt swallowed by a C extension before the wait (see ride_opt.runtime.interrupts)
 
 
 def _exit_text(code):

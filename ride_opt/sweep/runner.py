@@ -19,7 +19,6 @@ import json
 import signal
 import sys
 import tempfile
-import threading
 import time
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -32,6 +31,7 @@ from ride_opt.control.diagnostics import problem_text
 from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
 from ride_opt.sweep.evaluate import evaluate_point
+from ride_opt.runtime import interrupts
 from ride_opt.runtime.executors import default_workers, make_executor
 from ride_opt.analysis.ride_metrics import metric_entry
 from ride_opt.sweep.lock import DirectoryLock
@@ -49,9 +49,14 @@ class SweepTerminated(KeyboardInterrupt):
     exit_status = 128 + signal.SIGTERM
 
 
-def _raise_terminated(signum, frame):
+def _terminated(signum):
+    """The exception for SIGTERM (see :func:`ride_opt.runtime.interrupts.latched`)."""
     signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the tables are being written: a second SIGTERM waits
-    raise SweepTerminated(f"terminated by {signal.Signals(signum).name}")
+    return SweepTerminated(f"terminated by {signal.Signals(signum).name}")
+
+
+#: the interrupts a sweep latches (SIGINT -> KeyboardInterrupt is always latched)
+INTERRUPTS = {signal.SIGTERM: _terminated}
 
 
 def machine_info():
@@ -263,11 +268,10 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
         if warn is not None:
             warn(msg)
 
-    # SIGTERM (kill, a batch system's time limit) is handled like Ctrl-C: the rows are kept and the tables written
-    old_term = None
-    if threading.current_thread() is threading.main_thread():
-        old_term = signal.signal(signal.SIGTERM, _raise_terminated)
-    try:
+    # SIGTERM (kill, a batch system's time limit) is handled like Ctrl-C: the rows are kept and the tables written;
+    # both are latched, so an interrupt that CasADi swallows is raised again at the next check
+    with interrupts.latched(INTERRUPTS):
+        interrupts.check()
         lock = DirectoryLock(out).acquire(wait=wait, on_wait=_warn)
         try:
             if lock.previous:
@@ -277,9 +281,6 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
                                   retry_failed, plots)
         finally:
             lock.release()
-    finally:
-        if old_term is not None:
-            signal.signal(signal.SIGTERM, old_term)
 
 
 def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, executor, progress, retry_failed,
@@ -320,6 +321,7 @@ def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, ex
     by_key = {p.key: p for p in pending}
     interrupted = False
     try:
+        interrupts.check()  # an interrupt CasADi swallowed while the spec or the executor was built
         if pending:
             # the most expensive points first: fewer idle workers at the end (longest-processing-time order)
             order = sorted(pending, key=lambda p: (-estimated_cost(p), p.index))
@@ -330,6 +332,7 @@ def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, ex
                 n_eval += 1
                 if reporter is not None:
                     reporter.update(point, row)
+                interrupts.check()
     except BaseException:  # KeyboardInterrupt, SIGTERM, an error in this process: kill the workers, keep the rows
         interrupted = True
         raise

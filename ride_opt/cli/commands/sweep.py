@@ -36,19 +36,23 @@ def register(subparsers):
 
 
 def run(args):
+    from ride_opt.runtime import interrupts
     from ride_opt.sweep import run_sweep
-
-    from ride_opt.sweep.runner import SweepTerminated
+    from ride_opt.sweep.runner import INTERRUPTS, SweepTerminated
 
     checks.input_path("FILE", args.file)
     checks.output_dir("--out", args.out)
     checks.workers("--workers", args.workers)
     if args.truck is not None:
         checks.input_path("--truck", args.truck)
-    spec = _load(args)
     try:
-        result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json,
-                           retry_failed=not args.keep_failed, plots=not args.no_plots, wait=args.wait)
+        # latched from here: an interrupt while the spec's trucks are built (CasADi) is not lost
+        with interrupts.latched(INTERRUPTS):
+            spec = _load(args)
+            interrupts.check()
+            result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                               progress=not args.json, retry_failed=not args.keep_failed, plots=not args.no_plots,
+                               wait=args.wait)
     except KeyboardInterrupt as exc:  # Ctrl-C (130) or SIGTERM (143): the finished rows and the tables are saved
         status = exc.exit_status if isinstance(exc, SweepTerminated) else 130
         what = str(exc) if isinstance(exc, SweepTerminated) else "interrupted"
