@@ -15,20 +15,20 @@ from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.analysis.modal import modal_analysis
 from ride_opt.models.truck import parameter_vector
-from ride_opt.params import index_of, load_truck
+from ride_opt.params import index_of
 from ride_opt.units import G
 
 from _tolerances import band_method_bound, evaluation_noise, print_half_unit, richardson_derivative
 
 
 @pytest.fixture(scope="module")
-def base():
-    return load_truck("baseline_rear_cab")
+def base(truck):
+    return truck  # tests/conftest.py
 
 
 @pytest.fixture(scope="module")
-def full():
-    return load_truck("full_cab")
+def full(full_truck):
+    return full_truck
 
 
 @pytest.fixture(scope="module")

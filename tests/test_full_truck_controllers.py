@@ -11,19 +11,28 @@ import pytest
 from ride_opt.study.common import change_pct, run_points, time_points
 
 
-def _runs(road, speed, controllers, seeds, duration=120.0):
+CONTROLLERS = ("passive", "skyhook", "fuzzy", "quadrant")
+#: the two ensembles: the smooth highway never reaches the stops, three seeds give the seed scatter the
+#: tolerance needs; bump-stop impacts make single gravel runs a rare-event statistic: 5 seeds
+ENSEMBLES = {"smooth": ("smooth_highway", 60.0, range(3)), "gravel": ("gravel", 40.0, range(5))}
+
+
+def _runs(ensembles, controllers, duration=120.0):
+    """Per ensemble and controller: the seed mean and per-seed values; every run on one pool of 2 workers."""
     specs = [{"road": road, "speed_mph": speed, "duration_s": duration, "seed": s, "controller": c}
-             for c in controllers for s in seeds]
+             for road, speed, seeds in ensembles.values() for c in controllers for s in seeds]
     res = run_points(time_points(specs), workers=2)
     out = {}
-    for c in controllers:
-        rs = [r for r in res if r["controller"] == c]
-        assert all(r["status"] == "ok" for r in rs), [r["error"] for r in rs]
-        rs = sorted(rs, key=lambda r: r["seed"])
-        per_seed = np.array([r["weighted_rms_vertical_g"] for r in rs])
-        out[c] = {"vertical": float(np.mean(per_seed)), "vertical_per_seed": per_seed,
-                  "total": np.mean([r["weighted_rms_total_g"] for r in rs]),
-                  "contacts": [r["bump_stop_contacts"] for r in rs]}
+    for name, (road, speed, _) in ensembles.items():
+        out[name] = {}
+        for c in controllers:
+            rs = [r for r in res if r["controller"] == c and r["road"] == road and r["speed_mph"] == speed]
+            assert all(r["status"] == "ok" for r in rs), [r["error"] for r in rs]
+            rs = sorted(rs, key=lambda r: r["seed"])
+            per_seed = np.array([r["weighted_rms_vertical_g"] for r in rs])
+            out[name][c] = {"vertical": float(np.mean(per_seed)), "vertical_per_seed": per_seed,
+                            "total": np.mean([r["weighted_rms_total_g"] for r in rs]),
+                            "contacts": [r["bump_stop_contacts"] for r in rs]}
     return out
 
 
@@ -42,15 +51,19 @@ def _paired_change_band(runs, controller):
 
 
 @pytest.fixture(scope="module")
-def smooth():
-    # the smooth highway never reaches the stops; three seeds give the seed scatter the tolerance needs
-    return _runs("smooth_highway", 60.0, ("passive", "skyhook", "fuzzy", "quadrant"), seeds=range(3))
+def ensembles():
+    # both ensembles in one pool: one start-up, and the longest runs of both spread over the two workers
+    return _runs(ENSEMBLES, CONTROLLERS)
 
 
 @pytest.fixture(scope="module")
-def gravel():
-    # bump-stop impacts make single gravel runs a rare-event statistic: 5 seeds
-    return _runs("gravel", 40.0, ("passive", "skyhook", "fuzzy", "quadrant"), seeds=range(5))
+def smooth(ensembles):
+    return ensembles["smooth"]
+
+
+@pytest.fixture(scope="module")
+def gravel(ensembles):
+    return ensembles["gravel"]
 
 
 #: thesis §5.6.1 (Table 5.4/5.5 text): vertical improvement over passive on the smooth highway, % (+ = better);

@@ -1,6 +1,7 @@
 """Every command's ``--help`` example works after a regular (non-editable) ``pip install .``, run from
 another directory (the problem files come from ``<prefix>/share/ride_opt/problems``)."""
 
+import json
 import os
 import re
 import shlex
@@ -70,13 +71,35 @@ def installed(tmp_path_factory):
     return exe, cwd
 
 
+#: ``ride-opt CMD --help`` for every CMD given, in one interpreter of the installed package (one start-up and
+#: import instead of one per command): a JSON map command -> help text; a help that does not exit 0 fails it
+HELP_TEXTS = """
+import contextlib, io, json, sys
+from ride_opt.cli import main
+out = {}
+for cmd in sys.argv[1:]:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        try:
+            main([cmd, "--help"])
+        except SystemExit as exc:
+            if exc.code != 0:
+                sys.exit(f"ride-opt {cmd} --help: exit {exc.code}")
+    out[cmd] = buf.getvalue()
+print(json.dumps(out))
+"""
+
+
 def _examples(exe, cwd, env):
     h = subprocess.run([str(exe), "--help"], capture_output=True, text=True, cwd=cwd, env=env, check=True).stdout
+    commands = sorted(set(re.findall(r"^\s{4}([a-z][a-z-]+)\s", h, re.M)))
+    helps = subprocess.run([str(exe.parent / "python"), "-c", HELP_TEXTS, *commands], capture_output=True, text=True,
+                           cwd=cwd, env=env)
+    assert helps.returncode == 0, helps.stderr[-2000:]
+    texts = json.loads(helps.stdout)
     out = []
-    for cmd in sorted(set(re.findall(r"^\s{4}([a-z][a-z-]+)\s", h, re.M))):
-        text = subprocess.run([str(exe), cmd, "--help"], capture_output=True, text=True, cwd=cwd, env=env,
-                              check=True).stdout
-        block = text.split("example:\n", 1)[1]
+    for cmd in commands:
+        block = texts[cmd].split("example:\n", 1)[1]
         out += [(cmd, line.strip()) for line in block.splitlines() if line.strip().startswith("ride-opt ")]
     return out
 

@@ -13,7 +13,6 @@ import pytest
 
 from ride_opt.control.base import FixedDampingController
 from ride_opt.control.preview.model import preview_model
-from ride_opt.params import load_truck
 from ride_opt.excitation.profiles import axle_inputs
 from ride_opt.analysis.simulate import simulate
 
@@ -41,11 +40,6 @@ def _exact_road(ctx, k, horizon):
     ai = axle_inputs(ctx["road"], P.axle_positions, ctx["speed_m_s"], t, x_front0_m=ctx["x_front0_m"])
     U = np.vstack([ai.z, ai.zdot])
     return U[:, 0:-1:2], U[:, 1::2]
-
-
-@pytest.fixture(scope="module")
-def truck():
-    return load_truck("baseline_rear_cab")
 
 
 @pytest.mark.parametrize("road,mph,c", [("smooth_highway", 60.0, 730.0), ("gravel", 40.0, 1300.0),

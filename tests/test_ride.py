@@ -11,16 +11,10 @@ from ride_opt.errors import ParameterError
 from ride_opt.analysis.frequency import ride_frequency_domain, road_transfer
 from ride_opt.units import mph
 from ride_opt.models.truck import OUT, TruckModel
-from ride_opt.params import load_truck
 from ride_opt.analysis.simulate import simulate
 from ride_opt.analysis.validation_bump import bump_run, stiffened_model
 
 from _tolerances import band_method_bound
-
-
-@pytest.fixture(scope="module")
-def truck():
-    return load_truck()
 
 
 def test_transfer_function_matches_direct_solve(truck):
