@@ -1,11 +1,14 @@
 """Every command's ``--help`` example works after a regular (non-editable) ``pip install .``, run from
 another directory (the problem files come from ``<prefix>/share/ride_opt/problems``)."""
 
+import json
 import os
 import re
 import shlex
+import site
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
@@ -21,11 +24,33 @@ SKIP = ("ride-opt reproduce --out results --quick",
         "ride-opt mpc-bench --optimality --json")
 
 
+def _outer_site_dirs():
+    """The site-packages directories of the interpreter running the tests (its venv's, if any)."""
+    dirs = list(site.getsitepackages())
+    if site.ENABLE_USER_SITE:
+        dirs.append(site.getusersitepackages())
+    dirs += [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
+    out = []
+    for d in dirs:
+        if d not in out and Path(d).is_dir():
+            out.append(d)
+    return out
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     base = tmp_path_factory.mktemp("install")
     venv = base / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    # the run-time dependencies come from the environment running the tests: a venv made with
+    # ``--system-site-packages`` would see the *base* interpreter's site-packages, not this environment's
+    # (a venv's), so the nested venv gets a plain .pth listing this environment's site directories instead.
+    # Plain path lines do not run the .pth files found there, so an editable install of the checkout
+    # (an import hook installed by a .pth) stays invisible.
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    purelib = subprocess.run([str(venv / "bin" / "python"), "-c",
+                              "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             check=True, capture_output=True, text=True).stdout.strip()
+    (Path(purelib) / "_outer_env.pth").write_text("\n".join(_outer_site_dirs()) + "\n")
     pip = venv / "bin" / "pip"
     # a copy of the source without build artefacts: the install must not depend on the checkout
     src = base / "src"
@@ -35,7 +60,7 @@ def installed(tmp_path_factory):
             (src / rel).parent.mkdir(parents=True, exist_ok=True)
             (src / rel).write_bytes((ROOT / rel).read_bytes())
     # a regular install: isolated build (setuptools/wheel from the configured index), no editable mode;
-    # the run-time dependencies come from the system site-packages
+    # the run-time dependencies come from the outer environment (see above)
     p = subprocess.run([str(pip), "install", "--no-deps", "-q", str(src)], capture_output=True, text=True)
     if p.returncode != 0:
         pytest.fail("pip install . failed: " + p.stderr[-1500:])
@@ -46,13 +71,35 @@ def installed(tmp_path_factory):
     return exe, cwd
 
 
+#: ``ride-opt CMD --help`` for every CMD given, in one interpreter of the installed package (one start-up and
+#: import instead of one per command): a JSON map command -> help text; a help that does not exit 0 fails it
+HELP_TEXTS = """
+import contextlib, io, json, sys
+from ride_opt.cli import main
+out = {}
+for cmd in sys.argv[1:]:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        try:
+            main([cmd, "--help"])
+        except SystemExit as exc:
+            if exc.code != 0:
+                sys.exit(f"ride-opt {cmd} --help: exit {exc.code}")
+    out[cmd] = buf.getvalue()
+print(json.dumps(out))
+"""
+
+
 def _examples(exe, cwd, env):
     h = subprocess.run([str(exe), "--help"], capture_output=True, text=True, cwd=cwd, env=env, check=True).stdout
+    commands = sorted(set(re.findall(r"^\s{4}([a-z][a-z-]+)\s", h, re.M)))
+    helps = subprocess.run([str(exe.parent / "python"), "-c", HELP_TEXTS, *commands], capture_output=True, text=True,
+                           cwd=cwd, env=env)
+    assert helps.returncode == 0, helps.stderr[-2000:]
+    texts = json.loads(helps.stdout)
     out = []
-    for cmd in sorted(set(re.findall(r"^\s{4}([a-z][a-z-]+)\s", h, re.M))):
-        text = subprocess.run([str(exe), cmd, "--help"], capture_output=True, text=True, cwd=cwd, env=env,
-                              check=True).stdout
-        block = text.split("example:\n", 1)[1]
+    for cmd in commands:
+        block = texts[cmd].split("example:\n", 1)[1]
         out += [(cmd, line.strip()) for line in block.splitlines() if line.strip().startswith("ride-opt ")]
     return out
 
