@@ -123,8 +123,9 @@ def time_points(specs):
     specs : sequence of dict
         ``truck`` (name or path, default ``baseline_rear_cab``), ``truck_overrides`` (dict,
         optional), ``road``, ``speed_mph``, ``duration_s``, ``seed``, ``controller`` (registry
-        name, default passive), ``dt`` (default 0.01), ``bump_stop`` (dict of
-        :class:`ride_opt.models.seat.BumpStop` fields, optional) and ``label`` (optional: the
+        name, default passive), ``controller_options`` (constructor overrides, optional), ``dt``
+        (default 0.01), ``bump_stop`` (dict of :class:`ride_opt.models.seat.BumpStop` fields,
+        optional), ``metrics`` (default :data:`STUDY_METRICS`) and ``label`` (optional: the
         design label of the row, e.g. ``"FSO1"``).
 
     Returns
@@ -147,8 +148,9 @@ def time_points(specs):
                              seed=int(s.get("seed", 0)), controller=s.get("controller", "passive"), horizon=None,
                              truck=Path(name).stem, design=s.get("label", "baseline"), overrides=overrides,
                              duration_s=float(s.get("duration_s", 120.0)), dt=float(s.get("dt", 0.01)),
-                             metrics=STUDY_METRICS, truck_parameters=trucks[name], bump_stop=s.get("bump_stop"),
-                             details=True))
+                             metrics=tuple(s.get("metrics") or STUDY_METRICS), truck_parameters=trucks[name],
+                             bump_stop=s.get("bump_stop"), details=True,
+                             controller_options=s.get("controller_options") or None))
     return out
 
 

@@ -183,29 +183,52 @@ def model_units():
 
 def controller_spec_costs(seeds_smooth, seeds_gravel, seeds_mpc, duration_s, mpc_duration_s, n_extra=2,
                           controllers=None):
-    """Expected wall s of each run of the controller stage (the specs of
-    :func:`ride_opt.study.stage_control.controllers_stage`; ``n_extra`` fuzzy configurations, FSO1/FSO2)."""
+    """Expected wall s of each simulation of the controller stage (the specs of
+    :func:`ride_opt.study.stage_control.controllers_stage`; ``n_extra`` fuzzy configurations, FSO1/FSO2).
+
+    An IPOPT preset is simulated by its solver twin (:func:`ride_opt.study.runs.run_as`), and a
+    twin the stage already runs as a row of its own is not run twice.
+    """
     from ride_opt.control.registry import controller_names
+    from ride_opt.study.runs import run_as
 
     names = list(controller_names() if controllers is None else controllers)
     basic = [c for c in names if not controller_entry(c).predictive]
     mpc = [c for c in names if controller_entry(c).predictive]
     if "weighted_nmpc" in mpc and "weighted_nmpc_thesis" not in mpc:
         mpc.append("weighted_nmpc_thesis")
+    runs = {}
+    for c in mpc:
+        how = run_as(c)
+        runs.setdefault((how.run_controller, tuple(sorted(how.options.items()))), how.run_controller)
     costs = []
     for n in (seeds_smooth, seeds_gravel):
         costs += [run_cost(c, duration_s) for c in basic for _ in range(n)]
         costs += [run_cost(c, duration_s if mpc_duration_s is None else mpc_duration_s)
-                  for c in mpc for _ in range(n if seeds_mpc is None else seeds_mpc)]
+                  for c in runs.values() for _ in range(n if seeds_mpc is None else seeds_mpc)]
         costs += [run_cost("fuzzy", duration_s)] * (n_extra * n)
     return costs
 
 
-def controllers_units(run_costs, workers, duration_s):
-    """The controller stage: the runs (one batch), the figures (two gravel stroke runs and the plots)."""
+def crosscheck_plan_costs(duration_s, n_seeds=1, controllers=None):
+    """Expected wall s of the cross-check's IPOPT runs (each twinned preset on ``n_seeds`` seeds)."""
+    from ride_opt.study.crosscheck import twinned_controllers
+
+    return [run_cost(c, duration_s) for c in twinned_controllers(controllers) for _ in range(n_seeds)]
+
+
+def controllers_units(run_costs, workers, duration_s, crosscheck=()):
+    """The controller stage: the runs (one batch), the IPOPT cross-check runs (``crosscheck``: their
+    costs, one batch), the figures (two gravel stroke runs and the plots)."""
     fig = min(duration_s, 120.0)
     return [("controller runs", batch_cost(run_costs, workers)),
+            ("solver cross-check", batch_cost(crosscheck, workers)),
             ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig) + 4 * FIGURE_S)]
+
+
+def crosscheck_costs(points):
+    """Expected wall s of the IPOPT runs of the solver cross-check (the twins' rows are already run)."""
+    return [point_cost(p) for p in points]
 
 
 def bump_stop_costs(seeds, duration_s, n_curves=3):
@@ -216,15 +239,10 @@ def bump_stop_costs(seeds, duration_s, n_curves=3):
 
 def gravel_ensemble_points(seeds, duration_s):
     """The points of the gravel seed ensemble (``problems/sweeps/gravel_controllers.toml`` with ``seeds`` x
-    ``duration_s``, as :func:`ride_opt.sweep.runner.gravel_controller_comparison` builds them)."""
-    from ride_opt.params import read_toml
-    from ride_opt.sweep.spec import sweep_file, sweep_from_mapping
+    ``duration_s``: :func:`ride_opt.sweep.runner.gravel_comparison_spec`)."""
+    from ride_opt.sweep.runner import gravel_comparison_spec
 
-    path = sweep_file("gravel_controllers")
-    data = read_toml(path)
-    data["duration_s"] = float(duration_s)
-    data["axes"]["seeds"] = {"start": 0, "count": int(seeds)}
-    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=None).points
+    return gravel_comparison_spec(int(seeds), float(duration_s)).points
 
 
 def reproduce_plan(cfg, quick, wanted, workers):
@@ -240,10 +258,22 @@ def reproduce_plan(cfg, quick, wanted, workers):
     plan["rls"] = sum(c for _, c in rls_units())
     costs = controller_spec_costs(cfg["seeds_smooth"], cfg["seeds_gravel"], cfg["seeds_mpc"],
                                   cfg["controller_duration_s"], cfg["mpc_duration_s"])
-    plan["controllers"] = sum(c for _, c in controllers_units(costs, workers, cfg["controller_duration_s"]))
+    check = crosscheck_plan_costs(cfg["controller_duration_s"] if cfg["mpc_duration_s"] is None else cfg["mpc_duration_s"],
+                                  len(cfg.get("crosscheck_seeds", (0,))))
+    plan["controllers"] = sum(c for _, c in controllers_units(costs, workers, cfg["controller_duration_s"], check))
     if "controllers" in wanted and cfg["gravel_sweep_seeds"]:
+        from ride_opt.study.runs import run_as
+
         pts = gravel_ensemble_points(cfg["gravel_sweep_seeds"], 120.0)
-        plan["controllers: gravel seed ensemble"] = batch_cost([point_cost(p) for p in pts], workers)
+        shared = cfg["seeds_gravel"] if cfg["controller_duration_s"] == 120.0 else 0   # run by the controller stage
+        seen, pc = set(), []
+        for p in pts:
+            how = run_as(p.controller)
+            key = (how.run_controller, tuple(sorted(how.options.items())), p.seed)
+            if key not in seen and p.seed >= shared:
+                seen.add(key)
+                pc.append(run_cost(how.run_controller, p.duration_s, p.dt))
+        plan["controllers: gravel seed ensemble"] = batch_cost(pc, workers)
     if "controllers" in wanted:
         plan["controllers: bump-stop sensitivity"] = batch_cost(
             bump_stop_costs(1 if quick else 3, 30.0 if quick else 120.0), workers)

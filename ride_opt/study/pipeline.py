@@ -30,10 +30,14 @@ REPRODUCE_KEYS = ("modes", "static_loads", "beaming", "ride", "design", "rls", "
 #: included) runs the same seeds and duration (``seeds_mpc``/``mpc_duration_s`` None = the same).
 SETTINGS = {
     "quick": {"ride_seeds": 1, "ride_duration_s": 30.0, "seeds_smooth": 1, "seeds_gravel": 2, "seeds_mpc": None,
-              "controller_duration_s": 10.0, "mpc_duration_s": None, "gravel_sweep_seeds": 0},
+              "controller_duration_s": 10.0, "mpc_duration_s": None, "gravel_sweep_seeds": 0,
+              "crosscheck_seeds": (0,)},
     "full": {"ride_seeds": 5, "ride_duration_s": 120.0, "seeds_smooth": 3, "seeds_gravel": 5, "seeds_mpc": None,
-             "controller_duration_s": 120.0, "mpc_duration_s": None, "gravel_sweep_seeds": 20},
+             "controller_duration_s": 120.0, "mpc_duration_s": None, "gravel_sweep_seeds": 20,
+             "crosscheck_seeds": (0,)},
 }
+#: ``crosscheck_seeds``: gravel seeds on which the IPOPT presets run themselves against the SQP twins
+#: that produce their rows (ride_opt.study.crosscheck)
 
 
 def _jsonable(obj):
@@ -94,7 +98,11 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     prog = progress if isinstance(progress, Progress) else Progress(enabled=bool(progress))
     truck = load_truck(truck_file)
     results = {k: None for k in REPRODUCE_KEYS}
-    wall = {}
+    wall, cpu = {}, {}
+    cpu_start = cpu_seconds()
+    from ride_opt.study.runs import RunCache
+
+    cache = RunCache()   # the simulations the controller stage and the gravel ensemble share
     wanted = set(stages or REPRODUCE_KEYS)
     extra = {}
     from ride_opt.runtime.executors import default_workers
@@ -110,7 +118,7 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         prog.start(name)
         if units:   # a stage of one piece of work: its units are declared here, advanced when it ends
             prog.work(sum(c for _, c in units), len(units), label=units[0][0])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_seconds()
         try:
             results[name] = fn()
             status = ""
@@ -121,6 +129,7 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
                              "traceback": traceback.format_exc(limit=5)}
             status = f"(FAILED: {type(exc).__name__}: {exc})"
         wall[name] = time.perf_counter() - t0
+        cpu[name] = cpu_seconds() - c0
         prog.done(name, status)
 
     model = costs.model_units()
@@ -138,23 +147,25 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     run("rls", lambda: stage_control.rls_stage(truck, progress=prog))
     run("controllers", lambda: stage_control.controllers_stage(
         fig_dir, cfg["seeds_smooth"], cfg["seeds_gravel"], cfg["seeds_mpc"], cfg["controller_duration_s"],
-        cfg["mpc_duration_s"], extra_configs=extra, workers=workers, progress=prog, truck_file=truck_file))
+        cfg["mpc_duration_s"], extra_configs=extra, workers=workers, progress=prog, truck_file=truck_file,
+        cache=cache, crosscheck_seeds=cfg["crosscheck_seeds"]))
     if cfg["gravel_sweep_seeds"] and "controllers" in wanted and isinstance(results["controllers"], dict) \
             and "by_road" in results["controllers"]:
         def gravel_sweep():
-            return stage_control.gravel_ensemble_stage(cfg["gravel_sweep_seeds"], 120.0, workers, prog)
+            return stage_control.gravel_ensemble_stage(cfg["gravel_sweep_seeds"], 120.0, workers, prog, cache)
         prog.start("controllers: gravel seed ensemble")
-        t_stage = time.perf_counter()
+        t_stage, c_stage = time.perf_counter(), cpu_seconds()
         try:
             results["controllers"]["gravel_seed_ensemble"] = _jsonable(gravel_sweep())
         except Exception as exc:
             results["controllers"]["gravel_seed_ensemble"] = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
         wall["controllers: gravel seed ensemble"] = time.perf_counter() - t_stage
+        cpu["controllers: gravel seed ensemble"] = cpu_seconds() - c_stage
         prog.done("controllers: gravel seed ensemble",
                   "(FAILED)" if results["controllers"]["gravel_seed_ensemble"].get("status") == "failed" else "")
     if "controllers" in wanted and isinstance(results["controllers"], dict) and "by_road" in results["controllers"]:
         prog.start("controllers: bump-stop sensitivity")
-        t_stage = time.perf_counter()
+        t_stage, c_stage = time.perf_counter(), cpu_seconds()
         try:
             results["controllers"]["bump_stop_sensitivity"] = stage_control.bump_stop_sensitivity(
                 seeds=1 if quick else 3, duration_s=30.0 if quick else 120.0, workers=workers, progress=prog,
@@ -162,10 +173,13 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
         except Exception as exc:
             results["controllers"]["bump_stop_sensitivity"] = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
         wall["controllers: bump-stop sensitivity"] = time.perf_counter() - t_stage
+        cpu["controllers: bump-stop sensitivity"] = cpu_seconds() - c_stage
         prog.done("controllers: bump-stop sensitivity",
                   "(FAILED)" if results["controllers"]["bump_stop_sensitivity"].get("status") == "failed" else "")
     run("mpc", lambda: stage_control.mpc_stage(quick=quick, progress=prog))
-    results["timing"] = {"stage_wall_s": wall, "total_wall_s": time.perf_counter() - t_run, **_timing(results)}
+    results["timing"] = {"stage_wall_s": wall, "total_wall_s": time.perf_counter() - t_run,
+                         "stage_cpu_s": cpu, "total_cpu_s": cpu_seconds() - cpu_start,
+                         "cpu_note": CPU_NOTE, "simulations": cache.to_dict(), **_timing(results)}
     results["meta"] = {"quick": quick, "settings": cfg, "truck_file": str(truck_file), "versions": _versions(),
                        "machine": machine_info(),
                        "load_average": {"start": load_start, "end": _load_average(),
@@ -184,6 +198,19 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
                 f"({n_stages} stage{'s' if n_stages != 1 else ''}"
                 + (f", {n_failed} failure(s)" if n_failed else "") + ")")
     return results
+
+
+#: what ``timing.stage_cpu_s`` counts
+CPU_NOTE = ("CPU s = user + sys of this process and of its finished child processes (the stages' worker pools, "
+            "compilers), resource.getrusage RUSAGE_SELF + RUSAGE_CHILDREN, per stage")
+
+
+def cpu_seconds():
+    """User + system CPU s of this process and its waited-for children (every pool is joined at a stage's end)."""
+    import resource
+
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _load_average():

@@ -63,7 +63,9 @@ def write_report(results, out_dir):
     meta = results.get("meta") or {}
     lines += [f"Run: {'quick' if meta.get('quick') else 'full'}; ride_opt {meta.get('versions', {}).get('ride_opt')}, "
               f"CasADi {meta.get('versions', {}).get('casadi')}; total wall time "
-              f"{(results.get('timing') or {}).get('total_wall_s', 0):.0f} s.", "",
+              f"{(results.get('timing') or {}).get('total_wall_s', 0):.0f} s, CPU "
+              f"{(results.get('timing') or {}).get('total_cpu_s') or 0:.0f} s (user + sys, workers included) at load "
+              f"{((meta.get('load_average') or {}).get('start') or ['?'])[0]}.", "",
               "Columns: ours, thesis, difference, and the check ✓/✗ with the tolerance it was made against "
               "(✓: |difference| <= tolerance); each table states where its tolerance comes from. "
               f"Sign of every '% vs baseline': {CHANGE_CONVENTION}; the thesis prints '% improvement' (+ = better), "

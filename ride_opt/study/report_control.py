@@ -37,12 +37,13 @@ def controllers_section(st, dev, ok, stage_ok):
            "the optimal-mount trucks of Table 4.3. Controller diagnostics are summed over every seed.", ""]
     for road, table in st["by_road"].items():
         out += [f"**{road}** (mean ± 95 % CI over seeds)", "",
-                "| controller | seeds ok/run | vertical g | total g | vertical change | total change | max stroke cm | "
-                "contacts per seed | controller diagnostics | wall s/120 s |",
-                "|---|---|---|---|---|---|---|---|---|---|"]
+                "| controller | solver | seeds ok/run | vertical g | total g | vertical change | total change | "
+                "max stroke cm | contacts per seed | controller diagnostics | wall s/120 s |",
+                "|---|---|---|---|---|---|---|---|---|---|---|"]
         for name, row in table.items():
             if row.get("status") == "failed":
-                out.append(f"| {name} | 0/{row.get('seeds_requested', '?')} | failed: {row.get('errors')} | | | | | | | |")
+                out.append(f"| {name} | {row.get('solver', 'own')} | 0/{row.get('seeds_requested', '?')} | "
+                           f"failed: {row.get('errors')} | | | | | | | |")
                 continue
             v, t = row["vertical_g"], row["total_g"]
             ci = lambda s: f"{s['ci95']:.4f}" if s["n"] > 1 else "–"  # noqa: E731
@@ -54,7 +55,8 @@ def controllers_section(st, dev, ok, stage_ok):
                 return f"{c:+.1f} %" + (f" ± {2 * se:.1f}" if len(row.get("paired_seeds") or []) > 1 else " (1 seed)")
 
             diag = problem_text(row.get("diagnostics") or {}) or "none"
-            out.append(f"| {name} | {row.get('seeds_ok', v['n'])}/{row.get('seeds_requested', v['n'])} (seeds "
+            out.append(f"| {name} | {row.get('solver', 'own')} | {row.get('seeds_ok', v['n'])}/"
+                       f"{row.get('seeds_requested', v['n'])} (seeds "
                        f"{row.get('seeds')}) | {v['mean']:.4f} ± {ci(v)} | {t['mean']:.4f} ± {ci(t)} | "
                        f"{chg('vertical')} | {chg('total')} | {100 * row['max_stroke_m']['mean']:.1f} | "
                        f"{row['bump_stop_contacts']['per_seed']} | {diag} | "
@@ -79,8 +81,33 @@ def controllers_section(st, dev, ok, stage_ok):
                 dev.append((f"{r['table']} {r['road']} {r['controller']} {key} ({dtxt or q['value']})",
                             explain_controller_row(r, key, st)))
     out += ["", f"Tolerance: {st.get('tolerance_rule', '')}.", ""]
+    out += crosscheck_section(st.get("solver_crosscheck"))
     out += _bump_stops(st.get("bump_stop_sensitivity"))
     out += _ensemble(st.get("gravel_seed_ensemble"))
+    return out + [""]
+
+
+def crosscheck_section(cc):
+    """The IPOPT-vs-twin table (:func:`ride_opt.study.crosscheck.solver_crosscheck`), its tolerance and verdict."""
+    if not cc:
+        return []
+    rows = cc.get("rows") or []
+    verdict = "FAILED" if cc.get("status") == "failed" else "passed"
+    out = [f"**Solver cross-check** ({verdict}): a row whose solver is an SQP twin was simulated by the converged "
+           "SQP controller that solves the same NLP; here IPOPT itself drives the same seeds "
+           f"(per-seed vertical weighted RMS; tolerance ±{cc.get('tolerance', float('nan')):.2g}, "
+           f"{cc.get('tolerance_rule', '')}):", "",
+           "| controller | twin | road | seed | s | IPOPT vertical g | twin vertical g | relative difference | "
+           "IPOPT status | twin status | IPOPT CPU s | twin CPU s | check |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        d = r.get("relative_difference")
+        out.append(f"| {r['controller']} | {r['twin']} | {r['road']} | {r['seed']} | {r['duration_s']:g} | "
+                   f"{_fmt(r.get('ipopt_vertical_g'), 6)} | {_fmt(r.get('twin_vertical_g'), 6)} | "
+                   f"{'–' if d is None else f'{d:+.2e}'} | {r.get('ipopt_status')} | {r.get('twin_status')} | "
+                   f"{_fmt(r.get('ipopt_cpu_s'), 3)} | {_fmt(r.get('twin_cpu_s'), 3)} | "
+                   f"{'✓' if r.get('within_tolerance') else '✗'}{' (' + r['note'] + ')' if r.get('note') else ''} |")
+    if cc.get("status") == "failed":
+        out += ["", f"Cross-check FAILED: {cc.get('error')}"]
     return out + [""]
 
 
@@ -168,11 +195,12 @@ def _ensemble(ens):
     out = [f"**Gravel seed ensemble** ({p.get('seeds')} seeds x {p.get('duration_s')} s at {p.get('speed_mph')} mph, "
            "every controller on the same seeds; mean ± 95 % Student-t CI; change % vs passive paired by seed with its "
            "95 % CI, negative = better):", "",
-           "| controller | n ok | failed | vertical g | total g | vertical change % [95 % CI] | total change % [95 % CI] | "
-           "contacts | controller diagnostics |", "|---|---|---|---|---|---|---|---|---|"]
+           "| controller | solver | n ok | failed | vertical g | total g | vertical change % [95 % CI] | "
+           "total change % [95 % CI] | contacts | controller diagnostics |", "|---|---|---|---|---|---|---|---|---|---|"]
     for name, c in (ens.get("controllers") or {}).items():
         if not c.get("n"):
-            out.append(f"| {name} | 0 | {c.get('n_failed')} | failed: {(c.get('errors') or ['?'])[0]} | | | | | |")
+            out.append(f"| {name} | {c.get('solver', 'own')} | 0 | {c.get('n_failed')} | failed: "
+                       f"{(c.get('errors') or ['?'])[0]} | | | | | |")
             continue
 
         def ms(m):
@@ -187,7 +215,8 @@ def _ensemble(ens):
             lo, hi = x.get("change_pct_ci95") or [None, None]
             return f"{x['change_pct']:+.1f}" + (f" [{lo:+.1f}, {hi:+.1f}]" if lo is not None else "")
 
-        out.append(f"| {name} | {c['n']} | {c.get('n_failed', 0)} | {ms('weighted_rms_vertical_g')} | "
+        out.append(f"| {name} | {c.get('solver', 'own')} | {c['n']} | {c.get('n_failed', 0)} | "
+                   f"{ms('weighted_rms_vertical_g')} | "
                    f"{ms('weighted_rms_total_g')} | {chg('weighted_rms_vertical_g')} | {chg('weighted_rms_total_g')} | "
                    f"{(c.get('bump_stop_contacts') or {}).get('mean', float('nan')):.2f} | "
                    f"{problem_text(c.get('diagnostics') or {}) or 'none'} |")

@@ -13,8 +13,9 @@ from ride_opt.control.registry import controller_entry, controller_for_truck, co
 from ride_opt.analysis.simulate import simulate
 from ride_opt.control import diagnostics
 from ride_opt.study import costs
-from ride_opt.study.common import (CHANGE_CONVENTION, StageWork, change_pct, mean_ci, paired_change, print_rounding_pp,
-                                   ref, ref_pp, rounding_tolerance_pct, run_points, seed_accounting, time_points)
+from ride_opt.study.common import (CHANGE_CONVENTION, STUDY_METRICS, StageWork, change_pct, mean_ci, paired_change,
+                                   print_rounding_pp, ref, ref_pp, rounding_tolerance_pct, run_points, seed_accounting,
+                                   time_points)
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
@@ -79,10 +80,11 @@ def _summary(runs, name, road):
     group = [r for r in runs if _name(r) == name and r["road"] == road]
     acct = seed_accounting(group)
     rs = [r for r in group if r["status"] == "ok"]
+    solver = group[0].get("solver", "own") if group else "own"
     if not rs:
-        return {"status": "failed", "errors": [f["error"] for f in acct["failed"]][:3], **acct}
+        return {"status": "failed", "errors": [f["error"] for f in acct["failed"]][:3], "solver": solver, **acct}
     pick = lambda k: [r[k] for r in rs]  # noqa: E731
-    out = {"seeds": [r["seed"] for r in rs],
+    out = {"seeds": [r["seed"] for r in rs], "solver": solver,
            "vertical_g": mean_ci(pick("weighted_rms_vertical_g")),
            "longitudinal_g": mean_ci(pick("weighted_rms_longitudinal_g")),
            "total_g": mean_ci(pick("weighted_rms_total_g")),
@@ -102,9 +104,21 @@ def _name(row):
     return row["controller"] if row["design"] == "baseline" else row["design"]
 
 
+def shared_metrics():
+    """The metrics of every run the controller stage and the gravel ensemble share (both stages' metrics)."""
+    from ride_opt.sweep.runner import gravel_comparison_spec
+
+    return tuple(dict.fromkeys(STUDY_METRICS + tuple(gravel_comparison_spec(1, 120.0).metrics)))
+
+
+#: road and seeds on which the IPOPT presets run themselves against their SQP twins (the gravel road:
+#: the stroke bound is active there, so it is where the solvers' paths can part)
+CROSSCHECK_ROAD = "gravel"
+
+
 def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, duration_s=120.0,
                       mpc_duration_s=None, extra_configs=None, workers=None, progress=None,
-                      truck_file="baseline_rear_cab", controllers=None):
+                      truck_file="baseline_rear_cab", controllers=None, cache=None, crosscheck_seeds=(0,)):
     """Full-truck controller comparison (Tables 5.4, 5.5; §5.6) and FSO1/FSO2 configurations.
 
     ``controllers``: registry names to compare (default: every registered controller).
@@ -116,7 +130,18 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
 
     ``extra_configs``: ``{label: {"truck": ..., "truck_overrides": {...}, "controller": ...}}``
     (e.g. FSO1/FSO2 from the design stage).
+
+    An IPOPT preset is simulated with its converged SQP twin (:mod:`ride_opt.study.runs`; every
+    row has ``solver``), and runs itself on ``crosscheck_seeds`` of the gravel road against it
+    (``solver_crosscheck``, :func:`ride_opt.study.crosscheck.solver_crosscheck`: ``status =
+    "failed"`` beyond the solver tolerance).  ``cache``: a :class:`~ride_opt.study.runs.RunCache`
+    shared with the gravel ensemble (the same simulations are run once).
     """
+    from ride_opt.study.crosscheck import solver_crosscheck, twinned_controllers
+    from ride_opt.study.runs import RunCache, missing_points, run_shared
+
+    cache = cache if cache is not None else RunCache()
+    metrics = shared_metrics()
     names_all = list(controller_names() if controllers is None else controllers)
     basic = [c for c in names_all if not controller_entry(c).predictive]
     mpc = [c for c in names_all if controller_entry(c).predictive]
@@ -127,20 +152,24 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
         n = seeds_smooth if road == "smooth_highway" else seeds_gravel
         for name in basic:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s,
-                       "seed": s, "controller": name, "dt": 0.01} for s in range(n)]
+                       "seed": s, "controller": name, "dt": 0.01, "metrics": metrics} for s in range(n)]
         for name in mpc:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed,
                        "duration_s": duration_s if mpc_duration_s is None else mpc_duration_s,
-                       "seed": s, "controller": name, "dt": 0.01} for s in range(n if seeds_mpc is None else seeds_mpc)]
+                       "seed": s, "controller": name, "dt": 0.01, "metrics": metrics}
+                      for s in range(n if seeds_mpc is None else seeds_mpc)]
         for label, cfg in (extra_configs or {}).items():
-            specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label)
-                      for s in range(n)]
+            specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label,
+                           metrics=metrics) for s in range(n)]
     points = time_points(specs)
+    check = [p for p in points if p.road == CROSSCHECK_ROAD and p.seed in tuple(crosscheck_seeds)
+             and p.design == "baseline" and p.controller in twinned_controllers(mpc)]
     from ride_opt.runtime.executors import default_workers
 
-    work = StageWork(progress, costs.controllers_units([costs.point_cost(p) for p in points],
-                                                       workers or default_workers(), duration_s))
-    runs = run_points(points, workers, work.part("controller runs"), "controller runs")
+    w = workers or default_workers()
+    work = StageWork(progress, costs.controllers_units([costs.point_cost(p) for p in missing_points(points, cache)],
+                                                       w, duration_s, costs.crosscheck_costs(check)))
+    runs = run_shared(points, cache, workers, work.part("controller runs"), "controller runs")
     work.done("controller runs")
     out = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
@@ -161,6 +190,11 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
     out["change_convention"] = CHANGE_CONVENTION + ", paired by seed against passive"
     out["tolerance_rule"] = TOLERANCE_RULE
     out["thesis_comparison"] = thesis_comparison(out["by_road"])
+    from ride_opt.params import load_truck
+
+    out["solver_crosscheck"] = solver_crosscheck(check, load_truck(truck_file).seat, cache, workers,
+                                                 work.part("solver cross-check"))
+    work.done("solver cross-check")
     if fig_dir:
         notes = {n: f"{mpc_duration_s:g} s runs" for n in mpc if mpc_duration_s not in (None, duration_s)}
         notes.update({label: f"{cfg.get('controller')}, {os.path.splitext(os.path.basename(str(cfg.get('truck'))))[0]}"
@@ -249,28 +283,43 @@ def _ensemble_id(point):
     return (point.road, point.speed_mph, point.controller, point.horizon, point.seed, point.truck)
 
 
-def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=None):
-    """The gravel seed ensemble (:func:`ride_opt.sweep.gravel_controller_comparison`) with ``progress`` (a
-    :class:`~ride_opt.runtime.progress.Progress` in its stage) advanced per point by its expected cost
-    (:func:`ride_opt.study.costs.point_cost`)."""
+def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=None, cache=None):
+    """The gravel seed ensemble (:func:`ride_opt.sweep.runner.gravel_controller_comparison`'s sweep and
+    statistics) with the study's shared runs.
+
+    Every point of ``problems/sweeps/gravel_controllers.toml`` (``seeds`` x ``duration_s``) is
+    evaluated through ``cache`` (:func:`ride_opt.study.runs.run_shared`): the seeds the controller
+    stage already ran are not run again, and an IPOPT preset is simulated by its converged SQP
+    twin (each controller's ``solver`` says which).  ``progress``: a
+    :class:`~ride_opt.runtime.progress.Progress` in its stage, advanced per point by its
+    expected cost (:func:`ride_opt.study.costs.point_cost`).
+    """
+    import time
+    from dataclasses import replace
+
     from ride_opt.runtime.executors import default_workers
-    from ride_opt.sweep import gravel_controller_comparison
+    from ride_opt.study.runs import RunCache, missing_points, run_shared
+    from ride_opt.sweep.results import summarize
+    from ride_opt.sweep.runner import comparison_from_summary, gravel_comparison_spec
 
-    reporter = None
-    if progress is not None:
-        pts = costs.gravel_ensemble_points(seeds, duration_s)
-        w = max(1, min(workers or default_workers(), len(pts)))
-        start = costs.POOL_START_S if w > 1 else 0.0
-        # the order run_sweep hands the points out (longest expected first, by the sweep's own estimate)
-        from ride_opt.sweep.runner import estimated_cost
-
-        order = sorted(pts, key=lambda p: (-estimated_cost(p), p.index))
-        cost = [costs.point_cost(p) for p in order]
-        progress.work(start + sum(cost) / w, len(pts), label="ensemble points")
-        # the pool start counts as done when the first point arrives
-        reporter = progress.sweep_reporter([_ensemble_id(p) for p in order], cost, w, first=start, ident=_ensemble_id)
-    return gravel_controller_comparison(seeds=seeds, duration_s=duration_s, workers=workers,
-                                        progress=reporter if reporter is not None else False)
+    cache = cache if cache is not None else RunCache()
+    t0 = time.perf_counter()
+    spec = gravel_comparison_spec(seeds, duration_s)
+    metrics = shared_metrics()
+    pts = [replace(p, metrics=metrics, details=True) for p in spec.points]
+    todo = missing_points(pts, cache)
+    work = StageWork(progress, [("ensemble points", costs.batch_cost([costs.point_cost(p) for p in todo],
+                                                                     workers or default_workers()))])
+    rows = run_shared(pts, cache, workers, work.part("ensemble points"), "ensemble points")
+    work.done("ensemble points")
+    summary = summarize(rows, spec.metrics, spec.group_by, baseline="passive", expected=pts)
+    comp = comparison_from_summary(spec, summary, wall_s=time.perf_counter() - t0, executor="local")
+    solver = {r["controller"] + (f"_N{r['horizon']}" if r.get("horizon") is not None else ""): r["solver"] for r in rows}
+    for name, entry in comp.controllers.items():
+        entry["solver"] = solver.get(name, "own")
+    comp.parameters["simulations"] = len(todo)
+    comp.parameters["rows_shared_with_the_controller_stage"] = len(pts) - len(todo)
+    return comp
 
 
 BUMP_STOPS = {"soft (5e4 N/m, 5 mm)": {"k_stop_N_per_m": 5e4, "transition_m": 0.005},

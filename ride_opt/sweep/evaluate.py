@@ -31,7 +31,9 @@ def _metrics_time(truck, point):
     if point.controller not in available_controllers():
         raise ParameterError("controller", point.controller, "an installed controller: "
                              + ", ".join(available_controllers()) + " (its implementation is not importable here)")
-    overrides = {"horizon": point.horizon} if (point.horizon is not None and is_predictive(point.controller)) else {}
+    overrides = dict(point.controller_options or {})
+    if point.horizon is not None and is_predictive(point.controller):
+        overrides["horizon"] = point.horizon
     ctrl = controller_for_truck(point.controller, truck, dt=point.dt, **overrides)
     spec = preview_spec(point)
     if spec is not None:  # the preview machinery of ``ride-opt ride --preview`` (ride_opt.analysis.ride.run_ride)

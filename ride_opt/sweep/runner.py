@@ -462,6 +462,23 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
     """
     if quick:
         seeds, duration_s = 6, 30.0
+    spec = gravel_comparison_spec(seeds, duration_s, quick, controllers)
+    if out_dir is None:
+        with tempfile.TemporaryDirectory(prefix="ride_opt_gravel_") as tmp:
+            run = run_sweep(spec, tmp, workers=workers, scheduler=scheduler, progress=progress, plots=False)
+            run.files = {}
+    else:
+        run = run_sweep(spec, out_dir, workers=workers, scheduler=scheduler, progress=progress)
+    return comparison_from_summary(spec, run.summary, quick=quick, wall_s=run.wall_s, executor=run.executor,
+                                   out_dir=out_dir, run=run)
+
+
+def gravel_comparison_spec(seeds=20, duration_s=120.0, quick=False, controllers=None):
+    """The :class:`~ride_opt.sweep.spec.SweepSpec` of :func:`gravel_controller_comparison`.
+
+    ``problems/sweeps/gravel_controllers.toml`` with ``seeds`` road seeds of ``duration_s``
+    (``controllers`` overrides its controller axis) and the comparison's metrics.
+    """
     n_seeds = val.positive_int("seeds", seeds, 1)
     duration = val.positive("duration_s", duration_s, "s")
     path = sweep_file("gravel_controllers")
@@ -472,15 +489,14 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
         data["axes"]["controller"] = list(controllers)
     data["metrics"] = list(COMPARISON_METRICS) + ["weighted_rms_longitudinal_g", "comfort_class"]
     data["name"] = "gravel_controllers" + ("_quick" if quick else "")
-    spec = sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=None)
-    if out_dir is None:
-        with tempfile.TemporaryDirectory(prefix="ride_opt_gravel_") as tmp:
-            run = run_sweep(spec, tmp, workers=workers, scheduler=scheduler, progress=progress, plots=False)
-            run.files = {}
-    else:
-        run = run_sweep(spec, out_dir, workers=workers, scheduler=scheduler, progress=progress)
+    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=None)
+
+
+def comparison_from_summary(spec, summary, quick=False, wall_s=None, executor=None, out_dir=None, run=None):
+    """The :class:`ControllerComparison` of a :func:`gravel_comparison_spec` sweep's summary
+    (:func:`ride_opt.sweep.results.summarize` of its rows, however they were evaluated)."""
     out, unavailable = {}, []
-    for g in run.summary.groups:
+    for g in summary.groups:
         name = g.group["controller"] + (f"_N{g.group['horizon']}" if g.group.get("horizon") is not None else "")
         entry = {"n": g.n_ok, "n_failed": g.n_failed, "errors": g.errors}
         for m in COMPARISON_METRICS + ("weighted_rms_longitudinal_g",):
@@ -492,14 +508,18 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
         out[name] = entry
         if g.n_ok == 0 and any("not available" in e or "installed controller" in e for e in g.errors):
             unavailable.append(name)
-    params = {"road": "gravel", "speed_mph": spec.axes["speed_mph"][0], "seeds": n_seeds, "duration_s": duration,
-              "dt": spec.dt, "quick": bool(quick), "controllers": spec.axes["controller"], "wall_s": run.wall_s,
-              "executor": run.executor, "sweep_file": str(path), "ride_opt_version": ride_opt.__version__,
-              "machine": machine_info(), "out_dir": None if out_dir is None else str(out_dir),
+    seeds = sorted({p.seed for p in spec.points})
+    params = {"road": "gravel", "speed_mph": spec.axes["speed_mph"][0], "seeds": len(seeds),
+              "duration_s": spec.duration_s, "dt": spec.dt, "quick": bool(quick),
+              "controllers": spec.axes["controller"], "wall_s": wall_s, "executor": executor,
+              "sweep_file": spec.source.get("path") if isinstance(spec.source, dict) else None,
+              "ride_opt_version": ride_opt.__version__, "machine": machine_info(),
+              "out_dir": None if out_dir is None else str(out_dir),
               "statistics": "mean, sample std, 95 % Student-t CI over seeds; change % vs passive paired by seed "
                             "(100 (controller - passive) / passive, negative = better)"}
     return ControllerComparison(controllers=out, unavailable=unavailable, parameters=params, run=run)
 
 
 __all__ = ["run_sweep", "SweepRun", "SweepTerminated", "Progress", "gravel_controller_comparison", "ControllerComparison",
+           "gravel_comparison_spec", "comparison_from_summary",
            "machine_info"]

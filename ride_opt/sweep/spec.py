@@ -131,6 +131,9 @@ class PointSpec:
         preview, no wrapper).
     lookahead_m, sensor_noise_mm, sensor_latency_ms : float or None
         The road sensor of a ``road_sensor`` point (None otherwise).
+    controller_options : dict or None
+        Keyword overrides of the controller's constructor
+        (:func:`ride_opt.control.registry.build_controller`; None: the registry preset).
     """
 
     index: int
@@ -153,6 +156,7 @@ class PointSpec:
     lookahead_m: object = None
     sensor_noise_mm: object = None
     sensor_latency_ms: object = None
+    controller_options: object = None
 
     def preview_axes(self):
         """The preview columns of the point (all None without a preview source)."""
@@ -169,6 +173,8 @@ class PointSpec:
             out["bump_stop"] = dict(sorted(self.bump_stop.items()))
         if self.preview_source is not None:  # likewise: only points with a preview source have it in their key
             out["preview"] = self.preview_axes()
+        if self.controller_options:  # likewise: only points with constructor overrides
+            out["controller_options"] = dict(sorted(self.controller_options.items()))
         return out
 
     @property
@@ -215,6 +221,7 @@ class PointSpec:
                    overrides=dict(data["overrides"]), duration_s=float(data["duration_s"]), dt=float(data["dt"]),
                    metrics=tuple(data["metrics"]), truck_parameters=dict(data["truck_parameters"]),
                    bump_stop=data.get("bump_stop"), details=bool(data.get("details", False)),
+                   controller_options=data.get("controller_options") or None,
                    **{k: data.get(k) for k in PREVIEW_AXES})
 
 
