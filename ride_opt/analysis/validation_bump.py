@@ -145,7 +145,12 @@ def bump_reference(params, speed_m_s=26.8224, duration_s=2.0, dt=0.001, stiffen=
         x = v * np.atleast_1d(t)[None, :] - offs[:, None]
         return bump.elevation(x), v * bump.slope_at(x)
 
+    lo, hi = bump.start_m, bump.start_m + bump.length_m
+
     def rhs(t, x):
+        ax = v * t - offs
+        if not np.any((ax >= lo) & (ax <= hi)):   # no axle on the bump: the input is exactly 0
+            return A @ x
         z, zd = road(t)
         return A @ x + B @ np.concatenate([z[:, 0], zd[:, 0]])
 

@@ -13,8 +13,9 @@ and at ``N = 50`` -- :func:`time_controllers` measures
   includes no build time, is kept);
 * the **closed-loop wall time** of a 120 s run of the 15-d.o.f. truck with the nonlinear seat
   and the controller in the loop (:func:`ride_opt.simulate.simulate`, gravel, 40 mph, seed 0,
-  dt 0.01 s), controller construction included, the MPC preview (one passive truck run,
-  shared by all MPC rows and reported once as ``preview_recording_wall_s``) excluded.
+  dt 0.01 s; its CPU time beside it), controller construction *excluded* (timed apart:
+  ``build_wall_s`` / ``build_cpu_s``, compilation included), the MPC preview (one passive truck
+  run, shared by all MPC rows and reported once as ``preview_recording_wall_s``) excluded.
   ``quick`` runs a shorter loop and reports the 120 s figure *scaled* linearly from it
   (``closed_loop_measured_s`` and ``closed_loop_scaled`` say so);
 
@@ -97,6 +98,9 @@ class ControllerTiming:
     closed_loop_measured_s: float = 120.0
     closed_loop_scaled: bool = False
     closed_loop_wall_measured_s: float = 0.0
+    closed_loop_cpu_measured_s: float | None = None
+    build_wall_s: float | None = None
+    build_cpu_s: float | None = None
     realtime_factor: float = 0.0
     solve_p99_ms_truck: float | None = None
     per_step_cpu_us_median: float | None = None
@@ -219,11 +223,12 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
             cpu = np.asarray(ctl.cpu_ns, dtype=float) / 1e3
             per.append((float(np.median(us)), float(np.percentile(us, 99)), float(us.max()), us.size,
                         float(np.median(cpu)), float(np.percentile(cpu, 99))))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ctl = _make(name, horizon, truck, dt)
+        t1, c1 = time.perf_counter(), time.process_time()   # construction (and any compilation) is not timed
         sim = simulate(truck, "gravel", 40.0 * MPH, loop_T, seed=0, controller=ctl, dt=dt,
                        preview_accel=preview if getattr(ctl, "preview_steps", 0) else None)
-        wall = time.perf_counter() - t0
+        wall, cpu_loop = time.perf_counter() - t1, time.process_time() - c1
         diag = (sim.controller or {}).get("diagnostics") or {}
         wall120 = wall * 120.0 / loop_T
         tw, trow = _thesis_wall(name, horizon)
@@ -234,6 +239,7 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
             per_step_us_max=statistics.median(p[2] for p in per),
             closed_loop_120s_wall_s=wall120, thesis_wall_s=tw, closed_loop_measured_s=loop_T,
             closed_loop_scaled=loop_T != 120.0, closed_loop_wall_measured_s=wall,
+            closed_loop_cpu_measured_s=cpu_loop, build_wall_s=t1 - t0, build_cpu_s=c1 - c0,
             realtime_factor=120.0 / wall120, solve_p99_ms_truck=diag.get("solve_p99_ms"),
             per_step_cpu_us_median=statistics.median(p[4] for p in per),
             per_step_cpu_us_p99=statistics.median(p[5] for p in per),
@@ -251,7 +257,8 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     notes = ["per-step: median over passes of each pass's median / p99 / max of controller.step() wall time; "
              "per_step_cpu_us_*: the same for the process CPU time (less sensitive to a loaded machine, "
              "blind to preemption)",
-             "closed loop: controller construction included; MPC preview recording (one passive run) excluded",
+             "closed loop: the simulation only; controller construction (and compilation) excluded, timed apart as "
+             "build_wall_s / build_cpu_s; MPC preview recording (one passive run) excluded",
              "thesis_wall_s: Table 5.4 (Simulink + fmincon, gravel row, N = 10) where the row is the thesis' "
              "formulation; null otherwise"]
     if loop_T != 120.0:
@@ -267,7 +274,7 @@ def format_timing(result):
              f"load average {m['load_average_before']} before, {m['load_average_after']} after"]
     scaled = any(r.closed_loop_scaled for r in result.rows)
     head = (f"{'controller':22s} {'N':>4s} {'med us':>9s} {'p99 us':>9s} {'max us':>9s} "
-            f"{'cpu p99':>8s} {'120 s wall s':>13s} {'x real':>7s} {'thesis s':>8s} {'solves':>7s} {'ok':>6s} {'acc':>5s} "
+            f"{'cpu p99':>8s} {'120 s wall s':>13s} {'build s':>7s} {'x real':>7s} {'thesis s':>8s} {'solves':>7s} {'ok':>6s} {'acc':>5s} "
             f"{'maxit':>5s} {'infs':>4s} {'inacc':>5s} {'other':>5s} {'soft':>4s} {'safe':>4s}")
     lines += [head, "-" * len(head)]
     for r in result.rows:
@@ -277,7 +284,8 @@ def format_timing(result):
                                                       ("other", 5), ("soft", 4), ("safe_law", 4))) if a else ""
         wall = f"{r.closed_loop_120s_wall_s:.2f}" + ("*" if r.closed_loop_scaled else "")
         lines.append(f"{r.name:22s} {'' if r.horizon is None else r.horizon:>4} {r.per_step_us_median:9.1f} "
-                     f"{r.per_step_us_p99:9.1f} {r.per_step_us_max:9.1f} {r.per_step_cpu_us_p99:8.1f} {wall:>13s} {r.realtime_factor:7.1f} "
+                     f"{r.per_step_us_p99:9.1f} {r.per_step_us_max:9.1f} {r.per_step_cpu_us_p99:8.1f} {wall:>13s} "
+                     f"{'' if r.build_wall_s is None else format(r.build_wall_s, '.2f'):>7s} {r.realtime_factor:7.1f} "
                      f"{'' if r.thesis_wall_s is None else format(r.thesis_wall_s, 'g'):>8s}" + acc)
     if scaled:
         lines.append(f"* scaled from a {result.rows[0].closed_loop_measured_s:g} s run (--quick); "
