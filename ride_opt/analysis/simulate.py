@@ -180,6 +180,10 @@ class _Stepper:
             xk = Ad_ @ xk + Bu_ @ Um[:, j] + Bf_ * dF
         self.step = ca.Function("truck_control_step", [x, Us, Um, c], [xk, ca.horzcat(*ys)],
                                 ["x", "U_start", "U_mid", "c"], ["x_next", "Y"])
+        # the same step with the matrices as data (compiled once for every truck, :func:`compiled_step`)
+        self.params = np.concatenate([np.ravel(a, order="F") for a in (
+            Ad, Bd[:, :10], Bd[:, 10], Cr, Dr, Gr, g,
+            [c_ref, bump_stop.k_stop_N_per_m, bump_stop.transition_m, bump_stop.z_linear_m])]).astype(float)
 
     CHUNK = 200
 
@@ -211,6 +215,57 @@ class _Stepper:
             Y[:, sl] = np.array(Yk)
             k += m
         return x, Y
+
+
+def _generic_step(substeps, n=30, n_rec=len(RECORDED)):
+    """The control step of :class:`_Stepper` with its matrices, seat gradient, ``c_ref`` and bump-stop
+    curve as one data vector ``p`` (SX, so that it compiles to plain C): ``(x, U_start, U_mid, c, p)
+    -> (x_next, Y)``, the same operations as ``_Stepper.step``."""
+    from types import SimpleNamespace
+
+    x = ca.SX.sym("x", n)
+    Us = ca.SX.sym("U_start", 10, substeps)
+    Um = ca.SX.sym("U_mid", 10, substeps)
+    c = ca.SX.sym("c")
+    sizes = [n * n, n * 10, n, n_rec * n, n_rec * 10, n_rec, n // 2, 4]
+    p = ca.SX.sym("p", sum(sizes))
+    parts, k = [], 0
+    for m in sizes:
+        parts.append(p[k:k + m])
+        k += m
+    Ad, Bu, Bf = ca.reshape(parts[0], n, n), ca.reshape(parts[1], n, 10), parts[2]
+    Cr, Dr, Gr = ca.reshape(parts[3], n_rec, n), ca.reshape(parts[4], n_rec, 10), parts[5]
+    g, (c_ref, k_stop, width, z_lin) = parts[6], ca.vertsplit(parts[7])
+    stop = SimpleNamespace(k_stop_N_per_m=k_stop, transition_m=width, z_linear_m=z_lin)
+    ys, xk = [], x
+    for j in range(substeps):
+        z_rel = ca.dot(g, xk[:n // 2])
+        v_rel = ca.dot(g, xk[n // 2:])
+        dF = bump_stop_force(z_rel, stop) + (c - c_ref) * v_rel
+        ys.append(ca.mtimes(Cr, xk) + ca.mtimes(Dr, Us[:, j]) + Gr * dF)
+        xk = ca.mtimes(Ad, xk) + ca.mtimes(Bu, Um[:, j]) + Bf * dF
+    return ca.Function(f"truck_step_ss{substeps}", [x, Us, Um, c, p], [xk, ca.horzcat(*ys)],
+                       ["x", "U_start", "U_mid", "c", "p"], ["x_next", "Y"])
+
+
+_COMPILED = {}
+
+
+def compiled_step(substeps):
+    """:func:`_generic_step` compiled with the system C compiler (once per machine, cached on disk by
+    :func:`ride_opt.control.mpc.sqp_compile.compile_function`; once per process in memory), or None
+    when there is no compiler -- the closed loop then calls ``_Stepper.step`` in CasADi's virtual
+    machine (same model, about 5x slower per step).  ``RIDE_OPT_COMPILED_STEPPER=0`` turns it off."""
+    import os
+
+    if os.environ.get("RIDE_OPT_COMPILED_STEPPER", "1") == "0":
+        return None
+    if substeps not in _COMPILED:
+        from ride_opt.control.mpc.sqp_compile import compile_function
+
+        res = compile_function(_generic_step(int(substeps)))
+        _COMPILED[substeps] = res.function if res.compiled else None
+    return _COMPILED[substeps]
 
 
 def _make_road(road, speed, duration, seed, wheelbase, method="fft"):
@@ -326,8 +381,10 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
         YT = np.zeros((n_sub, n_rec))
         bx, bxn, bc = np.zeros(30), np.zeros(30), np.zeros(1)
         bus, bum, byk = np.zeros((ss, 10)), np.zeros((ss, 10)), np.zeros((ss, n_rec))
-        buf, step_eval = stepper.step.buffer()
-        for i, a in enumerate((bx, bus, bum, bc)):
+        fast = compiled_step(substeps)
+        buf, step_eval = (stepper.step if fast is None else fast).buffer()
+        args = (bx, bus, bum, bc) if fast is None else (bx, bus, bum, bc, stepper.params)
+        for i, a in enumerate(args):
             buf.set_arg(i, memoryview(a))
         for i, a in enumerate((bxn, byk)):
             buf.set_res(i, memoryview(a))

@@ -185,6 +185,10 @@ def run_points(points, workers=None, progress=None, label="runs"):
     if len(where) != len(points):
         raise ValueError("run_points: two points with the same index")
     serial = workers <= 1 or len(points) <= 1
+    if not serial:   # compile the truck stepper here, once, before the workers would each compile it
+        from ride_opt.analysis.simulate import compiled_step
+
+        compiled_step(4)
     executor = SerialExecutor() if serial else LocalPoolExecutor(workers)
     # a reporter with ``to`` (a StageWork unit) is moved by the runs' expected costs (ride_opt.study.costs)
     from ride_opt.study.costs import POOL_START_S, point_cost
