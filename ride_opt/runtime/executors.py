@@ -396,6 +396,86 @@ class DaskExecutor(SerialExecutor):
         return {"executor": self.name, "workers": self.workers, "scheduler": self.address}
 
 
+class _Borrowed:
+    """A shared :class:`LocalPoolExecutor` lent to one batch: ``close()`` leaves the workers running."""
+
+    def __init__(self, pool):
+        self._pool = pool
+        self.workers = pool.workers
+        self.name = pool.name
+
+    def results(self, fn, items):
+        return self._pool.results(fn, items)
+
+    def close(self, abort=False):
+        if abort:
+            self._pool.close(abort=True)
+
+    def describe(self):
+        return dict(self._pool.describe(), shared=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, *exc):
+        self.close(abort=exc_type is not None and not issubclass(exc_type, Exception))
+        return False
+
+
+_SHARED = []
+
+
+class shared_pool:
+    """``with shared_pool(workers):`` -- every :func:`local_pool` batch inside uses one process pool.
+
+    A job of many batches (``ride-opt reproduce``) then starts its workers, and imports numpy,
+    SciPy and CasADi in them, once instead of once per batch; the workers keep what they built
+    (compiled Functions) between batches.  :meth:`worker_cpu_s` is the CPU time of the live
+    workers (they are reaped, and counted in ``RUSAGE_CHILDREN``, only when the block ends).
+    """
+
+    def __init__(self, workers=None):
+        self.workers = default_workers() if workers is None else val.positive_int("workers", workers, 1)
+        self.pool = None
+
+    def __enter__(self):
+        if self.workers > 1:
+            self.pool = LocalPoolExecutor(self.workers)
+            _SHARED.append(self.pool)
+        return self
+
+    def __exit__(self, exc_type, *exc):
+        if self.pool is not None:
+            _SHARED.remove(self.pool)
+            self.pool.close(abort=exc_type is not None and not issubclass(exc_type, Exception))
+            self.pool = None
+        return False
+
+    def worker_cpu_s(self):
+        """User + system CPU s of the live workers (``/proc/<pid>/stat``; 0 where there is no /proc)."""
+        if self.pool is None:
+            return 0.0
+        total = 0.0
+        tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+        for pid in self.pool._processes():
+            try:
+                with open(f"/proc/{pid}/stat") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+                total += (int(fields[11]) + int(fields[12])) / tick   # utime, stime (fields 14, 15)
+            except (OSError, IndexError, ValueError):   # gone (reaped: counted in RUSAGE_CHILDREN) or no /proc
+                continue
+        return total
+
+
+def local_pool(workers):
+    """A local process pool of ``workers`` for one batch: the open :class:`shared_pool`'s when it has at
+    least as many workers, else a new :class:`LocalPoolExecutor` (closed with the batch)."""
+    for pool in reversed(_SHARED):
+        if pool.workers >= workers:
+            return _Borrowed(pool)
+    return LocalPoolExecutor(workers)
+
+
 def make_executor(workers=None, scheduler=None, serial=False):
     """The executor for ``workers`` / ``scheduler``: Dask if a scheduler is named, else a local pool."""
     if scheduler is not None:
@@ -437,7 +517,7 @@ def map_ordered(fn, items, workers=None, progress=None, label="runs"):
     """
     items = list(items)
     workers = workers or min(default_workers(), len(items)) or 1
-    executor = SerialExecutor() if workers <= 1 or len(items) <= 1 else LocalPoolExecutor(workers)
+    executor = SerialExecutor() if workers <= 1 or len(items) <= 1 else local_pool(workers)
     out = [None] * len(items)
     with executor:
         jobs = [(fn, i, item) for i, item in enumerate(items)]

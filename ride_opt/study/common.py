@@ -165,8 +165,9 @@ def item_axes(item):
 def run_points(points, workers=None, progress=None, label="runs"):
     """Evaluate sweep points with :func:`ride_opt.sweep.evaluate.evaluate_point`, keeping their order.
 
-    A local process pool (:class:`~ride_opt.runtime.executors.LocalPoolExecutor`, one BLAS thread
-    per worker) when there is more than one point and one worker, else in this process.
+    A local process pool (:func:`~ride_opt.runtime.executors.local_pool`: the job's shared pool if one
+    is open, else a new one; one BLAS thread per worker) when there is more than one point and one
+    worker, else in this process.
 
     Returns
     -------
@@ -176,7 +177,7 @@ def run_points(points, workers=None, progress=None, label="runs"):
         ``status = "failed"`` and its ``error``; the stages count and show them).
     """
     from ride_opt.sweep.evaluate import evaluate_point
-    from ride_opt.runtime.executors import LocalPoolExecutor, SerialExecutor, default_workers
+    from ride_opt.runtime.executors import SerialExecutor, default_workers, local_pool
 
     points = list(points)
     workers = workers or min(default_workers(), len(points)) or 1
@@ -189,7 +190,7 @@ def run_points(points, workers=None, progress=None, label="runs"):
         from ride_opt.analysis.simulate import compiled_step
 
         compiled_step(4)
-    executor = SerialExecutor() if serial else LocalPoolExecutor(workers)
+    executor = SerialExecutor() if serial else local_pool(workers)
     # a reporter with ``to`` (a StageWork unit) is moved by the runs' expected costs (ride_opt.study.costs)
     from ride_opt.study.costs import POOL_START_S, point_cost
 

@@ -89,6 +89,15 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     dict
         The results (as written to results.json).
     """
+    from ride_opt.runtime.executors import default_workers, shared_pool
+
+    # one worker pool for every batch of the run (workers start and import the numerical stack once)
+    with shared_pool(workers or default_workers()) as pool:
+        return _reproduce(out_dir, quick, workers, progress, stages, truck_file,
+                          lambda: cpu_seconds() + pool.worker_cpu_s())
+
+
+def _reproduce(out_dir, quick, workers, progress, stages, truck_file, cpu_seconds):
     from ride_opt.study.report import write_report
 
     t_run = time.perf_counter()
@@ -201,8 +210,9 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
 
 
 #: what ``timing.stage_cpu_s`` counts
-CPU_NOTE = ("CPU s = user + sys of this process and of its finished child processes (the stages' worker pools, "
-            "compilers), resource.getrusage RUSAGE_SELF + RUSAGE_CHILDREN, per stage")
+CPU_NOTE = ("CPU s = user + sys of this process, of its finished child processes (compilers, pools) and of the "
+            "live workers of the run's shared pool (resource.getrusage RUSAGE_SELF + RUSAGE_CHILDREN, "
+            "/proc/<pid>/stat), per stage")
 
 
 def cpu_seconds():
