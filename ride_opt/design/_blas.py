@@ -10,14 +10,27 @@ uses no threaded BLAS, and the limit has nothing to act on).
 """
 
 import contextlib
+import sys
 
-from threadpoolctl import threadpool_info, threadpool_limits
+from threadpoolctl import ThreadpoolController, threadpool_info
+
+_CONTROLLER = {}
+
+
+def _controller():
+    """One :class:`threadpoolctl.ThreadpoolController` (finding the libraries reads the process's memory
+    map, ~6 ms: far more than a small objective evaluation), made again when modules were imported
+    since (an import may have loaded another BLAS)."""
+    n = len(sys.modules)
+    if _CONTROLLER.get("modules") != n:
+        _CONTROLLER.update(modules=n, controller=ThreadpoolController())
+    return _CONTROLLER["controller"]
 
 
 @contextlib.contextmanager
 def single_threaded_blas():
     """Run the block with the BLAS libraries limited to one thread (restored on exit)."""
-    with threadpool_limits(limits=1, user_api="blas"):
+    with _controller().limit(limits=1, user_api="blas"):
         yield
 
 
