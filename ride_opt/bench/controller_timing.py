@@ -128,10 +128,25 @@ class TimingResult:
                 "settings": self.settings, "notes": list(self.notes)}
 
 
-class _TimedController:
-    """Wraps a controller and records the wall time of each ``step`` call (ns)."""
+#: ``--quick``: CPU s of controller time a row's 1-d.o.f. pass and its truck loop may take each (at least
+#: :data:`QUICK_MIN_STEPS` steps are timed); a row past it is timed on fewer steps, and says so
+QUICK_CPU_BUDGET_S = 2.0
+QUICK_MIN_STEPS = 50
+#: the shortest truck loop, s: the run's metrics need a 1 s record (the MTVV window of ISO 2631-1)
+QUICK_MIN_LOOP_S = 1.5
 
-    def __init__(self, inner):
+
+class _BudgetSpent(Exception):
+    """Raised by :class:`_TimedController` once its CPU budget is spent (the pass ends there)."""
+
+
+class _TimedController:
+    """Wraps a controller and records the wall time of each ``step`` call (ns); with ``budget_s`` the pass
+    stops (:class:`_BudgetSpent`) once the steps have taken that much CPU time and at least
+    :data:`QUICK_MIN_STEPS` were timed."""
+
+    def __init__(self, inner, budget_s=None):
+        self.budget_ns = None if budget_s is None else budget_s * 1e9
         self.inner = inner
         self.limits = inner.limits
         self.dt = inner.dt
@@ -151,6 +166,8 @@ class _TimedController:
         c = self.inner.step(meas)
         self.times_ns.append(time.perf_counter_ns() - t0)
         self.cpu_ns.append(time.process_time_ns() - c0)
+        if self.budget_ns is not None and len(self.cpu_ns) >= QUICK_MIN_STEPS and sum(self.cpu_ns) > self.budget_ns:
+            raise _BudgetSpent
         return c
 
     def diagnostics(self):
@@ -183,8 +200,10 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     names : sequence of str, optional
         Registry names (default: every installed controller).
     quick : bool
-        Short runs: 1-d.o.f. timing over 5 s (1 pass), full-truck loop of 12 s scaled to 120 s.
-        Default: 20 s, 3 passes, the full 120 s loop.
+        Short runs: 1-d.o.f. timing over 5 s (1 pass), full-truck loop of 12 s scaled to 120 s;
+        a controller whose steps take more than :data:`QUICK_CPU_BUDGET_S` of CPU in either is
+        timed on the steps that fit (at least :data:`QUICK_MIN_STEPS`; ``steps_timed`` and
+        ``closed_loop_measured_s`` say how many).  Default: 20 s, 3 passes, the full 120 s loop.
     passes, step_duration_s, loop_duration_s : optional
         Override the settings above.
     long_horizon : int
@@ -216,29 +235,38 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     rows = []
     for name, horizon in controller_rows(names, long_horizon):
         per = []
+        budget = QUICK_CPU_BUDGET_S if quick else None
         for _ in range(passes):
-            ctl = _TimedController(_make(name, horizon, truck, dt))
-            simulate_seat(ctl, w_seat, dt, seat=seat)
+            ctl = _TimedController(_make(name, horizon, truck, dt), budget)
+            try:
+                simulate_seat(ctl, w_seat, dt, seat=seat)
+            except _BudgetSpent:   # quick: the steps timed so far are the pass
+                pass
             us = np.asarray(ctl.times_ns, dtype=float) / 1e3
             cpu = np.asarray(ctl.cpu_ns, dtype=float) / 1e3
             per.append((float(np.median(us)), float(np.percentile(us, 99)), float(us.max()), us.size,
                         float(np.median(cpu)), float(np.percentile(cpu, 99))))
+        row_T = loop_T
+        if quick:   # the truck loop within the budget, from this row's measured CPU per step (whole steps)
+            cpu_step_s = max(statistics.median(p[4] for p in per), 1.0) / 1e6
+            row_T = min(loop_T, max(QUICK_MIN_LOOP_S, round(QUICK_CPU_BUDGET_S / cpu_step_s) * dt))
         t0, c0 = time.perf_counter(), time.process_time()
         ctl = _make(name, horizon, truck, dt)
         t1, c1 = time.perf_counter(), time.process_time()   # construction (and any compilation) is not timed
-        sim = simulate(truck, "gravel", 40.0 * MPH, loop_T, seed=0, controller=ctl, dt=dt,
+        sim = simulate(truck, "gravel", 40.0 * MPH, row_T, seed=0, controller=ctl, dt=dt,
+                       settle_s=2.0 if row_T > 4.0 else 0.0,   # (only the timing and counters are used)
                        preview_accel=preview if getattr(ctl, "preview_steps", 0) else None)
         wall, cpu_loop = time.perf_counter() - t1, time.process_time() - c1
         diag = (sim.controller or {}).get("diagnostics") or {}
-        wall120 = wall * 120.0 / loop_T
+        wall120 = wall * 120.0 / row_T
         tw, trow = _thesis_wall(name, horizon)
         row = ControllerTiming(
             name=name, horizon=horizon,
             per_step_us_median=statistics.median(p[0] for p in per),
             per_step_us_p99=statistics.median(p[1] for p in per),
             per_step_us_max=statistics.median(p[2] for p in per),
-            closed_loop_120s_wall_s=wall120, thesis_wall_s=tw, closed_loop_measured_s=loop_T,
-            closed_loop_scaled=loop_T != 120.0, closed_loop_wall_measured_s=wall,
+            closed_loop_120s_wall_s=wall120, thesis_wall_s=tw, closed_loop_measured_s=row_T,
+            closed_loop_scaled=row_T != 120.0, closed_loop_wall_measured_s=wall,
             closed_loop_cpu_measured_s=cpu_loop, build_wall_s=t1 - t0, build_cpu_s=c1 - c0,
             realtime_factor=120.0 / wall120, solve_p99_ms_truck=diag.get("solve_p99_ms"),
             per_step_cpu_us_median=statistics.median(p[4] for p in per),
@@ -246,7 +274,7 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
             thesis_row=trow, accounting=solver_accounting(diag), steps_timed=per[0][3], passes=passes)
         rows.append(row)
         if progress:
-            progress(f"{name} N={horizon}: {row.per_step_us_median:.1f} us/step, {wall:.2f} s for {loop_T:g} s")
+            progress(f"{name} N={horizon}: {row.per_step_us_median:.1f} us/step, {wall:.2f} s for {row_T:g} s")
     machine = dict(machine_info(), load_average_before=load_before, load_average_after=load_average())
     settings = {"quick": bool(quick), "passes": passes, "step_loop": f"1-d.o.f. seat, {step_T:g} s gravel 40 mph "
                 "seat-mount record (15-d.o.f. passive run, seed 1)",
@@ -261,9 +289,16 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
              "build_wall_s / build_cpu_s; MPC preview recording (one passive run) excluded",
              "thesis_wall_s: Table 5.4 (Simulink + fmincon, gravel row, N = 10) where the row is the thesis' "
              "formulation; null otherwise"]
-    if loop_T != 120.0:
-        notes.append(f"closed_loop_120s_wall_s is SCALED: measured over {loop_T:g} s, multiplied by "
-                     f"{120.0 / loop_T:g} (closed_loop_scaled = true); run without --quick for a measured 120 s")
+    if any(r.closed_loop_scaled for r in rows):
+        notes.append(f"closed_loop_120s_wall_s is SCALED: measured over closed_loop_measured_s ({loop_T:g} s, or less "
+                     "for a row past the quick budget), multiplied to 120 s (closed_loop_scaled = true); run without "
+                     "--quick for a measured 120 s")
+    if quick:
+        short = [f"{r.name} N={r.horizon}" for r in rows if r.closed_loop_measured_s < loop_T
+                 or r.steps_timed < int(round(step_T / dt))]
+        if short:
+            notes.append(f"quick budget ({QUICK_CPU_BUDGET_S:g} CPU s per pass and per truck loop, at least "
+                         f"{QUICK_MIN_STEPS} steps): timed on fewer steps: " + ", ".join(short))
     return TimingResult(rows=rows, machine=machine, settings=settings, notes=notes)
 
 
@@ -288,7 +323,9 @@ def format_timing(result):
                      f"{'' if r.build_wall_s is None else format(r.build_wall_s, '.2f'):>7s} {r.realtime_factor:7.1f} "
                      f"{'' if r.thesis_wall_s is None else format(r.thesis_wall_s, 'g'):>8s}" + acc)
     if scaled:
-        lines.append(f"* scaled from a {result.rows[0].closed_loop_measured_s:g} s run (--quick); "
+        lens = sorted({r.closed_loop_measured_s for r in result.rows if r.closed_loop_scaled}, reverse=True)
+        lines.append("* scaled from the row's measured run of " + " / ".join(f"{x:g}" for x in lens)
+                     + " s (--quick: shorter for a row past the quick budget; closed_loop_measured_s per row); "
                      "run without --quick for a measured 120 s loop")
     lines += ["note: " + n for n in result.notes]
     return "\n".join(lines)
