@@ -88,3 +88,24 @@ def test_reproduce_takes_a_truck_file(tmp_path):
     from ride_opt.params import load_truck
 
     assert mode13 < modal_analysis(load_truck()).matched()[12].frequency_hz
+
+
+@pytest.mark.slow
+def test_every_controller_has_its_row_and_the_twins_are_cross_checked(quick_run):
+    from ride_opt.control.registry import controller_names, solver_twin
+    from ride_opt.study.crosscheck import twinned_controllers
+
+    _, res = quick_run
+    ctrl = res["controllers"]
+    for road, table in ctrl["by_road"].items():
+        assert set(controller_names()) <= set(table), road
+        for name in controller_names():
+            twin = solver_twin(name)
+            assert table[name]["solver"] == ("own" if twin is None else table[name]["solver"])
+            if twin is not None:
+                assert table[name]["solver"].startswith(f"sqp twin ({twin[0]}")
+    cc = ctrl["solver_crosscheck"]
+    assert cc["status"] == "ok", cc.get("error")
+    assert sorted(r["controller"] for r in cc["rows"]) == sorted(twinned_controllers())
+    assert all(r["ipopt_cpu_s"] > 0 and r["twin_cpu_s"] > 0 for r in cc["rows"])
+    assert set(res["timing"]["stage_cpu_s"]) == set(res["timing"]["stage_wall_s"])
