@@ -132,8 +132,6 @@ class TimingResult:
 #: :data:`QUICK_MIN_STEPS` steps are timed); a row past it is timed on fewer steps, and says so
 QUICK_CPU_BUDGET_S = 2.0
 QUICK_MIN_STEPS = 50
-#: the shortest truck loop, s: the run's metrics need a 1 s record (the MTVV window of ISO 2631-1)
-QUICK_MIN_LOOP_S = 1.5
 
 
 class _BudgetSpent(Exception):
@@ -246,18 +244,20 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
             cpu = np.asarray(ctl.cpu_ns, dtype=float) / 1e3
             per.append((float(np.median(us)), float(np.percentile(us, 99)), float(us.max()), us.size,
                         float(np.median(cpu)), float(np.percentile(cpu, 99))))
-        row_T = loop_T
-        if quick:   # the truck loop within the budget, from this row's measured CPU per step (whole steps)
-            cpu_step_s = max(statistics.median(p[4] for p in per), 1.0) / 1e6
-            row_T = min(loop_T, max(QUICK_MIN_LOOP_S, round(QUICK_CPU_BUDGET_S / cpu_step_s) * dt))
         t0, c0 = time.perf_counter(), time.process_time()
         ctl = _make(name, horizon, truck, dt)
         t1, c1 = time.perf_counter(), time.process_time()   # construction (and any compilation) is not timed
-        sim = simulate(truck, "gravel", 40.0 * MPH, row_T, seed=0, controller=ctl, dt=dt,
-                       settle_s=2.0 if row_T > 4.0 else 0.0,   # (only the timing and counters are used)
-                       preview_accel=preview if getattr(ctl, "preview_steps", 0) else None)
+        # quick: the truck loop ends once its steps took the budget (the steps run so far are the measurement)
+        loop_ctl = _TimedController(ctl, QUICK_CPU_BUDGET_S) if quick else ctl
+        try:
+            sim = simulate(truck, "gravel", 40.0 * MPH, loop_T, seed=0, controller=loop_ctl, dt=dt,
+                           preview_accel=preview if getattr(ctl, "preview_steps", 0) else None)
+            diag = (sim.controller or {}).get("diagnostics") or {}
+            row_T = loop_T
+        except _BudgetSpent:
+            diag = ctl.diagnostics() or {}
+            row_T = len(loop_ctl.cpu_ns) * dt
         wall, cpu_loop = time.perf_counter() - t1, time.process_time() - c1
-        diag = (sim.controller or {}).get("diagnostics") or {}
         wall120 = wall * 120.0 / row_T
         tw, trow = _thesis_wall(name, horizon)
         row = ControllerTiming(
