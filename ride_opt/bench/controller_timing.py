@@ -13,8 +13,9 @@ and at ``N = 50`` -- :func:`time_controllers` measures
   includes no build time, is kept);
 * the **closed-loop wall time** of a 120 s run of the 15-d.o.f. truck with the nonlinear seat
   and the controller in the loop (:func:`ride_opt.simulate.simulate`, gravel, 40 mph, seed 0,
-  dt 0.01 s), controller construction included, the MPC preview (one passive truck run,
-  shared by all MPC rows and reported once as ``preview_recording_wall_s``) excluded.
+  dt 0.01 s; its CPU time beside it), controller construction *excluded* (timed apart:
+  ``build_wall_s`` / ``build_cpu_s``, compilation included), the MPC preview (one passive truck
+  run, shared by all MPC rows and reported once as ``preview_recording_wall_s``) excluded.
   ``quick`` runs a shorter loop and reports the 120 s figure *scaled* linearly from it
   (``closed_loop_measured_s`` and ``closed_loop_scaled`` say so);
 
@@ -97,6 +98,9 @@ class ControllerTiming:
     closed_loop_measured_s: float = 120.0
     closed_loop_scaled: bool = False
     closed_loop_wall_measured_s: float = 0.0
+    closed_loop_cpu_measured_s: float | None = None
+    build_wall_s: float | None = None
+    build_cpu_s: float | None = None
     realtime_factor: float = 0.0
     solve_p99_ms_truck: float | None = None
     per_step_cpu_us_median: float | None = None
@@ -124,10 +128,23 @@ class TimingResult:
                 "settings": self.settings, "notes": list(self.notes)}
 
 
-class _TimedController:
-    """Wraps a controller and records the wall time of each ``step`` call (ns)."""
+#: ``--quick``: CPU s of controller time a row's 1-d.o.f. pass and its truck loop may take each (at least
+#: :data:`QUICK_MIN_STEPS` steps are timed); a row past it is timed on fewer steps, and says so
+QUICK_CPU_BUDGET_S = 2.0
+QUICK_MIN_STEPS = 50
 
-    def __init__(self, inner):
+
+class _BudgetSpent(Exception):
+    """Raised by :class:`_TimedController` once its CPU budget is spent (the pass ends there)."""
+
+
+class _TimedController:
+    """Wraps a controller and records the wall time of each ``step`` call (ns); with ``budget_s`` the pass
+    stops (:class:`_BudgetSpent`) once the steps have taken that much CPU time and at least
+    :data:`QUICK_MIN_STEPS` were timed."""
+
+    def __init__(self, inner, budget_s=None):
+        self.budget_ns = None if budget_s is None else budget_s * 1e9
         self.inner = inner
         self.limits = inner.limits
         self.dt = inner.dt
@@ -147,6 +164,8 @@ class _TimedController:
         c = self.inner.step(meas)
         self.times_ns.append(time.perf_counter_ns() - t0)
         self.cpu_ns.append(time.process_time_ns() - c0)
+        if self.budget_ns is not None and len(self.cpu_ns) >= QUICK_MIN_STEPS and sum(self.cpu_ns) > self.budget_ns:
+            raise _BudgetSpent
         return c
 
     def diagnostics(self):
@@ -179,8 +198,10 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     names : sequence of str, optional
         Registry names (default: every installed controller).
     quick : bool
-        Short runs: 1-d.o.f. timing over 5 s (1 pass), full-truck loop of 12 s scaled to 120 s.
-        Default: 20 s, 3 passes, the full 120 s loop.
+        Short runs: 1-d.o.f. timing over 5 s (1 pass), full-truck loop of 12 s scaled to 120 s;
+        a controller whose steps take more than :data:`QUICK_CPU_BUDGET_S` of CPU in either is
+        timed on the steps that fit (at least :data:`QUICK_MIN_STEPS`; ``steps_timed`` and
+        ``closed_loop_measured_s`` say how many).  Default: 20 s, 3 passes, the full 120 s loop.
     passes, step_duration_s, loop_duration_s : optional
         Override the settings above.
     long_horizon : int
@@ -212,35 +233,48 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     rows = []
     for name, horizon in controller_rows(names, long_horizon):
         per = []
+        budget = QUICK_CPU_BUDGET_S if quick else None
         for _ in range(passes):
-            ctl = _TimedController(_make(name, horizon, truck, dt))
-            simulate_seat(ctl, w_seat, dt, seat=seat)
+            ctl = _TimedController(_make(name, horizon, truck, dt), budget)
+            try:
+                simulate_seat(ctl, w_seat, dt, seat=seat)
+            except _BudgetSpent:   # quick: the steps timed so far are the pass
+                pass
             us = np.asarray(ctl.times_ns, dtype=float) / 1e3
             cpu = np.asarray(ctl.cpu_ns, dtype=float) / 1e3
             per.append((float(np.median(us)), float(np.percentile(us, 99)), float(us.max()), us.size,
                         float(np.median(cpu)), float(np.percentile(cpu, 99))))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ctl = _make(name, horizon, truck, dt)
-        sim = simulate(truck, "gravel", 40.0 * MPH, loop_T, seed=0, controller=ctl, dt=dt,
-                       preview_accel=preview if getattr(ctl, "preview_steps", 0) else None)
-        wall = time.perf_counter() - t0
-        diag = (sim.controller or {}).get("diagnostics") or {}
-        wall120 = wall * 120.0 / loop_T
+        t1, c1 = time.perf_counter(), time.process_time()   # construction (and any compilation) is not timed
+        # quick: the truck loop ends once its steps took the budget (the steps run so far are the measurement)
+        loop_ctl = _TimedController(ctl, QUICK_CPU_BUDGET_S) if quick else ctl
+        try:
+            sim = simulate(truck, "gravel", 40.0 * MPH, loop_T, seed=0, controller=loop_ctl, dt=dt,
+                           preview_accel=preview if getattr(ctl, "preview_steps", 0) else None)
+            diag = (sim.controller or {}).get("diagnostics") or {}
+            row_T = loop_T
+        except _BudgetSpent:
+            diag = ctl.diagnostics() or {}
+            row_T = len(loop_ctl.cpu_ns) * dt
+        wall, cpu_loop = time.perf_counter() - t1, time.process_time() - c1
+        wall120 = wall * 120.0 / row_T
         tw, trow = _thesis_wall(name, horizon)
         row = ControllerTiming(
             name=name, horizon=horizon,
             per_step_us_median=statistics.median(p[0] for p in per),
             per_step_us_p99=statistics.median(p[1] for p in per),
             per_step_us_max=statistics.median(p[2] for p in per),
-            closed_loop_120s_wall_s=wall120, thesis_wall_s=tw, closed_loop_measured_s=loop_T,
-            closed_loop_scaled=loop_T != 120.0, closed_loop_wall_measured_s=wall,
+            closed_loop_120s_wall_s=wall120, thesis_wall_s=tw, closed_loop_measured_s=row_T,
+            closed_loop_scaled=row_T != 120.0, closed_loop_wall_measured_s=wall,
+            closed_loop_cpu_measured_s=cpu_loop, build_wall_s=t1 - t0, build_cpu_s=c1 - c0,
             realtime_factor=120.0 / wall120, solve_p99_ms_truck=diag.get("solve_p99_ms"),
             per_step_cpu_us_median=statistics.median(p[4] for p in per),
             per_step_cpu_us_p99=statistics.median(p[5] for p in per),
             thesis_row=trow, accounting=solver_accounting(diag), steps_timed=per[0][3], passes=passes)
         rows.append(row)
         if progress:
-            progress(f"{name} N={horizon}: {row.per_step_us_median:.1f} us/step, {wall:.2f} s for {loop_T:g} s")
+            progress(f"{name} N={horizon}: {row.per_step_us_median:.1f} us/step, {wall:.2f} s for {row_T:g} s")
     machine = dict(machine_info(), load_average_before=load_before, load_average_after=load_average())
     settings = {"quick": bool(quick), "passes": passes, "step_loop": f"1-d.o.f. seat, {step_T:g} s gravel 40 mph "
                 "seat-mount record (15-d.o.f. passive run, seed 1)",
@@ -251,12 +285,20 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     notes = ["per-step: median over passes of each pass's median / p99 / max of controller.step() wall time; "
              "per_step_cpu_us_*: the same for the process CPU time (less sensitive to a loaded machine, "
              "blind to preemption)",
-             "closed loop: controller construction included; MPC preview recording (one passive run) excluded",
+             "closed loop: the simulation only; controller construction (and compilation) excluded, timed apart as "
+             "build_wall_s / build_cpu_s; MPC preview recording (one passive run) excluded",
              "thesis_wall_s: Table 5.4 (Simulink + fmincon, gravel row, N = 10) where the row is the thesis' "
              "formulation; null otherwise"]
-    if loop_T != 120.0:
-        notes.append(f"closed_loop_120s_wall_s is SCALED: measured over {loop_T:g} s, multiplied by "
-                     f"{120.0 / loop_T:g} (closed_loop_scaled = true); run without --quick for a measured 120 s")
+    if any(r.closed_loop_scaled for r in rows):
+        notes.append(f"closed_loop_120s_wall_s is SCALED: measured over closed_loop_measured_s ({loop_T:g} s, or less "
+                     "for a row past the quick budget), multiplied to 120 s (closed_loop_scaled = true); run without "
+                     "--quick for a measured 120 s")
+    if quick:
+        short = [f"{r.name} N={r.horizon}" for r in rows if r.closed_loop_measured_s < loop_T
+                 or r.steps_timed < int(round(step_T / dt))]
+        if short:
+            notes.append(f"quick budget ({QUICK_CPU_BUDGET_S:g} CPU s per pass and per truck loop, at least "
+                         f"{QUICK_MIN_STEPS} steps): timed on fewer steps: " + ", ".join(short))
     return TimingResult(rows=rows, machine=machine, settings=settings, notes=notes)
 
 
@@ -267,7 +309,7 @@ def format_timing(result):
              f"load average {m['load_average_before']} before, {m['load_average_after']} after"]
     scaled = any(r.closed_loop_scaled for r in result.rows)
     head = (f"{'controller':22s} {'N':>4s} {'med us':>9s} {'p99 us':>9s} {'max us':>9s} "
-            f"{'cpu p99':>8s} {'120 s wall s':>13s} {'x real':>7s} {'thesis s':>8s} {'solves':>7s} {'ok':>6s} {'acc':>5s} "
+            f"{'cpu p99':>8s} {'120 s wall s':>13s} {'build s':>7s} {'x real':>7s} {'thesis s':>8s} {'solves':>7s} {'ok':>6s} {'acc':>5s} "
             f"{'maxit':>5s} {'infs':>4s} {'inacc':>5s} {'other':>5s} {'soft':>4s} {'safe':>4s}")
     lines += [head, "-" * len(head)]
     for r in result.rows:
@@ -277,10 +319,13 @@ def format_timing(result):
                                                       ("other", 5), ("soft", 4), ("safe_law", 4))) if a else ""
         wall = f"{r.closed_loop_120s_wall_s:.2f}" + ("*" if r.closed_loop_scaled else "")
         lines.append(f"{r.name:22s} {'' if r.horizon is None else r.horizon:>4} {r.per_step_us_median:9.1f} "
-                     f"{r.per_step_us_p99:9.1f} {r.per_step_us_max:9.1f} {r.per_step_cpu_us_p99:8.1f} {wall:>13s} {r.realtime_factor:7.1f} "
+                     f"{r.per_step_us_p99:9.1f} {r.per_step_us_max:9.1f} {r.per_step_cpu_us_p99:8.1f} {wall:>13s} "
+                     f"{'' if r.build_wall_s is None else format(r.build_wall_s, '.2f'):>7s} {r.realtime_factor:7.1f} "
                      f"{'' if r.thesis_wall_s is None else format(r.thesis_wall_s, 'g'):>8s}" + acc)
     if scaled:
-        lines.append(f"* scaled from a {result.rows[0].closed_loop_measured_s:g} s run (--quick); "
+        lens = sorted({r.closed_loop_measured_s for r in result.rows if r.closed_loop_scaled}, reverse=True)
+        lines.append("* scaled from the row's measured run of " + " / ".join(f"{x:g}" for x in lens)
+                     + " s (--quick: shorter for a row past the quick budget; closed_loop_measured_s per row); "
                      "run without --quick for a measured 120 s loop")
     lines += ["note: " + n for n in result.notes]
     return "\n".join(lines)

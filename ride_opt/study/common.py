@@ -123,8 +123,9 @@ def time_points(specs):
     specs : sequence of dict
         ``truck`` (name or path, default ``baseline_rear_cab``), ``truck_overrides`` (dict,
         optional), ``road``, ``speed_mph``, ``duration_s``, ``seed``, ``controller`` (registry
-        name, default passive), ``dt`` (default 0.01), ``bump_stop`` (dict of
-        :class:`ride_opt.models.seat.BumpStop` fields, optional) and ``label`` (optional: the
+        name, default passive), ``controller_options`` (constructor overrides, optional), ``dt``
+        (default 0.01), ``bump_stop`` (dict of :class:`ride_opt.models.seat.BumpStop` fields,
+        optional), ``metrics`` (default :data:`STUDY_METRICS`) and ``label`` (optional: the
         design label of the row, e.g. ``"FSO1"``).
 
     Returns
@@ -147,8 +148,9 @@ def time_points(specs):
                              seed=int(s.get("seed", 0)), controller=s.get("controller", "passive"), horizon=None,
                              truck=Path(name).stem, design=s.get("label", "baseline"), overrides=overrides,
                              duration_s=float(s.get("duration_s", 120.0)), dt=float(s.get("dt", 0.01)),
-                             metrics=STUDY_METRICS, truck_parameters=trucks[name], bump_stop=s.get("bump_stop"),
-                             details=True))
+                             metrics=tuple(s.get("metrics") or STUDY_METRICS), truck_parameters=trucks[name],
+                             bump_stop=s.get("bump_stop"), details=True,
+                             controller_options=s.get("controller_options") or None))
     return out
 
 
@@ -163,8 +165,9 @@ def item_axes(item):
 def run_points(points, workers=None, progress=None, label="runs"):
     """Evaluate sweep points with :func:`ride_opt.sweep.evaluate.evaluate_point`, keeping their order.
 
-    A local process pool (:class:`~ride_opt.runtime.executors.LocalPoolExecutor`, one BLAS thread
-    per worker) when there is more than one point and one worker, else in this process.
+    A local process pool (:func:`~ride_opt.runtime.executors.local_pool`: the job's shared pool if one
+    is open, else a new one; one BLAS thread per worker) when there is more than one point and one
+    worker, else in this process.
 
     Returns
     -------
@@ -174,7 +177,7 @@ def run_points(points, workers=None, progress=None, label="runs"):
         ``status = "failed"`` and its ``error``; the stages count and show them).
     """
     from ride_opt.sweep.evaluate import evaluate_point
-    from ride_opt.runtime.executors import LocalPoolExecutor, SerialExecutor, default_workers
+    from ride_opt.runtime.executors import SerialExecutor, default_workers, local_pool
 
     points = list(points)
     workers = workers or min(default_workers(), len(points)) or 1
@@ -183,7 +186,11 @@ def run_points(points, workers=None, progress=None, label="runs"):
     if len(where) != len(points):
         raise ValueError("run_points: two points with the same index")
     serial = workers <= 1 or len(points) <= 1
-    executor = SerialExecutor() if serial else LocalPoolExecutor(workers)
+    if not serial:   # compile the truck stepper here, once, before the workers would each compile it
+        from ride_opt.analysis.simulate import compiled_step
+
+        compiled_step(4)
+    executor = SerialExecutor() if serial else local_pool(workers)
     # a reporter with ``to`` (a StageWork unit) is moved by the runs' expected costs (ride_opt.study.costs)
     from ride_opt.study.costs import POOL_START_S, point_cost
 
