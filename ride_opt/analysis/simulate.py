@@ -253,7 +253,7 @@ _COMPILED = {}
 
 def compiled_step(substeps):
     """:func:`_generic_step` compiled with the system C compiler (once per machine, cached on disk by
-    :func:`ride_opt.control.mpc.sqp_compile.compile_function`; once per process in memory), or None
+    :func:`ride_opt.runtime.casadi_compile.compile_function`; once per process in memory), or None
     when there is no compiler -- the closed loop then calls ``_Stepper.step`` in CasADi's virtual
     machine (same model, about 5x slower per step).  ``RIDE_OPT_COMPILED_STEPPER=0`` turns it off."""
     import os
@@ -261,7 +261,7 @@ def compiled_step(substeps):
     if os.environ.get("RIDE_OPT_COMPILED_STEPPER", "1") == "0":
         return None
     if substeps not in _COMPILED:
-        from ride_opt.control.mpc.sqp_compile import compile_function
+        from ride_opt.runtime.casadi_compile import compile_function
 
         res = compile_function(_generic_step(int(substeps)))
         _COMPILED[substeps] = res.function if res.compiled else None
