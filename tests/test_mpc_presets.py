@@ -58,10 +58,18 @@ def test_ipopt_presets_do_not_export_and_the_others_do():
     assert export_options("preview_mpc")["solver"] == "sqp"
 
 
-def test_a_new_variant_is_one_registry_entry():
+@pytest.fixture
+def registered_variant():
+    from ride_opt.control import registry
+
     register_controller("test_preview_mpc_n20", "ride_opt.control.mpc.controller:SeatMPC",
                         seat_args=("seat", "limits"), predictive=True, replace=True,
                         options=dict(PRESETS["preview_mpc"], horizon=20))
-    ctl = build_controller("test_preview_mpc_n20")
+    yield "test_preview_mpc_n20"
+    registry._REGISTRY.pop("test_preview_mpc_n20")      # later tests see the shipped registry
+
+
+def test_a_new_variant_is_one_registry_entry(registered_variant):
+    ctl = build_controller(registered_variant)
     assert ctl.horizon == 20 and ctl.blocks == default_blocks(20) and sum(ctl.blocks) == 20 and ctl.name == "test_preview_mpc_n20"
     assert ctl.diagnostics()["controller"] == "test_preview_mpc_n20"

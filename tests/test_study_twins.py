@@ -57,7 +57,7 @@ def test_one_simulation_per_distinct_point_and_rows_keep_their_own_names(monkeyp
 
 
 def test_crosscheck_tolerance_from_the_solver_tolerances():
-    from ride_opt.control.mpc.nlp import IPOPT_OPTIONS
+    from ride_opt.control.mpc.ipopt import IPOPT_OPTIONS
     from ride_opt.control.mpc.sqp_step import SQPSettings
 
     seat = load_truck("baseline_rear_cab").seat

@@ -25,7 +25,7 @@ def crosscheck_tolerance(seat):
 
     Each step both solvers stop at a KKT point to their acceptance level on the normalised
     damping ``u = (c - c_min) / (c_max - c_min)``: IPOPT's ``acceptable_tol`` (1e-4,
-    :data:`ride_opt.control.mpc.nlp.IPOPT_OPTIONS`; ``tol`` 1e-6 when fully solved) and the
+    :data:`ride_opt.control.mpc.ipopt.IPOPT_OPTIONS`; ``tol`` 1e-6 when fully solved) and the
     SQP's ``acceptable_tol`` (1e-6, :class:`ride_opt.control.mpc.sqp_step.SQPSettings`; 1e-10
     when solved).  The commands may then differ by ``du = 1e-4 + 1e-6``, i.e.
     ``dc = du (c_max - c_min)``.  The seat acceleration, and with it its weighted RMS, is
@@ -36,7 +36,7 @@ def crosscheck_tolerance(seat):
     tolerance the loops may take different ones for a step; that is within the bound as long
     as its effect on the ride is -- if not, the check fails and says so.
     """
-    from ride_opt.control.mpc.nlp import IPOPT_OPTIONS
+    from ride_opt.control.mpc.ipopt import IPOPT_OPTIONS
     from ride_opt.control.mpc.sqp_step import SQPSettings
 
     du = float(IPOPT_OPTIONS["acceptable_tol"]) + float(SQPSettings().acceptable_tol)

@@ -42,19 +42,24 @@ def run(args):
     checks.workers("--workers", args.workers)
     if args.truck is not None:
         checks.input_path("--truck", args.truck)
-    spec = _load(args)       # bad input refused before the numerical stack is imported
     from ride_opt.runtime import interrupts
-    from ride_opt.sweep import run_sweep
-    from ride_opt.sweep.runner import INTERRUPTS, SweepTerminated
 
     try:
-        # latched from here: an interrupt while the sweep starts (trucks built in CasADi) is not lost
-        with interrupts.latched(INTERRUPTS):
-            interrupts.check()
-            result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
-                               progress=not args.json, retry_failed=not args.keep_failed, plots=not args.no_plots,
-                               wait=args.wait)
+        # latched from here: an interrupt while the spec's trucks are built (CasADi) is not lost; the spec is
+        # read (and bad input refused) before the sweep machinery is imported
+        with interrupts.latched():
+            spec = _load(args)
+            from ride_opt.sweep import run_sweep
+            from ride_opt.sweep.runner import INTERRUPTS
+
+            with interrupts.latched(INTERRUPTS):
+                interrupts.check()
+                result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                                   progress=not args.json, retry_failed=not args.keep_failed, plots=not args.no_plots,
+                                   wait=args.wait)
     except KeyboardInterrupt as exc:  # Ctrl-C (130) or SIGTERM (143): the finished rows and the tables are saved
+        from ride_opt.sweep.runner import SweepTerminated
+
         status = exc.exit_status if isinstance(exc, SweepTerminated) else 130
         what = str(exc) if isinstance(exc, SweepTerminated) else "interrupted"
         print(f"ride-opt sweep: {what}; the finished points are in {args.out}/results.jsonl and the tables; "

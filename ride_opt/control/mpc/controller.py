@@ -146,7 +146,7 @@ class SeatMPC(PreviewSeatController):
         self._c_last = self.limits.c_passive
         self.counters = MPCCounters()
         self.timer = StepTimer()
-        self.last_solution = None
+        self._last_out = None
 
     def _preview(self, preview):
         N = self.horizon
@@ -166,7 +166,20 @@ class SeatMPC(PreviewSeatController):
         xa0 = self._xa if self.problem.filter_state == "carried" else np.zeros(self._nw)
         out = self.solver.solve(np.asarray(x0, dtype=float), self._preview(preview), c_prev, xa0)
         self.counters.count_step(out)
+        self._last_out = out
         return out
+
+    @staticmethod
+    def _solution(out, solve_s=0.0):
+        status = ("safe_law:" + (out.statuses[-1] if out.statuses else "precheck")) if out.safe_law else \
+            (out.statuses[-1] if out.statuses else "")
+        return MPCSolution(out.c, out.cost, status, out.iterations, soft=out.soft, solve_s=solve_s,
+                           z_pred=out.z_pred, v_pred=out.v_pred)
+
+    @property
+    def last_solution(self) -> MPCSolution | None:
+        """The plan of the last step or solve (None before the first)."""
+        return None if self._last_out is None else self._solution(self._last_out)
 
     def step(self, meas):
         """Return the first damping of the plan for this measurement (N s/m)."""
@@ -196,12 +209,7 @@ class SeatMPC(PreviewSeatController):
             self._last = None
         c_prev = self._c_last if c_prev is None else float(c_prev)
         out = self._solve(x0, None if preview is None else np.asarray(preview, float).ravel(), c_prev)
-        status = ("safe_law:" + (out.statuses[-1] if out.statuses else "precheck")) if out.safe_law else \
-            (out.statuses[-1] if out.statuses else "")
-        sol = MPCSolution(out.c, out.cost, status, out.iterations, soft=out.soft, solve_s=time.perf_counter() - t0,
-                          z_pred=out.z_pred, v_pred=out.v_pred)
-        self.last_solution = sol
-        return sol
+        return self._solution(out, time.perf_counter() - t0)
 
     def options(self) -> dict:
         """The problem and solver options this controller was built with."""

@@ -9,6 +9,8 @@ set, ``max_wall_time`` (s): a hard solve stopped by it at a feasible iterate app
 (counted in ``budget_steps``) instead of going on to the exact-penalty problem.
 """
 
+import dataclasses
+
 import casadi as ca
 import numpy as np
 
@@ -100,7 +102,9 @@ class IpoptSolver:
         hard = transcribe(problem, self.form)
         self._cold = _IpoptNLP(hard, cold, name + "_cold")
         self._warm = _IpoptNLP(hard, warm, name + "_warm") if warm_start is True else None
-        self._soft = _IpoptNLP(transcribe(problem, self.form, soft=True), cold, name + "_soft")
+        # the slack unscaled: its scaling is for qrqp's active-set QPs (SeatMPCProblem.slack_scale)
+        soft = dataclasses.replace(problem, slack_scale=1.0)
+        self._soft = _IpoptNLP(transcribe(soft, self.form, soft=True), cold, name + "_soft")
         # Phi, Gamma of z_1 at c_min and c_max for the one-step reachability test (z_1 monotone in c_0)
         step = seat_zoh_step_function(problem.seat, problem.dt, problem.limits.c_max)
         self._edges = [(np.array([float(step([1, 0], c, 0)[0]), float(step([0, 1], c, 0)[0])]),
@@ -168,7 +172,11 @@ class IpoptSolver:
             precheck = True
         # exact-penalty fallback (ride_opt.control.mpc.fallback)
         self._prev = None
-        res, status, it = self._soft.solve(self._soft.guess(u_prev, p), p)
+        guess = self._soft.guess(u_prev, p)
+        # slacks from zero (an infeasible start): from the smallest feasible slacks (~1e6 at z_lim = 1e-8 m)
+        # IPOPT ended at 1.33x the safe law's weighted RMS (tests/test_mpc_unreachable_stroke.py)
+        guess[self._soft.tr.n_y - self._soft.tr.n_s:] = 0.0
+        res, status, it = self._soft.solve(guess, p)
         statuses.append(status)
         iters += it
         if status not in CONVERGED:
