@@ -67,8 +67,8 @@ def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, tr
     ----------
     out_dir : str
     quick : bool
-        Short version (seeds, durations and grids reduced; 99 CPU s -- user + sys, workers
-        included -- and 8.4 min wall on a 2-core VM at load average 6-7).
+        Short version (seeds, durations and grids reduced; 92 CPU s -- user + sys, workers
+        included -- and 96 s wall on a 2-core VM at load average 2-3).
     workers : int, optional
         Processes for the simulation batches (default: all cores).
     progress : bool or Progress

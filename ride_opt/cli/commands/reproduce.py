@@ -20,8 +20,8 @@ def register(subparsers):
                                   "and rear-cab mount stages; Table 4.3, the fully suspended cab studies, the gravel "
                                   "ensemble and the MPC problems use the default problem files")
     p.add_argument("--quick", action="store_true",
-                   help="short version: fewer seeds, shorter runs (99 CPU s, 8.4 min wall on a 2-core VM at load "
-                        "average 6-7)")
+                   help="short version: fewer seeds, shorter runs (92 CPU s, 96 s wall on a 2-core VM at load "
+                        "average 2-3)")
     add_workers_argument(p, what="simulation batches")
     p.add_argument("--stages", default=None, metavar="LIST",
                    help="comma-separated subset of the stages: " + ",".join(STAGES) + " (default: all)")
