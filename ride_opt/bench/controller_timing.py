@@ -131,7 +131,7 @@ class TimingResult:
 #: ``--quick``: CPU s of controller time a row's 1-d.o.f. pass and its truck loop may take each (at least
 #: :data:`QUICK_MIN_STEPS` steps are timed); a row past it is timed on fewer steps, and says so
 QUICK_CPU_BUDGET_S = 2.0
-QUICK_MIN_STEPS = 50
+QUICK_MIN_STEPS = 20
 
 
 class _BudgetSpent(Exception):
