@@ -6,7 +6,6 @@ strict JSON, and a bounded property test (hypothesis) over the four problem-file
 and the command-line flags.
 """
 
-import contextlib
 import io
 import json
 import math
@@ -19,20 +18,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ride_opt.cli import build_parser, main
+from _cli import run_cli
+from ride_opt.cli import build_parser
 from ride_opt.errors import ParameterError, ProblemFileError, RideOptError
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
-
-
-def run_cli(argv):
-    """Run the CLI in-process: ``(exit code, stdout, stderr)``; an exception escaping main fails the test."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main([str(a) for a in argv])
-        except SystemExit as exc:  # argparse usage errors
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
 
 
 def assert_one_line_error(code, err, flag=None):

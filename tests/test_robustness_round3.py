@@ -25,21 +25,11 @@ from pathlib import Path
 
 import pytest
 
-from ride_opt.cli import build_parser, main
+from _cli import run_cli
+from ride_opt.cli import build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
 HEAVY = ("numpy", "scipy", "casadi", "matplotlib", "osqp", "tomlkit")
-
-
-def run_cli(argv):
-    """Run the CLI in-process: ``(exit code, stdout, stderr)``; an exception escaping main fails the test."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main([str(a) for a in argv])
-        except SystemExit as exc:  # argparse usage errors
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
 
 
 def assert_one_line_error(code, err, *words):
