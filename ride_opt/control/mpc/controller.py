@@ -21,7 +21,7 @@ import numpy as np
 from ride_opt.control.base import PreviewSeatController, StepTimer
 from ride_opt.control.mpc.fallback import MPCCounters
 from ride_opt.control.mpc.problem import SeatMPCProblem, default_blocks
-from ride_opt.control.mpc.seat_step import wk_discrete
+from ride_opt.control.mpc.seat_step import seat_acceleration, wk_discrete
 from ride_opt.control.mpc.solvers import CompiledStepSolver, QPIterationSolver
 from ride_opt.control.mpc.sqp_step import SQPSettings
 from ride_opt.errors import ParameterError
@@ -161,7 +161,7 @@ class SeatMPC(PreviewSeatController):
         if not self.solver.owns_filter_state:
             if self.weighted and self._last is not None and self.problem.filter_state == "carried":
                 z, v, c = self._last
-                a_prev = -(self.seat.k_N_per_m * z + c * v) / self.seat.mass_kg
+                a_prev = seat_acceleration(self.seat, z, v, c)
                 self._xa = self._Aw @ self._xa + self._Bw.ravel() * a_prev
         xa0 = self._xa if self.problem.filter_state == "carried" else np.zeros(self._nw)
         out = self.solver.solve(np.asarray(x0, dtype=float), self._preview(preview), c_prev, xa0)

@@ -37,7 +37,7 @@ import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits
-from ride_opt.control.mpc.seat_step import seat_zoh_step_expr, wk_discrete
+from ride_opt.control.mpc.seat_step import seat_acceleration, seat_zoh_step_expr, wk_discrete
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters
 
@@ -301,7 +301,6 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
         raise ParameterError("form", form, "'condensed' with move blocking (the stage-wise form has one "
                              "damping decision per step)")
     seat, lim = pr.seat, pr.limits
-    m, k = seat.mass_kg, seat.k_N_per_m
     c_min, span = lim.c_min, lim.c_max - lim.c_min
     slack_scale = float(pr.slack_scale) if soft else 1.0
     if pr.weighted:
@@ -321,7 +320,7 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
 
     def advance(xs, c, w):
         """One prediction step: (next state [z, v, x_a], stage residual)."""
-        a = -(k * xs[0] + c * xs[1]) / m
+        a = seat_acceleration(seat, xs[0], xs[1], c)
         nxt = [seat_zoh_step_expr(xs[:2], c, w, seat, pr.dt, lim.c_max)]
         if pr.weighted:
             xa_next = Aw @ xs[2:] + Bw * a

@@ -8,7 +8,7 @@ import scipy.signal
 
 from ride_opt.comfort import weighting_state_space, weighting_tf
 
-__all__ = ["wk_state_space", "wk_discrete", "seat_zoh_step_expr", "seat_zoh_step_function"]
+__all__ = ["wk_state_space", "wk_discrete", "seat_acceleration", "seat_zoh_step_expr", "seat_zoh_step_function"]
 
 
 def wk_state_space(band_limit=False):
@@ -31,6 +31,14 @@ def wk_discrete(dt, method="zoh"):
     A, B, C, D = wk_state_space(band_limit=False)
     Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, C, D), dt, method=method)
     return Ad, Bd, Cd, Dd
+
+
+def seat_acceleration(seat, z, v, c):
+    """Absolute seat acceleration ``a_s = -(k z + c v) / m`` (eq. E.5-E.6) for stroke ``z``, rate ``v``, damping ``c``.
+
+    The one expression of it in the MPC (numbers or CasADi expressions alike).
+    """
+    return -(seat.k_N_per_m * z + c * v) / seat.mass_kg
 
 
 def _series_terms(x_max):

@@ -49,7 +49,7 @@ import casadi as ca
 import numpy as np
 
 from ride_opt.control.mpc.problem import transcribe
-from ride_opt.control.mpc.seat_step import seat_zoh_step_expr, wk_discrete
+from ride_opt.control.mpc.seat_step import seat_acceleration, seat_zoh_step_expr, wk_discrete
 from ride_opt.control.mpc.sqp_ocp import sqp_iteration_function
 
 __all__ = ["SQPSettings", "STATUS_NAMES", "build_step_function", "StepLayout"]
@@ -253,7 +253,6 @@ def build_step_function(problem, form="condensed", settings=SQPSettings(), name=
     lim, seat, z_lim = pr.limits, pr.seat, pr.z_lim
     c_min, c_max, c_pas = lim.c_min, lim.c_max, lim.c_passive
     span = c_max - c_min
-    m, k = seat.mass_kg, seat.k_N_per_m
     nw = hard.nw
     lay = StepLayout(N=N, n_y=hard.n_y, n_g=hard.n_g, nw=nw, stage_size=hard.stage_size, dyn_rows=hard.dyn_rows,
                      n_mem=1 + 2 * hard.n_y + hard.n_g + nw)
@@ -306,7 +305,7 @@ def build_step_function(problem, form="condensed", settings=SQPSettings(), name=
     # W_k state of the next step, advanced with the acceleration this step's c0 gives
     if pr.weighted:
         Aw, Bw, _, _ = wk_discrete(pr.dt)
-        a0 = -(k * x0[0] + c0 * x0[1]) / m
+        a0 = seat_acceleration(seat, x0[0], x0[1], c0)
         xa_next = ca.DM(Aw) @ xa + ca.DM(Bw) * a0
     else:
         xa_next = xa
