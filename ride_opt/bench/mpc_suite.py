@@ -34,7 +34,6 @@ seat setting has only the vertical axis (the fore-aft share needs the truck mode
 """
 
 import time
-import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -44,6 +43,7 @@ import scipy.signal
 from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits
+from ride_opt.control.preview.road import check_sensor_value
 from ride_opt.control.registry import build_controller, controller_entry, controller_names
 from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.errors import ParameterError, ProblemFileError
@@ -70,6 +70,10 @@ ROADS = {
     "gravel": (2.1, 2.0, 40.0),
 }
 
+#: problem-file key -> RoadSensorSpec field (bounds: ride_opt.control.preview.road.SENSOR_BOUNDS, ride_opt.limits)
+SENSOR_KEYS = {"lookahead_m": "lookahead_m", "sensor_noise_mm": "noise_mm", "sensor_latency_ms": "latency_ms",
+               "sensor_rate_hz": "rate_hz"}
+
 _FIELDS = {
     "name": "problem name (default: file stem)",
     "description": "free text",
@@ -89,10 +93,10 @@ _FIELDS = {
     "preview_source": "'truck' or 'synthetic' (1-d.o.f. loop), or one or a list of 'oracle', 'road_sensor', "
                       "'wheelbase', 'none' (full truck in the loop, ride_opt.control.preview)",
     "variants": "list of registered controllers (ride_opt.control.registry)",
-    "lookahead_m": "road_sensor: distance ahead of the front axle, m (default 10)",
-    "sensor_noise_mm": "road_sensor: noise per reading, mm (default 1)",
-    "sensor_latency_ms": "road_sensor: latency, ms (default 10)",
-    "sensor_rate_hz": "road_sensor: readings per second (default 1000)",
+    "lookahead_m": "road_sensor: distance ahead of the front axle, m, in (0, 200] (default 10)",
+    "sensor_noise_mm": "road_sensor: noise per reading, mm, in [0, 50] (default 1)",
+    "sensor_latency_ms": "road_sensor: latency, ms, in [0, 1000] (default 10)",
+    "sensor_rate_hz": "road_sensor: readings per second, in [10, 20000] (default 1000)",
     "truck": "truck file for the truck loop (default baseline_rear_cab)",
 }
 
@@ -169,13 +173,14 @@ class MPCProblem:
             raise ParameterError("preview_source", self.preview_source, "a source or a non-empty list of sources")
         for src in sources:
             val.one_of("preview_source", src, PREVIEW_SOURCES)
+        if len(set(sources)) != len(sources):
+            raise ParameterError("preview_source", list(sources), "a list without repetitions (each source "
+                                 "gives its own rows)")
         if len(sources) > 1 and not all(src in TRUCK_LOOP_SOURCES for src in sources):
             raise ParameterError("preview_source", list(sources), "a list of " + ", ".join(TRUCK_LOOP_SOURCES))
         object.__setattr__(self, "preview_source", sources[0] if len(sources) == 1 else tuple(sources))
-        for name in ("lookahead_m", "sensor_rate_hz"):
-            object.__setattr__(self, name, val.positive(name, getattr(self, name)))
-        for name in ("sensor_noise_mm", "sensor_latency_ms"):
-            object.__setattr__(self, name, val.non_negative(name, getattr(self, name)))
+        for name, sensor_field in SENSOR_KEYS.items():
+            object.__setattr__(self, name, check_sensor_value(sensor_field, getattr(self, name), name))
         val.one_of("road", self.road, tuple(ROADS) if self.preview_source == "synthetic" else road_names())
         variants = self.variants
         if isinstance(variants, str) or not isinstance(variants, (list, tuple)) or not variants:
@@ -211,33 +216,39 @@ class MPCProblem:
 def load_problem(path):
     """Read and validate an MPC benchmark problem file (TOML).
 
+    The file is read through the bounded reader (:func:`ride_opt.params.read_toml`, a regular UTF-8
+    file of at most :data:`ride_opt.limits.INPUT_FILE_BYTES`).  The road-sensor keys are checked
+    against the bounds of :mod:`ride_opt.limits` (as the ``ride`` flags and the sweep axes) and are
+    accepted only with ``"road_sensor"`` among the preview sources (elsewhere they would be ignored).
+
     Raises
     ------
     ProblemFileError
-        Missing file, invalid TOML, unknown keys.
+        Missing file, not a regular UTF-8 file within the size bound, invalid TOML, unknown keys.
     ParameterError
-        A field with a value outside its allowed range (names field, value, allowed).
+        A field with a value outside its allowed range (names file, key, value, allowed).
     """
+    from ride_opt.params import PROBLEMS_DIR, read_toml
+
     path = Path(path)
-    if not path.is_file() and path.suffix == "" and len(path.parts) == 1:
-        from ride_opt.params import PROBLEMS_DIR
+    if path.suffix == "" and len(path.parts) == 1 and not path.exists():
         candidate = PROBLEMS_DIR / "mpc" / f"{path.name}.toml"     # a problem name: problems/mpc/<name>.toml
         if candidate.is_file():
             path = candidate
-    if not path.is_file():
+    if not path.exists():
         raise ProblemFileError(f"MPC problem file {str(path)!r} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except UnicodeDecodeError:
-        raise ProblemFileError(f"{path}: not a text (TOML) file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemFileError(f"{path}: invalid TOML: {exc}") from None
+    data = read_toml(path, "MPC problem file")
     val.check_table(str(path), "", data, tuple(_FIELDS), required=("road", "speed_mph", "duration_s"))
     data.setdefault("name", path.stem)
     try:
-        return MPCProblem(path=str(path), **data)
+        problem = MPCProblem(path=str(path), **data)
     except ParameterError as exc:
         raise ParameterError(f"{path.name}: {exc.field}", exc.value, exc.allowed) from None
+    given = [k for k in SENSOR_KEYS if k in data]
+    if given and "road_sensor" not in problem.preview_sources:
+        raise ParameterError(f"{path.name}: {given[0]}", data[given[0]], "a road-sensor setting only with "
+                             f"'road_sensor' in preview_source (given: {', '.join(problem.preview_sources)})")
+    return problem
 
 
 def default_problem_paths():
@@ -338,7 +349,8 @@ class BenchRow:
     fallbacks: int
     iterations_mean: float | None = None
     failures: int = 0
-    unweighted_rms_m_s2: float = 0.0
+    #: unweighted RMS seat acceleration of the whole run, m/s^2; None where not computed (truck-loop rows)
+    unweighted_rms_m_s2: float | None = None
     change_vs_passive_pct: float | None = None
     change_vs_skyhook_pct: float | None = None
     weighted_cost: bool = False
@@ -455,7 +467,8 @@ def run_suite(paths=None, quick=False, truck=None):
                      "the vertical axis.")
     if any(p.truck_loop for p in problems):
         notes.append("Preview-source problems run the 15-d.o.f. truck in the loop (ride_opt.control.preview); "
-                     "prediction_rms_m_s2 is the RMS error of the previewed seat-mount acceleration over the horizon.")
+                     "prediction_rms_m_s2 is the RMS error of the previewed seat-mount acceleration over the horizon; "
+                     "their unweighted_rms_m_s2 is not computed (null, '-' in the table).")
     if rows:
         notes.append(f"The W_k weighting comes from {rows[0].weighting_source}.")
         used = sorted({r.preview_source_used for r in rows})
@@ -466,7 +479,8 @@ def run_suite(paths=None, quick=False, truck=None):
 def format_table(result):
     """Plain-text table of a :class:`BenchResult` with the solver accounting of every MPC row.
 
-    The accounting columns (:mod:`ride_opt.bench.accounting`, same definitions for every
+    ``rms m/s2`` is the unweighted RMS seat acceleration, ``-`` where it is not computed (the
+    truck-loop rows).  The accounting columns (:mod:`ride_opt.bench.accounting`, same definitions for every
     variant, printed below the table): solver calls, solved, acceptable, max-iter, infeasible,
     inaccurate, other statuses, soft-constraint steps and safe-law steps.
     """
@@ -477,7 +491,8 @@ def format_table(result):
     keys = (("solves", 6), ("solved", 6), ("acceptable", 4), ("max_iter", 5), ("infeasible", 4),
             ("inaccurate", 5), ("other", 5), ("soft", 4), ("safe_law", 4))
     labels = ("solves", "ok", "acc", "maxit", "infs", "inacc", "other", "soft", "safe")
-    head = (f"{'problem':{wp}s} {'variant':{wv}s} {'preview':12s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
+    head = (f"{'problem':{wp}s} {'variant':{wv}s} {'preview':12s} {'N':>3s} {'vert g':>7s} {'total g':>7s} "
+            f"{'rms m/s2':>8s} {'max z cm':>8s} "
             f"{'stops':>5s} {'chg%pa':>6s} {'chg%sk':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
             + " ".join(f"{lab:>{w}s}" for lab, (_, w) in zip(labels, keys)) + f" {'wall s':>7s}")
     lines = [head, "-" * len(head)]
@@ -486,7 +501,7 @@ def format_table(result):
         acc = " ".join(f"{a[k]:>{w}d}" if a else " " * w for k, w in keys)
         lines.append(
             f"{r.problem:{wp}s} {r.variant:{wv}s} {r.preview_source or '-':12s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
-            f"{100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.change_vs_passive_pct, '+6.1f'):>6s} "
+            f"{f(r.unweighted_rms_m_s2, '8.4f') or '-':>8s} {100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.change_vs_passive_pct, '+6.1f'):>6s} "
             f"{f(r.change_vs_skyhook_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
             f"{f(r.iterations_mean, '6.1f'):>6s} {acc} {r.wall_s:7.2f}")
     lines += ["note: " + n for n in result.notes]

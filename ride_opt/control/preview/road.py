@@ -11,13 +11,60 @@ walk, which the Wong roads (``S = C n^-2.1``, Table 3.2) nearly are.
 
 from dataclasses import asdict, dataclass
 
+import math
+
 import numpy as np
 import scipy.signal
 
+from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
 
-__all__ = ["RoadSensorSpec", "RoadKnowledge", "random_walk_intensity"]
+__all__ = ["RoadSensorSpec", "RoadKnowledge", "random_walk_intensity", "SENSOR_BOUNDS", "check_sensor_value"]
+
+#: RoadSensorSpec field -> (unit, (lo, hi) of :mod:`ride_opt.limits`, lower end open); the one description of the
+#: sensor's bounds, shared by the ride flags, the sweep axes and the MPC problem files
+SENSOR_BOUNDS = {
+    "lookahead_m": ("m", limits.SENSOR_LOOKAHEAD_M, True),
+    "noise_mm": ("mm", limits.SENSOR_NOISE_MM, False),
+    "latency_ms": ("ms", limits.SENSOR_LATENCY_MS, False),
+    "rate_hz": ("Hz", limits.SENSOR_RATE_HZ, False),
+}
+
+
+class _Shown(str):
+    """A number shown as typed-like text in the error (``1e+12`` rather than ``1000000000000.0``)."""
+
+    def __repr__(self):
+        return str(self)
+
+
+def check_sensor_value(field: str, value, name: str | None = None) -> float:
+    """Return the road-sensor setting ``value`` of ``field`` (a :data:`SENSOR_BOUNDS` key) as a float.
+
+    Parameters
+    ----------
+    field : str
+        ``"lookahead_m"``, ``"noise_mm"``, ``"latency_ms"`` or ``"rate_hz"``.
+    value : float
+        The value given.
+    name : str, optional
+        The name the user gave it (a problem-file key such as ``"sensor_rate_hz"``), for the error;
+        default ``field``.
+
+    Raises
+    ------
+    ParameterError
+        Not a finite number, or outside the bounds of :mod:`ride_opt.limits` (lower end open for the look-ahead).
+    """
+    unit, (lo, hi), lo_open = SENSOR_BOUNDS[field]
+    allowed = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}] {unit} (ride_opt.limits)"
+    name = field if name is None else name
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(name, value, allowed)
+    if value > hi or value < lo or (lo_open and value == lo):
+        raise ParameterError(name, _Shown(f"{value:g}"), allowed)
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -27,14 +74,16 @@ class RoadSensorSpec:
     Attributes
     ----------
     lookahead_m : float
-        Distance of the measured spot ahead of the front axle, m (> 0).
+        Distance of the measured spot ahead of the front axle, m, in (0, 200].
     noise_mm : float
-        White measurement noise, standard deviation per reading, mm (>= 0).  Residual
+        White measurement noise, standard deviation per reading, mm, in [0, 50].  Residual
         errors of the sensor's own motion compensation are lumped into it.
     latency_ms : float
-        Delay from the reading to its availability in the controller, ms (>= 0).
+        Delay from the reading to its availability in the controller, ms, in [0, 1000].
     rate_hz : float
-        Readings per second (> 0).
+        Readings per second, in [10, 20000].
+
+    The bounds are those of :mod:`ride_opt.limits` (:data:`SENSOR_BOUNDS`).
     smoothing_m : float or None
         Length of the Savitzky-Golay (quadratic) smoothing window along the road, m;
         None: 0 for a noise-free sensor, else 0.25 m (wavelengths below ~0.5 m hardly
@@ -48,10 +97,8 @@ class RoadSensorSpec:
     smoothing_m: float | None = None
 
     def __post_init__(self):
-        object.__setattr__(self, "lookahead_m", val.positive("lookahead_m", self.lookahead_m, "m"))
-        object.__setattr__(self, "noise_mm", val.non_negative("noise_mm", self.noise_mm, "mm"))
-        object.__setattr__(self, "latency_ms", val.non_negative("latency_ms", self.latency_ms, "ms"))
-        object.__setattr__(self, "rate_hz", val.in_range("rate_hz", self.rate_hz, 10.0, 20000.0, "Hz"))
+        for name in SENSOR_BOUNDS:
+            object.__setattr__(self, name, check_sensor_value(name, getattr(self, name)))
         if self.smoothing_m is not None:
             object.__setattr__(self, "smoothing_m", val.non_negative("smoothing_m", self.smoothing_m, "m"))
 
