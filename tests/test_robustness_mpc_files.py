@@ -182,3 +182,112 @@ def test_truck_loop_rows_report_no_made_up_unweighted_rms(tmp_path):
     cell = lambda line: line[col:col + len("rms m/s2")].strip()   # noqa: E731
     assert cell(lines[2]) == "-"
     assert float(cell(lines[3])) == pytest.approx(expected, abs=5e-5)
+
+
+# ------------------------------------------------------------- 3. export-controller: long builds, bench args
+@pytest.fixture(scope="module")
+def stub_bench(tmp_path_factory):
+    """The exported bench.c compiled against a stub step (N = 3, returns c_prev): its argument handling only."""
+    from ride_opt.runtime.casadi_compile import find_c_compiler
+
+    cc = find_c_compiler()
+    if cc is None:
+        pytest.skip("no C compiler")
+    d = tmp_path_factory.mktemp("bench")
+    shutil.copy(ROOT / "ride_opt" / "control" / "mpc" / "export" / "templates" / "bench.c", d / "bench.c")
+    (d / "ride_mpc.h").write_text(
+        "#define RIDE_MPC_N 3\ntypedef struct { double c_prev; } ride_mpc_state;\n"
+        "void ride_mpc_init(ride_mpc_state *s);\n"
+        "int ride_mpc_step_ex(ride_mpc_state *s, const double *x0, const double *w, double c_prev, double *c, "
+        "double *info, double *traj);\n")
+    (d / "stub.c").write_text(
+        '#include "ride_mpc.h"\nvoid ride_mpc_init(ride_mpc_state *s) { s->c_prev = 0; }\n'
+        "int ride_mpc_step_ex(ride_mpc_state *s, const double *x0, const double *w, double c_prev, double *c, "
+        "double *info, double *traj) { (void)s; (void)x0; (void)w; (void)info; (void)traj; *c = c_prev; "
+        "return 0; }\n")
+    # two steps: stroke, rate, 3 preview samples, previous damping, the Python damping (= previous: diff 0)
+    (d / "replay.txt").write_text("2 3\n" + "0x0p+0 0x0p+0 0x1p+0 0x1p+0 0x1p+0 0x1.6dp+9 0x1.6dp+9\n" * 2)
+    subprocess.run([cc, "-std=c99", "-O0", "-o", str(d / "bench"), str(d / "bench.c"), str(d / "stub.c"), "-lm"],
+                   check=True, capture_output=True)
+    return d
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--bogus"], "unknown option: --bogus"),
+    (["-x"], "unknown option: -x"),
+    (["--repeat"], "missing value: --repeat"),
+    (["--repeat", "0"], "--repeat expects an integer 1 to 1000000, got: 0"),
+    (["--repeat", "3x"], "--repeat expects an integer 1 to 1000000, got: 3x"),
+    (["replay.txt", "other.txt"], "more than one replay file: other.txt"),
+])
+def test_exported_bench_refuses_unknown_arguments(stub_bench, args, message):
+    proc = subprocess.run([str(stub_bench / "bench"), *args], capture_output=True, text=True, cwd=stub_bench)
+    assert proc.returncode == 2, proc
+    assert proc.stdout == ""
+    assert proc.stderr.splitlines() == [f"bench: {message}",
+                                        "usage: bench [--json] [--repeat R] [replay.txt]  (R: an integer 1 to 1000000)"]
+
+
+def test_exported_bench_runs_what_it_knows_and_never_replays_another_file(stub_bench, tmp_path):
+    run = lambda *a: subprocess.run([str(stub_bench / "bench"), *a], capture_output=True, text=True,  # noqa: E731
+                                    cwd=tmp_path)
+    proc = run("--json", "--repeat", "2")                       # replay.txt next to the executable
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert (data["steps"], data["repeat"], data["horizon"], data["max_abs_diff_vs_python"]) == (2, 2, 3, 0.0)
+    assert run("--help").returncode == 0
+    proc = run(str(tmp_path / "missing.txt"))                   # a named file is never swapped for replay.txt
+    assert proc.returncode == 2 and "cannot open" in proc.stderr and proc.stdout == ""
+
+
+# ------------------------------------------------------------------------- 4. calibrate --write
+def _no_fit(monkeypatch):
+    import ride_opt.analysis.calibration as calibration
+
+    class Fitted(Exception):
+        pass
+
+    def fit(*a, **k):
+        raise Fitted
+
+    monkeypatch.setattr(calibration, "calibrate", fit)
+    return Fitted
+
+
+def test_calibrate_write_refuses_the_shipped_truck_files(tmp_path, monkeypatch):
+    from ride_opt.params import PROBLEMS_DIR
+
+    _no_fit(monkeypatch)
+    shipped = PROBLEMS_DIR / "trucks" / "baseline_rear_cab.toml"
+    before = shipped.read_bytes()
+    link = tmp_path / "link.toml"
+    link.symlink_to(shipped)
+    for truck, words in (("baseline_rear_cab", ["--truck = 'baseline_rear_cab'", "copy it first"]),
+                         (shipped, ["outside the package's problem files", "copy it first"]),
+                         (link, ["link.toml", "outside the package's problem files"])):
+        code, out, err = run_cli(["calibrate", "--truck", truck, "--write"])
+        assert_one_line_error(code, err, *words)
+    code, out, err = run_cli(["calibrate", "--write"])          # the default truck is a shipped one too
+    assert_one_line_error(code, err, "--truck = 'baseline_rear_cab'")
+    assert shipped.read_bytes() == before
+
+
+def test_calibrate_write_takes_a_copy_the_user_named(tmp_path, monkeypatch):
+    from ride_opt.analysis.calibration import CalibrationResult, user_truck_file, write_calibration
+    from ride_opt.errors import ParameterError
+    from ride_opt.params import PROBLEMS_DIR
+
+    fitted = _no_fit(monkeypatch)
+    shipped = PROBLEMS_DIR / "trucks" / "baseline_rear_cab.toml"
+    mine = tmp_path / "my_truck.toml"
+    shutil.copy(shipped, mine)
+    with pytest.raises(fitted):                                 # accepted: the fit starts
+        run_cli(["calibrate", "--truck", mine, "--write"])
+    assert user_truck_file(mine) == mine
+    # the library refuses too (the Python API cannot rewrite a shipped file either)
+    res = CalibrationResult(values={"kt_1": 1.0}, start={}, bounds={}, modes=[], static=[], cost=0.0, status="",
+                            wall_s=0.0)
+    before = shipped.read_bytes()
+    with pytest.raises(ParameterError, match="outside the package's problem files"):
+        write_calibration(res, shipped)
+    assert shipped.read_bytes() == before

@@ -19,8 +19,9 @@ The default weights express every residual in units of its tolerance (1.5 % on a
 Identical tyres share one damping (:data:`TIES`): 12 free values for 36 targets.
 
 Modes are matched to Table 4.1 by :func:`ride_opt.analysis.modal.match_thesis_modes`.  The fit is
-deterministic: the same file gives the same values.  The values written to
-``problems/trucks/*.toml`` were produced by ``ride-opt calibrate --write``.
+deterministic: the same file gives the same values.  The values in ``problems/trucks/*.toml``
+were produced by ``ride-opt calibrate --write``; the shipped files are never written in place
+(:func:`user_truck_file`): refit into a copy and review the change before copying it back.
 """
 
 import time
@@ -170,8 +171,40 @@ def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=3
                              ties=dict(ties), nfev=int(sol.nfev))
 
 
+def user_truck_file(name_or_path, field: str = "truck") -> Path:
+    """The truck file a calibration may be written into: a ``.toml`` path the user named, outside the package's
+    own problem files (:data:`ride_opt.params.PROBLEMS_DIR`).
+
+    A registry name (``baseline_rear_cab``) or a path that resolves into ``PROBLEMS_DIR`` (also through a
+    symlink) is refused, so ``--write`` never rewrites a shipped truck: copy the file and write into the copy.
+
+    Raises
+    ------
+    ParameterError
+        ``field`` names what the user gave (``"--truck"``); the message says which file to copy.
+    """
+    from ride_opt.params import PROBLEMS_DIR
+
+    shipped_dir = Path(PROBLEMS_DIR).resolve()
+    p = Path(name_or_path)
+    if not (p.suffix == ".toml" and p.exists()):
+        shipped = truck_file(name_or_path)          # a registry name: the package's own file
+        raise ParameterError(field, str(name_or_path), f"a truck file of yours, given by its .toml path, to write "
+                             f"the fit into: {str(name_or_path)!r} is the shipped {shipped}; copy it first (cp "
+                             f"{shipped} my_truck.toml) and pass --truck my_truck.toml")
+    real = p.resolve()
+    if real == shipped_dir or shipped_dir in real.parents:
+        raise ParameterError(field, str(name_or_path), f"a truck file of yours outside the package's problem files "
+                             f"({shipped_dir}) to write the fit into; copy it first (cp {p} my_truck.toml) and "
+                             "pass --truck my_truck.toml")
+    return p
+
+
 def write_calibration(result, path):
     """Write the fitted ``[calibrated]`` values into a truck TOML file in place.
+
+    Only a file of the user's own is written (:func:`user_truck_file`): a shipped truck file of
+    ``problems/trucks`` is refused before anything is read.
 
     The file is edited with :mod:`tomlkit`, which keeps every comment, the key order and
     the layout; only ``value`` (6 significant digits) and ``method`` of each fitted
@@ -179,13 +212,15 @@ def write_calibration(result, path):
 
     Raises
     ------
+    ParameterError
+        ``path`` is one of the package's own problem files (:func:`user_truck_file`).
     ProblemFileError
         The file has no ``[calibrated]`` table, or a fitted parameter is not an inline
         table ``{ value = ..., lower = ..., upper = ..., method = ... }`` in it.
     """
     import tomlkit
 
-    path = Path(path)
+    path = user_truck_file(path, "path")
     from ride_opt.files import read_input_text
 
     doc = tomlkit.parse(read_input_text(path, "truck file"))
@@ -206,4 +241,5 @@ def write_calibration(result, path):
     path.write_text(tomlkit.dumps(doc))
 
 
-__all__ = ["CALIBRATED", "TIES", "CalibrationResult", "calibrate", "write_calibration", "thesis_data"]
+__all__ = ["CALIBRATED", "TIES", "CalibrationResult", "calibrate", "write_calibration", "user_truck_file",
+           "thesis_data"]

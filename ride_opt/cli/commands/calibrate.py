@@ -6,10 +6,13 @@ from ride_opt.cli.commands._common import add_json_argument, add_truck_argument,
 def register(subparsers):
     p = command_parser(subparsers, "calibrate",
                        "fit the parameters the thesis does not give to Table 4.1 and Table 3.5",
-                       "ride-opt calibrate --truck baseline_rear_cab --write")
+                       ["cp problems/trucks/baseline_rear_cab.toml my_truck.toml", "ride-opt calibrate --truck my_truck.toml --write"])
     add_truck_argument(p)
     add_json_argument(p)
-    p.add_argument("--write", action="store_true", help="write the fitted values into the truck file (comments kept)")
+    p.add_argument("--write", action="store_true",
+                   help="write the fitted values into the truck file (comments kept); only a file of yours given "
+                        "by its path (--truck my_truck.toml): a shipped truck (a name, or a file of problems/trucks) "
+                        "is refused, copy it first")
     p.add_argument("--targets", default=None, metavar="FILE",
                    help="targets file (.toml or a name in problems/targets) with the modes and static loads to fit "
                         "(default: thesis_baseline = Table 4.1 and Table 3.5)")
@@ -24,7 +27,9 @@ def run(args):
     input_path("--truck", args.truck)
     load_truck(args.truck)  # validate before the fit
     if args.write:
-        checks.output_file("--write", truck_file(args.truck))
+        from ride_opt.analysis.calibration import user_truck_file
+
+        checks.output_file("--write", user_truck_file(args.truck, "--truck"))
     if args.targets is not None:
         input_path("--targets", args.targets)
     from ride_opt.analysis.calibration import calibrate, write_calibration

@@ -1,6 +1,7 @@
 /* bench.c -- replay a closed-loop input sequence recorded from the Python controller (replay.txt)
  * through ride_mpc_step_ex() and compare the damping with the Python controller's.
- * usage: ./bench [--json] [--repeat R] [replay.txt]
+ * usage: ./bench [--json] [--repeat R] [replay.txt]; an unknown option, a bad R or a second file: the usage line
+ * on stderr, exit 2.
  * replay.txt: "steps N" then per step: stroke, stroke rate, N preview samples, previous damping,
  * Python damping (C99 hex floats, exact). Timing: per step, the fastest of R replays. */
 #define _POSIX_C_SOURCE 199309L
@@ -22,17 +23,35 @@ static int cmp(const void *a, const void *b) {
     return (x > y) - (x < y);
 }
 
+static const char USAGE[] = "usage: bench [--json] [--repeat R] [replay.txt]  (R: an integer 1 to 1000000)\n";
+
+/* an argument this harness does not know ends it with the usage line and exit code 2 */
+static int usage_error(const char *what, const char *arg) {
+    fprintf(stderr, "bench: %s: %s\n%s", what, arg, USAGE);
+    return 2;
+}
+
 int main(int argc, char **argv) {
     const char *path = "replay.txt";
-    int json = 0, repeat = 5, i, k, r, steps, n;
+    int json = 0, repeat = 5, i, k, r, steps, n, have_path = 0;
     for (i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "--json")) json = 1;
-        else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = atoi(argv[++i]);
-        else path = argv[i];
+        else if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) { fputs(USAGE, stdout); return 0; }
+        else if (!strcmp(argv[i], "--repeat")) {
+            char *end;
+            long v;
+            if (i + 1 >= argc) return usage_error("missing value", "--repeat");
+            v = strtol(argv[++i], &end, 10);
+            if (*argv[i] == '\0' || *end != '\0' || v < 1 || v > 1000000)
+                return usage_error("--repeat expects an integer 1 to 1000000, got", argv[i]);
+            repeat = (int)v;
+        }
+        else if (argv[i][0] == '-' && argv[i][1] != '\0') return usage_error("unknown option", argv[i]);
+        else if (have_path) return usage_error("more than one replay file", argv[i]);
+        else { path = argv[i]; have_path = 1; }
     }
-    if (repeat < 1) repeat = 1;
     FILE *fp = fopen(path, "r");
-    if (!fp) {   /* default: replay.txt next to the executable */
+    if (!fp && !have_path) {   /* no file named: replay.txt next to the executable (a named file is never replaced) */
         static char buf[4096];
         const char *slash = strrchr(argv[0], '/');
         if (slash && (size_t)(slash - argv[0]) < sizeof(buf) - 16) {
