@@ -291,3 +291,47 @@ def test_calibrate_write_takes_a_copy_the_user_named(tmp_path, monkeypatch):
     with pytest.raises(ParameterError, match="outside the package's problem files"):
         write_calibration(res, shipped)
     assert shipped.read_bytes() == before
+
+
+def test_export_horizon_is_bounded_with_the_reason_before_work(tmp_path, monkeypatch):
+    import ride_opt.bench.c_export as c_export
+
+    monkeypatch.setattr(c_export, "export_controller", lambda *a, **k: pytest.fail("the export started"))
+    for n in ("200", "51", "0"):
+        code, out, err = run_cli(["export-controller", "--variant", "nmpc_sqp", "--horizon", n, "--out",
+                                  tmp_path / "c"])
+        assert_one_line_error(code, err, f"--horizon = {n} ", "[1, 50]", "N = 200 would take hours")
+    assert not (tmp_path / "c").exists()
+    from ride_opt.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=r"^horizon = 51 "):      # the library has the same bound
+        c_export.check_export_horizon(51)
+
+
+def test_a_long_export_is_announced_on_stderr_before_it_starts(tmp_path, monkeypatch):
+    import sys
+
+    import ride_opt.bench.c_export as c_export
+    from ride_opt.control.mpc.export import ExportResult
+
+    seen = {}
+
+    def fake_export(variant, horizon, out_dir, **kw):
+        seen["stderr_at_start"] = sys.stderr.getvalue()       # what the user saw when the long work began
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        built = kw.get("build", True)
+        return ExportResult(str(out_dir), variant, horizon, [], 10, built, "built" if built else "build not requested")
+
+    monkeypatch.setattr(c_export, "export_controller", fake_export)
+    code, out, err = run_cli(["export-controller", "--variant", "nmpc_sqp", "--horizon", "50", "--out",
+                              tmp_path / "c50", "--json"])
+    assert code == 0, err
+    lines = seen["stderr_at_start"].splitlines()
+    assert lines == ["export-controller: building the N = 50 step function of nmpc_sqp (code generation and C "
+                     "compilation, about 8 min on a 2-core machine, less when the compiled step is cached) ..."]
+    json.loads(out)                                            # stdout stays pure JSON
+    # the model behind the note reproduces the measured N = 50 build (module notes: 231 s wall) within 5 %
+    assert c_export.build_time_estimate_s(50, build=False) == pytest.approx(231, rel=0.05)
+    code, out, err = run_cli(["export-controller", "--variant", "nmpc_sqp", "--horizon", "5", "--out",
+                              tmp_path / "c5", "--no-build"])
+    assert code == 0 and "building" not in seen["stderr_at_start"] + err, err   # a short export says nothing

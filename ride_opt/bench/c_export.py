@@ -3,21 +3,71 @@
 The C itself (templates, code generation, the build) is :mod:`ride_opt.control.mpc.export`; this module
 adds what needs the benchmark problems and the seat loop: the problem's seat, damper range, stroke bound,
 ``dt`` and road, and the replay recorded from the Python controller.
+
+Build time and the horizon bound
+--------------------------------
+The generated step grows with ``N`` and the C compiler's time (``-O2``) grows faster still.  Measured
+for ``nmpc_sqp`` on this project's 2-core Xeon (shared, load about 2), code generation plus one ``gcc``
+build of the export: N = 10: 4.6 s, N = 25: 21 s, N = 50: 231 s wall (158 s CPU), about
+``4 s + 226 s (N / 50)^3.4``; the Python controller's own compiled step (cached per user after its first
+build, :mod:`ride_opt.runtime.casadi_compile`) costs about as much again the first time.  N = 200 would
+take hours, so the export stops at :data:`EXPORT_HORIZON_MAX` = 50 (minutes; the README's ``preview_mpc``
+export at N = 50 built in about 3 min), below the simulation bound :data:`ride_opt.limits.MPC_HORIZON`,
+and the command line prints :func:`build_note` before a build of more than :data:`NOTE_ABOVE_S`.
+
+This module imports nothing numerical at load (the command line checks ``--horizon`` with it).
 """
 
-import numpy as np
+__all__ = ["export_controller", "record_replay", "EXPORT_HORIZON_MAX", "check_export_horizon",
+           "build_time_estimate_s", "build_note"]
 
-from ride_opt.control.mpc.export import export_options, write_export
+#: largest horizon exported to C (see the module notes: N = 50 builds in minutes, N = 200 in hours)
+EXPORT_HORIZON_MAX = 50
+#: the measured build time model of the module notes: fixed seconds, seconds at N = 50, exponent
+_BUILD_MODEL = (4.0, 226.0, 3.4)
+#: a build expected to take longer than this (s) is announced on stderr first
+NOTE_ABOVE_S = 20.0
 
-__all__ = ["export_controller", "record_replay"]
+
+def check_export_horizon(horizon, field: str = "horizon") -> int:
+    """Return ``horizon`` if it is an integer in ``[1, EXPORT_HORIZON_MAX]``, else raise ``ParameterError``
+    naming ``field`` (the user's flag) and why the bound is there."""
+    from ride_opt.errors import ParameterError
+
+    if isinstance(horizon, bool) or not isinstance(horizon, int) or not 1 <= horizon <= EXPORT_HORIZON_MAX:
+        shown = horizon if len(str(horizon)) <= 30 else f"an integer of {len(str(horizon))} digits"
+        raise ParameterError(field, shown, f"an integer in [1, {EXPORT_HORIZON_MAX}] (the C export's code "
+                             f"generation and compilation grow about as N^3.4: N = {EXPORT_HORIZON_MAX} builds in "
+                             "minutes, N = 200 would take hours; ride_opt.bench.c_export)")
+    return horizon
 
 
-def record_replay(ctl, base_accel, dt, seat) -> np.ndarray:
+def build_time_estimate_s(horizon: int, build: bool = True) -> float:
+    """Expected wall time (s) of an export at ``horizon`` when nothing is cached (module notes' model)."""
+    fixed, at50, power = _BUILD_MODEL
+    one = fixed + at50 * (horizon / 50.0) ** power
+    return one * (2.0 if build else 1.0)     # the Python controller's compiled step, then the export's build
+
+
+def build_note(variant: str, horizon: int, build: bool = True) -> str | None:
+    """The one-line note printed before a long export, or None when it is expected within :data:`NOTE_ABOVE_S`."""
+    t = build_time_estimate_s(horizon, build)
+    if t <= NOTE_ABOVE_S:
+        return None
+    shown = f"{t / 60:.0f} min" if t >= 90 else f"{t:.0f} s"
+    what = "code generation and C compilation" if build else "code generation"
+    return (f"building the N = {horizon} step function of {variant} ({what}, about {shown} on a 2-core machine, "
+            "less when the compiled step is cached) ...")
+
+
+def record_replay(ctl, base_accel, dt, seat) -> "np.ndarray":
     """Run ``ctl`` in closed loop on the seat and record its inputs and outputs per step.
 
     Returns an array ``(steps, 2 + N + 2)``: stroke, stroke rate, ``w_0..w_{N-1}``,
     previous damping, and the damping the Python controller returned.
     """
+    import numpy as np
+
     from ride_opt.analysis.seat_loop import simulate_seat
 
     rows = []
@@ -44,6 +94,7 @@ def export_controller(variant, horizon, out_dir, problem=None, build=True, durat
     variant : str
         One of :func:`ride_opt.control.mpc.export.exportable` (a QP-iteration preset exports as the same problem on the compiled SQP).
     horizon : int
+        1 to :data:`EXPORT_HORIZON_MAX`.
     out_dir : path
     problem : path, optional
         MPC benchmark problem (``problems/mpc/*.toml``) for the seat, damper range,
@@ -57,11 +108,13 @@ def export_controller(variant, horizon, out_dir, problem=None, build=True, durat
     -------
     ExportResult
     """
-    from ride_opt.control.registry import build_controller
     from ride_opt.bench.mpc_suite import base_acceleration, default_problem_paths, load_problem
+    from ride_opt.control.mpc.export import export_options, write_export
+    from ride_opt.control.registry import build_controller
     from ride_opt.models.seat import SeatParameters
 
     overrides = export_options(variant)
+    check_export_horizon(horizon)
     if problem is None:
         paths = [p for p in default_problem_paths() if p.name == "gravel_40mph_n10.toml"]
         problem = paths[0] if paths else default_problem_paths()[0]

@@ -4,7 +4,10 @@ import argparse
 import json
 from pathlib import Path
 
+import sys
+
 from ride_opt import limits
+from ride_opt.bench.c_export import EXPORT_HORIZON_MAX, NOTE_ABOVE_S, build_note, check_export_horizon
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, print_json, problem_file
 
@@ -31,7 +34,10 @@ def register(subparsers):
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--variant", required=True, choices=VARIANTS, metavar="NAME", help=", ".join(VARIANTS))
-    p.add_argument("--horizon", type=int, required=True, help=f"MPC horizon N (steps, 1 to {limits.MPC_HORIZON})")
+    p.add_argument("--horizon", type=int, required=True,
+                   help=f"MPC horizon N (steps, 1 to {EXPORT_HORIZON_MAX}: the build time grows about as N^3.4, "
+                        f"N = {EXPORT_HORIZON_MAX} takes minutes; a build of more than {NOTE_ABOVE_S:g} s is "
+                        "announced on stderr)")
     p.add_argument("--problem", metavar="NAME|FILE",
                    help="MPC problem, a name in problems/mpc or a .toml file (default gravel_40mph_n10)")
     p.add_argument("--out", required=True, metavar="DIR",
@@ -82,7 +88,7 @@ def _write_manifest(out, res):
 
 
 def run(args):
-    checks.integer("--horizon", args.horizon, 1, limits.MPC_HORIZON)
+    check_export_horizon(args.horizon, "--horizon")
     check_out(args.out)
     if args.duration is not None:
         checks.number("--duration", args.duration, 0.0, limits.TIME_DURATION_S[1], "s", lo_open=True)
@@ -94,6 +100,9 @@ def run(args):
         load_problem(problem)
     from ride_opt.bench.c_export import export_controller
 
+    note = build_note(args.variant, args.horizon, build=not args.no_build)
+    if note:
+        print(f"export-controller: {note}", file=sys.stderr, flush=True)
     res = export_controller(args.variant, args.horizon, args.out, problem=problem, build=not args.no_build,
                             duration_s=args.duration)
     _write_manifest(args.out, res)
