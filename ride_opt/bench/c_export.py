@@ -60,7 +60,7 @@ def build_note(variant: str, horizon: int, build: bool = True) -> str | None:
             "less when the compiled step is cached) ...")
 
 
-def record_replay(ctl, base_accel, dt, seat) -> "np.ndarray":
+def record_replay(ctl, base_accel, dt, seat):
     """Run ``ctl`` in closed loop on the seat and record its inputs and outputs per step.
 
     Returns an array ``(steps, 2 + N + 2)``: stroke, stroke rate, ``w_0..w_{N-1}``,
