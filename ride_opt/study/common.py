@@ -1,6 +1,8 @@
 """Small helpers shared by the study stages: reference objects, intervals, the study's runs as sweep points."""
 
 import math
+import os
+import signal
 
 import numpy as np
 
@@ -213,3 +215,31 @@ def run_points(points, workers=None, progress=None, label="runs"):
                 progress.bar(label, done, len(points))
     return rows
 
+
+
+#: the signals held off while the study's files are replaced (their handlers run right after)
+_HELD = {signal.SIGINT, signal.SIGTERM}
+
+
+def write_files_atomically(files):
+    """Write ``{path: text}``: each file to a temporary beside it, then ``os.replace`` over the old one.
+
+    A reader (or a run killed part-way) sees every file either whole and old or whole and new,
+    never cut short.  SIGINT and SIGTERM are held off while the files are written, so an
+    interrupt between two stages cannot leave ``results.json`` new and ``report.md`` old.
+
+    Parameters
+    ----------
+    files : dict
+        Path -> the file's text (UTF-8).
+    """
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD) if hasattr(signal, "pthread_sigmask") else None
+    try:
+        for path, text in files.items():
+            tmp = f"{path}.tmp"
+            with open(tmp, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            os.replace(tmp, path)
+    finally:
+        if held is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)

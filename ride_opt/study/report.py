@@ -2,7 +2,7 @@
 
 import os
 
-from ride_opt.study.common import CHANGE_CONVENTION
+from ride_opt.study.common import CHANGE_CONVENTION, write_files_atomically
 from ride_opt.study.report_control import _fmt, controllers_section, mpc_section
 
 # Why a number deviates beyond its tolerance: model facts that do not depend on the run (each names what it
@@ -59,7 +59,36 @@ def _ok(r):
 
 
 def write_report(results, out_dir):
+    """Write ``out_dir/report.md`` (atomically) from ``results``; returns its path."""
+    path = os.path.join(out_dir, "report.md")
+    write_files_atomically({path: report_text(results, out_dir)})
+    return path
+
+
+#: the stages of results.json that have a section of the report
+_STAGE_SECTIONS = ("modes", "static_loads", "beaming", "ride", "design", "rls", "controllers", "mpc")
+
+
+def partial_line(results):
+    """The line at the top of the report of an interrupted run (``results["partial"]``), else None."""
+    if not results.get("partial"):
+        return None
+    done = results.get("stages_done") or []
+    what = (f"interrupted by {results['interrupted_by']} during stage `{results.get('stage_interrupted')}`"
+            if results.get("interrupted_by") else "not finished (the run is going on, or was killed)")
+    return (f"**PARTIAL RUN**: {what}; {len(done)} stage(s) finished"
+            + (f" ({', '.join(done)})" if done else "") + ". Finish it with `ride-opt reproduce --out DIR "
+            + ("--quick " if (results.get("meta") or {}).get("quick") else "") + "--resume` (the same flags).")
+
+
+def report_text(results, out_dir):
+    """The text of report.md for ``results`` (the figures listed are those in ``out_dir/figures``)."""
     lines = ["# ride_opt: reproduction of the thesis (J. Roy, Clemson 2015)", ""]
+    partial = partial_line(results)
+    if partial:
+        lines += [partial, ""]
+        results = {**results, **{k: "not run yet (the run was interrupted)" for k in _STAGE_SECTIONS
+                                 if results.get(k) is None}}
     meta = results.get("meta") or {}
     lines += [f"Run: {'quick' if meta.get('quick') else 'full'}; ride_opt {meta.get('versions', {}).get('ride_opt')}, "
               f"CasADi {meta.get('versions', {}).get('casadi')}; total wall time "
@@ -101,10 +130,7 @@ def write_report(results, out_dir):
         lines += ["", f"{len(failures)} failure(s): `ride-opt reproduce` exits with status 1.", ""]
     else:
         lines += ["None: every stage ran and every seed of every group succeeded.", ""]
-    path = os.path.join(out_dir, "report.md")
-    with open(path, "w") as fh:
-        fh.write("\n".join(lines))
-    return path
+    return "\n".join(lines)
 
 
 def _stage_ok(stage):

@@ -25,6 +25,9 @@ def register(subparsers):
     add_workers_argument(p, what="simulation batches")
     p.add_argument("--stages", default=None, metavar="LIST",
                    help="comma-separated subset of the stages: " + ",".join(STAGES) + " (default: all)")
+    p.add_argument("--resume", action="store_true",
+                   help="finish the interrupted run in DIR (its results.json is marked partial): its finished stages "
+                        "are not run again; the other flags must be those of that run")
     p.add_argument("--json", action="store_true", help="print results.json to stdout at the end")
     p.set_defaults(func=run)
 
@@ -49,15 +52,36 @@ def run(args):
     checks.workers("--workers", args.workers)
     checks.input_path("--truck", args.truck)
     checks.output_dir("--out", args.out)
-    load_truck(args.truck)  # validate before any work starts
+    truck = load_truck(args.truck)  # validate before any work starts
+    from ride_opt.runtime import interrupts
     from ride_opt.runtime.progress import Progress
-    from ride_opt.study.pipeline import reproduce
+    from ride_opt.study.pipeline import INTERRUPTS, ReproduceInterrupted, ReproduceTerminated, reproduce
+    from ride_opt.study.resume import check_out_dir
 
-    # a live line on a terminal, a line per quarter of a stage (or 30 s) on a log file, with --json only the
-    # final summary line (printed by reproduce itself, in every mode)
-    progress = Progress(stream=sys.stderr, enabled=not args.json)
-    results = reproduce(args.out, quick=args.quick, workers=args.workers, stages=stages,
-                        truck_file=str(truck_file(args.truck)), progress=progress)
+    truck_path = str(truck_file(args.truck))
+    try:
+        with interrupts.latched(INTERRUPTS):   # SIGTERM as Ctrl-C from here, the run's own latch nested inside
+            previous = check_out_dir(args.out, args.resume, args.quick, stages, truck_path, truck)
+            if args.resume and not previous.partial:
+                print(f"ride-opt reproduce: {previous.path} is a finished run; nothing to resume")
+                return 0
+            if previous is not None and previous.partial and not args.resume:
+                print(f"ride-opt reproduce: {args.out} holds an interrupted run ({len(previous.stages_done)} stage(s) "
+                      f"finished); starting a new run over it (--resume finishes it instead)", file=sys.stderr)
+            # a live line on a terminal, a line per quarter of a stage (or 30 s) on a log file, with --json only
+            # the final summary line (printed by reproduce itself, in every mode)
+            progress = Progress(stream=sys.stderr, enabled=not args.json)
+            interrupts.check()
+            results = reproduce(args.out, quick=args.quick, workers=args.workers, stages=stages,
+                                truck_file=truck_path, progress=progress,
+                                resume=previous if args.resume else None)
+    except ReproduceInterrupted as exc:   # Ctrl-C (130) or SIGTERM (143): the finished stages are in results.json
+        print(f"ride-opt reproduce: {exc}; the {len(exc.stages_done)} finished stage(s) are in {exc.results_path} "
+              f"(partial): rerun with --resume to finish (exit {exc.exit_status})", file=sys.stderr)
+        return exc.exit_status
+    except ReproduceTerminated as exc:    # before the run began: nothing written
+        print(f"ride-opt reproduce: {exc} before the run began (exit {exc.exit_status})", file=sys.stderr)
+        return exc.exit_status
     if args.json:
         print_json(results)
     else:
