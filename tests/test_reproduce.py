@@ -109,3 +109,60 @@ def test_every_controller_has_its_row_and_the_twins_are_cross_checked(quick_run)
     assert sorted(r["controller"] for r in cc["rows"]) == sorted(twinned_controllers())
     assert all(r["ipopt_cpu_s"] > 0 and r["twin_cpu_s"] > 0 for r in cc["rows"])
     assert set(res["timing"]["stage_cpu_s"]) == set(res["timing"]["stage_wall_s"])
+
+
+#: keys whose values are times (they differ between any two runs) or paths into the run's folder
+_TIMES = ("wall_s", "cpu_s", "_ms")
+
+
+def _deterministic(obj, key=""):
+    """``obj`` without its times; figure paths by file name."""
+    if isinstance(obj, dict):
+        return {k: _deterministic(v, k) for k, v in obj.items() if not any(t in k for t in _TIMES)}
+    if isinstance(obj, list):
+        return [os.path.basename(v) if key == "figures" and isinstance(v, str) else _deterministic(v) for v in obj]
+    return obj
+
+
+@pytest.mark.slow
+def test_sigint_after_the_first_stage_then_resume_gives_the_uninterrupted_results(quick_run, tmp_path):
+    # a real --quick run, Ctrl-C once the first stage is on disk; --resume finishes it: every stage value
+    # equals the uninterrupted run's (times aside: they are measured)
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    _, whole = quick_run
+    out = tmp_path / "cut"
+    root = Path(__file__).resolve().parent.parent
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen([sys.executable, "-m", "ride_opt.cli", "reproduce", "--out", str(out), "--quick"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                if "modes" in json.loads((out / "results.json").read_text()).get("stages_done", []):
+                    break
+            except (OSError, ValueError):   # not written yet (it is replaced whole, never half-written)
+                pass
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "ride-opt reproduce: interrupted by SIGINT" in err and "Traceback" not in err, err
+    cut = json.loads((out / "results.json").read_text())
+    assert cut["partial"] is True and cut["interrupted_by"] == "SIGINT"
+    assert cut["stages_done"][0] == "modes" and cut["stage_interrupted"] not in cut["stages_done"]
+    assert (out / "report.md").read_text().splitlines()[2].startswith("**PARTIAL RUN**: interrupted by SIGINT")
+    assert main(["reproduce", "--out", str(out), "--quick", "--resume"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert set(res) == set(REPRODUCE_KEYS)
+    assert res["meta"]["resumed"]["stages_taken_over"] == cut["stages_done"]
+    for stage in REPRODUCE_KEYS[:-2]:
+        assert _deterministic(res[stage]) == _deterministic(whole[stage]), stage
+    assert set(res["timing"]["stage_wall_s"]) == set(whole["timing"]["stage_wall_s"])
