@@ -187,7 +187,9 @@ def test_resumed_files_equal_an_uninterrupted_runs(fake, tmp_path):
     assert _cli(cut, "--resume")[0] == 0
     assert fake.extra_seen == FSO
     assert _stable(_results(cut)) == _stable(_results(whole))
-    report = lambda d: [ln for ln in (d / "report.md").read_text().splitlines() if not ln.startswith("Run: ")]  # noqa: E731
+    def report(folder):   # the run line has the times
+        return [ln for ln in (folder / "report.md").read_text().splitlines() if not ln.startswith("Run: ")]
+
     assert report(cut) == report(whole)
 
 

@@ -8,6 +8,9 @@ Every reproduced number is ``{"value", "thesis", "diff_pct", "unit"}``.  A stage
 fails is recorded with its error and the run goes on; every failure -- a stage, a part
 of one, or seeds of a group (``seeds_failed``) -- is listed in ``meta.failures``
 (:func:`collect_failures`), and ``ride-opt reproduce`` then exits non-zero naming them.
+results.json and report.md are rewritten (atomically) as each stage ends; until the run has
+finished results.json says ``"partial": true`` with ``stages_done``, and a run that SIGINT or
+SIGTERM ended is finished by ``reproduce(..., resume=...)`` (:mod:`ride_opt.study.resume`).
 """
 
 import json
@@ -217,9 +220,10 @@ def _reproduce(out_dir, quick, workers, progress, stages, truck_file, cpu_second
     def snapshot(partial, interrupted_by=None):
         """The results as written now (``partial``: with what a resumed run needs)."""
         res = dict(results)
-        res["timing"] = {"stage_wall_s": wall, "total_wall_s": time.perf_counter() - t_run
-                         + (before.get("total_wall_s") or 0.0),
-                         "stage_cpu_s": cpu, "total_cpu_s": cpu_seconds() - cpu_start + (before.get("total_cpu_s") or 0.0),
+        res["timing"] = {"stage_wall_s": wall,
+                         "total_wall_s": time.perf_counter() - t_run + (before.get("total_wall_s") or 0.0),
+                         "stage_cpu_s": cpu,
+                         "total_cpu_s": cpu_seconds() - cpu_start + (before.get("total_cpu_s") or 0.0),
                          "cpu_note": CPU_NOTE, "simulations": cache.to_dict(), **_timing(results)}
         res["meta"] = dict(meta, load_average={"start": load_start, "end": _load_average(),
                                                "note": "1, 5, 15 min load averages of the machine (None: not "
