@@ -5,6 +5,7 @@ import json
 import os
 import re
 import shlex
+import shutil
 import site
 import subprocess
 import sys
@@ -100,7 +101,8 @@ def _examples(exe, cwd, env):
     out = []
     for cmd in commands:
         block = texts[cmd].split("example:\n", 1)[1]
-        out += [(cmd, line.strip()) for line in block.splitlines() if line.strip().startswith("ride-opt ")]
+        out += [(cmd, line.strip()) for line in block.splitlines()
+                if line.strip().startswith(("ride-opt ", "cp problems/"))]
     return out
 
 
@@ -116,6 +118,10 @@ def test_help_examples_after_regular_install(installed):
     assert len({c for c, _ in examples}) >= 12
     for cmd, line in examples:
         if line in SKIP or cmd == "export-controller" or line.startswith("/"):
+            continue
+        if line.startswith("cp problems/"):      # a help's step "copy a shipped file first" (calibrate --write)
+            src, dst = shlex.split(line)[1:]
+            shutil.copyfile(ROOT / src, cwd / dst)
             continue
         argv = shlex.split(line)[1:]
         p = subprocess.run([str(exe), *argv], capture_output=True, text=True, cwd=cwd, env=env, timeout=900)
