@@ -169,7 +169,7 @@ def controller_for_truck(name, truck, dt=0.01, **overrides):
     return build_controller(name, truck.seat, dt=dt, **overrides)
 
 
-def solver_twin(name):
+def solver_twin(name: str) -> tuple | None:
     """``(twin_name, overrides)`` of the converged SQP controller solving the same NLP as ``name``, or None.
 
     Only the IPOPT presets have one: their optimum is reached by the SQP twin (a fixed point of

@@ -43,7 +43,7 @@ CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")
 _REPORTED = set()
 
 
-def find_c_compiler():
+def find_c_compiler() -> str | None:
     """Path of the C compiler: ``$CC`` if set and found, else ``gcc``, else ``cc``; None if none."""
     for cand in (os.environ.get("CC"), "gcc", "cc"):
         if cand:
@@ -53,7 +53,7 @@ def find_c_compiler():
     return None
 
 
-def cache_dir():
+def cache_dir() -> Path:
     """Per-user cache directory of compiled controllers (created on demand)."""
     root = os.environ.get("RIDE_OPT_CACHE_DIR")
     if root:
@@ -74,7 +74,7 @@ class CompileResult:
     note: str
     path: str = ""
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"compiled": self.compiled, "note": self.note, "path": self.path}
 
 
@@ -96,7 +96,7 @@ _CALL = re.compile(r"if \((casadi_f\d+)\(([^()]*)\)\) return 1;")
 _FN_DEF = re.compile(r"^static int (casadi_f\d+)\(", re.M)
 
 
-def patch_qp_flags(src):
+def patch_qp_flags(src: str) -> tuple:
     """Drop the early return on the calls of the generated QP solvers (module notes).
 
     A generated function is a QP solver when its body runs ``casadi_qrqp_reset``.
@@ -126,14 +126,14 @@ def patch_qp_flags(src):
     return out, count
 
 
-def generate_source(f, with_header=False):
+def generate_source(f, with_header=False) -> str:
     """C source of ``f`` (CasADi code generator) with :func:`patch_qp_flags` applied."""
     cg = ca.CodeGenerator(f.name() + ".c", {"with_header": with_header})
     cg.add(f)
     return patch_qp_flags(cg.dump())[0]
 
 
-def compile_function(f, enabled=True):
+def compile_function(f, enabled=True) -> "CompileResult":
     """Return :class:`CompileResult` with ``f`` compiled (cached) or, failing that, ``f`` itself.
 
     Parameters

@@ -134,11 +134,11 @@ class SeatMPC(PreviewSeatController):
         self.reset()
 
     @property
-    def blocks(self):
+    def blocks(self) -> tuple:
         """Steps per damping decision."""
         return self.problem.block_lengths
 
-    def reset(self):
+    def reset(self) -> None:
         """Back to the state of a new object: warm start, ``W_k`` state, counters and timer cleared."""
         self.solver.reset()
         self._xa = np.zeros(self._nw)
@@ -181,7 +181,7 @@ class SeatMPC(PreviewSeatController):
         """The plan of the last step or solve (None before the first)."""
         return None if self._last_out is None else self._solution(self._last_out)
 
-    def step(self, meas):
+    def step(self, meas) -> float:
         """Return the first damping of the plan for this measurement (N s/m)."""
         t0 = time.perf_counter()
         out = self._solve((meas.stroke, meas.stroke_rate), meas.preview, self._c_last)
@@ -222,7 +222,7 @@ class SeatMPC(PreviewSeatController):
             out.update(max_iter=self.solver.settings.max_iter, rti=self.solver.settings.rti)
         return out
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict:
         """Run statistics: the counters of :class:`MPCCounters`, solver, form, compilation, solve times (ms)."""
         out = {"controller": self.name, "horizon": self.horizon, "solver": self.solver_name, "qp": self.qp,
                "blocks": list(self.blocks) if self.problem.blocks is not None else None,
@@ -240,13 +240,13 @@ class SeatMPC(PreviewSeatController):
 
     # counters as attributes (benchmarks and tests read them)
     @property
-    def statuses(self):
+    def statuses(self) -> dict:
         return self.counters.statuses
 
     @property
-    def fallbacks(self):
+    def fallbacks(self) -> int:
         return self.counters.fallbacks
 
     @property
-    def safe_law(self):
+    def safe_law(self) -> int:
         return self.counters.safe_law

@@ -45,13 +45,13 @@ class _IpoptNLP:
         self.sim = ca.Function(name + "_sim", [tr.y, tr.p], [tr.y_sim])
         self.plan = ca.Function(name + "_plan", [tr.y, tr.p], [tr.z_pred, tr.v_pred])
 
-    def guess(self, u, p):
+    def guess(self, u, p) -> np.ndarray:
         """The decision vector holding the damping ``u`` with its simulated states and smallest slacks."""
         y = np.zeros(self.tr.n_y)
         y[self.tr.u_index] = u
         return np.array(self.sim(y, p)).ravel()
 
-    def solve(self, x0, p, lam_x0=None, lam_g0=None):
+    def solve(self, x0, p, lam_x0=None, lam_g0=None) -> tuple:
         a = self.args
         a["x0"], a["p"] = x0, p
         a["lam_x0"] = lam_x0 if lam_x0 is not None else 0.0 * a["lam_x0"]
@@ -111,7 +111,7 @@ class IpoptSolver:
                         float(step([0, 0], c, 1)[0])) for c in (problem.limits.c_min, problem.limits.c_max)]
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget the warm start."""
         self._prev = None
 

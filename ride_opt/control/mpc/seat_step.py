@@ -33,7 +33,7 @@ def wk_discrete(dt, method="zoh"):
     return Ad, Bd, Cd, Dd
 
 
-def seat_acceleration(seat, z, v, c):
+def seat_acceleration(seat, z, v, c) -> object:
     """Absolute seat acceleration ``a_s = -(k z + c v) / m`` (eq. E.5-E.6) for stroke ``z``, rate ``v``, damping ``c``.
 
     The one expression of it in the MPC (numbers or CasADi expressions alike).

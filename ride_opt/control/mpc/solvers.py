@@ -147,11 +147,11 @@ class CompiledStepSolver:
         self._buf = buf        # keep alive
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget the warm start and the ``W_k`` state (the Function's memory)."""
         self._mem[:] = 0.0
 
-    def set_filter_state(self, xa0):
+    def set_filter_state(self, xa0) -> None:
         """Overwrite the ``W_k`` state held in the Function's memory."""
         xa0 = np.asarray(xa0, dtype=float).ravel()
         if xa0.size != self.layout.nw:
@@ -267,7 +267,7 @@ class QPIterationSolver:
         self._osqp.setup(P=self._P, q=self._q, A=self._A, l=self._l, u=self._u, **self.osqp_settings)
         self._used = False
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget the linearisation point and the warm start (OSQP: set up anew once it has solved, since it
         keeps its own iterate and adapted step size between solves)."""
         self._ubar = np.full(self.n_u, u_prev_of(self.problem, self.problem.limits.c_passive))
@@ -330,7 +330,7 @@ class QPIterationSolver:
         return StepOutcome(lim.c_min + (lim.c_max - lim.c_min) * ubar[self._tr.owner], statuses, soft=slack_used,
                            iterations=iters)
 
-    def shift(self):
+    def shift(self) -> None:
         """Shift the linearisation point by one decision and (one decision a step) the OSQP warm start."""
         self._ubar = np.concatenate([self._ubar[1:], self._ubar[-1:]])
         N = self.problem.horizon
