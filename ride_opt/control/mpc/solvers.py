@@ -177,9 +177,9 @@ class CompiledStepSolver:
                            v_pred=self._traj[2 * N:].copy())
 
 
-def penalty_qp_data(problem: SeatMPCProblem, hessian_reg: float, name: str) -> ca.Function:
+def penalty_qp_data(problem: SeatMPCProblem, hessian_reg: float, name: str, tr=None) -> ca.Function:
     """``(u_bar, p) -> (H, g, A, lba, uba, lbx, ubx)`` of the Gauss-Newton penalty QP in the step ``(du, s)``."""
-    tr = transcribe(problem, "condensed")
+    tr = transcribe(problem, "condensed") if tr is None else tr
     nu, N = tr.n_u, problem.horizon
     ns = N if problem.slack == "l1" else 1
     S = ca.DM(np.eye(N) if ns == N else np.ones((N, 1)))
@@ -224,29 +224,31 @@ class QPIterationSolver:
         if osqp_settings is not None and not isinstance(osqp_settings, dict):
             raise ParameterError("osqp_settings", osqp_settings, "a dict of OSQP settings")
         self.osqp_settings = dict(OSQP_SETTINGS, **(osqp_settings or {}))
-        tr = transcribe(problem, "condensed")
-        zs = tr.z_pred / problem.z_lim
-        self._lin = ca.Function(name + "_lin", [tr.y, tr.p], [tr.R, ca.densify(ca.jacobian(tr.R, tr.y)), zs,
-                                                             ca.densify(ca.jacobian(zs, tr.y))]).expand()
-        self._tr = tr
+        self._tr = tr = transcribe(problem, "condensed")
         self.n_u, N = tr.n_u, problem.horizon
         self.n_s = N if problem.slack == "l1" else 1
         self._S = np.eye(N) if self.n_s == N else np.ones((N, 1))
         self._used = False
-        self._setup_daqp(name) if qp == "daqp" else self._setup_osqp()
+        self._setup_daqp(name) if qp == "daqp" else self._setup_osqp(name)
         self.setup_calls = 1
         self.reset()
 
     def _setup_daqp(self, name):
         nu, ns, N = self.n_u, self.n_s, self.problem.horizon
-        self._qpdata = penalty_qp_data(self.problem, self.hessian_reg, name)
+        self._qpdata = penalty_qp_data(self.problem, self.hessian_reg, name, self._tr)
         self._conic = ca.conic(name + "_daqp", "daqp", {"h": ca.Sparsity.dense(nu + ns, nu + ns),
                                                         "a": ca.Sparsity.dense(2 * N, nu + ns)},
                                {"error_on_fail": False})
 
-    def _setup_osqp(self):
+    def _setup_osqp(self, name="mpc_qp"):
         import osqp
         import scipy.sparse as sp
+
+        if not hasattr(self, "_lin"):     # residuals and strokes with their Jacobians, assembled in numpy
+            tr = self._tr
+            zs = tr.z_pred / self.problem.z_lim
+            self._lin = ca.Function(name + "_lin", [tr.y, tr.p], [tr.R, ca.densify(ca.jacobian(tr.R, tr.y)), zs,
+                                                                 ca.densify(ca.jacobian(zs, tr.y))]).expand()
 
         nu, ns, N = self.n_u, self.n_s, self.problem.horizon
         P_pat = np.zeros((nu + ns, nu + ns))
