@@ -472,3 +472,16 @@ def test_cli_flags_fuzzed(command, data, tmp_path):
         except WorkStarted:
             return  # every flag accepted: the work would start
     assert_one_line_error(code, err)
+
+
+@pytest.mark.parametrize("argv, prog", [
+    (["frame-study", "--no-such-flag", "1"], "ride-opt frame-study"),
+    (["bench", "controllers", "--no-such-flag"], "ride-opt bench controllers"),
+    (["ride", "--speed", "30"], "ride-opt ride"),
+])
+def test_unknown_flag_is_reported_by_the_subcommand_that_got_it(argv, prog):
+    """An unrecognised flag names the sub-command and points at its own --help, which lists its flags."""
+    code, _, err = run_cli(argv)
+    assert code == 2
+    assert err.strip().splitlines() == [
+        f"{prog}: error: unrecognized arguments: {' '.join(argv[len(prog.split()) - 1:])} (see '{prog} --help')"]

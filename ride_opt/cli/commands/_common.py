@@ -25,10 +25,24 @@ class OneLineErrorParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
+class SubcommandParser(OneLineErrorParser):
+    """The parser of one sub-command: an unknown flag is reported by the sub-command that got it.
+
+    Plain argparse hands a sub-command's unrecognised arguments back to the top-level parser, whose error
+    then points at ``ride-opt --help`` instead of the sub-command's own help, which lists its flags.
+    """
+
+    def parse_known_args(self, args=None, namespace=None):
+        namespace, extras = super().parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return namespace, extras
+
+
 def add_command_group(parser, dest, metavar):
     """Sub-commands of ``parser`` (``ride-opt COMMAND``, ``ride-opt bench BENCH``); without one, the usage
     and a one-line error naming the choices are printed on stderr and the exit code is 2."""
-    sub = parser.add_subparsers(dest=dest, metavar=metavar, parser_class=OneLineErrorParser)
+    sub = parser.add_subparsers(dest=dest, metavar=metavar, parser_class=SubcommandParser)
 
     def missing(args):
         parser.print_usage(sys.stderr)
