@@ -51,3 +51,23 @@ def test_without_an_interrupt_nothing_changes():
             interrupts.check()
             raise ValueError("an ordinary error stays itself")
     assert interrupts.pending() is None
+
+
+def test_ctrl_c_while_the_commands_load_ends_with_one_line_and_exit_130(monkeypatch, capsys):
+    """The console script imports ``ride_opt.cli`` and calls ``main``; a Ctrl-C while ``main`` imports the
+    commands (the numerical stack for some) ends with one line on stderr and exit code 130, no traceback."""
+    import ast
+    import inspect
+
+    import ride_opt.cli as cli
+
+    module_imports = {alias.name for node in ast.parse(inspect.getsource(cli)).body
+                      if isinstance(node, (ast.Import, ast.ImportFrom)) for alias in node.names}
+    assert module_imports <= {"os", "sys"}  # the rest loads inside main's guard
+
+    def interrupted_import():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted_import)
+    assert cli.main(["--help"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["ride-opt: interrupted"]

@@ -6,19 +6,20 @@ means adding one file.  Every command ends bad input with a one-line error and e
 code 2, never a traceback.
 """
 
-import argparse
-import importlib
 import os
-import pkgutil
 import sys
 
-import ride_opt
-from ride_opt.cli import commands as _commands_pkg
-from ride_opt.errors import RideOptError
+# Only ``os`` and ``sys`` at module level: the console script imports this module before ``main`` runs, so
+# everything else is imported inside ``main``'s guard and a Ctrl-C while it loads ends without a traceback.
 
 
 def build_parser():
     """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
+    import importlib
+    import pkgutil
+
+    import ride_opt
+    from ride_opt.cli import commands as _commands_pkg
     from ride_opt.cli.commands._common import HelpFormatter, OneLineErrorParser, add_command_group
 
     parser = OneLineErrorParser(
@@ -43,6 +44,8 @@ def build_parser():
 def main(argv=None):
     """Entry point of the ``ride-opt`` console script."""
     try:
+        from ride_opt.errors import RideOptError
+
         parser = build_parser()
         args = parser.parse_args(argv)
     except KeyboardInterrupt:  # Ctrl-C while the commands are imported: no traceback either
