@@ -35,3 +35,8 @@ class ProblemFileError(RideOptError, ValueError):
 
 class SolverError(RideOptError, RuntimeError):
     """A numerical solver failed in a way that cannot be reported as a status."""
+
+
+class RoadFileError(ProblemFileError):
+    """A road profile file (``.csv``, ``.crg``) cannot be used: the message names the file, the line or
+    key and what is allowed (:mod:`ride_opt.excitation.road_files`)."""

@@ -27,6 +27,7 @@ from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.models.truck import OUT, TruckModel
 from ride_opt.excitation.psd import RoadPSD, road_psd
+from ride_opt.excitation.road_files import check_road_for_run
 from ride_opt.units import G
 
 DEFAULT_FREQUENCIES_HZ = np.geomspace(0.08, 100.0, 3000)
@@ -137,7 +138,8 @@ def ride_frequency_domain(truck, road="smooth_highway", speed_m_s=26.8224, f_hz=
     ----------
     truck : TruckParameters or TruckModel
     road : str or RoadPSD
-        Road PSD (Table 3.2 names or ISO 8608 classes, see :func:`ride_opt.excitation.profiles.road_psd`).
+        Road PSD (Table 3.2 names or ISO 8608 classes, see :func:`ride_opt.excitation.psd.road_psd`), or a
+        measured road file (its PSD: :class:`ride_opt.excitation.road_files.MeasuredRoadPSD`).
     speed_m_s : float
     f_hz : array_like, optional
         Frequency grid (default 3000 log-spaced points, 0.08-100 Hz, dense enough for the
@@ -153,8 +155,9 @@ def ride_frequency_domain(truck, road="smooth_highway", speed_m_s=26.8224, f_hz=
     """
     t0 = time.perf_counter()
     model = truck if isinstance(truck, TruckModel) else TruckModel(truck)
-    psd = road if isinstance(road, RoadPSD) else road_psd(road)
     v = val.positive("speed_m_s", speed_m_s, "m/s")
+    psd = road if isinstance(road, RoadPSD) else road_psd(road)
+    check_road_for_run(psd, v)   # a measured road: its spacing resolves 80 Hz at this speed
     val.one_of("weighting_method", weighting_method, ("bands", "continuous"))
     f = DEFAULT_FREQUENCIES_HZ if f_hz is None else np.asarray(f_hz, dtype=float)
     H = road_transfer(model, f, ("seat_accel", "seat_fore_aft_accel", "seat_stroke"), v)

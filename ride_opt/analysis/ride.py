@@ -6,10 +6,11 @@ from ride_opt.control.registry import controller_for_truck
 from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.units import mph
 from ride_opt.analysis.simulate import simulate
+from ride_opt.excitation.road_files import MeasuredRoad, check_road_for_run, road_label
 
 
 def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
-             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None):
+             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None, road_field="road"):
     """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
 
     ``preview`` (a :class:`ride_opt.control.preview.sources.PreviewSpec` or a source name)
@@ -18,16 +19,20 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
 
     Keys: ``weighted_rms_g`` (vertical, longitudinal, total), ``max_seat_stroke_m``,
     ``bump_stop_contacts``, ``comfort_class``, ``parameters``, and ``thesis`` (Table 4.2,
-    for the two thesis roads).
+    for the two thesis roads); with a measured road file (:mod:`ride_opt.excitation.road_files`)
+    also ``road_file``: the file, its length and spacing and its ISO 8608 class estimated from its PSD.
+    The road is checked before any work (``road_field`` names it in the errors, e.g. ``"--road"``).
     """
     val.one_of("method", method, ("frequency", "time"))
     v = mph(val.positive("speed_mph", speed_mph, "mph"))
     duration_s = val.positive("duration_s", duration_s, "s")
+    wheelbase = float(getattr(truck, "params", truck).axle_positions[-1])
+    road_obj = check_road_for_run(road, v, duration_s if method == "time" else None, wheelbase, field=road_field)
     if method == "frequency":
         if controller not in (None, "passive"):
             raise val.ParameterError("controller", controller, "'passive' with --method frequency "
                                      "(a semi-active damper is nonlinear: use --method time)")
-        fr = ride_frequency_domain(truck, road, v)
+        fr = ride_frequency_domain(truck, road_obj, v)
         out = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
                # Rice's expected count of the Gaussian linear response: known to about 1e-3 contacts,
                # so smaller values (e.g. 2e-11) are reported as 0
@@ -47,7 +52,8 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
                 raise val.ParameterError("preview", getattr(preview, "source", preview),
                                          "only with an MPC controller (nmpc, weighted_nmpc, qp_mpc)")
             ctrl = PreviewMPCController(ctrl, preview if isinstance(preview, PreviewSpec) else PreviewSpec(preview))
-        sim = simulate(truck, road, v, duration_s, seed=seed, controller=ctrl, dt=dt)
+        sim = simulate(truck, road_obj if isinstance(road_obj, MeasuredRoad) else road, v, duration_s, seed=seed,
+                       controller=ctrl, dt=dt)
         m = sim.metrics
         out = {"weighted_rms_g": m["weighted_rms_g"], "max_seat_stroke_m": m["max_seat_stroke_m"],
                "bump_stop_contacts": m["bump_stop_contacts"], "comfort_class": m["comfort_class"],
@@ -56,12 +62,14 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
                "parameters": dict(sim.parameters, method="time"), "controller": sim.controller,
                "wall_s": sim.wall_s}
         spectra = m["third_octave"]
-    if road in reference.TABLE_4_2 and abs(speed_mph - reference.TABLE_4_2[road]["speed_mph"]) < 1e-9:
+    if isinstance(road_obj, MeasuredRoad):
+        out["road_file"] = road_obj.to_dict()
+    if isinstance(road, str) and road in reference.TABLE_4_2 and abs(speed_mph - reference.TABLE_4_2[road]["speed_mph"]) < 1e-9:
         out["thesis"] = reference.TABLE_4_2[road]
     if plots_dir:
         from ride_opt.plotting import figures
 
-        out["figures"] = figures.ride_figures(plots_dir, spectra, sim, road=road, speed_mph=speed_mph,
+        out["figures"] = figures.ride_figures(plots_dir, spectra, sim, road=road_label(road), speed_mph=speed_mph,
                                               controller=controller or "passive",
                                               seed=seed if method == "time" else None, method=method)
     return out

@@ -44,6 +44,7 @@ from ride_opt.models.truck import OUT, OUTPUT_NAMES, TruckModel
 from ride_opt.params import TruckParameters
 from ride_opt.excitation.bump import HalfSineBump
 from ride_opt.excitation.profiles import RoadProfile, axle_inputs, generate_profile
+from ride_opt.excitation.road_files import MeasuredRoad, check_road_for_run, is_road_file
 from ride_opt.units import G
 from ride_opt.units import MPH
 
@@ -271,6 +272,8 @@ def compiled_step(substeps):
 def _make_road(road, speed, duration, seed, wheelbase, method="fft"):
     if isinstance(road, (RoadProfile, HalfSineBump)):
         return road
+    if isinstance(road, MeasuredRoad) or is_road_file(road):   # a measured profile (ride_opt.excitation.road_files)
+        return check_road_for_run(road, speed, duration, wheelbase)
     if isinstance(road, str):
         return generate_profile(road, length_m=speed * duration + wheelbase + 2 * ROAD_LEAD_IN_M,
                                 speed_m_s=speed, seed=seed, method=method)
@@ -285,8 +288,10 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
     Parameters
     ----------
     truck : TruckParameters or TruckModel
-    road : str, RoadProfile or HalfSineBump
-        A road name (a profile is generated with ``seed``), or a profile/bump object.
+    road : str, RoadProfile, MeasuredRoad or HalfSineBump
+        A road name (a profile is generated with ``seed``), a road file (``.csv``/``.crg`` or a name in
+        ``problems/roads``: the measured profile, detrended, starts under the rear axle; ``seed`` is
+        unused; see :mod:`ride_opt.excitation.road_files`), or a profile/bump object.
     speed_m_s : float
         Constant speed, m/s (> 0).
     duration_s : float
@@ -332,7 +337,8 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
     c_ref = P.c_s
     wheelbase = float(P.axle_positions[-1])
     road_obj = _make_road(road, v, T, seed, wheelbase, road_method)
-    x0_front = (ROAD_LEAD_IN_M + wheelbase if isinstance(road_obj, RoadProfile) else 0.0) if x_front0_m is None \
+    x0_front = (ROAD_LEAD_IN_M + wheelbase if isinstance(road_obj, RoadProfile) else
+                road_obj.start_m + wheelbase if isinstance(road_obj, MeasuredRoad) else 0.0) if x_front0_m is None \
         else val.finite("x_front0_m", x_front0_m)
 
     n_ctrl = int(round(T / dt))
@@ -414,8 +420,10 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
     fs = 1.0 / h
     metrics = ride_metrics_time(outputs["seat_accel"], outputs["seat_fore_aft_accel"], outputs["seat_stroke"],
                                 fs, stop.z_linear_m, settle)
-    road_desc = road if isinstance(road, str) else type(road_obj).__name__
-    params = {"truck": P.name, "road": road_desc, "speed_m_s": v, "speed_mph": v / MPH,
+    road_desc = road if isinstance(road, str) else road_obj.name if isinstance(road_obj, MeasuredRoad) \
+        else type(road_obj).__name__
+    params = {"truck": P.name, "road": road_desc,
+              **({"road_file": road_obj.to_dict()} if isinstance(road_obj, MeasuredRoad) else {}), "speed_m_s": v, "speed_mph": v / MPH,
               "duration_s": T, "seed": int(seed), "road_method": road_method, "dt_s": dt, "substeps": substeps, "settle_s": settle,
               "bump_stop": {"z_linear_m": stop.z_linear_m, "k_stop_N_per_m": stop.k_stop_N_per_m,
                             "transition_m": stop.transition_m},

@@ -54,7 +54,9 @@ class RoadPSD:
     name : str
         Road name, e.g. ``"smooth_highway"`` or ``"iso_C"``.
     model : str
-        ``"wong"`` (thesis Table 3.2, ``S = C_sp n^-N``) or ``"iso8608"``.
+        ``"wong"`` (thesis Table 3.2, ``S = C_sp n^-N``), ``"iso8608"`` or ``"measured"`` (the PSD of a
+        road profile file, :class:`ride_opt.excitation.road_files.MeasuredRoadPSD`; its power law is the
+        ISO 8608 class fit).
     parameters : dict
         ``wong``: ``{"C_sp": m³, "N": -}``; ``iso8608``:
         ``{"Gd_n0_m3": m³, "n0_cycles_per_m": 0.1, "w": 2.0}``.
@@ -65,7 +67,7 @@ class RoadPSD:
     parameters: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        val.one_of("road_psd.model", self.model, ("wong", "iso8608"))
+        val.one_of("road_psd.model", self.model, ("wong", "iso8608", "measured"))
         p = self.parameters
         if self.model == "wong":
             for key in ("C_sp", "N"):
@@ -169,24 +171,39 @@ def register_road(psd, replace=False):
     return psd
 
 
-def road_names():
-    """Names of the registered roads, in registration order."""
+def road_names() -> tuple[str, ...]:
+    """Names of the registered roads, in registration order.
+
+    Returns
+    -------
+    tuple of str
+    """
     return tuple(_ROADS)
 
 
-def road_psd(name):
-    """Look up a registered road PSD by name.
+def road_psd(name: str, field: str = "road") -> "RoadPSD":
+    """Look up a road PSD by name, or the PSD of a measured road file.
 
     Parameters
     ----------
     name : str
         ``"smooth_highway"``, ``"gravel"`` (highway with gravel), ``"smooth_runway"``,
         ``"rough_runway"`` (Wong, thesis Table 3.2), ``"iso_A"`` ... ``"iso_H"``
-        (ISO 8608 geometric-mean class values, ``n0 = 0.1`` cycles/m, ``w = 2``) or a
-        road added with :func:`register_road`.
+        (ISO 8608 geometric-mean class values, ``n0 = 0.1`` cycles/m, ``w = 2``), a
+        road added with :func:`register_road`, or a measured road profile (a name in
+        ``problems/roads`` or a ``.csv``/``.crg`` path: see
+        :func:`ride_opt.excitation.road_files.resolve_road`).
+    field : str
+        Name of the field or flag that gave ``name``, for the error message.
 
     Returns
     -------
     RoadPSD
+        For a road file, its :class:`~ride_opt.excitation.road_files.MeasuredRoadPSD`.
     """
-    return _ROADS[val.one_of("road", name, road_names())]
+    if isinstance(name, str) and name in _ROADS:
+        return _ROADS[name]
+    from ride_opt.excitation.road_files import MeasuredRoad, resolve_road
+
+    road = resolve_road(name, field=field)
+    return road.psd if isinstance(road, MeasuredRoad) else road

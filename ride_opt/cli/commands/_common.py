@@ -59,12 +59,27 @@ def add_json_argument(parser):
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
+def road_argument(value):
+    """``type=`` of ``--road``: a registered road name or a road file, read and checked by
+    :func:`ride_opt.excitation.road_files.resolve_road` (the string is kept; errors are one line)."""
+    from ride_opt.errors import RideOptError
+    from ride_opt.excitation.road_files import resolve_road
+
+    try:
+        resolve_road(value, field="--road")
+    except RideOptError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return value
+
+
 def add_road_argument(parser, default="smooth_highway", help_extra=""):
     from ride_opt.excitation.psd import road_names
 
-    parser.add_argument("--road", choices=list(road_names()), default=default, metavar="NAME",
-                        help="road PSD, a name of the road registry ('ride-opt list roads'): "
-                        + ", ".join(road_names()) + f" (default: {default}){help_extra}")
+    parser.add_argument("--road", type=road_argument, default=default, metavar="NAME|FILE",
+                        help="road: a name of the road registry ('ride-opt list roads'): "
+                        + ", ".join(road_names()) + ", a road file in problems/roads (sample_gravel, sample_highway) "
+                        "or a measured profile, a .csv (distance_m,elevation_mm) or ASAM OpenCRG .crg file"
+                        + f" (default: {default}){help_extra}")
 
 
 def add_seeds_argument(parser, default=(0, 1, 2), what="road seeds of the time-domain runs"):

@@ -109,11 +109,16 @@ def run(args):
     progress, finish = progress_for(args, "ride", min_s=3.0)
     preview = _preview_spec(args)
     truck = truck_from_args(args)
+    from ride_opt.excitation.road_files import check_road_for_run
+    from ride_opt.units import mph
+
+    check_road_for_run(args.road, mph(args.speed_mph), args.duration if args.method == "time" else None,
+                       float(truck.axle_positions[-1]), field="--road")   # before any work
     with progress.ticker(f"ride: {args.method} domain, {args.controller}",
                          ride_command_cost(args.method, args.controller, args.duration, args.dt, bool(args.plots))):
         out = run_ride(truck, road=args.road, speed_mph=args.speed_mph, method=args.method,
                        duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
-                       plots_dir=args.plots, preview=preview, horizon=args.horizon)
+                       plots_dir=args.plots, preview=preview, horizon=args.horizon, road_field="--road")
     finish(f"{args.duration:g} s of {args.road} at {args.speed_mph:g} mph, {args.method} domain")
     if args.json:
         print_json(out)
@@ -121,6 +126,10 @@ def run(args):
     w = out["weighted_rms_g"]
     print(f"{out['parameters']['truck']} on {args.road} at {args.speed_mph:g} mph, {args.method} domain, "
           f"controller {args.controller}")
+    if out.get("road_file"):
+        from ride_opt.excitation.road_files import resolve_road
+
+        print(f"  road file: {resolve_road(args.road).describe()}")
     print(f"  weighted RMS vertical     {w['vertical']:.4f} g")
     print(f"  weighted RMS longitudinal {w['longitudinal']:.4f} g")
     print(f"  weighted RMS total        {w['total']:.4f} g   ({out['comfort_class']})")

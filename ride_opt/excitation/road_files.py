@@ -1,0 +1,964 @@
+"""Measured road profiles: CSV and ASAM OpenCRG files, and the one resolver of ``--road`` names.
+
+:func:`resolve_road` is the one place a road given by the user -- ``--road`` of every command,
+``road`` of design problems, sweep axes, mpc-bench problems and duty-cycle cases -- becomes a road:
+a name of the PSD registry (:func:`ride_opt.excitation.psd.road_names`, thesis Table 3.2 and the
+ISO 8608 classes), a name of a file in ``problems/roads`` (``sample_gravel``), or a path to a
+``.csv`` or ``.crg`` profile, read by :func:`read_road_file` into a :class:`MeasuredRoad`.
+
+File formats
+------------
+CSV
+    Two columns, distance and elevation, and a header row that names them with their units:
+    ``distance_m,elevation_mm`` (distance ``m`` or ``km``; elevation ``m``, ``cm``, ``mm`` or ``um``;
+    ``distance [m]`` and ``elevation (mm)`` are read too).  Lines starting with ``#`` are comments.
+    Distances must increase; a spacing above :data:`GAP_FACTOR` times the median spacing is a gap.
+ASAM OpenCRG (``.crg``)
+    The text formats LRFI/LDFI (10/20-character fields, 8/4 per 80-character record) and the binary
+    formats KRBI/KDBI (big-endian float32/float64); a ``$CT`` comment block, the ``$ROAD_CRG`` block
+    (``REFERENCE_LINE_INCREMENT`` required; ``REFERENCE_LINE_START_U``/``END_U``, ``START_Z``,
+    ``LONG_SECTION_V_RIGHT``/``LEFT``/``INCREMENT`` read), the ``$KD_Definition`` block (``#:`` format,
+    ``D:`` channels: ``long section N`` or ``long section at v = X``, ``reference line slope``) and the
+    data after the ``$$$$`` separator.  The profile is the long section on the reference line
+    (``v = 0``; interpolated between the two nearest sections otherwise) plus the reference-line
+    elevation (``REFERENCE_LINE_START_Z`` and the integrated ``reference line slope`` channel).
+
+Use in the models
+-----------------
+The vertical model is linear about a level road and starts at rest, so the profile's mean and
+linear trend (grade) are removed (a least-squares line) before it drives the truck: a constant
+grade gives no vertical acceleration, and an offset would be a step input at t = 0.  The time
+domain evaluates the detrended profile by a cubic spline at the axle positions ``x0 + V t``
+(the rear axle starts on the first sample); its slope is the spline's derivative.  The frequency
+domain uses the profile's Welch PSD (:mod:`ride_opt.excitation.iso8608`), interpolated on log axes
+over the band the record resolves and continued outside it by the ISO 8608 class fit
+(``G_d(n0) (n/n0)^-2``).
+
+Validity rules (:func:`check_road_for_run`): the spacing must resolve the highest frequency the ride
+metrics weight, ``dx <= V / (2 F_MAX_HZ)`` (the Nyquist limit of :data:`F_MAX_HZ` = 80 Hz, the top
+ISO 2631 one-third-octave band and the upper edge of the generated roads); in the time domain the
+profile must cover the run, ``length >= V T + wheelbase``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from ride_opt.errors import ParameterError, RoadFileError
+from ride_opt.excitation.iso8608 import ISOClassEstimate, WelchPSD, estimate_iso_class, octave_smoothed, welch_psd
+from ride_opt.excitation.psd import RoadPSD, road_names
+
+#: File suffixes of measured road profiles.
+ROAD_FILE_SUFFIXES = (".csv", ".crg")
+#: Highest frequency the ride metrics weight, Hz (ISO 2631 one-third-octave bands to 80 Hz).
+F_MAX_HZ = 80.0
+#: A spacing above this factor times the median spacing is a gap in a CSV profile.
+GAP_FACTOR = 1.5
+#: Fewest samples of a profile.
+MIN_SAMPLES = 64
+DISTANCE_UNITS = {"m": 1.0, "km": 1000.0}
+ELEVATION_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6}
+DISTANCE_NAMES = ("distance", "x", "s", "station")
+ELEVATION_NAMES = ("elevation", "z", "height")
+
+
+def roads_dir() -> Path:
+    """The folder of the shipped road files, ``problems/roads``.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    from ride_opt.params import PROBLEMS_DIR
+
+    return PROBLEMS_DIR / "roads"
+
+
+def shipped_road_files() -> dict[str, Path]:
+    """Road files shipped in ``problems/roads``: name (file stem) -> path.
+
+    Returns
+    -------
+    dict
+    """
+    d = roads_dir()
+    if not d.is_dir():
+        return {}
+    return {p.stem: p for p in sorted(d.iterdir()) if p.suffix.lower() in ROAD_FILE_SUFFIXES and p.is_file()}
+
+
+# ---------------------------------------------------------------------------------------------- the road
+
+
+@dataclass(frozen=True, eq=False)
+class MeasuredRoadPSD(RoadPSD):
+    """The PSD of a measured road: the Welch estimate, continued by its ISO 8608 fit.
+
+    ``parameters`` holds the ISO fit (``Gd_n0_m3``, ``n0_cycles_per_m``, ``w = 2``), so
+    :attr:`coefficient` and :attr:`exponent` are those of the fitted power law;
+    :meth:`spatial_psd` is the measured spectrum inside ``band_cycles_per_m`` (interpolated on
+    log axes) and the fit outside it.
+
+    Attributes
+    ----------
+    n_table, s_table : ndarray
+        The Welch PSD (m³) averaged in 1/6-octave bands and the bands' mean frequencies (cycles/m).
+    band_cycles_per_m : tuple of float
+        Band the record resolves: the second Welch bin to 80 % of the Nyquist frequency.
+    max_spacing_m : float
+        Largest sample spacing of the file, m (the spacing rule of :func:`check_road_for_run`).
+    """
+
+    n_table: np.ndarray = field(default=None, repr=False)
+    s_table: np.ndarray = field(default=None, repr=False)
+    band_cycles_per_m: tuple = (0.0, 0.0)
+    max_spacing_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.model != "measured":
+            raise ParameterError("road_psd.model", self.model, "'measured' for a MeasuredRoadPSD")
+
+    def spatial_psd(self, n_cycles_per_m: npt.ArrayLike) -> np.ndarray:
+        """One-sided spatial PSD ``S(n)``, m³ (vectorised, n > 0).
+
+        Parameters
+        ----------
+        n_cycles_per_m : array_like
+            Spatial frequencies, cycles/m.
+
+        Returns
+        -------
+        ndarray
+        """
+        n = np.asarray(n_cycles_per_m, dtype=float)
+        if np.any(~np.isfinite(n)) or np.any(n <= 0):
+            raise ParameterError("n_cycles_per_m", n_cycles_per_m, "positive spatial frequencies in cycles/m")
+        fit = self.coefficient * n ** (-self.exponent)
+        lo, hi = self.band_cycles_per_m
+        inside = (n >= lo) & (n <= hi)
+        out = fit.copy()
+        if np.any(inside):
+            floor = float(np.max(self.s_table)) * 1e-20
+            log_s = np.interp(np.log(n[inside]), np.log(self.n_table), np.log(np.maximum(self.s_table, floor)))
+            out[inside] = np.exp(log_s)
+        return out
+
+    def temporal_psd_rad_s(self, omega_rad_s: npt.ArrayLike, speed_m_s: float) -> np.ndarray:
+        """Temporal PSD in m²/(rad/s): ``temporal_psd(ω/2π, V) / 2π``.
+
+        Parameters
+        ----------
+        omega_rad_s : array_like
+            Angular frequencies, rad/s.
+        speed_m_s : float
+            Speed, m/s.
+
+        Returns
+        -------
+        ndarray
+        """
+        w = np.asarray(omega_rad_s, dtype=float)
+        return self.temporal_psd(w / (2 * math.pi), speed_m_s) / (2 * math.pi)
+
+    def to_dict(self) -> dict:
+        """Plain-dict form (JSON): the fit and the band of the measured spectrum.
+
+        Returns
+        -------
+        dict
+        """
+        return {"name": self.name, "model": "measured", "parameters": dict(self.parameters),
+                "band_cycles_per_m": list(self.band_cycles_per_m), "n_table_points": int(self.n_table.size),
+                "outside_band": "ISO 8608 class fit Gd(n0) (n/n0)^-2"}
+
+
+@dataclass(frozen=True, eq=False)
+class MeasuredRoad:
+    """A measured road profile read from a file (:func:`read_road_file`).
+
+    Attributes
+    ----------
+    name : str
+        The name or path the user gave.
+    path : str
+        The file.
+    file_format : str
+        ``"csv"`` or ``"crg:LRFI"`` (etc.).
+    distance_m, elevation_m : ndarray
+        The profile as read (SI units, trend not removed).
+    columns : dict
+        CSV: column -> unit as the header names them; CRG: the channel used.
+    trend : tuple of float
+        Least-squares line ``(offset m, slope m/m)`` removed for the models (``z - offset - slope x``).
+    iso : ISOClassEstimate
+        ISO 8608 class from the PSD.
+    psd : MeasuredRoadPSD
+        The PSD used in the frequency domain.
+    """
+
+    name: str
+    path: str
+    file_format: str
+    distance_m: np.ndarray = field(repr=False)
+    elevation_m: np.ndarray = field(repr=False)
+    columns: dict
+    trend: tuple
+    iso: ISOClassEstimate
+    psd: MeasuredRoadPSD = field(repr=False)
+
+    @property
+    def length_m(self) -> float:
+        """Profile length, m."""
+        return float(self.distance_m[-1] - self.distance_m[0])
+
+    @property
+    def spacing_m(self) -> float:
+        """Median sample spacing, m."""
+        return float(np.median(np.diff(self.distance_m)))
+
+    @property
+    def max_spacing_m(self) -> float:
+        """Largest sample spacing, m."""
+        return float(np.max(np.diff(self.distance_m)))
+
+    @property
+    def start_m(self) -> float:
+        """Distance of the first sample, m."""
+        return float(self.distance_m[0])
+
+    def _spline(self):
+        sp = self.__dict__.get("_spl")
+        if sp is None:
+            import scipy.interpolate
+
+            off, slope = self.trend
+            z = self.elevation_m - off - slope * self.distance_m
+            spline = scipy.interpolate.CubicSpline(self.distance_m, z, bc_type="not-a-knot", extrapolate=False)
+            sp = (spline, spline.derivative())
+            object.__setattr__(self, "_spl", sp)
+        return sp
+
+    def _clip(self, x_m: npt.ArrayLike) -> np.ndarray:
+        return np.clip(np.asarray(x_m, dtype=float), self.distance_m[0], self.distance_m[-1])
+
+    def elevation(self, x_m: npt.ArrayLike) -> np.ndarray:
+        """Detrended elevation at any distance, m (cubic spline; held at the end values beyond the ends).
+
+        The axles of a checked run (:func:`check_road_for_run`) stay on the profile; only a preview
+        sensor looking past the end sees the held value.
+
+        Parameters
+        ----------
+        x_m : array_like
+            Distances, m.
+
+        Returns
+        -------
+        ndarray
+        """
+        return self._spline()[0](self._clip(x_m))
+
+    def slope_at(self, x_m: npt.ArrayLike) -> np.ndarray:
+        """Slope ``dz/dx`` of the detrended profile (the spline's derivative; 0 beyond the ends).
+
+        Parameters
+        ----------
+        x_m : array_like
+            Distances, m.
+
+        Returns
+        -------
+        ndarray
+        """
+        x = np.asarray(x_m, dtype=float)
+        s = self._spline()[1](self._clip(x))
+        return np.where((x < self.distance_m[0]) | (x > self.distance_m[-1]), 0.0, s)
+
+    def to_dict(self) -> dict:
+        """Summary for JSON (no sample arrays).
+
+        Returns
+        -------
+        dict
+        """
+        return {"name": self.name, "file": self.path, "format": self.file_format, "columns": dict(self.columns),
+                "samples": int(self.distance_m.size), "length_m": self.length_m, "spacing_m": self.spacing_m,
+                "max_spacing_m": self.max_spacing_m, "trend_removed": {"offset_m": self.trend[0],
+                                                                        "grade": self.trend[1]},
+                "rms_detrended_m": float(np.std(self.elevation_m - self.trend[0] - self.trend[1] * self.distance_m)),
+                "iso8608": self.iso.to_dict()}
+
+    def describe(self) -> str:
+        """One line for the command line: file, length, spacing and ISO 8608 class.
+
+        Returns
+        -------
+        str
+        """
+        i = self.iso
+        return (f"{self.path}: {self.length_m:.0f} m at {self.spacing_m:.3g} m spacing, ISO 8608 class {i.iso_class} "
+                f"(Gd(0.1 cycles/m) = {i.gd_n0_m3:.3g} m^3 +- {100 * i.rel_std_error:.0f} %, w = 2 fit over "
+                f"{i.band_cycles_per_m[0]:.3g}-{i.band_cycles_per_m[1]:.3g} cycles/m)")
+
+
+# ---------------------------------------------------------------------------------------------- readers
+
+
+def _fail(path: str | os.PathLike, where: str, what: str) -> RoadFileError:
+    return RoadFileError(f"{path}: {where}: {what}" if where else f"{path}: {what}")
+
+
+_HEADER_RE = re.compile(r"^\s*([A-Za-z]+)\s*(?:_([A-Za-z]+)|\[\s*([A-Za-z]+)\s*\]|\(\s*([A-Za-z]+)\s*\))?\s*$")
+
+
+def _header_column(path, lineno, text, names, units, kind):
+    m = _HEADER_RE.match(text)
+    allowed = (f"{kind} column named {'/'.join(names)} with a unit ({', '.join(units)}), e.g. "
+               f"{names[0]}_{next(iter(units))}")
+    if not m or m.group(1).lower() not in names:
+        return None
+    unit = next((g for g in m.groups()[1:] if g), None)
+    if unit is None or unit.lower() not in units:
+        raise _fail(path, f"line {lineno}", f"column {text.strip()!r} has {'no unit' if unit is None else 'unit ' + repr(unit)}: "
+                                            f"expected a {allowed}")
+    return unit.lower()
+
+
+def read_road_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Read a CSV road profile: a header row naming distance and elevation with units, then the samples.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The ``.csv`` file.
+
+    Returns
+    -------
+    distance_m : ndarray
+        Distances, m (strictly increasing, no gaps).
+    elevation_m : ndarray
+        Elevations, m.
+    columns : dict
+        Header column -> unit.
+    """
+    from ride_opt.files import read_input_text
+
+    text = read_input_text(path, "road file")
+    header = None
+    rows: list[tuple[int, str, str]] = []
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        parts = [p.strip() for p in line.split(",")]
+        if header is None:
+            if len(parts) != 2:
+                raise _fail(path, f"line {lineno}", f"{len(parts)} columns in the header {line!r}: expected two, "
+                                                    "distance and elevation with their units, e.g. distance_m,elevation_mm")
+            try:
+                [float(p) for p in parts]
+                numeric = True
+            except ValueError:
+                numeric = False
+            if numeric:
+                raise _fail(path, f"line {lineno}", "no header row: the first row must name the columns and their "
+                                                    "units, e.g. distance_m,elevation_mm")
+            du = _header_column(path, lineno, parts[0], DISTANCE_NAMES, DISTANCE_UNITS, "distance")
+            eu = _header_column(path, lineno, parts[1], ELEVATION_NAMES, ELEVATION_UNITS, "elevation")
+            for p, u, names, kind in ((parts[0], du, DISTANCE_NAMES, "distance"),
+                                      (parts[1], eu, ELEVATION_NAMES, "elevation")):
+                if u is None:
+                    raise _fail(path, f"line {lineno}", f"unknown column {p!r}: expected the {kind} column first as "
+                                                        f"{'/'.join(names)} with a unit, e.g. distance_m,elevation_mm")
+            header = (parts, du, eu)
+            continue
+        if len(parts) != 2:
+            raise _fail(path, f"line {lineno}", f"{len(parts)} fields: expected 2 ({header[0][0]}, {header[0][1]})")
+        rows.append((lineno, parts[0], parts[1]))
+    if header is None:
+        raise _fail(path, "", "no header row and no samples: expected e.g. distance_m,elevation_mm and then the rows")
+    (cd, ce), du, eu = header
+    if len(rows) < MIN_SAMPLES:
+        raise _fail(path, "", f"{len(rows)} samples: at least {MIN_SAMPLES} are needed")
+    x = np.empty(len(rows))
+    z = np.empty(len(rows))
+    for i, (lineno, a, b) in enumerate(rows):
+        for col, s, arr in ((cd, a, x), (ce, b, z)):
+            try:
+                v = float(s)
+            except ValueError:
+                raise _fail(path, f"line {lineno}", f"{col} = {s!r} is not a number") from None
+            if not math.isfinite(v):
+                raise _fail(path, f"line {lineno}", f"{col} = {s}: not a finite number (NaN or infinity)")
+            arr[i] = v
+    x *= DISTANCE_UNITS[du]
+    z *= ELEVATION_UNITS[eu]
+    _check_distances(path, x, [r[0] for r in rows], cd, DISTANCE_UNITS[du])
+    return x, z, {cd: du, ce: eu}
+
+
+def _check_distances(path, x, linenos, column, scale):
+    d = np.diff(x)
+    bad = np.flatnonzero(d <= 0)
+    if bad.size:
+        i = int(bad[0]) + 1
+        raise _fail(path, f"line {linenos[i]}", f"{column} = {x[i] / scale:g} is not above the previous "
+                                                f"{x[i - 1] / scale:g} (distances must increase)")
+    med = float(np.median(d))
+    jump = np.flatnonzero(d > GAP_FACTOR * med)
+    if jump.size:
+        i = int(jump[0]) + 1
+        raise _fail(path, f"line {linenos[i]}", f"{column} jumps {d[i - 1] / scale:g} from {x[i - 1] / scale:g} to "
+                                                f"{x[i] / scale:g}, a gap: the spacing may be at most {GAP_FACTOR:g}x "
+                                                f"the median {med / scale:g}")
+
+
+_CRG_FIELD = {"LRFI": (10, 8), "LDFI": (20, 4)}
+_CRG_BINARY = {"KRBI": ">f4", "KDBI": ">f8"}
+
+
+def _crg_sections(path, header_lines):
+    sections: dict[str, list[tuple[int, str]]] = {}
+    current = None
+    for lineno, raw in header_lines:
+        if raw.startswith("$"):
+            kw = raw[1:].split("!", 1)[0].strip().upper()
+            current = kw if kw and kw.strip("$") else None
+            if current is not None:
+                sections.setdefault(current, [])
+            continue
+        if current is None or current == "CT" or raw.startswith("*"):
+            continue
+        content = raw.split("!", 1)[0].strip()
+        if content:
+            sections[current].append((lineno, content))
+    return sections
+
+
+def _crg_keys(path, lines, block):
+    keys = {}
+    for lineno, content in lines:
+        if "=" not in content:
+            raise _fail(path, f"line {lineno}", f"{content!r} in ${block}: expected KEY = value")
+        k, v = content.split("=", 1)
+        try:
+            keys[k.strip().upper()] = float(v.strip().replace("D", "e").replace("d", "e"))
+        except ValueError:
+            raise _fail(path, f"line {lineno}", f"${block} {k.strip()} = {v.strip()!r} is not a number") from None
+    return keys
+
+
+def _crg_value(raw):
+    s = raw.strip()
+    if raw == "**unused**":
+        return 0.0
+    if not s or not all(c in "0123456789+-.eEdD" for c in s):
+        return float("nan")   # '*missing*' and other placeholders with a leading '*'
+    return float(s.replace("D", "e").replace("d", "e"))
+
+
+def read_road_crg(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Read the centre-line elevation profile of an ASAM OpenCRG file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The ``.crg`` file (LRFI, LDFI, KRBI or KDBI data).
+
+    Returns
+    -------
+    distance_m : ndarray
+        ``u`` of the reference line, m (``REFERENCE_LINE_START_U + i REFERENCE_LINE_INCREMENT``).
+    elevation_m : ndarray
+        Elevation on the reference line, m (long section at ``v = 0`` plus the reference-line
+        elevation from ``REFERENCE_LINE_START_Z`` and the slope channel).
+    columns : dict
+        ``{"format": ..., "channel": ..., "v_m": ...}``.
+    """
+    from ride_opt.files import read_input_bytes
+
+    data = read_input_bytes(path, "road file")
+    header_lines = []
+    pos, lineno, payload = 0, 0, None
+    while pos < len(data):
+        nl = data.find(b"\n", pos)
+        end = len(data) if nl < 0 else nl
+        lineno += 1
+        line = data[pos:end].rstrip(b"\r").decode("latin-1")
+        pos = end + 1
+        if line.startswith("$$"):
+            payload = data[pos:]
+            data_line = lineno + 1
+            break
+        header_lines.append((lineno, line))
+    if payload is None:
+        raise _fail(path, "", "no $$$$ line: an OpenCRG file's data follow a line of $ signs")
+    sec = _crg_sections(path, header_lines)
+    if "ROAD_CRG" not in sec:
+        raise _fail(path, "", "no $ROAD_CRG block (it must give REFERENCE_LINE_INCREMENT)")
+    if "KD_DEFINITION" not in sec:
+        raise _fail(path, "", "no $KD_Definition block (it defines the data channels, e.g. D:long section 1,m)")
+    for blk in sec:
+        if blk.startswith("ROAD_CRG_FILE") or blk == "ROAD_CRG_MODS" and sec[blk]:
+            raise _fail(path, f"${blk}", "not supported here (file references and modifiers): write the road "
+                                         "data into the file")
+    keys = _crg_keys(path, sec["ROAD_CRG"], "ROAD_CRG")
+    if "REFERENCE_LINE_INCREMENT" not in keys:
+        raise _fail(path, "$ROAD_CRG", "REFERENCE_LINE_INCREMENT is missing (the spacing of the data rows along "
+                                       "the reference line, m)")
+    du = keys["REFERENCE_LINE_INCREMENT"]
+    if not (math.isfinite(du) and du > 0):
+        raise _fail(path, "$ROAD_CRG", f"REFERENCE_LINE_INCREMENT = {du:g}: expected a positive spacing in m")
+    fmt, channels, v_explicit = "KRBI", [], []
+    for ln, content in sec["KD_DEFINITION"]:
+        if content.startswith("#:"):
+            fmt = content[2:].strip().upper()
+            if fmt not in _CRG_FIELD and fmt not in _CRG_BINARY:
+                raise _fail(path, f"line {ln}", f"data format #:{fmt}: expected LRFI, LDFI, KRBI or KDBI")
+        elif content.startswith("U:"):
+            continue
+        elif content.startswith("D:"):
+            label = content[2:].split(",", 1)[0].strip()
+            low = label.lower()
+            if "long section" in low:
+                m = re.match(r"long section\s+at\s+v\s*=\s*([-+0-9.eE]+)$", low)
+                if m:
+                    channels.append(("section", float(m.group(1))))
+                    v_explicit.append(True)
+                else:
+                    m = re.match(r"long section\s+(\d+)$", low)
+                    if not m:
+                        raise _fail(path, f"line {ln}", f"channel {label!r}: expected 'long section N' or "
+                                                        "'long section at v = X'")
+                    channels.append(("section_index", int(m.group(1))))
+                    v_explicit.append(False)
+            elif "reference line slope" in low:
+                channels.append(("slope", None))
+            elif "reference line" in low:
+                channels.append(("other", label))   # phi, banking: the plan view, not the long profile
+            else:
+                raise _fail(path, f"line {ln}", f"unknown channel {label!r} in $KD_Definition: expected 'long section "
+                                                "...' or 'reference line phi/slope/banking'")
+        else:
+            raise _fail(path, f"line {ln}", f"{content!r} in $KD_Definition: expected #:FORMAT, U: or D: lines")
+    sections = [i for i, c in enumerate(channels) if c[0].startswith("section")]
+    if not sections:
+        raise _fail(path, "$KD_Definition", "no 'D:long section' channel: the file has no elevation data")
+    if any(v_explicit) and not all(v_explicit):
+        raise _fail(path, "$KD_Definition", "mixes 'long section N' and 'long section at v = X' channels")
+    nch = len(channels)
+    raw = _crg_payload(path, payload, fmt, nch, data_line)
+    nu = raw.shape[0]
+    if nu < MIN_SAMPLES:
+        raise _fail(path, "", f"{nu} data rows: at least {MIN_SAMPLES} are needed")
+    # v of each long section
+    if all(v_explicit):
+        v = np.array([channels[i][1] for i in sections])
+    else:
+        idx = np.array([channels[i][1] for i in sections], dtype=float)
+        n = len(sections)
+        right, left, inc = (keys.get(k) for k in ("LONG_SECTION_V_RIGHT", "LONG_SECTION_V_LEFT", "LONG_SECTION_V_INCREMENT"))
+        if right is None and left is not None and inc is not None:
+            right = left - (n - 1) * inc
+        if inc is None and right is not None and left is not None and n > 1:
+            inc = (left - right) / (n - 1)
+        if right is None:
+            if n % 2 == 0:
+                raise _fail(path, "$ROAD_CRG", f"LONG_SECTION_V_RIGHT is missing and the {n} long sections have no "
+                                               "middle one: give LONG_SECTION_V_RIGHT/LEFT or 'long section at v = X'")
+            right, inc = -(n - 1) / 2.0, 1.0   # symmetric grid: the middle section is the reference line
+        v = right + (idx - 1) * (inc if inc is not None else 0.0)
+    order = np.argsort(v)
+    v, cols = v[order], np.array(sections)[order]
+    if v[0] > 0 or v[-1] < 0:
+        raise _fail(path, "$KD_Definition", f"the long sections span v = {v[0]:g} to {v[-1]:g} m: none at or around "
+                                            "the reference line v = 0")
+    j = int(np.searchsorted(v, 0.0))
+    if v[j] == 0.0:
+        z, used, wts = raw[:, cols[j]].copy(), [cols[j]], None
+    else:
+        w1 = (0.0 - v[j - 1]) / (v[j] - v[j - 1])
+        z, used = (1 - w1) * raw[:, cols[j - 1]] + w1 * raw[:, cols[j]], [cols[j - 1], cols[j]]
+    bad = np.flatnonzero(~np.isfinite(z))
+    if bad.size:
+        r = int(bad[0])
+        raise _fail(path, f"data row {r + 1}", "the centre-line long section is NaN (a *missing* or non-numeric "
+                                               "field): fill the hole in the file")
+    z_ref = np.full(nu, keys.get("REFERENCE_LINE_START_Z", 0.0))
+    slope_ch = [i for i, c in enumerate(channels) if c[0] == "slope"]
+    if slope_ch:
+        s = raw[:, slope_ch[0]]
+        if np.any(~np.isfinite(s[1:])):
+            r = int(np.flatnonzero(~np.isfinite(s[1:]))[0]) + 2
+            raise _fail(path, f"data row {r}", "reference line slope is NaN")
+        z_ref = z_ref + np.concatenate([[0.0], np.cumsum(s[1:] * du)])   # slope of the step arriving at row i
+    elif keys.get("REFERENCE_LINE_START_S", 0.0) != 0.0:
+        z_ref = z_ref + keys["REFERENCE_LINE_START_S"] * du * np.arange(nu)
+    u0 = keys.get("REFERENCE_LINE_START_U", 0.0)
+    u = u0 + du * np.arange(nu)
+    if "REFERENCE_LINE_END_U" in keys and abs(u[-1] - keys["REFERENCE_LINE_END_U"]) > 0.5 * du:
+        raise _fail(path, "$ROAD_CRG", f"REFERENCE_LINE_END_U = {keys['REFERENCE_LINE_END_U']:g} m but {nu} data rows "
+                                       f"at {du:g} m end at u = {u[-1]:g} m (a truncated or padded file?)")
+    label = "long section at v = 0" if len(used) == 1 else f"long sections at v = {v[j - 1]:g}, {v[j]:g} (interpolated)"
+    return u, z + z_ref, {"format": fmt, "channel": label, "increment_m": du}
+
+
+def _crg_payload(path, payload: bytes, fmt: str, nch: int, data_line: int) -> np.ndarray:
+    if fmt in _CRG_BINARY:
+        size = np.dtype(_CRG_BINARY[fmt]).itemsize
+        row = nch * size
+        nu = len(payload) // row
+        if nu == 0 or len(payload) - nu * row >= 80:
+            raise _fail(path, "data", f"{len(payload)} bytes of {fmt} data are not whole rows of {nch} channels "
+                                      f"x {size} bytes (a truncated file?)")
+        arr = np.frombuffer(payload[:nu * row], dtype=_CRG_BINARY[fmt]).astype(float).reshape(nu, nch)
+        # the last 80-byte record is padded with NaN: drop trailing all-NaN rows
+        while arr.shape[0] and np.all(np.isnan(arr[-1])):
+            arr = arr[:-1]
+        return arr
+    width, per = _CRG_FIELD[fmt]
+    lines = payload.decode("latin-1").splitlines()
+    while lines and not lines[-1].strip():
+        lines.pop()
+    per_row = -(-nch // per)
+    if len(lines) % per_row:
+        raise _fail(path, f"line {data_line + len(lines) - 1}", f"{len(lines)} data lines are not whole rows of "
+                                                                 f"{per_row} line(s) for {nch} channels in {fmt}")
+    nu = len(lines) // per_row
+    out = np.empty((nu, nch))
+    k = 0
+    for r in range(nu):
+        c = 0
+        for _ in range(per_row):
+            line = lines[k]
+            for f in range(min(per, nch - c)):
+                raw = line[f * width:(f + 1) * width]
+                try:
+                    out[r, c] = _crg_value(raw)
+                except ValueError:
+                    raise _fail(path, f"line {data_line + k}", f"field {f + 1} {raw!r} is not a number") from None
+                c += 1
+            k += 1
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- writers
+
+
+def write_road_csv(path: str | os.PathLike, distance_m: npt.ArrayLike, elevation_m: npt.ArrayLike,
+                   elevation_unit: str = "mm", decimals: int = 4, comment: str = "") -> Path:
+    """Write a CSV road profile with the header ``distance_m,elevation_<unit>``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file.
+    distance_m, elevation_m : array_like
+        The profile, m.
+    elevation_unit : str
+        Unit of the elevation column (a key of :data:`ELEVATION_UNITS`).
+    decimals : int
+        Decimals of the elevation column (distances: 6 decimals of m).
+    comment : str
+        Lines written first, each prefixed by ``#``.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    if elevation_unit not in ELEVATION_UNITS:
+        raise ParameterError("elevation_unit", elevation_unit, "one of " + ", ".join(ELEVATION_UNITS))
+    x = np.asarray(distance_m, dtype=float)
+    z = np.asarray(elevation_m, dtype=float) / ELEVATION_UNITS[elevation_unit]
+    lines = [f"# {c}" for c in comment.splitlines()] + [f"distance_m,elevation_{elevation_unit}"]
+    lines += [f"{a:.6f},{b:.{decimals}f}" for a, b in zip(x, z)]
+    p = Path(path)
+    p.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return p
+
+
+def _crg_field(v: float, fmt: str) -> str:
+    width = _CRG_FIELD[fmt][0]
+    if not math.isfinite(v):
+        return "*missing*".ljust(width, "*")[:width]
+    if fmt == "LDFI":
+        return f"{0.0 if abs(v) < 1e-99 else v:{width}.13e}"
+    for d in range(7, -1, -1):
+        s = f"{v:{width}.{d}f}"
+        if len(s) == width:
+            return s
+    return f"{v:{width}.3e}"
+
+
+def write_road_crg(path: str | os.PathLike, distance_m: npt.ArrayLike, elevation_m: npt.ArrayLike,
+                   fmt: str = "LRFI", comment: str = "") -> Path:
+    """Write a profile as an ASAM OpenCRG text file: one long section on a straight reference line.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file.
+    distance_m : array_like
+        Uniformly spaced distances, m (the ``u`` of the reference line).
+    elevation_m : array_like
+        Elevations, m.
+    fmt : {"LRFI", "LDFI"}
+        10-character fields (7 decimals of m) or 20-character fields (14 significant digits).
+    comment : str
+        Text of the ``$CT`` block.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    if fmt not in _CRG_FIELD:
+        raise ParameterError("fmt", fmt, "LRFI or LDFI")
+    x = np.asarray(distance_m, dtype=float)
+    z = np.asarray(elevation_m, dtype=float)
+    d = np.diff(x)
+    du = float(np.mean(d))
+    if np.max(np.abs(d - du)) > 1e-9 * max(1.0, abs(x[-1])):
+        raise ParameterError("distance_m", "non-uniform spacing", "uniformly spaced distances (CRG rows are u0 + i du)")
+    lines = ["$CT"] + (comment.splitlines() or [""]) + [
+        "$", "$ROAD_CRG",
+        f"REFERENCE_LINE_START_U   = {x[0]:.6f}",
+        f"REFERENCE_LINE_END_U     = {x[-1]:.6f}",
+        f"REFERENCE_LINE_INCREMENT = {du:.9g}",
+        "$", "$KD_Definition", f"#:{fmt}", "D:long section at v = 0.000,m", "$",
+        "$" * 80]
+    lines += [_crg_field(v, fmt) for v in z]
+    p = Path(path)
+    p.write_text("\n".join(lines) + "\n", encoding="latin-1")
+    return p
+
+
+# ---------------------------------------------------------------------------------------------- the road object
+
+_CACHE: dict = {}
+
+
+def read_road_file(path: str | os.PathLike, name: str | None = None) -> MeasuredRoad:
+    """Read a ``.csv`` or ``.crg`` road profile, estimate its PSD and ISO 8608 class.
+
+    Results are cached per file (path, size and modification time).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file.
+    name : str, optional
+        The name the user gave (default: the path).
+
+    Returns
+    -------
+    MeasuredRoad
+    """
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in ROAD_FILE_SUFFIXES:
+        raise RoadFileError(f"{path}: a road file must be .csv or .crg")
+    try:
+        st = p.stat()
+    except OSError:
+        raise RoadFileError(f"{path}: road file does not exist") from None
+    key = (str(p.resolve()), st.st_size, st.st_mtime_ns)
+    hit = _CACHE.get(key)
+    if hit is not None and (name is None or hit.name == name):
+        return hit
+    if suffix == ".csv":
+        x, z, cols = read_road_csv(p)
+        file_format = "csv"
+    else:
+        x, z, cols = read_road_crg(p)
+        file_format = f"crg:{cols['format']}"
+    dx = float(np.median(np.diff(x)))
+    if np.max(np.diff(x)) - np.min(np.diff(x)) <= 1e-6 * dx:
+        zu = z
+    else:   # the PSD needs a uniform grid: resample the (gap-free) profile at its median spacing
+        import scipy.interpolate
+
+        xu = np.arange(x[0], x[-1], dx)
+        zu = scipy.interpolate.CubicSpline(x, z)(xu)
+    slope, offset = np.polyfit(x - x[0], z, 1)
+    offset = float(offset - slope * x[0])
+    welch: WelchPSD = welch_psd(zu, dx)
+    try:
+        iso = estimate_iso_class(welch, dx)
+    except ParameterError as exc:
+        raise RoadFileError(f"{path}: {exc.allowed} (the file has {exc.value})") from None
+    lo = 2.0 / welch.segment_m
+    hi = 0.4 / dx
+    n_tab, s_tab = octave_smoothed(welch, lo, hi)
+    label = name or str(path)
+    psd = MeasuredRoadPSD(name=label, model="measured",
+                          parameters={"Gd_n0_m3": iso.gd_n0_m3, "n0_cycles_per_m": 0.1, "w": 2.0},
+                          n_table=n_tab, s_table=s_tab,
+                          band_cycles_per_m=(float(lo), float(hi)), max_spacing_m=float(np.max(np.diff(x))))
+    road = MeasuredRoad(name=label, path=str(path), file_format=file_format, distance_m=x, elevation_m=z,
+                        columns=cols, trend=(offset, float(slope)), iso=iso, psd=psd)
+    _CACHE[key] = road
+    return road
+
+
+def is_road_file(value: object) -> bool:
+    """Whether ``value`` names a road file (a ``.csv``/``.crg`` path or a name in ``problems/roads``),
+    not a registered road PSD.
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    bool
+    """
+    if isinstance(value, MeasuredRoad):
+        return True
+    if not isinstance(value, (str, os.PathLike)):
+        return False
+    s = os.fspath(value)
+    if s in road_names():
+        return False
+    return Path(s).suffix.lower() in ROAD_FILE_SUFFIXES or s in shipped_road_files()
+
+
+def _road_path(value: str, base_dir: str | os.PathLike | None) -> Path | None:
+    p = Path(value)
+    if p.suffix.lower() in ROAD_FILE_SUFFIXES:
+        if p.exists() or p.is_absolute() or base_dir is None:
+            return p
+        q = Path(base_dir) / p
+        return q if q.exists() else p
+    shipped = shipped_road_files()
+    return shipped.get(value)
+
+
+def resolve_road(road: str | os.PathLike | RoadPSD | MeasuredRoad, field: str = "road",
+                 base_dir: str | os.PathLike | None = None) -> RoadPSD | MeasuredRoad:
+    """Resolve a road given by the user: the one resolver behind ``--road`` and every ``road`` key.
+
+    Parameters
+    ----------
+    road : str, path-like, RoadPSD or MeasuredRoad
+        A name of the PSD registry (``"gravel"``, ``"iso_C"``: :func:`ride_opt.excitation.psd.road_names`),
+        a name of a road file in ``problems/roads`` (``"sample_gravel"``), or a path to a ``.csv`` /
+        ``.crg`` profile.  Objects are returned as they are.
+    field : str
+        The flag or key that gave it (``"--road"``, ``"cases[2].road"``), named in every error.
+    base_dir : str or path-like, optional
+        Folder of the file that names the road (a problem file): a relative path that does not
+        exist from the working directory is looked up there.
+
+    Returns
+    -------
+    RoadPSD or MeasuredRoad
+        The registered PSD, or the measured road (read, checked and classified once per file).
+
+    Raises
+    ------
+    ParameterError
+        An unknown name.
+    RoadFileError
+        A road file that cannot be used (the message names the field, the file and the line or key).
+    """
+    if isinstance(road, (RoadPSD, MeasuredRoad)):
+        return road
+    if not isinstance(road, (str, os.PathLike)):
+        raise ParameterError(field, road, "a road name or a road file path")
+    s = os.fspath(road)
+    if s in road_names():
+        from ride_opt.excitation.psd import road_psd
+
+        return road_psd(s)
+    path = _road_path(s, base_dir)
+    if path is None:
+        raise ParameterError(field, s, "a registered road (" + ", ".join(road_names()) + "), a road file in "
+                             "problems/roads (" + (", ".join(shipped_road_files()) or "none") + ") or a path to a "
+                             ".csv or .crg road profile")
+    if not path.exists():
+        raise RoadFileError(f"{field} {s}: road file does not exist")
+    try:
+        return read_road_file(path, name=s)
+    except RoadFileError as exc:
+        raise RoadFileError(f"{field} {exc}") from None
+
+
+def road_label(road: str | os.PathLike | RoadPSD | MeasuredRoad) -> str:
+    """Short label of a road for titles and file names: the registry name or the file stem.
+
+    Parameters
+    ----------
+    road : str, path-like, RoadPSD or MeasuredRoad
+
+    Returns
+    -------
+    str
+    """
+    if isinstance(road, MeasuredRoad):
+        return Path(road.path).stem
+    if isinstance(road, RoadPSD):
+        return Path(road.name).stem if road.model == "measured" else road.name
+    s = os.fspath(road)
+    return Path(s).stem if is_road_file(s) else s
+
+
+def check_road_for_run(road: str | os.PathLike | RoadPSD | MeasuredRoad, speed_m_s: float,
+                       duration_s: float | None = None, wheelbase_m: float = 0.0,
+                       field: str = "road") -> RoadPSD | MeasuredRoad:
+    """Resolve ``road`` and check a measured road against a run, before any work.
+
+    Rules: the largest spacing ``dx <= V / (2 F_MAX_HZ)`` (the Nyquist limit of the 80 Hz the ride
+    metrics weight, :data:`F_MAX_HZ`); with ``duration_s`` (time domain) the profile must cover the
+    run, ``length >= V T + wheelbase`` (the rear axle starts on the first sample, the front axle
+    ends on or before the last).  Registered PSD roads pass unchanged.
+
+    Parameters
+    ----------
+    road : str, path-like, RoadPSD or MeasuredRoad
+        As for :func:`resolve_road`.
+    speed_m_s : float
+        Speed, m/s.
+    duration_s : float, optional
+        Simulated time, s (time domain only).
+    wheelbase_m : float
+        Front-to-rear axle distance, m.
+    field : str
+        Flag or key named in the errors.
+
+    Returns
+    -------
+    RoadPSD or MeasuredRoad
+    """
+    r = resolve_road(road, field=field)
+    spacing = r.max_spacing_m if isinstance(r, MeasuredRoad) else (
+        r.max_spacing_m if isinstance(r, MeasuredRoadPSD) else None)
+    if spacing is None:
+        return r
+    v = float(speed_m_s)
+    limit = v / (2.0 * F_MAX_HZ)
+    where = r.name
+    if spacing > limit * (1 + 1e-9):
+        raise RoadFileError(f"{field} {where}: spacing {spacing:.4g} m is too coarse for {v:.4g} m/s "
+                            f"({v / 0.44704:.4g} mph): at most V/(2 x {F_MAX_HZ:g} Hz) = {limit:.4g} m, the Nyquist "
+                            f"limit of the {F_MAX_HZ:g} Hz the ride metrics weight (a faster speed or a finer file)")
+    if duration_s is not None and isinstance(r, MeasuredRoad):
+        need = v * float(duration_s) + float(wheelbase_m)
+        if r.length_m < need * (1 - 1e-12):
+            raise RoadFileError(f"{field} {where}: the profile is {r.length_m:.4g} m long, shorter than the run: "
+                                f"{float(duration_s):g} s at {v:.4g} m/s plus the {float(wheelbase_m):.4g} m wheelbase "
+                                f"= {need:.4g} m (at most {max(r.length_m - wheelbase_m, 0) / v:.4g} s at this speed)")
+    return r
+
+
+__all__ = ["MeasuredRoad", "MeasuredRoadPSD", "read_road_file", "read_road_csv", "read_road_crg", "write_road_csv",
+           "write_road_crg", "resolve_road", "check_road_for_run", "is_road_file", "road_label", "shipped_road_files",
+           "ROAD_FILE_SUFFIXES", "F_MAX_HZ"]
