@@ -325,12 +325,15 @@ def test_list_command_names():
 
 
 def test_road_flag_takes_the_registry_names_everywhere():
+    # one resolver (ride_opt.excitation.road_files.resolve_road) behind --road: registry names and road files
+    from ride_opt.cli.commands._common import road_argument
     from ride_opt.excitation.psd import road_names
 
     for cmd in ("ride", "optimize-mounts", "optimize-damping"):
         action = next(a for a in build_parser()._subparsers._group_actions[0].choices[cmd]._actions
                       if "--road" in a.option_strings)
-        assert list(action.choices) == list(road_names()), cmd
+        assert action.type is road_argument, cmd
+        assert all(action.type(n) == n for n in road_names()), cmd
 
 
 def test_modes_prints_zeta():

@@ -49,7 +49,8 @@ from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters
 from ride_opt.analysis.seat_loop import simulate_seat
-from ride_opt.excitation.psd import road_names
+from ride_opt.units import MPH
+from ride_opt.excitation.road_files import check_road_for_run, is_road_file, road_reference
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",
@@ -77,7 +78,8 @@ SENSOR_KEYS = {"lookahead_m": "lookahead_m", "sensor_noise_mm": "noise_mm", "sen
 _FIELDS = {
     "name": "problem name (default: file stem)",
     "description": "free text",
-    "road": "a registered road (ride_opt.excitation.psd.road_names()); with preview_source = 'synthetic' one of "
+    "road": "a registered road (ride_opt.excitation.psd.road_names()) or a road file (a problems/roads name, a .csv "
+            "or .crg path); with preview_source = 'synthetic' one of "
             + ", ".join(ROADS),
     "speed_mph": "vehicle speed, mph (> 0)",
     "duration_s": "simulated time, s (> 0)",
@@ -181,7 +183,15 @@ class MPCProblem:
         object.__setattr__(self, "preview_source", sources[0] if len(sources) == 1 else tuple(sources))
         for name, sensor_field in SENSOR_KEYS.items():
             object.__setattr__(self, name, check_sensor_value(sensor_field, getattr(self, name), name))
-        val.one_of("road", self.road, tuple(ROADS) if self.preview_source == "synthetic" else road_names())
+        if self.preview_source == "synthetic":
+            val.one_of("road", self.road, tuple(ROADS))
+        else:   # a registered road or a measured road file (ride_opt.excitation.road_files), checked for the run
+            road_reference(self.road, "road")
+            if is_road_file(self.road):
+                from ride_opt.params import load_truck
+
+                check_road_for_run(self.road, self.speed_mph * MPH, max(self.duration_s, self.quick_duration_s),
+                                   float(load_truck(self.truck).axle_positions[-1]), "road")
         variants = self.variants
         if isinstance(variants, str) or not isinstance(variants, (list, tuple)) or not variants:
             raise ParameterError("variants", variants, "a non-empty list of " + ", ".join(controller_names()))
@@ -241,6 +251,8 @@ def load_problem(path):
     val.check_table(str(path), "", data, tuple(_FIELDS), required=("road", "speed_mph", "duration_s"))
     data.setdefault("name", path.stem)
     try:
+        if isinstance(data.get("road"), str) and is_road_file(data["road"]):   # relative to the problem's folder
+            data["road"] = road_reference(data["road"], "road", path.parent)
         problem = MPCProblem(path=str(path), **data)
     except ParameterError as exc:
         raise ParameterError(f"{path.name}: {exc.field}", exc.value, exc.allowed) from None

@@ -8,7 +8,7 @@ Format::
     truck = "baseline_rear_cab"      # a name in problems/trucks or a path
 
     [objective]
-    road = "smooth_highway"          # ride_opt.excitation.psd.road_names()
+    road = "smooth_highway"          # road_names(), a problems/roads name or a .csv/.crg file (road_files)
     speed_mph = 60.0                 # optional: default the thesis speed of the road
 
     [mounts]                         # study = "mounts"; positions m from the tractor CG, + ahead
@@ -45,7 +45,7 @@ from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.files import resolve_relative
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
-from ride_opt.excitation.psd import road_names
+from ride_opt.excitation.road_files import check_road_for_run, road_reference
 from ride_opt.units import MPH
 
 DESIGN_DIR = PROBLEMS_DIR / "design"
@@ -120,10 +120,13 @@ def parse_design_problem(data, source="<mapping>", base_dir=None):
     truck = load_truck(resolve_relative(data.get("truck", "baseline_rear_cab" if study != "damping" else "full_cab"),
                                         base_dir))
     obj = data.get("objective", {})
-    road = val.one_of("objective.road", obj.get("road", "smooth_highway"), road_names())
+    road = road_reference(obj.get("road", "smooth_highway"), "objective.road", base_dir)
     speed = None
     if "speed_mph" in obj:
         speed = val.in_range("objective.speed_mph", obj["speed_mph"], 1.0, 100.0, "mph") * MPH
+    from ride_opt.design.objective import default_speed
+
+    check_road_for_run(road, default_speed(road) if speed is None else speed, field="objective.road")
     sec = data.get(study, {})
     settings = {}
     if study == "mounts":
@@ -164,6 +167,8 @@ def parse_design_problem(data, source="<mapping>", base_dir=None):
         settings["seeds"] = [_bounded_int("damping.seeds", s, 0, 2**63 - 1) for s in seeds]
         settings["duration_s"] = val.in_range("damping.duration_s", sec.get("duration_s", 60.0), 5.0, 600.0, "s")
         if settings["method"] == "time":
+            check_road_for_run(road, default_speed(road) if speed is None else speed, settings["duration_s"],
+                               float(truck.axle_positions[-1]), field="objective.road")
             total = settings["n"] ** 2 * len(seeds) * settings["duration_s"]
             if total > limits.DAMPING_SIMULATED_S:
                 raise ParameterError("damping.n", settings["n"], f"a map of at most {limits.DAMPING_SIMULATED_S:g} s "

@@ -892,6 +892,31 @@ def resolve_road(road: str | os.PathLike | RoadPSD | MeasuredRoad, field: str = 
         raise RoadFileError(f"{field} {exc}") from None
 
 
+def road_reference(road: str | os.PathLike, field: str = "road", base_dir: str | os.PathLike | None = None) -> str:
+    """Check a road written in a problem file and return the string that names it from any process.
+
+    Parameters
+    ----------
+    road : str or path-like
+        As for :func:`resolve_road`.
+    field : str
+        The key that gave it, named in the errors.
+    base_dir : str or path-like, optional
+        Folder of the problem file (relative road paths are looked up there too).
+
+    Returns
+    -------
+    str
+        A registry or ``problems/roads`` name as given; for a file path, the path that was found
+        (joined to ``base_dir`` when the file is there and not in the working directory).
+    """
+    r = resolve_road(road, field=field, base_dir=base_dir)
+    s = os.fspath(road)
+    if isinstance(r, MeasuredRoad) and s not in shipped_road_files():
+        return r.path
+    return s
+
+
 def road_label(road: str | os.PathLike | RoadPSD | MeasuredRoad) -> str:
     """Short label of a road for titles and file names: the registry name or the file stem.
 
@@ -960,5 +985,5 @@ def check_road_for_run(road: str | os.PathLike | RoadPSD | MeasuredRoad, speed_m
 
 
 __all__ = ["MeasuredRoad", "MeasuredRoadPSD", "read_road_file", "read_road_csv", "read_road_crg", "write_road_csv",
-           "write_road_crg", "resolve_road", "check_road_for_run", "is_road_file", "road_label", "shipped_road_files",
+           "write_road_crg", "resolve_road", "road_reference", "check_road_for_run", "is_road_file", "road_label", "shipped_road_files",
            "ROAD_FILE_SUFFIXES", "F_MAX_HZ"]

@@ -58,7 +58,8 @@ from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.files import read_input_text, resolve_relative
 from ride_opt.params import PARAMETER_NAMES, load_truck, parse_toml, read_toml
-from ride_opt.excitation.psd import road_names
+from ride_opt.excitation.road_files import check_road_for_run, road_reference
+from ride_opt.units import MPH
 from ride_opt.sweep.preview import PREVIEW_AXES, preview_axes, preview_label, preview_variants
 
 METHODS = ("time", "frequency")
@@ -446,7 +447,8 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
         if m not in metrics:
             metrics.append(m)
 
-    roads = [val.one_of(f"axes.road[{i}]", r, road_names()) for i, r in enumerate(_axis_list(source, "road", axes_raw["road"]))]
+    roads = [road_reference(r, f"axes.road[{i}]", base_dir)   # a registered road or a road file (road_files)
+             for i, r in enumerate(_axis_list(source, "road", axes_raw["road"]))]
     speeds = [val.in_range(f"axes.speed_mph[{i}]", s, *limits.SPEED_MPH, "mph")
               for i, s in enumerate(_axis_list(source, "speed_mph", axes_raw["speed_mph"]))]
     controllers = [val.one_of(f"axes.controller[{i}]", c, controller_names())
@@ -474,6 +476,10 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
         seeds = _seeds(source, axes_raw.get("seeds", [0]))
     trucks = _trucks(source, axes_raw.get("truck", ["baseline_rear_cab"]), base_dir)
     designs = _designs(source, axes_raw.get("design", [{"label": "baseline"}]))
+    wheelbase = max(float(t.axle_positions[-1]) for _, t in trucks)
+    for i, r in enumerate(roads):   # a measured road: spacing fine enough for every speed, long enough for the run
+        for sp in speeds:
+            check_road_for_run(r, sp * MPH, duration if method == "time" else None, wheelbase, f"axes.road[{i}]")
 
     group_by = data.get("group_by", list(DEFAULT_GROUP_BY))
     if not isinstance(group_by, list) or not group_by:

@@ -56,11 +56,24 @@ def entries(kind):
     return [dict(r, used_by="--truck") for r in _files("trucks")]
 
 
+def road_file_entries():
+    """The measured road files of ``problems/roads`` (``--road NAME`` accepts their stems too)."""
+    from ride_opt.excitation.road_files import resolve_road, shipped_road_files
+
+    out = []
+    for name in shipped_road_files():
+        r = resolve_road(name)
+        out.append({"name": name, "description": r.describe(), "path": r.path, "iso_class": r.iso.iso_class})
+    return out
+
+
 def run(args):
     rows = entries(args.kind)
+    files = road_file_entries() if args.kind == "roads" else []
     if args.json:
-        print_json({"kind": args.kind, "names": rows})
+        print_json({"kind": args.kind, "names": rows, **({"files": files} if args.kind == "roads" else {})})
         return 0
+    rows = rows + files
     width = max([len(r["name"]) for r in rows] + [4])
     for r in rows:
         extra = f"  [{r['kind']}]" if "kind" in r else ("  (MPC, preview)" if r.get("predictive") else "")
