@@ -277,7 +277,9 @@ def _make_road(road, speed, duration, seed, wheelbase, method="fft"):
     if isinstance(road, str):
         return generate_profile(road, length_m=speed * duration + wheelbase + 2 * ROAD_LEAD_IN_M,
                                 speed_m_s=speed, seed=seed, method=method)
-    raise ParameterError("road", type(road).__name__, "a road name, a RoadProfile or a HalfSineBump")
+    if callable(getattr(road, "elevation", None)) and callable(getattr(road, "slope_at", None)):
+        return road   # any road with elevation(x) and slope_at(x), as axle_inputs takes
+    raise ParameterError("road", type(road).__name__, "a road name, a road file, a RoadProfile or a HalfSineBump")
 
 
 def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, seed=0, controller=None,

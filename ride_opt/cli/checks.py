@@ -214,3 +214,23 @@ def input_path(flag, path):
     if is_dir:
         raise _err(flag, str(path), "a problem file (.toml) or a name (this path is a directory)")
     return path
+
+
+def road_for_speed(flag, road, speed_mph=None, duration_s=None, truck=None):
+    """A measured ``--road`` file (:func:`ride_opt.excitation.road_files.check_road_for_run`): its spacing
+    resolves 80 Hz at the speed (default: the road's thesis speed) and, with ``duration_s``, it covers the
+    run on ``truck``'s wheelbase.  Registered roads pass."""
+    from ride_opt.excitation.road_files import check_road_for_run, is_road_file
+
+    if not is_road_file(road):
+        return
+    from ride_opt.design.objective import default_speed
+    from ride_opt.units import mph
+
+    wheelbase = 0.0
+    if duration_s is not None and truck is not None:
+        from ride_opt.params import load_truck
+
+        wheelbase = float(load_truck(truck).axle_positions[-1])
+    check_road_for_run(road, default_speed(road) if speed_mph is None else mph(speed_mph), duration_s, wheelbase,
+                       field=flag)

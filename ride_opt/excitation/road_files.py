@@ -387,8 +387,8 @@ def read_road_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict
     if header is None:
         raise _fail(path, "", "no header row and no samples: expected e.g. distance_m,elevation_mm and then the rows")
     (cd, ce), du, eu = header
-    if len(rows) < MIN_SAMPLES:
-        raise _fail(path, "", f"{len(rows)} samples: at least {MIN_SAMPLES} are needed")
+    if len(rows) < 2:
+        raise _fail(path, "", f"{len(rows)} samples: a profile needs samples below the header")
     x = np.empty(len(rows))
     z = np.empty(len(rows))
     for i, (lineno, a, b) in enumerate(rows):
@@ -558,8 +558,8 @@ def read_road_crg(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict
     nch = len(channels)
     raw = _crg_payload(path, payload, fmt, nch, data_line)
     nu = raw.shape[0]
-    if nu < MIN_SAMPLES:
-        raise _fail(path, "", f"{nu} data rows: at least {MIN_SAMPLES} are needed")
+    if nu < 2:
+        raise _fail(path, "data", f"{nu} data rows after the $$$$ line: a profile needs at least 2")
     # v of each long section
     if all(v_explicit):
         v = np.array([channels[i][1] for i in sections])
@@ -780,6 +780,8 @@ def read_road_file(path: str | os.PathLike, name: str | None = None) -> Measured
     else:
         x, z, cols = read_road_crg(p)
         file_format = f"crg:{cols['format']}"
+    if x.size < MIN_SAMPLES:
+        raise RoadFileError(f"{path}: {x.size} samples: at least {MIN_SAMPLES} are needed for a PSD")
     dx = float(np.median(np.diff(x)))
     if np.max(np.diff(x)) - np.min(np.diff(x)) <= 1e-6 * dx:
         zu = z

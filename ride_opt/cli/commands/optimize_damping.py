@@ -68,6 +68,8 @@ def validate(args):
     checks.integer("--grid", n, 2, limits.GRID)
     if args.speed_mph is not None:
         checks.speed_mph("--speed-mph", args.speed_mph)
+    checks.road_for_speed("--road", args.road, args.speed_mph, args.duration if method == "time" else None,
+                          args.truck)
     if method == "time":
         checks.seeds("--seeds", args.seeds)
         checks.number("--duration", args.duration, 5.0, limits.TIME_DURATION_S[1], "s", lo_open=True)

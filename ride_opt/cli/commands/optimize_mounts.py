@@ -57,6 +57,7 @@ def validate(args):
     checks.integer("--starts", args.starts, 1, limits.STARTS)
     if args.speed_mph is not None:
         checks.speed_mph("--speed-mph", args.speed_mph)
+    checks.road_for_speed("--road", args.road, args.speed_mph)
 
 
 def run(args):
