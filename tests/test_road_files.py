@@ -9,10 +9,21 @@ import numpy as np
 import pytest
 
 from ride_opt.errors import RoadFileError
-from ride_opt.excitation.iso8608 import N0_CYCLES_PER_M, estimate_iso_class, iso_class_of, welch_psd
+from ride_opt.excitation.iso8608 import (
+    N0_CYCLES_PER_M,
+    estimate_iso_class,
+    iso_class_of,
+    welch_psd,
+)
 from ride_opt.excitation.profiles import generate_profile
-from ride_opt.excitation.road_files import (read_road_crg, read_road_csv, read_road_file, resolve_road,
-                                            write_road_crg, write_road_csv)
+from ride_opt.excitation.road_files import (
+    read_road_crg,
+    read_road_csv,
+    read_road_file,
+    resolve_road,
+    write_road_crg,
+    write_road_csv,
+)
 from ride_opt.excitation.road_samples import SAMPLES
 from ride_opt.params import PROBLEMS_DIR
 from tests._cli import run_cli

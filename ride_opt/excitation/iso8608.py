@@ -142,12 +142,12 @@ def welch_psd(elevation_m: npt.ArrayLike, dx_m: float, segment_m: float | None =
 
     z = np.asarray(elevation_m, dtype=float)
     n_pts = z.size
-    nseg = int(n_pts // 4) if segment_m is None else int(round(segment_m / dx_m))
+    nseg = int(n_pts // 4) if segment_m is None else round(segment_m / dx_m)
     nseg = max(min(nseg, n_pts), 16)
     n, s = scipy.signal.welch(z, fs=1.0 / dx_m, window="hann", nperseg=nseg, noverlap=nseg // 2,
                               detrend="linear", scaling="density")
     n_segments = 1 + (n_pts - nseg) // (nseg - nseg // 2)
-    return WelchPSD(n_cycles_per_m=n[1:], psd_m3=s[1:], segment_m=nseg * dx_m, n_segments=int(n_segments))
+    return WelchPSD(n_cycles_per_m=n[1:], psd_m3=s[1:], segment_m=nseg * dx_m, n_segments=n_segments)
 
 
 def estimate_iso_class(psd: WelchPSD, dx_m: float) -> ISOClassEstimate:

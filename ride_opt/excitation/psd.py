@@ -27,9 +27,14 @@ power at a given temporal frequency (for ``N > 1``).
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
+
+if TYPE_CHECKING:  # numpy only when used: the command line reads the road names
+    import numpy as np
+    import numpy.typing as npt
 
 
 #: Wong's road PSDs (thesis Table 3.2): name -> (C_sp in m³ for n in cycles/m, N).
@@ -66,7 +71,7 @@ class RoadPSD:
     model: str
     parameters: dict = field(default_factory=dict)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         val.one_of("road_psd.model", self.model, ("wong", "iso8608", "measured"))
         p = self.parameters
         if self.model == "wong":
@@ -84,20 +89,40 @@ class RoadPSD:
             val.positive("road_psd.parameters.w", p["w"])
 
     @property
-    def exponent(self):
-        """Power-law exponent (Wong's N, ISO 8608's waviness w)."""
+    def exponent(self) -> float:
+        """Power-law exponent (Wong's N, ISO 8608's waviness w).
+
+        Returns
+        -------
+        float
+        """
         return float(self.parameters["N"] if self.model == "wong" else self.parameters["w"])
 
     @property
-    def coefficient(self):
-        """``C`` of ``S(n) = C n^-exponent`` (m³, n in cycles/m)."""
+    def coefficient(self) -> float:
+        """``C`` of ``S(n) = C n^-exponent`` (m³, n in cycles/m).
+
+        Returns
+        -------
+        float
+        """
         p = self.parameters
         if self.model == "wong":
             return float(p["C_sp"])
         return float(p["Gd_n0_m3"]) * float(p["n0_cycles_per_m"]) ** self.exponent
 
-    def spatial_psd(self, n_cycles_per_m):
-        """One-sided spatial PSD ``S(n)`` in m²/(cycle/m) (vectorised, n > 0)."""
+    def spatial_psd(self, n_cycles_per_m: "npt.ArrayLike") -> "np.ndarray":
+        """One-sided spatial PSD ``S(n)`` in m²/(cycle/m) (vectorised, n > 0).
+
+        Parameters
+        ----------
+        n_cycles_per_m : array_like
+            Spatial frequencies, cycles/m.
+
+        Returns
+        -------
+        ndarray
+        """
         import numpy as np  # numpy only when used: the command line reads the road names
 
         n = np.asarray(n_cycles_per_m, dtype=float)
@@ -105,8 +130,20 @@ class RoadPSD:
             raise ParameterError("n_cycles_per_m", n_cycles_per_m, "positive spatial frequencies in cycles/m")
         return self.coefficient * n ** (-self.exponent)
 
-    def temporal_psd(self, f_hz, speed_m_s):
-        """One-sided temporal PSD ``S_t(f) = S(f/V)/V`` in m²/Hz at speed ``V``."""
+    def temporal_psd(self, f_hz: "npt.ArrayLike", speed_m_s: float) -> "np.ndarray":
+        """One-sided temporal PSD ``S_t(f) = S(f/V)/V`` in m²/Hz at speed ``V``.
+
+        Parameters
+        ----------
+        f_hz : array_like
+            Frequencies, Hz.
+        speed_m_s : float
+            Speed, m/s.
+
+        Returns
+        -------
+        ndarray
+        """
         import numpy as np
 
         v = val.positive("speed_m_s", speed_m_s, "m/s")
@@ -115,10 +152,21 @@ class RoadPSD:
             raise ParameterError("f_hz", f_hz, "positive frequencies in Hz")
         return self.spatial_psd(f / v) / v
 
-    def temporal_psd_rad_s(self, omega_rad_s, speed_m_s):
+    def temporal_psd_rad_s(self, omega_rad_s: "npt.ArrayLike", speed_m_s: float) -> "np.ndarray":
         """Temporal PSD in m²/(rad/s), thesis eq. 3.12: ``(2πV)^(N-1) C_sp / ω^N``.
 
         Equal to ``temporal_psd(ω/2π, V) / 2π``.
+
+        Parameters
+        ----------
+        omega_rad_s : array_like
+            Angular frequencies, rad/s.
+        speed_m_s : float
+            Speed, m/s.
+
+        Returns
+        -------
+        ndarray
         """
         import numpy as np
 
@@ -129,8 +177,13 @@ class RoadPSD:
         N = self.exponent
         return (2 * math.pi * v) ** (N - 1) * self.coefficient / w**N
 
-    def to_dict(self):
-        """Plain-dict form (JSON-serialisable)."""
+    def to_dict(self) -> dict:
+        """Plain-dict form (JSON-serialisable).
+
+        Returns
+        -------
+        dict
+        """
         return {"name": self.name, "model": self.model, "parameters": dict(self.parameters)}
 
 
@@ -149,7 +202,7 @@ _ROADS = {**{name: _wong(name) for name in WONG_ROADS},
           **{f"iso_{c}": _iso(f"iso_{c}") for c in ISO8608_CLASSES}}
 
 
-def register_road(psd, replace=False):
+def register_road(psd: RoadPSD, replace: bool = False) -> RoadPSD:
     """Add a road PSD to the registry under ``psd.name``; every command, sweep and study then accepts it.
 
     Parameters

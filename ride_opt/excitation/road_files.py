@@ -45,7 +45,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,7 +52,13 @@ import numpy as np
 import numpy.typing as npt
 
 from ride_opt.errors import ParameterError, RoadFileError
-from ride_opt.excitation.iso8608 import ISOClassEstimate, WelchPSD, estimate_iso_class, octave_smoothed, welch_psd
+from ride_opt.excitation.iso8608 import (
+    ISOClassEstimate,
+    WelchPSD,
+    estimate_iso_class,
+    octave_smoothed,
+    welch_psd,
+)
 from ride_opt.excitation.psd import RoadPSD, road_names
 
 #: File suffixes of measured road profiles.
@@ -117,8 +122,8 @@ class MeasuredRoadPSD(RoadPSD):
         Largest sample spacing of the file, m (the spacing rule of :func:`check_road_for_run`).
     """
 
-    n_table: np.ndarray = field(default=None, repr=False)
-    s_table: np.ndarray = field(default=None, repr=False)
+    n_table: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    s_table: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     band_cycles_per_m: tuple = (0.0, 0.0)
     max_spacing_m: float = 0.0
 
@@ -518,7 +523,9 @@ def read_road_crg(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict
     du = keys["REFERENCE_LINE_INCREMENT"]
     if not (math.isfinite(du) and du > 0):
         raise _fail(path, "$ROAD_CRG", f"REFERENCE_LINE_INCREMENT = {du:g}: expected a positive spacing in m")
-    fmt, channels, v_explicit = "KRBI", [], []
+    fmt = "KRBI"   # the default format of the OpenCRG loader
+    channels: list[tuple[str, object]] = []
+    v_explicit: list[bool] = []
     for ln, content in sec["KD_DEFINITION"]:
         if content.startswith("#:"):
             fmt = content[2:].strip().upper()
@@ -584,7 +591,7 @@ def read_road_crg(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict
                                             "the reference line v = 0")
     j = int(np.searchsorted(v, 0.0))
     if v[j] == 0.0:
-        z, used, wts = raw[:, cols[j]].copy(), [cols[j]], None
+        z, used = raw[:, cols[j]].copy(), [cols[j]]
     else:
         w1 = (0.0 - v[j - 1]) / (v[j] - v[j - 1])
         z, used = (1 - w1) * raw[:, cols[j - 1]] + w1 * raw[:, cols[j]], [cols[j - 1], cols[j]]
@@ -986,6 +993,20 @@ def check_road_for_run(road: str | os.PathLike | RoadPSD | MeasuredRoad, speed_m
     return r
 
 
-__all__ = ["MeasuredRoad", "MeasuredRoadPSD", "read_road_file", "read_road_csv", "read_road_crg", "write_road_csv",
-           "write_road_crg", "resolve_road", "road_reference", "check_road_for_run", "is_road_file", "road_label", "shipped_road_files",
-           "ROAD_FILE_SUFFIXES", "F_MAX_HZ"]
+__all__ = [
+    "F_MAX_HZ",
+    "ROAD_FILE_SUFFIXES",
+    "MeasuredRoad",
+    "MeasuredRoadPSD",
+    "check_road_for_run",
+    "is_road_file",
+    "read_road_crg",
+    "read_road_csv",
+    "read_road_file",
+    "resolve_road",
+    "road_label",
+    "road_reference",
+    "shipped_road_files",
+    "write_road_crg",
+    "write_road_csv",
+]
