@@ -379,3 +379,21 @@ def test_road_file_in_a_design_problem_relative_to_the_problem_folder(tmp_path):
     with pytest.raises(RoadFileError, match="objective.road .*too coarse"):
         parse_design_problem({"study": "mounts", "objective": {"road": "mine.csv", "speed_mph": 10.0}},
                              base_dir=tmp_path)
+
+
+def test_road_files_in_sweep_axes_and_mpc_problems(tmp_path):
+    from ride_opt.bench.mpc_suite import MPCProblem
+    from ride_opt.sweep.spec import sweep_from_mapping
+
+    def sweep(road, duration):
+        return sweep_from_mapping({"name": "s", "method": "time", "duration_s": duration,
+                                   "axes": {"road": [road, "gravel"], "speed_mph": [40.0], "controller": ["passive"]}},
+                                  source="s.toml", base_dir=tmp_path)
+
+    spec = sweep("sample_gravel", 10.0)
+    assert {p.road for p in spec.points} == {"sample_gravel", "gravel"}
+    with pytest.raises(RoadFileError, match=r"axes\.road\[0\] sample_gravel: the profile is 419.9 m long"):
+        sweep("sample_gravel", 30.0)
+    assert MPCProblem(name="m", road="sample_gravel", speed_mph=40.0, duration_s=20.0).road == "sample_gravel"
+    with pytest.raises(RoadFileError, match="road sample_highway: spacing 0.1 m is too coarse"):
+        MPCProblem(name="m", road="sample_highway", speed_mph=20.0, duration_s=5.0)
