@@ -220,6 +220,10 @@ def road_for_speed(flag, road, speed_mph=None, duration_s=None, truck=None):
     """A measured ``--road`` file (:func:`ride_opt.excitation.road_files.check_road_for_run`): its spacing
     resolves 80 Hz at the speed (default: the road's thesis speed) and, with ``duration_s``, it covers the
     run on ``truck``'s wheelbase.  Registered roads pass."""
+    from ride_opt.excitation.psd import road_names
+
+    if road in road_names():
+        return
     from ride_opt.excitation.road_files import check_road_for_run, is_road_file
 
     if not is_road_file(road):

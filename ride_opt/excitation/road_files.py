@@ -360,7 +360,7 @@ def read_road_csv(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, dict
     text = read_input_text(path, "road file")
     header = None
     rows: list[tuple[int, str, str]] = []
-    for lineno, raw in enumerate(text.splitlines(), start=1):
+    for lineno, raw in enumerate(text.lstrip("\ufeff").splitlines(), start=1):   # a spreadsheet's BOM
         line = raw.strip()
         if not line or line.startswith("#"):
             continue

@@ -63,6 +63,10 @@ def road_argument(value):
     """``type=`` of ``--road``: a registered road name or a road file, read and checked by
     :func:`ride_opt.excitation.road_files.resolve_road` (the string is kept; errors are one line)."""
     from ride_opt.errors import RideOptError
+    from ride_opt.excitation.psd import road_names
+
+    if value in road_names():   # no numerical library to parse the command line
+        return value
     from ride_opt.excitation.road_files import resolve_road
 
     try:
