@@ -314,20 +314,18 @@ def test_the_plan_names_every_stage_reproduce_runs():
         assert full[k] > quick[k]
 
 
-def test_sweep_reporter_longest_first_on_two_workers_within_1_5x():
-    # a sweep hands out the most expensive points first (as run_sweep does): they finish in pairs, so
-    # counting completed points only would make the first ETA about twice the truth
-    from types import SimpleNamespace
-
+def test_longest_first_batch_on_two_workers_within_1_5x():
+    # a batch hands out the most expensive points first (as run_sweep and the study's run_points do): they
+    # finish in pairs, so counting completed points only would make the first ETA about twice the truth.
+    # The reporter is the one the study uses: a StageWork unit moved by a BatchEstimate (ride_opt.study.common)
     costs = sorted(skewed_costs(), reverse=True)
-    keys = [f"p{k}" for k in range(len(costs))]
     clock = FakeClock()
     prog = Progress(stream=io.StringIO(), mode="quiet", clock=clock)
     prog.start("ensemble")
-    prog.work(3.0 + sum(costs) / 2)
-    rep = prog.sweep_reporter(keys, costs, 2, first=3.0)
-    t0 = clock.t
-    free = [t0 + SPEED * 3.0] * 2
+    first, span = 3.0, sum(costs) / 2
+    part = StageWork(prog, [("ensemble points", first + span)]).part("ensemble points")
+    batch = BatchEstimate(costs, 2, clock=clock)
+    free = [clock.t + SPEED * first] * 2
     ends = []
     for k, c in enumerate(costs):
         w = int(np.argmin(free))
@@ -337,7 +335,7 @@ def test_sweep_reporter_longest_first_on_two_workers_within_1_5x():
     seen = []
     for t, k in sorted(ends):
         clock.t = t
-        rep.update(SimpleNamespace(key=keys[k]), {"status": "ok"})
+        part.to((first + batch.complete(k) * span) / (first + span))
         seen.append((prog.fraction(), prog.stage_eta(), t_end - t))
     r = ratios_after(seen, 0.10, 0.90)
     assert 1 / TARGET <= min(r) and max(r) <= TARGET, (min(r), max(r))
@@ -382,17 +380,3 @@ def test_the_ensemble_reporter_knows_the_points_the_sweep_runs(monkeypatch):
     mine = costs.gravel_ensemble_points(2, 30.0)
     assert sorted(map(_ensemble_id, mine)) == sorted(map(_ensemble_id, seen["points"]))
     assert len(set(map(_ensemble_id, mine))) == len(mine)
-
-
-def test_sweep_reporter_counts_an_unplanned_point_and_says_so():
-    from types import SimpleNamespace
-
-    out = io.StringIO()
-    clock = FakeClock()
-    prog = Progress(stream=out, clock=clock, min_s=0.0)
-    prog.start("ensemble")
-    prog.work(2.0)
-    rep = prog.sweep_reporter(["a", "b"], [2.0, 2.0], 2)
-    clock.t += 1.0
-    rep.update(SimpleNamespace(key="zz"), {"status": "ok"})
-    assert prog.fraction() == pytest.approx(0.5) and "1 not in the ETA plan" in out.getvalue()

@@ -37,6 +37,7 @@ from ride_opt.analysis.ride_metrics import metric_entry
 from ride_opt.sweep.lock import DirectoryLock
 from ride_opt.sweep.lock import describe as describe_holder
 from ride_opt.runtime.progress import Progress
+from ride_opt.runtime.work import SweepLines
 from ride_opt.sweep.preview import PREVIEW_AXES, preview_metric_applies
 from ride_opt.sweep.results import summarize, write_json, write_summary, write_tables
 from ride_opt.sweep.store import ResultStore, is_finite_number, strict_row
@@ -313,8 +314,8 @@ def _evaluate_into(spec, out, store, warnings, _warn, t0, workers, scheduler, ex
 
     reporter = None
     if progress is True and pending:
-        reporter = Progress().points(len(pending), n_skipped, workers=ex_info.get("workers", 1),
-                                     cost=estimated_cost, pending=pending)
+        reporter = SweepLines(Progress(), len(pending), n_skipped, ex_info.get("workers", 1), estimated_cost,
+                              list(pending))
     elif progress not in (True, False, None):
         reporter = progress
     n_eval = 0
