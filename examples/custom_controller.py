@@ -1,4 +1,5 @@
 """A custom seat controller: one class and one registry line, then it runs everywhere.
+===================================================================================
 
 ``python examples/custom_controller.py [--quick]`` registers a damper held at the geometric mean of the
 seat's damping limits and rides it on the gravel road against the passive seat.
@@ -43,6 +44,6 @@ def main(duration_s=8.0):
 if __name__ == "__main__":
     import argparse
 
-    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=(__doc__ or "").partition("\n")[0])
     ap.add_argument("--quick", action="store_true", help="4 s instead of 8 s")
     main(duration_s=4.0 if ap.parse_args().quick else 8.0)

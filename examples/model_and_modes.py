@@ -1,4 +1,5 @@
 """The 15-d.o.f. model and its modes against Table 4.1, and an exact parameter gradient.
+=====================================================================================
 
 ``python examples/model_and_modes.py [--quick] [--truck FILE] [--targets FILE]``: the natural
 frequencies and damping ratios beside the targets (default Table 4.1), the static axle loads beside
@@ -14,7 +15,7 @@ from ride_opt.params import load_truck
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=(__doc__ or "").partition("\n")[0])
     ap.add_argument("--quick", action="store_true", help="(no effect: this example is already fast)")
     ap.add_argument("--truck", default="baseline_rear_cab")
     ap.add_argument("--targets", default=None, help="targets file (default problems/targets/thesis_baseline.toml)")

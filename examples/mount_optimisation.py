@@ -1,4 +1,5 @@
 """Cab-mount optimisation (thesis §4.4.1): IPOPT with exact gradients through the 15-d.o.f. model.
+===============================================================================================
 
 ``python examples/mount_optimisation.py [--quick] [--cab rear|full]``: the baseline and optimal mount
 positions (m from the tractor CG, positive ahead), the total weighted RMS seat acceleration of each
@@ -13,7 +14,7 @@ from ride_opt.params import load_truck
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=(__doc__ or "").partition("\n")[0])
     ap.add_argument("--quick", action="store_true", help="one IPOPT start")
     ap.add_argument("--cab", default="rear", choices=("rear", "full"))
     args = ap.parse_args(argv)

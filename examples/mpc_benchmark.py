@@ -1,4 +1,5 @@
 """The MPC benchmark suite on one problem file: skyhook, NMPC (IPOPT) and QP-MPC (OSQP) with road preview.
+=======================================================================================================
 
 ``python examples/mpc_benchmark.py [--quick] [--problem FILE] [--variants skyhook,nmpc,qp_mpc]``:
 closed-loop ride, strokes, bump-stop contacts and solve times of each variant (``ride-opt mpc-bench``
@@ -12,7 +13,7 @@ from ride_opt.bench.mpc_suite import BenchResult, default_problem_paths, format_
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=(__doc__ or "").partition("\n")[0])
     ap.add_argument("--quick", action="store_true", help="the problem's quick duration (5 s) instead of its own")
     ap.add_argument("--problem", default=str(default_problem_paths()[0]))
     ap.add_argument("--variants", default="skyhook,nmpc,qp_mpc", help="registered controllers, comma-separated")

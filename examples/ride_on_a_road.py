@@ -1,4 +1,5 @@
 """The seat ride on a road: exact frequency domain, time domain with the nonlinear seat, and a controller.
+=======================================================================================================
 
 ``python examples/ride_on_a_road.py [--quick] [--road gravel] [--speed-mph 40] [--controller fuzzy]``:
 weighted RMS (ISO 2631-1) of the passive truck by both methods, then with a semi-active seat
@@ -16,7 +17,7 @@ from ride_opt.units import mph
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=(__doc__ or "").partition("\n")[0])
     ap.add_argument("--quick", action="store_true", help="10 s runs instead of 120 s")
     ap.add_argument("--road", default="gravel", choices=road_names())
     ap.add_argument("--speed-mph", type=float, default=40.0)

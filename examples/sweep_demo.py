@@ -1,4 +1,5 @@
 """A sweep: controllers x roads x seeds on a process pool, resumable, with per-group statistics.
+=============================================================================================
 
 ``python examples/sweep_demo.py [--quick] [--out DIR] [--workers N]``: runs
 ``problems/sweeps/quick_demo.toml`` (``--quick``: 1 road, 2 controllers, 2 seeds of 5 s) and prints
@@ -16,7 +17,7 @@ from ride_opt.sweep.spec import sweep_file
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=(__doc__ or "").partition("\n")[0])
     ap.add_argument("--quick", action="store_true", help="4 points of 5 s")
     ap.add_argument("--out", default=None, help="sweep folder (default: a new temporary folder)")
     ap.add_argument("--workers", type=int, default=2)

@@ -13,7 +13,7 @@ Scheme (Fig. 5.12)
    (policy 2, eq. 5.11-5.12).
 
 Membership functions (assumed; the thesis shows only plots, Fig. 5.15)
----------------------------------------------------------------------
+----------------------------------------------------------------------
 Each input has two shoulder functions, ``Low(x) = 1`` for ``x <= lo``, ``0`` for
 ``x >= hi``, linear in between, and ``High = 1 - Low``:
 

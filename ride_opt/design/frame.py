@@ -18,14 +18,17 @@ that band; :func:`veering_note` marks the row where the pick jumps (:class:`Beam
 
 Variants
 --------
-``stiffness``  ``EI_t`` scaled by ``(f/f0)^2``, no mass change (the pure frequency effect).
-``plates``     steel plates on the flanges (eq. C.14-C.17, :func:`ride_opt.models.frame_section.plates_for_frequency`,
-               eq. C.15 plate inertia as printed): ``EI_t`` scaled by the section's
-               ``I/I_nom``, the plates' mass added to ``m_t`` and, uniformly along the
-               frame, to ``I_t`` (parallel axis).  §4.2: ~625 kg for 10.5 Hz (ours: 605 kg for the nominal section, 596 kg on the calibrated baseline truck, whose EI_t sets the starting frequency).
-``channels``   the AISC channels of Table C.1 replacing the nominal 300x75x7 mm
-               channels: ``EI_t`` scaled by ``2 I_x / I_nom``, ``m_t`` changed by the
-               channels' mass difference.
+``stiffness``
+    ``EI_t`` scaled by ``(f/f0)^2``, no mass change (the pure frequency effect).
+``plates``
+    steel plates on the flanges (eq. C.14-C.17, :func:`ride_opt.models.frame_section.plates_for_frequency`,
+    eq. C.15 plate inertia as printed): ``EI_t`` scaled by the section's
+    ``I/I_nom``, the plates' mass added to ``m_t`` and, uniformly along the
+    frame, to ``I_t`` (parallel axis).  §4.2: ~625 kg for 10.5 Hz (ours: 605 kg for the nominal section, 596 kg on the calibrated baseline truck, whose EI_t sets the starting frequency).
+``channels``
+    the AISC channels of Table C.1 replacing the nominal 300x75x7 mm
+    channels: ``EI_t`` scaled by ``2 I_x / I_nom``, ``m_t`` changed by the
+    channels' mass difference.
 """
 
 import time

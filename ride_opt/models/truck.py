@@ -92,7 +92,7 @@ def cab_point(P, ahead_of_cab_cg):
 
 
 def connections(P, include_seat=True):
-    """Spring/damper connections ``(name, g, k, c)``; deflection = ``g . q`` (B.1-B.28 from energies)."""
+    """Spring/damper connections ``(name, g, k, c)``; deflection = ``g @ q`` (B.1-B.28 from energies)."""
     out = []
     seat_g = _unit(IDX["z_s"]) - cab_point(P, -P.s)          # seat s behind cab CG (B.1)
     if include_seat:
@@ -230,11 +230,13 @@ def model_functions():
 
     Returns
     -------
-    SimpleNamespace with
-        ``matrices(p) -> (M, C, K, Kr, Cr)``      second-order form, M q'' + C q' + K q = Kr zr + Cr zr'
-        ``state_space(p) -> (A, B, Cy, Dy)``      30-state first-order form and outputs
-        ``seat_input(p) -> g_seat``               seat-stroke gradient (force direction of the seat)
-        ``nonlinear(p) -> (A0, B0, G, Cy0, Dy0, Gy)``  linear part *without* the seat connection, plus
+    types.SimpleNamespace
+        The CasADi Functions of the parameter vector ``p``::
+
+            matrices(p) -> (M, C, K, Kr, Cr)      second-order form, M q'' + C q' + K q = Kr zr + Cr zr'
+            state_space(p) -> (A, B, Cy, Dy)      30-state first-order form and outputs
+            seat_input(p) -> g_seat               seat-stroke gradient (force direction of the seat)
+            nonlinear(p) -> (A0, B0, G, Cy0, Dy0, Gy)  linear part *without* the seat connection, plus
                                                   the seat-force input column G (xdot = A0 x + B0 u + G F_seat)
     """
     p = ca.SX.sym("p", N_P)
