@@ -408,7 +408,7 @@ def update_readme(results_path, readme_path):
     meta = results.get("meta") or {}
     head = (f"Generated from `{results_path}` ({'quick' if meta.get('quick') else 'full'} run, "
             f"{(results.get('timing') or {}).get('total_wall_s', 0):.0f} s) by "
-            f"`python -m ride_opt.study.report {results_path} README.md`.\n\n")
+            f"`python -m ride_opt.study.report {results_path} {readme_path}`.\n\n")
     new = text[:text.index(start) + len(start)] + "\n" + head + summary_table(results) + "\n" + text[text.index(end):]
     with open(readme_path, "w") as fh:
         fh.write(new)
