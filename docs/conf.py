@@ -44,7 +44,7 @@ numpydoc_xref_param_type = False
 numpydoc_validation_checks: set[str] = set()
 
 
-def _quick_argv(script_name: str, gallery_conf: dict) -> list[str]:
+def _quick_argv(script_name: str, gallery_conf: dict[str, object]) -> list[str]:
     """Returns the argv of a gallery example: its ``--quick`` mode (seconds of work, as tests/test_examples.py runs)."""
     return ["--quick"]
 

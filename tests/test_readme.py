@@ -21,7 +21,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md"] + sorted(p for p in (ROOT / "docs").rglob("*.md")
                                       if not {"_build", "generated", "auto_examples"} & set(p.parts))
-BLOCKS = [(p.relative_to(ROOT), b) for p in PAGES for b in re.findall(r"```python\n(.*?)```", p.read_text(), re.S)]
+BLOCKS = [(p.relative_to(ROOT), b) for p in PAGES for b in re.findall(r"```python\n(.*?)```", p.read_text(), re.DOTALL)]
 #: blocks over ~5 s on a loaded 2-core machine (a 120 s simulation, an IPOPT design study, an MPC run)
 SLOW = ("simulate(truck, \"gravel\", mph(40), 120.0", "run_design_problem", "run_problem(")
 #: console commands of the README over ~60 s of CPU (run by the slow tests only)
@@ -85,7 +85,7 @@ def masked(lines):
 def run_cli(args):
     """stdout of ``ride-opt ARGS`` run against this checkout (a fresh interpreter)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), MPLBACKEND="Agg")
-    res = subprocess.run([sys.executable, "-m", "ride_opt.cli", *shlex.split(args)], cwd=ROOT, env=env,
+    res = subprocess.run([sys.executable, "-m", "ride_opt.cli", *shlex.split(args)], check=False, cwd=ROOT, env=env,
                          capture_output=True, text=True, timeout=1800)
     assert res.returncode == 0, res.stderr[-3000:]
     return res.stdout.splitlines()

@@ -1,10 +1,9 @@
-"""Progress of long runs on stderr, a thin adapter over :mod:`tqdm` with a cost-weighted stage and run ETA:
-a stage's line is a tqdm meter with ``total`` in *expected cost* (reference-machine seconds,
-:mod:`ride_opt.study.costs`), advanced by each finished unit's cost, and the ETA is tqdm's
-``(total - n) / rate`` on the cost measured so far in the stage; before a stage's first unit, the rate is the speed measured on the earlier
-stages, which also scales the planned cost of the stages still to run in the run ETA (:meth:`Progress.plan`).
-Modes: ``"tty"`` (one line rewritten by tqdm's status printer), ``"log"`` (a file, CI: a line per quarter
-of a stage or every ``log_interval_s``), ``"quiet"`` (``--json``: only the :meth:`Progress.finish` line).
+"""Progress of long runs on stderr, a thin adapter over :mod:`tqdm` with a cost-weighted stage and run ETA.
+
+A stage's line is a tqdm meter in *expected cost* (reference-machine s, :mod:`ride_opt.study.costs`) advanced by
+each finished unit's cost; its ETA is ``(total - n) / rate`` at the speed measured on the stage (before its first
+unit, on the earlier stages, which also scales the planned rest of the run: :meth:`Progress.plan`).  Modes: ``tty``
+(one line rewritten by tqdm), ``log`` (CI: a line per quarter or ``log_interval_s``), ``quiet`` (``--json``).
 """
 from __future__ import annotations
 
@@ -14,9 +13,9 @@ import time
 from collections.abc import Callable
 from typing import Any, TextIO
 
-from tqdm import tqdm
+from tqdm import tqdm  # type: ignore[import-untyped]
 
-from ride_opt.runtime.work import BatchEstimate, StageWork, _Ticker, _every, hms, stream_mode
+from ride_opt.runtime.work import BatchEstimate, StageWork, _every, _Ticker, hms, stream_mode
 
 MODES = ("tty", "log", "quiet")
 PRIOR_S = 5.0  #: seconds of work at the expected speed that the measured speed factor starts from
@@ -48,7 +47,9 @@ class Progress:
         self.enabled, self.clock = self.mode != "quiet", clock or time.perf_counter
         self.log_interval_s, self.min_s, self.trace = float(log_interval_s), float(min_s), trace
         self.heartbeat = (clock is None) if heartbeat is None else bool(heartbeat)
-        self._lock, self._beat, self._live = threading.RLock(), None, None
+        self._lock = threading.RLock()
+        self._beat: threading.Event | None = None
+        self._live: Callable[[str], None] | None = None
         self.t0 = self.stage_t0 = self.work_t0 = self._last_line = self.clock()
         self.stage: str | None = None
         self.total_cost: float | None = None
@@ -87,7 +88,9 @@ class Progress:
                                 lambda: self._report(beat=True))
 
     def _stop_beat(self) -> None:
-        self._beat = self._beat and self._beat.set()   # Event.set() returns None
+        if self._beat is not None:
+            self._beat.set()
+        self._beat = None
 
     def done(self, name: str, extra: str = "") -> None:
         """Stage ``name`` ended (``extra``: text for its line); its measured speed calibrates the ETA."""
@@ -110,9 +113,8 @@ class Progress:
 
     def advance(self, cost: float = 1.0, units: int = 1, label: str | None = None) -> None:
         """``units`` units of expected ``cost`` (s) are done (``label``: new text of the line)."""
-        if self.total_cost is None:
-            self.work(cost, units)
-        self.done_cost = min(self.done_cost + max(float(cost), 0.0), self.total_cost)
+        total = self.total_cost if self.total_cost is not None else self.work(cost, units).total_cost or 0.0
+        self.done_cost = min(self.done_cost + max(float(cost), 0.0), total)
         self.units_done, self.label = self.units_done + int(units), label or self.label
         self._report()
 
@@ -142,15 +144,15 @@ class Progress:
         f = self.speed_factor()
         rest = f * sum(c for s, c in self.planned.items() if s not in self.finished and s != self.stage)
         eta = self.stage_eta() if self.stage is not None else 0.0
-        return rest + (max(self.planned.get(self.stage, 0.0) * f - self.clock() + self.stage_t0, 0.0) if eta is None
-                       else eta)
+        return rest + (max(self.planned.get(self.stage or "", 0.0) * f - self.clock() + self.stage_t0, 0.0)
+                       if eta is None else eta)
 
     def bar(self, label: str, k: int, n: int) -> None:
         """``k`` of ``n`` equal units ``label`` are done (a new label or count starts a new batch)."""
         n = max(int(n), 1)
         if self.total_cost is None or self.label != label or self.units_total != n or k < self.units_done:
             self.work(float(n), n, label)
-        self.advance(self.total_cost / n * (k - self.units_done), k - self.units_done)
+        self.advance((self.total_cost or float(n)) / n * (k - self.units_done), k - self.units_done)
 
     def ticker(self, name: str, expected_s: float) -> _Ticker:
         """Returns a context manager showing elapsed time and ``expected x speed - elapsed`` of one piece of work."""
@@ -160,10 +162,10 @@ class Progress:
         """Returns the current stage's line: a ``tqdm.format_meter`` of the cost done, with the ETAs."""
         eta, total = self.stage_eta(), self.total_cost or 1e-12
         run = f" (run ETA {hms(self.overall_eta())})" if len(self.planned) > 1 and self.stage in self.planned else ""
-        return tqdm.format_meter(min(self.done_cost, total), total, 0.0, ascii=".#", bar_format=BAR, run=run,
+        return str(tqdm.format_meter(min(self.done_cost, total), total, 0.0, ascii=".#", bar_format=BAR, run=run,
                                  prefix=f"{self.stage or ''}{': ' if self.stage and self.label else ''}{self.label}",
                                  count=f" {self.units_done}/{self.units_total}" if self.units_total else "",
-                                 el=hms(self.clock() - self.stage_t0), eta="?" if eta is None else hms(eta))
+                                 el=hms(self.clock() - self.stage_t0), eta="?" if eta is None else hms(eta)))
 
     def _report(self, beat: bool = False) -> None:
         with self._lock:
@@ -176,8 +178,8 @@ class Progress:
             since, quarter = now - self._last_line, int(4 * self.fraction() + 1e-9)
             tty = self.mode == "tty"
             if tty and (since >= 1.0 if beat else (self.fraction() >= 1.0 or since >= 0.25)):
-                self._live = self._live or tqdm.status_printer(self.stream)
-                self._live(self.status_line())
+                self._live = live = self._live or tqdm.status_printer(self.stream)
+                live(self.status_line())
                 self._last_line = now
             elif not tty and ((quarter > self._quarter and not beat) or since >= self.log_interval_s):
                 self._quarter, self._last_line = max(quarter, self._quarter), now
@@ -195,4 +197,4 @@ class Progress:
                 print(("\n" if self._live else "") + text, file=self.stream, flush=True)
                 self._live = None
 
-__all__ = ["Progress", "BatchEstimate", "StageWork", "hms", "stream_mode", "MODES"]
+__all__ = ["MODES", "BatchEstimate", "Progress", "StageWork", "hms", "stream_mode"]

@@ -7,7 +7,7 @@ import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, TextIO
 
-from tqdm import tqdm
+from tqdm import tqdm  # type: ignore[import-untyped]
 
 if TYPE_CHECKING:
     from ride_opt.runtime.progress import Progress
@@ -59,7 +59,8 @@ class BatchEstimate:
         self.total = sum(self.costs) or 1e-12
         self.workers = max(1, min(int(workers), len(self.costs) or 1))
         self.begun = {k: self.clock() for k in range(min(self.workers, len(self.costs)))}
-        self.next, self.done_cost, self.done_wall, self.completed = len(self.begun), 0.0, 0.0, set()
+        self.next, self.done_cost, self.done_wall = len(self.begun), 0.0, 0.0
+        self.completed: set[int] = set()
 
     def complete(self, k: int) -> float:
         """Unit ``k`` (its position in ``costs``) completed; returns the share of the batch done."""
@@ -151,13 +152,14 @@ class _Ticker:
 
     def __init__(self, progress: Progress, name: str, expected_s: float) -> None:
         self.p, self.name, self.expected, self.shown = progress, name, expected_s, False
-        self._stop, self._thread = threading.Event(), None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
 
     def line(self) -> str:
         """Returns the ticker's line: elapsed, ETA and the expected time at the measured speed."""
         el, exp = self.p.clock() - self.t0, self.expected * self.p.speed_factor()
-        return f"    {self.name}: elapsed {hms(el)}, {f'ETA ~{hms(exp - el)}' if exp > el else 'longer than expected'}" \
-            f" (expected {hms(exp)})"
+        eta = f"ETA ~{hms(exp - el)}" if exp > el else "longer than expected"
+        return f"    {self.name}: elapsed {hms(el)}, {eta} (expected {hms(exp)})"
 
     def _run(self) -> None:
         tty = self.p.mode == "tty"
@@ -167,8 +169,8 @@ class _Ticker:
             if self.p.clock() >= next_t:
                 self.shown, next_t = True, self.p.clock() + interval
                 if tty:
-                    self.p._live = self.p._live or tqdm.status_printer(self.p.stream)
-                    self.p._live(self.line())
+                    self.p._live = live = self.p._live or tqdm.status_printer(self.p.stream)
+                    live(self.line())
                 else:
                     self.p.stream.write(self.line() + "\n")
                     self.p.stream.flush()
@@ -180,13 +182,12 @@ class _Ticker:
             self._thread.start()
         return self
 
-    def __exit__(self, *exc: object) -> bool:
+    def __exit__(self, *exc: object) -> None:
         if self._thread is not None:
             self._stop.set()
             self._thread.join()
             if self.shown:
                 self.p._print(f"    {self.name}: done in {self.p.clock() - self.t0:.1f} s")
-        return False
 
 
 class SweepLines:
