@@ -37,6 +37,7 @@ rst_prolog = "\n".join(f".. |{w}| replace:: \\|{w}\\|" for w in ("stroke", "z", 
 suppress_warnings += ["config.cache"]   # sphinx_gallery_conf holds the examples' argv function
 
 autosummary_generate = True
+autosummary_ignore_module_all = False   # a module's __all__ (the lazily exported top-level names too) is its API
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
 autodoc_typehints = "none"          # numpydoc renders the Parameters sections; the hints stay in the signatures' source
 numpydoc_show_class_members = False

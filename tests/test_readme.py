@@ -67,7 +67,7 @@ def console_blocks(text):
 
 
 def masked(lines):
-    """The lines with the machine-dependent wall times masked (``12.3 s)``; the ``med ms``, ``p99 ms``, ``wall s`` columns)."""
+    """The lines with the machine-dependent wall times masked: ``12.3 s)`` and the timing columns of a table."""
     spans = []
     out = []
     for ln in lines:
