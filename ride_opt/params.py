@@ -389,3 +389,220 @@ def calibration_bounds(name_or_path=DEFAULT_TRUCK):
         else:
             out[key] = (raw, None, None, "")
     return out
+
+
+# ---------------------------------------------------------------------------- payload and occupant
+LB = 0.45359237
+"""kg per pound (exact, by definition)."""
+THESIS_PAYLOAD_KG = 11367.0
+"""The thesis' laden state: trailer load ``m_l = 11367 kg`` (Table A.2), in its TruckSim model a point mass
+2290 mm behind the hitch with zero inertia (app. G, Fig. G.17).  The shipped trucks carry it as ``m_load``."""
+THESIS_PAYLOAD_BEHIND_HITCH_M = 2.29
+DRIVER_KG = 200.0 * LB
+"""The thesis' driver, 200 lb = 90.7 kg: ``m_s`` = seat + 200 lb driver = 106.7 kg (Table A.2), so the
+seat's own sprung mass is 16.0 kg."""
+US_GROSS_LIMIT_KG = 80000.0 * LB
+"""US federal gross vehicle weight limit on the Interstate, 80,000 lb (23 CFR 658.17(b))."""
+PAYLOAD_RANGE_KG = (0.0, 25000.0)
+"""Payloads the model is used for: 0 (empty) to 25 t, about 2.2 x the thesis' 11,367 kg at which the
+suspension, tyre and fifth-wheel rates of Tables A.3 and the calibration were identified; a heavier
+trailer would need re-rated springs (and breaks every legal axle limit long before, see
+:func:`ride_opt.analysis.static.check_axle_limits`)."""
+OCCUPANT_RANGE_KG = (40.0, 160.0)
+"""Seat occupant masses accepted: 40 kg (below a 5th-percentile female adult) to 160 kg."""
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A trailer payload: a rigid body on the trailer (like TruckSim's payload, thesis app. G Fig. G.17).
+
+    Parameters
+    ----------
+    mass_kg : float
+        Payload mass, kg, in :data:`PAYLOAD_RANGE_KG`.
+    cg_behind_hitch_m : float
+        Its CG behind the fifth wheel along the trailer, m, on the trailer (0 .. ``L_tr``).
+    pitch_inertia_kg_m2 : float
+        Its pitch inertia about its own CG, kg m^2 (a load spread evenly over a deck of length
+        ``L`` has ``m L^2 / 12``).
+    name : str
+        Preset name, or ``""`` for a payload given in kg.
+    """
+
+    mass_kg: float
+    cg_behind_hitch_m: float
+    pitch_inertia_kg_m2: float = 0.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        lo, hi = PAYLOAD_RANGE_KG
+        object.__setattr__(self, "mass_kg", val.in_range("payload.mass_kg", self.mass_kg, lo, hi, "kg"))
+        object.__setattr__(self, "cg_behind_hitch_m", val.finite("payload.cg_behind_hitch_m", self.cg_behind_hitch_m))
+        object.__setattr__(self, "pitch_inertia_kg_m2",
+                           val.non_negative("payload.pitch_inertia_kg_m2", self.pitch_inertia_kg_m2, "kg m^2"))
+
+    @property
+    def label(self) -> str:
+        """The preset name, or the mass in kg (``"9000 kg"``)."""
+        return self.name or f"{self.mass_kg:g} kg"
+
+    def to_dict(self) -> dict:
+        """Fields as a plain dict (JSON)."""
+        return {"name": self.name, "mass_kg": self.mass_kg, "cg_behind_hitch_m": self.cg_behind_hitch_m,
+                "pitch_inertia_kg_m2": self.pitch_inertia_kg_m2}
+
+
+def unladen_mass_kg(truck: TruckParameters) -> float:
+    """Mass of the truck without its trailer load (tare of tractor, cab, seat with driver and trailer), kg."""
+    return (truck.m_t + truck.m_1 + truck.m_2 + truck.m_3 + truck.m_s + truck.m_c + truck.m_e
+            + truck.m_tr + truck.m_4 + truck.m_5)
+
+
+def legal_full_payload_kg(truck: TruckParameters, cg_behind_hitch_m: float = THESIS_PAYLOAD_BEHIND_HITCH_M) -> float:
+    """The heaviest payload (a :func:`block_payload` at ``cg_behind_hitch_m``) within every US federal limit, kg.
+
+    The static axle loads (eq. G.1-G.10) are linear in the payload mass at a fixed CG, so each limit of
+    :func:`ride_opt.analysis.static.check_axle_limits` (80,000 lb gross, 34,000 lb per tandem,
+    20,000 lb single axle; 23 CFR 658.17) gives its largest mass in closed form from the loads at 0 and
+    at 10 t; the smallest is returned.  For the thesis trucks (tare 22,685 kg = 50,011 lb, Table A.2, with
+    a heavy 10,800 kg trailer) at 2.29 m the trailer tandem binds first: 12,701 kg (28,002 lb), gross
+    78,013 lb.  (A typical 53-ft dry-van combination has a tare near 34,000-35,000 lb and some 45,000 lb
+    of legal payload; the tare here is the thesis'.)
+
+    Parameters
+    ----------
+    truck : TruckParameters
+    cg_behind_hitch_m : float
+        Payload CG behind the hitch, m.
+
+    Returns
+    -------
+    float
+    """
+    from ride_opt.analysis.static import check_axle_limits
+
+    m1 = 10000.0
+    g0 = check_axle_limits(with_payload(truck, block_payload(0.0, cg_behind_hitch_m))).groups
+    g1 = check_axle_limits(with_payload(truck, block_payload(m1, cg_behind_hitch_m))).groups
+    best = PAYLOAD_RANGE_KG[1]
+    for a, b in zip(g0, g1):
+        slope = (b["load_lb"] - a["load_lb"]) / m1
+        if a["load_lb"] > a["limit_lb"]:
+            return 0.0
+        if slope > 0:
+            best = min(best, (a["limit_lb"] - a["load_lb"]) / slope)
+    return float(best)
+
+
+PAYLOAD_PRESETS = ("empty", "half", "full", "thesis")
+"""``empty`` 0 kg; ``full`` the heaviest legal payload (:func:`legal_full_payload_kg`, 12,701 kg for the
+thesis trucks, trailer tandem at its 34,000 lb); ``half`` half of it.  All three sit where the thesis puts its load, CG 2.29 m behind the
+hitch (Fig. G.17), spread over the 4.58 m from the hitch (pitch inertia ``m 4.58^2 / 12``): on the thesis
+trailer, whose tandem is only 0.46-1.83 m behind its CG (Table A.1), a load spread over the whole deck
+(CG at ``L_tr / 2``) puts 36,800 lb on the trailer tandem already at half payload (limit 34,000 lb), the
+load forward at 2.29 m keeps the tandems nearly balanced.  ``thesis``: the thesis' 11,367 kg
+point mass 2.29 m behind the hitch, zero inertia (Fig. G.17; Table A.2's ``m_l``)."""
+
+
+def payload_preset(name: str, truck: TruckParameters) -> Payload:
+    """The :class:`Payload` of preset ``name`` (:data:`PAYLOAD_PRESETS`) for ``truck``.
+
+    Parameters
+    ----------
+    name : {"empty", "half", "full", "thesis"}
+    truck : TruckParameters
+        Sets the tare (legal payload, :func:`legal_full_payload_kg`).
+
+    Returns
+    -------
+    Payload
+    """
+    val.one_of("payload", name, PAYLOAD_PRESETS)
+    if name == "thesis":
+        return Payload(THESIS_PAYLOAD_KG, THESIS_PAYLOAD_BEHIND_HITCH_M, 0.0, "thesis")
+    full = legal_full_payload_kg(truck)
+    return block_payload({"empty": 0.0, "half": 0.5 * full, "full": full}[name], name=name)
+
+
+def block_payload(mass_kg: float, cg_behind_hitch_m: float = THESIS_PAYLOAD_BEHIND_HITCH_M, name: str = "") -> Payload:
+    """A payload of ``mass_kg`` spread evenly from the hitch to ``2 x cg_behind_hitch_m`` behind it.
+
+    Parameters
+    ----------
+    mass_kg : float
+    cg_behind_hitch_m : float
+        Its CG (default the thesis' 2.29 m, Fig. G.17).
+    name : str
+
+    Returns
+    -------
+    Payload
+        Pitch inertia ``m (2 x_cg)^2 / 12`` (a uniform block).
+    """
+    length = 2.0 * val.non_negative("payload.cg_behind_hitch_m", cg_behind_hitch_m, "m")
+    return Payload(mass_kg, cg_behind_hitch_m, mass_kg * length**2 / 12.0, name)
+
+
+def trailer_load_of(truck: TruckParameters) -> Payload:
+    """The load ``truck`` already carries as ``m_load`` in its dynamic model, as a :class:`Payload`.
+
+    ``model.payload = "distributed"`` adds ``m_load`` to the trailer body at the trailer CG (``l``)
+    with no inertia of its own; ``"trailer_only"`` leaves it out of the dynamics (mass 0 here).
+    """
+    mass = truck.m_load if truck.payload == "distributed" else 0.0
+    return Payload(mass, truck.l, 0.0, "truck file")
+
+
+def with_payload(truck: TruckParameters, payload: Payload) -> TruckParameters:
+    """``truck`` carrying ``payload`` instead of its own ``m_load``: the payload is folded into the trailer body.
+
+    The trailer body (``m_tr``, ``I_tr`` about its CG, CG ``l`` behind the hitch, Table A.2) is taken
+    as unladen; the laden body has mass ``m = m_tr + m_p``, CG ``l' = (m_tr l + m_p x_p) / m`` and
+    pitch inertia ``I' = I_tr + m_tr (l - l')^2 + I_p + m_p (x_p - l')^2`` (parallel axes).  The axles
+    stay where they are on the trailer, so their distances behind the CG become ``e + l - l'`` and
+    ``f + l - l'``; ``m_load`` becomes 0.  The static loads (:func:`ride_opt.analysis.static.static_loads`,
+    G.1-G.10), the mass matrix (B.39), the modes and the ride then all see the same laden trailer.
+
+    Parameters
+    ----------
+    truck : TruckParameters
+        Its ``m_load`` is replaced (not added to).
+    payload : Payload
+        ``cg_behind_hitch_m`` must lie on the trailer, ``0 <= x <= L_tr``.
+
+    Returns
+    -------
+    TruckParameters
+        Named ``"<truck> + <payload label>"``.
+    """
+    if not 0.0 <= payload.cg_behind_hitch_m <= truck.L_tr:
+        raise ParameterError("payload.cg_behind_hitch_m", payload.cg_behind_hitch_m,
+                             f"a position on the trailer, 0 <= x <= L_tr = {truck.L_tr:g} m behind the hitch")
+    m0, l0, mp, xp = truck.m_tr, truck.l, payload.mass_kg, payload.cg_behind_hitch_m
+    m = m0 + mp
+    lc = (m0 * l0 + mp * xp) / m
+    inertia = truck.I_tr + m0 * (l0 - lc) ** 2 + payload.pitch_inertia_kg_m2 + mp * (xp - lc) ** 2
+    return truck.replace(m_tr=m, I_tr=inertia, l=lc, e=truck.e + l0 - lc, f=truck.f + l0 - lc, m_load=0.0,
+                         name=f"{truck.name} + {payload.label}")
+
+
+def with_occupant(truck: TruckParameters, occupant_kg: float) -> TruckParameters:
+    """``truck`` with a seat occupant of ``occupant_kg`` instead of the thesis' 200 lb driver.
+
+    ``m_s`` (Table A.2) is the seat plus a 200 lb (90.7 kg) driver, 106.7 kg; the seat model
+    (eq. B.1, ch. 3) moves the occupant with the seat's sprung mass, so
+    ``m_s' = m_s - 90.72 + occupant_kg`` (``k_s``, ``c_s`` kept: the seat is not re-tuned).
+
+    Parameters
+    ----------
+    truck : TruckParameters
+    occupant_kg : float
+        In :data:`OCCUPANT_RANGE_KG`.
+
+    Returns
+    -------
+    TruckParameters
+    """
+    lo, hi = OCCUPANT_RANGE_KG
+    occ = val.in_range("occupant_kg", occupant_kg, lo, hi, "kg")
+    return truck.replace(m_s=truck.m_s - DRIVER_KG + occ)

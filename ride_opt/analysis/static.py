@@ -114,3 +114,98 @@ def static_loads(params: TruckParameters, payload_behind_hitch_m=2.29, gravity=G
         fifth_wheel_N=float(x[FW]),
         frame_deflection={"z_t": float(x[Z]), "theta_t": float(x[T]), "z_tr": float(x[ZR]), "theta_tr": float(x[TR])},
     )
+
+
+# ---------------------------------------------------------------------------- legal axle limits
+_LB_N = 0.45359237 * GRAVITY   # N per pound-force at the g of this module
+
+
+@dataclass(frozen=True)
+class AxleLimits:
+    """Axle-group weight limits, lb (US federal, 23 CFR 658.17; steer: typical rating, not a federal limit).
+
+    Attributes
+    ----------
+    single_lb : float
+        Any single axle, 20,000 lb (23 CFR 658.17(c)): the legal limit of the steer axle (axle 1).
+    steer_rating_lb : float
+        12,000 lb, the usual steer-axle (front-tyre) rating of a class-8 tractor: reported
+        (``over_rating``), not enforced, because it is a rating, not a federal limit, and the thesis
+        tractor exceeds it unladen (12,298 lb on axle 1: its 2,030 kg engine sits 1.4 m ahead of the CG).
+    tandem_lb : float
+        A tandem group (drive axles 2-3, trailer axles 4-5), 34,000 lb (23 CFR 658.17(d)).
+    gross_lb : float
+        Gross vehicle weight, 80,000 lb (23 CFR 658.17(b)).
+    """
+
+    single_lb: float = 20000.0
+    steer_rating_lb: float = 12000.0
+    tandem_lb: float = 34000.0
+    gross_lb: float = 80000.0
+    source: str = "23 CFR 658.17 (b) gross 80,000 lb, (c) single axle 20,000 lb, (d) tandem 34,000 lb; steer 12,000 lb typical rating (reported, not enforced)"
+
+
+US_FEDERAL_LIMITS = AxleLimits()
+
+
+@dataclass(frozen=True)
+class AxleCheck:
+    """Static axle-group loads against legal limits (:func:`check_axle_limits`).
+
+    Attributes
+    ----------
+    groups : tuple of dict
+        ``{"group", "axles", "load_lb", "limit_lb", "margin_lb", "ok"}`` for the steer axle, the drive
+        tandem, the trailer tandem and the gross weight (loads from eq. G.1-G.10).
+    """
+
+    groups: tuple
+    limits: AxleLimits
+
+    @property
+    def ok(self) -> bool:
+        """Whether every group is within its limit."""
+        return all(g["ok"] for g in self.groups)
+
+    @property
+    def exceeded(self) -> list:
+        """The groups over their limit."""
+        return [g for g in self.groups if not g["ok"]]
+
+    def message(self) -> str:
+        """One line naming each group over its limit (empty when all are within)."""
+        return "; ".join(f"{g['group']} {g['load_lb']:,.0f} lb > {g['limit_lb']:,.0f} lb" for g in self.exceeded)
+
+    def to_dict(self) -> dict:
+        """Groups, overall verdict and the source of the limits."""
+        return {"ok": self.ok, "groups": [dict(g) for g in self.groups], "source": self.limits.source}
+
+
+def check_axle_limits(params: TruckParameters, limits: AxleLimits = US_FEDERAL_LIMITS,
+                      payload_behind_hitch_m: float = 2.29) -> AxleCheck:
+    """Static axle-group loads of ``params`` (eq. G.1-G.10) against ``limits``.
+
+    Parameters
+    ----------
+    params : TruckParameters
+        E.g. :func:`ride_opt.params.with_payload` of a truck and a payload (its ``m_load`` is then 0).
+    limits : AxleLimits
+        Default US federal (23 CFR 658.17).
+    payload_behind_hitch_m : float
+        Where a remaining ``m_load`` sits (see :func:`static_loads`).
+
+    Returns
+    -------
+    AxleCheck
+    """
+    sl = static_loads(params, payload_behind_hitch_m)
+    f = [v / _LB_N for v in sl.axle_loads_N]
+    rows = (("steer axle", (1,), f[0], limits.single_lb),
+            ("drive tandem", (2, 3), f[1] + f[2], limits.tandem_lb),
+            ("trailer tandem", (4, 5), f[3] + f[4], limits.tandem_lb),
+            ("gross", (1, 2, 3, 4, 5), sum(f), limits.gross_lb))
+    groups = tuple({"group": g, "axles": list(ax), "load_lb": float(load), "limit_lb": float(lim),
+                    "margin_lb": float(lim - load), "ok": bool(load <= lim + 1e-6)} for g, ax, load, lim in rows)
+    groups[0]["steer_rating_lb"] = float(limits.steer_rating_lb)
+    groups[0]["over_rating"] = bool(f[0] > limits.steer_rating_lb)
+    return AxleCheck(groups, limits)
