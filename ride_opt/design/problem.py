@@ -4,7 +4,7 @@ Format::
 
     name = "rear_cab_mounts"
     description = "..."
-    study = "mounts"                 # "mounts" | "damping" | "frame"
+    study = "mounts"                 # "mounts" | "damping" | "frame" | "duty_cycle" (ride_opt.design.duty_cycle)
     truck = "baseline_rear_cab"      # a name in problems/trucks or a path
 
     [objective]
@@ -49,7 +49,7 @@ from ride_opt.excitation.psd import road_names
 from ride_opt.units import MPH
 
 DESIGN_DIR = PROBLEMS_DIR / "design"
-STUDIES = ("mounts", "damping", "frame")
+STUDIES = ("mounts", "damping", "frame", "duty_cycle")
 SECTION_KEYS = {
     "objective": {"road", "speed_mph"},
     "mounts": {"cab", "front_mount_m", "rear_mount_m", "min_spacing_m", "min_cab_lever_m", "n_starts", "grid"},
@@ -104,6 +104,12 @@ def parse_design_problem(data, source="<mapping>", base_dir=None):
     A relative ``truck = "../trucks/x.toml"`` is a path relative to ``base_dir`` (the folder of the
     design file), never to the working directory.
     """
+    if isinstance(data, dict) and data.get("study") == "duty_cycle":   # weighted cases: ride_opt.design.duty_cycle
+        from ride_opt.design.duty_cycle import parse_duty_cycle
+
+        dc = parse_duty_cycle(data, source, base_dir=base_dir)
+        return DesignProblem(dc.name, "duty_cycle", load_truck(resolve_relative(dc.truck_name, base_dir)),
+                             dc.cases[0].road, None, {"duty_cycle": dc}, dc.description, source)
     val.check_table(source, "", data, TOP_KEYS)
     study = val.one_of("study", data.get("study"), STUDIES)
     for key in ("name", "description"):
@@ -210,7 +216,11 @@ def run_design_problem(problem, workers=None, progress=None):
     """Run the study a :class:`DesignProblem` describes and return its result object.
 
     ``workers`` and ``progress`` go to the time-method damping map (the other studies run in this process).
+    A duty cycle (``study = "duty_cycle"``) is run by the optimize commands' ``--duty-cycle``.
     """
+    if problem.study == "duty_cycle":
+        raise ParameterError("study", "duty_cycle", "a mounts, damping or frame problem: run a duty cycle with "
+                             "'ride-opt optimize-mounts --duty-cycle' (or optimize-damping)")
     if problem.study == "mounts":
         from ride_opt.design.mounts import optimize_mounts
 
