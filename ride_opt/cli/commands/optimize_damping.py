@@ -6,6 +6,7 @@ from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_seeds_argument, add_truck_argument,
                                            add_workers_argument, command_parser, print_json, progress_for)
+from ride_opt.cli.commands._duty import add_duty_cycle_arguments, check_duty_conflicts, run_duty
 
 GRID_FLAGS = ("road", "speed_mph", "truck", "method", "grid", "seeds", "duration")
 
@@ -16,7 +17,8 @@ def register(subparsers):
         "map and optimise the cab dampers of the fully suspended cab (thesis §4.3, Fig. 4.15/4.16)",
         ["ride-opt optimize-damping --road smooth_highway --grid 9 --plots out/",
          "ride-opt optimize-damping --road gravel --grid 3 --seeds 0 1 --duration 20 --workers 2 --json",
-         "ride-opt optimize-damping --problem cab_damping_smooth"],
+         "ride-opt optimize-damping --problem cab_damping_smooth",
+         "ride-opt optimize-damping --duty-cycle fleet --json"],
         description="Map the total weighted RMS seat acceleration over the front and rear cab dampers. "
                     "Frequency method (default on every road but gravel): linear model, exact, with the IPOPT "
                     "optimum. Time method (default on gravel): simulation with the nonlinear seat (bump stops) "
@@ -38,6 +40,7 @@ def register(subparsers):
                         "(default %(default)s)")
     add_workers_argument(p, what="time-method grid")
     p.add_argument("--plots", default=None, metavar="DIR", help="write the damping map PNG to DIR")
+    add_duty_cycle_arguments(p)
     add_json_argument(p)
     p.set_defaults(func=run)
 
@@ -54,6 +57,10 @@ def validate(args):
     """Check every flag before any work; returns the settings of the map."""
     checks.workers("--workers", args.workers)
     checks.output_dir("--plots", args.plots)
+    if args.duty_cycle:
+        check_duty_conflicts(args, {"problem": None, **{k: DEFAULTS[k] for k in GRID_FLAGS if k != "truck"}})
+        checks.input_path("--truck", args.truck)
+        return None
     if args.problem:
         given = _given(args, DEFAULTS)
         if given:
@@ -81,6 +88,8 @@ def validate(args):
 
 def run(args):
     settings = validate(args)
+    if args.duty_cycle:
+        return run_duty(args, "damping", "full", "full_cab", 3)
     from ride_opt.design.damping import damping_study
     from ride_opt.params import load_truck
 

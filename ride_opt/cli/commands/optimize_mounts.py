@@ -6,6 +6,7 @@ from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, command_parser, print_json,
                                            problem_file)
+from ride_opt.cli.commands._duty import add_duty_cycle_arguments, check_duty_conflicts, run_duty
 
 #: flags that describe the problem; a --problem file sets them all
 PROBLEM_FLAGS = {"cab": "rear", "road": "smooth_highway", "speed_mph": None, "truck": None, "grid": 0, "starts": 5}
@@ -16,7 +17,8 @@ def register(subparsers):
         subparsers, "optimize-mounts",
         "optimise the cab mount positions (thesis §4.4, Fig. 4.19-4.26)",
         ["ride-opt optimize-mounts --cab rear --grid 21 --plots out/ --json",
-         "ride-opt optimize-mounts --problem rear_cab_mounts"],
+         "ride-opt optimize-mounts --problem rear_cab_mounts",
+         "ride-opt optimize-mounts --cab full --duty-cycle fleet --plots out/"],
         description="Optimise the front and rear cab mount positions along the tractor frame with IPOPT "
                     "(exact adjoint gradients of the frequency-domain total weighted RMS, eq. 3.18), from "
                     "several starts; rear cab: rear rates by eq. 4.4-4.5; fully suspended cab: eq. 4.6-4.7. "
@@ -36,6 +38,12 @@ def register(subparsers):
     p.add_argument("--starts", type=int, default=5, metavar="K",
                    help=f"IPOPT starts per feasible branch, 1 to {limits.STARTS} (default 5)")
     p.add_argument("--plots", default=None, metavar="DIR", help="write the map and 1/3-octave PNGs to DIR")
+    add_duty_cycle_arguments(p)
+    p.add_argument("--codesign", action="store_true",
+                   help="with --duty-cycle: also the rear cab damper and the seat damper (rear cab; every case's RMS "
+                        "seat stroke kept at or below its baseline's, as the co-design of ride_opt.design.codesign)")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="with --duty-cycle: processes evaluating the cases (default 1: this process)")
     add_json_argument(p)
     p.set_defaults(func=run)
 
@@ -43,6 +51,16 @@ def register(subparsers):
 def validate(args):
     """Check every flag before any work (conflicts with --problem included)."""
     checks.output_dir("--plots", args.plots)
+    checks.workers("--workers", args.workers)
+    if args.codesign and not args.duty_cycle:
+        raise checks.ParameterError("--codesign", True, "--codesign with --duty-cycle")
+    if args.codesign and args.cab != "rear":
+        raise checks.ParameterError("--cab", args.cab, "'rear' with --codesign (the co-design is of the rear cab)")
+    if args.duty_cycle:
+        check_duty_conflicts(args, {"problem": None, "road": "smooth_highway", "speed_mph": None, "grid": 0})
+        checks.input_path("--truck", args.truck)
+        checks.integer("--starts", args.starts, 1, limits.STARTS)
+        return
     if args.problem:
         for key, default in PROBLEM_FLAGS.items():
             if getattr(args, key) != default:
@@ -61,6 +79,9 @@ def validate(args):
 
 def run(args):
     validate(args)
+    if args.duty_cycle:
+        return run_duty(args, "codesign" if args.codesign else "mounts", args.cab,
+                        "baseline_rear_cab" if args.cab == "rear" else "full_cab", min(args.starts, 3))
     from ride_opt.cli.commands._common import progress_for
     from ride_opt.study.costs import mount_cost
 
