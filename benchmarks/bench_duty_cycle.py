@@ -20,11 +20,11 @@ import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-from _machine import machine_line  # noqa: E402
+from _machine import machine_line
 
-from ride_opt.design.duty_cycle import load_duty_cycle  # noqa: E402
-from ride_opt.design.robust import design_kind, optimize_duty_cycle  # noqa: E402
-from ride_opt.params import load_truck  # noqa: E402
+from ride_opt.design.duty_cycle import load_duty_cycle
+from ride_opt.design.robust import design_kind, optimize_duty_cycle
+from ride_opt.params import load_truck
 
 
 def _children_cpu() -> float:

@@ -29,10 +29,16 @@ import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.files import read_input_text
+
+if TYPE_CHECKING:   # numpy and the seat model only when used: the command line imports this module for its flags
+    import numpy as np
+
+    from ride_opt.models.seat import SeatParameters
 
 # name: (table, unit, sign, description)   sign: "positive", "nonneg" or "any"
 PARAMETER_INFO = {
@@ -199,17 +205,17 @@ class TruckParameters:
 
     # ----- derived geometry (positions along the frames, from their front ends) -----
     @property
-    def x_cg_tractor(self):
+    def x_cg_tractor(self) -> float:
         """Tractor CG from the front end of the tractor frame, ``b_a1 + a`` (m)."""
         return self.b_a1 + self.a
 
     @property
-    def x_fifth_wheel(self):
+    def x_fifth_wheel(self) -> float:
         """Fifth wheel from the front end of the tractor frame, ``b_a1 + a + j`` (m)."""
         return self.b_a1 + self.a + self.j
 
     @property
-    def axle_positions(self):
+    def axle_positions(self) -> "np.ndarray":
         """Distances of the five axles behind axle 1, m (the road reaches axle k after x_k/V)."""
         import numpy as np  # numpy only when used: the command line imports this module to parse its flags
 
@@ -217,7 +223,7 @@ class TruckParameters:
                          self.a + self.j + self.l + self.e, self.a + self.j + self.l + self.f])
 
     @property
-    def seat(self):
+    def seat(self) -> "SeatParameters":
         """The seat of this truck as :class:`ride_opt.models.seat.SeatParameters` (m_s, k_s, c_s;
         damper limits 0.1 and 2 x c_s, eq. 5.18)."""
         from ride_opt.models.seat import SeatParameters
@@ -226,18 +232,18 @@ class TruckParameters:
                               c_min=0.1 * self.c_s, c_max=2.0 * self.c_s)
 
     @property
-    def trailer_body_mass(self):
+    def trailer_body_mass(self) -> float:
         """Trailer mass in the dynamic model: ``m_tr + m_load`` if the payload is distributed."""
         return self.m_tr + (self.m_load if self.payload == "distributed" else 0.0)
 
     # ----- vector form -----
-    def to_vector(self):
+    def to_vector(self) -> "np.ndarray":
         """Parameter vector ``p`` in :data:`PARAMETER_NAMES` order (numpy array)."""
         import numpy as np
 
         return np.array([getattr(self, k) for k in PARAMETER_NAMES], dtype=float)
 
-    def with_vector(self, p):
+    def with_vector(self, p: "np.ndarray") -> "TruckParameters":
         """Copy with the numeric fields taken from the vector ``p``."""
         import numpy as np
 
@@ -246,14 +252,14 @@ class TruckParameters:
             raise ParameterError("p", f"vector of length {p.size}", f"length {len(PARAMETER_NAMES)}")
         return dataclasses.replace(self, **dict(zip(PARAMETER_NAMES, p.tolist())))
 
-    def replace(self, **changes):
+    def replace(self, **changes: object) -> "TruckParameters":
         """Copy with some fields changed (validated again)."""
         unknown = sorted(set(changes) - set(PARAMETER_NAMES) - {"payload", "tractor_inertia", "name"})
         if unknown:
             raise ParameterError("parameter", unknown[0], "a field of TruckParameters: " + ", ".join(PARAMETER_NAMES))
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         out = {k: getattr(self, k) for k in PARAMETER_NAMES}
         out["payload"] = self.payload
         out["tractor_inertia"] = self.tractor_inertia
@@ -261,7 +267,7 @@ class TruckParameters:
         return out
 
 
-def index_of(name):
+def index_of(name: str) -> int:
     """Index of parameter ``name`` in the vector ``p``."""
     try:
         return PARAMETER_NAMES.index(name)
@@ -287,7 +293,7 @@ PROBLEMS_DIR = _find_problems_dir()
 DEFAULT_TRUCK = "baseline_rear_cab"
 
 
-def truck_file(name_or_path):
+def truck_file(name_or_path: "str | os.PathLike") -> Path:
     """Resolve a truck name (``baseline_rear_cab``, ``full_cab``) or a path to a TOML file."""
     try:
         return _truck_file(name_or_path)
@@ -314,13 +320,13 @@ def _truck_file(name_or_path):
     raise ProblemFileError(f"truck {name_or_path!r} is neither a .toml file nor a known truck ({', '.join(known)})")
 
 
-def read_toml(path, what="problem file"):
+def read_toml(path: "str | os.PathLike", what: str = "problem file") -> dict:
     """Read a TOML input file through the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
     UTF-8 file of at most 10 MiB), turning every failure into one-line :class:`ProblemFileError`."""
     return parse_toml(read_input_text(path, what), path)
 
 
-def parse_toml(text, source):
+def parse_toml(text: str, source: "str | os.PathLike") -> dict:
     """Parse the TOML ``text`` of the file ``source``; a syntax error is a :class:`ProblemFileError`."""
     try:
         return tomllib.loads(text)
@@ -328,7 +334,7 @@ def parse_toml(text, source):
         raise ProblemFileError(f"{source}: invalid TOML: {exc}") from None
 
 
-def parameters_from_mapping(data, source="<mapping>"):
+def parameters_from_mapping(data: dict, source: str = "<mapping>") -> "TruckParameters":
     """Build :class:`TruckParameters` from a parsed problem-file mapping (strict keys)."""
     val.check_table(source, "", data, set(TABLES) | {"name", "description", "model"}, required=TABLES)
     values = {}
@@ -363,7 +369,7 @@ def parameters_from_mapping(data, source="<mapping>"):
                            tractor_inertia=model.get("tractor_inertia", "about_cg"), name=str(data.get("name", "truck")))
 
 
-def load_truck(name_or_path=DEFAULT_TRUCK):
+def load_truck(name_or_path: "str | os.PathLike" = DEFAULT_TRUCK) -> "TruckParameters":
     """Load and validate a truck problem file (a name in ``problems/trucks`` or a path).
 
     Besides the per-field checks of :class:`TruckParameters`, the truck is checked for
@@ -379,7 +385,7 @@ def load_truck(name_or_path=DEFAULT_TRUCK):
     return truck
 
 
-def calibration_bounds(name_or_path=DEFAULT_TRUCK):
+def calibration_bounds(name_or_path: "str | os.PathLike" = DEFAULT_TRUCK) -> dict:
     """``{name: (value, lower, upper, method)}`` of the [calibrated] table of a truck file."""
     data = read_toml(truck_file(name_or_path), "truck file")
     out = {}

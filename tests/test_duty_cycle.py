@@ -12,10 +12,19 @@ from ride_opt.design.mounts import mounts_truck
 from ride_opt.design.objective import SpectralObjective
 from ride_opt.design.robust import case_models, design_kind, duty_objective_function
 from ride_opt.errors import ParameterError
-from ride_opt.params import (DRIVER_KG, LB, THESIS_PAYLOAD_KG, block_payload, legal_full_payload_kg, load_truck,
-                             payload_preset, unladen_mass_kg, with_occupant, with_payload)
+from ride_opt.params import (
+    DRIVER_KG,
+    LB,
+    THESIS_PAYLOAD_KG,
+    block_payload,
+    legal_full_payload_kg,
+    load_truck,
+    payload_preset,
+    unladen_mass_kg,
+    with_occupant,
+    with_payload,
+)
 from ride_opt.units import MPH
-
 from tests._cli import run_cli
 
 ROUND_OFF = 1e-9   # relative: the same sums by two routes differ by floating-point round-off only
@@ -148,7 +157,7 @@ GOOD_CASE = 'name = "x"\npayload = "half"\nroad = "gravel"\nspeed_mph = 40.0\nwe
     ('name = "x"\npayload = "half"\nroad = "gravel"\nspeed_mph = 40.0\nweight = 1e308\n', ["cases.weight", "finite"]),
 ])
 def test_bad_duty_cycle_files_exit_2_before_any_work(tmp_path, monkeypatch, case, words):
-    import ride_opt.design.robust as robust
+    from ride_opt.design import robust
 
     monkeypatch.setattr(robust, "optimize_duty_cycle", lambda *a, **k: pytest.fail("work started"))
     path = tmp_path / "bad.toml"
@@ -163,7 +172,7 @@ def test_bad_duty_cycle_files_exit_2_before_any_work(tmp_path, monkeypatch, case
 
 
 def test_empty_case_list_and_flag_conflicts(tmp_path, monkeypatch):
-    import ride_opt.design.robust as robust
+    from ride_opt.design import robust
 
     monkeypatch.setattr(robust, "optimize_duty_cycle", lambda *a, **k: pytest.fail("work started"))
     path = tmp_path / "empty.toml"

@@ -28,12 +28,12 @@ def _controller():
 
 
 @contextlib.contextmanager
-def single_threaded_blas():
+def single_threaded_blas() -> "contextlib.AbstractContextManager":
     """Run the block with the BLAS libraries limited to one thread (restored on exit)."""
     with _controller().limit(limits=1, user_api="blas"):
         yield
 
 
-def blas_info():
+def blas_info() -> list:
     """The BLAS thread pools threadpoolctl finds: ``[{"internal_api", "num_threads", "filepath", ...}]``."""
     return [d for d in threadpool_info() if d.get("user_api") == "blas"]

@@ -19,16 +19,17 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ride_opt.design.mounts import check_bounds, default_bounds, optimize_mounts
+from ride_opt.design.mounts import MountBounds, check_bounds, default_bounds, optimize_mounts
 from ride_opt.design.objective import SpectralObjective
-from ride_opt.design.space import build_space, minimise
-from ride_opt.params import load_truck
+from ride_opt.design.space import DesignSpace, build_space, minimise
+from ride_opt.params import TruckParameters, load_truck
 
 C_CR_RANGE = (1000.0, 40000.0)
 C_S_RANGE = (200.0, 3000.0)
 
 
-def codesign_space(truck, bounds=None, fix_mounts=None):
+def codesign_space(truck: TruckParameters, bounds: "MountBounds | None" = None,
+                   fix_mounts: "tuple | None" = None) -> DesignSpace:
     """Design space ``(front, rear, c_cr, c_s)``; ``fix_mounts=(front, rear)`` pins the mounts (sequential step 2)."""
     bounds = check_bounds(truck, bounds or default_bounds(truck))
     z = ca.SX.sym("z", 4)
@@ -63,7 +64,7 @@ class CodesignResult:
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"baseline": self.baseline, "sequential": self.sequential, "joint": self.joint,
                 "stroke_limit_m": self.stroke_limit_m, "parameters": self.parameters, "wall_s": self.wall_s}
 
@@ -74,7 +75,7 @@ def _summary(space, objective, z, base_total):
             "change_pct": 100.0 * (v.total_g / base_total - 1.0)}
 
 
-def codesign(truck=None, road="smooth_highway", n_starts=3):
+def codesign(truck: "TruckParameters | None" = None, road: str = "smooth_highway", n_starts: int = 3) -> "CodesignResult":
     """Joint optimisation of mounts, rear cab damping and seat damping against the sequential design.
 
     Returns

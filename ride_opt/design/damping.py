@@ -22,16 +22,16 @@ import casadi as ca
 import numpy as np
 
 from ride_opt.design.objective import SpectralObjective, default_speed
-from ride_opt.design.space import GridMap, build_space, grid_map, minimise
+from ride_opt.design.space import DesignSpace, GridMap, build_space, grid_map, minimise
 from ride_opt.design.timedomain import time_domain_ride
 from ride_opt.errors import ParameterError
-from ride_opt.params import load_truck
+from ride_opt.params import TruckParameters, load_truck
 
 THESIS_OPTIMUM_N_S_PER_M = {"c_cf": 13500.0, "c_cr": 10800.0}
 DEFAULT_RANGE_N_S_PER_M = (2000.0, 30000.0)
 
 
-def cab_damping_space(truck, c_range=DEFAULT_RANGE_N_S_PER_M):
+def cab_damping_space(truck: TruckParameters, c_range: tuple = DEFAULT_RANGE_N_S_PER_M) -> DesignSpace:
     """Design space ``z = (c_cf, c_cr)`` in N s/m (scaled by 1e4 inside IPOPT)."""
     lo, hi = float(c_range[0]), float(c_range[1])
     if not (0 <= lo < hi):
@@ -71,7 +71,7 @@ class DampingStudy:
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
 
-    def to_dict(self, grid_values=True):
+    def to_dict(self, grid_values: bool = True) -> dict:
         out = {"road": self.road, "method": self.method, "optimum": self.optimum, "nominal": self.nominal,
                "thesis_optimum": self.thesis_optimum, "grid": self.grid.to_dict(values=grid_values),
                "parameters": self.parameters, "wall_s": self.wall_s}
@@ -103,8 +103,10 @@ def _quadratic_refine(x, y, Z, a, b):
     return float(s[0]), float(s[1]), float(val)
 
 
-def damping_study(truck=None, road="smooth_highway", method=None, n=9, c_range=DEFAULT_RANGE_N_S_PER_M,
-                  seeds=(0, 1, 2), duration_s=60.0, speed_m_s=None, starts=None, workers=None, progress=None):
+def damping_study(truck: "TruckParameters | None" = None, road: str = "smooth_highway", method: "str | None" = None,
+                  n: int = 9, c_range: tuple = DEFAULT_RANGE_N_S_PER_M, seeds: tuple = (0, 1, 2),
+                  duration_s: float = 60.0, speed_m_s: "float | None" = None, starts: "list | None" = None,
+                  workers: "int | None" = None, progress: object = None) -> "DampingStudy":
     """Map the total weighted RMS over the cab dampers of the fully suspended cab (Fig. 4.15/4.16).
 
     Parameters
@@ -202,7 +204,8 @@ def _time_cell(job):
     return time_domain_ride(truck, road, v, seeds, duration_s)
 
 
-def full_cab_comparison(road="smooth_highway", speed_m_s=None, c_front=None, c_rear=None):
+def full_cab_comparison(road: str = "smooth_highway", speed_m_s: "float | None" = None, c_front: "float | None" = None,
+                        c_rear: "float | None" = None) -> dict:
     """Fig. 4.17/4.18: baseline rear cab, full cab with the rear suspension replicated, and with optimised damping.
 
     Returns

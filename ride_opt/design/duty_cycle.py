@@ -35,9 +35,19 @@ from pathlib import Path
 from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.params import (DRIVER_KG, OCCUPANT_RANGE_KG, PAYLOAD_PRESETS, PAYLOAD_RANGE_KG, Payload,
-                             TruckParameters, block_payload, load_truck, payload_preset, with_occupant,
-                             with_payload)
+from ride_opt.params import (
+    DRIVER_KG,
+    OCCUPANT_RANGE_KG,
+    PAYLOAD_PRESETS,
+    PAYLOAD_RANGE_KG,
+    Payload,
+    TruckParameters,
+    block_payload,
+    load_truck,
+    payload_preset,
+    with_occupant,
+    with_payload,
+)
 
 METRICS = ("total", "vertical", "longitudinal")
 OBJECTIVES = ("expected", "minimax")

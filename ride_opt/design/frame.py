@@ -39,7 +39,7 @@ from ride_opt.design.objective import SpectralObjective
 from ride_opt.errors import ParameterError
 from ride_opt.analysis.modal import modal_analysis
 from ride_opt.models.truck import DOF_NAMES
-from ride_opt.params import load_truck
+from ride_opt.params import TruckParameters, load_truck
 
 VARIANTS = ("stiffness", "plates", "channels")
 
@@ -71,12 +71,12 @@ class BeamingModes:
     partner_share: float
     partner_dof: str
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"frequency_hz": self.frequency_hz, "share": self.share, "dominant_dof": self.dominant_dof,
                 "partner_hz": self.partner_hz, "partner_share": self.partner_share, "partner_dof": self.partner_dof}
 
 
-def model_beaming(truck) -> BeamingModes:
+def model_beaming(truck: TruckParameters) -> BeamingModes:
     """The coupled model's tractor-beaming mode and the runner-up by share of ``q_t`` (see :class:`BeamingModes`)."""
     from ride_opt.models.truck import N_DOF, TruckModel
 
@@ -88,19 +88,19 @@ def model_beaming(truck) -> BeamingModes:
     first, second = osc[np.argsort(-share)[:2]]
     s_first, s_second = np.sort(share)[::-1][:2]
 
-    def dof(k):
+    def dof(k: int) -> str:
         return DOF_NAMES[int(np.argmax(np.abs(V[:N_DOF, k])))]
 
     return BeamingModes(float(abs(lam[first]) / (2 * np.pi)), float(s_first), dof(first),
                         float(abs(lam[second]) / (2 * np.pi)), float(s_second), dof(second))
 
 
-def model_beaming_hz(truck):
+def model_beaming_hz(truck: TruckParameters) -> tuple:
     """Tractor-beaming frequency of the coupled model: the mode with the largest ``q_t`` share."""
     return model_beaming(truck).frequency_hz
 
 
-def veering_note(previous: BeamingModes, current: BeamingModes):
+def veering_note(previous: BeamingModes, current: BeamingModes) -> str:
     """One line when the beaming pick jumped across its partner mode since the previous frame frequency, else None.
 
     Near the engine-heave (``z_e``, Table 4.1: 14 Hz) and drive-axle modes the frame bending veers:
@@ -117,7 +117,7 @@ def veering_note(previous: BeamingModes, current: BeamingModes):
             f"across the partner mode")
 
 
-def nominal_beaming_hz(truck):
+def nominal_beaming_hz(truck: TruckParameters) -> tuple:
     """``f0``: the model's nominal tractor-beaming mode (Table 4.1 row 10)."""
     return float(modal_analysis(truck).matched()[9].frequency_hz)
 
@@ -129,7 +129,8 @@ def _add_frame_mass(truck, dm):
     return {"m_t": truck.m_t + dm, "I_t": truck.I_t + dm * (L**2 / 12.0 + d**2)}
 
 
-def frame_variant(truck, variant, frequency_hz=None, channel=None, f0_hz=None):
+def frame_variant(truck: TruckParameters, variant: str, frequency_hz: "float | None" = None, channel: object = None,
+                  f0_hz: "float | None" = None) -> TruckParameters:
     """The truck with a stiffer frame and the mass it costs.
 
     Parameters
@@ -201,11 +202,11 @@ class FrameStudy:
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"rows": self.rows, "baseline": self.baseline, "f0_hz": self.f0_hz, "parameters": self.parameters,
                 "wall_s": self.wall_s}
 
-    def curve(self, variant, road="smooth_highway", key="total_g"):
+    def curve(self, variant: str, road: str = "smooth_highway", key: str = "total_g") -> tuple:
         r = [x for x in self.rows if x["variant"] == variant]
         return np.array([x["frame_frequency_hz"] for x in r]), np.array([x["ride"][road][key] for x in r])
 
@@ -234,8 +235,9 @@ def _annotate_veering(rows):
             r["model_beaming_hz"], r["model_beaming"], previous = mb.frequency_hz, mb.to_dict(), mb
 
 
-def frame_study(truck=None, frequencies_hz=None, variants=("stiffness", "plates", "channels"),
-                roads=("smooth_highway", "gravel")):
+def frame_study(truck: "TruckParameters | None" = None, frequencies_hz: "np.ndarray | None" = None,
+                variants: tuple = ("stiffness", "plates", "channels"),
+                roads: tuple = ("smooth_highway", "gravel")) -> "FrameStudy":
     """Ride (frequency domain, continuous weighting) against frame beaming frequency (Fig. 4.13/4.14).
 
     Parameters

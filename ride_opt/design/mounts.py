@@ -40,7 +40,7 @@ import scipy.optimize
 
 from ride_opt.models import beam
 from ride_opt.design.objective import SpectralObjective, default_speed
-from ride_opt.design.space import build_space, grid_map, minimise
+from ride_opt.design.space import DesignSpace, build_space, grid_map, minimise
 from ride_opt.errors import ParameterError
 from ride_opt.params import TruckParameters, load_truck
 
@@ -48,7 +48,7 @@ BRANCH_GAP_M = 0.05
 MIN_RATE_FRACTION = 0.05
 
 
-def beaming_nodes(truck):
+def beaming_nodes(truck: TruckParameters) -> "list[float]":
     """Nodes of the tractor frame's first bending mode, m from the tractor CG (positive ahead).
 
     Zeros of the free-pinned shape (eq. 3.10 corrected, pinned at the fifth wheel) on the
@@ -73,17 +73,17 @@ class MountBounds:
     min_spacing_m: float = 1.0
     min_cab_lever_m: float = 0.3
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"front_mount_m": list(self.front_m), "rear_mount_m": list(self.rear_m),
                 "min_spacing_m": self.min_spacing_m, "min_cab_lever_m": self.min_cab_lever_m}
 
 
-def default_bounds(truck):
+def default_bounds(truck: TruckParameters) -> "MountBounds":
     """Default :class:`MountBounds` for ``truck`` (see the module notes)."""
     return MountBounds((-0.5, truck.x_cg_tractor - 0.1), (-truck.j, 1.5), 1.0, 0.3)
 
 
-def check_bounds(truck, bounds):
+def check_bounds(truck: TruckParameters, bounds: "MountBounds") -> "MountBounds":
     """Raise :class:`ParameterError` unless ``bounds`` keep both mounts on the tractor frame."""
     front_max = truck.x_cg_tractor
     rear_min = truck.x_cg_tractor - truck.L_t
@@ -120,7 +120,7 @@ def _geometry(truck, z):
     return u, i, u - off_f, i + off_r
 
 
-def full_cab_rates(q, r, q0, r0, front0, rear0):
+def full_cab_rates(q: object, r: object, q0: float, r0: float, front0: float, rear0: float) -> tuple:
     """Front and rear rates of eq. 4.6-4.7 (stiffness or damping) for cab-side positions ``q``, ``r``.
 
     Works on floats, arrays and CasADi expressions; singular at ``q = r``.
@@ -134,7 +134,7 @@ def full_cab_rates(q, r, q0, r0, front0, rear0):
 REAR_RATE_RULES = ("eq_4_4", "eq_4_4_inertia")
 
 
-def rear_cab_space(truck, bounds=None, rates="eq_4_4"):
+def rear_cab_space(truck: TruckParameters, bounds: "MountBounds | None" = None, rates: str = "eq_4_4") -> DesignSpace:
     """Design space of §4.4.1: ``z = (front_mount_m, rear_mount_m)``, rear rates by eq. 4.4-4.5.
 
     Parameters
@@ -166,7 +166,8 @@ def rear_cab_space(truck, bounds=None, rates="eq_4_4"):
                        "rear-suspended cab, mounts moved along the frame, eq. 4.4-4.5 rear rates")
 
 
-def full_cab_space(truck, bounds=None, branch="q<r", min_rate_fraction=MIN_RATE_FRACTION):
+def full_cab_space(truck: TruckParameters, bounds: "MountBounds | None" = None, branch: str = "q<r",
+                   min_rate_fraction: float = MIN_RATE_FRACTION) -> DesignSpace:
     """Design space of §4.4.2 on one branch (``"q<r"`` or ``"q>r"``) of eq. 4.6-4.7."""
     bounds = check_bounds(truck, bounds or default_bounds(truck))
     if branch not in ("q<r", "q>r"):
@@ -189,7 +190,7 @@ def full_cab_space(truck, bounds=None, branch="q<r", min_rate_fraction=MIN_RATE_
                        f"fully suspended cab, branch {branch} of eq. 4.6-4.7 (negative rates excluded)")
 
 
-def default_starts(space, baseline_z, n=5):
+def default_starts(space: DesignSpace, baseline_z: "np.ndarray", n: int = 5) -> "list[np.ndarray]":
     """Deterministic multi-start: the baseline and points at 1/4 and 3/4 of the box, made feasible if possible."""
     lo, hi = space.lower, space.upper
     cand = [np.asarray(baseline_z, float)]
@@ -203,14 +204,14 @@ def default_starts(space, baseline_z, n=5):
     return starts[:n]
 
 
-def feasible_grid_points(space, n=15):
+def feasible_grid_points(space: DesignSpace, n: int = 15) -> "list[np.ndarray]":
     """The points of an ``n x n`` grid of the bounds of ``space`` that meet its constraints."""
     lo, hi = space.lower, space.upper
     return [np.array([a, b]) for a in np.linspace(lo[0], hi[0], n) for b in np.linspace(lo[1], hi[1], n)
             if space.feasible(np.array([a, b]))]
 
 
-def mount_spaces(truck, cab, bounds, rates="eq_4_4"):
+def mount_spaces(truck: TruckParameters, cab: str, bounds: "MountBounds", rates: str = "eq_4_4") -> "list[DesignSpace]":
     """The design space(s) of ``cab``: one for the rear cab, the two branches of eq. 4.6-4.7 for the full cab.
 
     Raises :class:`ParameterError` (field ``bounds``) when no point of a 15 x 15 grid of the bounds is
@@ -263,7 +264,7 @@ class MountStudy:
     optimum_truck: TruckParameters = None
     baseline_truck: TruckParameters = None
 
-    def to_dict(self, grid_values=False):
+    def to_dict(self, grid_values: bool = False) -> dict:
         out = {"cab": self.cab, "baseline": self.baseline, "optimum": self.optimum,
                "change_pct": self.change_pct,
                "change_sign": "change % = 100 (optimum - baseline) / baseline, negative = better",
@@ -301,9 +302,11 @@ def _pct(new, old):
     return 100.0 * (new / old - 1.0)
 
 
-def optimize_mounts(cab="rear", truck=None, road="smooth_highway", speed_m_s=None, bounds=None, grid=None,
-                    starts=None, n_starts=5, objective=None, time_domain_seeds=(), time_domain_duration_s=120.0,
-                    rates="eq_4_4"):
+def optimize_mounts(cab: str = "rear", truck: "TruckParameters | None" = None, road: str = "smooth_highway",
+                    speed_m_s: "float | None" = None, bounds: "MountBounds | None" = None, grid: "int | None" = None,
+                    starts: "list | None" = None, n_starts: int = 5, objective: "SpectralObjective | None" = None,
+                    time_domain_seeds: tuple = (), time_domain_duration_s: float = 120.0,
+                    rates: str = "eq_4_4") -> "MountStudy":
     """Optimise the cab mount positions (thesis §4.4) by IPOPT with exact gradients, optionally with a grid map.
 
     Parameters
@@ -397,7 +400,8 @@ def _merge_grids(maps):
     return first
 
 
-def mounts_truck(truck, front_mount_m, rear_mount_m, cab="rear", rates="eq_4_4"):
+def mounts_truck(truck: TruckParameters, front_mount_m: float, rear_mount_m: float, cab: str = "rear",
+                 rates: str = "eq_4_4") -> TruckParameters:
     """The truck with its mounts moved (eq. 4.4-4.5 for ``cab="rear"``, eq. 4.6-4.7 for ``"full"``)."""
     if cab == "rear":
         sp = rear_cab_space(truck, MountBounds((truck.x_cg_tractor - truck.L_t, truck.x_cg_tractor),
@@ -412,5 +416,5 @@ def mounts_truck(truck, front_mount_m, rear_mount_m, cab="rear", rates="eq_4_4")
     return sp.truck([front_mount_m, rear_mount_m])
 
 
-def speed_for(road):
+def speed_for(road: str) -> float:
     return default_speed(road)

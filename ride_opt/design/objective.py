@@ -63,12 +63,12 @@ BANDS = {"pitch_1_2.5Hz": (1.0, 2.5), "beaming_5_10Hz": (5.0, 10.0)}
 ROAD_SPEEDS_M_S = {"smooth_highway": mph(60.0), "gravel": mph(40.0)}
 
 
-def default_speed(road):
+def default_speed(road: "str | RoadPSD") -> float:
     """Thesis speed of a road (§4.1): smooth highway 60 mph, gravel 40 mph, otherwise 60 mph."""
     return ROAD_SPEEDS_M_S.get(road if isinstance(road, str) else road.name, mph(60.0))
 
 
-def trapezoid_weights(f):
+def trapezoid_weights(f: "np.ndarray") -> np.ndarray:
     """Weights ``omega`` with ``sum(omega * g) == np.trapezoid(g, f)``."""
     f = np.asarray(f, dtype=float)
     df = np.diff(f)
@@ -106,7 +106,7 @@ class ObjectiveValue:
     total_g: float
     rms_seat_stroke_m: float = float("nan")
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"vertical_g": self.vertical_g, "longitudinal_g": self.longitudinal_g, "total_g": self.total_g,
                 "rms_seat_stroke_m": self.rms_seat_stroke_m}
 
@@ -133,7 +133,8 @@ class SpectralObjective:
     of eq. 3.18 is ``sqrt(ms[0] + ms[1])`` m/s^2.
     """
 
-    def __init__(self, road="smooth_highway", speed_m_s=None, f_hz=None, channels=RIDE_CHANNELS + (STROKE_CHANNEL,)):
+    def __init__(self, road: "str | RoadPSD" = "smooth_highway", speed_m_s: "float | None" = None,
+                 f_hz: "np.ndarray | None" = None, channels: tuple = RIDE_CHANNELS + (STROKE_CHANNEL,)) -> None:
         self.psd = road if isinstance(road, RoadPSD) else road_psd(road)
         self.speed_m_s = val.positive("speed_m_s", default_speed(road) if speed_m_s is None else speed_m_s, "m/s")
         self.f_hz = np.asarray(DESIGN_FREQUENCIES_HZ if f_hz is None else f_hz, dtype=float)
@@ -220,16 +221,16 @@ class SpectralObjective:
         self._cache = (ms, grad)
         return self._cache
 
-    def mean_squares(self, p):
+    def mean_squares(self, p: np.ndarray) -> np.ndarray:
         """Weighted mean squares ``int |W|^2 S_y df`` of the channels at parameter vector ``p``."""
         return self._evaluate(p, False)[0].copy()
 
-    def mean_squares_and_gradient(self, p):
+    def mean_squares_and_gradient(self, p: np.ndarray) -> "tuple[np.ndarray, np.ndarray]":
         """``(ms, d ms / dp)`` with the exact adjoint gradient, shapes ``(nch,)`` and ``(nch, N_P)``."""
         ms, g = self._evaluate(p, True)
         return ms.copy(), g.copy()
 
-    def evaluate(self, truck):
+    def evaluate(self, truck: "TruckParameters | np.ndarray") -> ObjectiveValue:
         """:class:`ObjectiveValue` of a truck (continuous weighting), in g."""
         p = parameter_vector(truck) if isinstance(truck, TruckParameters) else np.asarray(truck, dtype=float)
         ms = self.mean_squares(p)
@@ -239,7 +240,7 @@ class SpectralObjective:
         st = np.sqrt(ms[idx["seat_stroke"]]) if "seat_stroke" in idx else np.nan
         return ObjectiveValue(float(az / G), float(ax / G), float(np.hypot(az, ax) / G), float(st))
 
-    def band_breakdown(self, truck, bands=None):
+    def band_breakdown(self, truck: "TruckParameters | np.ndarray", bands: "dict | None" = None) -> dict:
         """Weighted mean square of each channel split into frequency bands (for explaining design gains).
 
         Parameters
@@ -279,7 +280,7 @@ class SpectralObjective:
         return out
 
     # ------------------------------------------------------------------ CasADi
-    def casadi_function(self, name="ride_ms"):
+    def casadi_function(self, name: str = "ride_ms") -> ca.Callback:
         """A CasADi Function ``p -> ms`` (``nch`` mean squares) with the exact adjoint Jacobian.
 
         The returned object must be kept alive while Functions built on it are used
@@ -290,7 +291,7 @@ class SpectralObjective:
             self._callback = _MeanSquareCallback(name, self)
         return self._callback
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"road": self.psd.to_dict(), "speed_m_s": self.speed_m_s, "n_frequencies": int(self.f_hz.size),
                 "f_min_hz": float(self.f_hz[0]), "f_max_hz": float(self.f_hz[-1]),
                 "channels": [{"output": o, "weighting": w} for o, w in self.channels],
@@ -301,32 +302,32 @@ class SpectralObjective:
 class _MeanSquareCallback(ca.Callback):
     """``p -> ms`` as a CasADi callback; its Jacobian is :class:`_MeanSquareJacobian`."""
 
-    def __init__(self, name, objective):
+    def __init__(self, name: str, objective: SpectralObjective) -> None:
         ca.Callback.__init__(self)
         self.objective = objective
         self.n_ch = len(objective.channels)
         self._jac_cb = None
         self.construct(name, {"enable_fd": False})
 
-    def get_n_in(self):
+    def get_n_in(self) -> int:
         return 1
 
-    def get_n_out(self):
+    def get_n_out(self) -> int:
         return 1
 
-    def get_sparsity_in(self, i):
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(N_P, 1)
 
-    def get_sparsity_out(self, i):
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(self.n_ch, 1)
 
-    def eval(self, arg):
+    def eval(self, arg: list) -> list:
         return [ca.DM(self.objective.mean_squares(np.array(arg[0]).ravel()))]
 
-    def has_jacobian(self):
+    def has_jacobian(self) -> bool:
         return True
 
-    def get_jacobian(self, name, inames, onames, opts):
+    def get_jacobian(self, name: str, inames: list, onames: list, opts: dict) -> ca.Callback:
         self._jac_cb = _MeanSquareJacobian(name, self.objective, self.n_ch, opts)
         return self._jac_cb
 
@@ -334,29 +335,29 @@ class _MeanSquareCallback(ca.Callback):
 class _MeanSquareJacobian(ca.Callback):
     """``(p, ms_nominal) -> d ms / dp`` by the adjoint (see the module notes)."""
 
-    def __init__(self, name, objective, n_ch, opts):
+    def __init__(self, name: str, objective: SpectralObjective, n_ch: int, opts: dict) -> None:
         ca.Callback.__init__(self)
         self.objective = objective
         self.n_ch = n_ch
         self.construct(name, {})
 
-    def get_n_in(self):
+    def get_n_in(self) -> int:
         return 2
 
-    def get_n_out(self):
+    def get_n_out(self) -> int:
         return 1
 
-    def get_sparsity_in(self, i):
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(N_P, 1) if i == 0 else ca.Sparsity.dense(self.n_ch, 1)
 
-    def get_sparsity_out(self, i):
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(self.n_ch, N_P)
 
-    def eval(self, arg):
+    def eval(self, arg: list) -> list:
         _, g = self.objective.mean_squares_and_gradient(np.array(arg[0]).ravel())
         return [ca.DM(g)]
 
 
-def total_rms_expression(ms):
+def total_rms_expression(ms: ca.MX) -> ca.MX:
     """Total weighted RMS (eq. 3.18, k = 1) in g from the first two mean squares (CasADi expression)."""
     return ca.sqrt(ms[0] + ms[1]) / G

@@ -31,7 +31,7 @@ def _map(ax, x, y, Z, xlabel, ylabel, levels=None):
     return cf
 
 
-def plot_mount_map(study, path, title=None):
+def plot_mount_map(study: object, path: str, title: "str | None" = None) -> str:
     """Normalised total weighted RMS over (front, rear) mount positions (Fig. 4.19/4.23) with markers.
 
     Parameters
@@ -66,8 +66,9 @@ def plot_mount_map(study, path, title=None):
     return save_figure(fig, path)
 
 
-def plot_before_after(before, after, path, labels=("baseline", "optimum"), road="smooth_highway", speed_m_s=26.8224,
-                      title=None, values=None):
+def plot_before_after(before: object, after: object, path: str, labels: tuple = ("baseline", "optimum"),
+                      road: str = "smooth_highway", speed_m_s: float = 26.8224, title: "str | None" = None,
+                      values: "tuple | None" = None) -> str:
     """1/3-octave seat RMS of two trucks against the ISO 2631:1974 boundaries (Fig. 4.22/4.26).
 
     Each panel's legend carries that panel's weighted RMS (vertical Wk in the vertical panel,
@@ -107,7 +108,8 @@ def plot_before_after(before, after, path, labels=("baseline", "optimum"), road=
               f"{va['total_g']:.4f} g")
 
 
-def plot_mount_before_after(study, path, labels=("baseline mounts", "optimal mounts"), title=None):
+def plot_mount_before_after(study: object, path: str, labels: tuple = ("baseline mounts", "optimal mounts"),
+                            title: "str | None" = None) -> str:
     """:func:`plot_before_after` of a :class:`ride_opt.design.mounts.MountStudy` (Fig. 4.22/4.26).
 
     The road, speed and the quoted weighted RMS values (vertical, fore-aft, total) are the
@@ -121,7 +123,7 @@ def plot_mount_before_after(study, path, labels=("baseline mounts", "optimal mou
                              title=title or f"{cab} suspended cab: {labels[0]} vs {labels[1]}", values=values)
 
 
-def plot_damping_map(study, path, title=None):
+def plot_damping_map(study: object, path: str, title: "str | None" = None) -> str:
     """Normalised total weighted RMS over the front/rear cab dampers (Fig. 4.15/4.16)."""
     path = figure_path(path)
     g = study.grid
@@ -144,7 +146,7 @@ def plot_damping_map(study, path, title=None):
     return save_figure(fig, path)
 
 
-def plot_frame_study(study, path, road="smooth_highway", title=None):
+def plot_frame_study(study: object, path: str, road: str = "smooth_highway", title: "str | None" = None) -> str:
     """Total/longitudinal weighted RMS against frame beaming frequency per variant (Fig. 4.14)."""
     path = figure_path(path)
     fig, axes = subplots(1, 2, figsize=(12.0, 4.8))

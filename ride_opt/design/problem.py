@@ -72,7 +72,7 @@ class DesignProblem:
     description: str = ""
     source: str = ""
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         settings = {k: (v.to_dict() if hasattr(v, "to_dict") else v) for k, v in self.settings.items()}
         return {"name": self.name, "study": self.study, "truck": self.truck.name, "road": self.road,
                 "speed_m_s": self.speed_m_s, "settings": settings, "description": self.description,
@@ -98,7 +98,7 @@ def _bounded_int(field_name, value, lo, hi):
 
 
 
-def parse_design_problem(data, source="<mapping>", base_dir=None):
+def parse_design_problem(data: dict, source: str = "<mapping>", base_dir: "Path | None" = None) -> "DesignProblem":
     """Validate a parsed design-problem mapping and return a :class:`DesignProblem`.
 
     A relative ``truck = "../trucks/x.toml"`` is a path relative to ``base_dir`` (the folder of the
@@ -189,7 +189,7 @@ def parse_design_problem(data, source="<mapping>", base_dir=None):
                          str(data.get("description", "")), source)
 
 
-def design_problem_file(name_or_path):
+def design_problem_file(name_or_path: "str | Path") -> Path:
     p = Path(name_or_path)
     if p.suffix == ".toml":
         return p
@@ -201,7 +201,7 @@ def design_problem_file(name_or_path):
                            f"({', '.join(known)})")
 
 
-def load_design_problem(name_or_path):
+def load_design_problem(name_or_path: "str | Path") -> "DesignProblem":
     """Load and validate a design problem file (a name in ``problems/design`` or a path)."""
     path = design_problem_file(name_or_path)
     try:
@@ -212,7 +212,7 @@ def load_design_problem(name_or_path):
         raise ParameterError(f"{path.name}: {exc.field}", exc.value, exc.allowed) from None
 
 
-def run_design_problem(problem, workers=None, progress=None):
+def run_design_problem(problem: "DesignProblem", workers: "int | None" = None, progress: object = None) -> object:
     """Run the study a :class:`DesignProblem` describes and return its result object.
 
     ``workers`` and ``progress`` go to the time-method damping map (the other studies run in this process).

@@ -32,7 +32,7 @@ from ride_opt.design.objective import SpectralObjective
 from ride_opt.design.space import IPOPT_OPTIONS, DesignSpace
 from ride_opt.errors import ParameterError
 from ride_opt.params import TruckParameters
-from ride_opt.units import G, MPH
+from ride_opt.units import MPH, G
 
 KINDS = ("mounts", "damping", "codesign")
 DUTY_IPOPT_OPTIONS = {"ipopt.tol": 1e-7, "ipopt.acceptable_tol": 1e-5, "ipopt.acceptable_iter": 5,
@@ -68,7 +68,10 @@ class DesignKind:
 
             return mount_spaces(truck, self.cab, self.options.get("bounds") or default_bounds(truck))
         if self.name == "damping":
-            from ride_opt.design.damping import DEFAULT_RANGE_N_S_PER_M, cab_damping_space
+            from ride_opt.design.damping import (
+                DEFAULT_RANGE_N_S_PER_M,
+                cab_damping_space,
+            )
 
             return [cab_damping_space(truck, self.options.get("c_range", DEFAULT_RANGE_N_S_PER_M))]
         from ride_opt.design.codesign import codesign_space

@@ -70,17 +70,17 @@ class DesignSpace:
             raise ParameterError(f"bounds.{self.names[k]}", [self.lower[k], self.upper[k]], "lower < upper")
 
     @property
-    def n(self):
+    def n(self) -> int:
         return len(self.names)
 
-    def p(self, z):
+    def p(self, z: np.ndarray) -> np.ndarray:
         """Numeric parameter vector for ``z``."""
         return np.array(self.p_of_z(np.asarray(z, dtype=float))).ravel()
 
-    def g(self, z):
+    def g(self, z: np.ndarray) -> np.ndarray:
         return np.array(self.g_of_z(np.asarray(z, dtype=float))).ravel() if self.g_of_z is not None else np.zeros(0)
 
-    def feasible(self, z, tol=1e-9):
+    def feasible(self, z: np.ndarray, tol: float = 1e-9) -> bool:
         """Whether ``z`` satisfies the bounds and general constraints."""
         z = np.asarray(z, dtype=float)
         if np.any(z < self.lower - tol) or np.any(z > self.upper + tol):
@@ -88,12 +88,12 @@ class DesignSpace:
         g = self.g(z)
         return bool(np.all(g >= self.g_lower - tol) and np.all(g <= self.g_upper + tol)) if g.size else True
 
-    def truck(self, z):
+    def truck(self, z: np.ndarray) -> object:
         """:class:`TruckParameters` at ``z`` (validated again by the dataclass)."""
         p = self.p(z)
         return self.base.with_vector(p[:len(PARAMETER_NAMES)])
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"variables": [{"name": n, "unit": u, "lower": float(lo), "upper": float(hi)}
                               for n, u, lo, hi in zip(self.names, self.units or [""] * self.n, self.lower, self.upper)],
                 "constraints": [{"name": n, "lower": float(lo), "upper": float(hi)}
@@ -102,7 +102,9 @@ class DesignSpace:
                 "truck": self.base.name, "description": self.description}
 
 
-def build_space(base, names, lower, upper, expressions, z, constraints=(), units=(), description="", scale=None):
+def build_space(base: object, names: tuple, lower: list, upper: list, expressions: dict, z: ca.SX,
+                constraints: tuple = (), units: tuple = (), description: str = "",
+                scale: "list | None" = None) -> "DesignSpace":
     """Create a :class:`DesignSpace` from symbolic expressions of ``z`` (an SX vector).
 
     Parameters
@@ -141,7 +143,7 @@ class StartResult:
     iterations: int
     wall_s: float
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"z0": self.z0.tolist(), "z": self.z.tolist(), "total_g": self.total_g, "status": self.status,
                 "success": self.success, "iterations": self.iterations, "wall_s": self.wall_s}
 
@@ -180,25 +182,25 @@ class OptimisationResult:
     n_converged: int = 0
 
     @property
-    def converged(self):
+    def converged(self) -> bool:
         """Whether ``z`` comes from a start IPOPT solved (see :attr:`status`)."""
         return self.status == "converged"
 
-    def status_text(self):
+    def status_text(self) -> str:
         """``"converged (k of n starts)"`` or ``"NO START CONVERGED (0 of n; best failed start shown)"``."""
         n = len(self.starts)
         if self.converged:
             return f"converged ({self.n_converged} of {n} starts)"
         return f"NO START CONVERGED (0 of {n}; best failed start shown: {self.starts_status()})"
 
-    def starts_status(self):
+    def starts_status(self) -> dict:
         """IPOPT return statuses of the starts, counted: ``{"Solve_Succeeded": 2, ...}``."""
         out = {}
         for s in self.starts:
             out[s.status] = out.get(s.status, 0) + 1
         return out
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"z": dict(zip(self.space.names, self.z.tolist())), "total_g": self.total_g,
                 "status": self.status, "n_converged": self.n_converged, "n_starts": len(self.starts),
                 "start_statuses": self.starts_status(),
@@ -207,13 +209,14 @@ class OptimisationResult:
                 "space": self.space.to_dict()}
 
 
-def objective_expression(space, objective, z):
+def objective_expression(space: "DesignSpace", objective: object, z: ca.MX) -> "tuple[ca.MX, ca.MX]":
     """Total weighted RMS (eq. 3.18) in g as a CasADi expression of ``z`` (through the adjoint callback)."""
     ms = objective.casadi_function()(space.p_of_z(z))
     return ca.sqrt(ms[0] + ms[1]) / G, ms
 
 
-def minimise(space, objective, starts, extra_objective=None, extra_constraints=(), options=None):
+def minimise(space: "DesignSpace", objective: object, starts: list, extra_objective: object = None,
+             extra_constraints: tuple = (), options: "dict | None" = None) -> "OptimisationResult":
     """Minimise the total weighted RMS over ``space`` with IPOPT from each start.
 
     Parameters
@@ -304,22 +307,22 @@ class GridMap:
     parameters: dict = field(default_factory=dict)
 
     @property
-    def normalised(self):
+    def normalised(self) -> np.ndarray:
         """``total_g / min(total_g)`` (Fig. 4.19 normalisation)."""
         return self.total_g / np.nanmin(self.total_g)
 
     @property
-    def best(self):
+    def best(self) -> dict:
         k = int(np.nanargmin(self.total_g))
         a, b = np.unravel_index(k, self.total_g.shape)
         return {"z": [float(self.x[a]), float(self.y[b])], "total_g": float(self.total_g[a, b]), "index": [int(a), int(b)]}
 
     @property
-    def spacing(self):
+    def spacing(self) -> tuple:
         return (float(self.x[1] - self.x[0]) if self.x.size > 1 else 0.0,
                 float(self.y[1] - self.y[0]) if self.y.size > 1 else 0.0)
 
-    def to_dict(self, values=True):
+    def to_dict(self, values: bool = True) -> dict:
         out = {"names": list(self.names), "x": self.x.tolist(), "y": self.y.tolist(), "best": self.best,
                "spacing": list(self.spacing), "wall_s": self.wall_s, "parameters": self.parameters}
         if values:
@@ -327,7 +330,8 @@ class GridMap:
         return out
 
 
-def grid_map(space, objective, n=21, x=None, y=None):
+def grid_map(space: "DesignSpace", objective: object, n: int = 21, x: "np.ndarray | None" = None,
+             y: "np.ndarray | None" = None) -> "GridMap":
     """Evaluate the objective on an ``n x n`` grid over the bounds of a 2-variable space.
 
     Infeasible points (general constraints violated) are ``nan``.

@@ -64,11 +64,11 @@ class Table43:
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"rows": self.rows, "ordering": self.ordering, "designs": self.designs,
                 "parameters": self.parameters, "wall_s": self.wall_s}
 
-    def markdown(self):
+    def markdown(self) -> str:
         """The table as markdown (ours beside the thesis)."""
         lines = ["| road | configuration | total g | change % vs baseline (negative = better) | thesis g | "
                  "thesis change % | class |",
@@ -81,7 +81,8 @@ class Table43:
         return "\n".join(lines)
 
 
-def table_4_3(quick=False, seeds=None, duration_s=None, n_starts=None, progress=True):
+def table_4_3(quick: bool = False, seeds: "tuple | None" = None, duration_s: "float | None" = None,
+              n_starts: "int | None" = None, progress: object = True) -> "Table43":
     """Reproduce Table 4.3.
 
     Parameters
@@ -189,19 +190,20 @@ TD_SIM_S_PER_S = 0.0055
 TD_SEED_S = 0.15
 
 
-def td_ride_cost(n_seeds, duration_s):
+def td_ride_cost(n_seeds: int, duration_s: float) -> float:
     """Expected wall s of :func:`ride_opt.design.timedomain.time_domain_ride`."""
     return n_seeds * (TD_SEED_S + TD_SIM_S_PER_S * duration_s)
 
 
-def mount_cost(cab, n_starts=5, grid=None):
+def mount_cost(cab: str, n_starts: int = 5, grid: "int | None" = None) -> float:
     """Expected wall s of :func:`ride_opt.design.mounts.optimize_mounts` (the full cab has two branches)."""
     branches = 1 if cab == "rear" else 2
     cells = (grid or 0) ** 2 * branches
     return MOUNT_SETUP_S + branches * n_starts * IPOPT_START_S + cells * GRID_CELL_S + 6 * FREQ_EVAL_S
 
 
-def table43_units(quick=False, seeds=None, duration_s=None, n_starts=None):
+def table43_units(quick: bool = False, seeds: "tuple | None" = None, duration_s: "float | None" = None,
+                  n_starts: "int | None" = None) -> object:
     """The units of :func:`ride_opt.design.table43.table_4_3`: ``[(label, cost)]``."""
     seeds = tuple(seeds) if seeds is not None else ((0,) if quick else (0, 1, 2))
     duration = float(duration_s) if duration_s is not None else (60.0 if quick else 120.0)

@@ -39,13 +39,14 @@ class TimeDomainRide:
     parameters: dict = field(default_factory=dict)
     third_octave: dict = field(default_factory=dict)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"vertical_g": self.vertical_g, "longitudinal_g": self.longitudinal_g, "total_g": self.total_g,
                 "total_g_per_seed": list(self.total_g_per_seed), "bump_stop_contacts": self.bump_stop_contacts,
                 "max_seat_stroke_m": self.max_seat_stroke_m, "parameters": self.parameters}
 
 
-def time_domain_ride(truck, road="gravel", speed_m_s=None, seeds=(0, 1, 2), duration_s=120.0, dt=0.01):
+def time_domain_ride(truck: object, road: str = "gravel", speed_m_s: "float | None" = None, seeds: tuple = (0, 1, 2),
+                     duration_s: float = 120.0, dt: float = 0.01) -> "TimeDomainRide":
     """Simulate ``truck`` on each seed of ``road`` (nonlinear seat) and average the ride metrics.
 
     Parameters

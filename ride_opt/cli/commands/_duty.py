@@ -41,7 +41,11 @@ def load_inputs(args: argparse.Namespace, default_truck: str) -> tuple:
 def run_duty(args: argparse.Namespace, kind_name: str, cab: str, default_truck: str, n_starts: int) -> int:
     """Validate, optimise, report; exit code 0, or 1 when a solve did not converge (the table says so)."""
     from ride_opt.cli.commands._common import print_json
-    from ride_opt.design.robust import design_kind, optimize_duty_cycle, payload_sensitivity
+    from ride_opt.design.robust import (
+        design_kind,
+        optimize_duty_cycle,
+        payload_sensitivity,
+    )
 
     truck, cycle = load_inputs(args, default_truck)
     kind = design_kind(kind_name, cab)

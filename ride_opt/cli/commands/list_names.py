@@ -22,7 +22,8 @@ def _files(kind):
     for path in sorted((PROBLEMS_DIR / kind).glob("*.toml")):
         data = read_toml(path)
         desc = data.get("description", "")
-        out.append({"name": path.stem, "description": desc if isinstance(desc, str) else "", "path": str(path)})
+        out.append({"name": path.stem, "description": desc if isinstance(desc, str) else "", "path": str(path),
+                    "study": data.get("study") if isinstance(data.get("study"), str) else None})
     return out
 
 
@@ -50,7 +51,9 @@ def entries(kind):
         return out
     if kind == "problems":
         return ([dict(r, kind="mpc", used_by="mpc-bench --problem") for r in _files("mpc")]
-                + [dict(r, kind="design", used_by="optimize-mounts/optimize-damping --problem") for r in _files("design")])
+                + [dict(r, kind="design", used_by="optimize-mounts/optimize-damping --duty-cycle"
+                        if r.get("study") == "duty_cycle" else "optimize-mounts/optimize-damping --problem")
+                   for r in _files("design")])
     if kind == "sweeps":
         return [dict(r, used_by="sweep FILE") for r in _files("sweeps")]
     return [dict(r, used_by="--truck") for r in _files("trucks")]
