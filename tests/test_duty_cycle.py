@@ -6,7 +6,13 @@ import re
 import numpy as np
 import pytest
 
-from ride_opt.analysis.static import GRAVITY, check_axle_limits, static_loads
+from ride_opt.analysis.static import (
+    GRAVITY,
+    check_axle_limits,
+    legal_full_payload_kg,
+    payload_preset,
+    static_loads,
+)
 from ride_opt.design.duty_cycle import DutyCase, DutyCycle, load_duty_cycle
 from ride_opt.design.mounts import mounts_truck
 from ride_opt.design.objective import SpectralObjective
@@ -17,9 +23,7 @@ from ride_opt.params import (
     LB,
     THESIS_PAYLOAD_KG,
     block_payload,
-    legal_full_payload_kg,
     load_truck,
-    payload_preset,
     unladen_mass_kg,
     with_occupant,
     with_payload,

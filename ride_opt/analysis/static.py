@@ -25,7 +25,8 @@ import numpy as np
 
 from ride_opt.analysis.reference import TABLE_3_5_MATLAB
 from ride_opt import validation as val
-from ride_opt.params import TruckParameters
+from ride_opt.params import (PAYLOAD_RANGE_KG, THESIS_PAYLOAD_BEHIND_HITCH_M, THESIS_PAYLOAD_KG, Payload,
+                             TruckParameters, block_payload, with_payload)
 
 GRAVITY = 9.81  # m/s^2; Table 3.5's loads sum to the weights with g = 9.81
 
@@ -209,3 +210,68 @@ def check_axle_limits(params: TruckParameters, limits: AxleLimits = US_FEDERAL_L
     groups[0]["steer_rating_lb"] = float(limits.steer_rating_lb)
     groups[0]["over_rating"] = bool(f[0] > limits.steer_rating_lb)
     return AxleCheck(groups, limits)
+
+
+# ---------------------------------------------------------------------------- payload presets
+def legal_full_payload_kg(truck: TruckParameters, cg_behind_hitch_m: float = THESIS_PAYLOAD_BEHIND_HITCH_M) -> float:
+    """The heaviest payload (a :func:`block_payload` at ``cg_behind_hitch_m``) within every US federal limit, kg.
+
+    The static axle loads (eq. G.1-G.10) are linear in the payload mass at a fixed CG, so each limit of
+    :func:`ride_opt.analysis.static.check_axle_limits` (80,000 lb gross, 34,000 lb per tandem,
+    20,000 lb single axle; 23 CFR 658.17) gives its largest mass in closed form from the loads at 0 and
+    at 10 t; the smallest is returned.  For the thesis trucks (tare 22,685 kg = 50,011 lb, Table A.2, with
+    a heavy 10,800 kg trailer) at 2.29 m the trailer tandem binds first: 12,701 kg (28,002 lb), gross
+    78,013 lb.  (A typical 53-ft dry-van combination has a tare near 34,000-35,000 lb and some 45,000 lb
+    of legal payload; the tare here is the thesis'.)
+
+    Parameters
+    ----------
+    truck : TruckParameters
+    cg_behind_hitch_m : float
+        Payload CG behind the hitch, m.
+
+    Returns
+    -------
+    float
+    """
+    m1 = 10000.0
+    g0 = check_axle_limits(with_payload(truck, block_payload(0.0, cg_behind_hitch_m))).groups
+    g1 = check_axle_limits(with_payload(truck, block_payload(m1, cg_behind_hitch_m))).groups
+    best = PAYLOAD_RANGE_KG[1]
+    for a, b in zip(g0, g1):
+        slope = (b["load_lb"] - a["load_lb"]) / m1
+        if a["load_lb"] > a["limit_lb"]:
+            return 0.0
+        if slope > 0:
+            best = min(best, (a["limit_lb"] - a["load_lb"]) / slope)
+    return float(best)
+
+
+PAYLOAD_PRESETS = ("empty", "half", "full", "thesis")
+"""``empty`` 0 kg; ``full`` the heaviest legal payload (:func:`legal_full_payload_kg`, 12,701 kg for the
+thesis trucks, trailer tandem at its 34,000 lb); ``half`` half of it.  All three sit where the thesis puts its load, CG 2.29 m behind the
+hitch (Fig. G.17), spread over the 4.58 m from the hitch (pitch inertia ``m 4.58^2 / 12``): on the thesis
+trailer, whose tandem is only 0.46-1.83 m behind its CG (Table A.1), a load spread over the whole deck
+(CG at ``L_tr / 2``) puts 36,800 lb on the trailer tandem already at half payload (limit 34,000 lb), the
+load forward at 2.29 m keeps the tandems nearly balanced.  ``thesis``: the thesis' 11,367 kg
+point mass 2.29 m behind the hitch, zero inertia (Fig. G.17; Table A.2's ``m_l``)."""
+
+
+def payload_preset(name: str, truck: TruckParameters) -> Payload:
+    """The :class:`Payload` of preset ``name`` (:data:`PAYLOAD_PRESETS`) for ``truck``.
+
+    Parameters
+    ----------
+    name : {"empty", "half", "full", "thesis"}
+    truck : TruckParameters
+        Sets the tare (legal payload, :func:`legal_full_payload_kg`).
+
+    Returns
+    -------
+    Payload
+    """
+    val.one_of("payload", name, PAYLOAD_PRESETS)
+    if name == "thesis":
+        return Payload(THESIS_PAYLOAD_KG, THESIS_PAYLOAD_BEHIND_HITCH_M, 0.0, "thesis")
+    full = legal_full_payload_kg(truck)
+    return block_payload({"empty": 0.0, "half": 0.5 * full, "full": full}[name], name=name)

@@ -16,7 +16,7 @@ A duty-cycle file lists weighted cases of (payload, road, speed, occupant)::
 
     [[cases]]
     name = "full_smooth_60"          # optional (default "<payload>/<road>/<speed> mph")
-    payload = "full"                 # a preset (ride_opt.params.PAYLOAD_PRESETS) or a mass in kg
+    payload = "full"                 # a preset (ride_opt.analysis.static.PAYLOAD_PRESETS) or a mass in kg
     road = "smooth_highway"          # ride_opt.excitation.psd.road_names()
     speed_mph = 60.0
     occupant_kg = 90.7               # optional (default the thesis' 200 lb driver)
@@ -38,13 +38,11 @@ from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.params import (
     DRIVER_KG,
     OCCUPANT_RANGE_KG,
-    PAYLOAD_PRESETS,
     PAYLOAD_RANGE_KG,
     Payload,
     TruckParameters,
     block_payload,
     load_truck,
-    payload_preset,
     with_occupant,
     with_payload,
 )
@@ -149,7 +147,11 @@ class DutyCycle:
 
 def _payload(field: str, raw: object, truck: TruckParameters) -> Payload:
     """A case's payload: a preset name or a mass in kg, within the model's range and the axle limits."""
-    from ride_opt.analysis.static import check_axle_limits
+    from ride_opt.analysis.static import (
+        PAYLOAD_PRESETS,
+        check_axle_limits,
+        payload_preset,
+    )
 
     if isinstance(raw, str):
         if raw not in PAYLOAD_PRESETS:
