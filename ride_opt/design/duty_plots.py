@@ -1,11 +1,15 @@
 """Figures of a duty-cycle design (:mod:`ride_opt.design.robust`): per-case bars and the payload sensitivity."""
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from ride_opt.design.robust import DutyCycleStudy
 
-def plot_duty_cases(study: object, path: "str | Path") -> str:
+
+def plot_duty_cases(study: "DutyCycleStudy", path: "str | Path") -> str:
     """Bars of the change % vs the baseline per case: single-point optimum and robust optimum.
 
     Parameters
@@ -54,7 +58,7 @@ def plot_duty_cases(study: object, path: "str | Path") -> str:
     return str(path)
 
 
-def plot_payload_sensitivity(study: object, path: "str | Path") -> str:
+def plot_payload_sensitivity(study: "DutyCycleStudy", path: "str | Path") -> str:
     """Change % of both optima vs payload on each road, and the single-point optimum re-optimised per payload.
 
     Parameters
@@ -73,6 +77,10 @@ def plot_payload_sensitivity(study: object, path: "str | Path") -> str:
     import matplotlib.pyplot as plt
 
     s = study.sensitivity
+    if s is None:
+        from ride_opt.errors import ParameterError
+
+        raise ParameterError("study.sensitivity", None, "a study with its payload sensitivity (payload_sensitivity)")
     m = np.asarray(s["payload_kg"]) / 1000.0
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.0, 4.3))
     styles = ("-", "--", ":", "-.")

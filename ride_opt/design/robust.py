@@ -23,11 +23,12 @@ executor (:func:`ride_opt.runtime.executors.map_ordered`).
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from ride_opt.design.duty_cycle import DutyCycle
+from ride_opt.design.duty_cycle import DutyCase, DutyCycle
 from ride_opt.design.objective import SpectralObjective
 from ride_opt.design.space import IPOPT_OPTIONS, DesignSpace
 from ride_opt.errors import ParameterError
@@ -118,7 +119,7 @@ def design_kind(name: str, cab: str = "rear", **options: object) -> DesignKind:
 class CaseModel:
     """One case ready for the NLP: its truck, design spaces, objective and baseline ride."""
 
-    case: object
+    case: DutyCase
     truck: TruckParameters
     spaces: list
     objective: SpectralObjective
@@ -126,7 +127,7 @@ class CaseModel:
     baseline_stroke_m: float
 
 
-def metric_of(ms: object, metric: str) -> object:
+def metric_of(ms: Any, metric: str) -> Any:
     """The ride metric in g from the channel mean squares (numbers or CasADi): eq. 3.18 total, Wk or Wd."""
     sqrt = ca.sqrt if isinstance(ms, (ca.MX, ca.SX, ca.DM)) else np.sqrt
     if metric == "total":
@@ -297,6 +298,7 @@ def solve_duty(models: "list[CaseModel]", weights: "list[float]", metric: str = 
             g += changes
             gl += [-np.inf] * len(changes)
             gu += [float(max_worsening_pct)] * len(changes)
+        f: Any
         if objective == "minimax":
             t = ca.MX.sym("t")
             x = ca.vertcat(zs, t)
@@ -544,13 +546,12 @@ def payload_sensitivity(study: DutyCycleStudy, truck: TruckParameters, n: int = 
         ``payload_kg``, ``roads`` ``{road: {"speed_mph", "single_point_change_pct", "robust_change_pct"}}``,
         ``reoptimised`` ``{"z": [[...], ...], "names", "status"}``.
     """
-    from ride_opt.design.duty_cycle import DutyCase, DutyCycle
     from ride_opt.params import block_payload
 
     cyc, kind = study.cycle, study.kind
     heaviest = max(c.payload.mass_kg for c in cyc.cases)
     masses = np.linspace(0.0, heaviest, int(n))
-    roads = {}
+    roads: dict[str, DutyCase] = {}
     for c in cyc.cases:
         roads.setdefault(c.road, c)
     cases = [DutyCase(f"{m:.0f} kg/{r}", block_payload(float(m)), r, c.speed_mph, c.occupant_kg, 1.0)
@@ -559,8 +560,8 @@ def payload_sensitivity(study: DutyCycleStudy, truck: TruckParameters, n: int = 
     models = case_models(sub, truck, kind)
     sp, rob = study.single_point_optimum, study.robust_optimum
     ev = evaluate_designs(models, cyc.metric, {
-        "single_point": (np.array(list(sp.z.values())), sp.solve.branch, sp.status, None),
-        "robust": (np.array(list(rob.z.values())), rob.solve.branch, rob.status, None)}, workers)
+        "single_point": (np.array(list(sp.z.values())), sp.solve.branch if sp.solve else 0, sp.status, None),
+        "robust": (np.array(list(rob.z.values())), rob.solve.branch if rob.solve else 0, rob.status, None)}, workers)
     out_roads = {}
     for k, (r, c) in enumerate(roads.items()):
         sl = slice(k * masses.size, (k + 1) * masses.size)

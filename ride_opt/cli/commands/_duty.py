@@ -6,8 +6,12 @@ the work is :func:`ride_opt.design.robust.optimize_duty_cycle`.
 
 import argparse
 import os
+from typing import TYPE_CHECKING
 
 from ride_opt.cli import checks
+
+if TYPE_CHECKING:
+    from ride_opt.design.robust import DutyCycleStudy
 
 
 def add_duty_cycle_arguments(parser: argparse.ArgumentParser) -> None:
@@ -73,7 +77,7 @@ def run_duty(args: argparse.Namespace, kind_name: str, cab: str, default_truck: 
     return code
 
 
-def _print_table(study: object) -> None:
+def _print_table(study: "DutyCycleStudy") -> None:
     cyc = study.cycle
     what = {"mounts": f"{study.kind.cab} cab mounts", "damping": "cab dampers, fully suspended cab",
             "codesign": "co-design: mounts, rear cab damper, seat damper"}[study.kind.name]
@@ -91,8 +95,9 @@ def _print_table(study: object) -> None:
               f"{rb['weight']:6.3f}  {rb['value_g']:10.4f}  {rs['change_pct']:+8.2f}  {rr['change_pct']:+7.2f}")
     for e in (study.single_point_optimum, study.robust_optimum):
         z = "  ".join(f"{k} {v:.4g}" for k, v in e.z.items())
+        starts = f"{e.solve.n_converged} of {len(e.solve.starts)} starts" if e.solve else "no solve"
         print(f"  {e.label:21s} expected {e.expected_change_pct:+.3f} %  worst case {e.worst_case_change_pct:+.3f} %  "
-              f"({z}; IPOPT {e.status}, {e.solve.n_converged} of {len(e.solve.starts)} starts)")
+              f"({z}; IPOPT {e.status}, {starts})")
         if e.status != "converged":
             print(f"  NOT AN OPTIMUM: {e.label}: no IPOPT start converged; the best failed start is shown")
     print(f"  {study.wall_s:.1f} s wall, {study.cpu_s:.1f} CPU-s")
