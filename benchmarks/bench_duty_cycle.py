@@ -38,7 +38,7 @@ def main(argv: "list[str] | None" = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--design", choices=["mounts", "damping", "codesign"], default="mounts")
     ap.add_argument("--cab", choices=["rear", "full"], default="rear")
-    ap.add_argument("--starts", type=int, default=3)
+    ap.add_argument("--starts", type=int, default=2)
     args = ap.parse_args(argv)
     print(machine_line())
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")

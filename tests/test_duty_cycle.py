@@ -76,6 +76,19 @@ def test_thesis_payload_reproduces_the_thesis_static_model(truck):
     assert truck.m_load == THESIS_PAYLOAD_KG
 
 
+def test_the_truck_files_own_load_folds_to_the_same_dynamic_model(truck):
+    """``m_load`` of a shipped truck (added to the trailer at its CG, no inertia of its own) as a Payload
+    gives the same mass matrix, so the same ride to round-off."""
+    from ride_opt.models.truck import parameter_vector
+    from ride_opt.params import trailer_load_of
+
+    obj = SpectralObjective("smooth_highway")
+    folded = with_payload(truck, trailer_load_of(truck))
+    assert folded.m_tr == truck.m_tr + truck.m_load and folded.I_tr == truck.I_tr and folded.l == truck.l
+    assert np.allclose(obj.mean_squares(parameter_vector(folded)), obj.mean_squares(parameter_vector(truck)),
+                       rtol=1e-9, atol=0)
+
+
 def test_occupant_mass(truck):
     assert with_occupant(truck, DRIVER_KG).m_s == pytest.approx(truck.m_s, rel=ROUND_OFF)
     assert with_occupant(truck, 120.0).m_s - truck.m_s == pytest.approx(120.0 - 200 * LB, rel=1e-9)

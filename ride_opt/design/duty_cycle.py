@@ -7,7 +7,9 @@ A duty-cycle file lists weighted cases of (payload, road, speed, occupant)::
     name = "fleet"
     description = "..."
     study = "duty_cycle"
-    truck = "baseline_rear_cab"      # optional; the truck the payloads are checked on (default baseline_rear_cab)
+    truck = "baseline_rear_cab"      # optional; the truck the payloads are checked on when the file is loaded
+                                     # without one (default baseline_rear_cab); the optimize commands check
+                                     # them again on the truck they design (their --truck or default)
     metric = "total"                 # "total" (eq. 3.18) | "vertical" (Wk) | "longitudinal" (Wd)
     objective = "expected"           # "expected": weighted mean change % | "minimax": worst case change %
     max_worsening_pct = 0.0          # optional: no case worse than its baseline by more than this %

@@ -81,7 +81,7 @@ def _print_table(study: "DutyCycleStudy") -> None:
     cyc = study.cycle
     what = {"mounts": f"{study.kind.cab} cab mounts", "damping": "cab dampers, fully suspended cab",
             "codesign": "co-design: mounts, rear cab damper, seat damper"}[study.kind.name]
-    print(f"Duty cycle '{cyc.name}' ({len(cyc.cases)} cases), {what}; metric: {cyc.metric} weighted RMS "
+    print(f"Duty cycle '{cyc.name}' ({len(cyc.cases)} cases), {what}, truck {study.parameters['truck']['name']}; metric: {cyc.metric} weighted RMS "
           f"(eq. 3.18), objective: {cyc.objective}"
           + (f", no case worse than +{cyc.max_worsening_pct:g} %" if cyc.max_worsening_pct is not None else ""))
     print("  change % vs baseline per case (negative = better); single point = the thesis' way, at "
@@ -100,4 +100,4 @@ def _print_table(study: "DutyCycleStudy") -> None:
               f"({z}; IPOPT {e.status}, {starts})")
         if e.status != "converged":
             print(f"  NOT AN OPTIMUM: {e.label}: no IPOPT start converged; the best failed start is shown")
-    print(f"  {study.wall_s:.1f} s wall, {study.cpu_s:.1f} CPU-s")
+    print(f"  {study.wall_s:.1f} s wall, {study.cpu_s:.1f} CPU-s (this process; --workers > 1 adds the workers')")

@@ -89,7 +89,7 @@ def validate(args):
 def run(args):
     settings = validate(args)
     if args.duty_cycle:
-        return run_duty(args, "damping", "full", "full_cab", 3)
+        return run_duty(args, "damping", "full", "full_cab", 2)
     from ride_opt.design.damping import damping_study
     from ride_opt.params import load_truck
 

@@ -9,7 +9,7 @@ from ride_opt.cli.commands._common import (add_json_argument, add_road_argument,
 from ride_opt.cli.commands._duty import add_duty_cycle_arguments, check_duty_conflicts, run_duty
 
 #: flags that describe the problem; a --problem file sets them all
-PROBLEM_FLAGS = {"cab": "rear", "road": "smooth_highway", "speed_mph": None, "truck": None, "grid": 0, "starts": 5}
+PROBLEM_FLAGS = {"cab": "rear", "road": "smooth_highway", "speed_mph": None, "truck": None, "grid": 0, "starts": None}
 
 
 def register(subparsers):
@@ -18,7 +18,7 @@ def register(subparsers):
         "optimise the cab mount positions (thesis §4.4, Fig. 4.19-4.26)",
         ["ride-opt optimize-mounts --cab rear --grid 21 --plots out/ --json",
          "ride-opt optimize-mounts --problem rear_cab_mounts",
-         "ride-opt optimize-mounts --cab full --duty-cycle fleet --plots out/"],
+         "ride-opt optimize-mounts --duty-cycle fleet --plots out/"],
         description="Optimise the front and rear cab mount positions along the tractor frame with IPOPT "
                     "(exact adjoint gradients of the frequency-domain total weighted RMS, eq. 3.18), from "
                     "several starts; rear cab: rear rates by eq. 4.4-4.5; fully suspended cab: eq. 4.6-4.7. "
@@ -35,8 +35,9 @@ def register(subparsers):
                         "sets the cab, road, truck, grid and starts, so it cannot be combined with those flags")
     p.add_argument("--grid", type=int, default=0, metavar="N",
                    help=f"also map the objective on an N x N grid, 2 to {limits.GRID} (default 0: no map)")
-    p.add_argument("--starts", type=int, default=5, metavar="K",
-                   help=f"IPOPT starts per feasible branch, 1 to {limits.STARTS} (default 5)")
+    p.add_argument("--starts", type=int, default=None, metavar="K",
+                   help=f"IPOPT starts per feasible branch, 1 to {limits.STARTS} (default 5; 2 with --duty-cycle, "
+                        "which solves over every case)")
     p.add_argument("--plots", default=None, metavar="DIR", help="write the map and 1/3-octave PNGs to DIR")
     add_duty_cycle_arguments(p)
     p.add_argument("--codesign", action="store_true",
@@ -59,7 +60,8 @@ def validate(args):
     if args.duty_cycle:
         check_duty_conflicts(args, {"problem": None, "road": "smooth_highway", "speed_mph": None, "grid": 0})
         checks.input_path("--truck", args.truck)
-        checks.integer("--starts", args.starts, 1, limits.STARTS)
+        if args.starts is not None:
+            checks.integer("--starts", args.starts, 1, limits.STARTS)
         return
     if args.problem:
         for key, default in PROBLEM_FLAGS.items():
@@ -72,7 +74,8 @@ def validate(args):
     checks.input_path("--truck", args.truck)
     if args.grid != 0:
         checks.integer("--grid", args.grid, 2, limits.GRID)
-    checks.integer("--starts", args.starts, 1, limits.STARTS)
+    if args.starts is not None:
+        checks.integer("--starts", args.starts, 1, limits.STARTS)
     if args.speed_mph is not None:
         checks.speed_mph("--speed-mph", args.speed_mph)
 
@@ -81,13 +84,13 @@ def run(args):
     validate(args)
     if args.duty_cycle:
         return run_duty(args, "codesign" if args.codesign else "mounts", args.cab,
-                        "baseline_rear_cab" if args.cab == "rear" else "full_cab", min(args.starts, 3))
+                        "baseline_rear_cab" if args.cab == "rear" else "full_cab", args.starts or 2)
     from ride_opt.cli.commands._common import progress_for
     from ride_opt.study.costs import mount_cost
 
     progress, finish = progress_for(args, "optimize-mounts", min_s=3.0)
     t0 = time.perf_counter()
-    with progress.ticker(f"optimize-mounts: {args.cab} cab", mount_cost(args.cab, args.starts, args.grid or None)):
+    with progress.ticker(f"optimize-mounts: {args.cab} cab", mount_cost(args.cab, args.starts or 5, args.grid or None)):
         study = _study(args)
     finish(f"{study.cab} cab, IPOPT {study.optimisation.status}")
     return _report(args, study, t0)
@@ -111,7 +114,7 @@ def _study(args):
         truck = load_truck(args.truck) if args.truck else None
         speed = None if args.speed_mph is None else mph(args.speed_mph)
         study = optimize_mounts(args.cab, truck, args.road, speed_m_s=speed, grid=args.grid or None,
-                                n_starts=args.starts)
+                                n_starts=args.starts or 5)
     return study
 
 
