@@ -247,3 +247,30 @@ def test_cli_duty_cycle_json(tmp_path):
         assert r["worst_case_change_pct"] == max(ch)
         assert r["expected_change_pct"] == pytest.approx(2 / 3 * ch[0] + 1 / 3 * ch[1], rel=1e-12)
     assert d["robust_optimum"]["worst_case_change_pct"] <= 1e-6
+
+
+@pytest.mark.slow
+def test_full_cab_robust_optimum_beats_the_single_point_one():
+    """The fully suspended cab: the laden single-point optimum is worse than the baseline in some cases;
+    the robust one is no worse in any and has the better expected change (own per-case evaluation)."""
+    from ride_opt.design.robust import optimize_duty_cycle
+
+    full = load_truck("full_cab")
+    cyc = load_duty_cycle("fleet", full)
+    study = optimize_duty_cycle(cyc, full, design_kind("mounts", "full"), n_starts=2)
+    assert study.converged
+
+    def changes(z):
+        out = []
+        for c in cyc.cases:
+            case_truck = c.truck(full)
+            obj = SpectralObjective(c.road, c.speed_mph * MPH)
+            out.append(100 * (obj.evaluate(mounts_truck(case_truck, *z, "full")).total_g
+                              / obj.evaluate(case_truck).total_g - 1))
+        return np.array(out)
+
+    w = np.array([c.weight for c in cyc.cases])
+    rob = changes(list(study.robust_optimum.z.values()))
+    sp = changes(list(study.single_point_optimum.z.values()))
+    assert rob.max() <= 1e-6 and sp.max() > 0
+    assert np.dot(w, rob) < np.dot(w, sp)
