@@ -99,6 +99,9 @@ def run(args):
         from ride_opt.design.problem import load_design_problem, run_design_problem
 
         prob = load_design_problem(problem_file("design", args.problem))
+        if prob.study == "duty_cycle":
+            raise checks.ParameterError("--problem", args.problem, "a damping problem (study = 'damping'); this one "
+                                        f"is a duty cycle: use --duty-cycle {args.problem}")
         if prob.study != "damping":
             raise checks.ParameterError("--problem", args.problem, f"a damping problem (study = 'damping'); this one "
                                         f"has study = {prob.study!r}: use 'ride-opt optimize-mounts' or frame-study")

@@ -103,6 +103,9 @@ def _study(args):
         from ride_opt.design.problem import load_design_problem, run_design_problem
 
         prob = load_design_problem(problem_file("design", args.problem))
+        if prob.study == "duty_cycle":
+            raise checks.ParameterError("--problem", args.problem, "a mounts problem (study = 'mounts'); this one is a "
+                                        f"duty cycle: use --duty-cycle {args.problem}")
         if prob.study != "mounts":
             raise checks.ParameterError("--problem", args.problem, f"a mounts problem (study = 'mounts'); this one "
                                         f"has study = {prob.study!r}: use 'ride-opt optimize-damping' or frame-study")
