@@ -29,10 +29,16 @@ import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.files import read_input_text
+
+if TYPE_CHECKING:   # numpy and the seat model only when used: the command line imports this module for its flags
+    import numpy as np
+
+    from ride_opt.models.seat import SeatParameters
 
 # name: (table, unit, sign, description)   sign: "positive", "nonneg" or "any"
 PARAMETER_INFO = {
@@ -199,17 +205,17 @@ class TruckParameters:
 
     # ----- derived geometry (positions along the frames, from their front ends) -----
     @property
-    def x_cg_tractor(self):
+    def x_cg_tractor(self) -> float:
         """Tractor CG from the front end of the tractor frame, ``b_a1 + a`` (m)."""
         return self.b_a1 + self.a
 
     @property
-    def x_fifth_wheel(self):
+    def x_fifth_wheel(self) -> float:
         """Fifth wheel from the front end of the tractor frame, ``b_a1 + a + j`` (m)."""
         return self.b_a1 + self.a + self.j
 
     @property
-    def axle_positions(self):
+    def axle_positions(self) -> "np.ndarray":
         """Distances of the five axles behind axle 1, m (the road reaches axle k after x_k/V)."""
         import numpy as np  # numpy only when used: the command line imports this module to parse its flags
 
@@ -217,7 +223,7 @@ class TruckParameters:
                          self.a + self.j + self.l + self.e, self.a + self.j + self.l + self.f])
 
     @property
-    def seat(self):
+    def seat(self) -> "SeatParameters":
         """The seat of this truck as :class:`ride_opt.models.seat.SeatParameters` (m_s, k_s, c_s;
         damper limits 0.1 and 2 x c_s, eq. 5.18)."""
         from ride_opt.models.seat import SeatParameters
@@ -226,18 +232,18 @@ class TruckParameters:
                               c_min=0.1 * self.c_s, c_max=2.0 * self.c_s)
 
     @property
-    def trailer_body_mass(self):
+    def trailer_body_mass(self) -> float:
         """Trailer mass in the dynamic model: ``m_tr + m_load`` if the payload is distributed."""
         return self.m_tr + (self.m_load if self.payload == "distributed" else 0.0)
 
     # ----- vector form -----
-    def to_vector(self):
+    def to_vector(self) -> "np.ndarray":
         """Parameter vector ``p`` in :data:`PARAMETER_NAMES` order (numpy array)."""
         import numpy as np
 
         return np.array([getattr(self, k) for k in PARAMETER_NAMES], dtype=float)
 
-    def with_vector(self, p):
+    def with_vector(self, p: "np.ndarray") -> "TruckParameters":
         """Copy with the numeric fields taken from the vector ``p``."""
         import numpy as np
 
@@ -246,14 +252,14 @@ class TruckParameters:
             raise ParameterError("p", f"vector of length {p.size}", f"length {len(PARAMETER_NAMES)}")
         return dataclasses.replace(self, **dict(zip(PARAMETER_NAMES, p.tolist())))
 
-    def replace(self, **changes):
+    def replace(self, **changes: object) -> "TruckParameters":
         """Copy with some fields changed (validated again)."""
         unknown = sorted(set(changes) - set(PARAMETER_NAMES) - {"payload", "tractor_inertia", "name"})
         if unknown:
             raise ParameterError("parameter", unknown[0], "a field of TruckParameters: " + ", ".join(PARAMETER_NAMES))
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         out = {k: getattr(self, k) for k in PARAMETER_NAMES}
         out["payload"] = self.payload
         out["tractor_inertia"] = self.tractor_inertia
@@ -261,7 +267,7 @@ class TruckParameters:
         return out
 
 
-def index_of(name):
+def index_of(name: str) -> int:
     """Index of parameter ``name`` in the vector ``p``."""
     try:
         return PARAMETER_NAMES.index(name)
@@ -287,7 +293,7 @@ PROBLEMS_DIR = _find_problems_dir()
 DEFAULT_TRUCK = "baseline_rear_cab"
 
 
-def truck_file(name_or_path):
+def truck_file(name_or_path: "str | os.PathLike") -> Path:
     """Resolve a truck name (``baseline_rear_cab``, ``full_cab``) or a path to a TOML file."""
     try:
         return _truck_file(name_or_path)
@@ -314,13 +320,13 @@ def _truck_file(name_or_path):
     raise ProblemFileError(f"truck {name_or_path!r} is neither a .toml file nor a known truck ({', '.join(known)})")
 
 
-def read_toml(path, what="problem file"):
+def read_toml(path: "str | os.PathLike", what: str = "problem file") -> dict:
     """Read a TOML input file through the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
     UTF-8 file of at most 10 MiB), turning every failure into one-line :class:`ProblemFileError`."""
     return parse_toml(read_input_text(path, what), path)
 
 
-def parse_toml(text, source):
+def parse_toml(text: str, source: "str | os.PathLike") -> dict:
     """Parse the TOML ``text`` of the file ``source``; a syntax error is a :class:`ProblemFileError`."""
     try:
         return tomllib.loads(text)
@@ -328,7 +334,7 @@ def parse_toml(text, source):
         raise ProblemFileError(f"{source}: invalid TOML: {exc}") from None
 
 
-def parameters_from_mapping(data, source="<mapping>"):
+def parameters_from_mapping(data: dict, source: str = "<mapping>") -> "TruckParameters":
     """Build :class:`TruckParameters` from a parsed problem-file mapping (strict keys)."""
     val.check_table(source, "", data, set(TABLES) | {"name", "description", "model"}, required=TABLES)
     values = {}
@@ -363,7 +369,7 @@ def parameters_from_mapping(data, source="<mapping>"):
                            tractor_inertia=model.get("tractor_inertia", "about_cg"), name=str(data.get("name", "truck")))
 
 
-def load_truck(name_or_path=DEFAULT_TRUCK):
+def load_truck(name_or_path: "str | os.PathLike" = DEFAULT_TRUCK) -> "TruckParameters":
     """Load and validate a truck problem file (a name in ``problems/trucks`` or a path).
 
     Besides the per-field checks of :class:`TruckParameters`, the truck is checked for
@@ -379,7 +385,7 @@ def load_truck(name_or_path=DEFAULT_TRUCK):
     return truck
 
 
-def calibration_bounds(name_or_path=DEFAULT_TRUCK):
+def calibration_bounds(name_or_path: "str | os.PathLike" = DEFAULT_TRUCK) -> dict:
     """``{name: (value, lower, upper, method)}`` of the [calibrated] table of a truck file."""
     data = read_toml(truck_file(name_or_path), "truck file")
     out = {}
@@ -389,3 +395,154 @@ def calibration_bounds(name_or_path=DEFAULT_TRUCK):
         else:
             out[key] = (raw, None, None, "")
     return out
+
+
+# ---------------------------------------------------------------------------- payload and occupant
+LB = 0.45359237
+"""kg per pound (exact, by definition)."""
+THESIS_PAYLOAD_KG = 11367.0
+"""The thesis' laden state: trailer load ``m_l = 11367 kg`` (Table A.2), in its TruckSim model a point mass
+2290 mm behind the hitch with zero inertia (app. G, Fig. G.17).  The shipped trucks carry it as ``m_load``."""
+THESIS_PAYLOAD_BEHIND_HITCH_M = 2.29
+DRIVER_KG = 200.0 * LB
+"""The thesis' driver, 200 lb = 90.7 kg: ``m_s`` = seat + 200 lb driver = 106.7 kg (Table A.2), so the
+seat's own sprung mass is 16.0 kg."""
+US_GROSS_LIMIT_KG = 80000.0 * LB
+"""US federal gross vehicle weight limit on the Interstate, 80,000 lb (23 CFR 658.17(b))."""
+PAYLOAD_RANGE_KG = (0.0, 25000.0)
+"""Payloads the model is used for: 0 (empty) to 25 t, about 2.2 x the thesis' 11,367 kg at which the
+suspension, tyre and fifth-wheel rates of Tables A.3 and the calibration were identified; a heavier
+trailer would need re-rated springs (and breaks every legal axle limit long before, see
+:func:`ride_opt.analysis.static.check_axle_limits`)."""
+OCCUPANT_RANGE_KG = (40.0, 160.0)
+"""Seat occupant masses accepted: 40 kg (below a 5th-percentile female adult) to 160 kg."""
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A trailer payload: a rigid body on the trailer (like TruckSim's payload, thesis app. G Fig. G.17).
+
+    Parameters
+    ----------
+    mass_kg : float
+        Payload mass, kg, in :data:`PAYLOAD_RANGE_KG`.
+    cg_behind_hitch_m : float
+        Its CG behind the fifth wheel along the trailer, m, on the trailer (0 .. ``L_tr``).
+    pitch_inertia_kg_m2 : float
+        Its pitch inertia about its own CG, kg m^2 (a load spread evenly over a deck of length
+        ``L`` has ``m L^2 / 12``).
+    name : str
+        Preset name, or ``""`` for a payload given in kg.
+    """
+
+    mass_kg: float
+    cg_behind_hitch_m: float
+    pitch_inertia_kg_m2: float = 0.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        lo, hi = PAYLOAD_RANGE_KG
+        object.__setattr__(self, "mass_kg", val.in_range("payload.mass_kg", self.mass_kg, lo, hi, "kg"))
+        object.__setattr__(self, "cg_behind_hitch_m", val.finite("payload.cg_behind_hitch_m", self.cg_behind_hitch_m))
+        object.__setattr__(self, "pitch_inertia_kg_m2",
+                           val.non_negative("payload.pitch_inertia_kg_m2", self.pitch_inertia_kg_m2, "kg m^2"))
+
+    @property
+    def label(self) -> str:
+        """The preset name, or the mass in kg (``"9000 kg"``)."""
+        return self.name or f"{self.mass_kg:g} kg"
+
+    def to_dict(self) -> dict:
+        """Fields as a plain dict (JSON)."""
+        return {"name": self.name, "mass_kg": self.mass_kg, "cg_behind_hitch_m": self.cg_behind_hitch_m,
+                "pitch_inertia_kg_m2": self.pitch_inertia_kg_m2}
+
+
+def unladen_mass_kg(truck: TruckParameters) -> float:
+    """Mass of the truck without its trailer load (tare of tractor, cab, seat with driver and trailer), kg."""
+    return (truck.m_t + truck.m_1 + truck.m_2 + truck.m_3 + truck.m_s + truck.m_c + truck.m_e
+            + truck.m_tr + truck.m_4 + truck.m_5)
+
+
+def block_payload(mass_kg: float, cg_behind_hitch_m: float = THESIS_PAYLOAD_BEHIND_HITCH_M, name: str = "") -> Payload:
+    """A payload of ``mass_kg`` spread evenly from the hitch to ``2 x cg_behind_hitch_m`` behind it.
+
+    Parameters
+    ----------
+    mass_kg : float
+    cg_behind_hitch_m : float
+        Its CG (default the thesis' 2.29 m, Fig. G.17).
+    name : str
+
+    Returns
+    -------
+    Payload
+        Pitch inertia ``m (2 x_cg)^2 / 12`` (a uniform block).
+    """
+    length = 2.0 * val.non_negative("payload.cg_behind_hitch_m", cg_behind_hitch_m, "m")
+    return Payload(mass_kg, cg_behind_hitch_m, mass_kg * length**2 / 12.0, name)
+
+
+def trailer_load_of(truck: TruckParameters) -> Payload:
+    """The load ``truck`` already carries as ``m_load`` in its dynamic model, as a :class:`Payload`.
+
+    ``model.payload = "distributed"`` adds ``m_load`` to the trailer body at the trailer CG (``l``)
+    with no inertia of its own; ``"trailer_only"`` leaves it out of the dynamics (mass 0 here).
+    """
+    mass = truck.m_load if truck.payload == "distributed" else 0.0
+    return Payload(mass, truck.l, 0.0, "truck file")
+
+
+def with_payload(truck: TruckParameters, payload: Payload) -> TruckParameters:
+    """``truck`` carrying ``payload`` instead of its own ``m_load``: the payload is folded into the trailer body.
+
+    The trailer body (``m_tr``, ``I_tr`` about its CG, CG ``l`` behind the hitch, Table A.2) is taken
+    as unladen; the laden body has mass ``m = m_tr + m_p``, CG ``l' = (m_tr l + m_p x_p) / m`` and
+    pitch inertia ``I' = I_tr + m_tr (l - l')^2 + I_p + m_p (x_p - l')^2`` (parallel axes).  The axles
+    stay where they are on the trailer, so their distances behind the CG become ``e + l - l'`` and
+    ``f + l - l'``; ``m_load`` becomes 0.  The static loads (:func:`ride_opt.analysis.static.static_loads`,
+    G.1-G.10), the mass matrix (B.39), the modes and the ride then all see the same laden trailer.
+
+    Parameters
+    ----------
+    truck : TruckParameters
+        Its ``m_load`` is replaced (not added to).
+    payload : Payload
+        ``cg_behind_hitch_m`` must lie on the trailer, ``0 <= x <= L_tr``.
+
+    Returns
+    -------
+    TruckParameters
+        Named ``"<truck> + <payload label>"``.
+    """
+    if not 0.0 <= payload.cg_behind_hitch_m <= truck.L_tr:
+        raise ParameterError("payload.cg_behind_hitch_m", payload.cg_behind_hitch_m,
+                             f"a position on the trailer, 0 <= x <= L_tr = {truck.L_tr:g} m behind the hitch")
+    m0, l0, mp, xp = truck.m_tr, truck.l, payload.mass_kg, payload.cg_behind_hitch_m
+    m = m0 + mp
+    lc = (m0 * l0 + mp * xp) / m
+    inertia = truck.I_tr + m0 * (l0 - lc) ** 2 + payload.pitch_inertia_kg_m2 + mp * (xp - lc) ** 2
+    return truck.replace(m_tr=m, I_tr=inertia, l=lc, e=truck.e + l0 - lc, f=truck.f + l0 - lc, m_load=0.0,
+                         name=f"{truck.name} + {payload.label}")
+
+
+def with_occupant(truck: TruckParameters, occupant_kg: float) -> TruckParameters:
+    """``truck`` with a seat occupant of ``occupant_kg`` instead of the thesis' 200 lb driver.
+
+    ``m_s`` (Table A.2) is the seat plus a 200 lb (90.7 kg) driver, 106.7 kg; the seat model
+    (eq. B.1, ch. 3) moves the occupant with the seat's sprung mass, so
+    ``m_s' = m_s - 90.72 + occupant_kg`` (``k_s``, ``c_s`` kept: the seat is not re-tuned).
+
+    Parameters
+    ----------
+    truck : TruckParameters
+    occupant_kg : float
+        In :data:`OCCUPANT_RANGE_KG`.
+
+    Returns
+    -------
+    TruckParameters
+    """
+    lo, hi = OCCUPANT_RANGE_KG
+    occ = val.in_range("occupant_kg", occupant_kg, lo, hi, "kg")
+    return truck.replace(m_s=truck.m_s - DRIVER_KG + occ)
