@@ -21,9 +21,9 @@ import time
 
 import numpy as np
 
+from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.control import PassiveController, SeatMeasurement, build_controller
 from ride_opt.excitation.noise import band_limited_noise
-from ride_opt.analysis.seat_loop import simulate_seat
 
 NAMES = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
 

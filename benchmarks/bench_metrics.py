@@ -10,8 +10,8 @@ import numpy as np
 from ride_opt import comfort
 from ride_opt.excitation.profiles import axle_inputs, generate_profile
 from ride_opt.excitation.psd import road_psd
-from ride_opt.units import MPH
 from ride_opt.params import load_truck
+from ride_opt.units import MPH
 
 #: the five axles of the default truck, m behind the front axle (Table A.1)
 AXLES = tuple(load_truck().axle_positions)

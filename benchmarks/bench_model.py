@@ -14,8 +14,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine_line, median_time  # noqa: E402
 
 t0 = time.perf_counter()
-from ride_opt.models import truck as truck_mod  # noqa: E402
 from ride_opt.analysis.modal import modal_analysis  # noqa: E402
+from ride_opt.models import truck as truck_mod  # noqa: E402
 from ride_opt.params import load_truck  # noqa: E402
 
 t_import = time.perf_counter() - t0

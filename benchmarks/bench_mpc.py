@@ -24,10 +24,9 @@ import time
 
 import numpy as np
 
-
-from ride_opt.control.registry import build_controller
-from ride_opt.bench.mpc_suite import format_table, run_suite, synthetic_seat_mount_acceleration
 from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.bench.mpc_suite import format_table, run_suite, synthetic_seat_mount_acceleration
+from ride_opt.control.registry import build_controller
 from ride_opt.machine import machine_line
 
 #: what was tried: name -> (class, kwargs)
@@ -213,9 +212,9 @@ def truck_run(seconds=120.0, repeat=3, variant="nmpc_sqp", horizon=10):
     """Wall time of a full-truck run (ride_opt.analysis.simulate) with the fast MPC; median of ``repeat``."""
     import statistics
 
+    from ride_opt.analysis.simulate import simulate
     from ride_opt.control.registry import build_controller
     from ride_opt.params import load_truck
-    from ride_opt.analysis.simulate import simulate
 
     print(machine_line())
     print("uptime:", _uptime())

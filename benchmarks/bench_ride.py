@@ -13,10 +13,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine_line, median_time  # noqa: E402
 
 from ride_opt.analysis.frequency import ride_frequency_domain  # noqa: E402
-from ride_opt.units import mph  # noqa: E402
+from ride_opt.analysis.simulate import simulate  # noqa: E402
 from ride_opt.models.truck import TruckModel  # noqa: E402
 from ride_opt.params import load_truck  # noqa: E402
-from ride_opt.analysis.simulate import simulate  # noqa: E402
+from ride_opt.units import mph  # noqa: E402
 
 
 def main():

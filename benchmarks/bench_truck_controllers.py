@@ -17,10 +17,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import machine_line  # noqa: E402
 
-from ride_opt.units import mph  # noqa: E402
-from ride_opt.params import load_truck  # noqa: E402
-from ride_opt.control.registry import controller_for_truck  # noqa: E402
 from ride_opt.analysis.simulate import simulate  # noqa: E402
+from ride_opt.control.registry import controller_for_truck  # noqa: E402
+from ride_opt.params import load_truck  # noqa: E402
+from ride_opt.units import mph  # noqa: E402
 
 
 def main(argv=None):

@@ -4,6 +4,8 @@ Every error raised for bad user input names the field, the value that was given 
 what is allowed, so that the command line can print it as one line.
 """
 
+from __future__ import annotations
+
 
 class RideOptError(Exception):
     """Base class of all ride_opt errors."""
@@ -22,7 +24,7 @@ class ParameterError(RideOptError, ValueError):
         Human-readable description of what is allowed.
     """
 
-    def __init__(self, field, value, allowed):
+    def __init__(self, field: str, value: object, allowed: str) -> None:
         self.field = field
         self.value = value
         self.allowed = allowed

@@ -7,6 +7,6 @@ MPH = 0.44704
 """One mile per hour in m/s (exact, 1609.344 m / 3600 s)."""
 
 
-def mph(speed_mph):
+def mph(speed_mph: float) -> float:
     """Convert a speed in mph to m/s."""
     return float(speed_mph) * MPH

@@ -1,16 +1,22 @@
 """Shared validators; each raises :class:`ride_opt.errors.ParameterError`."""
 
+from __future__ import annotations
+
 import math
+from collections.abc import Collection, Iterable, Sequence
+from typing import Any, TypeVar
 
 from ride_opt.errors import ParameterError
 
+_T = TypeVar("_T")
 
-def _as_float(field, value):
+
+def _as_float(field: str, value: object) -> float:
     # strict: a number, not a string ("40") or a boolean (true would read as 1.0)
     if isinstance(value, (bool, str, bytes)):
         raise ParameterError(field, value, "a real number (not a string or a boolean)")
     try:
-        out = float(value)
+        out = float(value)  # type: ignore[arg-type]  # any float()-able object; TypeError is caught
     except OverflowError:
         raise ParameterError(field, _digits(value), "a finite real number") from None
     except (TypeError, ValueError):
@@ -20,13 +26,13 @@ def _as_float(field, value):
     return out
 
 
-def _digits(value):
+def _digits(value: object) -> object:
     """A short stand-in for a huge integer in an error message."""
     text = str(value)
     return f"an integer of {len(text)} digits" if len(text) > 30 else value
 
 
-def positive(field, value, unit=""):
+def positive(field: str, value: object, unit: str = "") -> float:
     """Return ``value`` as float, requiring ``value > 0``."""
     out = _as_float(field, value)
     if out <= 0.0:
@@ -34,7 +40,7 @@ def positive(field, value, unit=""):
     return out
 
 
-def non_negative(field, value, unit=""):
+def non_negative(field: str, value: object, unit: str = "") -> float:
     """Return ``value`` as float, requiring ``value >= 0``."""
     out = _as_float(field, value)
     if out < 0.0:
@@ -42,12 +48,12 @@ def non_negative(field, value, unit=""):
     return out
 
 
-def finite(field, value):
+def finite(field: str, value: object) -> float:
     """Return ``value`` as a finite float."""
     return _as_float(field, value)
 
 
-def in_range(field, value, lo, hi, unit=""):
+def in_range(field: str, value: object, lo: float, hi: float, unit: str = "") -> float:
     """Return ``value`` as float, requiring ``lo <= value <= hi``."""
     out = _as_float(field, value)
     if not (lo <= out <= hi):
@@ -56,7 +62,7 @@ def in_range(field, value, lo, hi, unit=""):
     return out
 
 
-def positive_int(field, value, minimum=1):
+def positive_int(field: str, value: object, minimum: int = 1) -> int:
     """Return ``value`` as int, requiring an integer ``>= minimum``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (
             isinstance(value, float) and (not math.isfinite(value) or int(value) != value)):
@@ -67,14 +73,15 @@ def positive_int(field, value, minimum=1):
     return out
 
 
-def one_of(field, value, choices):
+def one_of(field: str, value: _T, choices: Collection[_T]) -> _T:
     """Return ``value`` if it is one of ``choices``."""
     if value not in choices:
         raise ParameterError(field, value, "one of " + ", ".join(repr(c) for c in choices))
     return value
 
 
-def check_table(source, where, data, allowed, required=()):
+def check_table(source: str, where: str, data: object, allowed: Iterable[str],
+                required: Sequence[str] = ()) -> dict[str, Any]:
     """Check one table of a problem file: a mapping, no unknown keys, every required key present.
 
     The one schema helper of the problem-file readers (trucks, sweeps, design problems,

@@ -4,11 +4,16 @@ import json
 
 import pytest
 
-from ride_opt.bench.horizon import (is_horizon_sweep, load_horizon_sweep, plot_horizon_sweep, run_horizon_sweep,
-                                    summarize_horizons)
+from ride_opt.bench.horizon import (
+    is_horizon_sweep,
+    load_horizon_sweep,
+    plot_horizon_sweep,
+    run_horizon_sweep,
+    summarize_horizons,
+)
+from ride_opt.bench.mpc_suite import default_problem_paths, format_table
 from ride_opt.cli.commands._common import problem_file
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.bench.mpc_suite import default_problem_paths, format_table
 from ride_opt.params import PROBLEMS_DIR
 
 SWEEP = PROBLEMS_DIR / "mpc" / "horizon_sweep.toml"

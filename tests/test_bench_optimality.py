@@ -3,11 +3,17 @@
 import numpy as np
 import pytest
 import scipy.linalg
-
-from ride_opt.bench.optimality import (SeatCost, blocked_grid_search, exhaustive_grid_search, global_search,
-                                       multistart_local, run_optimality)
-from ride_opt.control.base import DamperLimits
 from _mpc_presets import preset
+
+from ride_opt.bench.optimality import (
+    SeatCost,
+    blocked_grid_search,
+    exhaustive_grid_search,
+    global_search,
+    multistart_local,
+    run_optimality,
+)
+from ride_opt.control.base import DamperLimits
 from ride_opt.models.seat import SeatParameters
 
 SEAT = SeatParameters()

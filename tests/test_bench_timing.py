@@ -4,14 +4,14 @@ import json
 
 import numpy as np
 import pytest
+from _mpc_presets import preset
 
 from ride_opt.analysis import reference as thesis_data
+from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.bench.accounting import solver_accounting
 from ride_opt.bench.controller_timing import controller_rows, is_mpc, time_controllers
-from ride_opt.control.registry import available_controllers, controller_names
-from _mpc_presets import preset
 from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
-from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.control.registry import available_controllers, controller_names
 
 
 def test_rows_cover_every_registry_controller_and_mpc_at_two_horizons():

@@ -6,8 +6,8 @@ import subprocess
 import pytest
 
 from ride_opt.bench.c_export import export_controller
-from ride_opt.runtime.casadi_compile import find_c_compiler
 from ride_opt.errors import ParameterError
+from ride_opt.runtime.casadi_compile import find_c_compiler
 
 CC = find_c_compiler()
 

@@ -15,10 +15,10 @@ from pathlib import Path
 from unittest import mock
 
 import pytest
+from _cli import run_cli
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from _cli import run_cli
 from ride_opt.cli import build_parser
 from ride_opt.errors import ParameterError, ProblemFileError, RideOptError
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml

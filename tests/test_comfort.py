@@ -4,12 +4,11 @@ import numpy as np
 import pytest
 import scipy.signal
 import scipy.stats
+from _tolerances import print_half_unit
 
 from ride_opt import comfort
 from ride_opt.errors import ParameterError
 from ride_opt.units import G
-
-from _tolerances import print_half_unit
 
 # ISO 8041-1:2017 Annex B design-goal factors at the exact band centres 10^(n/10) Hz
 # (Tables B.8 and B.3, printed to 4 significant figures; transcribed in the public

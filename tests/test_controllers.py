@@ -8,16 +8,15 @@ import scipy.signal
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.control import DamperLimits, PassiveController, SeatMeasurement, build_controller
-from ride_opt.control.filters import (IIRFilter, IntegratingFilter, MovingRMS, SOSFilter,
-                                      compare_to_integrator)
+from ride_opt.control.filters import IIRFilter, IntegratingFilter, MovingRMS, SOSFilter, compare_to_integrator
 from ride_opt.control.fuzzy import FuzzySwitchController, fuzzy_switch_output, shoulder_low
 from ride_opt.control.lqg import LQGController
 from ride_opt.control.quadrant import QuadrantController, quadrant_demand
 from ride_opt.control.skyhook import C_SKY_DEFAULT, SkyhookController, optimal_damping, skyhook_demand
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters
-from ride_opt.analysis.seat_loop import simulate_seat
 
 NAMES = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
 SEAT = SeatParameters()
@@ -211,7 +210,7 @@ def test_skyhook_at_five_omega_n_much_lower_acceleration_comparable_stroke(sine_
     # velocity is small against the stroke rate, so the skyhook demand c_sky v_abs / v_rel sits near
     # c_min: the law behaves like the softest damper.  Bounds from the closed forms of the constant
     # dampers c_min, c_passive, c_max (not from a measured run):
-    p, s = sine_results[("passive", 5.0)], sine_results[("skyhook", 5.0)]
+    s = sine_results[("skyhook", 5.0)]
     a_min, z_min = transmissibility(SEAT.c_min, 5.0)
     a_nom, _ = transmissibility(SEAT.c_passive, 5.0)
     _, z_max = transmissibility(SEAT.c_max, 5.0)

@@ -6,19 +6,23 @@ import casadi as ca
 import numpy as np
 import pytest
 import scipy.optimize
+from _tolerances import band_method_bound, evaluation_noise, print_half_unit, richardson_derivative
 
-from ride_opt.design.mounts import (beaming_nodes, full_cab_rates, full_cab_space, mounts_truck, optimize_mounts,
-                                    rear_cab_space)
 from ride_opt import comfort
-from ride_opt.design.objective import DESIGN_FREQUENCIES_HZ, SpectralObjective
 from ride_opt.analysis.frequency import ride_frequency_domain
-from ride_opt.units import mph
 from ride_opt.analysis.modal import modal_analysis
+from ride_opt.design.mounts import (
+    beaming_nodes,
+    full_cab_rates,
+    full_cab_space,
+    mounts_truck,
+    optimize_mounts,
+    rear_cab_space,
+)
+from ride_opt.design.objective import DESIGN_FREQUENCIES_HZ, SpectralObjective
 from ride_opt.models.truck import parameter_vector
 from ride_opt.params import index_of
-from ride_opt.units import G
-
-from _tolerances import band_method_bound, evaluation_noise, print_half_unit, richardson_derivative
+from ride_opt.units import G, mph
 
 
 @pytest.fixture(scope="module")

@@ -10,10 +10,16 @@ from ride_opt.errors import ParameterError
 from ride_opt.models.beam import beaming_omega_rad_per_s, first_mode_beta_l
 from ride_opt.models.channels import STANDARD_CHANNELS, standard_channel_study
 from ride_opt.models.frame_section import (
-    COMPONENTS_MASS_KG_C9, COMPONENTS_MASS_KG_TABLE_C1, ChannelSection, FrameSection, frame_beaming,
-    frequency_ratio_eq_4_3, plate_curve, plate_result, plates_for_frequency,
+    COMPONENTS_MASS_KG_C9,
+    COMPONENTS_MASS_KG_TABLE_C1,
+    ChannelSection,
+    FrameSection,
+    frame_beaming,
+    frequency_ratio_eq_4_3,
+    plate_curve,
+    plate_result,
+    plates_for_frequency,
 )
-
 
 # ---------------------------------------------------------------- beta*l roots
 

@@ -10,7 +10,6 @@ import pytest
 
 from ride_opt.study.common import change_pct, run_points, time_points
 
-
 CONTROLLERS = ("passive", "skyhook", "fuzzy", "quadrant")
 #: the two ensembles: the smooth highway never reaches the stops, three seeds give the seed scatter the
 #: tolerance needs; bump-stop impacts make single gravel runs a rare-event statistic: 5 seeds

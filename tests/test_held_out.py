@@ -13,17 +13,16 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from _tolerances import print_half_unit, record_rms_relative_se
 
 from ride_opt import comfort
 from ride_opt.analysis import reference as thesis_data
 from ride_opt.analysis.frequency import ride_frequency_domain
-from ride_opt.units import mph
 from ride_opt.analysis.modal import modal_analysis
-from ride_opt.params import load_truck
 from ride_opt.excitation.profiles import THESIS_GENERATOR
 from ride_opt.excitation.psd import road_psd
-
-from _tolerances import print_half_unit, record_rms_relative_se
+from ride_opt.params import load_truck
+from ride_opt.units import mph
 
 RECORD_S = 120.0      # §3.3: "The time duration of the simulation run was 120 seconds"
 N_SE = 2.0            # standard errors of that one record allowed (two-sided ~95 %)

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.control import PassiveController
 from ride_opt.control.lqg import LQGController, lqg_policy, matched_weight
 from ride_opt.errors import ParameterError
-from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.models.seat import SeatParameters
 
 # Why rtol 1e-8: scipy's CARE solver is a backward-stable Schur method; for these 2x2

@@ -5,12 +5,12 @@ import json
 import numpy as np
 import pytest
 
-from ride_opt.analysis.calibration import calibrate
-from ride_opt.cli import main
-from ride_opt.analysis.modal import modal_analysis
-from ride_opt.params import load_truck
-from ride_opt.analysis.static import static_loads
 from ride_opt.analysis import reference as thesis_data
+from ride_opt.analysis.calibration import calibrate
+from ride_opt.analysis.modal import modal_analysis
+from ride_opt.analysis.static import static_loads
+from ride_opt.cli import main
+from ride_opt.params import load_truck
 
 # Fit tolerances (ride_opt.analysis.calibration scales its residuals by them): 1.5 % on a frequency, 10 % on a
 # damping ratio, 0.05 % on a static load.  The fit has 12 free values for 36 targets, so it cannot

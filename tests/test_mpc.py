@@ -7,15 +7,15 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.optimize
+from _mpc_presets import preset
 
+from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.bench.mpc_suite import load_problem, synthetic_seat_mount_acceleration
 from ride_opt.control import build_controller
 from ride_opt.control.base import PassiveController
-from _mpc_presets import preset
 from ride_opt.control.mpc.seat_step import seat_zoh_step_function, wk_discrete, wk_state_space
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.models.seat import SeatParameters, seat_discrete_function
-from ride_opt.bench.mpc_suite import load_problem, synthetic_seat_mount_acceleration
-from ride_opt.analysis.seat_loop import simulate_seat
 
 SEAT = SeatParameters()
 
@@ -297,10 +297,11 @@ def test_free_response_energy_matches_scipy_discrete_lyapunov():
 def test_weighted_mpc_terminal_cost_improves_weighted_ride():
     # On a recorded truck seat-mount acceleration (smooth highway, 10 s) the terminal cost on the
     # W_k state lowers the closed-loop weighted RMS against the thesis' cost (eq. 5.29) alone
-    from ride_opt.comfort import weighted_rms
     from _mpc_presets import preset
+
     from ride_opt.analysis.seat_loop import simulate_seat
     from ride_opt.analysis.simulate import record_seat_mount_acceleration
+    from ride_opt.comfort import weighted_rms
 
     w = record_seat_mount_acceleration("smooth_highway", 60.0, 10.0, seed=0, dt=0.01)
     out = {}

@@ -2,14 +2,14 @@
 
 import numpy as np
 import pytest
-
-from ride_opt.bench.accounting import solver_accounting
-from ride_opt.control.registry import build_controller
 from _mpc_presets import preset
-from ride_opt.control.mpc.problem import default_blocks
-from ride_opt.errors import ParameterError
-from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration, weighted_rms
+
 from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.bench.accounting import solver_accounting
+from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration, weighted_rms
+from ride_opt.control.mpc.problem import default_blocks
+from ride_opt.control.registry import build_controller
+from ride_opt.errors import ParameterError
 
 RNG = np.random.default_rng(7)
 W10 = RNG.normal(0.0, 1.5, 10)

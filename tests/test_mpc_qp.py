@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
+from _mpc_presets import preset
 
-from ride_opt.control import build_controller
-from _mpc_presets import preset
-from _mpc_presets import preset
-from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
 from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
+from ride_opt.control import build_controller
 
 
 def test_qp_converged_matches_nlp_on_mild_case():

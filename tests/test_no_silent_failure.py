@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ride_opt.analysis.seat_loop import simulate_seat
-from ride_opt.control.base import DamperLimits, SAFE_FRACTION, SeatController
+from ride_opt.control.base import SAFE_FRACTION, DamperLimits, SeatController
 from ride_opt.errors import ParameterError
 
 
@@ -106,8 +106,8 @@ def test_no_converged_start_is_flagged_not_reported_as_optimum():
 
 def test_cli_bug_is_not_reported_as_bad_input(monkeypatch):
     """Only ride_opt's own errors are bad input (exit 2); any other exception is a bug and propagates."""
+    import ride_opt.analysis.ride as ride_api  # the ride command imports run_ride when it runs
     from ride_opt.cli import main
-    import ride_opt.analysis.ride as ride_api      # the ride command imports run_ride when it runs
 
     def boom(*a, **k):
         raise ValueError("internal bug")

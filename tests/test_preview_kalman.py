@@ -8,8 +8,8 @@ from ride_opt.control.preview.model import preview_model
 from ride_opt.control.preview.road import RoadSensorSpec
 from ride_opt.control.preview.sources import PreviewSpec, filter_model
 from ride_opt.errors import SolverError
-from ride_opt.params import load_truck
 from ride_opt.excitation.psd import road_psd
+from ride_opt.params import load_truck
 
 
 @pytest.fixture(scope="module")

@@ -11,10 +11,10 @@ held, so the runs below hold it (FixedDampingController), once soft enough to re
 import numpy as np
 import pytest
 
+from ride_opt.analysis.simulate import simulate
 from ride_opt.control.base import FixedDampingController
 from ride_opt.control.preview.model import preview_model
 from ride_opt.excitation.profiles import axle_inputs
-from ride_opt.analysis.simulate import simulate
 
 
 class _StateRecorder(FixedDampingController):
@@ -46,7 +46,7 @@ def _exact_road(ctx, k, horizon):
                                         ("gravel", 40.0, 73.0)])
 def test_prediction_equals_simulation_with_exact_road_and_state(truck, road, mph, c):
     ctl = _StateRecorder(c)
-    res = simulate(truck, road, mph * 0.44704, 6.0, seed=3, controller=ctl, dt=0.01, substeps=4)
+    simulate(truck, road, mph * 0.44704, 6.0, seed=3, controller=ctl, dt=0.01, substeps=4)
     pm = preview_model(truck, dt=0.01, substeps=4)
     N = 25
     a_sim = ctl.a_mount

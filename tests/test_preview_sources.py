@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import scipy.signal
 
+from ride_opt.bench.mpc_suite import load_problem
 from ride_opt.control.preview.road import RoadKnowledge, RoadSensorSpec, random_walk_intensity
 from ride_opt.control.preview.sources import PreviewSpec, prediction_errors
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.bench.mpc_suite import load_problem
 
 
 @pytest.mark.parametrize("window_m", [0.0, 0.25])

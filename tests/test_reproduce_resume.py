@@ -11,8 +11,8 @@ import signal
 import time
 
 import pytest
-
 from _cli import run_cli
+
 from ride_opt.study import pipeline, report, stage_control, stage_design, stage_model, stage_ride
 from ride_opt.study.common import write_files_atomically
 from ride_opt.study.pipeline import REPRODUCE_KEYS, ReproduceInterrupted

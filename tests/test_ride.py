@@ -4,17 +4,16 @@ import json
 
 import numpy as np
 import pytest
+from _tolerances import band_method_bound
 
 from ride_opt.analysis import reference as thesis_data
-from ride_opt.cli import main
-from ride_opt.errors import ParameterError
 from ride_opt.analysis.frequency import ride_frequency_domain, road_transfer
-from ride_opt.units import mph
-from ride_opt.models.truck import OUT, TruckModel
 from ride_opt.analysis.simulate import simulate
 from ride_opt.analysis.validation_bump import bump_run, stiffened_model
-
-from _tolerances import band_method_bound
+from ride_opt.cli import main
+from ride_opt.errors import ParameterError
+from ride_opt.models.truck import OUT, TruckModel
+from ride_opt.units import mph
 
 
 def test_transfer_function_matches_direct_solve(truck):

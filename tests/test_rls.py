@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 from ride_opt.analysis.seat_estimation import run_seat_estimation
-from ride_opt.control.rls import RLSEstimator, estimate_seat
-from ride_opt.excitation.noise import band_limited_noise
-from ride_opt.control.skyhook import SkyhookController
 from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.control.base import DamperLimits, FixedDampingController
-from ride_opt.models.seat import SeatParameters, bump_stop_force
+from ride_opt.control.rls import RLSEstimator, estimate_seat
+from ride_opt.control.skyhook import SkyhookController
 from ride_opt.errors import ParameterError
+from ride_opt.excitation.noise import band_limited_noise
+from ride_opt.models.seat import SeatParameters, bump_stop_force
 
 
 def test_table_5_2_tolerances():

@@ -4,15 +4,14 @@ import numpy as np
 import pytest
 import scipy.signal
 import scipy.stats
+from _tolerances import periodic_spline_error, print_half_unit
 
+from ride_opt.errors import ParameterError
 from ride_opt.excitation.bump import HalfSineBump
 from ride_opt.excitation.profiles import axle_inputs, generate_profile
 from ride_opt.excitation.psd import RoadPSD, road_psd
-from ride_opt.units import MPH
-from ride_opt.errors import ParameterError
 from ride_opt.params import load_truck
-
-from _tolerances import periodic_spline_error, print_half_unit
+from ride_opt.units import MPH
 
 #: the five axles of the default truck, m behind the front axle (Table A.1)
 AXLES = tuple(load_truck().axle_positions)

@@ -16,7 +16,6 @@ import subprocess
 from pathlib import Path
 
 import pytest
-
 from _cli import run_cli
 from test_robustness_round3 import assert_one_line_error
 
@@ -155,8 +154,14 @@ def test_truck_loop_rows_report_no_made_up_unweighted_rms(tmp_path):
     import numpy as np
 
     from ride_opt.analysis.seat_loop import simulate_seat
-    from ride_opt.bench.mpc_suite import (BenchResult, base_acceleration, format_table, load_problem, run_problem,
-                                          _build_controller)
+    from ride_opt.bench.mpc_suite import (
+        BenchResult,
+        _build_controller,
+        base_acceleration,
+        format_table,
+        load_problem,
+        run_problem,
+    )
     from ride_opt.models.seat import SeatParameters
 
     truck_path = _problem(tmp_path, "preview_road_sensor_gravel", "truck_loop.toml", variants='["passive"]',

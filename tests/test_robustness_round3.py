@@ -24,8 +24,8 @@ import textwrap
 from pathlib import Path
 
 import pytest
-
 from _cli import run_cli
+
 from ride_opt.cli import build_parser
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -8,8 +8,14 @@ import scipy.linalg
 
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import (
-    BumpStop, SeatParameters, bump_stop_force, discretize_zoh, seat_discrete_function,
-    seat_discrete_model, seat_dynamics_function, seat_state_space,
+    BumpStop,
+    SeatParameters,
+    bump_stop_force,
+    discretize_zoh,
+    seat_discrete_function,
+    seat_discrete_model,
+    seat_dynamics_function,
+    seat_state_space,
 )
 
 

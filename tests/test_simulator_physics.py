@@ -15,12 +15,12 @@ import pytest
 import scipy.integrate
 import scipy.signal
 
-from ride_opt.control.registry import build_controller, controller_for_truck
-from ride_opt.units import mph
-from ride_opt.models.seat import BumpStop, SeatParameters, seat_spring_force
-from ride_opt.params import load_truck
 from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.analysis.simulate import simulate
+from ride_opt.control.registry import build_controller, controller_for_truck
+from ride_opt.models.seat import BumpStop, SeatParameters, seat_spring_force
+from ride_opt.params import load_truck
+from ride_opt.units import mph
 
 NAMES = ("passive", "skyhook", "quadrant", "fuzzy", "lqg")
 DT = 0.002

@@ -3,15 +3,15 @@
 import casadi as ca
 import numpy as np
 import pytest
-
-from ride_opt.control.registry import build_controller, controller_names
-from ride_opt.control.base import DamperLimits, SeatMeasurement
 from _mpc_presets import preset
+
+from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
+from ride_opt.control.base import DamperLimits, SeatMeasurement
 from ride_opt.control.mpc.problem import SeatMPCProblem, free_response_energy, transcribe
 from ride_opt.control.mpc.seat_step import wk_discrete
+from ride_opt.control.registry import build_controller, controller_names
 from ride_opt.models.seat import SeatParameters, seat_discrete_function
-from ride_opt.bench.mpc_suite import synthetic_seat_mount_acceleration
-from ride_opt.analysis.seat_loop import simulate_seat
 
 SEAT = SeatParameters()
 LIM = DamperLimits(SEAT.c_min, SEAT.c_max, SEAT.c_passive)

@@ -196,7 +196,7 @@ def test_sweep_preview_point_is_the_ride_command_preview():
 def test_tiny_preview_sweep_runs_end_to_end_through_the_cli(tmp_path, capsys):
     data = pv(axes_seeds=[0], axes_lookahead_m=[10.0], axes_sensor_noise_mm=[1.0],
               axes_controller=["passive", "lqg", "preview_mpc"])
-    lines = [f'name = "tiny_preview"', 'duration_s = 3.0',
+    lines = ['name = "tiny_preview"', 'duration_s = 3.0',
              'metrics = ["weighted_rms_vertical_g", "bump_stop_contacts", "prediction_rms_relative"]',
              "group_by = " + json.dumps(data["group_by"]), "[axes]"]
     lines += [f"{k} = {json.dumps(v)}" for k, v in data["axes"].items()]

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from ride_opt.models import beam
-from ride_opt.models.truck import (DOF_NAMES, N_P, OUT, TruckModel, model_functions, parameter_vector)
+from ride_opt.models.truck import DOF_NAMES, N_P, OUT, TruckModel, model_functions, parameter_vector
 from ride_opt.params import index_of, load_truck
 
 

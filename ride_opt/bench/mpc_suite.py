@@ -42,14 +42,14 @@ import scipy.signal
 
 from ride_opt import limits
 from ride_opt import validation as val
+from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.control.base import DamperLimits
 from ride_opt.control.preview.road import check_sensor_value
 from ride_opt.control.registry import build_controller, controller_entry, controller_names
-from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.models.seat import SeatParameters
-from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.excitation.psd import road_names
+from ride_opt.models.seat import SeatParameters
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",

@@ -13,8 +13,8 @@ fore-aft value (eq. 3.18).
 import time
 
 from ride_opt.control.preview.road import RoadSensorSpec
-from ride_opt.control.registry import controller_entry
 from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
+from ride_opt.control.registry import controller_entry
 
 __all__ = ["TRUCK_VARIANTS", "MPC_VARIANTS", "run_truck_problem", "preview_controller", "run_preview_ride"]
 
@@ -45,8 +45,8 @@ def _row_metrics(sim):
 def run_preview_ride(truck, variant, spec, road, speed_mph, duration_s, seed, horizon=25, dt=0.01, weighted=True,
                      z_lim=0.07):
     """One full-truck run; returns a flat dict (metrics, prediction accuracy, solver counts, wall time)."""
-    from ride_opt.control.registry import controller_for_truck
     from ride_opt.analysis.simulate import simulate
+    from ride_opt.control.registry import controller_for_truck
 
     t0 = time.perf_counter()
     if spec is None:

@@ -6,7 +6,6 @@ means adding one file.  Every command ends bad input with a one-line error and e
 code 2, never a traceback.
 """
 
-import argparse
 import importlib
 import os
 import pkgutil

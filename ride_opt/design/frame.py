@@ -33,11 +33,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ride_opt.models import channels
-from ride_opt.models import frame_section as fs
+from ride_opt.analysis.modal import modal_analysis
 from ride_opt.design.objective import SpectralObjective
 from ride_opt.errors import ParameterError
-from ride_opt.analysis.modal import modal_analysis
+from ride_opt.models import channels
+from ride_opt.models import frame_section as fs
 from ride_opt.models.truck import DOF_NAMES
 from ride_opt.params import load_truck
 

@@ -38,10 +38,10 @@ import casadi as ca
 import numpy as np
 import scipy.optimize
 
-from ride_opt.models import beam
 from ride_opt.design.objective import SpectralObjective, default_speed
 from ride_opt.design.space import build_space, grid_map, minimise
 from ride_opt.errors import ParameterError
+from ride_opt.models import beam
 from ride_opt.params import TruckParameters, load_truck
 
 BRANCH_GAP_M = 0.05

@@ -47,11 +47,10 @@ from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.design._blas import single_threaded_blas
 from ride_opt.errors import ParameterError
-from ride_opt.units import mph
+from ride_opt.excitation.psd import RoadPSD, road_psd
 from ride_opt.models.truck import N_P, OUT, OUTPUT_NAMES, model_functions, parameter_vector
 from ride_opt.params import TruckParameters
-from ride_opt.excitation.psd import RoadPSD, road_psd
-from ride_opt.units import G
+from ride_opt.units import G, mph
 
 RIDE_CHANNELS = (("seat_accel", "Wk"), ("seat_fore_aft_accel", "Wd"))
 STROKE_CHANNEL = ("seat_stroke", None)

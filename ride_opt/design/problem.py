@@ -43,9 +43,9 @@ from pathlib import Path
 from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
+from ride_opt.excitation.psd import road_names
 from ride_opt.files import resolve_relative
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
-from ride_opt.excitation.psd import road_names
 from ride_opt.units import MPH
 
 DESIGN_DIR = PROBLEMS_DIR / "design"

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ride_opt.units import G
 from ride_opt.errors import ParameterError
 from ride_opt.models.truck import parameter_vector
 from ride_opt.params import PARAMETER_NAMES
+from ride_opt.units import G
 
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,

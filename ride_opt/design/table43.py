@@ -22,13 +22,13 @@ import time
 from dataclasses import dataclass, field
 
 from ride_opt import comfort
+from ride_opt.analysis.frequency import ride_frequency_domain
+from ride_opt.analysis.reference import TABLE_4_3
 from ride_opt.design.frame import frame_variant
 from ride_opt.design.mounts import optimize_mounts
 from ride_opt.design.objective import SpectralObjective, default_speed
 from ride_opt.design.timedomain import time_domain_ride
-from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.params import load_truck
-from ride_opt.analysis.reference import TABLE_4_3
 from ride_opt.units import G
 
 CONFIGURATIONS = ("baseline", "frame_10_5_hz", "rear_cab_optimal_mounts", "full_cab", "full_cab_optimal_mounts")

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ride_opt.design.objective import default_speed
 from ride_opt.analysis.simulate import simulate
+from ride_opt.design.objective import default_speed
 
 
 @dataclass

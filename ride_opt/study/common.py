@@ -178,8 +178,8 @@ def run_points(points, workers=None, progress=None, label="runs"):
         evaluation, or a worker lost beyond the executor's retries -- is a row with
         ``status = "failed"`` and its ``error``; the stages count and show them).
     """
-    from ride_opt.sweep.evaluate import evaluate_point
     from ride_opt.runtime.executors import SerialExecutor, default_workers, local_pool
+    from ride_opt.sweep.evaluate import evaluate_point
 
     points = list(points)
     workers = workers or min(default_workers(), len(points)) or 1
@@ -194,9 +194,8 @@ def run_points(points, workers=None, progress=None, label="runs"):
         compiled_step(4)
     executor = SerialExecutor() if serial else local_pool(workers)
     # a reporter with ``to`` (a StageWork unit) is moved by the runs' expected costs (ride_opt.study.costs)
-    from ride_opt.study.costs import POOL_START_S, point_cost
-
     from ride_opt.runtime.progress import BatchEstimate
+    from ride_opt.study.costs import POOL_START_S, point_cost
 
     w = 1 if serial else min(workers, len(points))
     start = 0.0 if serial else POOL_START_S

@@ -14,8 +14,18 @@ gravel road at 10 s and 30 s; a controller not listed takes the registry's
 """
 
 from ride_opt.control.registry import controller_entry
-from ride_opt.design.table43 import (FREQ_EVAL_S, GRID_CELL_S, IPOPT_START_S, MOUNT_SETUP_S,  # noqa: F401
-                                     RIDE_FD_S, TD_SEED_S, TD_SIM_S_PER_S, mount_cost, table43_units, td_ride_cost)
+from ride_opt.design.table43 import (  # noqa: F401
+    FREQ_EVAL_S,
+    GRID_CELL_S,
+    IPOPT_START_S,
+    MOUNT_SETUP_S,
+    RIDE_FD_S,
+    TD_SEED_S,
+    TD_SIM_S_PER_S,
+    mount_cost,
+    table43_units,
+    td_ride_cost,
+)
 
 #: wall s per simulated s of a passive run, dt = 0.01, details on (metrics, 1/3-octave spectra)
 SIM_S_PER_S = 0.0125

@@ -4,18 +4,30 @@ import os
 
 import numpy as np
 
-from ride_opt.plotting import figures
 from ride_opt.analysis import reference
-from ride_opt.control.base import DamperLimits, FixedDampingController
-from ride_opt.control.rls import estimate_seat
-from ride_opt.units import mph
-from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
 from ride_opt.analysis.simulate import simulate
 from ride_opt.control import diagnostics
+from ride_opt.control.base import DamperLimits, FixedDampingController
+from ride_opt.control.registry import controller_entry, controller_for_truck, controller_names
+from ride_opt.control.rls import estimate_seat
+from ride_opt.plotting import figures
 from ride_opt.study import costs
-from ride_opt.study.common import (CHANGE_CONVENTION, STUDY_METRICS, StageWork, change_pct, mean_ci, paired_change,
-                                   print_rounding_pp, ref, ref_pp, rounding_tolerance_pct, run_points, seed_accounting,
-                                   time_points)
+from ride_opt.study.common import (
+    CHANGE_CONVENTION,
+    STUDY_METRICS,
+    StageWork,
+    change_pct,
+    mean_ci,
+    paired_change,
+    print_rounding_pp,
+    ref,
+    ref_pp,
+    rounding_tolerance_pct,
+    run_points,
+    seed_accounting,
+    time_points,
+)
+from ride_opt.units import mph
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 

@@ -4,7 +4,6 @@ import os
 
 from ride_opt.params import PARAMETER_NAMES
 
-
 #: tolerance of a Table 4.3 change % against the thesis' printed % improvement
 TABLE_4_3_TOLERANCE = ("half a unit of the thesis' printed % (0.5 pp for '14', 0.05 pp for '8.3') + two standard "
                        "errors of our paired per-seed change (gravel: time domain over seeds; smooth highway: exact "
@@ -25,12 +24,10 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
     specifications (fuzzy switch with the optimal rear-cab / full-cab mounts, §5.7-5.8)
     for the controller stage.
     """
-    from ride_opt.params import load_truck
-
     from ride_opt.design import damping, frame, mounts
     from ride_opt.design import plots as dp
     from ride_opt.design.table43 import table_4_3
-
+    from ride_opt.params import load_truck
     from ride_opt.study.common import StageWork
     from ride_opt.study.costs import design_units
 
@@ -100,9 +97,9 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
 
 def _plate_curve_figure(path):
     """Fig. 4.11 (plate thickness vs beaming frequency and mass) and Fig. 4.12 (standard channels)."""
-    from ride_opt.plotting.style import save_figure, subplots
     from ride_opt.models import channels
     from ride_opt.models import frame_section as fs
+    from ride_opt.plotting.style import save_figure, subplots
 
     curve = [r.to_dict() for r in fs.plate_curve(tuple(range(0, 51, 2)))]
     rows = [r.to_dict() for r in channels.standard_channel_study()]

@@ -1,10 +1,10 @@
 """Study stages on the model itself: modes (Table 4.1), static loads (Table 3.5), beaming (app. C)."""
 
-from ride_opt.models import channels, frame_section
 from ride_opt.analysis import reference
 from ride_opt.analysis.modal import modal_analysis
-from ride_opt.params import load_truck
 from ride_opt.analysis.static import static_loads
+from ride_opt.models import channels, frame_section
+from ride_opt.params import load_truck
 from ride_opt.study.common import ref
 
 

@@ -3,16 +3,23 @@
 import os
 
 from ride_opt import plotting
-from ride_opt.plotting import figures
 from ride_opt.analysis import reference
 from ride_opt.analysis.frequency import ride_frequency_domain
-from ride_opt.units import mph
-from ride_opt.excitation.profiles import generate_profile
 from ride_opt.analysis.simulate import simulate
-from ride_opt.study.common import (StageWork, mean_ci, ref, rounding_tolerance_pct, run_points, seed_accounting,
-                                   time_points)
-from ride_opt.study.costs import ride_units
 from ride_opt.analysis.validation_bump import bump_reference, bump_run
+from ride_opt.excitation.profiles import generate_profile
+from ride_opt.plotting import figures
+from ride_opt.study.common import (
+    StageWork,
+    mean_ci,
+    ref,
+    rounding_tolerance_pct,
+    run_points,
+    seed_accounting,
+    time_points,
+)
+from ride_opt.study.costs import ride_units
+from ride_opt.units import mph
 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 

@@ -2,15 +2,13 @@
 
 import argparse
 import json
-from pathlib import Path
-
 import sys
+from pathlib import Path
 
 from ride_opt import limits
 from ride_opt.bench.c_export import EXPORT_HORIZON_MAX, NOTE_ABOVE_S, build_note, check_export_horizon
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import add_json_argument, print_json, problem_file
-
 from ride_opt.control.mpc.presets import PRESETS
 
 #: the presets that export: every MPC preset not solved by IPOPT (ride_opt.control.mpc.export.exportable)

@@ -1,6 +1,12 @@
 """``ride-opt modes``: natural frequencies and damping ratios beside Table 4.1."""
 
-from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
+from ride_opt.cli.commands._common import (
+    add_json_argument,
+    add_truck_argument,
+    command_parser,
+    print_json,
+    truck_from_args,
+)
 
 
 def register(subparsers):

@@ -67,8 +67,14 @@ def run(args):
         return 0
 
     from ride_opt.bench.accounting import DEFINITIONS
-    from ride_opt.bench.horizon import (format_summary, is_horizon_sweep, load_horizon_sweep, plot_horizon_sweep,
-                                        run_horizon_sweep, summarize_horizons)
+    from ride_opt.bench.horizon import (
+        format_summary,
+        is_horizon_sweep,
+        load_horizon_sweep,
+        plot_horizon_sweep,
+        run_horizon_sweep,
+        summarize_horizons,
+    )
     from ride_opt.bench.mpc_suite import BenchResult, format_table, load_problem
 
     paths = [problem_file("mpc", name) for name in args.problem] if args.problem else None

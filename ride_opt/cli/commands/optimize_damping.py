@@ -4,8 +4,16 @@ import contextlib
 
 from ride_opt import limits
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_seeds_argument, add_truck_argument,
-                                           add_workers_argument, command_parser, print_json, progress_for)
+from ride_opt.cli.commands._common import (
+    add_json_argument,
+    add_road_argument,
+    add_seeds_argument,
+    add_truck_argument,
+    add_workers_argument,
+    command_parser,
+    print_json,
+    progress_for,
+)
 
 GRID_FLAGS = ("road", "speed_mph", "truck", "method", "grid", "seeds", "duration")
 
@@ -95,9 +103,8 @@ def run(args):
                                         f"has study = {prob.study!r}: use 'ride-opt optimize-mounts' or frame-study")
         study = run_design_problem(prob, workers=args.workers, progress=progress)
     else:
-        from ride_opt.units import mph
-
         from ride_opt.study.costs import DAMPING_CELL_S, DAMPING_MAP_S
+        from ride_opt.units import mph
 
         speed = None if args.speed_mph is None else mph(args.speed_mph)
         # the time-domain map reports per grid point; the frequency-domain one is one piece of work

@@ -4,8 +4,7 @@ import time
 
 from ride_opt import limits
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, command_parser, print_json,
-                                           problem_file)
+from ride_opt.cli.commands._common import add_json_argument, add_road_argument, command_parser, print_json, problem_file
 
 #: flags that describe the problem; a --problem file sets them all
 PROBLEM_FLAGS = {"cab": "rear", "road": "smooth_highway", "speed_mph": None, "truck": None, "grid": 0, "starts": 5}

@@ -2,8 +2,14 @@
 
 from ride_opt import limits
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_truck_argument, command_parser,
-                                           print_json, truck_from_args)
+from ride_opt.cli.commands._common import (
+    add_json_argument,
+    add_road_argument,
+    add_truck_argument,
+    command_parser,
+    print_json,
+    truck_from_args,
+)
 from ride_opt.control.registry import controller_names
 
 

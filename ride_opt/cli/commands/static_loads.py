@@ -1,6 +1,12 @@
 """``ride-opt static-loads``: static axle loads beside Table 3.5."""
 
-from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
+from ride_opt.cli.commands._common import (
+    add_json_argument,
+    add_truck_argument,
+    command_parser,
+    print_json,
+    truck_from_args,
+)
 
 
 def register(subparsers):

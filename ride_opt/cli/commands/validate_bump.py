@@ -4,7 +4,13 @@ import os
 
 from ride_opt import limits
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json, truck_from_args
+from ride_opt.cli.commands._common import (
+    add_json_argument,
+    add_truck_argument,
+    command_parser,
+    print_json,
+    truck_from_args,
+)
 
 #: units of the recorded outputs (ride_opt.analysis.simulate.RECORDED)
 UNITS = {"seat_accel": "m/s²", "seat_fore_aft_accel": "m/s²", "seat_mount_accel": "m/s²", "seat_stroke": "m",

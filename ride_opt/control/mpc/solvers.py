@@ -25,9 +25,9 @@ import numpy as np
 from ride_opt.control.base import safe_law_damping
 from ride_opt.control.mpc.fallback import CONVERGED, SLACK_TOL, daqp_status
 from ride_opt.control.mpc.problem import SeatMPCProblem, transcribe
-from ride_opt.runtime.casadi_compile import compile_function
 from ride_opt.control.mpc.sqp_step import STATUS_NAMES, SQPSettings, build_step_function
 from ride_opt.errors import ParameterError
+from ride_opt.runtime.casadi_compile import compile_function
 
 __all__ = ["StepOutcome", "CompiledStepSolver", "QPIterationSolver", "OSQP_SETTINGS", "CONDENSED_MAX_N",
            "choose_form"]

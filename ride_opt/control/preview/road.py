@@ -9,9 +9,8 @@ Beyond the newest estimate the road is held at it (slope 0): the best guess of a
 walk, which the Wong roads (``S = C n^-2.1``, Table 3.2) nearly are.
 """
 
-from dataclasses import asdict, dataclass
-
 import math
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import scipy.signal

@@ -37,7 +37,7 @@ and road), the road preview (exact state) and the state estimate (exact road).
 """
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -47,7 +47,7 @@ from ride_opt.control.preview.kalman import SteadyKalmanFilter, riccati_gain
 from ride_opt.control.preview.model import preview_model
 from ride_opt.control.preview.road import RoadKnowledge, RoadSensorSpec, random_walk_intensity
 from ride_opt.errors import ParameterError
-from ride_opt.excitation.profiles import RoadProfile, axle_inputs
+from ride_opt.excitation.profiles import axle_inputs
 
 __all__ = ["PREVIEW_SOURCES", "PreviewSpec", "PreviewMPCController", "prediction_errors", "filter_model"]
 
@@ -266,7 +266,7 @@ class PreviewMPCController(SeatController):
 
     def step(self, meas):
         t0 = time.perf_counter()
-        src, N, pm, k = self.spec.source, self.horizon, self.pm, self._k
+        src, N, k = self.spec.source, self.horizon, self._k
         if src == "oracle":
             preview = np.asarray(meas.preview, dtype=float)[:N]
         elif src == "none":

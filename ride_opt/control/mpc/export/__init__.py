@@ -33,8 +33,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ride_opt.runtime.casadi_compile import find_c_compiler, patch_qp_flags
 from ride_opt.errors import ParameterError
+from ride_opt.runtime.casadi_compile import find_c_compiler, patch_qp_flags
 
 __all__ = ["write_export", "ExportResult", "exportable", "export_options", "TEMPLATES"]
 
