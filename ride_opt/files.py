@@ -8,9 +8,12 @@ symlink to ``/dev/zero`` or another device is refused before a byte is read, a f
 bytes that are not UTF-8 are reported with their offset.
 """
 
+from __future__ import annotations
+
 import os
 import stat
 from pathlib import Path
+from typing import Any
 
 from ride_opt import limits
 from ride_opt.errors import ProblemFileError
@@ -36,7 +39,7 @@ def _size(n):
     return f"{n} bytes" + (f" ({n / 2**20:g} MiB)" if n >= 2**20 else "")
 
 
-def read_input_bytes(path, what="input file", max_bytes=None):
+def read_input_bytes(path: Path | str, what: str = "input file", max_bytes: int | None = None) -> bytes:
     """The bytes of the regular file ``path``, at most ``max_bytes`` of them.
 
     Parameters
@@ -86,7 +89,7 @@ def read_input_bytes(path, what="input file", max_bytes=None):
         os.close(fd)
 
 
-def read_input_text(path, what="input file", max_bytes=None):
+def read_input_text(path: Path | str, what: str = "input file", max_bytes: Any | None = None) -> str:
     """The text of the regular UTF-8 file ``path`` (bounded as :func:`read_input_bytes`).
 
     Raises
@@ -103,7 +106,7 @@ def read_input_text(path, what="input file", max_bytes=None):
                                f"offset {exc.start} (line {line})") from None
 
 
-def resolve_relative(name_or_path, base_dir):
+def resolve_relative(name_or_path: str, base_dir: Path | None) -> str:
     """A truck (or other input) written inside an input file, resolved against that file's folder.
 
     A name (``"baseline_rear_cab"``: no ``.toml`` suffix, no folder) and an absolute path are returned

@@ -1,10 +1,13 @@
 """Where a study or benchmark ran: CPU model, cores, OS, Python and library versions."""
 
+from __future__ import annotations
+
 import os
 import platform
+from typing import Any
 
 
-def cpu_model():
+def cpu_model() -> str:
     """CPU model name (from /proc/cpuinfo on Linux, else ``platform``)."""
     cpu = platform.processor() or platform.machine()
     try:
@@ -17,7 +20,7 @@ def cpu_model():
     return cpu
 
 
-def library_versions(modules=("numpy", "scipy", "casadi", "osqp", "matplotlib")):
+def library_versions(modules: Any = ("numpy", "scipy", "casadi", "osqp", "matplotlib")) -> dict[str, str]:
     """``{module: version}`` (None where a module is missing)."""
     out = {}
     for mod in modules:
@@ -28,14 +31,14 @@ def library_versions(modules=("numpy", "scipy", "casadi", "osqp", "matplotlib"))
     return out
 
 
-def machine_info():
+def machine_info() -> dict[str, Any]:
     """Host, CPU model, cores, OS, Python and key library versions."""
     return {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count(),
             "os": f"{platform.system()} {platform.release()}", "python": platform.python_version(),
             "libraries": library_versions()}
 
 
-def machine_line():
+def machine_line() -> str:
     """One line describing the machine, printed by every benchmark."""
     return (f"machine: {cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
             f"{platform.system()}")

@@ -1,5 +1,8 @@
 """The package layers of README "Architecture": every import (module level or inside a function) goes to
-the same layer or one below it, and nothing but the console entry point imports the CLI."""
+the same layer or one below it, and nothing but the console entry point imports the CLI.
+
+Imports under ``if TYPE_CHECKING:`` are not edges: they are never executed, only read by the type
+checker (a plotting function may name the ``SimulationResult`` it draws)."""
 
 import ast
 from pathlib import Path
@@ -30,11 +33,24 @@ LAYER = {name: k for k, names in enumerate(LAYERS) for name in names}
 ALLOWED = {("params", "models.seat"), ("params", "analysis.consistency")}
 
 
+def _type_checking_only(tree):
+    """The import nodes under ``if TYPE_CHECKING:`` (not run at import time)."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and ast.unparse(node.test) in ("TYPE_CHECKING", "typing.TYPE_CHECKING"):
+            out.update(id(n) for stmt in node.body for n in ast.walk(stmt))
+    return out
+
+
 def _edges():
     for path in sorted(PKG.rglob("*.py")):
         rel = path.relative_to(PKG).with_suffix("")
         top = rel.parts[0]
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        skip = _type_checking_only(tree)
+        for node in ast.walk(tree):
+            if id(node) in skip:
+                continue
             if isinstance(node, ast.ImportFrom) and node.module == "ride_opt" and node.level == 0:
                 names = [f"ride_opt.{a.name}" for a in node.names]       # from ride_opt import comfort
             elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:

@@ -24,19 +24,23 @@ were produced by ``ride-opt calibrate --write``; the shipped files are never wri
 (:func:`user_truck_file`): refit into a copy and review the change before copying it back.
 """
 
+from __future__ import annotations
+
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import scipy.optimize
 
 from ride_opt.analysis import reference as thesis_data
 from ride_opt.analysis.modal import modal_analysis
-from ride_opt.analysis.targets import DEFAULT_TARGETS, load_targets
-from ride_opt.params import calibration_bounds, load_truck, truck_file
 from ride_opt.analysis.static import static_loads
+from ride_opt.analysis.targets import DEFAULT_TARGETS, ReferenceTargets, load_targets
 from ride_opt.errors import ParameterError, ProblemFileError
+from ride_opt.params import calibration_bounds, load_truck, truck_file
 
 #: Fixed starting point of the fit (plausible mid-range values: 0.95e6 N/m per tyre,
 #: small tyre damping, a "very high" fifth wheel, EIs of the order of app. C's sections).
@@ -85,10 +89,10 @@ class CalibrationResult:
     cost: float
     status: str
     wall_s: float
-    ties: dict = None
+    ties: dict[str, str] | None = None
     nfev: int = 0
 
-    def at_bounds(self, rel=1e-3):
+    def at_bounds(self, rel: float = 1e-3) -> Any:
         """``{name: "lower" | "upper"}`` of the fitted values within ``rel`` of the bound range of a bound."""
         out = {}
         for name, v in self.values.items():
@@ -100,7 +104,7 @@ class CalibrationResult:
                 out[name] = "upper"
         return out
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"values": self.values, "start": self.start, "bounds": {k: list(v) for k, v in self.bounds.items()},
                 "ties": dict(self.ties or {}), "at_bounds": self.at_bounds(),
                 "modes": self.modes, "static": self.static, "cost": self.cost, "status": self.status,
@@ -117,8 +121,9 @@ def _residuals(params, damping_weight, static_weight, targets):
     return np.array(r_f + r_z + r_s), rows, st
 
 
-def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=30.0, max_nfev=400, ties=TIES,
-              targets=None):
+def calibrate(truck: str | None = None, names: Sequence[str] = CALIBRATED, damping_weight: float = 0.15,
+              static_weight: float = 30.0, max_nfev: int = 400, ties: Any = TIES,
+              targets: ReferenceTargets | str | None = None) -> CalibrationResult:
     """Fit the unknown parameters of ``truck`` (a name or TOML path) to Table 4.1 and Table 3.5.
 
     ``targets``: a targets file or name (:mod:`ride_opt.analysis.targets`; default
@@ -150,12 +155,12 @@ def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=3
     scale = np.array([max(abs(start[n]), 1e-3 * hi[k] if np.isfinite(hi[k]) else 1.0) for k, n in enumerate(free)])
     x0 = np.clip(np.array([start[n] for n in free]) / scale, lo / scale, hi / scale)
 
-    def expand(x):
+    def expand(x: Any) -> dict[str, Any]:
         vals = {n: float(v * s) for n, v, s in zip(free, x, scale)}
         vals.update({f: vals[l] for f, l in ties.items()})
         return {n: vals[n] for n in names}
 
-    def fun(x):
+    def fun(x: Any) -> Any:
         return _residuals(base.replace(**expand(x)), damping_weight, static_weight, targets)[0]
 
     t0 = time.perf_counter()
@@ -171,7 +176,7 @@ def calibrate(truck=None, names=CALIBRATED, damping_weight=0.15, static_weight=3
                              ties=dict(ties), nfev=int(sol.nfev))
 
 
-def user_truck_file(name_or_path, field: str = "truck") -> Path:
+def user_truck_file(name_or_path: Path, field: str = "truck") -> Path:
     """The truck file a calibration may be written into: a ``.toml`` path the user named, outside the package's
     own problem files (:data:`ride_opt.params.PROBLEMS_DIR`).
 
@@ -200,7 +205,7 @@ def user_truck_file(name_or_path, field: str = "truck") -> Path:
     return p
 
 
-def write_calibration(result, path):
+def write_calibration(result: CalibrationResult, path: Path) -> None:
     """Write the fitted ``[calibrated]`` values into a truck TOML file in place.
 
     Only a file of the user's own is written (:func:`user_truck_file`): a shipped truck file of

@@ -18,10 +18,17 @@ is refused at load with the reason:
   (eq. 5.18) needs ``c_s > 0``.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.linalg
 
 from ride_opt.errors import ParameterError
+
+if TYPE_CHECKING:
+    from ride_opt.params import TruckParameters
 
 MAX_MASS_CONDITION = 1e10
 MAX_FREQUENCY_HZ = 1000.0
@@ -34,7 +41,7 @@ def _fail(source, field, value, allowed):
     return exc
 
 
-def check_physical_consistency(truck, source=""):
+def check_physical_consistency(truck: TruckParameters, source: str = "") -> None:
     """Raise :class:`ParameterError` (with the reason) unless ``truck`` is physically consistent.
 
     Parameters

@@ -18,21 +18,30 @@ eq. 3.17 (band method, W at the band centres; or the continuous integral
 total of eq. 3.18.
 """
 
+from __future__ import annotations
+
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import comfort
 from ride_opt import validation as val
-from ride_opt.models.truck import OUT, TruckModel
 from ride_opt.excitation.psd import RoadPSD, road_psd
+from ride_opt.models.truck import OUT, TruckModel
 from ride_opt.units import G
+
+if TYPE_CHECKING:
+    from ride_opt.params import TruckParameters
 
 DEFAULT_FREQUENCIES_HZ = np.geomspace(0.08, 100.0, 3000)
 
 
-def road_transfer(model, f_hz, outputs=("seat_accel", "seat_fore_aft_accel"), speed_m_s=26.8224):
+def road_transfer(model: TruckModel | TruckParameters, f_hz: npt.ArrayLike,
+                  outputs: tuple[Any, ...] = ("seat_accel", "seat_fore_aft_accel"),
+                  speed_m_s: float = 26.8224) -> npt.NDArray[np.complex128]:
     """Complex transfer functions from the road under the front axle to ``outputs``.
 
     Parameters
@@ -88,8 +97,8 @@ class FrequencyRide:
     f_hz: np.ndarray
     psd_vertical: np.ndarray
     psd_longitudinal: np.ndarray
-    bands_vertical: object
-    bands_longitudinal: object
+    bands_vertical: comfort.BandSpectrum
+    bands_longitudinal: comfort.BandSpectrum
     weighted_rms_m_s2: dict
     rms_seat_stroke_m: float
     comfort_class: str
@@ -97,7 +106,7 @@ class FrequencyRide:
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
 
-    def expected_max_seat_stroke_m(self, duration_s=120.0):
+    def expected_max_seat_stroke_m(self, duration_s: float = 120.0) -> float:
         """Expected largest |stroke| over ``duration_s`` of the Gaussian linear response.
 
         Cartwright & Longuet-Higgins (1956) for a narrow-band Gaussian process:
@@ -109,16 +118,16 @@ class FrequencyRide:
         r = np.sqrt(2.0 * np.log(n))
         return float(self.rms_seat_stroke_m * (r + 0.5772 / r))
 
-    def expected_bump_stop_contacts(self, duration_s=120.0, z_linear_m=0.075):
+    def expected_bump_stop_contacts(self, duration_s: float = 120.0, z_linear_m: float = 0.075) -> float:
         """Expected number of excursions beyond ``±z_linear`` (Rice's level-crossing rate, both signs)."""
         s = self.rms_seat_stroke_m
         return float(2.0 * self.stroke_zero_crossing_hz * duration_s * np.exp(-z_linear_m**2 / (2 * s * s)))
 
     @property
-    def weighted_rms_g(self):
+    def weighted_rms_g(self) -> dict[str, float]:
         return {k: v / G for k, v in self.weighted_rms_m_s2.items()}
 
-    def to_dict(self, spectra=False):
+    def to_dict(self, spectra: bool = False) -> Any:
         out = {"weighted_rms_g": self.weighted_rms_g, "weighted_rms_m_s2": dict(self.weighted_rms_m_s2),
                "rms_seat_stroke_m": self.rms_seat_stroke_m, "comfort_class": self.comfort_class,
                "parameters": self.parameters, "wall_s": self.wall_s, "method": "frequency"}
@@ -129,8 +138,9 @@ class FrequencyRide:
         return out
 
 
-def ride_frequency_domain(truck, road="smooth_highway", speed_m_s=26.8224, f_hz=None,
-                          weighting_method="bands", bands=None):
+def ride_frequency_domain(truck: TruckParameters, road: str = "smooth_highway", speed_m_s: float = 26.8224,
+                          f_hz: npt.ArrayLike | None = None,
+                          weighting_method: str = "bands", bands: Any | None = None) -> FrequencyRide:
     """Seat ride of the linear model on a random road, exactly, in the frequency domain.
 
     Parameters

@@ -10,7 +10,11 @@ with phase 0, phases in degrees.  Because the displacement units differ (m and r
 "dominant d.o.f." is the largest entry as printed in Table A.7.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.optimize
@@ -18,6 +22,12 @@ import scipy.optimize
 from ride_opt.analysis import reference
 from ride_opt.analysis.targets import DEFAULT_TARGETS, load_targets
 from ride_opt.models.truck import DOF_NAMES, N_DOF, TruckModel
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from ride_opt.analysis.targets import ReferenceTargets
+    from ride_opt.params import TruckParameters
 
 
 @dataclass(frozen=True)
@@ -40,7 +50,7 @@ class Mode:
     shape_phase_deg: tuple
     dominant_dof: str
 
-    def to_dict(self, shapes=False):
+    def to_dict(self, shapes: bool = False) -> dict[str, Any]:
         out = {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio,
                "dominant_dof": self.dominant_dof}
         if shapes:
@@ -62,13 +72,13 @@ class ModalResult:
 
     modes: tuple
     thesis_match: tuple = field(default=())
-    targets: object = field(default=None, repr=False)
+    targets: ReferenceTargets | None = field(default=None, repr=False)
 
-    def matched(self):
+    def matched(self) -> list[Mode]:
         """Modes in the order of the targets' modes (Table 4.1 by default; after :func:`match_thesis_modes`)."""
         return [self.modes[i] for i in self.thesis_match]
 
-    def comparison(self, seat_reading="table_4_1"):
+    def comparison(self, seat_reading: str = "table_4_1") -> list[Any]:
         """Rows ``dict(mode, thesis_hz, ours_hz, diff_pct, thesis_zeta, ours_zeta, zeta_diff_pct, description)``.
 
         ``thesis_*`` are the targets the modes were matched to (Table 4.1 unless another targets
@@ -92,7 +102,7 @@ class ModalResult:
             })
         return rows
 
-    def to_dict(self, shapes=False):
+    def to_dict(self, shapes: bool = False) -> dict[str, list[dict[Any, Any]]]:
         return {"modes": [m.to_dict(shapes) for m in self.modes]}
 
 
@@ -118,7 +128,7 @@ def _normalise(shape):
     return tuple(float(x) for x in mags), tuple(float(x) for x in phases), DOF_NAMES[k]
 
 
-def modal_analysis(model_or_params, match=True):
+def modal_analysis(model_or_params: TruckParameters, match: bool | str | Path | ReferenceTargets = True) -> ModalResult:
     """Natural frequencies, damping ratios and mode shapes of the linear model.
 
     Parameters
@@ -158,7 +168,7 @@ def modal_analysis(model_or_params, match=True):
     return ModalResult(tuple(modes), match_thesis_modes(modes, targets), targets)
 
 
-def match_thesis_modes(modes, targets=None):
+def match_thesis_modes(modes: Sequence[Mode], targets: ReferenceTargets | None = None) -> tuple[int, ...]:
     """Assign each target mode (Table 4.1 by default) to one of ours (linear-sum assignment).
 
     The cost of pairing target mode k with our mode m is the log-frequency distance

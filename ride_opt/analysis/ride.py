@@ -1,15 +1,27 @@
 """Library entry point of ``ride-opt ride``: one ride evaluation with a JSON-ready summary (Table 4.2)."""
 
-from ride_opt.analysis import reference
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 from ride_opt import validation as val
-from ride_opt.control.registry import controller_for_truck
+from ride_opt.analysis import reference
 from ride_opt.analysis.frequency import ride_frequency_domain
-from ride_opt.units import mph
 from ride_opt.analysis.simulate import simulate
+from ride_opt.control.registry import controller_for_truck
+from ride_opt.errors import ParameterError
+from ride_opt.units import mph
+
+if TYPE_CHECKING:
+    from ride_opt.control.preview.sources import PreviewSpec
+    from ride_opt.params import TruckParameters
 
 
-def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
-             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None):
+def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: float = 60.0, method: str = "time",
+             duration_s: float = 120.0, seed: int = 0,
+             controller: str | None = "passive", dt: float = 0.01, plots_dir: str | None = None,
+             preview: PreviewSpec | str | None = None,
+             horizon: int | None = None) -> dict[str, Any]:
     """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
 
     ``preview`` (a :class:`ride_opt.control.preview.sources.PreviewSpec` or a source name)
@@ -25,7 +37,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
     duration_s = val.positive("duration_s", duration_s, "s")
     if method == "frequency":
         if controller not in (None, "passive"):
-            raise val.ParameterError("controller", controller, "'passive' with --method frequency "
+            raise ParameterError("controller", controller, "'passive' with --method frequency "
                                      "(a semi-active damper is nonlinear: use --method time)")
         fr = ride_frequency_domain(truck, road, v)
         out = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
@@ -40,11 +52,11 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
         spectra = (fr.bands_vertical, fr.bands_longitudinal)
         sim = None
     else:
-        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))
+        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))  # type: ignore[arg-type]
         if preview is not None:
             from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
             if not hasattr(ctrl, "horizon"):
-                raise val.ParameterError("preview", getattr(preview, "source", preview),
+                raise ParameterError("preview", getattr(preview, "source", preview),
                                          "only with an MPC controller (nmpc, weighted_nmpc, qp_mpc)")
             ctrl = PreviewMPCController(ctrl, preview if isinstance(preview, PreviewSpec) else PreviewSpec(preview))
         sim = simulate(truck, road, v, duration_s, seed=seed, controller=ctrl, dt=dt)
@@ -56,7 +68,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
                "parameters": dict(sim.parameters, method="time"), "controller": sim.controller,
                "wall_s": sim.wall_s}
         spectra = m["third_octave"]
-    if road in reference.TABLE_4_2 and abs(speed_mph - reference.TABLE_4_2[road]["speed_mph"]) < 1e-9:
+    if road in reference.TABLE_4_2 and abs(speed_mph - reference.TABLE_4_2[road]["speed_mph"]) < 1e-9:  # type: ignore[operator]
         out["thesis"] = reference.TABLE_4_2[road]
     if plots_dir:
         from ride_opt.plotting import figures

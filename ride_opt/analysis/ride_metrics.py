@@ -18,9 +18,17 @@ processing itself (ISO 2631 weighting, VDV, MTVV, the band method) is in :mod:`r
 and :func:`ride_opt.analysis.simulate.ride_metrics_time`.
 """
 
+from __future__ import annotations
+
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from ride_opt.errors import ParameterError
+
+if TYPE_CHECKING:
+    from ride_opt.analysis.frequency import FrequencyRide
+    from ride_opt.analysis.simulate import SimulationResult
 
 METHODS = ("time", "frequency")
 
@@ -50,33 +58,33 @@ class Metric:
     name: str
     description: str
     unit: str = ""
-    time: object = None
-    frequency: object = None
+    time: Callable[[SimulationResult], float | str] | None = None
+    frequency: Callable[[FrequencyRide, float], float | str] | None = None
     numeric: bool = True
     count: bool = False
 
     @property
-    def methods(self):
+    def methods(self) -> tuple[Any, ...]:
         """The evaluation methods that provide the metric."""
         return tuple(m for m in METHODS if getattr(self, m) is not None)
 
-    def from_time(self, sim):
+    def from_time(self, sim: SimulationResult) -> float | str:
         if self.time is None:
             raise ParameterError("metric", self.name, "a metric of a time-domain run: "
                                  + ", ".join(metric_names("time")))
         return self.time(sim)
 
-    def from_frequency(self, fr, duration_s):
+    def from_frequency(self, fr: FrequencyRide, duration_s: float) -> float | str:
         if self.frequency is None:
             raise ParameterError("metric", self.name, "a metric of the frequency-domain ride: "
                                  + ", ".join(metric_names("frequency")))
         return self.frequency(fr, duration_s)
 
 
-_REGISTRY = {}
+_REGISTRY: dict[Any, Any] = {}
 
 
-def register_metric(metric, replace=False):
+def register_metric(metric: Metric, replace: bool = False) -> Metric:
     """Add ``metric`` to the registry (``replace=True`` to redefine an existing name); returns it."""
     if not isinstance(metric, Metric):
         raise ParameterError("metric", type(metric).__name__, "a ride_opt.analysis.ride_metrics.Metric")
@@ -88,31 +96,31 @@ def register_metric(metric, replace=False):
     return metric
 
 
-def unregister_metric(name):
+def unregister_metric(name: str) -> None:
     """Remove a metric (tests, plug-ins)."""
     _REGISTRY.pop(name, None)
 
 
-def metric_names(method=None):
+def metric_names(method: Any | None = None) -> tuple[str, ...]:
     """Registered metric names (those ``method`` provides, if given), in registration order."""
     return tuple(n for n, m in _REGISTRY.items() if method is None or method in m.methods)
 
 
-def metric_entry(name):
+def metric_entry(name: str) -> Metric:
     """The :class:`Metric` called ``name``."""
     if name not in _REGISTRY:
         raise ParameterError("metric", name, "one of " + ", ".join(repr(n) for n in _REGISTRY))
     return _REGISTRY[name]
 
 
-def time_metrics(sim, names):
+def time_metrics(sim: SimulationResult, names: tuple[Any, ...]) -> dict[Any, Any]:
     """``{name: value}`` of a time-domain run."""
     return {n: metric_entry(n).from_time(sim) for n in names}
 
 
-def frequency_metrics(fr, duration_s, names):
+def frequency_metrics(fr: FrequencyRide, duration_s: float, names: tuple[Any, ...]) -> dict[str, float]:
     """``{name: value}`` of a frequency-domain ride over a record of ``duration_s``."""
-    return {n: metric_entry(n).from_frequency(fr, duration_s) for n in names}
+    return {n: metric_entry(n).from_frequency(fr, duration_s) for n in names}  # type: ignore[misc]
 
 
 # ---------------------------------------------------------------------------- the built-in metrics

@@ -7,15 +7,26 @@ the 1-d.o.f. seat (:func:`ride_opt.analysis.seat_loop.simulate_seat`) with the d
 truck) is the study's ``rls`` stage (:func:`ride_opt.study.stage_control.rls_stage`).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy.typing as npt
+
 from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.control.base import DamperLimits, FixedDampingController
 from ride_opt.control.rls import estimate_seat
 from ride_opt.excitation.noise import band_limited_noise
 from ride_opt.models.seat import SeatParameters
 
+if TYPE_CHECKING:
+    from ride_opt.control.rls import RLSResult
 
-def run_seat_estimation(seat=None, base_accel=None, duration_s=30.0, dt=0.005, forgetting=0.98, p0=1.0e4,
-                        snr=50.0, snr_kind="db", seed=0, base_rms=0.3, base_band=(0.5, 20.0)):
+
+def run_seat_estimation(seat: SeatParameters | None = None, base_accel: npt.ArrayLike | None = None,
+                        duration_s: float = 30.0, dt: float = 0.005, forgetting: float = 0.98, p0: float = 1.0e4,
+                        snr: float = 50.0, snr_kind: str = "db", seed: int = 0, base_rms: float = 0.3,
+                        base_band: Any = (0.5, 20.0)) -> RLSResult:
     """Simulate the 1-d.o.f. seat with the damper at ``c_min`` and estimate ``m_s, k_s`` (thesis §5.5, Table 5.2).
 
     Parameters

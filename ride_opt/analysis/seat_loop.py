@@ -8,10 +8,14 @@ integrated with classical RK4 sub-steps inside each control step, with the dampi
 controller's own discretisation assumes).
 """
 
+from __future__ import annotations
+
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import validation as val
 from ride_opt.control.base import CommandGuard, SeatMeasurement
@@ -56,21 +60,21 @@ class SeatRunResult:
     diagnostics: dict = field(default_factory=dict)
 
     @property
-    def rms_accel(self):
+    def rms_accel(self) -> float:
         """Unweighted RMS seat acceleration, m/s^2."""
         return float(np.sqrt(np.mean(self.seat_accel**2)))
 
     @property
-    def max_stroke(self):
+    def max_stroke(self) -> float:
         """Largest absolute stroke, m."""
         return float(np.max(np.abs(self.stroke)))
 
     @property
-    def bump_stop_contacts(self):
+    def bump_stop_contacts(self) -> int:
         """Number of entries into the bump-stop region ``|stroke| > z_linear``."""
         return count_contacts(self.stroke, self.z_linear_m)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {
             "rms_accel_m_s2": self.rms_accel,
             "max_stroke_m": self.max_stroke,
@@ -80,7 +84,8 @@ class SeatRunResult:
         }
 
 
-def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps=4):
+def simulate_seat(controller: Any, base_accel: npt.ArrayLike, dt: float, seat: SeatParameters | None = None,
+                  x0: tuple[float, float] = (0.0, 0.0), substeps: int = 4) -> SeatRunResult:
     """Simulate the nonlinear 1-d.o.f. seat with ``controller`` in the loop.
 
     Parameters
@@ -109,10 +114,10 @@ def simulate_seat(controller, base_accel, dt, seat=None, x0=(0.0, 0.0), substeps
     m, k, stop = seat.mass_kg, seat.k_N_per_m, seat.bump_stop
     h = dt / substeps
 
-    def force(z, v, c):
+    def force(z: Any, v: Any, c: Any) -> float:
         return seat_spring_force(z, k, stop) + c * v
 
-    def accel(z, v, c, wk):
+    def accel(z: Any, v: Any, c: Any, wk: Any) -> tuple[float, float]:
         a_s = -force(z, v, c) / m
         return a_s, a_s - wk
 

@@ -29,23 +29,26 @@ for its *sensor models* (a preview a truck can have), and the seat-mount acceler
 at the control steps at the end (its prediction accuracy).
 """
 
+from __future__ import annotations
+
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import comfort
 from ride_opt import validation as val
-from ride_opt.control.base import CommandGuard, DamperLimits, SeatMeasurement
+from ride_opt.control.base import CommandGuard, SeatMeasurement
 from ride_opt.errors import ParameterError
+from ride_opt.excitation.bump import HalfSineBump
+from ride_opt.excitation.profiles import RoadProfile, axle_inputs, generate_profile
 from ride_opt.models.seat import BumpStop, bump_stop_force, count_contacts, discretize_zoh
 from ride_opt.models.truck import OUT, OUTPUT_NAMES, TruckModel
 from ride_opt.params import TruckParameters
-from ride_opt.excitation.bump import HalfSineBump
-from ride_opt.excitation.profiles import RoadProfile, axle_inputs, generate_profile
-from ride_opt.units import G
-from ride_opt.units import MPH
+from ride_opt.units import MPH, G
 
 RECORDED = ("seat_accel", "seat_fore_aft_accel", "seat_stroke", "cab_front_stroke", "cab_rear_stroke",
             "seat_mount_accel", "seat_stroke_rate", "tyre_force_1", "tyre_force_2", "tyre_force_3",
@@ -91,10 +94,10 @@ class SimulationResult:
     wall_s: float = 0.0
 
     @property
-    def fs_hz(self):
+    def fs_hz(self) -> float:
         return 1.0 / (self.t[1] - self.t[0])
 
-    def to_dict(self, histories=False):
+    def to_dict(self, histories: bool = False) -> Any:
         out = {"metrics": self.metrics, "parameters": self.parameters, "controller": self.controller,
                "wall_s": self.wall_s}
         if histories:
@@ -106,7 +109,8 @@ class SimulationResult:
         return out
 
 
-def ride_metrics_time(a_z, a_x, stroke, fs, z_linear=0.075, settle_s=2.0):
+def ride_metrics_time(a_z: npt.NDArray[np.float64], a_x: npt.NDArray[np.float64], stroke: npt.NDArray[np.float64],
+                      fs: float, z_linear: float = 0.075, settle_s: float = 2.0) -> dict[str, Any]:
     """Ride metrics of seat accelerations recorded in time (ISO 2631-1; thesis §3.3).
 
     The weighted RMS values are by time filtering with the digital Wk/Wd filters
@@ -187,7 +191,8 @@ class _Stepper:
 
     CHUNK = 200
 
-    def run_fixed(self, x0, U_start, U_mid, c, n_steps):
+    def run_fixed(self, x0: npt.ArrayLike, U_start: npt.NDArray[np.float64], U_mid: npt.NDArray[np.float64], c: float,
+                  n_steps: int) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """All control steps at constant ``c``, ``CHUNK`` steps per mapaccum call.
 
         Returns the final state and the outputs ``Y`` (len(RECORDED), n_steps * substeps).
@@ -248,10 +253,10 @@ def _generic_step(substeps, n=30, n_rec=len(RECORDED)):
                        ["x", "U_start", "U_mid", "c", "p"], ["x_next", "Y"])
 
 
-_COMPILED = {}
+_COMPILED: dict[Any, Any] = {}
 
 
-def compiled_step(substeps):
+def compiled_step(substeps: int) -> ca.Function | None:
     """:func:`_generic_step` compiled with the system C compiler (once per machine, cached on disk by
     :func:`ride_opt.runtime.casadi_compile.compile_function`; once per process in memory), or None
     when there is no compiler -- the closed loop then calls ``_Stepper.step`` in CasADi's virtual
@@ -277,9 +282,11 @@ def _make_road(road, speed, duration, seed, wheelbase, method="fft"):
     raise ParameterError("road", type(road).__name__, "a road name, a RoadProfile or a HalfSineBump")
 
 
-def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, seed=0, controller=None,
-             dt=0.01, substeps=4, bump_stop=None, settle_s=2.0, x_front0_m=None, preview_accel=None,
-             road_method="fft"):
+def simulate(truck: TruckParameters, road: HalfSineBump | str = "smooth_highway", speed_m_s: float = 26.8224,
+             duration_s: float = 120.0, seed: int = 0, controller: Any = None,
+             dt: float = 0.01, substeps: int = 4, bump_stop: BumpStop | None = None, settle_s: float = 2.0,
+             x_front0_m: float | None = None, preview_accel: npt.ArrayLike | None = None,
+             road_method: str = "fft") -> SimulationResult:
     """Simulate the truck on a road with the nonlinear seat and an optional seat controller.
 
     Parameters
@@ -328,7 +335,6 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
     if settle >= T:
         raise ParameterError("settle_s", settle_s, f"less than duration_s = {T:g} s")
     stop = bump_stop if bump_stop is not None else BumpStop()
-    limits = controller.limits if controller is not None else DamperLimits(c_passive=P.c_s)
     c_ref = P.c_s
     wheelbase = float(P.axle_positions[-1])
     road_obj = _make_road(road, v, T, seed, wheelbase, road_method)
@@ -385,9 +391,9 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
         buf, step_eval = (stepper.step if fast is None else fast).buffer()
         args = (bx, bus, bum, bc) if fast is None else (bx, bus, bum, bc, stepper.params)
         for i, a in enumerate(args):
-            buf.set_arg(i, memoryview(a))
+            buf.set_arg(i, memoryview(a))  # type: ignore[arg-type, call-arg]
         for i, a in enumerate((bxn, byk)):
-            buf.set_res(i, memoryview(a))
+            buf.set_res(i, memoryview(a))  # type: ignore[arg-type, call-arg]
         for k in range(n_ctrl):
             meas = SeatMeasurement(t=k * dt, seat_accel=float(y_now[ia]), stroke=float(y_now[iz]),
                                    stroke_rate=float(y_now[iv]),
@@ -426,7 +432,9 @@ def simulate(truck, road="smooth_highway", speed_m_s=26.8224, duration_s=120.0, 
                             wall_s=time.perf_counter() - t_wall)
 
 
-def record_seat_mount_acceleration(road="gravel", speed_mph=40.0, duration_s=120.0, seed=0, dt=0.01, truck=None):
+def record_seat_mount_acceleration(road: str = "gravel", speed_mph: float = 40.0, duration_s: float = 120.0,
+                                   seed: int = 0, dt: float = 0.01,
+                                   truck: TruckParameters | None = None) -> npt.NDArray[np.float64]:
     """Seat-mount (cab floor under the seat) acceleration of a passive 15-d.o.f. run, sampled at ``dt``.
 
     This is the base acceleration the thesis' MPC previews (§5.9, eq. E.7: "recorded

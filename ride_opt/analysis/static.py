@@ -19,12 +19,15 @@ derived from the free-body diagrams and differs from the print in:
 Positions: the cab CG is ``w`` ahead of the tractor CG, the seat ``w - s``, the engine ``h``.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from ride_opt.analysis.reference import TABLE_3_5_MATLAB
 from ride_opt import validation as val
+from ride_opt.analysis.reference import TABLE_3_5_MATLAB
 from ride_opt.params import TruckParameters
 
 GRAVITY = 9.81  # m/s^2; Table 3.5's loads sum to the weights with g = 9.81
@@ -48,18 +51,19 @@ class StaticLoads:
     fifth_wheel_N: float
     frame_deflection: dict
 
-    def comparison(self, reference=TABLE_3_5_MATLAB):
+    def comparison(self, reference: tuple[float, float, float, float, float, float] = TABLE_3_5_MATLAB) -> list[Any]:
         names = ["axle_1", "axle_2", "axle_3", "axle_4", "axle_5", "fifth_wheel"]
         ours = list(self.axle_loads_N) + [self.fifth_wheel_N]
         return [{"location": n, "thesis_N": r, "value_N": v, "diff_pct": 100 * (v / r - 1)}
                 for n, r, v in zip(names, reference, ours)]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"axle_loads_N": list(self.axle_loads_N), "fifth_wheel_N": self.fifth_wheel_N,
                 "frame_deflection": dict(self.frame_deflection)}
 
 
-def static_loads(params: TruckParameters, payload_behind_hitch_m=2.29, gravity=GRAVITY):
+def static_loads(params: TruckParameters, payload_behind_hitch_m: float = 2.29,
+                 gravity: float = GRAVITY) -> StaticLoads:
     """Solve eq. G.1-G.10 (typos fixed, see module docstring).
 
     Parameters

@@ -20,9 +20,13 @@ thesis' Table 4.1 modes with the Table A.7 shape magnitudes and the Table 3.5 lo
 (``ride-opt calibrate --targets FILE``).
 """
 
+from __future__ import annotations
+
 import functools
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
@@ -41,9 +45,9 @@ class ModeTarget:
     damping_ratio: float
     description: str = ""
     dominant_dof: str = ""
-    shape: tuple = None
+    shape: tuple[float, ...] | None = None
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio,
                 "description": self.description, "dominant_dof": self.dominant_dof,
                 "shape": None if self.shape is None else list(self.shape)}
@@ -68,13 +72,13 @@ class ReferenceTargets:
     source: str
     modes: tuple
     static_loads: dict
-    static_target: str = None
+    static_target: str | None = None
 
     @property
-    def has_shapes(self):
+    def has_shapes(self) -> bool:
         return all(m.shape is not None for m in self.modes)
 
-    def loads(self, column=None):
+    def loads(self, column: str | None = None) -> tuple[float, float, float, float, float, float]:
         """Static loads of ``column`` (default: the calibration target), N."""
         col = column or self.static_target
         if col not in self.static_loads:
@@ -82,13 +86,13 @@ class ReferenceTargets:
                                  if self.static_loads else f"a [static_loads] table in {self.source}")
         return self.static_loads[col]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"name": self.name, "description": self.description, "source": self.source,
                 "modes": [m.to_dict() for m in self.modes], "static_loads": dict(self.static_loads),
                 "static_target": self.static_target}
 
 
-def targets_file(name_or_path=DEFAULT_TARGETS):
+def targets_file(name_or_path: Path | str = DEFAULT_TARGETS) -> Path:
     """Resolve a targets file path, or a name in ``problems/targets``."""
     from ride_opt.params import PROBLEMS_DIR
 
@@ -105,7 +109,7 @@ def targets_file(name_or_path=DEFAULT_TARGETS):
                            f"({', '.join(known)})")
 
 
-def targets_from_mapping(data, source="<mapping>"):
+def targets_from_mapping(data: Mapping[Any, Any], source: str = "<mapping>") -> ReferenceTargets:
     """Validate a parsed targets mapping (see the module docstring)."""
     val.check_table(source, "", data, ("name", "description", "modes", "static_loads"), required=("modes",))
     if not isinstance(data["modes"], list) or not data["modes"]:
@@ -150,7 +154,7 @@ def _load_cached(path):
     return targets_from_mapping(read_toml(path), source=path)
 
 
-def load_targets(targets=DEFAULT_TARGETS):
+def load_targets(targets: ReferenceTargets | str | Path = DEFAULT_TARGETS) -> ReferenceTargets:
     """The :class:`ReferenceTargets` of a file or name (a :class:`ReferenceTargets` is returned as is)."""
     if isinstance(targets, ReferenceTargets):
         return targets

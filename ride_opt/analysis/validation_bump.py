@@ -7,13 +7,20 @@ builds that parameter set; :func:`bump_run` simulates the traverse; :func:`bump_
 computes the same traverse independently of the simulator (for Fig. 3.4/3.5 and the peaks).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ride_opt.models import beam
-from ride_opt.excitation.bump import HalfSineBump
 from ride_opt.analysis.simulate import simulate
+from ride_opt.excitation.bump import HalfSineBump
+from ride_opt.models import beam
+
+if TYPE_CHECKING:
+    from ride_opt.analysis.simulate import SimulationResult
+    from ride_opt.params import TruckParameters
 
 TABLE_G_1 = {"k_e": 1e9, "c_e": 13300.0, "k_s": 2.5e8, "c_s": 230976.0, "k_cf": 1e9, "k_cr": 1e9,
              "c_cf": 6430.0, "c_cr": 6430.0}
@@ -33,7 +40,7 @@ def _frame_rayleigh(params):
             "trailer": (float(ir["int_d2X2"]), params.trailer_body_mass / params.L_tr * float(ir["int_X2"]))}
 
 
-def frame_beaming_hz(params):
+def frame_beaming_hz(params: Any) -> dict[str, Any]:
     """Beaming natural frequencies of the frames on their own, Hz: ``sqrt(EI int X''^2 / (mu int X^2)) / 2 pi``.
 
     This is the frame's Euler-Bernoulli beaming frequency of eq. C.1 (for the trailer's
@@ -50,7 +57,7 @@ def frame_beaming_hz(params):
             "trailer": float(np.sqrt(params.EI_tr * ray["trailer"][0] / ray["trailer"][1]) / (2 * np.pi))}
 
 
-def stiffened_model(params, beaming_hz=BEAMING_HZ):
+def stiffened_model(params: TruckParameters, beaming_hz: Any = BEAMING_HZ) -> TruckParameters:
     """Table G.1 parameter set: stiff cab/seat/engine mounts, both frames' beaming at ``beaming_hz``.
 
     The mounts take the Table G.1 values; the frame EIs are set so that each frame's own
@@ -64,7 +71,8 @@ def stiffened_model(params, beaming_hz=BEAMING_HZ):
                          name=params.name + "_stiffened_table_G1")
 
 
-def bump_run(params, speed_m_s=26.8224, duration_s=2.0, dt=0.001, substeps=4, stiffen=True):
+def bump_run(params: TruckParameters, speed_m_s: float = 26.8224, duration_s: float = 2.0, dt: float = 0.001,
+             substeps: int = 4, stiffen: bool = True) -> SimulationResult:
     """Traverse the 1 cm x 50 cm half-sine bump (§3.4.2) and return the SimulationResult.
 
     The bump starts 1 m ahead of the front axle at t = 0.
@@ -97,16 +105,17 @@ class BumpReference:
     axle_deflection_m: np.ndarray
     parameters: dict = field(default_factory=dict)
 
-    def peaks(self):
+    def peaks(self) -> dict[str, Any]:
         """``{output: max |value|}`` of the outputs, SI units."""
         return {k: float(np.max(np.abs(v))) for k, v in self.outputs.items()}
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"peaks": self.peaks(), "parameters": self.parameters,
                 "axle_deflection_peak_m": [float(np.max(np.abs(a))) for a in self.axle_deflection_m]}
 
 
-def bump_reference(params, speed_m_s=26.8224, duration_s=2.0, dt=0.001, stiffen=True, rtol=1e-8):
+def bump_reference(params: TruckParameters, speed_m_s: float = 26.8224, duration_s: float = 2.0, dt: float = 0.001,
+                   stiffen: bool = True, rtol: float = 1e-8) -> BumpReference:
     """The bump traverse of :func:`bump_run` computed without the time simulator.
 
     The linear model ``xdot = A x + B u(t)`` (app. A/B, :meth:`TruckModel.state_space`) is
@@ -141,13 +150,13 @@ def bump_reference(params, speed_m_s=26.8224, duration_s=2.0, dt=0.001, stiffen=
     offs = np.asarray(model.axle_positions, dtype=float)
     v = float(speed_m_s)
 
-    def road(t):
+    def road(t: Any) -> Any:
         x = v * np.atleast_1d(t)[None, :] - offs[:, None]
         return bump.elevation(x), v * bump.slope_at(x)
 
     lo, hi = bump.start_m, bump.start_m + bump.length_m
 
-    def rhs(t, x):
+    def rhs(t: Any, x: Any) -> Any:
         ax = v * t - offs
         if not np.any((ax >= lo) & (ax <= hi)):   # no axle on the bump: the input is exactly 0
             return A @ x

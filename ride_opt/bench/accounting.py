@@ -18,6 +18,11 @@ acceptable, ``Maximum_Iterations_Exceeded`` -> max_iter, ``Infeasible_Problem_De
 "maximum iterations reached" one (safe law instead); both are counted here, not hidden.
 """
 
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
 __all__ = ["DEFINITIONS", "STATUS_KEYS", "solver_accounting", "definition_text"]
 
 #: key -> definition (printed with every MPC table)
@@ -47,7 +52,7 @@ _MAP = {
 }
 
 
-def solver_accounting(diagnostics):
+def solver_accounting(diagnostics: Mapping[Any, Any]) -> dict[str, int] | None:
     """Counts of :data:`DEFINITIONS` from a controller's ``diagnostics()`` dict.
 
     Parameters
@@ -83,6 +88,6 @@ def solver_accounting(diagnostics):
     return out
 
 
-def definition_text():
+def definition_text() -> list[str]:
     """The definitions as printable lines."""
     return ["accounting: " + f"{k}: {v}" for k, v in DEFINITIONS.items()]

@@ -18,6 +18,17 @@ and the command line prints :func:`build_note` before a build of more than :data
 This module imports nothing numerical at load (the command line checks ``--horizon`` with it).
 """
 
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from ride_opt.models.seat import SeatParameters
+
 __all__ = ["export_controller", "record_replay", "EXPORT_HORIZON_MAX", "check_export_horizon",
            "build_time_estimate_s", "build_note"]
 
@@ -29,7 +40,7 @@ _BUILD_MODEL = (4.0, 226.0, 3.4)
 NOTE_ABOVE_S = 20.0
 
 
-def check_export_horizon(horizon, field: str = "horizon") -> int:
+def check_export_horizon(horizon: int, field: str = "horizon") -> int:
     """Return ``horizon`` if it is an integer in ``[1, EXPORT_HORIZON_MAX]``, else raise ``ParameterError``
     naming ``field`` (the user's flag) and why the bound is there."""
     from ride_opt.errors import ParameterError
@@ -60,7 +71,7 @@ def build_note(variant: str, horizon: int, build: bool = True) -> str | None:
             "less when the compiled step is cached) ...")
 
 
-def record_replay(ctl, base_accel, dt, seat):
+def record_replay(ctl: Any, base_accel: Any, dt: float, seat: SeatParameters) -> npt.NDArray[np.float64]:
     """Run ``ctl`` in closed loop on the seat and record its inputs and outputs per step.
 
     Returns an array ``(steps, 2 + N + 2)``: stroke, stroke rate, ``w_0..w_{N-1}``,
@@ -73,7 +84,7 @@ def record_replay(ctl, base_accel, dt, seat):
     rows = []
     solve = ctl.solver.solve
 
-    def recording(x0, w, c_prev, xa0=None):
+    def recording(x0: Any, w: Any, c_prev: Any, xa0: Any | None = None) -> Any:
         out = solve(x0, w, c_prev, xa0)
         rows.append(np.concatenate([x0, w, [c_prev, float(ctl.limits.clip(out.c[0]))]]))
         return out
@@ -86,7 +97,8 @@ def record_replay(ctl, base_accel, dt, seat):
     return np.array(rows)
 
 
-def export_controller(variant, horizon, out_dir, problem=None, build=True, duration_s=None):
+def export_controller(variant: str, horizon: int, out_dir: Path, problem: Path | None = None, build: bool = True,
+                      duration_s: float | None = None) -> Any:
     """Write (and build) the C export of preset ``variant`` at ``horizon`` into ``out_dir``.
 
     Parameters

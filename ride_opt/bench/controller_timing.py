@@ -24,20 +24,27 @@ the thesis' MPC used N = 10, so only the default-horizon rows of the thesis form
 a thesis figure).
 """
 
+from __future__ import annotations
+
 import inspect
 import os
 import statistics
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ride_opt.analysis import reference as thesis_data
 from ride_opt import validation as val
+from ride_opt.analysis import reference as thesis_data
 from ride_opt.bench.accounting import solver_accounting
-from ride_opt.control.registry import available_controllers, controller_entry, controller_for_truck, controller_names
 from ride_opt.control.base import PassiveController
+from ride_opt.control.registry import available_controllers, controller_entry, controller_for_truck, controller_names
 from ride_opt.machine import machine_info
+
+if TYPE_CHECKING:
+    from ride_opt.control.base import SeatMeasurement
 
 __all__ = ["ControllerTiming", "TimingResult", "controller_rows", "time_controllers", "format_timing",
            "THESIS_ROWS", "load_average"]
@@ -49,7 +56,7 @@ THESIS_ROWS = {"passive": "passive", "skyhook": "skyhook", "nmpc": "nmpc",
 THESIS_HORIZON = 10
 
 
-def load_average():
+def load_average() -> list[float] | None:
     """1, 5 and 15 min load averages (None where the OS has none)."""
     try:
         return [round(x, 2) for x in os.getloadavg()]
@@ -57,19 +64,19 @@ def load_average():
         return None
 
 
-def is_mpc(name):
+def is_mpc(name: str) -> bool:
     """True if the registry controller ``name`` is a preview (MPC) controller."""
     return controller_entry(name).predictive
 
 
-def default_horizon(name):
+def default_horizon(name: str) -> int | None:
     """The default ``horizon`` of an MPC class (from its signature), or None."""
     cls = controller_entry(name).load()
     p = inspect.signature(cls.__init__).parameters.get("horizon")
     return None if p is None or p.default is inspect.Parameter.empty else int(p.default)
 
 
-def controller_rows(names=None, long_horizon=50):
+def controller_rows(names: Sequence[str] | None = None, long_horizon: int = 50) -> list[Any]:
     """``[(name, horizon)]`` to time: non-MPC with None, MPC at the default and at ``long_horizon``."""
     names = list(names) if names is not None else [n for n in controller_names() if n in available_controllers()]
     rows = []
@@ -110,7 +117,7 @@ class ControllerTiming:
     steps_timed: int = 0
     passes: int = 0
 
-    def to_dict(self):
+    def to_dict(self) -> dict[Any, Any]:
         return asdict(self)
 
 
@@ -123,7 +130,7 @@ class TimingResult:
     settings: dict
     notes: list = field(default_factory=list)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"controllers": [r.to_dict() for r in self.rows], "machine": self.machine,
                 "settings": self.settings, "notes": list(self.notes)}
 
@@ -153,12 +160,12 @@ class _TimedController:
         self.times_ns = []
         self.cpu_ns = []
 
-    def reset(self):
+    def reset(self) -> None:
         self.inner.reset()
         self.times_ns = []
         self.cpu_ns = []
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         c0 = time.process_time_ns()
         t0 = time.perf_counter_ns()
         c = self.inner.step(meas)
@@ -168,7 +175,7 @@ class _TimedController:
             raise _BudgetSpent
         return c
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict[Any, Any]:
         return self.inner.diagnostics()
 
 
@@ -189,8 +196,10 @@ def _thesis_wall(name, horizon):
     return float(thesis_data.TABLE_5_4["gravel"][row][3]), f"Table 5.4 gravel, {row}"
 
 
-def time_controllers(names=None, quick=False, passes=None, step_duration_s=None, loop_duration_s=None,
-                     long_horizon=50, dt=0.01, progress=None):
+def time_controllers(names: Sequence[str] | None = None, quick: bool = False, passes: Any | None = None,
+                     step_duration_s: float | None = None, loop_duration_s: float | None = None,
+                     long_horizon: int = 50, dt: float = 0.01,
+                     progress: Callable[..., Any] | None = None) -> TimingResult:
     """Time every controller; see the module notes for what is measured.
 
     Parameters
@@ -215,9 +224,9 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     -------
     TimingResult
     """
-    from ride_opt.params import load_truck
     from ride_opt.analysis.seat_loop import simulate_seat
     from ride_opt.analysis.simulate import record_seat_mount_acceleration, simulate
+    from ride_opt.params import load_truck
 
     passes = val.positive_int("passes", passes if passes is not None else (1 if quick else 3))
     step_T = val.positive("step_duration_s", step_duration_s or (5.0 if quick else 20.0), "s")
@@ -302,7 +311,7 @@ def time_controllers(names=None, quick=False, passes=None, step_duration_s=None,
     return TimingResult(rows=rows, machine=machine, settings=settings, notes=notes)
 
 
-def format_timing(result):
+def format_timing(result: Any) -> Any:
     """Plain-text table of a :class:`TimingResult` with the machine and load."""
     m = result.machine
     lines = [f"machine: {m['cpu']}, {m['cores']} cores, {m['os']}, Python {m['python']}, "

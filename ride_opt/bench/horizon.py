@@ -11,13 +11,20 @@ seat on it (:func:`ride_opt.mpc_bench.run_problem`).  Rows are the ``results`` r
 comfort and per-step time against N.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
+
+if TYPE_CHECKING:
+    from ride_opt.bench.mpc_suite import BenchResult, BenchRow, MPCProblem
 
 __all__ = ["HorizonSweep", "load_horizon_sweep", "is_horizon_sweep", "run_horizon_sweep", "summarize_horizons",
            "plot_horizon_sweep", "format_summary"]
@@ -47,10 +54,10 @@ class HorizonSweep:
     description: str = ""
     path: str = ""
 
-    def to_dict(self):
+    def to_dict(self) -> Any:
         return asdict(self)
 
-    def problem(self, road, speed_mph, seed, horizon, variants):
+    def problem(self, road: str, speed_mph: float, seed: int, horizon: int, variants: tuple[Any, ...]) -> MPCProblem:
         """The :class:`ride_opt.mpc_bench.MPCProblem` of one road, seed and horizon."""
         from ride_opt.bench.mpc_suite import MPCProblem
 
@@ -60,7 +67,7 @@ class HorizonSweep:
                           c_passive=self.c_passive, preview_source=self.preview_source, variants=tuple(variants))
 
 
-def is_horizon_sweep(path):
+def is_horizon_sweep(path: Path) -> bool:
     """True if the TOML file at ``path`` declares ``kind = "horizon_sweep"``."""
     from ride_opt.params import read_toml
 
@@ -81,7 +88,7 @@ def _int_list(field, values, lo):
     return tuple(values)
 
 
-def load_horizon_sweep(path):
+def load_horizon_sweep(path: Path) -> HorizonSweep:
     """Read and validate a horizon-sweep file.
 
     Raises
@@ -91,10 +98,9 @@ def load_horizon_sweep(path):
     ParameterError
         A value outside its allowed range (names the field, the value and what is allowed).
     """
-    from ride_opt.control import available_controllers
     from ride_opt.bench.controller_timing import is_mpc
     from ride_opt.bench.mpc_suite import ROADS
-
+    from ride_opt.control import available_controllers
     from ride_opt.params import read_toml
 
     path = Path(path)
@@ -140,7 +146,7 @@ def load_horizon_sweep(path):
     return sweep
 
 
-def run_horizon_sweep(sweep, quick=False, progress=None):
+def run_horizon_sweep(sweep: HorizonSweep, quick: bool = False, progress: Any | None = None) -> BenchResult:
     """Run a :class:`HorizonSweep`; return a :class:`ride_opt.mpc_bench.BenchResult`.
 
     ``quick`` uses ``quick_duration_s``.  Baselines run once per road and seed (``horizon = 0``),
@@ -150,7 +156,7 @@ def run_horizon_sweep(sweep, quick=False, progress=None):
     from ride_opt.bench.mpc_suite import BenchResult, base_acceleration, run_problem
 
     rows = []
-    cache = {}
+    cache: dict[Any, Any] = {}
     for road, speed in sweep.roads:
         for seed in sweep.seeds:
             first = sweep.problem(road, speed, seed, sweep.horizons[0], sweep.mpc_variants)
@@ -188,7 +194,7 @@ def _road_of(problem_name):
     return problem_name.split("/")[1] if "/" in problem_name else problem_name
 
 
-def summarize_horizons(rows):
+def summarize_horizons(rows: Sequence[BenchRow]) -> list[Any]:
     """Mean over seeds per (road, variant, horizon).
 
     Returns
@@ -198,7 +204,7 @@ def summarize_horizons(rows):
         max_stroke_m (max over seeds), bump_stop_contacts (sum), median_solve_ms (median of the
         per-run medians), p99_solve_ms (max of the per-run p99), soft, safe_law, max_iter``.
     """
-    groups = {}
+    groups: dict[Any, Any] = {}
     for r in rows:
         groups.setdefault((_road_of(r.problem), r.variant, r.horizon), []).append(r)
     out = []
@@ -221,9 +227,9 @@ def summarize_horizons(rows):
     return out
 
 
-def format_summary(summary):
+def format_summary(summary: Any) -> Any:
     """Plain-text table of :func:`summarize_horizons`."""
-    def f(x, fmt):
+    def f(x: Any, fmt: Any) -> Any:
         return "" if x is None else format(x, fmt)
     head = (f"{'road':20s} {'variant':22s} {'N':>4s} {'seeds':>5s} {'vert g':>7s} {'chg%pa':>6s} {'max z cm':>8s} "
             f"{'stops':>5s} {'med ms':>7s} {'p99 ms':>7s} {'soft':>5s} {'safe':>4s} {'maxit':>5s}")
@@ -238,7 +244,7 @@ def format_summary(summary):
     return "\n".join(lines + [lines_note])
 
 
-def plot_horizon_sweep(summary, path):
+def plot_horizon_sweep(summary: Sequence[Any], path: Path) -> Path:
     """Figure: weighted vertical RMS (left) and median / p99 solve time (right) against N, one row per road.
 
     Baselines (no preview) are drawn as horizontal lines.  Returns the path written.

@@ -24,13 +24,21 @@ The gap is ``100 (J(c_ipopt) - J*) / J*`` with ``J*`` the best cost the search f
 problem or the safe law are excluded and counted.
 """
 
+from __future__ import annotations
+
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.optimize
 
 from ride_opt import validation as val
+
+if TYPE_CHECKING:
+    from ride_opt.control.base import SeatMeasurement
 
 __all__ = ["SeatCost", "exhaustive_grid_search", "blocked_grid_search", "multistart_local", "global_search",
            "sample_problems", "run_optimality", "OptimalityResult", "format_optimality", "BLOCKS_10",
@@ -63,7 +71,7 @@ class SeatCost:
         self.z_lim = float(z_lim)
         self.rho = float(rate_weight)
 
-    def zoh(self, c):
+    def zoh(self, c: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """``Phi`` (..., 2, 2) and ``Gamma`` (..., 2) of the seat with damping ``c`` held (eq. E.8)."""
         c = np.asarray(c, dtype=float)
         a, b, h = self.k / self.m, c / self.m, self.h
@@ -88,7 +96,9 @@ class SeatCost:
         G[..., 1] = r0
         return P, G
 
-    def rollout_tables(self, P, G, x0, w, u_prev, idx, levels_u):
+    def rollout_tables(self, P: npt.NDArray[np.float64], G: npt.NDArray[np.float64], x0: tuple[float, float],
+                       w: npt.NDArray[np.float64], u_prev: float, idx: npt.NDArray[np.int64],
+                       levels_u: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Cost and max |z|/z_lim of many sequences given as level indices ``idx`` (B, N)."""
         B, N = idx.shape
         z = np.full(B, float(x0[0]))
@@ -110,7 +120,8 @@ class SeatCost:
             zmax = np.maximum(zmax, np.abs(z) / self.z_lim)
         return J, zmax
 
-    def evaluate(self, u, x0, w, u_prev):
+    def evaluate(self, u: npt.ArrayLike, x0: tuple[float, float], w: npt.NDArray[np.float64],
+                 u_prev: float) -> tuple[float, npt.NDArray[np.float64]]:
         """Cost and predicted strokes ``z_1..z_N`` of one normalised sequence ``u`` (N,)."""
         u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
         c = self.c_min + self.span * u
@@ -127,15 +138,16 @@ class SeatCost:
         return J, zs
 
 
-def multistart_local(fun_cons, starts, n):
+def multistart_local(fun_cons: Callable[..., Any], starts: Sequence[npt.NDArray[np.float64]] | npt.NDArray[np.float64],
+                     n: int) -> tuple[npt.NDArray[np.float64], float, int]:
     """SLSQP from each start in the unit box; return ``(best_u, best_J, n_feasible_runs)``.
 
     ``fun_cons(u) -> (J, g)`` with ``g >= 0`` the feasibility margins.
     """
     best_u, best_J, n_ok = None, np.inf, 0
-    cache = {}
+    cache: dict[Any, Any] = {}
 
-    def ev(u):
+    def ev(u: Any) -> Any:
         key = u.tobytes()
         if key not in cache:
             if len(cache) > 4096:
@@ -154,18 +166,20 @@ def multistart_local(fun_cons, starts, n):
             n_ok += 1
             if J < best_J:
                 best_u, best_J = u, J
-    return best_u, best_J, n_ok
+    return best_u, best_J, n_ok  # type: ignore[return-value]
 
 
 def _fun_cons(cost, x0, w, u_prev):
-    def f(u):
+    def f(u: Any) -> Any:
         J, zs = cost.evaluate(u, x0, w, u_prev)
         r = zs / cost.z_lim
         return J, np.concatenate([1.0 - r, 1.0 + r])
     return f
 
 
-def exhaustive_grid_search(cost, x0, w, u_prev, levels=None, polish=5):
+def exhaustive_grid_search(cost: SeatCost, x0: tuple[float, float], w: npt.ArrayLike, u_prev: float,
+                           levels: Any | None = None, polish: int = 5) -> tuple[npt.NDArray[np.float64], float,
+                           dict[str, float]]:
     """All ``G^N`` damping sequences on a grid of ``G`` levels, best feasible ones polished by SLSQP.
 
     Returns
@@ -182,7 +196,9 @@ def exhaustive_grid_search(cost, x0, w, u_prev, levels=None, polish=5):
     return _finish(cost, x0, w, u_prev, J, zmax, lambda sel: lv[idx[sel]], polish, G ** N)
 
 
-def blocked_grid_search(cost, x0, w, u_prev, blocks=BLOCKS_10, levels=9, polish=5):
+def blocked_grid_search(cost: SeatCost, x0: tuple[float, float], w: npt.ArrayLike, u_prev: float,
+                        blocks: tuple[int, int, int, int, int] = BLOCKS_10, levels: int = 9,
+                        polish: int = 5) -> tuple[npt.NDArray[np.float64], float, dict[str, float]]:
     """Grid over damping held constant on ``blocks`` (reduced parameterisation), polished in full N."""
     w = np.asarray(w, dtype=float)
     N = w.size
@@ -213,7 +229,8 @@ def _finish(cost, x0, w, u_prev, J, zmax, seqs, polish, size):
     return u, float(Jp), info
 
 
-def global_search(cost, x0, w, u_prev, starts=20, seed=0):
+def global_search(cost: SeatCost, x0: tuple[float, float], w: npt.ArrayLike, u_prev: float, starts: int = 20,
+                  seed: int | None = 0) -> tuple[npt.NDArray[np.float64], float, str]:
     """Independent global search of one MPC problem (see module notes). Returns ``(u, J, method)``."""
     w = np.asarray(w, dtype=float)
     N = w.size
@@ -250,8 +267,9 @@ class SampledProblem:
     soft: bool
 
 
-def sample_problems(n_per_run, horizons=(3, 4, 10), roads=(("gravel", 40.0), ("smooth_highway", 60.0)),
-                    duration_s=10.0, seed=0, dt=0.01, z_lim=0.07):
+def sample_problems(n_per_run: Any, horizons: Any = (3, 4, 10),
+                    roads: Any = (("gravel", 40.0), ("smooth_highway", 60.0)),
+                    duration_s: float = 10.0, seed: int | None = 0, dt: float = 0.01, z_lim: float = 0.07) -> Any:
     """Closed-loop NMPC runs (1-d.o.f. seat, truck preview); ``n_per_run`` steps of each.
 
     Half of the steps are those where IPOPT's predicted stroke comes closest to ``z_lim`` (the
@@ -263,11 +281,11 @@ def sample_problems(n_per_run, horizons=(3, 4, 10), roads=(("gravel", 40.0), ("s
         A list of :class:`SampledProblem` (with the in-loop IPOPT solution), the seat and the
         damper limits used.
     """
+    from ride_opt.analysis.seat_loop import simulate_seat
+    from ride_opt.analysis.simulate import record_seat_mount_acceleration
     from ride_opt.control.base import DamperLimits
     from ride_opt.control.registry import build_controller
     from ride_opt.models.seat import SeatParameters
-    from ride_opt.analysis.seat_loop import simulate_seat
-    from ride_opt.analysis.simulate import record_seat_mount_acceleration
 
     seat = SeatParameters()
     limits = DamperLimits(c_min=seat.c_min, c_max=seat.c_max, c_passive=seat.c_passive)
@@ -275,13 +293,13 @@ def sample_problems(n_per_run, horizons=(3, 4, 10), roads=(("gravel", 40.0), ("s
     rng = np.random.default_rng(seed)
     out = []
     for r, (road, speed) in enumerate(roads):
-        base = record_seat_mount_acceleration(road, speed, duration_s, seed=seed + r, dt=dt)
+        base = record_seat_mount_acceleration(road, speed, duration_s, seed=seed + r, dt=dt)  # type: ignore[operator]
         for N in horizons:
             ctl = build_controller("nmpc", seat, dt=dt, horizon=N, z_lim=z_lim, limits=limits)
-            rec = []
+            rec: list[Any] = []
             orig_step = ctl.step
 
-            def step(meas, ctl=ctl, rec=rec, N=N, road=road):
+            def step(meas: SeatMeasurement, ctl: Any = ctl, rec: Any = rec, N: Any = N, road: Any = road) -> Any:
                 c_prev = ctl._c_last
                 c0 = orig_step(meas)
                 s = ctl.last_solution
@@ -323,7 +341,7 @@ class OptimalityResult:
     wall_s: float = 0.0
     cases: list = field(default_factory=list)
 
-    def to_dict(self, cases=False):
+    def to_dict(self, cases: bool = False) -> dict[str, Any]:
         d = asdict(self)
         if not cases:
             d.pop("cases")
@@ -337,7 +355,8 @@ def _stats(g):
     return {"median": float(np.median(g)), "p95": float(np.percentile(g, 95)), "max": float(g.max())}
 
 
-def run_optimality(n_problems=264, horizons=(3, 4, 10), quick=False, starts=20, seed=0, progress=None):
+def run_optimality(n_problems: int = 264, horizons: Any = (3, 4, 10), quick: bool = False, starts: int = 20,
+                   seed: int | None = 0, progress: Any | None = None) -> OptimalityResult:
     """Sample ``n_problems`` MPC problems and compare IPOPT with the global search (module notes).
 
     ``n_problems`` is split evenly over the two roads and ``horizons`` (rounded up).  ``quick``
@@ -351,7 +370,7 @@ def run_optimality(n_problems=264, horizons=(3, 4, 10), quick=False, starts=20, 
     if progress:
         progress(f"sampled {len(probs)} problems from {runs} closed-loop runs in {time.perf_counter() - t0:.1f} s")
     cost = SeatCost(seat, limits, 0.01, 0.07)
-    gaps, per, cases = [], {}, []
+    gaps, per, cases = [], {}, []  # type: ignore[var-annotated]
     excluded = {"soft_or_safe_law": 0, "ipopt_infeasible_in_numpy_model": 0, "search_found_nothing": 0}
     better = worse = active = 0
     methods = {}
@@ -366,7 +385,7 @@ def run_optimality(n_problems=264, horizons=(3, 4, 10), quick=False, starts=20, 
             excluded["ipopt_infeasible_in_numpy_model"] += 1
             continue
         u_g, J_g, meth = global_search(cost, p.x0, np.asarray(p.preview), u_prev,
-                                       starts=starts // 2 if quick else starts, seed=seed + j)
+                                       starts=starts // 2 if quick else starts, seed=seed + j)  # type: ignore[operator]
         methods[p.horizon] = meth
         if u_g is None:
             excluded["search_found_nothing"] += 1
@@ -398,7 +417,7 @@ def run_optimality(n_problems=264, horizons=(3, 4, 10), quick=False, starts=20, 
         bound_active=int(active), wall_s=time.perf_counter() - t0, cases=cases)
 
 
-def format_optimality(res):
+def format_optimality(res: Any) -> Any:
     """Plain-text summary of an :class:`OptimalityResult`."""
     g = res.gap_pct
     lines = [f"global-optimality check: {res.problems} MPC problems, horizons {res.horizon}",

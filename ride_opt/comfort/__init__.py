@@ -15,16 +15,37 @@ Modules, in dependency order:
 The public functions are importable from :mod:`ride_opt.comfort` itself.
 """
 
-from ride_opt.comfort.bands import (BandSpectrum, ThirdOctaveBands, band_rms_from_psd, band_rms_from_signal,
-                                    nominal_frequency, third_octave_bands, weighted_rms_from_bands)
+from ride_opt.comfort.bands import (
+                                    BandSpectrum,
+                                    ThirdOctaveBands,
+                                    band_rms_from_psd,
+                                    band_rms_from_signal,
+                                    nominal_frequency,
+                                    third_octave_bands,
+                                    weighted_rms_from_bands,
+)
 from ride_opt.comfort.classes import COMFORT_LEVELS, COMFORT_THRESHOLDS, ComfortClass, comfort_class
-from ride_opt.comfort.iso1974 import (ISO1974_CRITERIA, ISO1974_FDP_LEVELS, iso2631_1974_boundary,
-                                      iso2631_1974_shape)
-from ride_opt.comfort.metrics import (RideMetrics, crest_factor, mtvv, ride_metrics, running_rms,
-                                      total_weighted_rms, vdv, weighted_rms)
-from ride_opt.comfort.weighting import (WEIGHTING_NAMES, WEIGHTING_PARAMETERS, digital_weighting,
-                                        digital_weighting_sos, weight_signal, weighting_gain,
-                                        weighting_state_space, weighting_tf)
+from ride_opt.comfort.iso1974 import ISO1974_CRITERIA, ISO1974_FDP_LEVELS, iso2631_1974_boundary, iso2631_1974_shape
+from ride_opt.comfort.metrics import (
+                                    RideMetrics,
+                                    crest_factor,
+                                    mtvv,
+                                    ride_metrics,
+                                    running_rms,
+                                    total_weighted_rms,
+                                    vdv,
+                                    weighted_rms,
+)
+from ride_opt.comfort.weighting import (
+                                    WEIGHTING_NAMES,
+                                    WEIGHTING_PARAMETERS,
+                                    digital_weighting,
+                                    digital_weighting_sos,
+                                    weight_signal,
+                                    weighting_gain,
+                                    weighting_state_space,
+                                    weighting_tf,
+)
 
 __all__ = ["BandSpectrum", "ThirdOctaveBands", "band_rms_from_psd", "band_rms_from_signal", "nominal_frequency",
            "third_octave_bands", "weighted_rms_from_bands", "COMFORT_LEVELS", "COMFORT_THRESHOLDS", "ComfortClass",

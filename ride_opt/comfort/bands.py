@@ -9,20 +9,23 @@ Eq. 3.16 as printed, ``∫ S(ω) dω`` over a band, is the band *mean square*; t
 used in eq. 3.17 is its square root.  :func:`band_rms_from_psd` returns both.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from ride_opt import validation as val
 from ride_opt.comfort.weighting import _signal, weighting_gain
 from ride_opt.errors import ParameterError
 
-
 _R10 = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
 
 
-def nominal_frequency(n):
+def nominal_frequency(n: int) -> float:
     """Nominal (R10) label of 1/3-octave band number ``n`` (centre ``10^(n/10)``)."""
     n = int(n)
     return round(_R10[n % 10] * 10.0 ** (n // 10), 6)
@@ -52,13 +55,13 @@ class ThirdOctaveBands:
     def __len__(self):
         return int(self.index.size)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"index": self.index.tolist(), "nominal_hz": self.nominal_hz.tolist(),
                 "centre_hz": self.centre_hz.tolist(), "lower_hz": self.lower_hz.tolist(),
                 "upper_hz": self.upper_hz.tolist(), "edges": self.edges}
 
 
-def third_octave_bands(f_min_hz=0.1, f_max_hz=80.0, edges="exact"):
+def third_octave_bands(f_min_hz: float = 0.1, f_max_hz: float = 80.0, edges: str = "exact") -> ThirdOctaveBands:
     """ISO preferred 1/3-octave bands whose nominal centres lie in ``[f_min, f_max]``.
 
     Parameters
@@ -74,7 +77,7 @@ def third_octave_bands(f_min_hz=0.1, f_max_hz=80.0, edges="exact"):
     if hi < lo:
         raise ParameterError("f_max_hz", f_max_hz, f"a frequency >= f_min_hz = {lo:g} Hz")
     n = np.arange(int(np.floor(10 * np.log10(lo))) - 1, int(np.ceil(10 * np.log10(hi))) + 2)
-    nom = np.array([nominal_frequency(k) for k in n])
+    nom = np.array([nominal_frequency(k) for k in n])  # type: ignore[arg-type]
     keep = (nom >= lo * (1 - 1e-9)) & (nom <= hi * (1 + 1e-9))
     if not np.any(keep):
         raise ParameterError("f_min_hz", f_min_hz, "a range that holds at least one band centre")
@@ -105,24 +108,25 @@ class BandSpectrum:
     method: str
 
     @property
-    def centre_hz(self):
+    def centre_hz(self) -> npt.NDArray[np.float64]:
         return self.bands.centre_hz
 
     @property
-    def nominal_hz(self):
+    def nominal_hz(self) -> npt.NDArray[np.float64]:
         return self.bands.nominal_hz
 
     @property
-    def total_rms(self):
+    def total_rms(self) -> float:
         """RMS over all bands, ``sqrt(Σ mean_square)``."""
         return float(np.sqrt(np.sum(self.mean_square)))
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"bands": self.bands.to_dict(), "mean_square": self.mean_square.tolist(),
                 "rms": self.rms.tolist(), "method": self.method}
 
 
-def band_rms_from_psd(f_hz, psd, bands=None):
+def band_rms_from_psd(f_hz: npt.NDArray[np.float64], psd: npt.NDArray[np.float64],
+                      bands: ThirdOctaveBands | None = None) -> BandSpectrum:
     """Band RMS from a one-sided PSD (thesis eq. 3.15-3.16).
 
     The PSD is integrated over each band (trapezoid rule with linear interpolation at
@@ -153,7 +157,7 @@ def band_rms_from_psd(f_hz, psd, bands=None):
     bands = third_octave_bands() if bands is None else bands
     cum = np.concatenate([[0.0], np.cumsum(0.5 * (s[1:] + s[:-1]) * np.diff(f))])
 
-    def cumint(x):
+    def cumint(x: Any) -> npt.NDArray[np.float64]:
         x = np.clip(x, f[0], f[-1])
         i = np.clip(np.searchsorted(f, x, side="right") - 1, 0, f.size - 2)
         dx = x - f[i]
@@ -170,7 +174,9 @@ def _default_nperseg(n, fs, bands):
     return int(min(n, 2 ** int(np.ceil(np.log2(want)))))
 
 
-def band_rms_from_signal(a, fs, bands=None, method="welch", nperseg=None, filter_order=3):
+def band_rms_from_signal(a: npt.NDArray[np.float64], fs: float, bands: ThirdOctaveBands | None = None,
+                         method: str = "welch", nperseg: Any | None = None,
+                         filter_order: int = 3) -> BandSpectrum:
     """Band RMS of a time signal.
 
     Parameters
@@ -213,7 +219,7 @@ def band_rms_from_signal(a, fs, bands=None, method="welch", nperseg=None, filter
     return BandSpectrum(bands=bands, mean_square=ms, rms=np.sqrt(ms), method="filter")
 
 
-def weighted_rms_from_bands(spectrum, weighting="Wk", at="centre"):
+def weighted_rms_from_bands(spectrum: BandSpectrum, weighting: str = "Wk", at: str = "centre") -> float:
     """Weighted RMS by the band method (thesis eq. 3.17): ``sqrt(Σ (W(f_c) a_rms)²)``.
 
     Parameters

@@ -17,13 +17,15 @@ offered, and :attr:`ComfortClass.overlapping` lists every range that contains ``
 
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.units import G
-
 
 COMFORT_LEVELS = (
     ("not uncomfortable", 0.0, 0.315),
@@ -63,15 +65,15 @@ class ComfortClass:
     overlapping: tuple
 
     @property
-    def a_w_g(self):
+    def a_w_g(self) -> float:
         return self.a_w_m_s2 / G
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"label": self.label, "a_w_m_s2": self.a_w_m_s2, "a_w_g": self.a_w_g,
                 "rule": self.rule, "overlapping": list(self.overlapping)}
 
 
-def comfort_class(a_w_m_s2, rule="thesis"):
+def comfort_class(a_w_m_s2: float, rule: str = "thesis") -> ComfortClass:
     """Comfort class of a (total) weighted RMS acceleration, thesis Table 3.4.
 
     Parameters

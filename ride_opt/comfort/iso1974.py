@@ -26,12 +26,14 @@ them.  Note on names: the 1974 standard calls az "longitudinal" (foot-to-head) a
 ``"longitudinal"``, the thesis' term) means ax, and ``"vertical"`` means az.
 """
 
+from __future__ import annotations
+
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import validation as val
 from ride_opt.comfort.bands import third_octave_bands
 from ride_opt.errors import ParameterError
-
 
 #: Flat-part FDP levels, m/s² RMS: (direction, exposure_h) -> level (see module notes).
 ISO1974_FDP_LEVELS = {
@@ -44,7 +46,7 @@ ISO1974_CRITERIA = {"fdp": 1.0, "reduced_comfort": 1.0 / 3.15, "exposure_limit":
 _DIRECTIONS = {"vertical": "vertical", "fore_aft": "fore_aft", "longitudinal": "fore_aft"}
 
 
-def iso2631_1974_shape(direction, f_hz):
+def iso2631_1974_shape(direction: str, f_hz: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Relative shape of the ISO 2631:1974 boundaries (1 on the flat part), 1-80 Hz.
 
     vertical: ``sqrt(4/f)`` below 4 Hz, 1 for 4-8 Hz, ``f/8`` above;
@@ -59,8 +61,10 @@ def iso2631_1974_shape(direction, f_hz):
     return np.where(f <= 2.0, 1.0, f / 2.0)
 
 
-def iso2631_1974_boundary(direction="vertical", exposure_h=8.0, criterion="fdp", f_hz=None,
-                          flat_level_m_s2=None):
+def iso2631_1974_boundary(direction: str = "vertical", exposure_h: float = 8.0, criterion: str = "fdp",
+                          f_hz: npt.ArrayLike | None = None,
+                          flat_level_m_s2: float | None = None) -> tuple[npt.NDArray[np.float64],
+                                                                   npt.NDArray[np.float64]]:
     """ISO 2631:1974 boundary (thesis Fig. 3.3) as RMS acceleration per 1/3-octave centre.
 
     Parameters

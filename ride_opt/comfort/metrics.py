@@ -2,9 +2,14 @@
 eq. 2.1; ISO 2631-1 §6), and :func:`ride_metrics`, all of them for one seat record.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from ride_opt import validation as val
@@ -15,7 +20,7 @@ from ride_opt.errors import ParameterError
 from ride_opt.units import G
 
 
-def weighted_rms(a, fs, weighting="Wk", settle_s=0.0):
+def weighted_rms(a: npt.NDArray[np.float64], fs: float, weighting: str = "Wk", settle_s: float = 0.0) -> float:
     """Weighted RMS by filtering in time (ISO 2631-1 §6.1, eq. 1).
 
     The digital weighting (:func:`digital_weighting_sos`) is applied to ``a`` and the
@@ -30,7 +35,7 @@ def weighted_rms(a, fs, weighting="Wk", settle_s=0.0):
     return float(np.sqrt(np.mean(aw[k:] ** 2)))
 
 
-def total_weighted_rms(a_w_x, a_w_z, k_x=1.0, k_z=1.0):
+def total_weighted_rms(a_w_x: float, a_w_z: float, k_x: float = 1.0, k_z: float = 1.0) -> float:
     """Total weighted RMS (thesis eq. 3.18; ISO 2631-1 eq. 9 with k = 1 as in the thesis).
 
     ``a_t = sqrt((k_x a_wx)² + (k_z a_wz)²)``; ISO 2631-1 §8.2 uses k_x = 1.4 for health
@@ -43,14 +48,15 @@ def total_weighted_rms(a_w_x, a_w_z, k_x=1.0, k_z=1.0):
     return float(np.hypot(kx * ax, kz * az))
 
 
-def vdv(a_w, fs):
+def vdv(a_w: Sequence[float] | npt.NDArray[np.float64], fs: float) -> float:
     """Vibration dose value ``(∫ a_w⁴ dt)^(1/4)`` in m/s^1.75 (thesis eq. 2.1, ISO 2631-1 §6.3.3)."""
     x = _signal("a_w", a_w)
     fs = val.positive("fs", fs, "Hz")
     return float((np.sum(x**4) / fs) ** 0.25)
 
 
-def running_rms(a_w, fs, tau_s=1.0, method="linear"):
+def running_rms(a_w: npt.NDArray[np.float64], fs: float, tau_s: float = 1.0,
+                method: str = "linear") -> npt.NDArray[np.float64]:
     """Running RMS (ISO 2631-1 §6.3.2, eq. 2-3).
 
     ``"linear"``: ``sqrt(1/τ ∫_{t-τ}^{t} a_w² dt)`` for every full window (length
@@ -72,12 +78,12 @@ def running_rms(a_w, fs, tau_s=1.0, method="linear"):
     return np.sqrt(y)
 
 
-def mtvv(a_w, fs, tau_s=1.0, method="linear"):
+def mtvv(a_w: npt.NDArray[np.float64], fs: float, tau_s: float = 1.0, method: str = "linear") -> float:
     """Maximum transient vibration value: the maximum of :func:`running_rms` (τ = 1 s)."""
     return float(np.max(running_rms(a_w, fs, tau_s, method)))
 
 
-def crest_factor(a_w):
+def crest_factor(a_w: npt.NDArray[np.float64]) -> float:
     """Crest factor ``max|a_w| / rms(a_w)`` (ISO 2631-1 §6.2.1)."""
     x = _signal("a_w", a_w)
     r = np.sqrt(np.mean(x**2))
@@ -105,16 +111,17 @@ class RideMetrics:
     fs_hz: float
     method: str
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"a_wz": self.a_wz, "a_wx": self.a_wx, "a_total": self.a_total,
                 "a_total_g": self.a_total / G, "vdv_z": self.vdv_z, "mtvv_z": self.mtvv_z,
                 "crest_factor_z": self.crest_factor_z, "comfort": self.comfort.to_dict(),
                 "bands_z": self.bands_z.to_dict(),
-                "bands_x": None if self.bands_x is None else self.bands_x.to_dict(),
+                "bands_x": None if self.bands_x is None else self.bands_x.to_dict(),  # type: ignore[attr-defined]
                 "fs_hz": self.fs_hz, "method": self.method}
 
 
-def ride_metrics(a_z, fs, a_x=None, method="bands", rule="thesis", settle_s=0.0):
+def ride_metrics(a_z: npt.NDArray[np.float64], fs: float, a_x: npt.NDArray[np.float64] | None = None,
+                 method: str = "bands", rule: str = "thesis", settle_s: float = 0.0) -> RideMetrics:
     """Weighted, total, VDV, MTVV, crest factor and comfort class of seat accelerations.
 
     Parameters

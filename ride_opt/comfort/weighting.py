@@ -22,15 +22,18 @@ e.g. fs = 100 Hz) its section is omitted: the sampled signal holds nothing above
 than ``1e-4`` (it is a Butterworth pole pair at 100 Hz).
 """
 
+from __future__ import annotations
+
 import functools
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.optimize
 import scipy.signal
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
-
 
 #: ISO 2631-1:1997 Table 3 / ISO 8041 weighting parameters (Hz).
 WEIGHTING_PARAMETERS = {
@@ -62,7 +65,8 @@ def _sections(name, include_lowpass=True):
     return secs
 
 
-def weighting_tf(name, include_lowpass=True):
+def weighting_tf(name: str, include_lowpass: bool = True) -> tuple[npt.NDArray[np.float64],
+                                                                  npt.NDArray[np.float64]]:
     """Analog weighting ``W(s) = num(s)/den(s)`` (ISO 2631-1 Annex A), s in rad/s.
 
     Parameters
@@ -85,7 +89,8 @@ def weighting_tf(name, include_lowpass=True):
     return np.trim_zeros(num, "f"), den
 
 
-def weighting_gain(name, f_hz, include_lowpass=True):
+def weighting_gain(name: str, f_hz: npt.ArrayLike,
+                   include_lowpass: bool = True) -> float | npt.NDArray[np.float64]:
     """``|W(j 2π f)|`` of the analog weighting (vectorised over ``f_hz``)."""
     f = np.asarray(f_hz, dtype=float)
     if np.any(~np.isfinite(f)) or np.any(f < 0):
@@ -97,7 +102,8 @@ def weighting_gain(name, f_hz, include_lowpass=True):
     return np.abs(h)
 
 
-def weighting_state_space(name, include_lowpass=True):
+def weighting_state_space(name: str, include_lowpass: bool = True) -> tuple[npt.NDArray[np.float64],
+                          npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Continuous state space ``(A, B, C, D)`` of the weighting (input a, output a_w).
 
     Built as the series connection of the second-order sections (each in controllable
@@ -145,7 +151,7 @@ def _design_sos(name, fs):
         fs_warp = wp / (2.0 * np.tan(wp / (2.0 * fs)))  # bilinear exact at wp
         ha = np.abs(np.polyval(b, s) / np.polyval(a, s))
 
-        def err(log_k, move):
+        def err(log_k: Any, move: Any) -> float:
             r = _bilinear_section(b, a, fs_warp * np.exp(log_k), move)
             hd = (r[0] + r[1] * zi + r[2] * zi**2) / (r[3] + r[4] * zi + r[5] * zi**2)
             return float(np.max(np.abs(np.abs(hd) / ha - 1.0)))
@@ -160,7 +166,7 @@ def _design_sos(name, fs):
     return np.array(rows)
 
 
-def digital_weighting_sos(name, fs):
+def digital_weighting_sos(name: str, fs: float) -> npt.NDArray[np.float64]:
     """Digital weighting filter as second-order sections (for ``scipy.signal.sosfilt``).
 
     Each analog section is mapped by the bilinear transform pre-warped at its own
@@ -194,7 +200,7 @@ def digital_weighting_sos(name, fs):
     return _design_sos(name, fs).copy()
 
 
-def digital_weighting(name, fs):
+def digital_weighting(name: str, fs: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Digital weighting filter as transfer function ``(b, a)`` in z^-1 (see the SOS form).
 
     The expanded polynomial loses accuracy to round-off when the poles crowd z = 1
@@ -212,7 +218,7 @@ def _signal(field, a, min_len=2):
     return x
 
 
-def weight_signal(a, fs, weighting="Wk"):
+def weight_signal(a: npt.NDArray[np.float64], fs: float, weighting: str = "Wk") -> npt.NDArray[np.float64]:
     """Frequency-weighted acceleration ``a_w(t)``: the digital weighting applied in time."""
     fs = val.positive("fs", fs, "Hz")
     x = _signal("a", a)

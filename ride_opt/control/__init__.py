@@ -6,8 +6,14 @@ Controllers are created by name from the one registry, :mod:`ride_opt.control.re
 """
 
 from ride_opt.control.base import DamperLimits, PassiveController, SeatController, SeatMeasurement
-from ride_opt.control.registry import (available_controllers, build_controller, controller_entry,
-                                       controller_for_truck, controller_names, register_controller)
+from ride_opt.control.registry import (
+                                       available_controllers,
+                                       build_controller,
+                                       controller_entry,
+                                       controller_for_truck,
+                                       controller_names,
+                                       register_controller,
+)
 
 __all__ = ["DamperLimits", "PassiveController", "SeatController", "SeatMeasurement", "available_controllers",
            "build_controller", "controller_entry", "controller_for_truck", "controller_names", "register_controller"]

@@ -17,13 +17,22 @@ damper force on the seated mass ``-c * stroke_rate``; with ``c >= 0`` the damper
 never do positive work (the dissipativity constraints of eq. E.11).
 """
 
+from __future__ import annotations
+
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
+    from ride_opt.control.mpc.controller import SeatMPC
 
 
 @dataclass(frozen=True)
@@ -45,7 +54,7 @@ class DamperLimits:
         if self.c_min > self.c_max:
             raise ParameterError("c_min", self.c_min, f"<= c_max = {self.c_max}")
 
-    def clip(self, c):
+    def clip(self, c: float) -> float:
         """Clip a demanded damping to ``[c_min, c_max]`` (eq. 5.17).
 
         A non-finite command (NaN, +inf, -inf) is returned as NaN, never mapped to a
@@ -61,7 +70,7 @@ class DamperLimits:
 SAFE_FRACTION = 0.8
 
 
-def safe_law_damping(limits, stroke, z_lim):
+def safe_law_damping(limits: DamperLimits, stroke: float, z_lim: float) -> float:
     """The documented safe law: ``c_max`` if ``|stroke| >= 0.8 z_lim`` (stop the motion), else ``c_passive``.
 
     The last resort of every MPC variant when no converged solution of its problem (hard or
@@ -98,7 +107,7 @@ class CommandGuard:
         self.nonfinite += 1
         return safe_law_damping(self.limits, stroke, self.z_lim)
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict[str, int]:
         """``{"nonfinite_commands": n}``: steps whose command was NaN/inf and got the safe law."""
         return {"nonfinite_commands": self.nonfinite}
 
@@ -126,7 +135,7 @@ class SeatMeasurement:
     seat_accel: float
     stroke: float
     stroke_rate: float
-    preview: "numpy.ndarray | None" = None
+    preview: npt.NDArray[np.float64] | None = None
 
 
 class SeatController(ABC):
@@ -144,14 +153,14 @@ class SeatController(ABC):
         self.limits = limits if limits is not None else DamperLimits()
         self.dt = val.positive("dt", dt, "s")
 
-    def reset(self):
+    def reset(self) -> None:
         """Reset internal state before a new run."""
 
     @abstractmethod
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> Any:
         """Return the damping coefficient for this control step, N s/m."""
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict[Any, Any]:
         """Return a dict of run statistics (solve times, fallbacks, ...)."""
         return {}
 
@@ -161,7 +170,7 @@ class PassiveController(SeatController):
 
     name = "passive"
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         return self.limits.c_passive
 
 
@@ -171,10 +180,10 @@ class StepTimer:
 
     times: list = field(default_factory=list)
 
-    def add(self, seconds):
+    def add(self, seconds: float) -> None:
         self.times.append(float(seconds))
 
-    def summary(self):
+    def summary(self) -> dict[str, float | None]:
         if not self.times:
             return {"median_ms": None, "p99_ms": None, "max_ms": None, "steps": 0}
         import numpy as np
@@ -197,7 +206,7 @@ class FixedDampingController(SeatController):
         super().__init__(limits=limits, dt=dt)
         self.c = self.limits.clip(val.non_negative("c", c, "N s/m"))
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         return self.c
 
 
@@ -214,7 +223,7 @@ class SafeLawController(SeatController):
         super().__init__(limits=limits, dt=dt)
         self.z_lim = val.positive("z_lim", z_lim, "m")
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> Any:
         return safe_law_damping(self.limits, meas.stroke, self.z_lim)
 
 
@@ -257,7 +266,7 @@ class PreviewSeatController(SeatController):
         if "reset" in cls.__dict__:
             own_reset = cls.__dict__["reset"]
 
-            def reset(self, _own=own_reset):
+            def reset(self: SeatMPC, _own: Any = own_reset) -> None:
                 _own(self)
                 self.bad_preview_steps = 0
                 self.bad_preview_samples = 0
@@ -266,7 +275,7 @@ class PreviewSeatController(SeatController):
         if "diagnostics" in cls.__dict__:
             own_diag = cls.__dict__["diagnostics"]
 
-            def diagnostics(self, _own=own_diag):
+            def diagnostics(self: SeatMPC, _own: Any = own_diag) -> dict[Any, Any]:
                 out = _own(self)
                 out["bad_preview_steps"] = int(getattr(self, "bad_preview_steps", 0))
                 out["bad_preview_samples"] = int(getattr(self, "bad_preview_samples", 0))
@@ -274,7 +283,7 @@ class PreviewSeatController(SeatController):
             diagnostics.__doc__ = own_diag.__doc__
             cls.diagnostics = diagnostics
 
-    def padded_preview(self, preview):
+    def padded_preview(self, preview: Any) -> Any:
         """The preview as exactly ``horizon`` samples: truncated, or held at its last value (zeros if none).
 
         A sample that is not finite (a failed sensor, a gap in the recording) is replaced by the

@@ -12,10 +12,13 @@ All blocks are causal, keep O(order) or O(window) state and cost a few
 microseconds per sample in pure Python.
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from ride_opt import validation as val
@@ -51,18 +54,18 @@ class IIRFilter:
         self._z = [0.0] * (n - 1)
 
     @property
-    def b(self):
+    def b(self) -> npt.NDArray[np.float64]:
         return np.array(self._b)
 
     @property
-    def a(self):
+    def a(self) -> npt.NDArray[np.float64]:
         return np.array(self._a)
 
-    def reset(self):
+    def reset(self) -> None:
         """Zero the internal state."""
         self._z = [0.0] * (self._n - 1)
 
-    def step(self, x):
+    def step(self, x: float) -> float:
         """Filter one sample and return the output sample."""
         b, a, z = self._b, self._a, self._z
         x = float(x)
@@ -75,7 +78,7 @@ class IIRFilter:
         z[last] = b[last + 1] * x - a[last + 1] * y
         return y
 
-    def filter(self, xs):
+    def filter(self, xs: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Filter a whole sequence sample by sample (continuing from the current state)."""
         return np.array([self.step(x) for x in np.asarray(xs, dtype=float).ravel()])
 
@@ -100,22 +103,24 @@ class SOSFilter:
         self.sos = sos
         self._sections = [IIRFilter(row[:3], row[3:]) for row in sos]
 
-    def reset(self):
+    def reset(self) -> None:
         for f in self._sections:
             f.reset()
 
-    def step(self, x):
+    def step(self, x: float) -> float:
         """Filter one sample and return the output sample."""
         for f in self._sections:
             x = f.step(x)
         return x
 
-    def filter(self, xs):
+    def filter(self, xs: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Filter a whole sequence sample by sample (continuing from the current state)."""
         return np.array([self.step(x) for x in np.asarray(xs, dtype=float).ravel()])
 
 
-def integrating_filter_coefficients(fs, f_c=0.1, zeta=math.sqrt(0.5)):
+def integrating_filter_coefficients(fs: float, f_c: float = 0.1,
+                                    zeta: float = math.sqrt(0.5)) -> tuple[npt.NDArray[np.float64],
+                                                                           npt.NDArray[np.float64]]:
     """Digital coefficients of the band-limited integrator of :class:`IntegratingFilter`.
 
     The analog prototype is the ideal integrator times a 2nd-order high-pass::
@@ -182,13 +187,13 @@ class IntegratingFilter(IIRFilter):
         b, a = integrating_filter_coefficients(1.0 / dt, f_c=f_c, zeta=zeta)
         super().__init__(b, a)
 
-    def analog_response(self, f_hz):
+    def analog_response(self, f_hz: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Frequency response of the analog prototype at ``f_hz`` (complex)."""
         s = 2j * np.pi * np.asarray(f_hz, dtype=float)
         wc = 2 * np.pi * self.f_c
         return s / (s * s + 2 * self.zeta * wc * s + wc * wc)
 
-    def response(self, f_hz):
+    def response(self, f_hz: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Frequency response of the digital filter at ``f_hz`` (complex)."""
         f = np.asarray(f_hz, dtype=float)
         _, h = scipy.signal.freqz(self.b, self.a, worN=np.atleast_1d(f), fs=1.0 / self.dt)
@@ -216,13 +221,13 @@ class MovingRMS:
         self.n = max(1, int(round(window_s / dt)))
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         self._buf = [0.0] * self.n
         self._i = 0
         self._count = 0
         self._sum = 0.0
 
-    def step(self, x):
+    def step(self, x: float) -> float:
         """Add one sample and return the current RMS."""
         x2 = float(x) ** 2
         i = self._i
@@ -246,12 +251,12 @@ class FilterCheck:
     gain_ratio: np.ndarray
     phase_error_deg: np.ndarray
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, list[float]]:
         return {"f_hz": self.f_hz.tolist(), "gain_ratio": self.gain_ratio.tolist(),
                 "phase_error_deg": self.phase_error_deg.tolist()}
 
 
-def compare_to_integrator(filt, f_hz, digital=True):
+def compare_to_integrator(filt: IntegratingFilter, f_hz: npt.ArrayLike, digital: bool = True) -> FilterCheck:
     """Compare an :class:`IntegratingFilter` to the ideal integrator ``1/(j w)``.
 
     Returns the gain ratio ``|H| / |1/(j w)|`` and the phase error (deg, positive =

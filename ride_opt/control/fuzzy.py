@@ -43,7 +43,10 @@ fuzzy AND) the output surface bends towards 0.5 where both acceleration
 memberships are partial, which is the surface shape of Fig. 5.14.
 """
 
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import validation as val
 from ride_opt.control.base import SeatController
@@ -51,8 +54,11 @@ from ride_opt.control.filters import IIRFilter, MovingRMS, SOSFilter
 from ride_opt.control.skyhook import C_SKY_DEFAULT, SkyhookController, optimal_damping
 from ride_opt.errors import ParameterError
 
+if TYPE_CHECKING:
+    from ride_opt.control.base import SeatMeasurement
 
-def shoulder_low(x, lo, hi):
+
+def shoulder_low(x: float, lo: float, hi: float) -> float:
     """``Low`` membership: 1 below ``lo``, 0 above ``hi``, linear in between."""
     if x <= lo:
         return 1.0
@@ -61,8 +67,8 @@ def shoulder_low(x, lo, hi):
     return (hi - x) / (hi - lo)
 
 
-def fuzzy_switch_output(accel_rms, stroke_rms, accel_lo=0.315, accel_hi=0.63,
-                        stroke_lo=0.02, stroke_hi=0.03, t_norm="min"):
+def fuzzy_switch_output(accel_rms: float, stroke_rms: float, accel_lo: float = 0.315, accel_hi: float = 0.63,
+                        stroke_lo: float = 0.02, stroke_hi: float = 0.03, t_norm: str = "min") -> float:
     """Fuzzy-switch output ``lambda`` in [0, 1] for the rules of Table 5.1.
 
     Parameters
@@ -90,7 +96,7 @@ def fuzzy_switch_output(accel_rms, stroke_rms, accel_lo=0.315, accel_hi=0.63,
     return num / den if den > 0.0 else 0.0
 
 
-def make_wk_filter(fs):
+def make_wk_filter(fs: float) -> SOSFilter | IIRFilter:
     """Causal ISO 2631-1 Wk filter at ``fs`` Hz from :mod:`ride_opt.comfort`, stepped sample by sample.
 
     Uses the second-order-section form (``digital_weighting_sos``) when available,
@@ -160,18 +166,18 @@ class FuzzySwitchController(SeatController):
         self.reset()
 
     @property
-    def c_sky(self):
+    def c_sky(self) -> float:
         return self.skyhook.c_sky
 
     @classmethod
-    def from_estimate(cls, estimate, **kwargs):
+    def from_estimate(cls, estimate: Any, **kwargs) -> FuzzySwitchController:
         """Fuzzy switch with ``c_sky = c_passive = sqrt(2 m_hat k_hat)`` (thesis §5.6, Fig. 5.18)."""
         c = optimal_damping(estimate.mass_kg, estimate.k_N_per_m)
         kwargs.setdefault("c_sky", c)
         kwargs.setdefault("c_passive", c)
         return cls(**kwargs)
 
-    def reset(self):
+    def reset(self) -> None:
         self.skyhook.reset()
         if self.weight_filter is not None:
             self.weight_filter.reset()
@@ -181,7 +187,7 @@ class FuzzySwitchController(SeatController):
         self._lam_sum = 0.0
         self._n = 0
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         a = float(meas.seat_accel)
         a_w = self.weight_filter.step(a) if self.weight_filter is not None else a
         ra = self.accel_rms.step(a_w)
@@ -197,6 +203,6 @@ class FuzzySwitchController(SeatController):
             return self.limits.c_max
         return self.limits.clip(c)
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict[str, float]:
         return {"c_sky": self.c_sky, "c_passive": self.c_passive,
                 "mean_lambda": self._lam_sum / self._n if self._n else None, "last_lambda": self.lam}

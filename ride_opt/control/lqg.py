@@ -55,8 +55,11 @@ white (policy 2) - the seat-mount displacement PSD of Fig. 5.2 bends from
   ``c_min``.
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg
@@ -65,6 +68,9 @@ from ride_opt import validation as val
 from ride_opt.control.base import SeatController
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import discretize_zoh
+
+if TYPE_CHECKING:
+    from ride_opt.control.base import SeatMeasurement
 
 
 def _lqr_with_output(A, B, C_a, D_a, r, q_stroke=1.0, stroke_index=0):
@@ -129,7 +135,7 @@ class LQGPolicyResult:
     plant_spring_N_per_m: float = 0.0
 
     @property
-    def max_rel_diff(self):
+    def max_rel_diff(self) -> float:
         """Largest relative difference numeric vs closed form over k, c, zeta, omega_n."""
         pairs = ((self.stiffness_numeric, self.stiffness_closed), (self.damping_numeric, self.damping_closed),
                  (self.damping_ratio, self.damping_ratio_closed),
@@ -137,10 +143,10 @@ class LQGPolicyResult:
         return max(abs(a - b) / abs(b) for a, b in pairs)
 
     @property
-    def natural_frequency_hz(self):
+    def natural_frequency_hz(self) -> float:
         return self.natural_frequency_rad_s / (2 * math.pi)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {
             "policy": self.policy, "mass_kg": self.mass_kg, "r": self.r, "state": list(self.state),
             "stiffness_numeric": self.stiffness_numeric, "damping_numeric": self.damping_numeric,
@@ -154,14 +160,15 @@ class LQGPolicyResult:
         }
 
 
-def matched_weight(mass_kg=106.7, k_N_per_m=2500.0):
+def matched_weight(mass_kg: float = 106.7, k_N_per_m: float = 2500.0) -> float:
     """Acceleration weight ``r = (m/k)^2`` whose optimal spring is ``k`` (``omega_n = r^-1/4``), s^4."""
     m = val.positive("mass_kg", mass_kg, "kg")
     k = val.positive("k_N_per_m", k_N_per_m, "N/m")
     return (m / k) ** 2
 
 
-def lqg_policy(policy=1, mass_kg=106.7, r=None, k_N_per_m=2500.0, plant_spring_N_per_m=0.0):
+def lqg_policy(policy: int = 1, mass_kg: float = 106.7, r: float | None = None, k_N_per_m: float = 2500.0,
+               plant_spring_N_per_m: float = 0.0) -> LQGPolicyResult:
     """Optimal isolation policy of thesis §5.1 / app. D by Riccati equation and in closed form.
 
     Parameters
@@ -294,19 +301,19 @@ class LQGController(SeatController):
         self.reset()
 
     @classmethod
-    def from_estimate(cls, estimate, **kwargs):
+    def from_estimate(cls, estimate: Any, **kwargs) -> LQGController:
         """LQG controller with the RLS-estimated mass and spring rate (thesis §5.5-5.6)."""
         kwargs.setdefault("mass_kg", estimate.mass_kg)
         kwargs.setdefault("k_spring", estimate.k_N_per_m)
         return cls(**kwargs)
 
-    def reset(self):
+    def reset(self) -> None:
         self.x = np.zeros(3)
         self._a_prev = None
         self._n = 0
         self._n_active = 0
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         a = float(meas.seat_accel)
         y = np.array([float(meas.stroke), float(meas.stroke_rate)])
         if self._a_prev is None:
@@ -316,7 +323,7 @@ class LQGController(SeatController):
             # predict with the trapezoidal mean of the acceleration over the step, then correct
             xp = self._F @ self.x + self._G * (0.5 * (a + self._a_prev))
             self.x = xp + self.kalman_gain @ (y - self._H @ xp)
-        self._a_prev = a
+        self._a_prev = a  # type: ignore[assignment]
         u = float(self.force_gain @ self.x)
         f_damper = u - self.k_spring * y[0]
         v_rel = y[1]
@@ -329,11 +336,11 @@ class LQGController(SeatController):
         return self.limits.c_min
 
     @property
-    def v_abs_estimate(self):
+    def v_abs_estimate(self) -> float:
         """Kalman estimate of the absolute seat velocity, m/s."""
         return float(self.x[1])
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict[str, Any]:
         return {"force_gain": self.force_gain.tolist(), "r": self.r, "f_b": self.f_b,
                 "fraction_dissipative_demand": self._n_active / self._n if self._n else None}
 

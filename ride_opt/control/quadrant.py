@@ -14,11 +14,18 @@ The printed eq. 5.33-5.35 write the condition and numerator with an ``x``-dot
 The law uses only the stroke and stroke rate and the spring rate ``k``.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 from ride_opt import validation as val
 from ride_opt.control.base import SeatController
 
+if TYPE_CHECKING:
+    from ride_opt.control.base import SeatMeasurement
 
-def quadrant_demand(z_rel, v_rel, k, c_min, c_max, v_eps=1e-6):
+
+def quadrant_demand(z_rel: float, v_rel: float, k: float, c_min: float, c_max: float, v_eps: float = 1e-6) -> float:
     """Quadrant-law damping demand, eq. 5.32-5.36, N s/m.
 
     Parameters
@@ -60,15 +67,15 @@ class QuadrantController(SeatController):
         self.v_eps = val.positive("v_eps", v_eps, "m/s")
 
     @classmethod
-    def from_estimate(cls, estimate, **kwargs):
+    def from_estimate(cls, estimate: Any, **kwargs) -> QuadrantController:
         """Quadrant law with the RLS-estimated spring rate ``k_hat`` (thesis §5.5)."""
         kwargs.setdefault("k_spring", estimate.k_N_per_m)
         return cls(**kwargs)
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         lim = self.limits
         return quadrant_demand(float(meas.stroke), float(meas.stroke_rate), self.k_spring,
                                lim.c_min, lim.c_max, self.v_eps)
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict[str, float]:
         return {"k_spring": self.k_spring}

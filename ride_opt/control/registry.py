@@ -12,11 +12,18 @@ after which ``ride-opt ride --controller my_law``, sweep files (``axes.controlle
 controller comparison and ``ride-opt mpc-bench`` (``variants``) accept it.
 """
 
+from __future__ import annotations
+
 import importlib
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from ride_opt.control.base import DamperLimits
 from ride_opt.errors import ParameterError
+
+if TYPE_CHECKING:
+    from ride_opt.models.seat import SeatParameters
+    from ride_opt.params import TruckParameters
 
 __all__ = ["ControllerEntry", "SEAT_ARGUMENTS", "register_controller", "controller_entry", "controller_names",
            "available_controllers", "build_controller", "controller_for_truck", "solver_twin"]
@@ -67,14 +74,14 @@ class ControllerEntry:
     description: str = ""
     cost_follows_problem: bool = False
 
-    def load(self):
+    def load(self) -> type[Any]:
         """The controller class (ImportError / AttributeError if its module is not importable)."""
         if isinstance(self.target, type):
             return self.target
-        module_name, cls_name = self.target.split(":")
+        module_name, cls_name = self.target.split(":")  # type: ignore[attr-defined]
         return getattr(importlib.import_module(module_name), cls_name)
 
-    def available(self):
+    def available(self) -> bool:
         """True if the class can be imported here."""
         try:
             self.load()
@@ -82,18 +89,21 @@ class ControllerEntry:
             return False
         return True
 
-    def to_dict(self):
-        target = self.target if isinstance(self.target, str) else f"{self.target.__module__}:{self.target.__qualname__}"
+    def to_dict(self) -> dict[str, Any]:
+        target = self.target if isinstance(self.target, str) else f"{self.target.__module__}:{self.target.__qualname__}"  # type: ignore[attr-defined]
         return {"name": self.name, "target": target, "seat_args": list(self.seat_args),
                 "predictive": self.predictive, "relative_cost": self.relative_cost, "options": dict(self.options),
                 "description": self.description}
 
 
-_REGISTRY = {}
+_REGISTRY: dict[Any, Any] = {}
 
 
-def register_controller(name, target, seat_args=("limits",), predictive=False, relative_cost=5.0, replace=False,
-                        options=None, description="", cost_follows_problem=False):
+def register_controller(name: str, target: type[Any] | str, seat_args: tuple[str, ...] = ("limits",),
+                        predictive: bool = False,
+                        relative_cost: float = 5.0, replace: bool = False,
+                        options: Any | None = None, description: str = "",
+                        cost_follows_problem: bool = False) -> ControllerEntry:
     """Add a controller to the registry and return its :class:`ControllerEntry`."""
     if not isinstance(name, str) or not name.isidentifier():
         raise ParameterError("controller", name, "an identifier-like name")
@@ -110,24 +120,24 @@ def register_controller(name, target, seat_args=("limits",), predictive=False, r
     return entry
 
 
-def controller_names():
+def controller_names() -> tuple[str, ...]:
     """Registered controller names, in registration order."""
     return tuple(_REGISTRY)
 
 
-def available_controllers():
+def available_controllers() -> list[str]:
     """Names of the registered controllers whose implementation is importable."""
     return [n for n, e in _REGISTRY.items() if e.available()]
 
 
-def controller_entry(name):
+def controller_entry(name: str) -> ControllerEntry:
     """The :class:`ControllerEntry` of ``name`` (ParameterError naming the registered ones otherwise)."""
     if name not in _REGISTRY:
         raise ParameterError("controller", name, "one of " + ", ".join(_REGISTRY))
     return _REGISTRY[name]
 
 
-def build_controller(name, seat=None, dt=0.01, **overrides):
+def build_controller(name: str, seat: SeatParameters | None = None, dt: float = 0.01, **overrides) -> Any:
     """Create controller ``name`` for ``seat`` at control step ``dt``.
 
     Parameters
@@ -153,12 +163,12 @@ def build_controller(name, seat=None, dt=0.01, **overrides):
         kwargs.update({a: SEAT_ARGUMENTS[a](seat) for a in entry.seat_args})
     kwargs.update(entry.options)
     if entry.options:
-        kwargs["preset"] = name
+        kwargs["preset"] = name  # type: ignore[assignment]
     kwargs.update(overrides)
     return cls(**kwargs)
 
 
-def controller_for_truck(name, truck, dt=0.01, **overrides):
+def controller_for_truck(name: str, truck: TruckParameters, dt: float = 0.01, **overrides) -> Any:
     """Controller ``name`` for the seat of ``truck`` (:attr:`TruckParameters.seat`) in the truck simulator.
 
     ``"passive"`` without overrides returns None: :func:`ride_opt.analysis.simulate.simulate`

@@ -52,10 +52,14 @@ estimate can be far off.  The default test excitation is therefore 0.5-20 Hz at
 highway at the seat mount.
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
@@ -88,13 +92,13 @@ class RLSEstimator:
         self._theta0 = th.copy()
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         self.theta = self._theta0.copy()
         self.P = self.p0 * np.eye(self.n)
 
-    def update(self, phi, y):
+    def update(self, phi: tuple[float, float], y: float) -> npt.NDArray[np.float64]:
         """One RLS step with regressor ``phi`` and measurement ``y``; returns the new estimate."""
-        phi = np.asarray(phi, dtype=float).ravel()
+        phi = np.asarray(phi, dtype=float).ravel()  # type: ignore[assignment]
         Pphi = self.P @ phi
         K = Pphi / (self.forgetting + phi @ Pphi)
         self.theta = self.theta + K * (float(y) - phi @ self.theta)
@@ -130,25 +134,25 @@ class RLSResult:
     settings: dict = field(default_factory=dict)
 
     @property
-    def mass_error_pct(self):
+    def mass_error_pct(self) -> float | None:
         """``100 (m_hat - m) / m``, % (None if the true value is unknown)."""
         if self.true_mass_kg is None:
             return None
         return 100.0 * (self.mass_kg - self.true_mass_kg) / self.true_mass_kg
 
     @property
-    def k_error_pct(self):
+    def k_error_pct(self) -> float | None:
         """``100 (k_hat - k) / k``, %."""
         if self.true_k_N_per_m is None:
             return None
         return 100.0 * (self.k_N_per_m - self.true_k_N_per_m) / self.true_k_N_per_m
 
     @property
-    def c_optimal(self):
+    def c_optimal(self) -> float:
         """``sqrt(2 m_hat k_hat)`` (eq. 5.12), the gain fed to skyhook and fuzzy (Fig. 5.18), N s/m."""
         return math.sqrt(2.0 * max(self.mass_kg, 0.0) * max(self.k_N_per_m, 0.0))
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {
             "mass_kg": self.mass_kg, "k_N_per_m": self.k_N_per_m,
             "true_mass_kg": self.true_mass_kg, "true_k_N_per_m": self.true_k_N_per_m,
@@ -166,8 +170,10 @@ def _noise_std(x, snr, snr_kind):
     return rms / (10.0 ** (snr / 20.0))  # "db"
 
 
-def estimate_seat(seat_accel, stroke, stroke_rate, c_damper, dt=0.005, forgetting=0.98, p0=1.0e4,
-                  snr=50.0, snr_kind="db", seed=0, true_mass_kg=None, true_k_N_per_m=None):
+def estimate_seat(seat_accel: npt.ArrayLike, stroke: npt.ArrayLike, stroke_rate: npt.ArrayLike, c_damper: npt.ArrayLike,
+                  dt: float = 0.005, forgetting: float = 0.98, p0: float = 1.0e4,
+                  snr: float | None = 50.0, snr_kind: str = "db", seed: int = 0, true_mass_kg: float | None = None,
+                  true_k_N_per_m: float | None = None) -> RLSResult:
     """Estimate seat mass and spring rate from recorded signals by RLS (eq. 5.21, F.1-F.9).
 
     Parameters

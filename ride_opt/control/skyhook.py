@@ -16,24 +16,30 @@ filter").  The law is model-agnostic: it uses only the measured seat acceleratio
 and stroke rate and the gain ``c_sky``.
 """
 
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import validation as val
 from ride_opt.control.base import SeatController
 from ride_opt.control.filters import IntegratingFilter
 
+if TYPE_CHECKING:
+    from ride_opt.control.base import SeatMeasurement
+
 #: ``sqrt(2 m k)`` for the thesis seat (m = 106.7 kg, k = 2500 N/m), eq. 5.12, N s/m
 C_SKY_DEFAULT = math.sqrt(2.0 * 106.7 * 2500.0)
 
 
-def optimal_damping(mass_kg, k_N_per_m):
+def optimal_damping(mass_kg: float, k_N_per_m: float) -> float:
     """Optimal skyhook / passive damping ``sqrt(2 m k)`` (eq. 5.12, app. D), N s/m."""
     m = val.positive("mass_kg", mass_kg, "kg")
     k = val.positive("k_N_per_m", k_N_per_m, "N/m")
     return math.sqrt(2.0 * m * k)
 
 
-def skyhook_demand(v_abs, v_rel, c_sky, c_min, c_max, v_eps=1e-6):
+def skyhook_demand(v_abs: float, v_rel: float, c_sky: float, c_min: float, c_max: float, v_eps: float = 1e-6) -> float:
     """Semi-active skyhook damping demand, eq. 5.15-5.17, N s/m.
 
     Parameters
@@ -88,7 +94,7 @@ class SkyhookController(SeatController):
         self._n = 0
 
     @classmethod
-    def from_estimate(cls, estimate, **kwargs):
+    def from_estimate(cls, estimate: Any, **kwargs) -> SkyhookController:
         """Skyhook with ``c_sky = sqrt(2 m_hat k_hat)`` from an RLS estimate (thesis §5.6, Fig. 5.18).
 
         ``estimate`` is an :class:`ride_opt.control.rls.RLSResult` (or anything with
@@ -97,18 +103,18 @@ class SkyhookController(SeatController):
         kwargs.setdefault("c_sky", optimal_damping(estimate.mass_kg, estimate.k_N_per_m))
         return cls(**kwargs)
 
-    def reset(self):
+    def reset(self) -> None:
         self.velocity_filter.reset()
         self.v_abs = 0.0
         self._n_sky = 0
         self._n = 0
 
-    def estimate_velocity(self, seat_accel):
+    def estimate_velocity(self, seat_accel: float) -> float:
         """Advance the integrating filter by one sample and return ``v_abs``, m/s."""
         self.v_abs = self.velocity_filter.step(seat_accel)
         return self.v_abs
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         v_abs = self.estimate_velocity(meas.seat_accel)
         v_rel = float(meas.stroke_rate)
         lim = self.limits
@@ -117,6 +123,6 @@ class SkyhookController(SeatController):
             self._n_sky += 1
         return skyhook_demand(v_abs, v_rel, self.c_sky, lim.c_min, lim.c_max, self.v_eps)
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict[str, float]:
         return {"c_sky": self.c_sky, "steps": self._n,
                 "fraction_skyhook_quadrant": self._n_sky / self._n if self._n else None}

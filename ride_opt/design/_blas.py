@@ -11,10 +11,11 @@ uses no threaded BLAS, and the limit has nothing to act on).
 
 import contextlib
 import sys
+from typing import Any
 
 from threadpoolctl import ThreadpoolController, threadpool_info
 
-_CONTROLLER = {}
+_CONTROLLER: dict[Any, Any] = {}
 
 
 def _controller():

@@ -67,7 +67,7 @@ class DampingStudy:
     optimum: dict
     nominal: dict
     thesis_optimum: dict
-    contacts: np.ndarray = None
+    contacts: np.ndarray = None  # type: ignore[assignment]
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
 

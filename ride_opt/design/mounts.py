@@ -260,8 +260,8 @@ class MountStudy:
     time_domain: dict = field(default_factory=dict)
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
-    optimum_truck: TruckParameters = None
-    baseline_truck: TruckParameters = None
+    optimum_truck: TruckParameters = None  # type: ignore[assignment]
+    baseline_truck: TruckParameters = None  # type: ignore[assignment]
 
     def to_dict(self, grid_values=False):
         out = {"cab": self.cab, "baseline": self.baseline, "optimum": self.optimum,

@@ -67,7 +67,7 @@ class DesignProblem:
     study: str
     truck: object
     road: str
-    speed_m_s: float = None
+    speed_m_s: float = None  # type: ignore[assignment]
     settings: dict = field(default_factory=dict)
     description: str = ""
     source: str = ""

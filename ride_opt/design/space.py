@@ -51,13 +51,13 @@ class DesignSpace:
     upper: np.ndarray
     base: object
     p_of_z: ca.Function
-    g_of_z: ca.Function = None
-    g_lower: np.ndarray = None
-    g_upper: np.ndarray = None
+    g_of_z: ca.Function = None  # type: ignore[assignment]
+    g_lower: np.ndarray = None  # type: ignore[assignment]
+    g_upper: np.ndarray = None  # type: ignore[assignment]
     g_names: tuple = ()
     units: tuple = ()
     description: str = ""
-    scale: np.ndarray = None
+    scale: np.ndarray = None  # type: ignore[assignment]
 
     def __post_init__(self):
         self.lower = np.asarray(self.lower, dtype=float)

@@ -1,9 +1,13 @@
 """The half-sine validation bump of thesis §3.4.2 (1 cm x 50 cm in the thesis' run).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import validation as val
 from ride_opt.excitation.profiles import TimeProfile
@@ -32,24 +36,24 @@ class HalfSineBump:
         val.positive("bump.length_m", self.length_m, "m")
         val.finite("bump.start_m", self.start_m)
 
-    def elevation(self, x_m):
+    def elevation(self, x_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Elevation, m (zero off the bump)."""
         s = np.asarray(x_m, dtype=float) - self.start_m
         on = (s >= 0) & (s <= self.length_m)
         return np.where(on, self.height_m * np.sin(np.pi * np.clip(s, 0, self.length_m) / self.length_m), 0.0)
 
-    def slope_at(self, x_m):
+    def slope_at(self, x_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """``dz/dx``; at the two edges the right-hand limit is used."""
         s = np.asarray(x_m, dtype=float) - self.start_m
         on = (s >= 0) & (s < self.length_m)
         return np.where(on, self.height_m * np.pi / self.length_m
                         * np.cos(np.pi * np.clip(s, 0, self.length_m) / self.length_m), 0.0)
 
-    def input_frequency_hz(self, speed_m_s):
+    def input_frequency_hz(self, speed_m_s: float) -> float:
         """Temporal frequency of the bump's full sine, ``V/(2L)`` (26.8 Hz at 60 mph)."""
         return val.positive("speed_m_s", speed_m_s, "m/s") / (2 * self.length_m)
 
-    def to_time(self, speed_m_s, dt_s, duration_s, x0_m=0.0):
+    def to_time(self, speed_m_s: float, dt_s: Any, duration_s: float, x0_m: float = 0.0) -> Any:
         """The bump met at speed V: :class:`TimeProfile` of ``z(x0 + V t)`` and ``V dz/dx``."""
         v = val.positive("speed_m_s", speed_m_s, "m/s")
         dt = val.positive("dt_s", dt_s, "s")
@@ -58,5 +62,5 @@ class HalfSineBump:
         x = val.finite("x0_m", x0_m) + v * t
         return TimeProfile(t=t, z=self.elevation(x), zdot=v * self.slope_at(x), speed_m_s=v)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"height_m": self.height_m, "length_m": self.length_m, "start_m": self.start_m}

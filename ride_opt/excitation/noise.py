@@ -1,13 +1,17 @@
 """Band-limited random base excitation (a stand-in seat-mount acceleration for the seat-only studies)."""
 
+from __future__ import annotations
+
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
 
 
-def band_limited_noise(duration_s=30.0, dt=0.005, f_lo=0.5, f_hi=20.0, rms=1.0, seed=0):
+def band_limited_noise(duration_s: float = 30.0, dt: float = 0.005, f_lo: float = 0.5, f_hi: float = 20.0,
+                       rms: float = 1.0, seed: int = 0) -> npt.NDArray[np.float64]:
     """Seeded Gaussian noise band-limited to ``[f_lo, f_hi]`` Hz and scaled to ``rms``.
 
     White noise through a 4th-order Butterworth band-pass applied forwards and

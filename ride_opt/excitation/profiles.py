@@ -22,9 +22,13 @@ at 60 mph, i.e. 1.6x (+2 dB) above it at the 40 mph the table names (0.2 Hz spac
 would match at 40 mph).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.interpolate
 
 from ride_opt import validation as val
@@ -32,6 +36,8 @@ from ride_opt.errors import ParameterError
 from ride_opt.excitation.psd import RoadPSD, road_names, road_psd
 from ride_opt.units import MPH
 
+if TYPE_CHECKING:
+    from ride_opt.excitation.bump import HalfSineBump
 
 #: Thesis Table 3.3: road -> (A, Q, speed it was tuned for in m/s, Wong road it targets).
 THESIS_GENERATOR = {
@@ -61,11 +67,11 @@ class TimeProfile:
     speed_m_s: float
 
     @property
-    def fs_hz(self):
+    def fs_hz(self) -> Any:
         """Sampling rate, Hz."""
         return 1.0 / (self.t[1] - self.t[0])
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"t": self.t.tolist(), "z": self.z.tolist(), "zdot": self.zdot.tolist(),
                 "speed_m_s": self.speed_m_s}
 
@@ -110,16 +116,16 @@ class RoadProfile:
     periodic: bool = True
 
     @property
-    def length_m(self):
+    def length_m(self) -> float:
         """Profile length (period of the FFT profile), m."""
         return float(self.x[-1] + (self.x[1] - self.x[0]))
 
     @property
-    def dx_m(self):
+    def dx_m(self) -> float:
         return float(self.x[1] - self.x[0])
 
     @property
-    def rms_m(self):
+    def rms_m(self) -> float:
         """RMS elevation of the sum of cosines, ``sqrt(Σ A_k²/2)``, m."""
         return float(np.sqrt(0.5 * np.sum(self.amplitudes_m**2)))
 
@@ -148,19 +154,19 @@ class RoadProfile:
                 res[i:i + 4096] = (np.cos(arg) * self.amplitudes_m).sum(axis=1)
         return res.reshape(x.shape)
 
-    def elevation(self, x_m):
+    def elevation(self, x_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Elevation ``z(x)`` in m at any distance (vectorised)."""
         if self.periodic:
             return self._splines()[0](np.mod(np.asarray(x_m, dtype=float), self.length_m))
         return self._direct(x_m, derivative=False)
 
-    def slope_at(self, x_m):
+    def slope_at(self, x_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Slope ``dz/dx`` at any distance (vectorised)."""
         if self.periodic:
             return self._splines()[1](np.mod(np.asarray(x_m, dtype=float), self.length_m))
         return self._direct(x_m, derivative=True)
 
-    def to_time(self, speed_m_s, dt_s, duration_s=None, x0_m=0.0):
+    def to_time(self, speed_m_s: float, dt_s: float, duration_s: float | None = None, x0_m: float = 0.0) -> TimeProfile:
         """Sample the profile in time at constant speed: ``z(t) = z(x0 + V t)``.
 
         Parameters
@@ -185,11 +191,11 @@ class RoadProfile:
         x = val.finite("x0_m", x0_m) + v * t
         return TimeProfile(t=t, z=self.elevation(x), zdot=v * self.slope_at(x), speed_m_s=v)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"x": self.x.tolist(), "z": self.z.tolist(), "slope": self.slope.tolist(),
                 "method": self.method, "seed": self.seed,
                 "band_cycles_per_m": list(self.band_cycles_per_m),
-                "psd": None if self.psd is None else self.psd.to_dict(),
+                "psd": None if self.psd is None else self.psd.to_dict(),  # type: ignore[attr-defined]
                 "rms_m": self.rms_m}
 
 
@@ -209,9 +215,12 @@ def _band(psd_speed, f_band_hz, n_band):
     return lo, hi
 
 
-def generate_profile(psd, *, length_m=None, duration_s=None, speed_m_s=None, dx_m=None,
-                     seed=0, f_band_hz=(0.1, 80.0), n_band_cycles_per_m=None, method="fft",
-                     thesis_A=None, thesis_Q=None, thesis_df_hz=0.125, thesis_phase="normal"):
+def generate_profile(psd: RoadPSD | str, *, length_m: float | None = None, duration_s: float | None = None,
+                     speed_m_s: float | None = None, dx_m: float | None = None,
+                     seed: int = 0, f_band_hz: Any = (0.1, 80.0),
+                     n_band_cycles_per_m: tuple[float, float] | None = None, method: str = "fft",
+                     thesis_A: float | None = None, thesis_Q: float | None = None, thesis_df_hz: float = 0.125,
+                     thesis_phase: str = "normal") -> RoadProfile:
     """Generate a random, band-limited road profile from a PSD (thesis §3.2).
 
     Parameters
@@ -373,13 +382,14 @@ class AxleInputs:
     speed_m_s: float
     delays_s: np.ndarray
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"t": self.t.tolist(), "axle_offsets_m": self.axle_offsets_m.tolist(),
                 "z": self.z.tolist(), "zdot": self.zdot.tolist(), "speed_m_s": self.speed_m_s,
                 "delays_s": self.delays_s.tolist()}
 
 
-def axle_inputs(road, axle_offsets_m, speed_m_s, t_s, x_front0_m=0.0):
+def axle_inputs(road: HalfSineBump | RoadProfile, axle_offsets_m: npt.ArrayLike, speed_m_s: float, t_s: npt.ArrayLike,
+                x_front0_m: float = 0.0) -> AxleInputs:
     """Road displacement and velocity at each axle (the same road, delayed by x_axle/V).
 
     The front axle is at ``x_front0 + V t``; an axle ``d`` metres behind it is at

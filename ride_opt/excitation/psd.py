@@ -25,12 +25,17 @@ For the power law this is ``S_t(f) = C_sp V^(N-1) f^-N``: a faster vehicle sees 
 power at a given temporal frequency (for ``N > 1``).
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
-
 
 #: Wong's road PSDs (thesis Table 3.2): name -> (C_sp in m³ for n in cycles/m, N).
 WONG_ROADS = {
@@ -82,19 +87,19 @@ class RoadPSD:
             val.positive("road_psd.parameters.w", p["w"])
 
     @property
-    def exponent(self):
+    def exponent(self) -> float:
         """Power-law exponent (Wong's N, ISO 8608's waviness w)."""
         return float(self.parameters["N"] if self.model == "wong" else self.parameters["w"])
 
     @property
-    def coefficient(self):
+    def coefficient(self) -> float:
         """``C`` of ``S(n) = C n^-exponent`` (m³, n in cycles/m)."""
         p = self.parameters
         if self.model == "wong":
             return float(p["C_sp"])
         return float(p["Gd_n0_m3"]) * float(p["n0_cycles_per_m"]) ** self.exponent
 
-    def spatial_psd(self, n_cycles_per_m):
+    def spatial_psd(self, n_cycles_per_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """One-sided spatial PSD ``S(n)`` in m²/(cycle/m) (vectorised, n > 0)."""
         import numpy as np  # numpy only when used: the command line reads the road names
 
@@ -103,7 +108,7 @@ class RoadPSD:
             raise ParameterError("n_cycles_per_m", n_cycles_per_m, "positive spatial frequencies in cycles/m")
         return self.coefficient * n ** (-self.exponent)
 
-    def temporal_psd(self, f_hz, speed_m_s):
+    def temporal_psd(self, f_hz: npt.ArrayLike, speed_m_s: float) -> npt.NDArray[np.float64]:
         """One-sided temporal PSD ``S_t(f) = S(f/V)/V`` in m²/Hz at speed ``V``."""
         import numpy as np
 
@@ -113,7 +118,7 @@ class RoadPSD:
             raise ParameterError("f_hz", f_hz, "positive frequencies in Hz")
         return self.spatial_psd(f / v) / v
 
-    def temporal_psd_rad_s(self, omega_rad_s, speed_m_s):
+    def temporal_psd_rad_s(self, omega_rad_s: float, speed_m_s: float) -> float:
         """Temporal PSD in m²/(rad/s), thesis eq. 3.12: ``(2πV)^(N-1) C_sp / ω^N``.
 
         Equal to ``temporal_psd(ω/2π, V) / 2π``.
@@ -127,7 +132,7 @@ class RoadPSD:
         N = self.exponent
         return (2 * math.pi * v) ** (N - 1) * self.coefficient / w**N
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Plain-dict form (JSON-serialisable)."""
         return {"name": self.name, "model": self.model, "parameters": dict(self.parameters)}
 
@@ -147,7 +152,7 @@ _ROADS = {**{name: _wong(name) for name in WONG_ROADS},
           **{f"iso_{c}": _iso(f"iso_{c}") for c in ISO8608_CLASSES}}
 
 
-def register_road(psd, replace=False):
+def register_road(psd: Any, replace: bool = False) -> Any:
     """Add a road PSD to the registry under ``psd.name``; every command, sweep and study then accepts it.
 
     Parameters
@@ -169,12 +174,12 @@ def register_road(psd, replace=False):
     return psd
 
 
-def road_names():
+def road_names() -> tuple[str, ...]:
     """Names of the registered roads, in registration order."""
     return tuple(_ROADS)
 
 
-def road_psd(name):
+def road_psd(name: str) -> RoadPSD:
     """Look up a registered road PSD by name.
 
     Parameters

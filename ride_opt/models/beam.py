@@ -18,7 +18,11 @@ accept floats, numpy arrays and CasADi expressions, so the modal integrals of eq
 B.12-B.14 and B.24-B.26 are differentiable functions of the geometry.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Callable
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -44,7 +48,7 @@ _FREQUENCY_EQUATIONS = {
 }
 
 
-def first_mode_beta_l(boundary="free-pinned"):
+def first_mode_beta_l(boundary: str = "free-pinned") -> float:
     """First non-rigid root beta*l of an Euler-Bernoulli beam's frequency equation.
 
     Parameters
@@ -70,7 +74,8 @@ def first_mode_beta_l(boundary="free-pinned"):
     return brentq(f, lo, hi, xtol=1e-15, rtol=4.0 * 2.220446049250313e-16)
 
 
-def beaming_omega_rad_per_s(*, EI_N_m2, mass_per_length_kg_per_m, length_m, beta_l):
+def beaming_omega_rad_per_s(*, EI_N_m2: float, mass_per_length_kg_per_m: float, length_m: float,
+                            beta_l: float) -> float:
     """First bending frequency of a uniform Euler-Bernoulli beam, eq. 4.1 / C.1.
 
     Parameters
@@ -103,7 +108,7 @@ def _lib(x):
     return ca if isinstance(x, (ca.SX, ca.MX, ca.DM)) else np
 
 
-def free_pinned_shape(x, l_pin, derivative=0):
+def free_pinned_shape(x: ca.SX, l_pin: ca.SX, derivative: int = 0) -> ca.SX:
     """Tractor frame shape X_t (eq. 3.10 corrected) or its 2nd derivative.
 
     Parameters
@@ -127,7 +132,7 @@ def free_pinned_shape(x, l_pin, derivative=0):
     raise ValueError("derivative must be 0 or 2")
 
 
-def pinned_free_shape(x, length, derivative=0):
+def pinned_free_shape(x: ca.SX, length: ca.SX, derivative: int = 0) -> ca.SX:
     """Trailer frame shape X_tr (eq. 3.11) or its 2nd derivative; ``x`` from the pinned end (fifth wheel)."""
     lib = _lib(x) if not isinstance(length, (ca.SX, ca.MX)) else ca
     beta = BETA_L / length
@@ -140,7 +145,7 @@ def pinned_free_shape(x, length, derivative=0):
     raise ValueError("derivative must be 0 or 2")
 
 
-def integrate(fun, lo, hi):
+def integrate(fun: Callable[..., Any], lo: int, hi: ca.SX | float) -> ca.SX | float:
     """Gauss-Legendre quadrature (48 nodes) of ``fun`` over ``[lo, hi]`` (works on CasADi expressions)."""
     half = 0.5 * (hi - lo)
     mid = 0.5 * (hi + lo)
@@ -150,7 +155,8 @@ def integrate(fun, lo, hi):
     return half * total
 
 
-def modal_integrals(shape, d2shape, length, x_cg):
+def modal_integrals(shape: Callable[..., Any], d2shape: Callable[..., Any], length: ca.SX | float,
+                    x_cg: ca.SX | float) -> dict[Any, Any]:
     """The modal integrals of the assumed-modes frame (eq. B.9-B.14, B.21-B.26).
 
     Parameters

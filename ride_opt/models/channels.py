@@ -2,14 +2,28 @@
 beaming frequency of a frame built from each.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any
 
 from ride_opt.errors import ParameterError
 from ride_opt.models.beam import beaming_omega_rad_per_s
-from ride_opt.models.frame_section import (COMPONENTS_MASS_KG_TABLE_C1, STEEL_DENSITY_KG_PER_M3, STEEL_YOUNGS_MODULUS_PA,
-                                           TRACTOR_FRAME_LENGTH_M, _IN_M, _LB_PER_FT_TO_KG_PER_M, _common)
+from ride_opt.models.frame_section import (
+    _IN_M,
+    _LB_PER_FT_TO_KG_PER_M,
+    COMPONENTS_MASS_KG_TABLE_C1,
+    STEEL_DENSITY_KG_PER_M3,
+    STEEL_YOUNGS_MODULUS_PA,
+    TRACTOR_FRAME_LENGTH_M,
+    _common,
+)
 from ride_opt.validation import one_of, positive
+
+if TYPE_CHECKING:
+    from ride_opt.models.frame_section import ChannelSection
 
 __all__ = ["StandardChannel", "STANDARD_CHANNELS", "ChannelStudyRow", "standard_channel_study"]
 
@@ -41,21 +55,21 @@ class StandardChannel:
     I_x_in4: float
 
     @property
-    def mass_per_length_kg_per_m(self):
+    def mass_per_length_kg_per_m(self) -> float:
         """Mass per unit length of one channel from its weight, kg/m."""
         return self.weight_lb_per_ft * _LB_PER_FT_TO_KG_PER_M
 
     @property
-    def I_x_m4(self):
+    def I_x_m4(self) -> float:
         """Strong-axis second moment of one channel, m^4."""
         return self.I_x_in4 * _IN_M ** 4
 
     @property
-    def area_m2(self):
+    def area_m2(self) -> float:
         """Cross-section area of one channel, m^2."""
         return self.area_in2 * _IN_M ** 2
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Table data as a plain dict."""
         return asdict(self)
 
@@ -101,16 +115,18 @@ class ChannelStudyRow:
     channel_mass_kg: float
     total_mass_kg: float
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """All fields as a plain dict."""
         return asdict(self)
 
 
-def standard_channel_study(channels=STANDARD_CHANNELS, *, n_channels=2,
-                           length_m=TRACTOR_FRAME_LENGTH_M,
-                           components_mass_kg=COMPONENTS_MASS_KG_TABLE_C1,
-                           youngs_modulus_pa=STEEL_YOUNGS_MODULUS_PA, beta_l=None,
-                           mass_basis="weight", density_kg_per_m3=STEEL_DENSITY_KG_PER_M3):
+def standard_channel_study(channels: Sequence[ChannelSection | StandardChannel] = STANDARD_CHANNELS, *,
+                           n_channels: int = 2,
+                           length_m: float = TRACTOR_FRAME_LENGTH_M,
+                           components_mass_kg: float = COMPONENTS_MASS_KG_TABLE_C1,
+                           youngs_modulus_pa: float = STEEL_YOUNGS_MODULUS_PA, beta_l: float | None = None,
+                           mass_basis: str = "weight",
+                           density_kg_per_m3: float = STEEL_DENSITY_KG_PER_M3) -> list[ChannelStudyRow]:
     """Beaming frequency of the frame built from standard channels (Table C.1, Fig. 4.12).
 
     Parameters

@@ -35,15 +35,18 @@ Readings of the printed thesis (each checked by computation, see the tests):
   §4.2's nominal frame mass 3783 kg is 3408 kg of components + 374.7 kg of channels.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 from scipy.optimize import brentq
 
 from ride_opt.errors import ParameterError
 from ride_opt.models.beam import beaming_omega_rad_per_s, first_mode_beta_l
 from ride_opt.validation import non_negative, one_of, positive
-
 
 __all__ = [
     "STEEL_YOUNGS_MODULUS_PA", "STEEL_DENSITY_KG_PER_M3", "TRACTOR_FRAME_LENGTH_M",
@@ -109,35 +112,35 @@ class ChannelSection:
         object.__setattr__(self, "thickness_mm", t)
 
     @property
-    def area_mm2(self):
+    def area_mm2(self) -> float:
         """Cross-section area of one channel, mm^2 (eq. C.6)."""
         h, b, t = self.web_depth_mm, self.flange_width_mm, self.thickness_mm
         return b * h - (b - t) * (h - 2.0 * t)
 
     @property
-    def second_moment_mm4(self):
+    def second_moment_mm4(self) -> float:
         """Second moment of area about the strong (x-x) axis of one channel, mm^4 (C.2)."""
         h, b, t = self.web_depth_mm, self.flange_width_mm, self.thickness_mm
         return (b * h ** 3 - (b - t) * (h - 2.0 * t) ** 3) / 12.0
 
     @property
-    def area_m2(self):
+    def area_m2(self) -> float:
         """Cross-section area of one channel, m^2."""
         return self.area_mm2 * 1e-6
 
     @property
-    def second_moment_m4(self):
+    def second_moment_m4(self) -> float:
         """Second moment of area of one channel, m^4 (eq. C.4)."""
         return self.second_moment_mm4 * 1e-12
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, float]:
         """Dimensions and derived properties as a plain dict."""
         out = asdict(self)
         out.update(area_mm2=self.area_mm2, second_moment_mm4=self.second_moment_mm4)
         return out
 
 
-def nominal_channel():
+def nominal_channel() -> ChannelSection:
     """The thesis' nominal channel h = 300, b = 75, t = 7 mm (eq. C.3, §4.2)."""
     return ChannelSection()
 
@@ -183,22 +186,22 @@ class FrameSection:
                            positive("density_kg_per_m3", self.density_kg_per_m3, "kg/m^3"))
 
     @property
-    def channels_second_moment_m4(self):
+    def channels_second_moment_m4(self) -> float:
         """I_xx of the channels alone, m^4 (eq. C.5)."""
         return self.n_channels * self.channel.second_moment_m4
 
     @property
-    def channels_area_m2(self):
+    def channels_area_m2(self) -> float:
         """Area of the channels alone, m^2 (eq. C.8)."""
         return self.n_channels * self.channel.area_m2
 
     @property
-    def plate_area_m2(self):
+    def plate_area_m2(self) -> float:
         """Total area of the plates, 2 n b t_add, m^2 (eq. C.14)."""
         return 2 * self.n_channels * self.channel.flange_width_mm * self.plate_thickness_mm * 1e-6
 
     @property
-    def plate_second_moment_m4(self):
+    def plate_second_moment_m4(self) -> float:
         """Total I_xx of the plates, m^4 (eq. C.15/C.16, or exact, see ``plate_model``)."""
         c = self.n_channels * 2 * self.channel.flange_width_mm  # total plate width, mm
         half = self.channel.web_depth_mm / 2.0
@@ -207,26 +210,26 @@ class FrameSection:
         return c * (outer ** 3 - half ** 3) / 3.0 * 1e-12
 
     @property
-    def second_moment_m4(self):
+    def second_moment_m4(self) -> float:
         """I_xx of the whole section (channels + plates), m^4."""
         return self.channels_second_moment_m4 + self.plate_second_moment_m4
 
     @property
-    def area_m2(self):
+    def area_m2(self) -> float:
         """Cross-section area of the whole section, m^2."""
         return self.channels_area_m2 + self.plate_area_m2
 
     @property
-    def mass_per_length_kg_per_m(self):
+    def mass_per_length_kg_per_m(self) -> float:
         """Structural mass per unit length rho*A (channels + plates), kg/m."""
         return self.density_kg_per_m3 * self.area_m2
 
     @property
-    def plate_mass_per_length_kg_per_m(self):
+    def plate_mass_per_length_kg_per_m(self) -> float:
         """Mass per unit length of the plates alone, kg/m."""
         return self.density_kg_per_m3 * self.plate_area_m2
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Inputs and derived section properties as a plain dict."""
         return dict(
             channel=self.channel.to_dict(), n_channels=self.n_channels,
@@ -267,7 +270,7 @@ class BeamingResult:
     structure_mass_kg: float
     total_mass_kg: float
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, float]:
         """All fields as a plain dict."""
         return asdict(self)
 
@@ -280,10 +283,10 @@ def _common(length_m, components_mass_kg, youngs_modulus_pa, beta_l, boundary):
     return length, comp, E, bl
 
 
-def frame_beaming(section=None, *, length_m=TRACTOR_FRAME_LENGTH_M,
-                  components_mass_kg=COMPONENTS_MASS_KG_C9,
-                  youngs_modulus_pa=STEEL_YOUNGS_MODULUS_PA, beta_l=None,
-                  boundary="free-pinned"):
+def frame_beaming(section: ChannelSection | FrameSection | None = None, *, length_m: float = TRACTOR_FRAME_LENGTH_M,
+                  components_mass_kg: float = COMPONENTS_MASS_KG_C9,
+                  youngs_modulus_pa: float = STEEL_YOUNGS_MODULUS_PA, beta_l: float | None = None,
+                  boundary: str = "free-pinned") -> BeamingResult:
     """Beaming frequency of a frame section, eq. 4.1 / C.1 (C.9-C.13, C.17).
 
     Parameters
@@ -325,8 +328,8 @@ def frame_beaming(section=None, *, length_m=TRACTOR_FRAME_LENGTH_M,
         total_mass_kg=(rho_a + mu_c) * length)
 
 
-def frequency_ratio_eq_4_3(*, I_nom_m4, I_plates_m4, mass_per_length_nom_kg_per_m,
-                           plate_mass_per_length_kg_per_m):
+def frequency_ratio_eq_4_3(*, I_nom_m4: float, I_plates_m4: float, mass_per_length_nom_kg_per_m: float,
+                           plate_mass_per_length_kg_per_m: float) -> float:
     """Frequency with plates relative to nominal, eq. 4.3 (denominator corrected).
 
     ``omega/omega_nom = sqrt((I_nom + I_plates)/I_nom * (rho A_nom + mu)/(rho A_nom + mu
@@ -381,12 +384,13 @@ class PlateResult:
     frequency_ratio: float
     plate_model: str
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """All fields as a plain dict."""
         return asdict(self)
 
 
-def plate_result(plate_thickness_mm, *, channel=None, plate_model="thesis", **beaming_kw):
+def plate_result(plate_thickness_mm: float, *, channel: Any | None = None, plate_model: str = "thesis",
+                 **beaming_kw) -> PlateResult:
     """Beaming frequency and added mass for one plate thickness (C.14-C.17, Fig. 4.11).
 
     Parameters
@@ -416,7 +420,7 @@ def plate_result(plate_thickness_mm, *, channel=None, plate_model="thesis", **be
         frequency_ratio=res.frequency_hz / nominal.frequency_hz, plate_model=plate_model)
 
 
-def plate_curve(thicknesses_mm=tuple(range(0, 51, 5)), **kw):
+def plate_curve(thicknesses_mm: Sequence[float] = tuple(range(0, 51, 5)), **kw) -> list[PlateResult]:
     """Fig. 4.11: frequency and added mass against plate thickness (0-50 mm).
 
     Parameters
@@ -433,7 +437,7 @@ def plate_curve(thicknesses_mm=tuple(range(0, 51, 5)), **kw):
     return [plate_result(t, **kw) for t in thicknesses_mm]
 
 
-def plates_for_frequency(target_hz, *, max_thickness_mm=200.0, **kw):
+def plates_for_frequency(target_hz: float, *, max_thickness_mm: float = 200.0, **kw) -> PlateResult:
     """Plate thickness and added mass that reach a target beaming frequency (Fig. 4.11).
 
     Root finding (Brent) on the plate thickness in [0, max_thickness_mm].

@@ -23,11 +23,20 @@ i.e. a stop of stiffness ``k_stop`` engaging over a transition of width ``delta`
 Defaults (``BumpStop``): ``k_stop = 1e5 N/m``, ``delta = 2 mm``.
 """
 
+from __future__ import annotations
+
 import math
 import sys
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
 
 from ride_opt import validation as val
+
+if TYPE_CHECKING:
+    import casadi as ca
 
 # numpy, scipy and CasADi are imported inside the functions that use them: the controller registry
 # imports this module (SeatParameters), and the command line reads the registry to parse its flags.
@@ -68,7 +77,7 @@ def _softplus(x, delta):
     return delta * np.log1p(np.exp(-np.abs(x) / delta)) + np.maximum(x, 0.0)
 
 
-def bump_stop_force(z_rel, stop=BumpStop()):
+def bump_stop_force(z_rel: ca.MX | ca.SX | float, stop: Any = BumpStop()) -> ca.MX | ca.SX | float:
     """Extra spring force of the bump stops, N (zero inside the linear regime).
 
     Works on floats, numpy arrays and CasADi expressions alike.
@@ -79,12 +88,12 @@ def bump_stop_force(z_rel, stop=BumpStop()):
     return stop.k_stop_N_per_m * (_softplus(z_rel - zl, d) - _softplus(-z_rel - zl, d))
 
 
-def seat_spring_force(z_rel, k_s, stop=BumpStop()):
+def seat_spring_force(z_rel: ca.MX | ca.SX | float, k_s: float, stop: BumpStop = BumpStop()) -> ca.MX | ca.SX | float:
     """Seat spring force ``k_s z_rel`` plus bump stops (Fig. B.2), N, positive in compression of the mass."""
-    return k_s * z_rel + bump_stop_force(z_rel, stop)
+    return k_s * z_rel + bump_stop_force(z_rel, stop)  # type: ignore[operator]
 
 
-def count_contacts(stroke, z_linear):
+def count_contacts(stroke: npt.ArrayLike, z_linear: float) -> int:
     """Number of entries into the bump-stop region ``|stroke| > z_linear`` of a stroke history (Fig. B.2).
 
     A history that starts inside the region counts one entry.
@@ -128,17 +137,17 @@ class SeatParameters:
             raise val.ParameterError("seat.c_min", self.c_min, f"<= seat.c_max = {self.c_max}")
 
     @property
-    def natural_frequency_hz(self):
+    def natural_frequency_hz(self) -> float:
         """Undamped seat natural frequency sqrt(k/m)/2pi, Hz."""
         return math.sqrt(self.k_N_per_m / self.mass_kg) / (2 * math.pi)
 
     @property
-    def c_optimal(self):
+    def c_optimal(self) -> float:
         """Optimal passive/skyhook damping sqrt(2 m k) of eq. 5.12, N s/m."""
         return math.sqrt(2.0 * self.mass_kg * self.k_N_per_m)
 
 
-def seat_dynamics_function(params=SeatParameters(), nonlinear=True):
+def seat_dynamics_function(params: SeatParameters = SeatParameters(), nonlinear: bool = True) -> ca.Function:
     """Continuous-time seat dynamics as a CasADi Function.
 
     ``f(x[2], c, w) -> (xdot[2], a_s)`` with ``x = [z_rel, v_rel]``, damping ``c``
@@ -154,13 +163,15 @@ def seat_dynamics_function(params=SeatParameters(), nonlinear=True):
         spring = seat_spring_force(x[0], params.k_N_per_m, params.bump_stop)
     else:
         spring = params.k_N_per_m * x[0]
-    u = spring + c * x[1]
+    u = spring + c * x[1]  # type: ignore[operator]
     a_s = -u / params.mass_kg
     xdot = ca.vertcat(x[1], a_s - w)
     return ca.Function("seat_dynamics", [x, c, w], [xdot, a_s], ["x", "c", "w"], ["xdot", "a_s"])
 
 
-def seat_state_space(params=SeatParameters(), c=None):
+def seat_state_space(params: SeatParameters = SeatParameters(),
+                     c: float | None = None) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
+                     npt.NDArray[np.float64]]:
     """Linear seat model matrices (eq. E.1-E.4), with the damper either as input or fixed.
 
     Parameters
@@ -188,7 +199,8 @@ def seat_state_space(params=SeatParameters(), c=None):
     return A, B, Bw
 
 
-def discretize_zoh(A, B, dt):
+def discretize_zoh(A: npt.ArrayLike, B: npt.ArrayLike, dt: float) -> tuple[npt.NDArray[np.float64],
+                   npt.NDArray[np.float64]]:
     """Exact zero-order-hold discretisation (eq. E.8): ``(Ad, Bd)`` via the matrix exponential."""
     import numpy as np
     import scipy.linalg
@@ -204,7 +216,8 @@ def discretize_zoh(A, B, dt):
     return E[:n, :n], E[:n, n:]
 
 
-def seat_discrete_model(params=SeatParameters(), dt=0.01):
+def seat_discrete_model(params: SeatParameters = SeatParameters(), dt: float = 0.01) -> tuple[npt.NDArray[np.float64],
+                        npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """ZOH-discretised linear seat with force ``u`` and base acceleration ``w`` as inputs (eq. E.8).
 
     Returns ``(Ad, Bd, Bwd)`` for ``x[i+1] = Ad x[i] + Bd u[i] + Bwd w[i]``.
@@ -216,7 +229,7 @@ def seat_discrete_model(params=SeatParameters(), dt=0.01):
     return Ad, BB[:, :1], BB[:, 1:]
 
 
-def seat_discrete_function(params=SeatParameters(), dt=0.01):
+def seat_discrete_function(params: SeatParameters = SeatParameters(), dt: float = 0.01) -> ca.Function:
     """Exact ZOH step of the *linear* seat with damping ``c`` held over the step.
 
     ``F(x[2], c, w) -> x_next[2]``: for fixed ``c`` the closed-loop seat is LTI, so the
@@ -238,7 +251,7 @@ def seat_discrete_function(params=SeatParameters(), dt=0.01):
     return ca.Function("seat_step", [x, c, w], [x_next], ["x", "c", "w"], ["x_next"])
 
 
-def expm_taylor(M, order=12, squarings=2):
+def expm_taylor(M: ca.SX, order: int = 12, squarings: int = 2) -> ca.SX:
     """Matrix exponential of a (symbolic) square matrix by Taylor series with scaling and squaring.
 
     With ``||M|| / 2**squarings <= 0.5`` the truncation error of order 12 is below

@@ -33,11 +33,15 @@ stroke, front and rear cab strokes, the five dynamic tyre forces, the seat-mount
 acceleration (the base acceleration the seat controller sees) and the seat stroke rate.
 """
 
+from __future__ import annotations
+
 from functools import lru_cache
 from types import SimpleNamespace
+from typing import Any
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt.models import beam
 from ride_opt.params import PARAMETER_NAMES, TruckParameters
@@ -73,25 +77,25 @@ def _trailer_shape(P):
     return (lambda x: beam.pinned_free_shape(x, P.L_tr), lambda x: beam.pinned_free_shape(x, P.L_tr, 2))
 
 
-def tractor_point(P, ahead_of_cg):
+def tractor_point(P: Any, ahead_of_cg: ca.SX) -> ca.SX:
     """Gradient row of the vertical displacement of a tractor-frame point ``ahead_of_cg`` metres ahead of its CG."""
     X, _ = _tractor_shape(P)
     xi = P.b_a1 + P.a - ahead_of_cg
     return _unit(IDX["z_t"]) - ahead_of_cg * _unit(IDX["theta_t"]) + X(xi) * _unit(IDX["q_t"])
 
 
-def trailer_point(P, behind_fifth_wheel):
+def trailer_point(P: Any, behind_fifth_wheel: ca.SX | float) -> ca.SX:
     """Gradient row of a trailer-frame point ``behind_fifth_wheel`` metres behind the fifth wheel."""
     X, _ = _trailer_shape(P)
     ahead = P.l - behind_fifth_wheel
     return _unit(IDX["z_tr"]) - ahead * _unit(IDX["theta_tr"]) + X(behind_fifth_wheel) * _unit(IDX["q_tr"])
 
 
-def cab_point(P, ahead_of_cab_cg):
+def cab_point(P: Any, ahead_of_cab_cg: ca.SX) -> ca.SX:
     return _unit(IDX["z_c"]) - ahead_of_cab_cg * _unit(IDX["theta_c"])
 
 
-def connections(P, include_seat=True):
+def connections(P: Any, include_seat: bool = True) -> tuple[list[tuple[Any, ...]], ca.SX]:
     """Spring/damper connections ``(name, g, k, c)``; deflection = ``g . q`` (B.1-B.28 from energies)."""
     out = []
     seat_g = _unit(IDX["z_s"]) - cab_point(P, -P.s)          # seat s behind cab CG (B.1)
@@ -109,7 +113,7 @@ def connections(P, include_seat=True):
     return out, seat_g
 
 
-def frame_first_moment(mass, length, x_cg, uniform_frame):
+def frame_first_moment(mass: ca.SX, length: ca.SX, x_cg: ca.SX, uniform_frame: ca.SX) -> ca.SX:
     """Rigid-body heave-pitch entry ``M[z, theta]`` of a frame's mass matrix.
 
     With the kinetic energy of eq. B.9, ``T = 1/2 int_0^L mu (zdot - (x_cg - x) thdot + X qdot)^2 dx``,
@@ -205,7 +209,7 @@ def _inertia_flag(p):
 N_P = len(PARAMETER_NAMES) + 2
 
 
-def parameter_vector(params: TruckParameters):
+def parameter_vector(params: TruckParameters) -> npt.NDArray[np.float64]:
     """The numeric CasADi parameter vector ``p`` for ``params`` (fields, payload flag, tractor-inertia flag)."""
     return np.concatenate([params.to_vector(), [1.0 if params.payload == "distributed" else 0.0,
                                                 1.0 if params.tractor_inertia == "uniform_frame" else 0.0]])
@@ -225,7 +229,7 @@ def _block_inverse(M):
 
 
 @lru_cache(maxsize=None)
-def model_functions():
+def model_functions() -> Any:
     """Build (once) and return the CasADi Functions of the model.
 
     Returns
@@ -312,32 +316,35 @@ class TruckModel:
         self.params = params
         self.p = parameter_vector(params)
         self.fns = model_functions()
-        self._cache = {}
+        self._cache: dict[Any, Any] = {}
 
-    def matrices(self):
+    def matrices(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64],
+                 npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """``(M, C, K, Kr, Cr)`` as numpy arrays (second-order form)."""
         if "mat" not in self._cache:
             self._cache["mat"] = tuple(np.array(m) for m in self.fns.matrices(self.p))
         return self._cache["mat"]
 
-    def state_space(self):
+    def state_space(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64],
+                    npt.NDArray[np.float64]]:
         """``(A, B, Cy, Dy)`` as numpy arrays; outputs in :data:`OUTPUT_NAMES` order."""
         if "ss" not in self._cache:
             self._cache["ss"] = tuple(np.array(m) for m in self.fns.state_space(self.p))
         return self._cache["ss"]
 
-    def nonlinear_parts(self):
+    def nonlinear_parts(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64],
+                        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """``(A0, B0, G, Cy0, Dy0, Gy)``: linear model without the seat, and the seat-force input."""
         if "nl" not in self._cache:
             self._cache["nl"] = tuple(np.array(m) for m in self.fns.nonlinear(self.p))
         return self._cache["nl"]
 
-    def seat_gradient(self):
+    def seat_gradient(self) -> npt.NDArray[np.float64]:
         """Gradient of the seat stroke w.r.t. the 15 coordinates."""
         return np.array(self.fns.seat_input(self.p)).ravel()
 
 
-def output_index(name):
+def output_index(name: Any) -> Any:
     """Index of an output by name (see :data:`OUTPUT_NAMES`)."""
     from ride_opt.errors import ParameterError
 

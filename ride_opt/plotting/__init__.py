@@ -7,8 +7,14 @@ plotting module).
   8 h and 2.5 h fatigue-decreased-proficiency boundaries (Fig. 4.5 / 4.6).
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
 import matplotlib
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from ride_opt import comfort
@@ -17,13 +23,17 @@ from ride_opt.errors import ParameterError
 from ride_opt.plotting.style import figure_path, save_figure, subplots
 from ride_opt.units import MPH
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
 #: lowest 1/3-octave band shown on the seat spectra: 0.5 Hz, below the seat heave mode (0.77-0.79 Hz,
 #: Table 4.1); the ISO 2631:1974 boundaries themselves start at 1 Hz
 F_MIN_HZ = 0.5
 
 
-def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=None,
-                  f_range_hz=(0.25, 50.0), title=None):
+def plot_road_psd(profiles: Any, speed_m_s: float, path: str, labels: Sequence[str] | None = None, dt_s: float = 0.005,
+                  nperseg: int | None = None,
+                  f_range_hz: Any = (0.25, 50.0), title: Any | None = None) -> str:
     """Welch PSD of generated road profiles against their target PSDs (thesis Fig. 3.2).
 
     Parameters
@@ -67,20 +77,20 @@ def plot_road_psd(profiles, speed_m_s, path, labels=None, dt_s=0.005, nperseg=No
         name = p.psd.name if p.psd is not None else "profile"
         lab = labels[i] if labels else f"{name} @ {v / MPH:.0f} mph ({p.method})"
         c = colors[i % len(colors)]
-        ax.loglog(f[m], s[m], color=c, lw=0.5, alpha=0.35, label=f"{lab}: generated (Welch)")
+        ax.loglog(f[m], s[m], color=c, lw=0.5, alpha=0.35, label=f"{lab}: generated (Welch)")  # type: ignore[attr-defined]
         bands = comfort.third_octave_bands(f_range_hz[0], f_range_hz[1])
         band_mean = [np.mean(s[(f >= lo) & (f < hi)]) if np.any((f >= lo) & (f < hi)) else np.nan
                      for lo, hi in zip(bands.lower_hz, bands.upper_hz)]
-        ax.loglog(bands.centre_hz, band_mean, color=c, ls="none", marker="o", ms=5,
+        ax.loglog(bands.centre_hz, band_mean, color=c, ls="none", marker="o", ms=5,  # type: ignore[attr-defined]
                   markeredgecolor="k", label=f"{lab}: generated, 1/3-octave mean")
         if p.psd is not None:
             ff = np.logspace(np.log10(f_range_hz[0]), np.log10(f_range_hz[1]), 200)
-            ax.loglog(ff, p.psd.temporal_psd(ff, v), color=c, lw=2.2, ls="--",
+            ax.loglog(ff, p.psd.temporal_psd(ff, v), color=c, lw=2.2, ls="--",  # type: ignore[attr-defined]
                       label=f"{lab}: target (Wong/ISO)")
-    ax.set_xlabel("Frequency (Hz)")
-    ax.set_ylabel("Road elevation PSD (m$^2$/Hz)")
-    ax.set_title(title or "PSD of generated road profiles")
-    ax.legend(fontsize=8)
+    ax.set_xlabel("Frequency (Hz)")  # type: ignore[attr-defined]
+    ax.set_ylabel("Road elevation PSD (m$^2$/Hz)")  # type: ignore[attr-defined]
+    ax.set_title(title or "PSD of generated road profiles")  # type: ignore[attr-defined]
+    ax.legend(fontsize=8)  # type: ignore[attr-defined]
     return save_figure(fig, path)
 
 
@@ -94,8 +104,12 @@ def _curves(freqs, rms, name):
     return arr
 
 
-def plot_third_octave_vs_iso1974(freqs, rms_vertical, rms_longitudinal, path, labels=None,
-                                 exposures_h=(8.0, 2.5), title=None, labels_fore_aft=None, styles=None):
+def plot_third_octave_vs_iso1974(freqs: npt.ArrayLike, rms_vertical: npt.NDArray[np.float64],
+                                 rms_longitudinal: npt.NDArray[np.float64], path: str,
+                                 labels: Sequence[str] | None = None,
+                                 exposures_h: Sequence[float] = (8.0, 2.5), title: str | None = None,
+                                 labels_fore_aft: Sequence[str] | None = None,
+                                 styles: Sequence[dict[str, str]] | None = None) -> str:
     """Seat 1/3-octave RMS against the ISO 2631:1974 FDP boundaries (thesis Fig. 4.5/4.6).
 
     Parameters
@@ -141,7 +155,7 @@ def plot_third_octave_vs_iso1974(freqs, rms_vertical, rms_longitudinal, path, la
     return save_figure(fig, path)
 
 
-def frequency_ticks(ax, ticks_hz=(0.5, 1, 2, 5, 10, 20, 50, 80)):
+def frequency_ticks(ax: Axes, ticks_hz: Sequence[float] = (0.5, 1, 2, 5, 10, 20, 50, 80)) -> None:
     """Plain-number frequency ticks (0.5, 1, 2, 5, ... Hz) on a log x axis."""
     import matplotlib.ticker
 
@@ -151,7 +165,9 @@ def frequency_ticks(ax, ticks_hz=(0.5, 1, 2, 5, 10, 20, 50, 80)):
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
 
 
-def draw_iso1974_panel(ax, direction, freqs, curves, labels=None, exposures_h=(8.0, 2.5), styles=None):
+def draw_iso1974_panel(ax: Axes, direction: str, freqs: npt.NDArray[np.float64], curves: npt.NDArray[np.float64],
+                       labels: Sequence[str] | None = None, exposures_h: Sequence[float] = (8.0, 2.5),
+                       styles: Sequence[dict[str, str]] | None = None) -> None:
     """One panel of seat 1/3-octave RMS curves with the ISO 2631:1974 FDP boundaries (1-80 Hz).
 
     Parameters

@@ -3,12 +3,22 @@
 Style and saving: :mod:`ride_opt.plotting.style`.
 """
 
+from __future__ import annotations
+
 import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import plotting
 from ride_opt.plotting.style import controller_style, save_figure, slug, subplots
+
+if TYPE_CHECKING:
+    from ride_opt.analysis.simulate import SimulationResult
+    from ride_opt.comfort.bands import BandSpectrum
 
 
 def _spectra_arrays(spectra):
@@ -19,19 +29,20 @@ def _spectra_arrays(spectra):
     return bv.centre_hz, bv.rms, bl.rms
 
 
-def band_selection(fc):
+def band_selection(fc: npt.NDArray[np.float64]) -> npt.NDArray[np.bool_]:
     """Bands shown on the seat spectra: 0.5 Hz (below the 0.77 Hz seat mode) to 80 Hz."""
     return (fc >= 0.99 * plotting.F_MIN_HZ) & (fc <= 81.0)
 
 
-def third_octave_figure(path, spectra, labels, title=None):
+def third_octave_figure(path: str, spectra: Mapping[str, list[float]] | tuple[BandSpectrum, BandSpectrum], labels: str,
+                        title: str | None = None) -> str:
     """1/3-octave seat RMS of one or several runs against the ISO 2631:1974 boundaries (Fig. 4.5/4.6).
 
     The bands start at 0.5 Hz (the seat heave mode is at 0.77-0.79 Hz); the 1974 boundaries are
     drawn where they are defined, 1 to 80 Hz.
     """
     if not isinstance(spectra, list):
-        spectra, labels = [spectra], [labels]
+        spectra, labels = [spectra], [labels]  # type: ignore[assignment]
     arrays = [_spectra_arrays(s) for s in spectra]
     fc = arrays[0][0]
     keep = band_selection(fc)
@@ -40,7 +51,7 @@ def third_octave_figure(path, spectra, labels, title=None):
                                                  title=title)
 
 
-def stroke_figure(path, sim, label="", z_linear_m=0.075):
+def stroke_figure(path: str, sim: SimulationResult, label: str = "", z_linear_m: float = 0.075) -> str:
     """Seat and cab strokes against time with the bump-stop lines (Fig. 4.7)."""
     fig, axes = subplots(2, 1, figsize=(9, 6), sharex=True)
     t = sim.t
@@ -58,8 +69,11 @@ def stroke_figure(path, sim, label="", z_linear_m=0.075):
     return save_figure(fig, path)
 
 
-def ride_figures(plots_dir, spectra, sim=None, label="", road=None, speed_mph=None, controller=None, seed=None,
-                 method=None):
+def ride_figures(plots_dir: str | Path, spectra: Mapping[str, list[float]] | tuple[BandSpectrum, BandSpectrum],
+                 sim: SimulationResult | None = None,
+                 label: str = "", road: str | None = None, speed_mph: float | None = None,
+                 controller: str | None = None, seed: int | None = None,
+                 method: str | None = None) -> list[str]:
     """Write the figures of one ride run into ``plots_dir`` and return their paths.
 
     File names and titles carry the road, speed, controller and seed (time domain) or
@@ -80,7 +94,9 @@ def ride_figures(plots_dir, spectra, sim=None, label="", road=None, speed_mph=No
     return paths
 
 
-def controller_comparison_figure(path, road_label, spectra, summary=None, names=None, notes=None):
+def controller_comparison_figure(path: str, road_label: str, spectra: Mapping[Any, Any],
+                                 summary: Mapping[str, dict[str, float]] | None = None,
+                                 names: Sequence[str] | None = None, notes: dict[str, Any] | None = None) -> str:
     """Controller comparison on one road (thesis Fig. 5.19 / 5.21).
 
     Three panels: the seat's vertical 1/3-octave RMS of every controller against the ISO
@@ -199,8 +215,8 @@ def _summary_bars(ax, names, summary, styles, factor=2.5):
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
 
-def bump_figure(path, sim, reference=None,
-                title="Half-sine bump, 1 cm x 50 cm at 60 mph (stiffened model, Table G.1)"):
+def bump_figure(path: str | Path, sim: SimulationResult, reference: Any | None = None,
+                title: str = "Half-sine bump, 1 cm x 50 cm at 60 mph (stiffened model, Table G.1)") -> Any:
     """Response to the §3.4.2 bump (Fig. 3.4/3.5): what the thesis compared with TruckSim.
 
     Panels: the road under the five axles; the sprung-mass response (tractor and trailer

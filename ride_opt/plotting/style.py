@@ -13,10 +13,18 @@ resolution, controller colours and the checks on the output path are the same ev
 * :func:`slug` - a file-name-safe form of a label (road, controller, seed).
 """
 
+from __future__ import annotations
+
 import os
 import re
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -54,12 +62,12 @@ _EXTRA = ("#7f7f7f", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5")
 _LINESTYLES = {"passive": "-", "FSO1": "--", "FSO2": "--", "nmpc": "-.", "weighted_nmpc": "-.", "qp_mpc": "-."}
 
 
-def use_style():
+def use_style() -> None:
     """Apply :data:`STYLE` to matplotlib's rcParams (done by :func:`subplots`)."""
-    matplotlib.rcParams.update(STYLE)
+    matplotlib.rcParams.update(STYLE)  # type: ignore[arg-type]
 
 
-def figure_path(path):
+def figure_path(path: Path | int | str) -> str:
     """Check an output path and create its directory.
 
     Parameters
@@ -85,13 +93,13 @@ def figure_path(path):
     return path
 
 
-def subplots(*args, **kwargs):
+def subplots(*args, **kwargs) -> tuple[Figure, npt.NDArray[Any]]:
     """:func:`matplotlib.pyplot.subplots` with the ride_opt style applied."""
     use_style()
     return plt.subplots(*args, **kwargs)
 
 
-def save_figure(fig, path, rect=None):
+def save_figure(fig: Figure, path: Path | str, rect: tuple[int, int, int, float] | None = None) -> str:
     """Lay out, write and close a figure.
 
     Parameters
@@ -114,7 +122,7 @@ def save_figure(fig, path, rect=None):
     return path
 
 
-def controller_style(name, index=0):
+def controller_style(name: str, index: int = 0) -> dict[str, str]:
     """``{"color": ..., "ls": ...}`` of a controller (or study configuration) name.
 
     Parameters
@@ -130,7 +138,7 @@ def controller_style(name, index=0):
     return {"color": color, "ls": _LINESTYLES.get(base, "-")}
 
 
-def slug(*parts):
+def slug(*parts) -> str:
     """File-name-safe join of labels, spaces dropped: ``slug("gravel", "40 mph", "seed 3") == "gravel_40mph_seed3"``."""
     text = "_".join(str(p).replace(" ", "") for p in parts if p is not None and str(p) != "")
     return re.sub(r"[^A-Za-z0-9_.=-]+", "-", text).strip("-_")

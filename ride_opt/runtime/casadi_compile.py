@@ -23,6 +23,8 @@ generated call statements, checked); every other call keeps it.  The compiled
 Function then computes exactly what the virtual machine computes.
 """
 
+from __future__ import annotations
+
 import hashlib
 import os
 import re
@@ -32,6 +34,7 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 
@@ -40,7 +43,7 @@ __all__ = ["find_c_compiler", "cache_dir", "compile_function", "CompileResult", 
 
 #: flags of the shared library (ISO C99: no FP contraction, so the numbers match the exported C)
 CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")
-_REPORTED = set()
+_REPORTED: set[Any] = set()
 
 
 def find_c_compiler() -> str | None:
@@ -112,7 +115,7 @@ def patch_qp_flags(src: str) -> tuple:
             qp_fns.add(fname)
     count = 0
 
-    def repl(m):
+    def repl(m: Any) -> Any:
         nonlocal count
         if m.group(1) in qp_fns:
             count += 1
@@ -126,14 +129,14 @@ def patch_qp_flags(src: str) -> tuple:
     return out, count
 
 
-def generate_source(f, with_header=False) -> str:
+def generate_source(f: ca.Function, with_header: bool = False) -> str:
     """C source of ``f`` (CasADi code generator) with :func:`patch_qp_flags` applied."""
     cg = ca.CodeGenerator(f.name() + ".c", {"with_header": with_header})
     cg.add(f)
     return patch_qp_flags(cg.dump())[0]
 
 
-def compile_function(f, enabled=True) -> "CompileResult":
+def compile_function(f: ca.Function, enabled: bool = True) -> "CompileResult":
     """Return :class:`CompileResult` with ``f`` compiled (cached) or, failing that, ``f`` itself.
 
     Parameters
@@ -152,7 +155,7 @@ def compile_function(f, enabled=True) -> "CompileResult":
         return CompileResult(f, False, note)
     name = f.name()
     src = generate_source(f)
-    key = hashlib.sha256("\n".join([src, _compiler_id(cc), " ".join(CFLAGS), ca.__version__]).encode()).hexdigest()
+    key = hashlib.sha256("\n".join([src, _compiler_id(cc), " ".join(CFLAGS), ca.__version__]).encode()).hexdigest()  # type: ignore[attr-defined]
     d = cache_dir()
     so = d / f"{name}_{key[:20]}.so"
     if not so.is_file():

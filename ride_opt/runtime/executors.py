@@ -16,19 +16,23 @@ own CasADi model, since CasADi objects cannot be pickled.
 * :class:`SerialExecutor` -- in the calling process, for debugging and tests.
 """
 
+from __future__ import annotations
+
 import multiprocessing
 import os
 import signal
 import sys
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
 
 from ride_opt import validation as val
-from ride_opt.runtime import interrupts
 from ride_opt.errors import RideOptError
+from ride_opt.runtime import interrupts
 
 DASK_INSTALL_HINT = "pip install -e '.[dask]'"
 
 
-def default_workers():
+def default_workers() -> int:
     """Number of cores this process may use (``os.sched_getaffinity`` where available)."""
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -84,7 +88,7 @@ def _worker_init(parent_pid):
         import threading
         import time
 
-        def watchdog():
+        def watchdog() -> None:
             while os.getppid() == parent_pid:
                 time.sleep(1.0)
             os._exit(1)
@@ -106,17 +110,17 @@ class SerialExecutor:
     def __init__(self):
         self.workers = 1
 
-    def results(self, fn, items):
+    def results(self, fn: Callable[..., Any], items: Sequence[Any]) -> Iterator[Any]:
         for item in items:
             try:
                 yield item, fn(item), None
             except Exception as exc:  # noqa: BLE001
                 yield item, None, exc
 
-    def close(self, abort=False):
+    def close(self, abort: bool = False) -> None:
         pass
 
-    def describe(self):
+    def describe(self) -> dict[str, Any]:
         return {"executor": self.name, "workers": 1}
 
     def __enter__(self):
@@ -233,15 +237,15 @@ class LocalPoolExecutor(SerialExecutor):
                           f"pool restarted, {note}")
         return what
 
-    def results(self, fn, items):
+    def results(self, fn: Callable[..., Any], items: Sequence[Any]) -> Iterator[Any]:
         from collections import deque
         from concurrent.futures import wait
         from concurrent.futures.process import BrokenProcessPool
 
         items = list(items)
-        queue, suspects = deque(range(len(items))), deque()
-        deaths = {}
-        inflight = {}
+        queue, suspects = deque(range(len(items))), deque()  # type: ignore[var-annotated]
+        deaths: dict[Any, Any] = {}
+        inflight: dict[Any, Any] = {}
         try:
             while queue or suspects or inflight:
                 source, limit = (suspects, 1) if suspects else (queue, self.workers)
@@ -297,7 +301,7 @@ class LocalPoolExecutor(SerialExecutor):
                 fut.cancel()
             raise
 
-    def close(self, abort=False):
+    def close(self, abort: bool = False) -> None:
         """Shut the pool down; ``abort`` (interrupted runs) kills the workers instead of waiting for them."""
         if abort:
             for proc in self._processes().values():
@@ -307,7 +311,7 @@ class LocalPoolExecutor(SerialExecutor):
                     pass
         self._pool.shutdown(wait=True, cancel_futures=True)
 
-    def describe(self):
+    def describe(self) -> dict[str, Any]:
         return {"executor": self.name, "workers": self.workers, "start_method": self.start_method,
                 "single_thread_blas": self.single_thread, "max_retries": self.max_retries}
 
@@ -406,7 +410,7 @@ class DaskExecutor(SerialExecutor):
             raise RideOptError(f"Dask worker {w} runs ride_opt {v}, this client {ride_opt.__version__}; install the "
                                "same version on every worker")
 
-    def results(self, fn, items):
+    def results(self, fn: Any, items: Any) -> Iterator[Any]:
         items = list(items)
         futures = [self.client.submit(fn, item, pure=False) for item in items]
         index = {fut.key: item for fut, item in zip(futures, items)}
@@ -423,11 +427,11 @@ class DaskExecutor(SerialExecutor):
             self.client.cancel(futures)
             raise
 
-    def close(self, abort=False):
+    def close(self, abort: bool = False) -> None:
         if self._own_client:
             self.client.close()
 
-    def describe(self):
+    def describe(self) -> dict[str, Any]:
         return {"executor": self.name, "workers": self.workers, "scheduler": self.address}
 
 
@@ -439,14 +443,14 @@ class _Borrowed:
         self.workers = pool.workers
         self.name = pool.name
 
-    def results(self, fn, items):
+    def results(self, fn: Any, items: Any) -> Any:
         return self._pool.results(fn, items)
 
-    def close(self, abort=False):
+    def close(self, abort: bool = False) -> None:
         if abort:
             self._pool.close(abort=True)
 
-    def describe(self):
+    def describe(self) -> dict[str, Any]:
         return dict(self._pool.describe(), shared=True)
 
     def __enter__(self):
@@ -457,7 +461,7 @@ class _Borrowed:
         return False
 
 
-_SHARED = []
+_SHARED: list[Any] = []
 
 
 class shared_pool:
@@ -486,7 +490,7 @@ class shared_pool:
             self.pool = None
         return False
 
-    def worker_cpu_s(self):
+    def worker_cpu_s(self) -> float:
         """User + system CPU s of the live workers (``/proc/<pid>/stat``; 0 where there is no /proc)."""
         if self.pool is None:
             return 0.0
@@ -502,7 +506,7 @@ class shared_pool:
         return total
 
 
-def local_pool(workers):
+def local_pool(workers: int) -> LocalPoolExecutor | _Borrowed:
     """A local process pool of ``workers`` for one batch: the open :class:`shared_pool`'s when it has at
     least as many workers, else a new :class:`LocalPoolExecutor` (closed with the batch)."""
     for pool in reversed(_SHARED):
@@ -511,7 +515,7 @@ def local_pool(workers):
     return LocalPoolExecutor(workers)
 
 
-def make_executor(workers=None, scheduler=None, serial=False):
+def make_executor(workers: int | None = None, scheduler: str | None = None, serial: bool = False) -> SerialExecutor:
     """The executor for ``workers`` / ``scheduler``: Dask if a scheduler is named, else a local pool."""
     if scheduler is not None:
         return DaskExecutor(scheduler)
@@ -525,7 +529,8 @@ def _indexed_call(job):
     return index, fn(item)
 
 
-def map_ordered(fn, items, workers=None, progress=None, label="runs"):
+def map_ordered(fn: Callable[..., Any], items: Any, workers: int | None = None, progress: Any | None = None,
+                label: str = "runs") -> Any:
     """``[fn(item) for item in items]`` on a local process pool (or in this process for one worker).
 
     The one pool runner for work that is not a sweep point (e.g. the time-domain damping grid of

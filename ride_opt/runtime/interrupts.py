@@ -14,10 +14,12 @@ stop cleanly (between the points of a sweep, in every wait for the workers of
 because the interrupt broke its call) becomes the interrupt, chained to it.
 """
 
+from __future__ import annotations
+
 import signal
 import threading
 from contextlib import contextmanager
-from typing import Callable, Dict, Iterator, Optional
+from typing import Any, Callable, Dict, Iterator, Optional
 
 #: the interrupt not yet acted on: ``(signum, exception factory)``
 _pending: Optional[tuple] = None
@@ -71,7 +73,7 @@ def latched(factories: Optional[Dict[int, Callable[[int], BaseException]]] = Non
         return
     makers = {signal.SIGINT: _keyboard_interrupt, **(factories or {})}
 
-    def handler(signum, frame):
+    def handler(signum: Any, frame: Any) -> None:
         global _pending
         make = makers[signum]
         if _pending is None:

@@ -13,8 +13,8 @@ Examples
 >>> print(run.summary.text())                                                 # doctest: +SKIP
 """
 
-from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.runtime.executors import DaskExecutor, LocalPoolExecutor, SerialExecutor, make_executor
+from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.results import MetricStats, SweepSummary, summarize, t_interval
 from ride_opt.sweep.runner import (
     ControllerComparison,

@@ -8,11 +8,15 @@ executor runs it.  It never raises: an exception becomes ``status = "failed"`` w
 error text, so one bad point does not stop a sweep.
 """
 
+from __future__ import annotations
+
 import numbers
 import os
 import socket
 import time
 import traceback
+from collections.abc import Mapping
+from typing import Any
 
 from ride_opt.analysis.ride_metrics import frequency_metrics, time_metrics
 from ride_opt.control.diagnostics import counters
@@ -21,12 +25,11 @@ from ride_opt.sweep.spec import PointSpec, is_predictive
 from ride_opt.units import MPH
 
 
-
 def _metrics_time(truck, point):
-    from ride_opt.control import available_controllers
-    from ride_opt.errors import ParameterError
-    from ride_opt.control.registry import controller_for_truck
     from ride_opt.analysis.simulate import simulate
+    from ride_opt.control import available_controllers
+    from ride_opt.control.registry import controller_for_truck
+    from ride_opt.errors import ParameterError
 
     if point.controller not in available_controllers():
         raise ParameterError("controller", point.controller, "an installed controller: "
@@ -67,7 +70,7 @@ def _metrics_frequency(truck, point):
     return None, frequency_metrics(fr, point.duration_s, point.metrics), {}
 
 
-def evaluate_point(point):
+def evaluate_point(point: Mapping[str, Any]) -> dict[Any, Any]:
     """Evaluate one sweep point and return its result row.
 
     Parameters

@@ -10,19 +10,23 @@ releasing it).  The lock file's descriptor is not inherited by the worker proces
 (``O_CLOEXEC``), so an orphaned worker could not keep the directory locked either.
 """
 
+from __future__ import annotations
+
 import json
 import os
 import socket
 import sys
+from collections.abc import Callable
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 from ride_opt.errors import RideOptError
 
 try:
     import fcntl
 except ImportError:  # pragma: no cover - not POSIX
-    fcntl = None
+    fcntl = None  # type: ignore[assignment]
 
 
 class DirectoryLocked(RideOptError):
@@ -53,7 +57,7 @@ class DirectoryLock:
         self.previous = None
         self._fd = None
 
-    def acquire(self, wait=False, on_wait=None):
+    def acquire(self, wait: bool = False, on_wait: Callable[..., Any] | None = None) -> DirectoryLock:
         """Take the lock; raise :class:`DirectoryLocked` naming the holder, or block if ``wait``.
 
         ``on_wait`` is called once with a message naming the holder before blocking.
@@ -86,7 +90,7 @@ class DirectoryLock:
         self._fd = fd
         return self
 
-    def release(self):
+    def release(self) -> None:
         """Empty the record (a clean end) and release the lock."""
         if self._fd is None:
             return
@@ -117,7 +121,7 @@ def _read(fd):
     return rec if isinstance(rec, dict) else {}
 
 
-def describe(record):
+def describe(record: Any) -> str:
     """``PID 1234 on host, started 2025-01-01T12:00:00+00:00`` (or what of it is known)."""
     if not record:
         return "PID unknown: its lock record is not written yet"

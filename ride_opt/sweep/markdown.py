@@ -8,6 +8,11 @@ problem counters summed over the seeds (:func:`ride_opt.control.diagnostics.prob
 and the mean wall time of one run.  Groups with failed or missing points say so in the row.
 """
 
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
 from ride_opt.control.diagnostics import problem_text
 
 __all__ = ["ensemble_markdown"]
@@ -18,7 +23,8 @@ def _label(group):
     return name if group.get("horizon") is None else f"{name} (N = {group['horizon']})"
 
 
-def ensemble_markdown(summary, metric="weighted_rms_vertical_g", unit_scale=1.0):
+def ensemble_markdown(summary: Mapping[str, Any], metric: str = "weighted_rms_vertical_g",
+                      unit_scale: float = 1.0) -> list[str]:
     """Markdown lines of a controller ensemble, best first.
 
     Parameters

@@ -7,7 +7,11 @@
   % with the 95 % CI of the paired per-seed differences, one row per controller.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 import matplotlib.ticker
@@ -15,6 +19,9 @@ import numpy as np
 
 from ride_opt.plotting.style import save_figure, subplots
 from ride_opt.sweep.spec import METRICS
+
+if TYPE_CHECKING:
+    from ride_opt.sweep.results import SweepSummary
 
 FACET_KEYS = ("truck", "design", "road", "speed_mph", "method")
 HEADLINE_METRICS = ("weighted_rms_vertical_g", "weighted_rms_total_g", "max_seat_stroke_m", "bump_stop_contacts",
@@ -74,7 +81,7 @@ def _facet_title(keys, values, rows, x_key):
     return ", ".join(parts)
 
 
-def plot_metric_boxes(rows, metrics, out_dir, title=""):
+def plot_metric_boxes(rows: Sequence[Any], metrics: Sequence[str], out_dir: Path, title: str = "") -> list[str]:
     """Box plots of each metric per controller, one panel per road/speed (and design/truck).
 
     Parameters
@@ -170,7 +177,7 @@ def plot_metric_boxes(rows, metrics, out_dir, title=""):
     return paths
 
 
-def clip_limits(points, factor=2.5):
+def clip_limits(points: Sequence[Any], factor: float = 2.5) -> tuple[float, float] | None:
     """x limits that keep an outlier (e.g. quadrant at +400 %) from flattening the other intervals.
 
     ``points`` are ``(y, mean, low, high)``.  The point with the largest ``|mean|`` is an outlier
@@ -234,7 +241,7 @@ def _change(c, metric):
     return c.pct_mean, c.pct_ci95_low, c.pct_ci95_high
 
 
-def plot_vs_baseline(summary, out_dir, title=""):
+def plot_vs_baseline(summary: SweepSummary, out_dir: Path, title: str = "") -> list[Any]:
     """Interval plot of the % change against the baseline controller, paired by seed.
 
     Parameters

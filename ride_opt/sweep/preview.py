@@ -25,7 +25,11 @@ the other points; the error-budget metrics :data:`BUDGET_METRICS` switch on the 
 configuration, the baseline (passive) and the oracle point of the same MPC all have.
 """
 
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -34,6 +38,10 @@ from ride_opt import validation as val
 from ride_opt.analysis.ride_metrics import Metric, metric_names, register_metric
 from ride_opt.control.preview.sources import PREVIEW_SOURCES
 from ride_opt.errors import ParameterError
+
+if TYPE_CHECKING:
+    from ride_opt.analysis.simulate import SimulationResult
+    from ride_opt.sweep.spec import PointSpec
 
 __all__ = ["PREVIEW_AXES", "PREVIEW_METRICS", "BUDGET_METRICS", "preview_metric_applies", "PREVIEW_SOURCES", "SENSOR_AXES", "PreviewAxes", "preview_axes", "preview_variants",
            "preview_spec", "preview_label", "RetainedShare", "retained_shares"]
@@ -52,14 +60,14 @@ BUDGET_METRICS = ("prediction_error_exact_state_m_s2", "prediction_error_exact_r
 
 
 def _accuracy(key):
-    def get(sim):
+    def get(sim: SimulationResult) -> Any:
         acc = ((sim.controller or {}).get("diagnostics") or {}).get("prediction_accuracy")
         return None if not acc else acc.get(key)
     return get
 
 
 def _budget(name):
-    def get(sim):
+    def get(sim: SimulationResult) -> Any:
         b = ((sim.controller or {}).get("diagnostics") or {}).get("prediction_error_budget") or {}
         return None if not b.get(name) else b[name].get("rms_m_s2")
     return get
@@ -87,7 +95,7 @@ del _m
 PREVIEW_METRICS = ("prediction_rms_m_s2", "prediction_rms_relative") + BUDGET_METRICS
 
 
-def preview_metric_applies(metric, point):
+def preview_metric_applies(metric: str, point: PointSpec) -> bool:
     """False if ``metric`` is a preview metric that ``point`` cannot have (its value is then None)."""
     if metric in BUDGET_METRICS:
         return point.preview_source == "road_sensor"
@@ -105,12 +113,13 @@ class PreviewAxes:
     sensor_noise_mm: object = None
     sensor_latency_ms: object = None
 
-    def to_dict(self):
+    def to_dict(self) -> dict[Any, Any]:
         return {"preview_source": self.sources, "lookahead_m": self.lookahead_m,
                 "sensor_noise_mm": self.sensor_noise_mm, "sensor_latency_ms": self.sensor_latency_ms}
 
 
-def preview_axes(source, axes_raw, controllers, method, is_predictive, axis_list):
+def preview_axes(source: str, axes_raw: Mapping[Any, Any], controllers: Sequence[str], method: str,
+                 is_predictive: Callable[..., Any], axis_list: Callable[..., Any]) -> PreviewAxes:
     """Validate the preview axes of a sweep's ``[axes]`` table.
 
     Raises :class:`~ride_opt.errors.ParameterError` naming the field for an unknown source, a
@@ -157,23 +166,23 @@ def preview_axes(source, axes_raw, controllers, method, is_predictive, axis_list
     return PreviewAxes(sources=sources, **out)
 
 
-def preview_variants(pax, predictive):
+def preview_variants(pax: PreviewAxes, predictive: bool) -> list[tuple[None, None, None, None]]:
     """The ``(preview_source, lookahead_m, sensor_noise_mm, sensor_latency_ms)`` of one controller's points."""
     if pax.sources is None or not predictive:
         return [(None, None, None, None)]
     out = []
-    for s in pax.sources:
+    for s in pax.sources:  # type: ignore[attr-defined]
         if s != "road_sensor":
             out.append((s, None, None, None))
             continue
         Ls = pax.lookahead_m or [SENSOR_DEFAULTS["lookahead_m"]]
         ns = pax.sensor_noise_mm or [SENSOR_DEFAULTS["sensor_noise_mm"]]
         lat = pax.sensor_latency_ms or [SENSOR_DEFAULTS["sensor_latency_ms"]]
-        out.extend((s, L, n, t) for L in Ls for n in ns for t in lat)
+        out.extend((s, L, n, t) for L in Ls for n in ns for t in lat)  # type: ignore[attr-defined]
     return out
 
 
-def preview_spec(point):
+def preview_spec(point: PointSpec) -> Any:
     """The :class:`~ride_opt.control.preview.sources.PreviewSpec` of a sweep point (None: no preview axis)."""
     if point.preview_source is None:
         return None
@@ -181,14 +190,14 @@ def preview_spec(point):
     from ride_opt.control.preview.sources import PreviewSpec
 
     if point.preview_source == "road_sensor":
-        sensor = RoadSensorSpec(lookahead_m=point.lookahead_m, noise_mm=point.sensor_noise_mm,
-                                latency_ms=point.sensor_latency_ms, rate_hz=SENSOR_RATE_HZ)
+        sensor = RoadSensorSpec(lookahead_m=point.lookahead_m, noise_mm=point.sensor_noise_mm,  # type: ignore[arg-type]
+                                latency_ms=point.sensor_latency_ms, rate_hz=SENSOR_RATE_HZ)  # type: ignore[arg-type]
         # the error budget costs three more predictions a step: only when a budget metric is asked for
         return PreviewSpec("road_sensor", sensor, error_budget=any(m in BUDGET_METRICS for m in point.metrics))
-    return PreviewSpec(point.preview_source, error_budget=False)
+    return PreviewSpec(point.preview_source, error_budget=False)  # type: ignore[arg-type]
 
 
-def preview_label(group):
+def preview_label(group: Any) -> str:
     """Short text of a point's or group's preview setting (empty without one)."""
     s = group.get("preview_source")
     if s is None:
@@ -228,13 +237,14 @@ class RetainedShare:
     baseline_mean: object
     oracle_mean: object
 
-    def to_dict(self):
+    def to_dict(self) -> dict[Any, Any]:
         return {"group": self.group, "metric": self.metric, "n_seeds": self.n_seeds, "share": self.share,
                 "share_seed_mean": self.share_seed_mean, "share_seed_std": self.share_seed_std, "mean": self.mean,
                 "baseline_mean": self.baseline_mean, "oracle_mean": self.oracle_mean}
 
 
-def retained_shares(rows, group_by, baseline="passive", metric="weighted_rms_vertical_g"):
+def retained_shares(rows: Sequence[Any], group_by: tuple[Any, ...], baseline: str = "passive",
+                    metric: str = "weighted_rms_vertical_g") -> list[Any]:
     """The :class:`RetainedShare` of every preview group of a sweep's rows (successful rows only).
 
     The baseline of a group is the same group with ``controller = baseline`` and no horizon or
@@ -246,7 +256,7 @@ def retained_shares(rows, group_by, baseline="passive", metric="weighted_rms_ver
         return []
     blank = ("horizon",) + PREVIEW_AXES
     ok = [r for r in rows if r.get("status") == "ok" and r.get(metric) is not None]
-    by_group = {}
+    by_group: dict[Any, Any] = {}
     for r in ok:
         by_group.setdefault(tuple(r.get(k) for k in group_by), {})[r.get("seed")] = float(r[metric])
     out = []

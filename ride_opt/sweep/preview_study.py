@@ -18,10 +18,14 @@ Run: ``python -m ride_opt.sweep.preview_study --out docs/preview_study --run --w
 ``table.md`` and ``retained_share.png`` next to the sweep directories.
 """
 
+from __future__ import annotations
+
 import argparse
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -40,7 +44,7 @@ SHARE_AXIS_MIN = 30.0
 QUICK = {"duration_s": 4.0, "seeds": [0], "lookahead_m": [5.0, 20.0], "sensor_noise_mm": [0.0, 3.0]}
 
 
-def study_spec(name, quick=False):
+def study_spec(name: Any, quick: bool = False) -> Any:
     """The :class:`~ride_opt.sweep.spec.SweepSpec` of study sweep ``name`` (``quick``: the small grid)."""
     from ride_opt.params import read_toml
     from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
@@ -88,10 +92,10 @@ def _mean(rows, key):
     return float(np.mean(vals)) if vals else None
 
 
-def summarise_road(rows, group_by):
+def summarise_road(rows: Sequence[Any], group_by: tuple[str, ...]) -> dict[str, Any]:
     """The study entries of one sweep's rows (one road and speed): stats, share, rival comparison."""
     ok = [r for r in rows if r.get("status") == "ok"]
-    by_cfg = {}
+    by_cfg: dict[Any, Any] = {}
     for r in ok:
         by_cfg.setdefault(_config(r), []).append(r)
     shares = {(s.group["controller"], s.group.get("preview_source"), s.group.get("lookahead_m"),
@@ -100,7 +104,7 @@ def summarise_road(rows, group_by):
     rivals = {c: {r["seed"]: r[METRIC] for r in by_cfg.get((c, None, None, None, None), [])} for c in NON_PREVIEW}
     base = {r["seed"]: r[METRIC] for r in by_cfg.get((BASELINE, None, None, None, None), [])}
 
-    def order(cfg):
+    def order(cfg: Any) -> Any:
         ctrl, src, L, s, lat = cfg
         rank = {BASELINE: 0, "skyhook": 1, "fuzzy": 2, "lqg": 3}
         if src is None:
@@ -130,11 +134,11 @@ def summarise_road(rows, group_by):
             e.update(_rival_share(g, base, by_cfg))
         # paired against every non-preview controller on this configuration's seeds
         x = {r["seed"]: r[METRIC] for r in g}
-        beats, vs = True, {}
+        beats, vs = True, {}  # type: ignore[var-annotated]
         for c, rv in rivals.items():
             common = sorted(set(x) & set(rv))
             if not common or len(common) < len(x):
-                beats, vs[c] = False, None
+                beats, vs[c] = False, None  # type: ignore[assignment]
                 continue
             vs[c] = float(np.mean([rv[k] for k in common]))
             beats = beats and float(np.mean([x[k] for k in common])) < vs[c]
@@ -166,7 +170,7 @@ def _rival_share(g, base, by_cfg):
     return {"share": float((b - xx) / (b - oo)) if b != oo else None, "share_seeds": len(common)}
 
 
-def summarise(results):
+def summarise(results: Any) -> Any:
     """Study summary of ``{sweep name: (spec, rows)}``: per road the entries and the target verdicts."""
     out = {"metric": METRIC, "baseline": BASELINE, "non_preview": list(NON_PREVIEW),
            "share_method": "share = (mean passive - mean x) / (mean passive - mean oracle) over the seeds x, passive "
@@ -176,7 +180,7 @@ def summarise(results):
         road = f"{spec.axes['road'][0]} {spec.axes['speed_mph'][0]:g} mph"
         d = summarise_road(rows, spec.group_by)
         d.update(sweep=name, duration_s=spec.duration_s, n_points=len(spec.points), n_rows=len(rows))
-        out["roads"][road] = d
+        out["roads"][road] = d  # type: ignore[index]
         out["failed_runs"] += d["failed_runs"]
     return out
 
@@ -185,7 +189,7 @@ def _f(x, fmt):
     return "–" if x is None else format(x, fmt)
 
 
-def format_table(summary):
+def format_table(summary: Any) -> Any:
     """Markdown tables (one per road) of the summary."""
     lines = []
     for road, d in summary["roads"].items():
@@ -218,7 +222,7 @@ def format_table(summary):
     return "\n".join(lines)
 
 
-def share_grid(summary):
+def share_grid(summary: Any) -> Any:
     """Markdown grid of the road-sensor shares: road x L rows, sigma columns (the README table)."""
     noises = sorted({e["sensor_noise_mm"] for d in summary["roads"].values() for e in d["entries"]
                      if e["source"] == "road_sensor"})
@@ -235,7 +239,7 @@ def share_grid(summary):
     return "\n".join(lines)
 
 
-def plot_share(summary, path):
+def plot_share(summary: Any, path: str | Path) -> str:
     """Retained share of the oracle's gain against L, one line per sensor noise, one panel per road;
     below, the prediction's RMS error."""
     import matplotlib
@@ -305,7 +309,7 @@ def plot_share(summary, path):
     return str(path)
 
 
-def main(argv=None):
+def main(argv: Any | None = None) -> Any:
     ap = argparse.ArgumentParser(prog="python -m ride_opt.sweep.preview_study", description=__doc__.splitlines()[0],
                                  allow_abbrev=False)
     ap.add_argument("--out", default="results/preview_study", help="output directory (default %(default)s); the "

@@ -17,15 +17,20 @@ t interval of the paired differences scaled the same way (the uncertainty of
 ``mean(b)`` in the denominator is neglected; it is second order for the CIs reported).
 """
 
+from __future__ import annotations
+
 import csv
 import json
 import math
 import os
 from collections import OrderedDict
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import stats
 
 from ride_opt.control.diagnostics import PROBLEM_KEYS, combine, problem_text
@@ -47,7 +52,7 @@ def _json_default(obj):
     raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 
-def finite_or_none(obj):
+def finite_or_none(obj: Any) -> Any:
     """``obj`` with NaN/inf floats replaced by None, recursively (strict JSON)."""
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
@@ -58,7 +63,7 @@ def finite_or_none(obj):
     return obj
 
 
-def write_json(path, obj):
+def write_json(path: Path, obj: Mapping[Any, Any]) -> Path:
     """Write ``obj`` as indented strict JSON (numpy values converted, NaN -> null); returns the path."""
     path = Path(path)
     tmp = path.with_suffix(path.suffix + ".tmp")
@@ -68,12 +73,12 @@ def write_json(path, obj):
     return path
 
 
-def table_columns(metrics):
+def table_columns(metrics: tuple[Any, ...]) -> list[str]:
     """Column order of the result tables."""
     return list(AXIS_COLUMNS) + list(metrics) + list(TRAILING_COLUMNS)
 
 
-def write_tables(out_dir, rows, metrics):
+def write_tables(out_dir: Path, rows: Sequence[Any], metrics: tuple[Any, ...]) -> dict[str, str]:
     """Write ``results.csv`` and ``results.json`` (rows in point order); returns their paths."""
     out_dir = Path(out_dir)
     cols = table_columns(metrics)
@@ -125,15 +130,15 @@ class MetricStats:
     maximum: object
 
     @property
-    def half_width(self):
-        return None if self.ci95_high is None else 0.5 * (self.ci95_high - self.ci95_low)
+    def half_width(self) -> float | None:
+        return None if self.ci95_high is None else 0.5 * (self.ci95_high - self.ci95_low)  # type: ignore[operator]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[Any, Any]:
         return {"n": self.n, "mean": self.mean, "std": self.std, "ci95": [self.ci95_low, self.ci95_high],
                 "ci95_half_width": self.half_width, "min": self.minimum, "max": self.maximum}
 
 
-def t_interval(values, level=0.95):
+def t_interval(values: Sequence[Any] | npt.NDArray[np.float64], level: float = 0.95) -> MetricStats:
     """:class:`MetricStats` of ``values`` with a Student-t interval of the mean."""
     x = np.asarray([v for v in values if v is not None], dtype=float)
     n = int(x.size)
@@ -170,7 +175,7 @@ class BaselineComparison:
     pct_ci95_low: object
     pct_ci95_high: object
 
-    def to_dict(self):
+    def to_dict(self) -> dict[Any, Any]:
         return {"n_pairs": self.n_pairs, "diff": self.diff.to_dict(), "baseline_mean": self.baseline_mean,
                 "change_pct": self.pct_mean, "change_pct_ci95": [self.pct_ci95_low, self.pct_ci95_high]}
 
@@ -199,10 +204,10 @@ class GroupSummary:
     n_missing: int = 0
 
     @property
-    def n_expected(self):
+    def n_expected(self) -> int:
         return self.n_points + self.n_missing
 
-    def label(self, keys=None):
+    def label(self, keys: Sequence[Any] | None = None) -> str:
         keys = keys or [k for k in self.group]
         parts = []
         for k in keys:
@@ -212,7 +217,7 @@ class GroupSummary:
             parts.append(_LABELS[k](v) if k in _LABELS else str(v))
         return " ".join(parts)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"group": self.group, "n_points": self.n_points, "n_ok": self.n_ok, "n_failed": self.n_failed,
                 "n_missing": self.n_missing, "n_expected": self.n_expected, "errors": self.errors,
                 "metrics": {k: v.to_dict() for k, v in self.metrics.items()},
@@ -239,14 +244,14 @@ class SweepSummary:
     groups: list
     preview_shares: list = field(default_factory=list)
 
-    def find(self, **group):
+    def find(self, **group) -> GroupSummary | None:
         """The first group whose keys match ``group`` (e.g. ``controller="lqg"``), or None."""
         for g in self.groups:
             if all(g.group.get(k) == v for k, v in group.items()):
                 return g
         return None
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"group_by": list(self.group_by), "baseline": self.baseline, "metrics": list(self.metrics),
                 "method": "mean, sample std, 95 % Student-t CI of the mean over the points of each group; change % vs "
                           "baseline paired by seed, change_pct = 100 mean(x_i - b_i) / mean(b_i), negative = less "
@@ -258,7 +263,7 @@ class SweepSummary:
                                             "b and the oracle preview of the same MPC all have"}
                    if self.preview_shares else {})}
 
-    def table_rows(self):
+    def table_rows(self) -> list[Any]:
         """Flat rows (one per group) for ``summary.csv``."""
         rows = []
         for g in self.groups:
@@ -279,7 +284,7 @@ class SweepSummary:
             rows.append(r)
         return rows
 
-    def text(self, metrics=None, width=120):
+    def text(self, metrics: Any | None = None, width: int = 120) -> str:
         """A plain-text table: mean +/- CI half-width per group and metric, (change % vs baseline, negative = better).
 
         Group columns that are the same in every group are left out of the labels (and named
@@ -318,7 +323,7 @@ class SweepSummary:
             lines.append("all groups: " + (self.groups[0].label(common) or "-"))
         lines.append("(brackets: change % = 100 (x - b) / b vs the baseline b, paired by seed, negative = better; "
                      "counts: difference)")
-        blocks, cur, used = [], [], w0 + wn + 2
+        blocks, cur, used = [], [], w0 + wn + 2  # type: ignore[var-annotated]
         for m in metrics:
             cw = max(len(_short(m)), max((len(c) for c in cols[m]), default=1)) + 2
             if cur and used + cw > width:
@@ -369,7 +374,8 @@ def _short(metric):
             "vdv_vertical_m_s1_75": "VDV m/s^1.75", "mtvv_vertical_m_s2": "MTVV m/s^2"}.get(metric, metric)
 
 
-def summarize(rows, metrics, group_by, baseline="passive", expected=None):
+def summarize(rows: Sequence[Any], metrics: Sequence[str] | tuple[Any, ...], group_by: Sequence[str] | tuple[Any, ...],
+              baseline: str = "passive", expected: tuple[Any, ...] | None = None) -> SweepSummary:
     """Group result rows and compute the statistics of each metric.
 
     Parameters
@@ -390,8 +396,8 @@ def summarize(rows, metrics, group_by, baseline="passive", expected=None):
     SweepSummary
     """
     group_by = tuple(group_by)
-    groups = OrderedDict()
-    missing = {}
+    groups: dict[Any, Any] = OrderedDict()
+    missing: dict[Any, Any] = {}
     have = {r.get("key") for r in rows}
     for p in expected or ():
         gk = tuple(p.axes().get(k) for k in group_by)
@@ -415,7 +421,7 @@ def summarize(rows, metrics, group_by, baseline="passive", expected=None):
             if METRICS[m][2]:
                 g.metrics[m] = t_interval([r.get(m) for r in ok])
             else:
-                counts = OrderedDict()
+                counts: dict[Any, Any] = OrderedDict()
                 for r in ok:
                     counts[r.get(m)] = counts.get(r.get(m), 0) + 1
                 g.categorical[m] = dict(counts)
@@ -452,12 +458,12 @@ def summarize(rows, metrics, group_by, baseline="passive", expected=None):
                 bmean = float(np.mean(x[:, 1]))
                 if bmean != 0.0:
                     s = 100.0 / bmean
-                    pct = (d.mean * s, None if d.ci95_low is None else d.ci95_low * s,
-                           None if d.ci95_high is None else d.ci95_high * s)
+                    pct = (d.mean * s, None if d.ci95_low is None else d.ci95_low * s,  # type: ignore[operator]
+                           None if d.ci95_high is None else d.ci95_high * s)  # type: ignore[operator]
                     if s < 0:  # pragma: no cover - negative baselines do not occur for ride metrics
                         pct = (pct[0], pct[2], pct[1])
                 else:
-                    pct = (None, None, None)
+                    pct = (None, None, None)  # type: ignore[assignment]
                 g.vs_baseline[m] = BaselineComparison(n_pairs=len(pairs), diff=d, baseline_mean=bmean,
                                                       pct_mean=pct[0], pct_ci95_low=pct[1], pct_ci95_high=pct[2])
     shares = retained_shares(rows, group_by, baseline) if "weighted_rms_vertical_g" in metrics else []
@@ -465,12 +471,12 @@ def summarize(rows, metrics, group_by, baseline="passive", expected=None):
                         preview_shares=shares)
 
 
-def write_summary(out_dir, summary):
+def write_summary(out_dir: Path, summary: SweepSummary) -> dict[str, str]:
     """Write ``summary.json`` and ``summary.csv``; returns their paths."""
     out_dir = Path(out_dir)
     jpath = write_json(out_dir / "summary.json", summary.to_dict())
     rows = summary.table_rows()
-    cols = []
+    cols: list[Any] = []
     for r in rows:
         cols.extend(c for c in r if c not in cols)
     cpath = out_dir / "summary.csv"

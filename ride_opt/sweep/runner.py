@@ -15,32 +15,40 @@ Output directory::
     vs_passive.png          % change vs passive with 95 % CI
 """
 
+from __future__ import annotations
+
 import json
 import signal
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import ride_opt
 from ride_opt import validation as val
-from ride_opt.control.registry import controller_entry
+from ride_opt.analysis.ride_metrics import metric_entry
 from ride_opt.control.diagnostics import problem_text
+from ride_opt.control.registry import controller_entry
 from ride_opt.machine import machine_info as _machine_info
 from ride_opt.params import read_toml
-from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.runtime import interrupts
 from ride_opt.runtime.executors import default_workers, make_executor
-from ride_opt.analysis.ride_metrics import metric_entry
+from ride_opt.runtime.progress import Progress
+from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.sweep.lock import DirectoryLock
 from ride_opt.sweep.lock import describe as describe_holder
-from ride_opt.runtime.progress import Progress
 from ride_opt.sweep.preview import PREVIEW_AXES, preview_metric_applies
 from ride_opt.sweep.results import summarize, write_json, write_summary, write_tables
-from ride_opt.sweep.store import ResultStore, is_finite_number, strict_row
 from ride_opt.sweep.spec import SweepSpec, load_sweep, sweep_file, sweep_from_mapping
+from ride_opt.sweep.store import ResultStore, is_finite_number, strict_row
+
+if TYPE_CHECKING:
+    from ride_opt.sweep.results import SweepSummary
+    from ride_opt.sweep.spec import PointSpec
 
 
 class SweepTerminated(KeyboardInterrupt):
@@ -59,20 +67,20 @@ def _terminated(signum):
 INTERRUPTS = {signal.SIGTERM: _terminated}
 
 
-def machine_info():
+def machine_info() -> dict[str, Any]:
     """Where the sweep ran: host, CPU model, cores, OS, Python and key library versions."""
     return _machine_info()
 
 
 
 
-def estimated_cost(point):
+def estimated_cost(point: PointSpec) -> float:
     """A point's expected work in passive-run seconds (frequency points are nearly free)."""
     if point.method == "frequency":
         return 0.05
     c = controller_entry(point.controller).relative_cost
     if point.horizon is not None:
-        c *= max(1.0, point.horizon / 10.0)
+        c *= max(1.0, point.horizon / 10.0)  # type: ignore[operator]
     if point.preview_source in ("road_sensor", "wheelbase"):  # Kalman filter + truck-model prediction every step
         c *= 3.0
     return c * point.duration_s * 0.01 / point.dt
@@ -124,22 +132,22 @@ class SweepRun:
     points_retried: int = 0
 
     @property
-    def complete(self):
+    def complete(self) -> bool:
         """Every point of the sweep has a row (ok or failed) in the store."""
         return self.n_missing == 0 and len(self.rows) == self.n_points
 
     @property
-    def ok(self):
+    def ok(self) -> bool:
         """Complete and no point failed (the CLI's exit status 0)."""
         return self.complete and self.n_failed == 0
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"name": self.spec.name, "out_dir": str(self.out_dir), "n_points": self.n_points,
                 "n_rows": len(self.rows), "n_missing": self.n_missing,
                 "n_evaluated": self.n_evaluated, "n_skipped": self.n_skipped, "n_failed": self.n_failed,
                 "complete": self.complete, "warnings": self.warnings, "worker_losses": self.worker_losses,
                 "points_retried": self.points_retried, "wall_s": self.wall_s,
-                "executor": self.executor, "files": self.files, "summary": self.summary.to_dict()}
+                "executor": self.executor, "files": self.files, "summary": self.summary.to_dict()}  # type: ignore[attr-defined]
 
 
 def _failed_row(point, exc):
@@ -155,7 +163,7 @@ IDENTITY_COLUMNS = ("method", "road", "speed_mph", "seed", "controller", "horizo
                     "duration_s", "dt") + PREVIEW_AXES
 
 
-def row_problem(row, point):
+def row_problem(row: Mapping[str, Any], point: PointSpec) -> str | None:
     """Why a stored row cannot stand for ``point`` (None if it can).
 
     The row must carry the point's axes, and an "ok" row every metric of the point, each
@@ -205,8 +213,9 @@ def _previous_runs(path):
     return runs if isinstance(runs, list) else []
 
 
-def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progress=True, retry_failed=True,
-              plots=True, warn=_stderr_warning, wait=False):
+def run_sweep(spec: SweepSpec, out_dir: Path | str, workers: int | None = None, scheduler: str | None = None,
+              executor: Any = None, progress: bool = True, retry_failed: bool = True,
+              plots: bool = True, warn: Callable[..., Any] | None = _stderr_warning, wait: bool = False) -> SweepRun:
     """Evaluate a sweep into ``out_dir``, skipping the points it already holds.
 
     Parameters
@@ -270,7 +279,7 @@ def run_sweep(spec, out_dir, workers=None, scheduler=None, executor=None, progre
 
     # SIGTERM (kill, a batch system's time limit) is handled like Ctrl-C: the rows are kept and the tables written;
     # both are latched, so an interrupt that CasADi swallows is raised again at the next check
-    with interrupts.latched(INTERRUPTS):
+    with interrupts.latched(INTERRUPTS):  # type: ignore[arg-type]
         interrupts.check()
         lock = DirectoryLock(out).acquire(wait=wait, on_wait=_warn)
         try:
@@ -399,10 +408,10 @@ class ControllerComparison:
     parameters: dict
     run: object = field(repr=False, default=None)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"controllers": self.controllers, "unavailable": self.unavailable, "parameters": self.parameters}
 
-    def text(self):
+    def text(self) -> str:
         """The comparison as a plain-text table."""
         head = (f"{'controller':12s} {'n':>3s}  {'a_w vertical g':>22s} {'a_w total g':>22s} {'max stroke cm':>20s} "
                 f"{'contacts':>14s}")
@@ -429,8 +438,10 @@ class ControllerComparison:
         return "\n".join(lines)
 
 
-def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick=False, out_dir=None, scheduler=None,
-                                 progress=False, controllers=None):
+def gravel_controller_comparison(seeds: int = 20, duration_s: float = 120.0, workers: int | None = None,
+                                 quick: bool = False, out_dir: str | Path | None = None, scheduler: str | None = None,
+                                 progress: bool = False,
+                                 controllers: Sequence[str] | None = None) -> ControllerComparison:
     """Ensemble comparison of the seat controllers on the gravel highway at 40 mph (thesis ch. 5).
 
     Runs ``problems/sweeps/gravel_controllers.toml`` with the given number of seeds and
@@ -472,11 +483,12 @@ def gravel_controller_comparison(seeds=20, duration_s=120.0, workers=None, quick
             run.files = {}
     else:
         run = run_sweep(spec, out_dir, workers=workers, scheduler=scheduler, progress=progress)
-    return comparison_from_summary(spec, run.summary, quick=quick, wall_s=run.wall_s, executor=run.executor,
+    return comparison_from_summary(spec, run.summary, quick=quick, wall_s=run.wall_s, executor=run.executor,  # type: ignore[arg-type]
                                    out_dir=out_dir, run=run)
 
 
-def gravel_comparison_spec(seeds=20, duration_s=120.0, quick=False, controllers=None):
+def gravel_comparison_spec(seeds: int = 20, duration_s: float = 120.0, quick: bool = False,
+                           controllers: Sequence[str] | None = None) -> SweepSpec:
     """The :class:`~ride_opt.sweep.spec.SweepSpec` of :func:`gravel_controller_comparison`.
 
     ``problems/sweeps/gravel_controllers.toml`` with ``seeds`` road seeds of ``duration_s``
@@ -495,7 +507,9 @@ def gravel_comparison_spec(seeds=20, duration_s=120.0, quick=False, controllers=
     return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=None)
 
 
-def comparison_from_summary(spec, summary, quick=False, wall_s=None, executor=None, out_dir=None, run=None):
+def comparison_from_summary(spec: SweepSpec, summary: SweepSummary, quick: bool = False, wall_s: float | None = None,
+                            executor: Mapping[str, Any] | None = None, out_dir: Path | str | None = None,
+                            run: SweepRun | None = None) -> ControllerComparison:
     """The :class:`ControllerComparison` of a :func:`gravel_comparison_spec` sweep's summary
     (:func:`ride_opt.sweep.results.summarize` of its rows, however they were evaluated)."""
     out, unavailable = {}, []

@@ -43,12 +43,15 @@ design grid whose corner is geometrically infeasible records that corner as a fa
 point instead of refusing the whole sweep.
 """
 
+from __future__ import annotations
+
 import hashlib
 import itertools
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import ride_opt
 from ride_opt import limits
@@ -56,9 +59,9 @@ from ride_opt import validation as val
 from ride_opt.analysis.ride_metrics import metric_entry, metric_names
 from ride_opt.control.registry import controller_entry, controller_names
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.files import read_input_text, resolve_relative
-from ride_opt.params import PARAMETER_NAMES, load_truck, parse_toml, read_toml
 from ride_opt.excitation.psd import road_names
+from ride_opt.files import read_input_text, resolve_relative
+from ride_opt.params import PARAMETER_NAMES, load_truck, parse_toml
 from ride_opt.sweep.preview import PREVIEW_AXES, preview_axes, preview_label, preview_variants
 
 METHODS = ("time", "frequency")
@@ -85,7 +88,7 @@ METRICS = _MetricTable()
 DEFAULT_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weighted_rms_total_g",
                    "max_seat_stroke_m", "rms_seat_stroke_m", "bump_stop_contacts", "comfort_class")
 TOP_KEYS = ("name", "description", "method", "duration_s", "dt", "metrics", "axes", "group_by", "baseline")
-def is_predictive(controller):
+def is_predictive(controller: str) -> bool:
     """True if registry controller ``controller`` is a preview (MPC) controller that takes a ``horizon``."""
     return controller_entry(controller).predictive
 
@@ -159,11 +162,11 @@ class PointSpec:
     sensor_latency_ms: object = None
     controller_options: object = None
 
-    def preview_axes(self):
+    def preview_axes(self) -> dict[Any, Any]:
         """The preview columns of the point (all None without a preview source)."""
         return {k: getattr(self, k) for k in PREVIEW_AXES}
 
-    def identity(self):
+    def identity(self) -> dict[str, Any]:
         """The fields that determine the result (everything but ``index`` and ``details``)."""
         out = {"method": self.method, "road": self.road, "speed_mph": self.speed_mph, "seed": self.seed,
                "controller": self.controller, "horizon": self.horizon, "truck": self.truck,
@@ -171,21 +174,21 @@ class PointSpec:
                "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
                "truck_parameters": self.truck_parameters}
         if self.bump_stop is not None:  # only when set: the keys of stored sweeps stay valid
-            out["bump_stop"] = dict(sorted(self.bump_stop.items()))
+            out["bump_stop"] = dict(sorted(self.bump_stop.items()))  # type: ignore[attr-defined]
         if self.preview_source is not None:  # likewise: only points with a preview source have it in their key
             out["preview"] = self.preview_axes()
         if self.controller_options:  # likewise: only points with constructor overrides
-            out["controller_options"] = dict(sorted(self.controller_options.items()))
+            out["controller_options"] = dict(sorted(self.controller_options.items()))  # type: ignore[attr-defined]
         return out
 
     @property
-    def key(self):
+    def key(self) -> str:
         """Hash of the point's specification and the package version (the resume key)."""
         text = json.dumps({"point": self.identity(), "version": ride_opt.__version__}, sort_keys=True,
                           separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:20]
 
-    def axes(self):
+    def axes(self) -> dict[str, Any]:
         """The axis values of the point (the leading columns of a result row)."""
         return {"index": self.index, "key": self.key, "method": self.method, "road": self.road,
                 "speed_mph": self.speed_mph, "seed": self.seed, "controller": self.controller,
@@ -193,7 +196,7 @@ class PointSpec:
                 "overrides": dict(self.overrides), "duration_s": self.duration_s, "dt": self.dt,
                 **self.preview_axes()}
 
-    def label(self):
+    def label(self) -> str:
         """Short human-readable description for progress lines."""
         parts = [self.road, f"{self.speed_mph:g} mph"]
         if self.seed is not None:
@@ -205,7 +208,7 @@ class PointSpec:
             parts.append(self.design)
         return " ".join(parts)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         out = self.identity()
         out["index"] = self.index
         out["key"] = self.key
@@ -214,7 +217,7 @@ class PointSpec:
         return out
 
     @classmethod
-    def from_dict(cls, data):
+    def from_dict(cls, data: Mapping[str, Any]) -> PointSpec:
         """Rebuild a point from :meth:`to_dict` output (what is sent to a worker)."""
         return cls(index=int(data["index"]), method=data["method"], road=data["road"],
                    speed_mph=float(data["speed_mph"]), seed=data["seed"], controller=data["controller"],
@@ -262,7 +265,7 @@ class SweepSpec:
     def __len__(self):
         return len(self.points)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         axes = dict(self.axes)
         axes["design"] = [{"label": lab, **ov} for lab, ov in self.axes["design"]]
         return {"name": self.name, "description": self.description, "method": self.method,
@@ -273,7 +276,7 @@ class SweepSpec:
 
 # ------------------------------------------------------------------------------ reading
 
-def load_sweep(path):
+def load_sweep(path: Path | str) -> SweepSpec:
     """Read and validate a sweep file.
 
     Parameters
@@ -290,7 +293,7 @@ def load_sweep(path):
     return sweep_from_mapping(parse_toml(text, p), source=str(p), base_dir=p.parent, text=text)
 
 
-def sweep_file(name_or_path):
+def sweep_file(name_or_path: Path | str) -> Path:
     """Resolve a sweep file path or a name in ``problems/sweeps``."""
     try:
         return _sweep_file(name_or_path)
@@ -388,7 +391,8 @@ def _trucks(source, raw, base_dir):
     return out
 
 
-def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
+def sweep_from_mapping(data: Mapping[Any, Any], source: str = "<mapping>", base_dir: Path | None = None,
+                       text: str | None = None) -> SweepSpec:
     """Validate a parsed sweep mapping and expand it into points.
 
     Parameters
@@ -487,7 +491,7 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
         * len(preview_variants(pax, is_predictive(c))) for c in controllers)
     if n_points > limits.SWEEP_POINTS:
         raise ParameterError("axes", f"{n_points} points", f"at most {limits.SWEEP_POINTS} points (ride_opt.limits)")
-    points = []
+    points: list[Any] = []
     for (t_label, truck), (d_label, overrides), road, speed, controller in itertools.product(
             trucks, designs, roads, speeds, controllers):
         hs = horizons if (horizons is not None and is_predictive(controller)) else [None]
@@ -496,7 +500,7 @@ def sweep_from_mapping(data, source="<mapping>", base_dir=None, text=None):
             points.append(PointSpec(index=len(points), method=method, road=road, speed_mph=speed, seed=seed,
                                     controller=controller, horizon=horizon, truck=t_label, design=d_label,
                                     overrides=overrides, duration_s=duration, dt=dt, metrics=tuple(metrics),
-                                    truck_parameters=truck.to_dict(), **dict(zip(PREVIEW_AXES, pv))))
+                                    truck_parameters=truck.to_dict(), **dict(zip(PREVIEW_AXES, pv))))  # type: ignore[arg-type]
     axes = {"road": roads, "speed_mph": speeds, "seeds": seeds, "controller": controllers,
             "horizon": horizons, "truck": [lab for lab, _ in trucks], "design": designs, **pax.to_dict()}
     src = {"path": source, "text": text, "data": data}

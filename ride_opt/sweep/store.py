@@ -12,12 +12,16 @@ hold: non-finite values become null with the reason, and a non-finite metric mak
 row a counted failure.
 """
 
+from __future__ import annotations
+
 import json
 import math
 import os
 import signal
 from collections import OrderedDict
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from ride_opt.sweep.preview import PREVIEW_AXES
 from ride_opt.sweep.results import AXIS_COLUMNS, _json_default, finite_or_none
@@ -33,12 +37,12 @@ def _reject_constant(name):
     raise ValueError(f"non-finite number {name} (not strict JSON)")
 
 
-def is_finite_number(v):
+def is_finite_number(v: float) -> bool:
     """True for an int or float (not a bool) that is finite."""
     return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
 
 
-def parse_row(raw):
+def parse_row(raw: bytes) -> tuple[dict[str, float | str] | None, str | None]:
     """Parse and check one stored line (bytes); returns ``(row, None)`` or ``(None, reason)``.
 
     A row is usable when it is strict JSON (no ``NaN``/``Infinity``), an object with a
@@ -66,7 +70,7 @@ def parse_row(raw):
     return row, None
 
 
-def strict_row(row, metrics):
+def strict_row(row: Mapping[Any, Any], metrics: tuple[Any, ...]) -> dict[Any, Any]:
     """A copy of a result row that strict JSON can hold, with every undefined value explained.
 
     Non-finite floats become None; ``row["undefined"]`` names each with its value.  A
@@ -147,11 +151,11 @@ class ResultStore:
             lines.append(raw)
         return rows, lines, bad
 
-    def load(self):
+    def load(self) -> Any:
         """Rows by point key (the last usable row of a key wins; unusable lines are left out)."""
         return self._scan(self._read())[0]
 
-    def repair(self):
+    def repair(self) -> list[Any]:
         """Make the store hold only usable, complete lines (call with the directory locked, before appending).
 
         A torn last line (no newline: the writer died) and every unusable line are moved
@@ -190,7 +194,7 @@ class ResultStore:
         self.load()
         return warnings
 
-    def append(self, row):
+    def append(self, row: Mapping[Any, Any]) -> None:
         """Append one row (strict JSON) with a single ``write`` and make it durable before returning.
 
         SIGINT and SIGTERM are held off while the line is written, so an interrupt

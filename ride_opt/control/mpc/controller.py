@@ -188,7 +188,7 @@ class SeatMPC(PreviewSeatController):
         c0 = float(self.limits.clip(out.c[0]))
         if hasattr(self.solver, "shift"):
             self.solver.shift()
-        self._last = (meas.stroke, meas.stroke_rate, c0)
+        self._last = (meas.stroke, meas.stroke_rate, c0)  # type: ignore[assignment]
         self._c_last = c0
         self.timer.add(time.perf_counter() - t0)
         return c0

@@ -98,7 +98,7 @@ class IpoptSolver:
         warm = dict(base, ipopt=dict(opts, **IPOPT_WARM_OPTIONS))
         for key in ("warm_start_init_point", "mu_init"):
             if key in opts:           # an explicit user choice wins
-                warm["ipopt"][key] = opts[key]
+                warm["ipopt"][key] = opts[key]  # type: ignore[index]
         hard = transcribe(problem, self.form)
         self._cold = _IpoptNLP(hard, cold, name + "_cold")
         self._warm = _IpoptNLP(hard, warm, name + "_warm") if warm_start is True else None
@@ -106,9 +106,9 @@ class IpoptSolver:
         soft = dataclasses.replace(problem, slack_scale=1.0)
         self._soft = _IpoptNLP(transcribe(soft, self.form, soft=True), cold, name + "_soft")
         # Phi, Gamma of z_1 at c_min and c_max for the one-step reachability test (z_1 monotone in c_0)
-        step = seat_zoh_step_function(problem.seat, problem.dt, problem.limits.c_max)
+        step = seat_zoh_step_function(problem.seat, problem.dt, problem.limits.c_max)  # type: ignore[union-attr]
         self._edges = [(np.array([float(step([1, 0], c, 0)[0]), float(step([0, 1], c, 0)[0])]),
-                        float(step([0, 0], c, 1)[0])) for c in (problem.limits.c_min, problem.limits.c_max)]
+                        float(step([0, 0], c, 1)[0])) for c in (problem.limits.c_min, problem.limits.c_max)]  # type: ignore[union-attr]
         self.reset()
 
     def reset(self) -> None:
@@ -161,7 +161,7 @@ class IpoptSolver:
             statuses.append(status)
             iters += it
             if status in CONVERGED:
-                self._prev = tuple(np.array(res[k]).ravel() for k in ("x", "lam_x", "lam_g"))
+                self._prev = tuple(np.array(res[k]).ravel() for k in ("x", "lam_x", "lam_g"))  # type: ignore[assignment]
                 return self._outcome(nlp, res, p, statuses, iters)
             if status in BUDGET_STATUSES and self._feasible(nlp, res):
                 # the per-step budget (max_iter, max_wall_time) reached at a feasible iterate: applied, counted

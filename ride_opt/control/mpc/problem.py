@@ -177,7 +177,7 @@ class SeatMPCProblem:
         """The fields as plain values (seat and limits as their own dicts)."""
         out = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("seat", "limits")}
         out["blocks"] = None if self.blocks is None else list(self.blocks)
-        out["limits"] = {"c_min": self.limits.c_min, "c_max": self.limits.c_max, "c_passive": self.limits.c_passive}
+        out["limits"] = {"c_min": self.limits.c_min, "c_max": self.limits.c_max, "c_passive": self.limits.c_passive}  # type: ignore[union-attr]
         return out
 
 
@@ -301,7 +301,7 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
         raise ParameterError("form", form, "'condensed' with move blocking (the stage-wise form has one "
                              "damping decision per step)")
     seat, lim = pr.seat, pr.limits
-    c_min, span = lim.c_min, lim.c_max - lim.c_min
+    c_min, span = lim.c_min, lim.c_max - lim.c_min  # type: ignore[union-attr]
     slack_scale = float(pr.slack_scale) if soft else 1.0
     if pr.weighted:
         Aw, Bw, Cw, _ = (ca.DM(M) for M in wk_discrete(pr.dt))
@@ -353,8 +353,8 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
     if pr.weighted and pr.terminal_weight > 0:
         L = _psd_sqrt(free_response_energy(np.array(Aw), np.array(Cw)))
         R.append(np.sqrt(pr.terminal_weight) * (ca.DM(L.T) @ xs[2:]))
-    z_pred, v_pred = ca.vertcat(*z_pred), ca.vertcat(*v_pred)
-    zs = z_pred / pr.z_lim
+    z_pred, v_pred = ca.vertcat(*z_pred), ca.vertcat(*v_pred)  # type: ignore[assignment]
+    zs = z_pred / pr.z_lim  # type: ignore[operator]
     for rows, lo, hi in _stroke_rows(zs, s, pr.slack, slack_scale, soft, stagewise):
         g.append(rows)
         lbg.append(lo)
@@ -378,6 +378,6 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
     return Transcription(y=y, p=p, R=ca.vertcat(*R), q=q, g=ca.vertcat(*g) if g else ca.SX(0, 1),
                          lby=lby, uby=uby, lbg=np.concatenate(lbg) if lbg else np.zeros(0),
                          ubg=np.concatenate(ubg) if ubg else np.zeros(0), u_index=u_index, z_index=z_index,
-                         owner=owner, z_pred=z_pred, v_pred=v_pred, y_sim=y_sim, slack_scale=slack_scale,
+                         owner=owner, z_pred=z_pred, v_pred=v_pred, y_sim=y_sim, slack_scale=slack_scale,  # type: ignore[arg-type]
                          form=form, soft=soft, N=N, nw=nw, n_s=n_s, stage_size=blk,
                          dyn_rows=ns if stagewise else 0)

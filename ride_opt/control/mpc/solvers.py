@@ -141,9 +141,9 @@ class CompiledStepSolver:
         self._c0, self._info, self._traj, self._mem_out = np.zeros(1), np.zeros(8), np.zeros(3 * N), np.zeros(lay.n_mem)
         buf, self._eval = self.step_function.buffer()
         for i, a in enumerate((self._x0, self._w, self._cp, self._mem)):
-            buf.set_arg(i, memoryview(a))
+            buf.set_arg(i, memoryview(a))  # type: ignore[arg-type, call-arg]
         for i, a in enumerate((self._c0, self._info, self._traj, self._mem_out)):
-            buf.set_res(i, memoryview(a))
+            buf.set_res(i, memoryview(a))  # type: ignore[arg-type, call-arg]
         self._buf = buf        # keep alive
         self.reset()
 
@@ -272,7 +272,7 @@ class QPIterationSolver:
     def reset(self) -> None:
         """Forget the linearisation point and the warm start (OSQP: set up anew once it has solved, since it
         keeps its own iterate and adapted step size between solves)."""
-        self._ubar = np.full(self.n_u, u_prev_of(self.problem, self.problem.limits.c_passive))
+        self._ubar = np.full(self.n_u, u_prev_of(self.problem, self.problem.limits.c_passive))  # type: ignore[union-attr]
         self._x_warm = self._y_warm = None
         if self.qp == "osqp" and self._used:
             self._setup_osqp()
@@ -329,7 +329,7 @@ class QPIterationSolver:
             return out
         self._ubar = ubar
         lim = pr.limits
-        return StepOutcome(lim.c_min + (lim.c_max - lim.c_min) * ubar[self._tr.owner], statuses, soft=slack_used,
+        return StepOutcome(lim.c_min + (lim.c_max - lim.c_min) * ubar[self._tr.owner], statuses, soft=slack_used,  # type: ignore[union-attr]
                            iterations=iters)
 
     def shift(self) -> None:

@@ -43,6 +43,7 @@ stroke and stroke rate the seat controller already measures.
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -231,7 +232,7 @@ def _build(model, dt, substeps, c_ref, bump_stop):
                         axle_offsets_m=np.asarray(model.params.axle_positions, dtype=float))
 
 
-_CACHE = {}
+_CACHE: dict[Any, Any] = {}
 
 
 def preview_model(truck, dt=0.01, substeps=4, c_ref=None, bump_stop=None):

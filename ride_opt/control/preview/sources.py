@@ -38,6 +38,7 @@ and road), the road preview (exact state) and the state estimate (exact road).
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -342,7 +343,7 @@ class PreviewMPCController(SeatController):
         return d
 
 
-_GAINS = {}
+_GAINS: dict[Any, Any] = {}
 
 
 def filter_model(pm, spec, speed_m_s, sensor_noise, road_psd=None):
