@@ -13,7 +13,6 @@ from __future__ import annotations
 import os
 import stat
 from pathlib import Path
-from typing import Any
 
 from ride_opt import limits
 from ride_opt.errors import ProblemFileError
@@ -89,7 +88,7 @@ def read_input_bytes(path: Path | str, what: str = "input file", max_bytes: int 
         os.close(fd)
 
 
-def read_input_text(path: Path | str, what: str = "input file", max_bytes: Any | None = None) -> str:
+def read_input_text(path: Path | str, what: str = "input file", max_bytes: int | None = None) -> str:
     """The text of the regular UTF-8 file ``path`` (bounded as :func:`read_input_bytes`).
 
     Raises

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import platform
+from collections.abc import Sequence
 from typing import Any
 
 
@@ -20,7 +21,7 @@ def cpu_model() -> str:
     return cpu
 
 
-def library_versions(modules: Any = ("numpy", "scipy", "casadi", "osqp", "matplotlib")) -> dict[str, str]:
+def library_versions(modules: Sequence[str] = ("numpy", "scipy", "casadi", "osqp", "matplotlib")) -> dict[str, str]:
     """``{module: version}`` (None where a module is missing)."""
     out = {}
     for mod in modules:

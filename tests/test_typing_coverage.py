@@ -100,7 +100,7 @@ def test_owned_package_is_annotated(group: str) -> None:
     assert s >= 0.95, f"ride_opt/{group}: {100 * s:.1f} % of public parameters and returns annotated"
 
 
-@pytest.mark.xfail(strict=True, reason="whole package at 62.5 % on the typing branch (design/, study/, cli/, "
+@pytest.mark.xfail(strict=True, reason="whole package at 55.2 % (1300 of 2355 slots) on the typing branch (design/, study/, cli/, "
                    "control/mpc, control/preview, params.py are annotated on other branches); target 90 %")
 def test_package_is_annotated() -> None:
     s = share(_files())

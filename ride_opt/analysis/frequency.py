@@ -127,7 +127,7 @@ class FrequencyRide:
     def weighted_rms_g(self) -> dict[str, float]:
         return {k: v / G for k, v in self.weighted_rms_m_s2.items()}
 
-    def to_dict(self, spectra: bool = False) -> Any:
+    def to_dict(self, spectra: bool = False) -> dict[str, Any]:
         out = {"weighted_rms_g": self.weighted_rms_g, "weighted_rms_m_s2": dict(self.weighted_rms_m_s2),
                "rms_seat_stroke_m": self.rms_seat_stroke_m, "comfort_class": self.comfort_class,
                "parameters": self.parameters, "wall_s": self.wall_s, "method": "frequency"}

@@ -52,7 +52,7 @@ def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: fl
         spectra = (fr.bands_vertical, fr.bands_longitudinal)
         sim = None
     else:
-        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))  # type: ignore[arg-type]
+        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))
         if preview is not None:
             from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
             if not hasattr(ctrl, "horizon"):

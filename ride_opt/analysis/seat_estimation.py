@@ -11,8 +11,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-import numpy.typing as npt
-
 from ride_opt.analysis.seat_loop import simulate_seat
 from ride_opt.control.base import DamperLimits, FixedDampingController
 from ride_opt.control.rls import estimate_seat
@@ -20,6 +18,8 @@ from ride_opt.excitation.noise import band_limited_noise
 from ride_opt.models.seat import SeatParameters
 
 if TYPE_CHECKING:
+    import numpy.typing as npt
+
     from ride_opt.control.rls import RLSResult
 
 

@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ride_opt import validation as val
-from ride_opt.control.base import CommandGuard, SeatMeasurement
+from ride_opt.control.base import CommandGuard, SeatController, SeatMeasurement
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters, count_contacts, seat_spring_force
 
@@ -84,7 +84,7 @@ class SeatRunResult:
         }
 
 
-def simulate_seat(controller: Any, base_accel: npt.ArrayLike, dt: float, seat: SeatParameters | None = None,
+def simulate_seat(controller: SeatController, base_accel: npt.ArrayLike, dt: float, seat: SeatParameters | None = None,
                   x0: tuple[float, float] = (0.0, 0.0), substeps: int = 4) -> SeatRunResult:
     """Simulate the nonlinear 1-d.o.f. seat with ``controller`` in the loop.
 

@@ -97,7 +97,7 @@ class SimulationResult:
     def fs_hz(self) -> float:
         return 1.0 / (self.t[1] - self.t[0])
 
-    def to_dict(self, histories: bool = False) -> Any:
+    def to_dict(self, histories: bool = False) -> dict[str, Any]:
         out = {"metrics": self.metrics, "parameters": self.parameters, "controller": self.controller,
                "wall_s": self.wall_s}
         if histories:

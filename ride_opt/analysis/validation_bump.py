@@ -40,7 +40,7 @@ def _frame_rayleigh(params):
             "trailer": (float(ir["int_d2X2"]), params.trailer_body_mass / params.L_tr * float(ir["int_X2"]))}
 
 
-def frame_beaming_hz(params: Any) -> dict[str, Any]:
+def frame_beaming_hz(params: TruckParameters) -> dict[str, Any]:
     """Beaming natural frequencies of the frames on their own, Hz: ``sqrt(EI int X''^2 / (mu int X^2)) / 2 pi``.
 
     This is the frame's Euler-Bernoulli beaming frequency of eq. C.1 (for the trailer's

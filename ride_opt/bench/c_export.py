@@ -23,10 +23,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-import numpy.typing as npt
-
 if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
     from ride_opt.models.seat import SeatParameters
 
 __all__ = ["export_controller", "record_replay", "EXPORT_HORIZON_MAX", "check_export_horizon",

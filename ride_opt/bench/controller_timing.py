@@ -246,7 +246,7 @@ def time_controllers(names: Sequence[str] | None = None, quick: bool = False, pa
         for _ in range(passes):
             ctl = _TimedController(_make(name, horizon, truck, dt), budget)
             try:
-                simulate_seat(ctl, w_seat, dt, seat=seat)
+                simulate_seat(ctl, w_seat, dt, seat=seat)  # type: ignore[arg-type]  # a duck-typed timing wrapper
             except _BudgetSpent:   # quick: the steps timed so far are the pass
                 pass
             us = np.asarray(ctl.times_ns, dtype=float) / 1e3

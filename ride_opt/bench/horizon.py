@@ -13,7 +13,7 @@ comfort and per-step time against N.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -54,7 +54,7 @@ class HorizonSweep:
     description: str = ""
     path: str = ""
 
-    def to_dict(self) -> Any:
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def problem(self, road: str, speed_mph: float, seed: int, horizon: int, variants: tuple[Any, ...]) -> MPCProblem:
@@ -227,7 +227,7 @@ def summarize_horizons(rows: Sequence[BenchRow]) -> list[Any]:
     return out
 
 
-def format_summary(summary: Any) -> Any:
+def format_summary(summary: Sequence[Mapping[str, Any]]) -> str:
     """Plain-text table of :func:`summarize_horizons`."""
     def f(x: Any, fmt: Any) -> Any:
         return "" if x is None else format(x, fmt)

@@ -308,7 +308,7 @@ def sample_problems(n_per_run: Any, horizons: Any = (3, 4, 10),
                                           np.asarray(s.c, dtype=float).tolist(), s.status, bool(s.soft)))
                 return c0
 
-            ctl.step = step
+            ctl.step = step  # type: ignore[method-assign]  # records each solved problem
             simulate_seat(ctl, base, dt, seat=seat)
             cand = rec[50:]
             # half of the picks where IPOPT's predicted stroke comes closest to the bound (where a
@@ -417,7 +417,7 @@ def run_optimality(n_problems: int = 264, horizons: Any = (3, 4, 10), quick: boo
         bound_active=int(active), wall_s=time.perf_counter() - t0, cases=cases)
 
 
-def format_optimality(res: Any) -> Any:
+def format_optimality(res: OptimalityResult) -> str:
     """Plain-text summary of an :class:`OptimalityResult`."""
     g = res.gap_pct
     lines = [f"global-optimality check: {res.problems} MPC problems, horizons {res.horizon}",

@@ -100,14 +100,14 @@ class RideMetrics:
     """
 
     a_wz: float
-    a_wx: object
+    a_wx: float | None
     a_total: float
     vdv_z: float
     mtvv_z: float
     crest_factor_z: float
     comfort: ComfortClass
     bands_z: BandSpectrum
-    bands_x: object
+    bands_x: BandSpectrum | None
     fs_hz: float
     method: str
 
@@ -116,7 +116,7 @@ class RideMetrics:
                 "a_total_g": self.a_total / G, "vdv_z": self.vdv_z, "mtvv_z": self.mtvv_z,
                 "crest_factor_z": self.crest_factor_z, "comfort": self.comfort.to_dict(),
                 "bands_z": self.bands_z.to_dict(),
-                "bands_x": None if self.bands_x is None else self.bands_x.to_dict(),  # type: ignore[attr-defined]
+                "bands_x": None if self.bands_x is None else self.bands_x.to_dict(),
                 "fs_hz": self.fs_hz, "method": self.method}
 
 

@@ -157,7 +157,7 @@ class SeatController(ABC):
         """Reset internal state before a new run."""
 
     @abstractmethod
-    def step(self, meas: SeatMeasurement) -> Any:
+    def step(self, meas: SeatMeasurement) -> float:
         """Return the damping coefficient for this control step, N s/m."""
 
     def diagnostics(self) -> dict[Any, Any]:
@@ -223,7 +223,7 @@ class SafeLawController(SeatController):
         super().__init__(limits=limits, dt=dt)
         self.z_lim = val.positive("z_lim", z_lim, "m")
 
-    def step(self, meas: SeatMeasurement) -> Any:
+    def step(self, meas: SeatMeasurement) -> float:
         return safe_law_damping(self.limits, meas.stroke, self.z_lim)
 
 

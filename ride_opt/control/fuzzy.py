@@ -56,6 +56,7 @@ from ride_opt.errors import ParameterError
 
 if TYPE_CHECKING:
     from ride_opt.control.base import SeatMeasurement
+    from ride_opt.control.rls import RLSResult
 
 
 def shoulder_low(x: float, lo: float, hi: float) -> float:
@@ -170,7 +171,7 @@ class FuzzySwitchController(SeatController):
         return self.skyhook.c_sky
 
     @classmethod
-    def from_estimate(cls, estimate: Any, **kwargs) -> FuzzySwitchController:
+    def from_estimate(cls, estimate: RLSResult, **kwargs: Any) -> FuzzySwitchController:
         """Fuzzy switch with ``c_sky = c_passive = sqrt(2 m_hat k_hat)`` (thesis §5.6, Fig. 5.18)."""
         c = optimal_damping(estimate.mass_kg, estimate.k_N_per_m)
         kwargs.setdefault("c_sky", c)

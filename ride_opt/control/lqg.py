@@ -71,6 +71,7 @@ from ride_opt.models.seat import discretize_zoh
 
 if TYPE_CHECKING:
     from ride_opt.control.base import SeatMeasurement
+    from ride_opt.control.rls import RLSResult
 
 
 def _lqr_with_output(A, B, C_a, D_a, r, q_stroke=1.0, stroke_index=0):
@@ -301,7 +302,7 @@ class LQGController(SeatController):
         self.reset()
 
     @classmethod
-    def from_estimate(cls, estimate: Any, **kwargs) -> LQGController:
+    def from_estimate(cls, estimate: RLSResult, **kwargs: Any) -> LQGController:
         """LQG controller with the RLS-estimated mass and spring rate (thesis §5.5-5.6)."""
         kwargs.setdefault("mass_kg", estimate.mass_kg)
         kwargs.setdefault("k_spring", estimate.k_N_per_m)

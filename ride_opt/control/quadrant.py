@@ -23,6 +23,7 @@ from ride_opt.control.base import SeatController
 
 if TYPE_CHECKING:
     from ride_opt.control.base import SeatMeasurement
+    from ride_opt.control.rls import RLSResult
 
 
 def quadrant_demand(z_rel: float, v_rel: float, k: float, c_min: float, c_max: float, v_eps: float = 1e-6) -> float:
@@ -67,7 +68,7 @@ class QuadrantController(SeatController):
         self.v_eps = val.positive("v_eps", v_eps, "m/s")
 
     @classmethod
-    def from_estimate(cls, estimate: Any, **kwargs) -> QuadrantController:
+    def from_estimate(cls, estimate: RLSResult, **kwargs: Any) -> QuadrantController:
         """Quadrant law with the RLS-estimated spring rate ``k_hat`` (thesis §5.5)."""
         kwargs.setdefault("k_spring", estimate.k_N_per_m)
         return cls(**kwargs)

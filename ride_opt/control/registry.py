@@ -18,7 +18,7 @@ import importlib
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from ride_opt.control.base import DamperLimits
+from ride_opt.control.base import DamperLimits, SeatController
 from ride_opt.errors import ParameterError
 
 if TYPE_CHECKING:
@@ -66,7 +66,7 @@ class ControllerEntry:
     """
 
     name: str
-    target: object
+    target: str | type[Any]
     seat_args: tuple = ("limits",)
     predictive: bool = False
     relative_cost: float = 5.0
@@ -78,7 +78,7 @@ class ControllerEntry:
         """The controller class (ImportError / AttributeError if its module is not importable)."""
         if isinstance(self.target, type):
             return self.target
-        module_name, cls_name = self.target.split(":")  # type: ignore[attr-defined]
+        module_name, cls_name = self.target.split(":")
         return getattr(importlib.import_module(module_name), cls_name)
 
     def available(self) -> bool:
@@ -90,7 +90,7 @@ class ControllerEntry:
         return True
 
     def to_dict(self) -> dict[str, Any]:
-        target = self.target if isinstance(self.target, str) else f"{self.target.__module__}:{self.target.__qualname__}"  # type: ignore[attr-defined]
+        target = self.target if isinstance(self.target, str) else f"{self.target.__module__}:{self.target.__qualname__}"
         return {"name": self.name, "target": target, "seat_args": list(self.seat_args),
                 "predictive": self.predictive, "relative_cost": self.relative_cost, "options": dict(self.options),
                 "description": self.description}
@@ -137,7 +137,7 @@ def controller_entry(name: str) -> ControllerEntry:
     return _REGISTRY[name]
 
 
-def build_controller(name: str, seat: SeatParameters | None = None, dt: float = 0.01, **overrides) -> Any:
+def build_controller(name: str, seat: SeatParameters | None = None, dt: float = 0.01, **overrides: Any) -> SeatController:
     """Create controller ``name`` for ``seat`` at control step ``dt``.
 
     Parameters
@@ -168,7 +168,8 @@ def build_controller(name: str, seat: SeatParameters | None = None, dt: float = 
     return cls(**kwargs)
 
 
-def controller_for_truck(name: str, truck: TruckParameters, dt: float = 0.01, **overrides) -> Any:
+def controller_for_truck(name: str | None, truck: TruckParameters, dt: float = 0.01,
+                         **overrides: Any) -> SeatController | None:
     """Controller ``name`` for the seat of ``truck`` (:attr:`TruckParameters.seat`) in the truck simulator.
 
     ``"passive"`` without overrides returns None: :func:`ride_opt.analysis.simulate.simulate`
@@ -176,7 +177,7 @@ def controller_for_truck(name: str, truck: TruckParameters, dt: float = 0.01, **
     """
     if name in (None, "passive") and not overrides:
         return None
-    return build_controller(name, truck.seat, dt=dt, **overrides)
+    return build_controller(name, truck.seat, dt=dt, **overrides)  # type: ignore[arg-type]  # None with overrides: the registry rejects it
 
 
 def solver_twin(name: str) -> tuple | None:

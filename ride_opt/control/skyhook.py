@@ -27,6 +27,7 @@ from ride_opt.control.filters import IntegratingFilter
 
 if TYPE_CHECKING:
     from ride_opt.control.base import SeatMeasurement
+    from ride_opt.control.rls import RLSResult
 
 #: ``sqrt(2 m k)`` for the thesis seat (m = 106.7 kg, k = 2500 N/m), eq. 5.12, N s/m
 C_SKY_DEFAULT = math.sqrt(2.0 * 106.7 * 2500.0)
@@ -94,7 +95,7 @@ class SkyhookController(SeatController):
         self._n = 0
 
     @classmethod
-    def from_estimate(cls, estimate: Any, **kwargs) -> SkyhookController:
+    def from_estimate(cls, estimate: RLSResult, **kwargs: Any) -> SkyhookController:
         """Skyhook with ``c_sky = sqrt(2 m_hat k_hat)`` from an RLS estimate (thesis §5.6, Fig. 5.18).
 
         ``estimate`` is an :class:`ride_opt.control.rls.RLSResult` (or anything with

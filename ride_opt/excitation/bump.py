@@ -53,7 +53,7 @@ class HalfSineBump:
         """Temporal frequency of the bump's full sine, ``V/(2L)`` (26.8 Hz at 60 mph)."""
         return val.positive("speed_m_s", speed_m_s, "m/s") / (2 * self.length_m)
 
-    def to_time(self, speed_m_s: float, dt_s: Any, duration_s: float, x0_m: float = 0.0) -> Any:
+    def to_time(self, speed_m_s: float, dt_s: float, duration_s: float, x0_m: float = 0.0) -> TimeProfile:
         """The bump met at speed V: :class:`TimeProfile` of ``z(x0 + V t)`` and ``V dz/dx``."""
         v = val.positive("speed_m_s", speed_m_s, "m/s")
         dt = val.positive("dt_s", dt_s, "s")

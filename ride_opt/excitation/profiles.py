@@ -67,7 +67,7 @@ class TimeProfile:
     speed_m_s: float
 
     @property
-    def fs_hz(self) -> Any:
+    def fs_hz(self) -> float:
         """Sampling rate, Hz."""
         return 1.0 / (self.t[1] - self.t[0])
 
@@ -109,7 +109,7 @@ class RoadProfile:
     n_cycles_per_m: np.ndarray
     amplitudes_m: np.ndarray
     phases_rad: np.ndarray
-    psd: object
+    psd: RoadPSD | None
     method: str
     seed: int
     band_cycles_per_m: tuple
@@ -195,7 +195,7 @@ class RoadProfile:
         return {"x": self.x.tolist(), "z": self.z.tolist(), "slope": self.slope.tolist(),
                 "method": self.method, "seed": self.seed,
                 "band_cycles_per_m": list(self.band_cycles_per_m),
-                "psd": None if self.psd is None else self.psd.to_dict(),  # type: ignore[attr-defined]
+                "psd": None if self.psd is None else self.psd.to_dict(),
                 "rms_m": self.rms_m}
 
 

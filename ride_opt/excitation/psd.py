@@ -29,13 +29,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 #: Wong's road PSDs (thesis Table 3.2): name -> (C_sp in m³ for n in cycles/m, N).
 WONG_ROADS = {

@@ -28,15 +28,14 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING
 
 from ride_opt import validation as val
 
 if TYPE_CHECKING:
     import casadi as ca
+    import numpy as np
+    import numpy.typing as npt
 
 # numpy, scipy and CasADi are imported inside the functions that use them: the controller registry
 # imports this module (SeatParameters), and the command line reads the registry to parse its flags.
@@ -77,7 +76,7 @@ def _softplus(x, delta):
     return delta * np.log1p(np.exp(-np.abs(x) / delta)) + np.maximum(x, 0.0)
 
 
-def bump_stop_force(z_rel: ca.MX | ca.SX | float, stop: Any = BumpStop()) -> ca.MX | ca.SX | float:
+def bump_stop_force(z_rel: ca.MX | ca.SX | float, stop: BumpStop = BumpStop()) -> ca.MX | ca.SX | float:
     """Extra spring force of the bump stops, N (zero inside the linear regime).
 
     Works on floats, numpy arrays and CasADi expressions alike.

@@ -229,7 +229,7 @@ def _block_inverse(M):
 
 
 @lru_cache(maxsize=None)
-def model_functions() -> Any:
+def model_functions() -> SimpleNamespace:
     """Build (once) and return the CasADi Functions of the model.
 
     Returns
@@ -344,7 +344,7 @@ class TruckModel:
         return np.array(self.fns.seat_input(self.p)).ravel()
 
 
-def output_index(name: Any) -> Any:
+def output_index(name: str) -> int:
     """Index of an output by name (see :data:`OUTPUT_NAMES`)."""
     from ride_opt.errors import ParameterError
 

@@ -77,20 +77,20 @@ def plot_road_psd(profiles: Any, speed_m_s: float, path: str, labels: Sequence[s
         name = p.psd.name if p.psd is not None else "profile"
         lab = labels[i] if labels else f"{name} @ {v / MPH:.0f} mph ({p.method})"
         c = colors[i % len(colors)]
-        ax.loglog(f[m], s[m], color=c, lw=0.5, alpha=0.35, label=f"{lab}: generated (Welch)")  # type: ignore[attr-defined]
+        ax.loglog(f[m], s[m], color=c, lw=0.5, alpha=0.35, label=f"{lab}: generated (Welch)")
         bands = comfort.third_octave_bands(f_range_hz[0], f_range_hz[1])
         band_mean = [np.mean(s[(f >= lo) & (f < hi)]) if np.any((f >= lo) & (f < hi)) else np.nan
                      for lo, hi in zip(bands.lower_hz, bands.upper_hz)]
-        ax.loglog(bands.centre_hz, band_mean, color=c, ls="none", marker="o", ms=5,  # type: ignore[attr-defined]
+        ax.loglog(bands.centre_hz, band_mean, color=c, ls="none", marker="o", ms=5,
                   markeredgecolor="k", label=f"{lab}: generated, 1/3-octave mean")
         if p.psd is not None:
             ff = np.logspace(np.log10(f_range_hz[0]), np.log10(f_range_hz[1]), 200)
-            ax.loglog(ff, p.psd.temporal_psd(ff, v), color=c, lw=2.2, ls="--",  # type: ignore[attr-defined]
+            ax.loglog(ff, p.psd.temporal_psd(ff, v), color=c, lw=2.2, ls="--",
                       label=f"{lab}: target (Wong/ISO)")
-    ax.set_xlabel("Frequency (Hz)")  # type: ignore[attr-defined]
-    ax.set_ylabel("Road elevation PSD (m$^2$/Hz)")  # type: ignore[attr-defined]
-    ax.set_title(title or "PSD of generated road profiles")  # type: ignore[attr-defined]
-    ax.legend(fontsize=8)  # type: ignore[attr-defined]
+    ax.set_xlabel("Frequency (Hz)")
+    ax.set_ylabel("Road elevation PSD (m$^2$/Hz)")
+    ax.set_title(title or "PSD of generated road profiles")
+    ax.legend(fontsize=8)
     return save_figure(fig, path)
 
 

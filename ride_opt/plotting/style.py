@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import matplotlib
-import numpy.typing as npt
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -93,7 +92,7 @@ def figure_path(path: Path | int | str) -> str:
     return path
 
 
-def subplots(*args, **kwargs) -> tuple[Figure, npt.NDArray[Any]]:
+def subplots(*args: Any, **kwargs: Any) -> tuple[Figure, Any]:
     """:func:`matplotlib.pyplot.subplots` with the ride_opt style applied."""
     use_style()
     return plt.subplots(*args, **kwargs)

@@ -108,10 +108,10 @@ def preview_metric_applies(metric: str, point: PointSpec) -> bool:
 class PreviewAxes:
     """Validated preview axes of a sweep (``sources`` None: no preview axis)."""
 
-    sources: object = None
-    lookahead_m: object = None
-    sensor_noise_mm: object = None
-    sensor_latency_ms: object = None
+    sources: list[str] | None = None
+    lookahead_m: list[float] | None = None
+    sensor_noise_mm: list[float] | None = None
+    sensor_latency_ms: list[float] | None = None
 
     def to_dict(self) -> dict[Any, Any]:
         return {"preview_source": self.sources, "lookahead_m": self.lookahead_m,
@@ -166,19 +166,20 @@ def preview_axes(source: str, axes_raw: Mapping[Any, Any], controllers: Sequence
     return PreviewAxes(sources=sources, **out)
 
 
-def preview_variants(pax: PreviewAxes, predictive: bool) -> list[tuple[None, None, None, None]]:
+def preview_variants(pax: PreviewAxes,
+                     predictive: bool) -> list[tuple[str | None, float | None, float | None, float | None]]:
     """The ``(preview_source, lookahead_m, sensor_noise_mm, sensor_latency_ms)`` of one controller's points."""
     if pax.sources is None or not predictive:
         return [(None, None, None, None)]
-    out = []
-    for s in pax.sources:  # type: ignore[attr-defined]
+    out: list[tuple[str | None, float | None, float | None, float | None]] = []
+    for s in pax.sources:
         if s != "road_sensor":
             out.append((s, None, None, None))
             continue
         Ls = pax.lookahead_m or [SENSOR_DEFAULTS["lookahead_m"]]
         ns = pax.sensor_noise_mm or [SENSOR_DEFAULTS["sensor_noise_mm"]]
         lat = pax.sensor_latency_ms or [SENSOR_DEFAULTS["sensor_latency_ms"]]
-        out.extend((s, L, n, t) for L in Ls for n in ns for t in lat)  # type: ignore[attr-defined]
+        out.extend((s, L, n, t) for L in Ls for n in ns for t in lat)
     return out
 
 
@@ -194,7 +195,7 @@ def preview_spec(point: PointSpec) -> Any:
                                 latency_ms=point.sensor_latency_ms, rate_hz=SENSOR_RATE_HZ)  # type: ignore[arg-type]
         # the error budget costs three more predictions a step: only when a budget metric is asked for
         return PreviewSpec("road_sensor", sensor, error_budget=any(m in BUDGET_METRICS for m in point.metrics))
-    return PreviewSpec(point.preview_source, error_budget=False)  # type: ignore[arg-type]
+    return PreviewSpec(point.preview_source, error_budget=False)
 
 
 def preview_label(group: Any) -> str:
@@ -230,12 +231,12 @@ class RetainedShare:
     group: dict
     metric: str
     n_seeds: int
-    share: object
-    share_seed_mean: object
-    share_seed_std: object
-    mean: object
-    baseline_mean: object
-    oracle_mean: object
+    share: float | None
+    share_seed_mean: float | None
+    share_seed_std: float | None
+    mean: float | None
+    baseline_mean: float | None
+    oracle_mean: float | None
 
     def to_dict(self) -> dict[Any, Any]:
         return {"group": self.group, "metric": self.metric, "n_seeds": self.n_seeds, "share": self.share,

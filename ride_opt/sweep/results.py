@@ -122,12 +122,12 @@ class MetricStats:
     """
 
     n: int
-    mean: object
-    std: object
-    ci95_low: object
-    ci95_high: object
-    minimum: object
-    maximum: object
+    mean: float | None
+    std: float | None
+    ci95_low: float | None
+    ci95_high: float | None
+    minimum: float | None
+    maximum: float | None
 
     @property
     def half_width(self) -> float | None:
@@ -170,10 +170,10 @@ class BaselineComparison:
 
     n_pairs: int
     diff: MetricStats
-    baseline_mean: object
-    pct_mean: object
-    pct_ci95_low: object
-    pct_ci95_high: object
+    baseline_mean: float | None
+    pct_mean: float | None
+    pct_ci95_low: float | None
+    pct_ci95_high: float | None
 
     def to_dict(self) -> dict[Any, Any]:
         return {"n_pairs": self.n_pairs, "diff": self.diff.to_dict(), "baseline_mean": self.baseline_mean,
@@ -199,7 +199,7 @@ class GroupSummary:
     metrics: dict = field(default_factory=dict)
     categorical: dict = field(default_factory=dict)
     vs_baseline: dict = field(default_factory=dict)
-    wall_s_mean: object = None
+    wall_s_mean: float | None = None
     diagnostics: dict = field(default_factory=dict)
     n_missing: int = 0
 
@@ -459,7 +459,7 @@ def summarize(rows: Sequence[Any], metrics: Sequence[str] | tuple[Any, ...], gro
                 if bmean != 0.0:
                     s = 100.0 / bmean
                     pct = (d.mean * s, None if d.ci95_low is None else d.ci95_low * s,  # type: ignore[operator]
-                           None if d.ci95_high is None else d.ci95_high * s)  # type: ignore[operator]
+                           None if d.ci95_high is None else d.ci95_high * s)
                     if s < 0:  # pragma: no cover - negative baselines do not occur for ride metrics
                         pct = (pct[0], pct[2], pct[1])
                 else:

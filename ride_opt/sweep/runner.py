@@ -80,7 +80,7 @@ def estimated_cost(point: PointSpec) -> float:
         return 0.05
     c = controller_entry(point.controller).relative_cost
     if point.horizon is not None:
-        c *= max(1.0, point.horizon / 10.0)  # type: ignore[operator]
+        c *= max(1.0, point.horizon / 10.0)
     if point.preview_source in ("road_sensor", "wheelbase"):  # Kalman filter + truck-model prediction every step
         c *= 3.0
     return c * point.duration_s * 0.01 / point.dt
@@ -118,7 +118,7 @@ class SweepRun:
     spec: SweepSpec
     out_dir: Path
     rows: list
-    summary: object
+    summary: SweepSummary
     n_points: int
     n_evaluated: int
     n_skipped: int
@@ -147,7 +147,7 @@ class SweepRun:
                 "n_evaluated": self.n_evaluated, "n_skipped": self.n_skipped, "n_failed": self.n_failed,
                 "complete": self.complete, "warnings": self.warnings, "worker_losses": self.worker_losses,
                 "points_retried": self.points_retried, "wall_s": self.wall_s,
-                "executor": self.executor, "files": self.files, "summary": self.summary.to_dict()}  # type: ignore[attr-defined]
+                "executor": self.executor, "files": self.files, "summary": self.summary.to_dict()}
 
 
 def _failed_row(point, exc):
@@ -483,7 +483,7 @@ def gravel_controller_comparison(seeds: int = 20, duration_s: float = 120.0, wor
             run.files = {}
     else:
         run = run_sweep(spec, out_dir, workers=workers, scheduler=scheduler, progress=progress)
-    return comparison_from_summary(spec, run.summary, quick=quick, wall_s=run.wall_s, executor=run.executor,  # type: ignore[arg-type]
+    return comparison_from_summary(spec, run.summary, quick=quick, wall_s=run.wall_s, executor=run.executor,
                                    out_dir=out_dir, run=run)
 
 

@@ -144,9 +144,9 @@ class PointSpec:
     method: str
     road: str
     speed_mph: float
-    seed: object
+    seed: int | None
     controller: str
-    horizon: object
+    horizon: int | None
     truck: str
     design: str
     overrides: dict
@@ -154,13 +154,13 @@ class PointSpec:
     dt: float
     metrics: tuple
     truck_parameters: dict = field(repr=False)
-    bump_stop: object = None
+    bump_stop: dict[str, float] | None = None
     details: bool = False
-    preview_source: object = None
-    lookahead_m: object = None
-    sensor_noise_mm: object = None
-    sensor_latency_ms: object = None
-    controller_options: object = None
+    preview_source: str | None = None
+    lookahead_m: float | None = None
+    sensor_noise_mm: float | None = None
+    sensor_latency_ms: float | None = None
+    controller_options: dict[str, Any] | None = None
 
     def preview_axes(self) -> dict[Any, Any]:
         """The preview columns of the point (all None without a preview source)."""
@@ -174,11 +174,11 @@ class PointSpec:
                "duration_s": self.duration_s, "dt": self.dt, "metrics": list(self.metrics),
                "truck_parameters": self.truck_parameters}
         if self.bump_stop is not None:  # only when set: the keys of stored sweeps stay valid
-            out["bump_stop"] = dict(sorted(self.bump_stop.items()))  # type: ignore[attr-defined]
+            out["bump_stop"] = dict(sorted(self.bump_stop.items()))
         if self.preview_source is not None:  # likewise: only points with a preview source have it in their key
             out["preview"] = self.preview_axes()
         if self.controller_options:  # likewise: only points with constructor overrides
-            out["controller_options"] = dict(sorted(self.controller_options.items()))  # type: ignore[attr-defined]
+            out["controller_options"] = dict(sorted(self.controller_options.items()))
         return out
 
     @property
