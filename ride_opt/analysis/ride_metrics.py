@@ -20,7 +20,7 @@ and :func:`ride_opt.analysis.simulate.ride_metrics_time`.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -64,7 +64,7 @@ class Metric:
     count: bool = False
 
     @property
-    def methods(self) -> tuple[Any, ...]:
+    def methods(self) -> tuple[str, ...]:
         """The evaluation methods that provide the metric."""
         return tuple(m for m in METHODS if getattr(self, m) is not None)
 
@@ -101,7 +101,7 @@ def unregister_metric(name: str) -> None:
     _REGISTRY.pop(name, None)
 
 
-def metric_names(method: Any | None = None) -> tuple[str, ...]:
+def metric_names(method: str | None = None) -> tuple[str, ...]:
     """Registered metric names (those ``method`` provides, if given), in registration order."""
     return tuple(n for n, m in _REGISTRY.items() if method is None or method in m.methods)
 
@@ -118,7 +118,7 @@ def time_metrics(sim: SimulationResult, names: tuple[Any, ...]) -> dict[Any, Any
     return {n: metric_entry(n).from_time(sim) for n in names}
 
 
-def frequency_metrics(fr: FrequencyRide, duration_s: float, names: tuple[Any, ...]) -> dict[str, float]:
+def frequency_metrics(fr: FrequencyRide, duration_s: float, names: Sequence[str]) -> dict[str, float]:
     """``{name: value}`` of a frequency-domain ride over a record of ``duration_s``."""
     return {n: metric_entry(n).from_frequency(fr, duration_s) for n in names}  # type: ignore[misc]
 

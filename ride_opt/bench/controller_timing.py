@@ -311,7 +311,7 @@ def time_controllers(names: Sequence[str] | None = None, quick: bool = False, pa
     return TimingResult(rows=rows, machine=machine, settings=settings, notes=notes)
 
 
-def format_timing(result: Any) -> Any:
+def format_timing(result: Any) -> str:
     """Plain-text table of a :class:`TimingResult` with the machine and load."""
     m = result.machine
     lines = [f"machine: {m['cpu']}, {m['cores']} cores, {m['os']}, Python {m['python']}, "

@@ -229,7 +229,7 @@ def summarize_horizons(rows: Sequence[BenchRow]) -> list[Any]:
 
 def format_summary(summary: Sequence[Mapping[str, Any]]) -> str:
     """Plain-text table of :func:`summarize_horizons`."""
-    def f(x: Any, fmt: Any) -> Any:
+    def f(x: float | None, fmt: str) -> str:
         return "" if x is None else format(x, fmt)
     head = (f"{'road':20s} {'variant':22s} {'N':>4s} {'seeds':>5s} {'vert g':>7s} {'chg%pa':>6s} {'max z cm':>8s} "
             f"{'stops':>5s} {'med ms':>7s} {'p99 ms':>7s} {'soft':>5s} {'safe':>4s} {'maxit':>5s}")

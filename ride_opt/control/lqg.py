@@ -310,7 +310,7 @@ class LQGController(SeatController):
 
     def reset(self) -> None:
         self.x = np.zeros(3)
-        self._a_prev = None
+        self._a_prev: float | None = None
         self._n = 0
         self._n_active = 0
 
@@ -324,7 +324,7 @@ class LQGController(SeatController):
             # predict with the trapezoidal mean of the acceleration over the step, then correct
             xp = self._F @ self.x + self._G * (0.5 * (a + self._a_prev))
             self.x = xp + self.kalman_gain @ (y - self._H @ xp)
-        self._a_prev = a  # type: ignore[assignment]
+        self._a_prev = a
         u = float(self.force_gain @ self.x)
         f_damper = u - self.k_spring * y[0]
         v_rel = y[1]

@@ -96,9 +96,9 @@ class RLSEstimator:
         self.theta = self._theta0.copy()
         self.P = self.p0 * np.eye(self.n)
 
-    def update(self, phi: tuple[float, float], y: float) -> npt.NDArray[np.float64]:
+    def update(self, phi: npt.ArrayLike, y: float) -> npt.NDArray[np.float64]:
         """One RLS step with regressor ``phi`` and measurement ``y``; returns the new estimate."""
-        phi = np.asarray(phi, dtype=float).ravel()  # type: ignore[assignment]
+        phi = np.asarray(phi, dtype=float).ravel()
         Pphi = self.P @ phi
         K = Pphi / (self.forgetting + phi @ Pphi)
         self.theta = self.theta + K * (float(y) - phi @ self.theta)

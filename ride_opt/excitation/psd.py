@@ -153,7 +153,7 @@ _ROADS = {**{name: _wong(name) for name in WONG_ROADS},
           **{f"iso_{c}": _iso(f"iso_{c}") for c in ISO8608_CLASSES}}
 
 
-def register_road(psd: Any, replace: bool = False) -> Any:
+def register_road(psd: RoadPSD, replace: bool = False) -> RoadPSD:
     """Add a road PSD to the registry under ``psd.name``; every command, sweep and study then accepts it.
 
     Parameters

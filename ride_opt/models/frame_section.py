@@ -389,7 +389,7 @@ class PlateResult:
         return asdict(self)
 
 
-def plate_result(plate_thickness_mm: float, *, channel: Any | None = None, plate_model: str = "thesis",
+def plate_result(plate_thickness_mm: float, *, channel: ChannelSection | None = None, plate_model: str = "thesis",
                  **beaming_kw) -> PlateResult:
     """Beaming frequency and added mass for one plate thickness (C.14-C.17, Fig. 4.11).
 

@@ -115,7 +115,7 @@ def patch_qp_flags(src: str) -> tuple:
             qp_fns.add(fname)
     count = 0
 
-    def repl(m: Any) -> Any:
+    def repl(m: re.Match[str]) -> str:
         nonlocal count
         if m.group(1) in qp_fns:
             count += 1

@@ -243,7 +243,7 @@ class LocalPoolExecutor(SerialExecutor):
         from concurrent.futures.process import BrokenProcessPool
 
         items = list(items)
-        queue, suspects = deque(range(len(items))), deque()  # type: ignore[var-annotated]
+        queue, suspects = deque(range(len(items))), deque[int]()
         deaths: dict[Any, Any] = {}
         inflight: dict[Any, Any] = {}
         try:
@@ -410,7 +410,7 @@ class DaskExecutor(SerialExecutor):
             raise RideOptError(f"Dask worker {w} runs ride_opt {v}, this client {ride_opt.__version__}; install the "
                                "same version on every worker")
 
-    def results(self, fn: Any, items: Any) -> Iterator[Any]:
+    def results(self, fn: Callable[..., Any], items: Sequence[Any]) -> Iterator[Any]:
         items = list(items)
         futures = [self.client.submit(fn, item, pure=False) for item in items]
         index = {fut.key: item for fut, item in zip(futures, items)}

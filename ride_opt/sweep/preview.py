@@ -41,6 +41,7 @@ from ride_opt.errors import ParameterError
 
 if TYPE_CHECKING:
     from ride_opt.analysis.simulate import SimulationResult
+    from ride_opt.control.preview.sources import PreviewSpec
     from ride_opt.sweep.spec import PointSpec
 
 __all__ = ["PREVIEW_AXES", "PREVIEW_METRICS", "BUDGET_METRICS", "preview_metric_applies", "PREVIEW_SOURCES", "SENSOR_AXES", "PreviewAxes", "preview_axes", "preview_variants",
@@ -183,7 +184,7 @@ def preview_variants(pax: PreviewAxes,
     return out
 
 
-def preview_spec(point: PointSpec) -> Any:
+def preview_spec(point: PointSpec) -> PreviewSpec | None:
     """The :class:`~ride_opt.control.preview.sources.PreviewSpec` of a sweep point (None: no preview axis)."""
     if point.preview_source is None:
         return None

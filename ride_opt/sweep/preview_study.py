@@ -23,14 +23,17 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ride_opt.control.diagnostics import counters
 from ride_opt.sweep.preview import retained_shares
+
+if TYPE_CHECKING:
+    from ride_opt.sweep.spec import SweepSpec
 
 __all__ = ["STUDY_SWEEPS", "NON_PREVIEW", "study_spec", "summarise", "format_table", "share_grid", "plot_share",
            "main"]
@@ -44,7 +47,7 @@ SHARE_AXIS_MIN = 30.0
 QUICK = {"duration_s": 4.0, "seeds": [0], "lookahead_m": [5.0, 20.0], "sensor_noise_mm": [0.0, 3.0]}
 
 
-def study_spec(name: Any, quick: bool = False) -> Any:
+def study_spec(name: str | Path, quick: bool = False) -> SweepSpec:
     """The :class:`~ride_opt.sweep.spec.SweepSpec` of study sweep ``name`` (``quick``: the small grid)."""
     from ride_opt.params import read_toml
     from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
@@ -189,7 +192,7 @@ def _f(x, fmt):
     return "–" if x is None else format(x, fmt)
 
 
-def format_table(summary: Any) -> Any:
+def format_table(summary: Mapping[str, Any]) -> str:
     """Markdown tables (one per road) of the summary."""
     lines = []
     for road, d in summary["roads"].items():
