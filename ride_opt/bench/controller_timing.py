@@ -117,7 +117,7 @@ class ControllerTiming:
     steps_timed: int = 0
     passes: int = 0
 
-    def to_dict(self) -> dict[Any, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
@@ -175,7 +175,7 @@ class _TimedController:
             raise _BudgetSpent
         return c
 
-    def diagnostics(self) -> dict[Any, Any]:
+    def diagnostics(self) -> dict[str, Any]:
         return self.inner.diagnostics()
 
 

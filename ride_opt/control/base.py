@@ -160,7 +160,7 @@ class SeatController(ABC):
     def step(self, meas: SeatMeasurement) -> float:
         """Return the damping coefficient for this control step, N s/m."""
 
-    def diagnostics(self) -> dict[Any, Any]:
+    def diagnostics(self) -> dict[str, Any]:
         """Return a dict of run statistics (solve times, fallbacks, ...)."""
         return {}
 
@@ -275,7 +275,7 @@ class PreviewSeatController(SeatController):
         if "diagnostics" in cls.__dict__:
             own_diag = cls.__dict__["diagnostics"]
 
-            def diagnostics(self: SeatMPC, _own: Any = own_diag) -> dict[Any, Any]:
+            def diagnostics(self: SeatMPC, _own: Any = own_diag) -> dict[str, Any]:
                 out = _own(self)
                 out["bad_preview_steps"] = int(getattr(self, "bad_preview_steps", 0))
                 out["bad_preview_samples"] = int(getattr(self, "bad_preview_samples", 0))
@@ -283,7 +283,7 @@ class PreviewSeatController(SeatController):
             diagnostics.__doc__ = own_diag.__doc__
             cls.diagnostics = diagnostics
 
-    def padded_preview(self, preview: Any) -> Any:
+    def padded_preview(self, preview: npt.ArrayLike | None) -> npt.NDArray[np.float64]:
         """The preview as exactly ``horizon`` samples: truncated, or held at its last value (zeros if none).
 
         A sample that is not finite (a failed sensor, a gap in the recording) is replaced by the

@@ -114,7 +114,7 @@ class PreviewAxes:
     sensor_noise_mm: list[float] | None = None
     sensor_latency_ms: list[float] | None = None
 
-    def to_dict(self) -> dict[Any, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"preview_source": self.sources, "lookahead_m": self.lookahead_m,
                 "sensor_noise_mm": self.sensor_noise_mm, "sensor_latency_ms": self.sensor_latency_ms}
 
@@ -239,7 +239,7 @@ class RetainedShare:
     baseline_mean: float | None
     oracle_mean: float | None
 
-    def to_dict(self) -> dict[Any, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"group": self.group, "metric": self.metric, "n_seeds": self.n_seeds, "share": self.share,
                 "share_seed_mean": self.share_seed_mean, "share_seed_std": self.share_seed_std, "mean": self.mean,
                 "baseline_mean": self.baseline_mean, "oracle_mean": self.oracle_mean}

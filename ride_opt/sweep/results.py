@@ -133,7 +133,7 @@ class MetricStats:
     def half_width(self) -> float | None:
         return None if self.ci95_high is None else 0.5 * (self.ci95_high - self.ci95_low)  # type: ignore[operator]
 
-    def to_dict(self) -> dict[Any, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"n": self.n, "mean": self.mean, "std": self.std, "ci95": [self.ci95_low, self.ci95_high],
                 "ci95_half_width": self.half_width, "min": self.minimum, "max": self.maximum}
 
@@ -175,7 +175,7 @@ class BaselineComparison:
     pct_ci95_low: float | None
     pct_ci95_high: float | None
 
-    def to_dict(self) -> dict[Any, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"n_pairs": self.n_pairs, "diff": self.diff.to_dict(), "baseline_mean": self.baseline_mean,
                 "change_pct": self.pct_mean, "change_pct_ci95": [self.pct_ci95_low, self.pct_ci95_high]}
 
