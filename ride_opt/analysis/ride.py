@@ -1,16 +1,28 @@
 """Library entry point of ``ride-opt ride``: one ride evaluation with a JSON-ready summary (Table 4.2)."""
 
-from ride_opt.analysis import reference
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 from ride_opt import validation as val
-from ride_opt.control.registry import controller_for_truck
+from ride_opt.analysis import reference
 from ride_opt.analysis.frequency import ride_frequency_domain
-from ride_opt.units import mph
 from ride_opt.analysis.simulate import simulate
+from ride_opt.control.registry import controller_for_truck
+from ride_opt.errors import ParameterError
 from ride_opt.excitation.road_files import MeasuredRoad, check_road_for_run, road_label
+from ride_opt.units import mph
+
+if TYPE_CHECKING:
+    from ride_opt.control.preview.sources import PreviewSpec
+    from ride_opt.params import TruckParameters
 
 
-def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
-             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None, road_field="road"):
+def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: float = 60.0, method: str = "time",
+             duration_s: float = 120.0, seed: int = 0,
+             controller: str | None = "passive", dt: float = 0.01, plots_dir: str | None = None,
+             preview: PreviewSpec | str | None = None,
+             horizon: int | None = None, road_field: str = "road") -> dict[str, Any]:
     """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
 
     ``preview`` (a :class:`ride_opt.control.preview.sources.PreviewSpec` or a source name)
@@ -30,7 +42,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
     road_obj = check_road_for_run(road, v, duration_s if method == "time" else None, wheelbase, field=road_field)
     if method == "frequency":
         if controller not in (None, "passive"):
-            raise val.ParameterError("controller", controller, "'passive' with --method frequency "
+            raise ParameterError("controller", controller, "'passive' with --method frequency "
                                      "(a semi-active damper is nonlinear: use --method time)")
         fr = ride_frequency_domain(truck, road_obj, v)
         out = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
@@ -49,7 +61,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
         if preview is not None:
             from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
             if not hasattr(ctrl, "horizon"):
-                raise val.ParameterError("preview", getattr(preview, "source", preview),
+                raise ParameterError("preview", getattr(preview, "source", preview),
                                          "only with an MPC controller (nmpc, weighted_nmpc, qp_mpc)")
             ctrl = PreviewMPCController(ctrl, preview if isinstance(preview, PreviewSpec) else PreviewSpec(preview))
         sim = simulate(truck, road_obj if isinstance(road_obj, MeasuredRoad) else road, v, duration_s, seed=seed,

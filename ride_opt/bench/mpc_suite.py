@@ -42,15 +42,15 @@ import scipy.signal
 
 from ride_opt import limits
 from ride_opt import validation as val
+from ride_opt.analysis.seat_loop import simulate_seat
+from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.control.base import DamperLimits
 from ride_opt.control.preview.road import check_sensor_value
 from ride_opt.control.registry import build_controller, controller_entry, controller_names
-from ride_opt.bench.accounting import definition_text, solver_accounting
 from ride_opt.errors import ParameterError, ProblemFileError
-from ride_opt.models.seat import SeatParameters
-from ride_opt.analysis.seat_loop import simulate_seat
-from ride_opt.units import MPH
 from ride_opt.excitation.road_files import check_road_for_run, is_road_file, road_reference
+from ride_opt.models.seat import SeatParameters
+from ride_opt.units import MPH
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",

@@ -38,10 +38,10 @@ import casadi as ca
 import numpy as np
 import scipy.optimize
 
-from ride_opt.models import beam
 from ride_opt.design.objective import SpectralObjective, default_speed
 from ride_opt.design.space import DesignSpace, build_space, grid_map, minimise
 from ride_opt.errors import ParameterError
+from ride_opt.models import beam
 from ride_opt.params import TruckParameters, load_truck
 
 BRANCH_GAP_M = 0.05
@@ -261,8 +261,8 @@ class MountStudy:
     time_domain: dict = field(default_factory=dict)
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
-    optimum_truck: TruckParameters = None
-    baseline_truck: TruckParameters = None
+    optimum_truck: TruckParameters = None  # type: ignore[assignment]
+    baseline_truck: TruckParameters = None  # type: ignore[assignment]
 
     def to_dict(self, grid_values: bool = False) -> dict:
         out = {"cab": self.cab, "baseline": self.baseline, "optimum": self.optimum,

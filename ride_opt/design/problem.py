@@ -43,9 +43,9 @@ from pathlib import Path
 from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
+from ride_opt.excitation.road_files import check_road_for_run, road_reference
 from ride_opt.files import resolve_relative
 from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
-from ride_opt.excitation.road_files import check_road_for_run, road_reference
 from ride_opt.units import MPH
 
 DESIGN_DIR = PROBLEMS_DIR / "design"
@@ -67,7 +67,7 @@ class DesignProblem:
     study: str
     truck: object
     road: str
-    speed_m_s: float = None
+    speed_m_s: float = None  # type: ignore[assignment]
     settings: dict = field(default_factory=dict)
     description: str = ""
     source: str = ""

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ride_opt.units import G
 from ride_opt.errors import ParameterError
 from ride_opt.models.truck import parameter_vector
 from ride_opt.params import PARAMETER_NAMES
+from ride_opt.units import G
 
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
@@ -51,13 +51,13 @@ class DesignSpace:
     upper: np.ndarray
     base: object
     p_of_z: ca.Function
-    g_of_z: ca.Function = None
-    g_lower: np.ndarray = None
-    g_upper: np.ndarray = None
+    g_of_z: ca.Function = None  # type: ignore[assignment]
+    g_lower: np.ndarray = None  # type: ignore[assignment]
+    g_upper: np.ndarray = None  # type: ignore[assignment]
     g_names: tuple = ()
     units: tuple = ()
     description: str = ""
-    scale: np.ndarray = None
+    scale: np.ndarray = None  # type: ignore[assignment]
 
     def __post_init__(self):
         self.lower = np.asarray(self.lower, dtype=float)

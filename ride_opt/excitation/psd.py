@@ -25,9 +25,11 @@ For the power law this is ``S_t(f) = C_sp V^(N-1) f^-N``: a faster vehicle sees 
 power at a given temporal frequency (for ``N > 1``).
 """
 
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
@@ -111,7 +113,7 @@ class RoadPSD:
             return float(p["C_sp"])
         return float(p["Gd_n0_m3"]) * float(p["n0_cycles_per_m"]) ** self.exponent
 
-    def spatial_psd(self, n_cycles_per_m: "npt.ArrayLike") -> "np.ndarray":
+    def spatial_psd(self, n_cycles_per_m: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """One-sided spatial PSD ``S(n)`` in m²/(cycle/m) (vectorised, n > 0).
 
         Parameters
@@ -130,7 +132,7 @@ class RoadPSD:
             raise ParameterError("n_cycles_per_m", n_cycles_per_m, "positive spatial frequencies in cycles/m")
         return self.coefficient * n ** (-self.exponent)
 
-    def temporal_psd(self, f_hz: "npt.ArrayLike", speed_m_s: float) -> "np.ndarray":
+    def temporal_psd(self, f_hz: npt.ArrayLike, speed_m_s: float) -> npt.NDArray[np.float64]:
         """One-sided temporal PSD ``S_t(f) = S(f/V)/V`` in m²/Hz at speed ``V``.
 
         Parameters
@@ -177,7 +179,7 @@ class RoadPSD:
         N = self.exponent
         return (2 * math.pi * v) ** (N - 1) * self.coefficient / w**N
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """Plain-dict form (JSON-serialisable).
 
         Returns
