@@ -22,15 +22,79 @@ def ref(value, thesis, unit, tolerance_pct=None):
     return out
 
 
-def ref_pp(value_pct, thesis_pct, tolerance_pp=None):
-    """A reproduced percentage: the difference is in percentage points (``diff_pp``)."""
+#: the check of a change % whose tolerance is as wide as the thesis effect itself: it cannot fail
+NOT_CHECKED = "not checked at this sample size"
+
+
+def seeds_needed(scatter_pp: float | None, effect_pp: float, rounding_pp: float) -> int | None:
+    """Seeds a paired seed mean needs before its tolerance is narrower than the effect it checks.
+
+    The tolerance of a change % is ``rounding_pp + 2 scatter_pp / sqrt(n)``
+    (:data:`ride_opt.study.stage_control.TOLERANCE_RULE`); it is narrower than ``|effect_pp|``
+    once ``n > (2 scatter_pp / (|effect_pp| - rounding_pp))^2`` (seeds grow as
+    (scatter / effect)^2).
+
+    Parameters
+    ----------
+    scatter_pp : float or None
+        Standard deviation of the per-seed paired change, pp (None or 0: unknown or no scatter).
+    effect_pp : float
+        The thesis' change %, pp.
+    rounding_pp : float
+        Half a unit of the thesis' last printed digit, pp.
+
+    Returns
+    -------
+    int or None
+        The smallest such ``n`` (at least 2); None when no number of seeds can (the print
+        rounding alone covers the effect, or the scatter is unknown).
+    """
+    margin = abs(float(effect_pp)) - float(rounding_pp)
+    if margin <= 0.0 or not scatter_pp:
+        return None
+    return max(2, int(math.floor((2.0 * float(scatter_pp) / margin) ** 2)) + 1)
+
+
+def ref_pp(value_pct: float | None, thesis_pct: float | None, tolerance_pp: float | None = None,
+           scatter_pp: float | None = None, seeds: int | None = None) -> dict:
+    """A reproduced percentage: the difference is in percentage points (``diff_pp``).
+
+    Parameters
+    ----------
+    value_pct, thesis_pct : float or None
+        Ours and the thesis' change %.
+    tolerance_pp : float, optional
+        Tolerance of the comparison, pp.  When it is at least ``|thesis_pct|`` the check could
+        not fail (ours would pass with no effect at all): ``within_tolerance`` is then None,
+        ``check`` is :data:`NOT_CHECKED` and ``seeds_needed`` says how many seeds would make it
+        a check (:func:`seeds_needed`, from ``scatter_pp``).
+    scatter_pp : float, optional
+        Standard deviation of the per-seed paired change, pp (for ``seeds_needed``).
+    seeds : int, optional
+        Seeds the value is a mean over (recorded beside ``seeds_needed``).
+
+    Returns
+    -------
+    dict
+        ``value``, ``thesis``, ``unit``, ``diff_pp`` and, with a tolerance, ``tolerance_pp``,
+        ``within_tolerance`` (True / False / None) and ``check`` (``"pass"``, ``"fail"`` or
+        :data:`NOT_CHECKED`).
+    """
     out = {"value": None if value_pct is None else float(value_pct), "thesis": thesis_pct, "unit": "%",
            "diff_pct": None, "diff_pp": None}
     if value_pct is not None and thesis_pct is not None:
         out["diff_pp"] = float(value_pct) - float(thesis_pct)
     if tolerance_pp is not None and out["diff_pp"] is not None:
         out["tolerance_pp"] = tolerance_pp
-        out["within_tolerance"] = abs(out["diff_pp"]) <= tolerance_pp
+        if tolerance_pp >= abs(float(thesis_pct)):
+            out["within_tolerance"] = None
+            out["check"] = NOT_CHECKED
+            out["seeds"] = seeds
+            out["scatter_pp"] = scatter_pp
+            out["seeds_needed"] = seeds_needed(scatter_pp, float(thesis_pct), print_rounding_pp(thesis_pct))
+        else:
+            out["within_tolerance"] = abs(out["diff_pp"]) <= tolerance_pp
+            out["check"] = "pass" if out["within_tolerance"] else "fail"
     return out
 
 

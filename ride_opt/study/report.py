@@ -2,7 +2,7 @@
 
 import os
 
-from ride_opt.study.common import CHANGE_CONVENTION, write_files_atomically
+from ride_opt.study.common import CHANGE_CONVENTION, NOT_CHECKED, write_files_atomically
 from ride_opt.study.report_control import _fmt, controllers_section, mpc_section
 
 # Why a number deviates beyond its tolerance: model facts that do not depend on the run (each names what it
@@ -50,6 +50,10 @@ UNEXPLAINED = "outside its tolerance; no model difference recorded for it (repor
 def _ok(r):
     """``"✓ (±1.5 %)"`` / ``"✗ (±0.6 pp)"``: the check and the tolerance it was made against."""
     w = r.get("within_tolerance") if isinstance(r, dict) else None
+    if w is None and isinstance(r, dict) and r.get("check") == NOT_CHECKED:
+        need = r.get("seeds_needed")
+        return (f"{NOT_CHECKED} (±{r['tolerance_pp']:.2g} pp covers the thesis' {r['thesis']:+g} %; "
+                + (f"needs ≥ {need} seeds, has {r.get('seeds')})" if need else "no seed count can: print rounding)"))
     if w is None:
         return "not checked"
     tol = r.get("tolerance_pct")
@@ -354,6 +358,8 @@ def summary_table(results):
         if pp:
             d = r.get("diff_pp")
             diff = "–" if d is None else f"{d:+.1f} pp"
+            if r.get("check") == NOT_CHECKED:
+                diff += f" ({NOT_CHECKED})"
         else:
             diff = _pct(r.get("diff_pct"))
         th = r.get("thesis")

@@ -1,5 +1,6 @@
 """Study stages on seat control: RLS (Table 5.2), controllers (Tables 5.4, 5.5, §5.6), MPC benchmarks, timing."""
 
+import math
 import os
 
 import numpy as np
@@ -226,6 +227,19 @@ def _pp_tolerance(thesis_pct, row, key):
     return print_rounding_pp(thesis_pct) + 2.0 * se
 
 
+def _pp_ref(ours: dict, thesis_pct: float | None, key: str) -> dict:
+    """:func:`~ride_opt.study.common.ref_pp` of a controller's paired change, with its per-seed scatter.
+
+    The scatter (standard deviation of the per-seed change, ``se sqrt(n)``) gives the seeds a
+    row whose tolerance covers the thesis effect would need.
+    """
+    n = len(ours.get("paired_seeds") or [])
+    se = ours.get(f"{key}_change_se_pp")
+    scatter = None if se is None or n < 2 else float(se) * math.sqrt(n)
+    return ref_pp(ours.get(f"{key}_change_pct"), thesis_pct,
+                  None if thesis_pct is None else _pp_tolerance(-thesis_pct, ours, key), scatter_pp=scatter, seeds=n)
+
+
 def _ours(by_road, road, thesis_name):
     for name, label in OURS_FOR_THESIS.get(thesis_name, ((thesis_name, ""),)):
         row = by_road[road].get(name, {})
@@ -251,8 +265,7 @@ def thesis_comparison(by_road):
             for ours_name, label, ours in _ours(by_road, road, name):
                 rows.append({"table": "5.4", "road": road, "controller": ours_name, "variant": label,
                              "vertical_g": ref(ours["vertical_g"]["mean"], vert, "g", _g_tolerance(vert, ours["vertical_g"])),
-                             "vertical_change": ref_pp(ours.get("vertical_change_pct"), None if imp is None else -imp,
-                                                       None if imp is None else _pp_tolerance(imp, ours, "vertical")),
+                             "vertical_change": _pp_ref(ours, None if imp is None else -imp, "vertical"),
                              "max_stroke_m": ref(ours["max_stroke_m"]["mean"], stroke, "m",
                                                  _g_tolerance(stroke, ours["max_stroke_m"])),
                              "wall_s_120s": ref(ours["wall_s_per_run"] * 120.0 / ours["duration_s"], t120, "s")})
@@ -265,16 +278,14 @@ def thesis_comparison(by_road):
                 c = comfort_class(ours["total_g"]["mean"] * G).label
                 rows.append({"table": "5.5", "road": road, "controller": ours_name, "variant": label,
                              "total_g": ref(ours["total_g"]["mean"], tot, "g", _g_tolerance(tot, ours["total_g"])),
-                             "total_change": ref_pp(ours.get("total_change_pct"), None if imp is None else -imp,
-                                                    None if imp is None else _pp_tolerance(imp, ours, "total")),
+                             "total_change": _pp_ref(ours, None if imp is None else -imp, "total"),
                              "comfort_class": {"value": c, "thesis": cls, "within_tolerance": c == cls,
                                                "tolerance": "same ISO 2631-1 class"}})
     for road, table in reference.SECTION_5_6_VERTICAL.items():
         for name, imp in table.items():
             for ours_name, label, ours in _ours(by_road, road, name):
                 rows.append({"table": "§5.6", "road": road, "controller": ours_name, "variant": label,
-                             "vertical_change": ref_pp(ours.get("vertical_change_pct"), -imp,
-                                                       _pp_tolerance(imp, ours, "vertical"))})
+                             "vertical_change": _pp_ref(ours, -imp, "vertical")})
     return rows
 
 

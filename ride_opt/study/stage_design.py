@@ -60,14 +60,15 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
     rows = out["table_4_3"]["rows"]
     for row in rows:
         th = row.get("thesis_change_pct")
-        se = 0.0
+        se, n = 0.0, 1
         base = next(r for r in rows if r["road"] == row["road"] and r["configuration"] == "baseline")
         if row.get("total_g_per_seed") and base.get("total_g_per_seed") and len(row["total_g_per_seed"]) > 1:
-            seeds = range(len(row["total_g_per_seed"]))
-            se = paired_change(dict(zip(seeds, base["total_g_per_seed"])),
-                               dict(zip(seeds, row["total_g_per_seed"])))["se_pp"]
+            n = len(row["total_g_per_seed"])
+            se = paired_change(dict(zip(range(n), base["total_g_per_seed"])),
+                               dict(zip(range(n), row["total_g_per_seed"])))["se_pp"]
         row["total"] = ref(row["total_g"], row.get("thesis_total_g"), "g")
-        row["change"] = ref_pp(row.get("change_pct"), th, None if th is None else print_rounding_pp(th) + 2.0 * se)
+        row["change"] = ref_pp(row.get("change_pct"), th, None if th is None else print_rounding_pp(th) + 2.0 * se,
+                               scatter_pp=se * n ** 0.5 if n > 1 else None, seeds=n)
     dam_smooth = damping.damping_study(road="smooth_highway", n=9 if quick else 15)
     out["cab_damping_smooth"] = dam_smooth.to_dict()
     work.done("cab damping, smooth highway")

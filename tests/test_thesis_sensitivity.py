@@ -1,0 +1,145 @@
+"""Sensitivity runs behind every thesis miss that names a cause (ride_opt.study.sensitivity).
+
+Each test here checks the claim an xfail reason in tests/test_design*.py or
+tests/test_full_truck_controllers.py makes about its cause: over the stated range of the
+blamed parameter (ranges and their sources: ride_opt.study.sensitivity.DESIGN_RANGES,
+CONTROLLER_CANDIDATES) the thesis value is or is not reproduced, and where it is not, the
+computation that locates the miss instead.  If the model changes so that a claim no longer
+holds, the test fails and the xfail reason must be rewritten.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from ride_opt.study.common import NOT_CHECKED, print_rounding_pp, ref_pp, seeds_needed
+
+
+# ------------------------------------------------------------------ the "not checked" rule (fast)
+def test_ref_pp_row_whose_tolerance_covers_the_effect_is_not_checked():
+    # gravel skyhook of the quick report: +-60 pp around the thesis' +14 % (change -14 would be "better")
+    r = ref_pp(-5.0, 14.0, 60.0, scatter_pp=60.0, seeds=5)
+    assert r["within_tolerance"] is None and r["check"] == NOT_CHECKED
+    # closed form: n > (2 * 60 / (14 - 0.5))^2 = 79.0 -> 80 seeds
+    assert r["seeds_needed"] == math.floor((2 * 60.0 / 13.5) ** 2) + 1 == 80
+    # a tolerance narrower than the effect is a real check, both ways
+    assert ref_pp(-10.0, -14.0, 2.0)["within_tolerance"] is False
+    assert ref_pp(-13.0, -14.0, 2.0)["within_tolerance"] is True
+    # gravel NMPC: +-23 pp around -0.03 % (rounding 0.005 pp): n > (2 * 20 / 0.025)^2 = 2.56e6 seeds
+    assert ref_pp(0.0, -0.03, 23.0, scatter_pp=20.0)["seeds_needed"] == 2_560_001
+    # an effect inside the print rounding (a printed 0 %: +-0.5 pp) can never be checked: no seed count
+    assert ref_pp(0.3, 0.0, 0.6, scatter_pp=2.0)["seeds_needed"] is None
+
+
+@pytest.mark.parametrize("scatter,effect", [(3.0, -8.0), (40.0, 14.0), (0.7, 45.0), (12.0, -36.0)])
+def test_seeds_needed_is_the_smallest_sufficient_count(scatter, effect):
+    r = print_rounding_pp(effect)
+    n = seeds_needed(scatter, effect, r)
+    # the tolerance of n seeds (rounding + two standard errors) is narrower than the effect ...
+    assert r + 2 * scatter / math.sqrt(n) < abs(effect)
+    # ... and of n - 1 seeds not (unless n is the 2-seed minimum)
+    assert n == 2 or r + 2 * scatter / math.sqrt(n - 1) >= abs(effect)
+
+
+# ------------------------------------------------------------------ design rows (frequency domain, exact)
+@pytest.fixture(scope="module")
+def design():
+    from ride_opt.study.sensitivity import design_sensitivity
+
+    return design_sensitivity()
+
+
+@pytest.fixture(scope="module")
+def trucks():
+    from ride_opt.design.mounts import mounts_truck, optimize_mounts
+    from ride_opt.params import load_truck
+
+    b = load_truck("baseline_rear_cab")
+    o = optimize_mounts("rear", truck=b, n_starts=1).optimum
+    return b, mounts_truck(b, o["front_mount_m"], o["rear_mount_m"])
+
+
+BLAMED_REAR = ("ds", "k_cr_scale", "c_cf", "method")
+
+
+@pytest.mark.slow
+def test_rear_cab_change_sensitivity(design, trucks):
+    """Fig. 4.21: -24 % total / -39 % longitudinal.  No blamed parameter reproduces it; the band decomposition
+    says why: our 0.2-3 Hz band, which the mounts barely change, caps the gain."""
+    from ride_opt.study.sensitivity import band_decomposition
+
+    for p in BLAMED_REAR:
+        for q in ("rear_cab_total", "rear_cab_longitudinal"):
+            s = design.sweep(p, q)
+            assert not s.covers, s.verdict()          # tolerance: the thesis' integer print, +-0.5 pp
+    d = band_decomposition(*trucks)
+    # the optimum's own change, recomputed by bands (round-off against the study: 1e-6 pp)
+    assert d.change_pct("total") == pytest.approx(design.sweep("ds", "rear_cab_total").ours[2], abs=1e-3)
+    # removing everything above 3 Hz and keeping the 0.2-3 Hz band would still miss the thesis:
+    # the thesis' -24 % / -39 % need the variant to keep <= 58 % / 37 % of the mean square,
+    # ours has 80 % / 67 % of it below 3 Hz
+    for ch, th in (("total", -24.0), ("longitudinal", -39.0)):
+        assert d.best_without_band(ch) > th + 0.5, (ch, d.best_without_band(ch))
+        assert d.share(ch, 0) > d.needed_keep_share(ch, th)
+
+
+@pytest.mark.slow
+def test_full_cab_change_sensitivity(design):
+    """§4.4.2: -17 % / -32 % against the nominal full cab: no blamed parameter reproduces both."""
+    for p in ("ds", "full_cab_rate_scale", "method"):
+        tot, lon = design.sweep(p, "full_opt_vs_nominal_total"), design.sweep(p, "full_opt_vs_nominal_longitudinal")
+        both = [v for v, a, b in zip(tot.values, tot.ours, lon.ours)
+                if abs(a - tot.thesis) <= 0.5 and abs(b - lon.thesis) <= 0.5]
+        assert not both, (p, tot.verdict(), lon.verdict())
+    # the full-cab rates alone leave the total gain against the nominal full cab at 8.5-9.2 %
+    assert not design.sweep("full_cab_rate_scale", "full_opt_vs_nominal_total").covers
+
+
+@pytest.mark.slow
+def test_fig_4_18_sensitivity(design):
+    """Fig. 4.18 (-18 % / -26 %): reproduced jointly only at ds = 1.56 m (range 0.5-1.5 m) with the full-cab
+    rates 1.15x Table A.5; the longitudinal change does not depend on ds."""
+    from ride_opt.study.sensitivity import fig_4_18_joint_fit
+
+    lon = design.sweep("ds", "full_vs_baseline_longitudinal")
+    assert max(lon.ours) - min(lon.ours) < 1e-6          # ds cancels from the ratio (round-off)
+    assert not lon.covers
+    fit = fig_4_18_joint_fit()
+    assert fit.residual_pp < 0.05                         # solved to well within the print rounding
+    assert not fit.within_ranges and fit.values[0] > 1.5  # ds beyond the stated plausible range
+
+
+@pytest.mark.slow
+def test_frame_plates_sensitivity(design):
+    """Table 4.3 10.5 Hz frame: -13.5 % (0.045 vs 0.052 g).  No blamed parameter reproduces it; removing the
+    whole 5-10 Hz seat response of the baseline would not either."""
+    from ride_opt.design.frame import frame_variant
+    from ride_opt.params import load_truck
+    from ride_opt.study.sensitivity import band_decomposition
+
+    for p in ("ds", "k_cr_scale", "c_cf", "method"):
+        assert not design.sweep(p, "frame_plates_total").covers, design.sweep(p, "frame_plates_total").verdict()
+    b = load_truck("baseline_rear_cab")
+    d = band_decomposition(b, frame_variant(b, "plates", 10.5)[0])
+    without_5_10 = 100 * (math.sqrt(1 - d.share("total", 2)) - 1)
+    assert without_5_10 > 100 * (0.045 / 0.052 - 1) + 0.05, without_5_10
+
+
+@pytest.mark.slow
+def test_cab_mode_sensitivity(design):
+    """§4.4.1 '1.8 Hz' at the optimum: only a rear spring that moves the nominal cab mode off Table 4.1's
+    1.84 Hz reaches it; ds does not."""
+    from dataclasses import replace
+
+    from ride_opt.analysis.modal import modal_analysis
+    from ride_opt.params import load_truck
+
+    ds_modes = design.cab_mode_hz["ds"]
+    assert min(ds_modes) > 1.8 + 0.05, ds_modes           # printed 1.8: +-0.05 Hz
+    k = np.array(design.sweep("k_cr_scale", "rear_cab_total").values)
+    f = np.array(design.cab_mode_hz["k_cr_scale"])
+    scale = float(np.interp(1.8, f, k))                    # f rises with k_cr (monotone over the range)
+    b = load_truck("baseline_rear_cab")
+    nominal = modal_analysis(replace(b, k_cr=b.k_cr * scale)).matched()[10].frequency_hz
+    assert abs(nominal - 1.84) > 0.005, (scale, nominal)   # Table 4.1 prints 1.84 Hz: +-0.005
