@@ -180,7 +180,10 @@ def test_eq_4_4_keeps_hinge_pitch_stiffness_and_documents_cab_mode(base):
 @pytest.mark.xfail(strict=True, reason="thesis §4.4.1: eq. 4.4-4.5 keep the cab mode 'close to the baseline cab mode "
                    "frequency of 1.8 Hz' (printed 1.8: +-0.05 Hz); ours 1.99 Hz at our optimum (front mount "
                    "1.55 m, rear -2.90 m): eq. 4.4 keeps the pitch stiffness about the hinge but the inertia "
-                   "about it, I_c + m_c q^2, falls as the hinge moves back (1-d.o.f. closed form: 1.93 Hz)")
+                   "about it, I_c + m_c q^2, falls as the hinge moves back (1-d.o.f. closed form: 1.93 Hz). "
+                   "Sensitivity (tests/test_thesis_sensitivity.py::test_cab_mode_sensitivity): ds 0.5-1.5 m gives "
+                   "1.94-2.13 Hz; the rear spring that gives 1.80 Hz at the optimum (0.83x Table A.5) puts the "
+                   "nominal cab mode at 1.67 Hz, off Table 4.1's 1.84: '1.8 Hz' is eq. 4.4's intent, not its result")
 def test_eq_4_4_keeps_cab_mode_at_1_8_hz_at_the_optimum(base, rear_study):
     o = rear_study.optimum
     f = _cab_mode_hz(mounts_truck(base, o["front_mount_m"], o["rear_mount_m"]))
@@ -260,9 +263,15 @@ def test_rear_cab_targets(rear_study, base):
 PRINT_ROUNDING_PP = 0.5
 
 
-@pytest.mark.xfail(strict=True, reason="thesis Fig. 4.22: total -24 %, longitudinal -39 % (+-0.5 pp print rounding); ours "
-                   "-9.7 % and -21.0 %: our optimum keeps the front mount near the beaming node like the thesis, but the gain "
-                   "depends on the unpublished cab-mount stiffness split and seat height ds")
+@pytest.mark.xfail(strict=True, reason="thesis Fig. 4.21: total -24 %, longitudinal -39 % (+-0.5 pp print rounding); ours "
+                   "-9.7 % and -21.0 %. Not the blamed parameters (tests/test_thesis_sensitivity.py::"
+                   "test_rear_cab_change_sensitivity): ds 0.5-1.5 m gives -4.0..-14.3 % / -19.9..-23.5 %, the rear "
+                   "spring 0.5-2x -8.3..-11.1 % / -19.6..-22.4 %, the hinge damping 2270-227000 N s/m and the "
+                   "thesis' band method on its 0.125 Hz line road < 0.5 pp. Cause: 80 % of our baseline total's "
+                   "weighted mean square (67 % of the longitudinal) lies in 0.2-3 Hz, which the mounts cut by only "
+                   "9 % (23 %) while they cut 5-10 Hz by 57 % (68 %); with everything above 3 Hz removed ours "
+                   "would gain 10.6 % / 18.2 %: with 0.2-3 Hz kept, the thesis' baseline must carry >= 42 % / 63 % "
+                   "above 3 Hz (its Fig. 4.22 gain is 'near 7 Hz')")
 def test_rear_cab_change_matches_thesis(rear_study):
     chg = rear_study.change_pct
     assert abs(chg["total"] - (-24.0)) <= PRINT_ROUNDING_PP, chg
@@ -279,8 +288,12 @@ def test_full_cab_targets(full_study, base, smooth):
 
 
 @pytest.mark.xfail(strict=True, reason="thesis §4.4.2: -17 % / -32 % against the nominal full cab and -31 % / "
-                   "-48 % against the baseline (+-0.5 pp); ours -9.2 % / -23.9 % and -22.8 % / -46.0 %: the full-cab "
-                   "suspension's rates and dampers are partly unpublished (calibrated)")
+                   "-48 % against the baseline (+-0.5 pp); ours -9.2 % / -23.9 % and -22.8 % / -46.0 %. The "
+                   "full-cab rates are published (Table A.5, designed values): scaled 0.5-2x together the gain "
+                   "against the nominal full cab stays 8.5-9.2 % / 23.9-29.6 %; ds 0.5-1.5 m and the thesis' band "
+                   "method reproduce neither pair (tests/test_thesis_sensitivity.py::"
+                   "test_full_cab_change_sensitivity); as for the rear cab, the gain is capped by our 0.2-3 Hz share "
+                   "(test_rear_cab_change_sensitivity)")
 def test_full_cab_change_matches_thesis(full_study, base, smooth):
     chg = full_study.change_pct
     b = smooth.evaluate(base)
@@ -298,7 +311,10 @@ def test_full_cab_against_baseline_fig_4_18_direction(base, full, smooth):
 
 
 @pytest.mark.xfail(strict=True, reason="Fig. 4.18: full cab -18 % total, -26 % longitudinal against the baseline "
-                   "(+-0.5 pp); ours -15.0 % and -29.0 %: the full-cab rates/dampers are partly calibrated, not published")
+                   "(+-0.5 pp); ours -15.0 % and -29.0 %. The longitudinal change does not depend on ds (it cancels "
+                   "from the ratio); ds and the Table A.5 full-cab rates solved together reproduce both only at "
+                   "ds = 1.56 m (plausible range 0.5-1.5 m) with the rates 1.15x (tests/test_thesis_sensitivity.py::"
+                   "test_fig_4_18_sensitivity)")
 def test_full_cab_against_baseline_fig_4_18(base, full, smooth):
     b, f = smooth.evaluate(base), smooth.evaluate(full)
     assert abs(100 * (f.total_g / b.total_g - 1) - (-18.0)) <= PRINT_ROUNDING_PP
@@ -335,8 +351,9 @@ def test_frame_plates_for_10_5_hz(base):
 
 
 @pytest.mark.xfail(strict=True, reason="Table 4.3 smooth highway: the 10.5 Hz frame gives -14 % (0.045 vs 0.052 g, +-0.5 pp); "
-                   "ours -6.7 %: in our model the 5-10 Hz band carries less of the seat response, so moving "
-                   "the beaming mode out of it gains less")
+                   "ours -6.7 %: ds, the rear spring, the hinge damping and the band method give -3.6..-8.9 %; our "
+                   "5-10 Hz band holds 17 % of the baseline total's weighted mean square, so removing all of it "
+                   "would gain only 8.7 % (tests/test_thesis_sensitivity.py::test_frame_plates_sensitivity)")
 def test_frame_plates_change_matches_table_4_3(base):
     from ride_opt.design.frame import frame_variant
 

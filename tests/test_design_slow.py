@@ -29,17 +29,20 @@ def test_table_4_3_quick_and_targets(table43):
         assert d["ordering"][road]["ours"][0] == "full_cab_optimal_mounts"
 
 
-@pytest.mark.xfail(strict=True, reason="Table 4.3 ranking: smooth highway, ours has the full cab before the "
-                   "rear-cab optimal mounts; gravel, the 10.5 Hz frame before the full cab (README, Table 4.3)")
+@pytest.mark.xfail(strict=True, reason="Table 4.3 ranking: smooth highway, ours has the full cab (-15 %) before the "
+                   "rear-cab optimal mounts (-9.7 %, capped by our 0.2-3 Hz share: tests/test_thesis_sensitivity.py::"
+                   "test_rear_cab_change_sensitivity); gravel, the 10.5 Hz frame before the full cab (time domain, "
+                   "seed means of the quick table)")
 def test_table_4_3_ranking_matches_thesis(table43):
     for road in ("smooth_highway", "gravel"):
         assert table43["ordering"][road]["same"], table43["ordering"][road]
 
 
-@pytest.mark.xfail(strict=True, reason="Table 4.3 magnitudes: ours smaller for the frame and the rear-cab mounts "
-                   "(see test_design.py: unpublished mount stiffness split, 5-10 Hz band share); the tolerance is "
-                   "the thesis' print rounding (0.5 pp for integers, 0.05 pp for 8.3) -- smooth highway exact, "
-                   "gravel a seed mean")
+@pytest.mark.xfail(strict=True, reason="Table 4.3 magnitudes: ours smaller for the frame and the rear-cab mounts; "
+                   "the blamed parameters (ds, cab springs, hinge damping, band method) do not reproduce them and the "
+                   "band shares cap them (tests/test_thesis_sensitivity.py::test_frame_plates_sensitivity, "
+                   "test_rear_cab_change_sensitivity); the tolerance is the thesis' print rounding (0.5 pp for "
+                   "integers, 0.05 pp for 8.3) -- smooth highway exact")
 def test_table_4_3_smooth_highway_magnitudes_match_thesis(table43):
     for r in table43["rows"]:
         if r["road"] == "smooth_highway" and r["change_pct"] is not None:

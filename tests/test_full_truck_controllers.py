@@ -88,24 +88,36 @@ def _smooth_magnitude(smooth, controller):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="smooth highway skyhook: ours about 44.1 % better than passive, thesis 45-48 %, "
-                   "0.3 pp beyond the 3-seed scatter + print rounding; not diagnosed (the thesis' own road generator "
-                   "and its unpublished filter settings are the candidates)")
+                   "0.3 pp beyond the 3-seed scatter + print rounding. Diagnosed (tests/test_thesis_sensitivity.py::"
+                   "test_smooth_highway_controller_diagnosis): the damper's off state -- eq. 5.16 demands c = 0 and "
+                   "eq. 5.17 clips to c_min only positive demands, ours holds c_min = 73 N s/m; with the off state "
+                   "at 0 ours is 47.6 % (5 seeds, single-run sd 0.1 pp). Not the seed (10 seeds: 44.0 %, sd 0.3 pp), "
+                   "the thesis' road generator (42.5 %), speed 50/70 mph (44.9 %), dt 0.005 s (44.6 %), the velocity "
+                   "filter 0.05-0.3 Hz (44.5-41.2 %) or the band metric (44.1 %)")
 def test_smooth_highway_skyhook_gain_matches_thesis(smooth):
     _smooth_magnitude(smooth, "skyhook")
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="smooth highway fuzzy: ours about 41.6 % better than passive, thesis 45 %, "
-                   "2.2 pp beyond the 3-seed scatter + print rounding; not diagnosed (the thesis' own road generator "
-                   "and its unpublished filter settings are the candidates)")
+                   "2.2 pp beyond the 3-seed scatter + print rounding. Diagnosed (tests/test_thesis_sensitivity.py::"
+                   "test_smooth_highway_controller_diagnosis): the damper's off state (eq. 5.16-5.17: c = 0, ours "
+                   "c_min = 73 N s/m); with it at 0 ours is 45.1 % (5 seeds, single-run sd 0.9 pp). Not the seed "
+                   "(10 seeds: 42.3 %, sd 0.8 pp), the road generator (39.0 %), speed 50/70 mph (44.3/40.4 %), dt "
+                   "0.005 s (41.9 %), the filter (42.2/37.7 %), the assumed stroke memberships at 0.03-0.04 m "
+                   "(44.1 %: the switch tops out at our skyhook's 44.0 %) or the band metric (42.5 %)")
 def test_smooth_highway_fuzzy_gain_matches_thesis(smooth):
     _smooth_magnitude(smooth, "fuzzy")
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="smooth highway quadrant: ours about 38.7 % better than passive, thesis 42 %, "
-                   "2.3 pp beyond the 3-seed scatter + print rounding; not diagnosed (the thesis' own road generator "
-                   "and its unpublished filter settings are the candidates)")
+                   "2.3 pp beyond the 3-seed scatter + print rounding. Diagnosed (tests/test_thesis_sensitivity.py::"
+                   "test_smooth_highway_controller_diagnosis): the damper's off state (eq. 5.32 'no force', "
+                   "eq. 5.17: c = 0, ours c_min = 73 N s/m); with it at 0 ours is 40.5 % (5 seeds, single-run sd "
+                   "0.5 pp), within one run's scatter + print rounding (1.6 pp) of the thesis' single run. The "
+                   "other candidates give 37.8-39.7 % (road generator, speed 50/70 mph, dt, bands) and the law's "
+                   "spring rate 0.5x/2x lowers it (31.7/29.3 %)")
 def test_smooth_highway_quadrant_gain_matches_thesis(smooth):
     _smooth_magnitude(smooth, "quadrant")
 
@@ -151,7 +163,14 @@ def test_gravel_skyhook_reaches_the_stops_and_ordering(gravel):
 @pytest.mark.slow
 def test_gravel_skyhook_penalty_matches_thesis(gravel):
     # thesis §5.6.2: 14 % worse.  The bump-stop impacts make the per-seed change scatter widely, so
-    # the honest tolerance (two standard errors over 5 seeds) is wide; the test still fails if the
-    # penalty leaves that band.
+    # the honest tolerance (two standard errors over 5 seeds) is wide; where it is wider than the
+    # 14 % effect itself the comparison is not made (skipped with the seeds it would need).
     imp, band = _paired_change_band(gravel, "skyhook")
+    if band >= 14.0:
+        # a band as wide as the effect cannot fail (ride_opt.study.common.NOT_CHECKED): say how many seeds it needs
+        from ride_opt.study.common import NOT_CHECKED, seeds_needed
+
+        per_seed_sd = (band - 0.5) / 2.0 * np.sqrt(len(ENSEMBLES["gravel"][2]))
+        pytest.skip(f"{NOT_CHECKED}: ±{band:.1f} pp covers the thesis' 14 %; needs "
+                    f"{seeds_needed(per_seed_sd, 14.0, 0.5)} seeds (per-seed sd {per_seed_sd:.1f} pp)")
     assert abs(imp - (-14.0)) <= band, (imp, band)

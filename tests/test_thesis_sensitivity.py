@@ -143,3 +143,57 @@ def test_cab_mode_sensitivity(design):
     b = load_truck("baseline_rear_cab")
     nominal = modal_analysis(replace(b, k_cr=b.k_cr * scale)).matched()[10].frequency_hz
     assert abs(nominal - 1.84) > 0.005, (scale, nominal)   # Table 4.1 prints 1.84 Hz: +-0.005
+
+
+# ------------------------------------------------------------------ smooth-highway controller magnitudes (§5.6.1)
+def _single_run_band(c, controller, metric="filtered"):
+    """Print rounding + two standard deviations of (thesis' one run - our seed mean): sd sqrt(1 + 1/n)."""
+    return 0.5 + 2.0 * c.std(controller, metric) * math.sqrt(1.0 + 1.0 / len(c.seeds))
+
+
+@pytest.fixture(scope="module")
+def controller_diag():
+    from ride_opt.study.sensitivity import controller_diagnosis
+
+    # shrunk from the page's run (reference 10 seeds, every candidate): the same seeds give the same numbers
+    return controller_diagnosis(reference_seeds=3, candidate_seeds=3,
+                                candidates=("reference", "thesis road generator", "off state c = 0"))
+
+
+@pytest.mark.slow
+def test_smooth_highway_controller_diagnosis(controller_diag):
+    """The three 'smooth highway' xfails of test_full_truck_controllers.py: the damper's off state.
+
+    Eq. 5.16 demands c = 0 in the off state and eq. 5.17 clips to c_min only for positive demands; ours
+    holds c_min = 73 N s/m there.  With the off state at 0 all three reach the thesis within one run's
+    scatter (quadrant at the edge of it); the road generator and the metric do not.
+    """
+    from ride_opt.study.sensitivity import SMOOTH_THESIS
+
+    ref, gen, off = (controller_diag.candidate(n) for n in ("reference", "thesis road generator", "off state c = 0"))
+    for ctrl, (lo, hi) in SMOOTH_THESIS.items():
+        m = ref.mean(ctrl)
+        # our reference misses the thesis beyond our mean's own scatter (the xfails' condition) ...
+        assert m + 0.5 + 2 * ref.std(ctrl) / math.sqrt(len(ref.seeds)) < lo, (ctrl, m)
+        # ... by both metrics: the band method (the thesis', §3.3) moves it by < 1 pp
+        assert abs(ref.mean(ctrl, "bands") - m) < 1.0
+        # the thesis' own road generator lowers the gain (never towards the thesis)
+        assert gen.mean(ctrl) < m
+    for ctrl, (lo, hi) in SMOOTH_THESIS.items():
+        # the thesis prints one run: its number is within one run's scatter of our off-state mean
+        band = _single_run_band(off, ctrl)
+        assert lo - band <= off.mean(ctrl) <= hi + band, (ctrl, off.mean(ctrl), band)
+
+
+@pytest.mark.slow
+def test_controller_diagnosis_on_the_page_is_the_codes(controller_diag):
+    # the page's per-seed numbers (docs/thesis_comparison.json) are this code's: same seeds, same values
+    import json
+    from pathlib import Path
+
+    page = json.loads((Path(__file__).resolve().parents[1] / "docs" / "thesis_comparison.json").read_text())
+    committed = {c["name"]: c for c in page["smooth_road_diagnosis"]["candidates"]}
+    for c in controller_diag.candidates:
+        for ctrl, vals in c.filtered.items():
+            got = committed[c.name]["per_seed"]["filtered"][ctrl][:len(vals)]
+            np.testing.assert_allclose(vals, got, rtol=0, atol=1e-9)

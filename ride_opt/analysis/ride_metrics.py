@@ -121,6 +121,10 @@ def _w(axis):
     return lambda sim: sim.metrics["weighted_rms_g"][axis]
 
 
+def _wb(axis):
+    return lambda sim: sim.metrics["weighted_rms_bands_g"][axis]
+
+
 def _wf(axis):
     return lambda fr, duration_s: fr.weighted_rms_g[axis]
 
@@ -132,6 +136,14 @@ for _m in (
            time=_w("longitudinal"), frequency=_wf("longitudinal")),
     Metric("weighted_rms_total_g", "total weighted RMS (eq. 3.18)", "g",
            time=_w("total"), frequency=_wf("total")),
+    # the thesis' own method (§3.3: Welch PSD, eq. 3.15-3.16 1/3-octave bands, eq. 3.17 weights at the
+    # band centres); time domain only (ride_frequency_domain's default weighting_method="bands" is the same)
+    Metric("weighted_rms_bands_vertical_g", "Wk-weighted RMS seat vertical by 1/3-octave bands (thesis eq. 3.17)",
+           "g", time=_wb("vertical")),
+    Metric("weighted_rms_bands_longitudinal_g", "Wd-weighted RMS seat fore-aft by 1/3-octave bands (eq. 3.17)", "g",
+           time=_wb("longitudinal")),
+    Metric("weighted_rms_bands_total_g", "total weighted RMS by 1/3-octave bands (eq. 3.17-3.18)", "g",
+           time=_wb("total")),
     Metric("max_seat_stroke_m", "maximum |seat stroke| (frequency: expected maximum over duration_s)", "m",
            time=lambda sim: sim.metrics["max_seat_stroke_m"],
            frequency=lambda fr, duration_s: fr.expected_max_seat_stroke_m(duration_s)),

@@ -178,6 +178,7 @@ def mean_ci(values, confidence=0.95):
 
 #: what the study's stages read from a time-domain point (names in :mod:`ride_opt.analysis.ride_metrics`)
 STUDY_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weighted_rms_total_g",
+                 "weighted_rms_bands_vertical_g", "weighted_rms_bands_longitudinal_g", "weighted_rms_bands_total_g",
                  "max_seat_stroke_m", "bump_stop_contacts")
 
 

@@ -102,7 +102,9 @@ def design_units(quick=False):
 
         cells = [td_ride_cost(3, 60.0)] * 81
         units.append(("cab damping, gravel", batch_cost(cells, default_workers()) + td_ride_cost(3, 60.0)))
-    units += [("full cab vs baseline", 0.05), ("frame study", 4.5), ("figures", 9 * FIGURE_S + 2.0)]
+    # thesis sensitivity: ride_opt.study.sensitivity.design_report, 35 CPU s measured (20 x 2 mount optimisations)
+    units += [("full cab vs baseline", 0.05), ("thesis sensitivity", 35.0), ("frame study", 4.5),
+              ("figures", 9 * FIGURE_S + 2.0)]
     return units
 
 

@@ -236,8 +236,11 @@ def _reproduce(out_dir, quick, workers, progress, stages, truck_file, cpu_second
         return res
 
     def save(res):
+        from ride_opt.study.report_thesis import comparison_page, page_inputs
+
         write_files_atomically({os.path.join(out_dir, "results.json"): json.dumps(res, indent=1, allow_nan=False),
-                                os.path.join(out_dir, "report.md"): report_text(res, out_dir)})
+                                os.path.join(out_dir, "report.md"): report_text(res, out_dir),
+                                os.path.join(out_dir, "thesis_comparison.md"): comparison_page(page_inputs(res))})
 
     def run(name, fn, units=None, part=False):
         """Run stage ``name`` (``part``: a part of the controller stage, stored inside it) and save the results."""

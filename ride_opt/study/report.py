@@ -103,6 +103,10 @@ def report_text(results, out_dir):
               "(✓: |difference| <= tolerance); each table states where its tolerance comes from. "
               f"Sign of every '% vs baseline': {CHANGE_CONVENTION}; the thesis prints '% improvement' (+ = better), "
               "shown here with its sign turned.", ""]
+    from ride_opt.study.report_thesis import METRICS_USED, sensitivity_lines
+
+    lines += ["## How each compared quantity is computed", "", "| quantity | our metric | why it is the thesis' method |",
+              "|---|---|---|"] + [f"| {q} | {m} | {w} |" for q, m, w in METRICS_USED] + [""]
     deviations = []
     lines += _modes(results.get("modes"), deviations)
     lines += _static(results.get("static_loads"), deviations)
@@ -112,6 +116,9 @@ def report_text(results, out_dir):
     lines += _rls(results.get("rls"))
     lines += controllers_section(results.get("controllers"), deviations, _ok, _stage_ok)
     lines += mpc_section(results.get("mpc"), _stage_ok)
+    sens = sensitivity_lines(results)
+    if sens:
+        lines += ["## Sensitivity of the misses to their blamed causes", ""] + sens
     lines += _figure_index(out_dir)
     lines += _figures(out_dir)
     lines += ["## Deviations beyond tolerance", ""]

@@ -80,7 +80,10 @@ def controllers_section(st, dev, ok, stage_ok):
             if q.get("within_tolerance") is False:
                 dev.append((f"{r['table']} {r['road']} {r['controller']} {key} ({dtxt or q['value']})",
                             explain_controller_row(r, key, st)))
-    out += ["", f"Tolerance: {st.get('tolerance_rule', '')}.", ""]
+    metrics = sorted({r.get("metric") for r in st.get("thesis_comparison", []) if r.get("metric")})
+    out += ["", f"Tolerance: {st.get('tolerance_rule', '')}. A change row whose tolerance is as wide as the thesis "
+                "effect is 'not checked at this sample size' (with the seeds it would need).", ""]
+    out += [f"Metric of the compared rows: {m}." for m in metrics] + ([""] if metrics else [])
     out += crosscheck_section(st.get("solver_crosscheck"))
     out += _bump_stops(st.get("bump_stop_sensitivity"))
     out += _ensemble(st.get("gravel_seed_ensemble"))

@@ -432,9 +432,23 @@ CONTROLLER_CANDIDATES: dict[str, tuple[dict, str]] = {
     "roughness 0.5x": ({"roughness": 0.5}, "Wong smooth highway C_sp 4.8e-7 halved in amplitude (ISO 8608 A/B)"),
     "roughness 2x": ({"roughness": 2.0}, "twice the amplitude (gravel is 3x, Table 3.2)"),
     "dt 0.005 s": ({"dt": 0.005}, "§5: the thesis' control steps 0.005-0.01 s"),
-    "skyhook f_c 0.05 Hz": ({"f_c": 0.05}, "§5.2 '2nd order integral filter', cut-off not printed: "
-                            "0.05-0.3 Hz keeps it below the 0.77 Hz seat mode"),
-    "skyhook f_c 0.3 Hz": ({"f_c": 0.3}, "as above"),
+    "off state c = 0": ({"c_min": 0.0, "seeds": 5},
+                        "eq. 5.16 sets the off state to c = 0 and eq. 5.17 clips to c_min only for "
+                        "0 < c_desired <= c_min, so a zero demand stays 0 (ours: c_min = 73 N s/m, eq. 5.18-5.19); "
+                        "here the damper's lower limit is 0, which also passes positive demands below 73 N s/m"),
+    "velocity filter f_c 0.05 Hz": ({"overrides": {"skyhook": {"f_c": 0.05}, "fuzzy": {"f_c": 0.05}}},
+                                    "§5.2 '2nd order integral filter', cut-off not printed: 0.05-0.3 Hz keeps it "
+                                    "below the 0.77 Hz seat mode"),
+    "velocity filter f_c 0.3 Hz": ({"overrides": {"skyhook": {"f_c": 0.3}, "fuzzy": {"f_c": 0.3}}}, "as above"),
+    "fuzzy stroke memberships 0.03-0.04 m": ({"overrides": {"fuzzy": {"stroke_lo": 0.03, "stroke_hi": 0.04}},
+                                              "controllers": ("passive", "fuzzy")},
+                                             "Fig. 5.15 shows plots only: 'High' stroke at 2 standard deviations of a "
+                                             "Gaussian stroke at the 7.5 cm stop (0.0375 m), the upper reading"),
+    "quadrant k 0.5x": ({"overrides": {"quadrant": {"k_spring": 1250.0}}, "controllers": ("passive", "quadrant")},
+                        "eq. 5.35's k is the seat spring (Table A.4 2500 N/m); the thesis' seat spring is nonlinear "
+                        "(§4.1), so its local rate is not one number: 0.5-2x"),
+    "quadrant k 2x": ({"overrides": {"quadrant": {"k_spring": 5000.0}}, "controllers": ("passive", "quadrant")},
+                      "as above"),
 }
 
 
@@ -479,9 +493,13 @@ class ControllerCandidate:
 
 @dataclass(frozen=True)
 class ControllerDiagnosis:
-    """:func:`controller_diagnosis`: every candidate and, per controller, which reach the thesis."""
+    """:func:`controller_diagnosis`: every candidate and, per controller, which reach the thesis.
+
+    ``thesis``: ``{controller: (low, high)}`` improvement % the thesis prints (default :data:`SMOOTH_THESIS`).
+    """
 
     candidates: tuple
+    thesis: dict = field(default_factory=lambda: dict(SMOOTH_THESIS))
 
     def candidate(self, name: str) -> ControllerCandidate:
         """The candidate called ``name``."""
@@ -495,18 +513,18 @@ class ControllerDiagnosis:
         deviations of the candidate's seed mean.
         """
         c = self.candidate(name)
-        lo, hi = SMOOTH_THESIS[controller]
+        lo, hi = self.thesis[controller]
         m, s = c.mean(controller, metric), c.std(controller, metric)
         return lo - 0.5 - 2.0 * s <= m <= hi + 0.5 + 2.0 * s
 
     def summary(self, controller: str) -> str:
         """One line per controller: ours per candidate and metric, and which reach the thesis."""
-        lo, hi = SMOOTH_THESIS[controller]
+        lo, hi = self.thesis[controller]
         parts = []
-        for c in self.candidates:
+        for c in (c for c in self.candidates if controller in c.filtered):
             parts.append(f"{c.name}: {c.mean(controller):.1f} % (bands {c.mean(controller, 'bands'):.1f} %, "
                          f"single-run sd {c.std(controller):.1f} pp)")
-        hits = [f"{c.name} ({m})" for c in self.candidates for m in ("filtered", "bands")
+        hits = [f"{c.name} ({m})" for c in self.candidates if controller in c.filtered for m in ("filtered", "bands")
                 if self.reaches(controller, c.name, m)]
         th = f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}"
         return (f"{controller}, thesis {th} %: " + "; ".join(parts)
@@ -514,12 +532,13 @@ class ControllerDiagnosis:
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
-        return {"thesis_improvement_pct": {k: list(v) for k, v in SMOOTH_THESIS.items()},
+        return {"thesis_improvement_pct": {k: list(v) for k, v in self.thesis.items()},
                 "candidates": [c.to_dict() for c in self.candidates],
-                "summary": {k: self.summary(k) for k in SMOOTH_THESIS}}
+                "summary": {k: self.summary(k) for k in self.thesis}}
 
 
-def _improvements(opts: dict, seeds: range, controllers: tuple[str, ...]) -> tuple[dict, dict]:
+def _improvements(opts: dict, seeds: range, controllers: tuple[str, ...], road_name: str = "smooth_highway",
+                  speed_mph: float = 60.0) -> tuple[dict, dict]:
     from ride_opt.analysis.simulate import ROAD_LEAD_IN_M, simulate
     from ride_opt.excitation.profiles import generate_profile
     from ride_opt.control.registry import build_controller
@@ -527,22 +546,26 @@ def _improvements(opts: dict, seeds: range, controllers: tuple[str, ...]) -> tup
     from ride_opt.units import mph
 
     truck = load_truck("baseline_rear_cab")
-    v = mph(opts.get("speed_mph", 60.0))
+    v = mph(opts.get("speed_mph", speed_mph))
     dt = opts.get("dt", 0.01)
     filt = {c: [] for c in controllers if c != "passive"}
     band = {c: [] for c in controllers if c != "passive"}
     for s in seeds:
-        road = "smooth_highway"
+        road = road_name
         if "roughness" in opts:
             # the profile simulate() would draw for this seed (a 40 m margin covers the 20 m wheelbase
             # and the lead-in), its amplitudes scaled
-            base = generate_profile("smooth_highway", length_m=v * 120.0 + 40.0 + 2 * ROAD_LEAD_IN_M,
+            base = generate_profile(road_name, length_m=v * 120.0 + 40.0 + 2 * ROAD_LEAD_IN_M,
                                     speed_m_s=v, seed=s)
             k = float(opts["roughness"])
             road = replace(base, z=base.z * k, slope=base.slope * k, amplitudes_m=base.amplitudes_m * k)
         res = {}
         for c in controllers:
-            kw = {"f_c": opts["f_c"]} if (c == "skyhook" and "f_c" in opts) else {}
+            kw = dict((opts.get("overrides") or {}).get(c, {}))
+            if "c_min" in opts:
+                from ride_opt.control.base import DamperLimits
+
+                kw["limits"] = DamperLimits(c_min=opts["c_min"], c_max=truck.seat.c_max, c_passive=truck.seat.c_passive)
             ctrl = None if c == "passive" else build_controller(c, truck.seat, dt, **kw)
             r = simulate(truck, road, v, 120.0, s, ctrl, dt=dt, road_method=opts.get("road_method", "fft"))
             res[c] = (r.metrics["weighted_rms_g"]["vertical"], r.metrics["weighted_rms_bands_g"]["vertical"])
@@ -573,15 +596,82 @@ def controller_diagnosis(reference_seeds: int = 10, candidate_seeds: int = 3,
     out = []
     for name in candidates or tuple(CONTROLLER_CANDIDATES):
         opts, source = CONTROLLER_CANDIDATES[name]
-        seeds = range(reference_seeds if name == "reference" else candidate_seeds)
-        f, b = _improvements(opts, seeds, ("passive",) + tuple(SMOOTH_THESIS))
-        out.append(ControllerCandidate(name, ", ".join(f"{k}={v}" for k, v in opts.items()) or "none", source,
+        seeds = range(reference_seeds if name == "reference" else opts.get("seeds", candidate_seeds))
+        f, b = _improvements(opts, seeds, opts.get("controllers", ("passive",) + tuple(SMOOTH_THESIS)))
+        out.append(ControllerCandidate(name, ", ".join(f"{k}={v}" for k, v in opts.items()
+                                                       if k not in ("controllers", "seeds"))
+                                       or "none", source,
                                        tuple(seeds), {k: tuple(v) for k, v in f.items()},
                                        {k: tuple(v) for k, v in b.items()}))
     return ControllerDiagnosis(tuple(out))
 
 
-__all__ = ["DECOMPOSITION_BANDS_HZ", "BandDecomposition", "JointFit", "band_decomposition", "fig_4_18_joint_fit",
+def design_report(n_starts: int = 1) -> dict:
+    """What the report and results.json carry of the design sensitivity (``design.thesis_sensitivity``).
+
+    Parameters
+    ----------
+    n_starts : int
+        IPOPT starts of each mount optimisation.
+
+    Returns
+    -------
+    dict
+        ``sweeps`` (:func:`design_sensitivity`), ``band_decomposition`` of the rear-cab optimum
+        and of the 10.5 Hz frame against the baseline (:func:`band_decomposition`), and
+        ``fig_4_18_joint_fit`` (:func:`fig_4_18_joint_fit`).
+    """
+    from ride_opt.design.frame import frame_variant
+    from ride_opt.design.mounts import mounts_truck, optimize_mounts
+    from ride_opt.params import load_truck
+
+    b = load_truck("baseline_rear_cab")
+    o = optimize_mounts("rear", truck=b, n_starts=n_starts).optimum
+    out = design_sensitivity(n_starts=n_starts).to_dict()
+    out["band_decomposition"] = {
+        "rear_cab_optimum": band_decomposition(b, mounts_truck(b, o["front_mount_m"], o["rear_mount_m"])).to_dict(),
+        "frame_plates_10_5_hz": band_decomposition(b, frame_variant(b, "plates", 10.5)[0]).to_dict()}
+    out["fig_4_18_joint_fit"] = fig_4_18_joint_fit().to_dict()
+    return out
+
+
+#: §5.6.2: fuzzy switch on gravel at 40 mph, vertical improvement over passive, % (+ = better)
+GRAVEL_FUZZY_THESIS = 36.0
+
+
+def gravel_fuzzy_sensitivity(seeds: int = 5) -> ControllerDiagnosis:
+    """The gravel fuzzy gain (§5.6.2, 36 %) on our Wong gravel and on the thesis' own generator (Table 3.3).
+
+    The xfail of tests/test_full_truck_controllers.py blames the road: the thesis' generator
+    is 1.56x rougher at 40 mph than Wong's gravel (tests/test_road.py).  Both roads, the same
+    seeds, passive and fuzzy, 120 s at 40 mph.
+
+    Parameters
+    ----------
+    seeds : int
+        Seeds per road.
+
+    Returns
+    -------
+    ControllerDiagnosis
+        Candidates ``"Wong gravel (FFT)"`` and ``"thesis gravel generator"``.
+    """
+    out = []
+    off = CONTROLLER_CANDIDATES["off state c = 0"][1]
+    for name, opts, source in (("Wong gravel (FFT)", {}, "the product's gravel: Wong's PSD (Table 3.2)"),
+                               ("thesis gravel generator", {"road_method": "thesis"},
+                                "eq. 3.13-3.14 with Table 3.3's gravel A, Q (1.56x Wong at 40 mph)"),
+                               ("Wong gravel, off state c = 0", {"c_min": 0.0}, off),
+                               ("thesis gravel generator, off state c = 0", {"road_method": "thesis", "c_min": 0.0},
+                                off)):
+        f, b = _improvements(opts, range(seeds), ("passive", "fuzzy"), road_name="gravel", speed_mph=40.0)
+        out.append(ControllerCandidate(name, ", ".join(f"{k}={v}" for k, v in opts.items()) or "none", source,
+                                       tuple(range(seeds)), {k: tuple(v) for k, v in f.items()},
+                                       {k: tuple(v) for k, v in b.items()}))
+    return ControllerDiagnosis(tuple(out), {"fuzzy": (GRAVEL_FUZZY_THESIS, GRAVEL_FUZZY_THESIS)})
+
+
+__all__ = ["design_report", "GRAVEL_FUZZY_THESIS", "gravel_fuzzy_sensitivity", "DECOMPOSITION_BANDS_HZ", "BandDecomposition", "JointFit", "band_decomposition", "fig_4_18_joint_fit",
            "DESIGN_TARGETS", "DESIGN_RANGES", "SMOOTH_THESIS", "CONTROLLER_CANDIDATES", "Sweep",
            "DesignSensitivity", "ControllerCandidate", "ControllerDiagnosis", "design_quantities",
            "design_sensitivity", "controller_diagnosis"]

@@ -95,6 +95,12 @@ def _summary(runs, name, road):
            "duration_s": rs[0]["duration_s"], **acct,
            "per_seed": {"vertical_g": {r["seed"]: r["weighted_rms_vertical_g"] for r in rs},
                         "total_g": {r["seed"]: r["weighted_rms_total_g"] for r in rs}}}
+    if all(r.get("weighted_rms_bands_vertical_g") is not None and r.get("weighted_rms_bands_total_g") is not None
+           for r in rs):   # the thesis' band method (§3.3, eq. 3.17), beside the filtered values
+        out["vertical_bands_g"] = mean_ci(pick("weighted_rms_bands_vertical_g"))
+        out["total_bands_g"] = mean_ci(pick("weighted_rms_bands_total_g"))
+        out["per_seed"]["vertical_bands_g"] = {r["seed"]: r["weighted_rms_bands_vertical_g"] for r in rs}
+        out["per_seed"]["total_bands_g"] = {r["seed"]: r["weighted_rms_bands_total_g"] for r in rs}
     out["diagnostics"] = diagnostics.combine(r.get("diagnostics") or {} for r in rs)
     out["diagnostics_per_seed"] = [dict(r.get("diagnostics") or {}, seed=r["seed"]) for r in rs]
     return out
@@ -181,7 +187,9 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
             if row.get("status") == "failed" or n == "passive" or base.get("status") == "failed":
                 continue
             same_duration = row["duration_s"] == base["duration_s"]
-            for key in ("vertical", "total"):
+            for key in ("vertical", "total", "vertical_bands", "total_bands"):
+                if f"{key}_g" not in base["per_seed"] or f"{key}_g" not in row["per_seed"]:
+                    continue
                 pc = paired_change(base["per_seed"][f"{key}_g"], row["per_seed"][f"{key}_g"]) if same_duration \
                     else {"change_pct": None, "se_pp": None, "seeds": []}
                 row[f"{key}_change_pct"] = pc["change_pct"]
@@ -247,6 +255,20 @@ def _ours(by_road, road, thesis_name):
             yield name, label, row
 
 
+#: what each compared quantity is computed by: the thesis' method (§3.3: "The Matlab function pwelch was used to
+#: obtain the frequency domain response from the time history results", eq. 3.15-3.16 1/3-octave band RMS,
+#: eq. 3.17 weighted at the band centres, eq. 3.18 total) -- our ``weighted_rms_bands_g``; the ISO 2631-1 §6.1
+#: filter method (``weighted_rms_g``) only where a run has no band values
+THESIS_METRIC = ("weighted_rms_bands_g: Welch PSD, 1/3-octave bands (eq. 3.15-3.16), weights at the band centres "
+                 "(eq. 3.17), total by eq. 3.18 -- the method of thesis §3.3 ('pwelch ... 1/3 octave band')")
+FILTER_METRIC = "weighted_rms_g: ISO 2631-1 §6.1 Wk/Wd filters in time (not the thesis' method; no band values in the run)"
+
+
+def _metric_key(ours, key):
+    """``key + "_bands"`` (the thesis' band method) if the row has it, else ``key`` (the filter method)."""
+    return f"{key}_bands" if f"{key}_bands_g" in ours else key
+
+
 TOLERANCE_RULE = ("tolerance = half a unit of the thesis' last printed digit + two standard errors of our seed "
                   "mean (for % rows: of the per-seed paired change vs passive); one seed: print rounding only")
 
@@ -263,9 +285,11 @@ def thesis_comparison(by_road):
     for road, table in reference.TABLE_5_4.items():
         for name, (vert, imp, stroke, t120) in table.items():
             for ours_name, label, ours in _ours(by_road, road, name):
+                v = _metric_key(ours, "vertical")
                 rows.append({"table": "5.4", "road": road, "controller": ours_name, "variant": label,
-                             "vertical_g": ref(ours["vertical_g"]["mean"], vert, "g", _g_tolerance(vert, ours["vertical_g"])),
-                             "vertical_change": _pp_ref(ours, None if imp is None else -imp, "vertical"),
+                             "metric": THESIS_METRIC if v.endswith("_bands") else FILTER_METRIC,
+                             "vertical_g": ref(ours[f"{v}_g"]["mean"], vert, "g", _g_tolerance(vert, ours[f"{v}_g"])),
+                             "vertical_change": _pp_ref(ours, None if imp is None else -imp, v),
                              "max_stroke_m": ref(ours["max_stroke_m"]["mean"], stroke, "m",
                                                  _g_tolerance(stroke, ours["max_stroke_m"])),
                              "wall_s_120s": ref(ours["wall_s_per_run"] * 120.0 / ours["duration_s"], t120, "s")})
@@ -275,17 +299,21 @@ def thesis_comparison(by_road):
     for road, table in reference.TABLE_5_5.items():
         for name, (tot, imp, cls) in table.items():
             for ours_name, label, ours in _ours(by_road, road, name):
-                c = comfort_class(ours["total_g"]["mean"] * G).label
+                t = _metric_key(ours, "total")
+                c = comfort_class(ours[f"{t}_g"]["mean"] * G).label
                 rows.append({"table": "5.5", "road": road, "controller": ours_name, "variant": label,
-                             "total_g": ref(ours["total_g"]["mean"], tot, "g", _g_tolerance(tot, ours["total_g"])),
-                             "total_change": _pp_ref(ours, None if imp is None else -imp, "total"),
+                             "metric": THESIS_METRIC if t.endswith("_bands") else FILTER_METRIC,
+                             "total_g": ref(ours[f"{t}_g"]["mean"], tot, "g", _g_tolerance(tot, ours[f"{t}_g"])),
+                             "total_change": _pp_ref(ours, None if imp is None else -imp, t),
                              "comfort_class": {"value": c, "thesis": cls, "within_tolerance": c == cls,
                                                "tolerance": "same ISO 2631-1 class"}})
     for road, table in reference.SECTION_5_6_VERTICAL.items():
         for name, imp in table.items():
             for ours_name, label, ours in _ours(by_road, road, name):
+                v = _metric_key(ours, "vertical")
                 rows.append({"table": "§5.6", "road": road, "controller": ours_name, "variant": label,
-                             "vertical_change": _pp_ref(ours, -imp, "vertical")})
+                             "metric": THESIS_METRIC if v.endswith("_bands") else FILTER_METRIC,
+                             "vertical_change": _pp_ref(ours, -imp, v)})
     return rows
 
 

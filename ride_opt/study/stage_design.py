@@ -79,6 +79,11 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
         work.done("cab damping, gravel")
     out["full_cab_vs_baseline"] = damping.full_cab_comparison()
     work.done("full cab vs baseline")
+    from ride_opt.study.sensitivity import design_report
+
+    # the blamed parameters of every design miss over their plausible ranges (frequency domain)
+    out["thesis_sensitivity"] = design_report()
+    work.done("thesis sensitivity")
     fr = frame.frame_study()
     out["frame_study"] = fr.to_dict()
     work.done("frame study")

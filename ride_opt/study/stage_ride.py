@@ -54,8 +54,9 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         if not rs:
             raise RuntimeError(f"every baseline run on {road} failed: {acct['failed'][0]['error']}")
         get = lambda key: [r[key] for r in rs]  # noqa: E731
-        v, lo, tot = mean_ci(get("weighted_rms_vertical_g")), mean_ci(get("weighted_rms_longitudinal_g")), \
-            mean_ci(get("weighted_rms_total_g"))
+        # the thesis' method (§3.3: pwelch, 1/3-octave bands, eq. 3.17): weighted_rms_bands_*; the filter values beside
+        v, lo, tot = (mean_ci(get(f"weighted_rms_bands_{k}_g")) for k in ("vertical", "longitudinal", "total"))
+        filt = {k: mean_ci(get(f"weighted_rms_{k}_g")) for k in ("vertical", "longitudinal", "total")}
         mx, cont = mean_ci(get("max_seat_stroke_m")), get("bump_stop_contacts")
         from ride_opt.comfort import comfort_class
         from ride_opt.units import G
@@ -63,6 +64,8 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
         cls = comfort_class(tot["mean"] * G).label
         out["time_domain"][road] = {
             "speed_mph": speed, "seeds": len(rs), "duration_s": duration_s, **acct,
+            "metric": "weighted_rms_bands_g (thesis §3.3, eq. 3.15-3.18)",
+            "filtered_g": {k: x["mean"] for k, x in filt.items()},
             "vertical_g": dict(ref(v["mean"], t["vertical_g"], "g", rounding_tolerance_pct(t["vertical_g"], v)), spread=v),
             "longitudinal_g": dict(ref(lo["mean"], t["longitudinal_g"], "g",
                                        rounding_tolerance_pct(t["longitudinal_g"], lo)), spread=lo),
