@@ -136,9 +136,12 @@ def test_gravel_fuzzy_better_than_passive_with_few_contacts(gravel):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="thesis §5.6.2 fuzzy -36 % on gravel; ours about -15 %: our Wong-PSD "
-                   "gravel is smoother than the thesis' own generator (Table 3.3), so the switch spends less "
-                   "time on skyhook's soft setting where the gain is made")
+@pytest.mark.xfail(strict=True, reason="thesis §5.6.2 fuzzy -36 % on gravel; ours about -15 %. The blamed road is "
+                   "refuted (tests/test_thesis_sensitivity.py::test_gravel_fuzzy_sensitivity): on the thesis' own "
+                   "generator (Table 3.3, 1.56x rougher at 40 mph) ours is +20.9 % worse than passive (5 seeds, "
+                   "single-run sd 40 pp from bump-stop impacts), and the damper's off state at 0 gives -14.4 % "
+                   "(Wong) / +25.8 % (thesis road). Left: the assumed fuzzy memberships (Fig. 5.15 is a plot only) "
+                   "and the unpublished bump-stop curve (report: bump-stop sensitivity)")
 def test_gravel_fuzzy_gain_matches_thesis(gravel):
     imp, band = _paired_change_band(gravel, "fuzzy")
     assert abs(imp - 36.0) <= band, (imp, band)

@@ -197,3 +197,16 @@ def test_controller_diagnosis_on_the_page_is_the_codes(controller_diag):
         for ctrl, vals in c.filtered.items():
             got = committed[c.name]["per_seed"]["filtered"][ctrl][:len(vals)]
             np.testing.assert_allclose(vals, got, rtol=0, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_gravel_fuzzy_sensitivity():
+    """§5.6.2 fuzzy +36 % on gravel: the xfail blamed our smoother Wong gravel.  On the thesis' own, 1.56x
+    rougher generator our seed mean moves away from the thesis, and the damper's off state does not help."""
+    from ride_opt.study.sensitivity import GRAVEL_FUZZY_THESIS, gravel_fuzzy_sensitivity
+
+    g = gravel_fuzzy_sensitivity(seeds=5)
+    for c in g.candidates:
+        se = c.std("fuzzy") / math.sqrt(len(c.seeds))
+        assert c.mean("fuzzy") + 2 * se < GRAVEL_FUZZY_THESIS - 0.5, (c.name, c.mean("fuzzy"), se)
+    assert g.candidate("thesis gravel generator").mean("fuzzy") < g.candidate("Wong gravel (FFT)").mean("fuzzy")

@@ -32,8 +32,8 @@ METRICS_USED: tuple[tuple[str, str, str], ...] = (
      "results' and eq. 3.16-3.17 band the PSD; the ISO filter method is the standard's, not the thesis'. On a "
      "road without bump-stop contacts the two agree to 2 %; with contacts the filter counts the impact peaks the "
      "Welch bands spread (roughness-2x row of the controller diagnosis: -73 % vs -45 %)"),
-    ("Table 5.4 max stroke", "`max_seat_stroke_m` (largest |stroke| of the run)", "§5.6: 'maximum seat suspension "
-     "stroke' of the 120 s run"),
+    ("Tables 4.2 and 5.4 maximum stroke", "`max_seat_stroke_m`: the largest absolute seat stroke of the run",
+     "Table 4.2 'Maximum Seat Suspension Stroke', Table 5.4 'Max Stroke, cm' of the 120 s runs"),
 )
 
 
@@ -157,9 +157,16 @@ def sensitivity_lines(results: dict) -> list[str]:
             out += [f"Cab mode at the rear-cab optimum (§4.4.1 '1.8 Hz'): ds range {min(modes['ds']):.2f}–"
                     f"{max(modes['ds']):.2f} Hz, rear spring 0.5–2x {min(modes['k_cr_scale']):.2f}–"
                     f"{max(modes['k_cr_scale']):.2f} Hz.", ""]
-    diag = _d(results.get("controllers")).get("smooth_road_diagnosis") or results.get("smooth_road_diagnosis")
+    for key, title in (("smooth_road_diagnosis", "Smooth-highway controller magnitudes (§5.6.1): candidate causes"),
+                       ("gravel_fuzzy_diagnosis", "Gravel fuzzy gain (§5.6.2): the road generator")):
+        out += _diagnosis_lines(_d(results.get("controllers")).get(key) or results.get(key), title)
+    return out
+
+
+def _diagnosis_lines(diag: object, title: str) -> list[str]:
+    out: list[str] = []
     if isinstance(diag, dict) and diag.get("candidates"):
-        out += ["### Smooth-highway controller magnitudes (§5.6.1): candidate causes", "",
+        out += [f"### {title}", "",
                 "| candidate | range source | seeds | " + " | ".join(
                     f"{c} filtered / bands (single-run sd)" for c in diag["thesis_improvement_pct"]) + " |",
                 "|---|---|---|" + "---|" * len(diag["thesis_improvement_pct"])]
@@ -174,7 +181,7 @@ def sensitivity_lines(results: dict) -> list[str]:
             out.append(f"| {c['name']} | {c['source']} | {len(c['seeds'])} | " + " | ".join(cells) + " |")
         th = ", ".join(f"{k} {lo:g}" + (f"–{hi:g}" if hi != lo else "") + " %"
                        for k, (lo, hi) in diag["thesis_improvement_pct"].items())
-        out += ["", f"Thesis (improvement over passive, + = better): {th}.", ""]
+        out += ["", f"Thesis (improvement over passive, + = better): {th}. {diag.get('note', '')}".rstrip(), ""]
     return out
 
 
@@ -233,8 +240,9 @@ def page_inputs(results: dict) -> dict:
     ctrl = _d(results.get("controllers"))
     keep["controllers"] = {"thesis_comparison": ctrl.get("thesis_comparison"),
                            "smooth_road_diagnosis": ctrl.get("smooth_road_diagnosis")}
-    if results.get("smooth_road_diagnosis"):
-        keep["smooth_road_diagnosis"] = results["smooth_road_diagnosis"]
+    for key in ("smooth_road_diagnosis", "gravel_fuzzy_diagnosis"):
+        if results.get(key):
+            keep[key] = results[key]
     return keep
 
 
@@ -244,8 +252,10 @@ def main(argv: list[str] | None = None) -> int:
     Parameters
     ----------
     argv : list of str, optional
-        ``RESULTS.json PAGE.md`` and optionally a controller-diagnosis JSON
-        (:meth:`ride_opt.study.sensitivity.ControllerDiagnosis.to_dict`) to include.
+        ``RESULTS.json PAGE.md`` and optionally a JSON with ``smooth_road_diagnosis`` and/or
+        ``gravel_fuzzy_diagnosis`` (:meth:`ride_opt.study.sensitivity.ControllerDiagnosis.to_dict`
+        of :func:`~ride_opt.study.sensitivity.controller_diagnosis` /
+        :func:`~ride_opt.study.sensitivity.gravel_fuzzy_sensitivity`) to include.
 
     Returns
     -------
@@ -256,16 +266,22 @@ def main(argv: list[str] | None = None) -> int:
     if len(args) not in (2, 3):
         print("usage: python -m ride_opt.study.report_thesis RESULTS.json PAGE.md [DIAGNOSIS.json]", file=sys.stderr)
         return 2
-    with open(args[0]) as fh:
-        results = json.load(fh)
-    if len(args) == 3:
-        with open(args[2]) as fh:
-            results["smooth_road_diagnosis"] = json.load(fh)
-    inputs = page_inputs(results)
-    with open(args[1], "w") as fh:
-        fh.write(comparison_page(inputs))
+    try:
+        with open(args[0]) as fh:
+            results = json.load(fh)
+        if len(args) == 3:   # {"smooth_road_diagnosis": ..., "gravel_fuzzy_diagnosis": ...}
+            with open(args[2]) as fh:
+                results.update({k: v for k, v in json.load(fh).items()
+                                if k in ("smooth_road_diagnosis", "gravel_fuzzy_diagnosis")})
+    except (OSError, json.JSONDecodeError) as exc:
+        print(f"report_thesis: cannot read {getattr(exc, 'filename', None) or 'the JSON input'}: {exc}",
+              file=sys.stderr)
+        return 2
+    text = json.dumps(page_inputs(results), indent=1, allow_nan=False)
     with open(args[1][:-3] + ".json" if args[1].endswith(".md") else args[1] + ".json", "w") as fh:
-        json.dump(inputs, fh, indent=1, sort_keys=True)
+        fh.write(text + "\n")
+    with open(args[1], "w") as fh:   # rendered from the JSON as written (the page test reads it back)
+        fh.write(comparison_page(json.loads(text)))
     return 0
 
 
