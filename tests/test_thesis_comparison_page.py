@@ -13,16 +13,16 @@ PAGE, INPUTS = DOCS / "thesis_comparison.md", DOCS / "thesis_comparison.json"
 
 
 @pytest.fixture(scope="module")
-def inputs():
+def inputs() -> object:
     return json.loads(INPUTS.read_text())
 
 
-def test_committed_page_is_rendered_from_its_inputs(inputs):
+def test_committed_page_is_rendered_from_its_inputs(inputs: object) -> None:
     # regenerate with: python -m ride_opt.study.report_thesis RESULTS.json docs/thesis_comparison.md [DIAG.json]
     assert PAGE.read_text() == comparison_page(inputs)
 
 
-def test_no_tick_wider_than_its_effect(inputs):
+def test_no_tick_wider_than_its_effect(inputs: object) -> None:
     rows = list(comparison_rows(inputs))
     assert len(rows) > 100                                   # every stage of the run is on the page
     for src, q, r, _ in rows:
@@ -33,7 +33,7 @@ def test_no_tick_wider_than_its_effect(inputs):
                 assert r["within_tolerance"] in (True, False), (src, q, r)
 
 
-def test_every_design_miss_has_its_sensitivity_on_the_page(inputs):
+def test_every_design_miss_has_its_sensitivity_on_the_page(inputs: object) -> None:
     from ride_opt.study.sensitivity import DESIGN_TARGETS
 
     sweeps = inputs["design"]["thesis_sensitivity"]["sweeps"]
@@ -44,7 +44,7 @@ def test_every_design_miss_has_its_sensitivity_on_the_page(inputs):
 
 
 @pytest.mark.slow
-def test_committed_sensitivity_numbers_are_the_codes(inputs):
+def test_committed_sensitivity_numbers_are_the_codes(inputs: object) -> None:
     # the design sensitivity is exact (frequency domain); IPOPT stops at a KKT tolerance of 1e-8, which moves a
     # change % by far less than 1e-3 pp
     from ride_opt.study.sensitivity import design_sensitivity

@@ -1,5 +1,7 @@
 """Small helpers shared by the study stages: reference objects, intervals, the study's runs as sweep points."""
 
+
+from __future__ import annotations
 import math
 import os
 import signal
@@ -10,7 +12,7 @@ from ride_opt.runtime.progress import Progress, StageWork  # noqa: F401  (the st
 from ride_opt.sweep.results import t_interval
 
 
-def ref(value, thesis, unit, tolerance_pct=None):
+def ref(value: float | None, thesis: object, unit: str, tolerance_pct: float | None = None) -> dict:
     """A reproduced number: ``{"value", "thesis", "diff_pct", "unit"}`` (diff relative to the thesis)."""
     value = None if value is None else float(value)
     out = {"value": value, "thesis": thesis, "diff_pct": None, "unit": unit}
@@ -98,7 +100,7 @@ def ref_pp(value_pct: float | None, thesis_pct: float | None, tolerance_pp: floa
     return out
 
 
-def seed_accounting(runs):
+def seed_accounting(runs: list[dict]) -> dict:
     """How many of a group's runs (seeds) succeeded: ``{"seeds_requested", "seeds_ok", "seeds_failed", "failed"}``.
 
     ``failed`` lists ``{"seed", "error"}`` of every failed run, so an average over the
@@ -113,7 +115,7 @@ def seed_accounting(runs):
 CHANGE_CONVENTION = "change % = 100 (ours - baseline) / baseline, negative = better (less acceleration)"
 
 
-def change_pct(baseline, value):
+def change_pct(baseline: float, value: float) -> float:
     """Change in % against ``baseline``: ``100 (value - baseline) / baseline``, negative = better.
 
     The thesis prints the opposite sign ("% improvement"); compare with ``-improvement``.
@@ -121,14 +123,14 @@ def change_pct(baseline, value):
     return 100.0 * (value / baseline - 1.0)
 
 
-def print_rounding_pp(printed):
+def print_rounding_pp(printed: float) -> float:
     """Half a unit of the last printed digit of a thesis percentage (``14`` -> 0.5, ``8.3`` -> 0.05)."""
     text = repr(float(printed)).rstrip("0").rstrip(".") if float(printed) != int(printed) else str(int(printed))
     decimals = len(text.split(".")[1]) if "." in text else 0
     return 0.5 * 10.0 ** (-decimals)
 
 
-def rounding_tolerance_pct(thesis_value, stats=None):
+def rounding_tolerance_pct(thesis_value: float, stats: dict | None = None) -> float:
     """Tolerance (%) of our number against a printed thesis value.
 
     Half a unit of the thesis' last printed digit, relative to the value, plus -- for a
@@ -140,7 +142,7 @@ def rounding_tolerance_pct(thesis_value, stats=None):
     return tol
 
 
-def paired_change(base, ours):
+def paired_change(base: dict, ours: dict) -> dict:
     """Change % of ``ours`` against ``base`` on the seeds both ran (paired), with its seed scatter.
 
     Parameters
@@ -164,7 +166,7 @@ def paired_change(base, ours):
     return {"change_pct": float(100.0 * (x.mean() / b.mean() - 1.0)), "se_pp": se, "seeds": seeds}
 
 
-def mean_ci(values, confidence=0.95):
+def mean_ci(values: list[float], confidence: float = 0.95) -> dict:
     """Mean, standard deviation and half-width of the Student-t confidence interval.
 
     The interval is :func:`ride_opt.sweep.results.t_interval` (the one Student-t interval of
@@ -182,7 +184,7 @@ STUDY_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weig
                  "max_seat_stroke_m", "bump_stop_contacts")
 
 
-def time_points(specs):
+def time_points(specs: list[dict]) -> list:
     """Sweep points (:class:`~ride_opt.sweep.spec.PointSpec`) of the study's time-domain runs.
 
     Parameters
@@ -221,7 +223,7 @@ def time_points(specs):
     return out
 
 
-def item_axes(item):
+def item_axes(item: dict) -> dict:
     """The axis columns of a point sent to a worker (its ``to_dict()`` form), with None for its metrics."""
     from ride_opt.sweep.spec import PointSpec
 
@@ -229,7 +231,7 @@ def item_axes(item):
     return dict(p.axes(), **{m: None for m in p.metrics})
 
 
-def run_points(points, workers=None, progress=None, label="runs"):
+def run_points(points: list, workers: int | None = None, progress: object = None, label: str = "runs") -> list[dict]:
     """Evaluate sweep points with :func:`ride_opt.sweep.evaluate.evaluate_point`, keeping their order.
 
     A local process pool (:func:`~ride_opt.runtime.executors.local_pool`: the job's shared pool if one
@@ -286,7 +288,7 @@ def run_points(points, workers=None, progress=None, label="runs"):
 _HELD = {signal.SIGINT, signal.SIGTERM}
 
 
-def write_files_atomically(files):
+def write_files_atomically(files: dict[str, str]) -> None:
     """Write ``{path: text}``: each file to a temporary beside it, then ``os.replace`` over the old one.
 
     A reader (or a run killed part-way) sees every file either whole and old or whole and new,

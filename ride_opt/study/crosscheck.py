@@ -8,6 +8,8 @@ A difference beyond it, a failed run, or a step either solver could not answer (
 fails the check: ``status = "failed"``, listed among the run's failures (``reproduce`` exits 1).
 """
 
+
+from __future__ import annotations
 from dataclasses import replace
 
 from ride_opt.control.registry import controller_entry, controller_names, solver_twin
@@ -15,12 +17,12 @@ from ride_opt.control.registry import controller_entry, controller_names, solver
 __all__ = ["crosscheck_tolerance", "solver_crosscheck", "twinned_controllers"]
 
 
-def twinned_controllers(names=None):
+def twinned_controllers(names: list[str] | None = None) -> list[str]:
     """The registry controllers (of ``names``, default all) that have a solver twin."""
     return [n for n in (controller_names() if names is None else names) if solver_twin(n) is not None]
 
 
-def crosscheck_tolerance(seat):
+def crosscheck_tolerance(seat: object) -> tuple[float, str]:
     """Relative tolerance of the per-seed vertical weighted RMS, IPOPT vs twin, and its derivation.
 
     Each step both solvers stop at a KKT point to their acceptance level on the normalised
@@ -58,7 +60,8 @@ def _status(row):
     return f"{d.get('solves', '?')} solves" + (f", {txt}" if txt else "")
 
 
-def solver_crosscheck(twin_points, seat, cache=None, workers=None, progress=None):
+def solver_crosscheck(twin_points: list, seat: object, cache: object = None, workers: int | None = None,
+                      progress: object = None) -> dict:
     """Run the IPOPT presets of ``twin_points`` themselves and compare each seed with its twin's row.
 
     Parameters

@@ -1,5 +1,7 @@
 """The figure index of ``report.md``: one line per figure of ``ride-opt reproduce``, the question it answers."""
 
+
+from __future__ import annotations
 import fnmatch
 import os
 import re
@@ -48,7 +50,7 @@ FIGURE_QUESTIONS = (
 )
 
 
-def figure_question(name):
+def figure_question(name: str) -> tuple[str, str] | None:
     """``(thesis figure, question)`` of a figure file name, or ``None`` if it is not indexed."""
     for pattern, fig, question in FIGURE_QUESTIONS:
         if fnmatch.fnmatch(name, pattern):
@@ -56,7 +58,7 @@ def figure_question(name):
     return None
 
 
-def figure_index_lines(fig_dir, link_prefix="figures/"):
+def figure_index_lines(fig_dir: str, link_prefix: str = "figures/") -> list[str]:
     """Markdown lines of the figure index: one line per PNG in ``fig_dir``.
 
     Figures without an entry in :data:`FIGURE_QUESTIONS` are listed as such, not dropped.

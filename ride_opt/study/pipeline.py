@@ -13,6 +13,8 @@ finished results.json says ``"partial": true`` with ``stages_done``, and a run t
 SIGTERM ended is finished by ``reproduce(..., resume=...)`` (:mod:`ride_opt.study.resume`).
 """
 
+
+from __future__ import annotations
 import json
 import os
 import platform
@@ -104,8 +106,8 @@ class ReproduceInterrupted(KeyboardInterrupt):
                          + (f" during stage {stage}" if stage else ""))
 
 
-def reproduce(out_dir, quick=False, workers=None, progress=True, stages=None, truck_file="baseline_rear_cab",
-              resume=None):
+def reproduce(out_dir: str, quick: bool = False, workers: int | None = None, progress: object = True,
+              stages: list[str] | None = None, truck_file: str = "baseline_rear_cab", resume: object = None) -> dict:
     """Run the study; write ``out_dir/results.json``, ``out_dir/report.md`` and ``out_dir/figures/*.png``.
 
     results.json and report.md are rewritten (atomically) after every stage, marked
@@ -326,7 +328,7 @@ CPU_NOTE = ("CPU s = user + sys of this process, of its finished child processes
             "/proc/<pid>/stat), per stage")
 
 
-def cpu_seconds():
+def cpu_seconds() -> float:
     """User + system CPU s of this process and its waited-for children (every pool is joined at a stage's end)."""
     import resource
 
@@ -342,7 +344,7 @@ def _load_average():
         return None
 
 
-def collect_failures(results):
+def collect_failures(results: dict) -> list[dict]:
     """Every failure recorded in ``results``: ``[{"where": "controllers.by_road.gravel.nmpc", "what": ...}]``.
 
     A dict with ``status == "failed"`` (a stage or part of one that raised) and a group

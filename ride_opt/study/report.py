@@ -1,5 +1,7 @@
 """``report.md`` of ``ride-opt reproduce``: the thesis tables side by side with ours, figures, deviations."""
 
+
+from __future__ import annotations
 import os
 
 from ride_opt.study.common import CHANGE_CONVENTION, NOT_CHECKED, write_files_atomically
@@ -62,7 +64,7 @@ def _ok(r):
     return f"{'✓' if w else '✗'} ({tol})"
 
 
-def write_report(results, out_dir):
+def write_report(results: dict, out_dir: str) -> str:
     """Write ``out_dir/report.md`` (atomically) from ``results``; returns its path."""
     path = os.path.join(out_dir, "report.md")
     write_files_atomically({path: report_text(results, out_dir)})
@@ -73,7 +75,7 @@ def write_report(results, out_dir):
 _STAGE_SECTIONS = ("modes", "static_loads", "beaming", "ride", "design", "rls", "controllers", "mpc")
 
 
-def partial_line(results):
+def partial_line(results: dict) -> str | None:
     """The line at the top of the report of an interrupted run (``results["partial"]``), else None."""
     if not results.get("partial"):
         return None
@@ -85,7 +87,7 @@ def partial_line(results):
             + ("--quick " if (results.get("meta") or {}).get("quick") else "") + "--resume` (the same flags).")
 
 
-def report_text(results, out_dir):
+def report_text(results: dict, out_dir: str) -> str:
     """The text of report.md for ``results`` (the figures listed are those in ``out_dir/figures``)."""
     lines = ["# ride_opt: reproduction of the thesis (J. Roy, Clemson 2015)", ""]
     partial = partial_line(results)
@@ -354,7 +356,7 @@ def _figures(out_dir):
     return out
 
 
-def summary_table(results):
+def summary_table(results: dict) -> str:
     """A compact markdown table of the headline numbers against the thesis (for the README)."""
     rows = [f"Change %: {CHANGE_CONVENTION} (the thesis' '% improvement' with its sign turned).", "",
             "| quantity | ours | thesis | diff |", "|---|---|---|---|"]
@@ -406,7 +408,7 @@ def summary_table(results):
     return "\n".join(rows)
 
 
-def update_readme(results_path, readme_path):
+def update_readme(results_path: str, readme_path: str) -> None:
     """Replace the block between ``<!-- results:start -->`` and ``<!-- results:end -->`` in the README."""
     import json
 

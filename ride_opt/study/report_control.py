@@ -5,6 +5,10 @@ Every explanation of a deviation is computed from the run's own numbers (or stat
 condition on them), never fixed prose that a run could contradict.
 """
 
+
+from __future__ import annotations
+
+from collections.abc import Callable
 from ride_opt.control.diagnostics import problem_text
 from ride_opt.study.common import CHANGE_CONVENTION
 
@@ -26,7 +30,7 @@ def _row(table, name):
     return None if r.get("status") == "failed" or not r else r
 
 
-def controllers_section(st, dev, ok, stage_ok):
+def controllers_section(st: object, dev: list, ok: Callable[[dict], str], stage_ok: Callable[[object], bool]) -> list[str]:
     """Markdown lines of the controller stage; appends ``(key, explanation)`` to ``dev`` for every ✗."""
     if not stage_ok(st):
         return ["## Seat controllers (Tables 5.4, 5.5)", "", f"not available: {st}", ""]
@@ -90,7 +94,7 @@ def controllers_section(st, dev, ok, stage_ok):
     return out + [""]
 
 
-def crosscheck_section(cc):
+def crosscheck_section(cc: dict | None) -> list[str]:
     """The IPOPT-vs-twin table (:func:`ride_opt.study.crosscheck.solver_crosscheck`), its tolerance and verdict."""
     if not cc:
         return []
@@ -114,7 +118,7 @@ def crosscheck_section(cc):
     return out + [""]
 
 
-def explain_controller_row(r, key, st):
+def explain_controller_row(r: dict, key: str, st: dict) -> str:
     """Why a controller row misses the thesis, from this run's numbers (conditional where it is an inference)."""
     road, name = r["road"], r["controller"]
     table = st["by_road"][road]
@@ -235,7 +239,7 @@ MPC_COUNTER_DEFINITIONS = (
     "(soft or safe law); failures: steps with no usable solution. A non-converged iterate is never applied.")
 
 
-def mpc_section(st, stage_ok):
+def mpc_section(st: object, stage_ok: Callable[[object], bool]) -> list[str]:
     if not stage_ok(st):
         return ["## MPC benchmarks", "", f"not available: {st}", ""]
     rows = st.get("results") or []

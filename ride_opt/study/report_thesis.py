@@ -136,7 +136,9 @@ def sensitivity_lines(results: dict) -> list[str]:
         bd = (sens.get("band_decomposition") or {})
         for name, d in bd.items():
             bands = ", ".join(f"{a:g}–{b:g} Hz" for a, b in d["bands_hz"])
-            out += ["", f"**Where the gain is made: {name.replace('_', ' ')}** (bands {bands}; weighted mean square "
+            label = {"rear_cab_optimum": "rear-cab optimal mounts vs baseline",
+                     "frame_plates_10_5_hz": "10.5 Hz frame (plates) vs baseline"}.get(name, name)
+            out += ["", f"**Where the gain is made: {label}** (bands {bands}; weighted mean square "
                         "of the baseline per band, and its change in the variant)", "",
                     "| channel | change of the RMS | baseline share per band | change of the band's mean square |",
                     "|---|---|---|---|"]

@@ -9,6 +9,8 @@ resumed run needs that is not a result: the FSO1/FSO2 configurations of the desi
 a resumed run's, so a run is only ever finished with the parameters it began with.
 """
 
+
+from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
@@ -54,7 +56,7 @@ class PreviousRun:
         """The stages the run finished (recorded as failed ones included), in order."""
         return [s for s in self.results.get("stages_done") or [] if s in STAGE_ORDER]
 
-    def stage_result(self, stage: str):
+    def stage_result(self, stage: str) -> object:
         """The result of ``stage`` (for a ``controllers: ...`` part, its entry in the controller stage)."""
         if stage in PART_KEYS:
             return (self.results.get("controllers") or {}).get(PART_KEYS[stage])
@@ -124,12 +126,12 @@ class PreviousRun:
         return None
 
 
-def results_path(out_dir) -> str:
+def results_path(out_dir: str) -> str:
     """``out_dir/results.json``."""
     return os.path.join(os.fspath(out_dir), "results.json")
 
 
-def previous_run(out_dir, flag: str = "--out") -> Optional[PreviousRun]:
+def previous_run(out_dir: str, flag: str = "--out") -> Optional[PreviousRun]:
     """The run of ``ride-opt reproduce`` in ``out_dir`` (None: the folder has no results.json).
 
     Raises
@@ -158,8 +160,8 @@ def previous_run(out_dir, flag: str = "--out") -> Optional[PreviousRun]:
     return PreviousRun(path, results)
 
 
-def check_out_dir(out_dir, resume: bool, quick: bool, stages: Optional[Sequence[str]], truck_file: str,
-                  truck=None) -> Optional[PreviousRun]:
+def check_out_dir(out_dir: str, resume: bool, quick: bool, stages: Optional[Sequence[str]], truck_file: str,
+                  truck: object = None) -> Optional[PreviousRun]:
     """Check ``out_dir`` before any work; return the run to resume (or the finished run found with ``resume``).
 
     Without ``resume`` a folder holding an earlier run's results is written over (a new

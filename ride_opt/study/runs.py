@@ -14,6 +14,8 @@ SQP) is simulated with its twin; its rows say so (``solver``), and
 against them.
 """
 
+
+from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from ride_opt.control.registry import solver_twin
@@ -43,15 +45,15 @@ class RunAs:
     solver: str = "own"
 
     @property
-    def twinned(self):
+    def twinned(self) -> bool:
         return self.run_controller != self.controller or bool(self.options)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"controller": self.controller, "run_controller": self.run_controller, "options": dict(self.options),
                 "solver": self.solver}
 
 
-def run_as(name, twins=True):
+def run_as(name: str, twins: bool = True) -> RunAs:
     """The :class:`RunAs` of registry controller ``name`` (its solver twin when ``twins`` and it has one)."""
     twin = solver_twin(name) if twins else None
     if twin is None:
@@ -73,7 +75,7 @@ class RunCache:
         self.n_runs = 0
         self.n_reused = 0
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"simulations": self.n_runs, "rows_reused": self.n_reused}
 
 
@@ -88,7 +90,7 @@ def _plan(points, twins):
     return out
 
 
-def missing_points(points, cache=None, twins=True):
+def missing_points(points: list, cache: RunCache | None = None, twins: bool = True) -> list:
     """The distinct simulated points of ``points`` that ``cache`` does not hold (what :func:`run_shared` runs)."""
     have = cache.rows if cache is not None else {}
     todo = {}
@@ -98,7 +100,8 @@ def missing_points(points, cache=None, twins=True):
     return list(todo.values())
 
 
-def run_shared(points, cache=None, workers=None, progress=None, label="runs", twins=True):
+def run_shared(points: list, cache: RunCache | None = None, workers: int | None = None, progress: object = None,
+               label: str = "runs", twins: bool = True) -> list[dict]:
     """Rows of ``points`` (in their order), each simulated once across the study.
 
     Parameters

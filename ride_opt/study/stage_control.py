@@ -1,5 +1,7 @@
 """Study stages on seat control: RLS (Table 5.2), controllers (Tables 5.4, 5.5, §5.6), MPC benchmarks, timing."""
 
+
+from __future__ import annotations
 import math
 import os
 
@@ -21,7 +23,7 @@ from ride_opt.study.common import (CHANGE_CONVENTION, STUDY_METRICS, StageWork, 
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
 
-def rls_stage(truck, duration_s=30.0, seed=0, progress=None):
+def rls_stage(truck: object, duration_s: float = 30.0, seed: int = 0, progress: object = None) -> dict:
     """RLS estimate of m_s and k_s on the full truck, smooth highway 60 mph, damper at c_min, 200 Hz (§5.5).
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (units of :func:`ride_opt.study.costs.rls_units`).
@@ -111,7 +113,7 @@ def _name(row):
     return row["controller"] if row["design"] == "baseline" else row["design"]
 
 
-def shared_metrics():
+def shared_metrics() -> tuple[str, ...]:
     """The metrics of every run the controller stage and the gravel ensemble share (both stages' metrics)."""
     from ride_opt.sweep.runner import gravel_comparison_spec
 
@@ -123,9 +125,11 @@ def shared_metrics():
 CROSSCHECK_ROAD = "gravel"
 
 
-def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, duration_s=120.0,
-                      mpc_duration_s=None, extra_configs=None, workers=None, progress=None,
-                      truck_file="baseline_rear_cab", controllers=None, cache=None, crosscheck_seeds=(0,)):
+def controllers_stage(fig_dir: str | None, seeds_smooth: int = 3, seeds_gravel: int = 5, seeds_mpc: int | None = None,
+                      duration_s: float = 120.0, mpc_duration_s: float | None = None, extra_configs: dict | None = None,
+                      workers: int | None = None, progress: object = None, truck_file: str = "baseline_rear_cab",
+                      controllers: list[str] | None = None, cache: object = None,
+                      crosscheck_seeds: tuple[int, ...] = (0,)) -> dict:
     """Full-truck controller comparison (Tables 5.4, 5.5; §5.6) and FSO1/FSO2 configurations.
 
     ``controllers``: registry names to compare (default: every registered controller).
@@ -273,7 +277,7 @@ TOLERANCE_RULE = ("tolerance = half a unit of the thesis' last printed digit + t
                   "mean (for % rows: of the per-seed paired change vs passive); one seed: print rounding only")
 
 
-def thesis_comparison(by_road):
+def thesis_comparison(by_road: dict) -> list[dict]:
     """Each thesis number next to ours: Table 5.4 (vertical), Table 5.5 (total), §5.6 text.
 
     The thesis prints improvements (+ = better); they are compared here as changes
@@ -322,7 +326,8 @@ def _ensemble_id(point):
     return (point.road, point.speed_mph, point.controller, point.horizon, point.seed, point.truck)
 
 
-def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=None, cache=None):
+def gravel_ensemble_stage(seeds: int = 20, duration_s: float = 120.0, workers: int | None = None,
+                          progress: object = None, cache: object = None) -> object:
     """The gravel seed ensemble (:func:`ride_opt.sweep.runner.gravel_controller_comparison`'s sweep and
     statistics) with the study's shared runs.
 
@@ -366,7 +371,8 @@ BUMP_STOPS = {"soft (5e4 N/m, 5 mm)": {"k_stop_N_per_m": 5e4, "transition_m": 0.
               "stiff (5e5 N/m, 2 mm)": {"k_stop_N_per_m": 5e5, "transition_m": 0.002}}
 
 
-def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None, truck_file="baseline_rear_cab"):
+def bump_stop_sensitivity(seeds: int = 3, duration_s: float = 120.0, workers: int | None = None, progress: object = None,
+                          truck_file: str = "baseline_rear_cab") -> dict:
     """How the gravel controller results move with the (unpublished) bump-stop curve (not published in the thesis)."""
     names = ("passive", "skyhook", "fuzzy", "quadrant")
     specs = [{"truck": str(truck_file), "road": "gravel", "speed_mph": 40.0, "duration_s": duration_s,
@@ -402,7 +408,8 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
             "change_convention": CHANGE_CONVENTION}
 
 
-def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs=None, by_road=None, notes=None):
+def controller_figures(fig_dir: str, duration_s: float, truck_file: str = "baseline_rear_cab", runs: list | None = None,
+                       by_road: dict | None = None, notes: dict | None = None) -> list[str]:
     """Fig. 5.19 / 5.21 (controller comparison per road) and Fig. 5.9 / 5.40 (gravel strokes).
 
     ``runs`` (the controller stage's runs; seed 0 rows carry their 1/3-octave spectra in ``details``) give one spectrum per
@@ -438,12 +445,12 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs
     return paths
 
 
-def mpc_stage(quick=False, progress=None):
+def mpc_stage(quick: bool = False, progress: object = None) -> dict:
     """The MPC benchmark suite (problems/mpc) with every variant: :func:`run_mpc_suite` as a dict."""
     return run_mpc_suite(quick=quick, progress=progress).to_dict()
 
 
-def run_mpc_suite(paths=None, quick=False, truck=None, progress=None):
+def run_mpc_suite(paths: list | None = None, quick: bool = False, truck: object = None, progress: object = None) -> dict:
     """:func:`ride_opt.bench.mpc_suite.run_suite`, problem by problem, so that ``progress`` (a
     :class:`~ride_opt.runtime.progress.Progress`) advances per problem, weighted by
     :func:`ride_opt.study.costs.mpc_units`.  Same problems (default: the suite without the

@@ -1,5 +1,7 @@
 """Study stage: design studies of ch. 4 (Table 4.3, mount optimisation, cab damping, frame) via :mod:`ride_opt.design`."""
 
+
+from __future__ import annotations
 import os
 
 from ride_opt.params import PARAMETER_NAMES
@@ -11,12 +13,13 @@ TABLE_4_3_TOLERANCE = ("half a unit of the thesis' printed % (0.5 pp for '14', 0
                        "frequency domain, no scatter)")
 
 
-def overrides_between(base, other):
+def overrides_between(base: object, other: object) -> dict:
     """The parameter changes that turn ``base`` into ``other`` (for picklable run specs)."""
     return {k: getattr(other, k) for k in PARAMETER_NAMES if getattr(other, k) != getattr(base, k)}
 
 
-def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_cab"):
+def design_stage(fig_dir: str | None, quick: bool = False, progress: object = None,
+                 truck_file: str = "baseline_rear_cab") -> tuple[dict, dict]:
     """Table 4.3, the mount optimisations (with grid maps), cab damping and frame studies.
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (the units of

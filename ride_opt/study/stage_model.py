@@ -1,5 +1,7 @@
 """Study stages on the model itself: modes (Table 4.1), static loads (Table 3.5), beaming (app. C)."""
 
+
+from __future__ import annotations
 from ride_opt.models import channels, frame_section
 from ride_opt.analysis import reference
 from ride_opt.analysis.modal import modal_analysis
@@ -8,7 +10,7 @@ from ride_opt.analysis.static import static_loads
 from ride_opt.study.common import ref
 
 
-def modes_stage(truck):
+def modes_stage(truck: object) -> dict:
     res = modal_analysis(truck)
     rows = []
     for r in res.comparison():
@@ -22,7 +24,7 @@ def modes_stage(truck):
             "all_modes": res.to_dict()["modes"]}
 
 
-def static_stage(truck):
+def static_stage(truck: object) -> dict:
     s = static_loads(truck)
     ours = list(s.axle_loads_N) + [s.fifth_wheel_N]
     names = ["axle_1", "axle_2", "axle_3", "axle_4", "axle_5", "fifth_wheel"]
@@ -32,7 +34,7 @@ def static_stage(truck):
             "axle_loads_N": list(s.axle_loads_N), "fifth_wheel_N": s.fifth_wheel_N}
 
 
-def beaming_stage():
+def beaming_stage() -> dict:
     nominal = frame_section.frame_beaming()
     plates = frame_section.frame_beaming(frame_section.FrameSection(plate_thickness_mm=50.0))
     rows = []
@@ -49,5 +51,5 @@ def beaming_stage():
             "plates_for_10_5_hz": need}
 
 
-def load_default_trucks():
+def load_default_trucks() -> tuple:
     return load_truck("baseline_rear_cab"), load_truck("full_cab")

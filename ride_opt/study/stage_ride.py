@@ -1,5 +1,7 @@
 """Study stage: baseline ride (Table 4.2), roads (Fig. 3.2), spectra and strokes (Fig. 4.5-4.7), bump (Fig. 3.4/3.5)."""
 
+
+from __future__ import annotations
 import os
 
 from ride_opt import plotting
@@ -17,7 +19,8 @@ from ride_opt.analysis.validation_bump import bump_reference, bump_run
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
 
-def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress=None, truck_file="baseline_rear_cab"):
+def ride_stage(truck: object, fig_dir: str | None, seeds: int = 5, duration_s: float = 120.0, workers: int | None = None,
+               progress: object = None, truck_file: str = "baseline_rear_cab") -> dict:
     """Table 4.2 in the frequency and time domains, the seat-height sensitivity and the ride figures.
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (this stage's units of
@@ -86,7 +89,7 @@ def ride_stage(truck, fig_dir, seeds=5, duration_s=120.0, workers=None, progress
     return out
 
 
-def ride_figures(truck, fig_dir, duration_s=120.0, progress=None):
+def ride_figures(truck: object, fig_dir: str, duration_s: float = 120.0, progress: object = None) -> list[str]:
     """Fig. 3.2 (road PSDs), 4.5-4.7 (spectra, strokes) and 3.4/3.5 (bump, with its stiffened-model reference).
 
     ``progress``: a ``to(fraction)`` reporter (a :class:`~ride_opt.runtime.progress.StageWork` part) or None.
