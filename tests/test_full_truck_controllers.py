@@ -136,12 +136,13 @@ def test_gravel_fuzzy_better_than_passive_with_few_contacts(gravel):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="thesis §5.6.2 fuzzy -36 % on gravel; ours about -15 %. The blamed road is "
-                   "refuted (tests/test_thesis_sensitivity.py::test_gravel_fuzzy_sensitivity): on the thesis' own "
-                   "generator (Table 3.3, 1.56x rougher at 40 mph) ours is +20.9 % worse than passive (5 seeds, "
-                   "single-run sd 40 pp from bump-stop impacts), and the damper's off state at 0 gives -14.4 % "
-                   "(Wong) / +25.8 % (thesis road). Left: the assumed fuzzy memberships (Fig. 5.15 is a plot only) "
-                   "and the unpublished bump-stop curve (report: bump-stop sensitivity)")
+@pytest.mark.xfail(strict=True, reason="thesis §5.6.2 fuzzy -36 % on gravel; ours about -15 %. Sensitivity "
+                   "(tests/test_thesis_sensitivity.py::test_gravel_fuzzy_sensitivity, 5 seeds each): no candidate's "
+                   "seed mean reaches it -- Wong gravel -14.7 %, the thesis' own generator (Table 3.3, 1.56x rougher "
+                   "at 40 mph, the blamed cause) +20.9 % (worse), the damper off state at 0 -14.4 %, the unpublished "
+                   "bump-stop curve soft/stiff -16.0/-5.4 %, the assumed stroke memberships -11.3/-11.3 %. On the "
+                   "thesis' generator one 120 s run scatters by 40 pp (bump-stop impacts), so the thesis' single "
+                   "run is within one run's scatter there but not on our road (sd 3.1 pp)")
 def test_gravel_fuzzy_gain_matches_thesis(gravel):
     imp, band = _paired_change_band(gravel, "fuzzy")
     assert abs(imp - 36.0) <= band, (imp, band)

@@ -199,12 +199,16 @@ def test_controller_diagnosis_on_the_page_is_the_codes(controller_diag: object) 
 
 @pytest.mark.slow
 def test_gravel_fuzzy_sensitivity() -> None:
-    """§5.6.2 fuzzy +36 % on gravel: the xfail blamed our smoother Wong gravel.  On the thesis' own, 1.56x
-    rougher generator our seed mean moves away from the thesis, and the damper's off state does not help."""
+    """§5.6.2 fuzzy +36 % on gravel: the xfail blamed our smoother Wong gravel.  No candidate's seed mean reaches
+    the thesis; on the thesis' own, 1.56x rougher generator our seed mean moves away from it, but a single run
+    there scatters so widely (bump-stop impacts) that the thesis' one run lies within that scatter."""
     from ride_opt.study.sensitivity import GRAVEL_FUZZY_THESIS, gravel_fuzzy_sensitivity
 
     g = gravel_fuzzy_sensitivity(seeds=5)
     for c in g.candidates:
         se = c.std("fuzzy") / math.sqrt(len(c.seeds))
         assert c.mean("fuzzy") + 2 * se < GRAVEL_FUZZY_THESIS - 0.5, (c.name, c.mean("fuzzy"), se)
-    assert g.candidate("thesis gravel generator").mean("fuzzy") < g.candidate("Wong gravel (FFT)").mean("fuzzy")
+    wong, gen = g.candidate("Wong gravel (FFT)"), g.candidate("thesis gravel generator")
+    assert gen.mean("fuzzy") < wong.mean("fuzzy")
+    assert abs(GRAVEL_FUZZY_THESIS - gen.mean("fuzzy")) <= _single_run_band(gen, "fuzzy")     # one run: anything
+    assert abs(GRAVEL_FUZZY_THESIS - wong.mean("fuzzy")) > _single_run_band(wong, "fuzzy")    # on ours: a miss

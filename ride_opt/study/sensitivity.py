@@ -567,7 +567,13 @@ def _improvements(opts: dict, seeds: range, controllers: tuple[str, ...], road_n
 
                 kw["limits"] = DamperLimits(c_min=opts["c_min"], c_max=truck.seat.c_max, c_passive=truck.seat.c_passive)
             ctrl = None if c == "passive" else build_controller(c, truck.seat, dt, **kw)
-            r = simulate(truck, road, v, 120.0, s, ctrl, dt=dt, road_method=opts.get("road_method", "fft"))
+            stop = None
+            if "bump_stop" in opts:
+                from ride_opt.models.seat import BumpStop
+
+                stop = BumpStop(**opts["bump_stop"])
+            r = simulate(truck, road, v, 120.0, s, ctrl, dt=dt, road_method=opts.get("road_method", "fft"),
+                         bump_stop=stop)
             res[c] = (r.metrics["weighted_rms_g"]["vertical"], r.metrics["weighted_rms_bands_g"]["vertical"])
         for c in filt:
             filt[c].append(100.0 * (1.0 - res[c][0] / res["passive"][0]))
@@ -639,17 +645,21 @@ def design_report(n_starts: int = 1) -> dict:
 GRAVEL_FUZZY_THESIS = 36.0
 
 
-def gravel_fuzzy_sensitivity(seeds: int = 5) -> ControllerDiagnosis:
-    """The gravel fuzzy gain (§5.6.2, 36 %) on our Wong gravel and on the thesis' own generator (Table 3.3).
+def gravel_fuzzy_sensitivity(seeds: int = 5, candidates: tuple[str, ...] | None = None) -> ControllerDiagnosis:
+    """The gravel fuzzy gain (§5.6.2, 36 %) over its candidate causes: road generator, off state, stops, memberships.
 
-    The xfail of tests/test_full_truck_controllers.py blames the road: the thesis' generator
-    is 1.56x rougher at 40 mph than Wong's gravel (tests/test_road.py).  Both roads, the same
-    seeds, passive and fuzzy, 120 s at 40 mph.
+    The xfail of tests/test_full_truck_controllers.py blamed the road: the thesis' generator
+    is 1.56x rougher at 40 mph than Wong's gravel (tests/test_road.py).  Both roads, the
+    damper's off state at 0, the soft and stiff ends of the unpublished bump-stop curve and
+    both readings of the assumed stroke memberships; the same seeds, passive and fuzzy,
+    120 s at 40 mph.
 
     Parameters
     ----------
     seeds : int
-        Seeds per road.
+        Seeds per candidate.
+    candidates : tuple of str, optional
+        Names of the candidates to run (default all).
 
     Returns
     -------
@@ -663,7 +673,20 @@ def gravel_fuzzy_sensitivity(seeds: int = 5) -> ControllerDiagnosis:
                                 "eq. 3.13-3.14 with Table 3.3's gravel A, Q (1.56x Wong at 40 mph)"),
                                ("Wong gravel, off state c = 0", {"c_min": 0.0}, off),
                                ("thesis gravel generator, off state c = 0", {"road_method": "thesis", "c_min": 0.0},
-                                off)):
+                                off),
+                               ("Wong gravel, soft bump stop", {"bump_stop": {"k_stop_N_per_m": 5e4, "transition_m": 0.005}},
+                                "the stop curve is not published (Fig. B.2 shape only): 5e4 N/m over 5 mm, the soft end "
+                                "of the report's bump-stop sensitivity (default 1e5 N/m, 2 mm)"),
+                               ("Wong gravel, stiff bump stop", {"bump_stop": {"k_stop_N_per_m": 5e5, "transition_m": 0.002}},
+                                "5e5 N/m over 2 mm, the stiff end"),
+                               ("Wong gravel, stroke memberships 0.03-0.04 m",
+                                {"overrides": {"fuzzy": {"stroke_lo": 0.03, "stroke_hi": 0.04}}},
+                                CONTROLLER_CANDIDATES["fuzzy stroke memberships 0.03-0.04 m"][1]),
+                               ("Wong gravel, stroke memberships 0.015-0.025 m",
+                                {"overrides": {"fuzzy": {"stroke_lo": 0.015, "stroke_hi": 0.025}}},
+                                "the lower reading (ride_opt.control.fuzzy module notes)")):
+        if candidates is not None and name not in candidates:
+            continue
         f, b = _improvements(opts, range(seeds), ("passive", "fuzzy"), road_name="gravel", speed_mph=40.0)
         out.append(ControllerCandidate(name, ", ".join(f"{k}={v}" for k, v in opts.items()) or "none", source,
                                        tuple(range(seeds)), {k: tuple(v) for k, v in f.items()},
