@@ -26,8 +26,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ride_opt.params import TruckParameters
 
 #: thesis chapter 4 targets, change % (``-`` = better; the thesis prints "% reduction")
 DESIGN_TARGETS: dict[str, tuple[float, str]] = {
@@ -163,7 +167,7 @@ def _chg(base: float, new: float) -> float:
     return 100.0 * (new / base - 1.0)
 
 
-def design_quantities(rear: object, full: object, method: str = "continuous", n_starts: int = 1) -> dict[str, float]:
+def design_quantities(rear: TruckParameters, full: TruckParameters, method: str = "continuous", n_starts: int = 1) -> dict[str, float]:
     """The chapter-4 change % of :data:`DESIGN_TARGETS` and the cab mode at the rear-cab optimum.
 
     Parameters
@@ -210,7 +214,8 @@ def design_quantities(rear: object, full: object, method: str = "continuous", n_
             "cab_mode_hz": float(modal_analysis(rear_opt).matched()[10].frequency_hz)}
 
 
-def _trucks(parameter: str, value: float, rear: object, full: object) -> tuple[object, object, str]:
+def _trucks(parameter: str, value: float, rear: TruckParameters,
+            full: TruckParameters) -> tuple[TruckParameters, TruckParameters, str]:
     if parameter == "ds":
         return replace(rear, ds=value), replace(full, ds=value), "continuous"
     if parameter == "k_cr_scale":
@@ -267,7 +272,8 @@ def design_sensitivity(parameters: tuple[str, ...] | None = None, n_starts: int 
         values, unit, source = DESIGN_RANGES[name]
         runs = [design_quantities(*_trucks(name, v, rear0, full0), n_starts=n_starts) for v in values]
         modes[name] = [r["cab_mode_hz"] for r in runs]
-        nominal = _NOMINAL[name] if _NOMINAL[name] is not None else float(getattr(rear0, name))
+        nom = _NOMINAL[name]
+        nominal = float(getattr(rear0, name)) if nom is None else nom
         for q in _MOVES[name]:
             thesis, where = DESIGN_TARGETS[q]
             tol = 0.05 if q == "frame_plates_total" else DESIGN_TOLERANCE_PP
@@ -325,7 +331,7 @@ class BandDecomposition:
                 "band_change_pct": {c: [self.band_change_pct(c, k) for k in range(len(self.bands_hz))] for c in ch}}
 
 
-def band_decomposition(baseline: object, variant: object) -> BandDecomposition:
+def band_decomposition(baseline: TruckParameters, variant: TruckParameters) -> BandDecomposition:
     """Where a design change gains: the Wk/Wd-weighted seat mean squares per band of :data:`DECOMPOSITION_BANDS_HZ`.
 
     Parameters
@@ -540,16 +546,16 @@ class ControllerDiagnosis:
 def _improvements(opts: dict, seeds: range, controllers: tuple[str, ...], road_name: str = "smooth_highway",
                   speed_mph: float = 60.0) -> tuple[dict, dict]:
     from ride_opt.analysis.simulate import ROAD_LEAD_IN_M, simulate
-    from ride_opt.excitation.profiles import generate_profile
     from ride_opt.control.registry import build_controller
+    from ride_opt.excitation.profiles import generate_profile
     from ride_opt.params import load_truck
     from ride_opt.units import mph
 
     truck = load_truck("baseline_rear_cab")
     v = mph(opts.get("speed_mph", speed_mph))
     dt = opts.get("dt", 0.01)
-    filt = {c: [] for c in controllers if c != "passive"}
-    band = {c: [] for c in controllers if c != "passive"}
+    filt: dict[str, list[float]] = {c: [] for c in controllers if c != "passive"}
+    band: dict[str, list[float]] = {c: [] for c in controllers if c != "passive"}
     for s in seeds:
         road = road_name
         if "roughness" in opts:
