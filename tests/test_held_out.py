@@ -174,7 +174,10 @@ def test_table_a_7_seat_mode_shape_to_printed_precision(a7_deviation):
                    "pitch about the hinge (mode 11) and the tractor pitch (mode 13) come within 0.0075; the closely "
                    "spaced axle-hop pairs (modes 4-8) and the two beaming modes (9-10) share their motion differently "
                    "(deviations 0.04-0.27), and mode 1 (146.9 Hz out-of-phase frame heave) puts more of it in the "
-                   "trailer beaming (0.52). The thesis' tyre, fifth-wheel and EI values are not published, so the "
-                   "shapes of near-degenerate modes are not determined by Table 4.1's frequencies.")
+                   "trailer beaming (0.52). The thesis' tyre, fifth-wheel and EI values are not published; moving "
+                   "each by +-3 % within Table 4.1's tolerance shifts no shape by more than 0.04 "
+                   "(tests/test_thesis_sensitivity.py::test_table_a_7_sensitivity_to_the_calibrated_parameters), "
+                   "so no local change of the calibration closes the 0.10-0.52 misses: the thesis' values must "
+                   "differ by more than a local change (a different calibration), or its coupling of these modes does")
 def test_table_a_7_all_mode_shapes_to_printed_precision(a7_deviation):
     assert np.max(a7_deviation) <= A7_ROUNDING + 1e-12

@@ -212,3 +212,38 @@ def test_gravel_fuzzy_sensitivity() -> None:
     assert gen.mean("fuzzy") < wong.mean("fuzzy")
     assert abs(GRAVEL_FUZZY_THESIS - gen.mean("fuzzy")) <= _single_run_band(gen, "fuzzy")     # one run: anything
     assert abs(GRAVEL_FUZZY_THESIS - wong.mean("fuzzy")) > _single_run_band(wong, "fuzzy")    # on ours: a miss
+
+
+# ------------------------------------------------------------------ Table A.7 mode shapes (test_held_out.py)
+def test_table_a_7_sensitivity_to_the_calibrated_parameters() -> None:
+    """The A.7 xfail blames the unpublished tyre, fifth-wheel and EI values.  Each of them moved by +-3 % (as far
+    as Table 4.1 stays within its calibration tolerance: 1.5 % frequency, 10 % damping) moves no mode shape by
+    more than 0.05, while the misses of modes 1, 4-7, 9 and 10 are 0.0999-0.52: a local change of the calibrated
+    values does not close them."""
+    from dataclasses import replace
+
+    from ride_opt.analysis.calibration import CALIBRATED
+    from ride_opt.analysis.modal import modal_analysis
+    from ride_opt.analysis.reference import TABLE_A_7_MAGNITUDES
+    from ride_opt.params import load_truck
+
+    def deviation(t):
+        r = modal_analysis(t)
+        rows = [x for x in r.comparison() if x["mode"] != 12]          # the seat mode is matched to Table 4.1
+        ok = max(abs(x["diff_pct"]) for x in rows) <= 1.5 and max(abs(x["damping_diff_pct"]) for x in rows) <= 10.0
+        shapes = np.array([m.shape_magnitude for m in r.matched()])
+        return ok, np.abs(shapes - np.array(TABLE_A_7_MAGNITUDES)).max(axis=1)
+
+    base = load_truck()
+    ok0, d0 = deviation(base)
+    assert ok0
+    large = [0, 3, 4, 5, 6, 8, 9]                                       # modes 1, 4-7, 9, 10
+    assert d0[large].min() >= 0.095, d0                               # 0.0999 (mode 6) and up
+    tried = 0
+    for name in CALIBRATED:
+        for s in (0.97, 1.03):
+            ok, d = deviation(replace(base, **{name: getattr(base, name) * s}))
+            if ok:
+                tried += 1
+                assert np.abs(d - d0).max() <= 0.05, (name, s, np.round(d - d0, 3))
+    assert tried >= len(CALIBRATED)                                     # most changes keep Table 4.1
