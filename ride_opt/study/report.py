@@ -1,8 +1,10 @@
 """``report.md`` of ``ride-opt reproduce``: the thesis tables side by side with ours, figures, deviations."""
 
+
+from __future__ import annotations
 import os
 
-from ride_opt.study.common import CHANGE_CONVENTION, write_files_atomically
+from ride_opt.study.common import CHANGE_CONVENTION, NOT_CHECKED, write_files_atomically
 from ride_opt.study.report_control import _fmt, controllers_section, mpc_section
 
 # Why a number deviates beyond its tolerance: model facts that do not depend on the run (each names what it
@@ -50,6 +52,10 @@ UNEXPLAINED = "outside its tolerance; no model difference recorded for it (repor
 def _ok(r):
     """``"✓ (±1.5 %)"`` / ``"✗ (±0.6 pp)"``: the check and the tolerance it was made against."""
     w = r.get("within_tolerance") if isinstance(r, dict) else None
+    if w is None and isinstance(r, dict) and r.get("check") == NOT_CHECKED:
+        need = r.get("seeds_needed")
+        return (f"{NOT_CHECKED} (±{r['tolerance_pp']:.2g} pp covers the thesis' {r['thesis']:+g} %; "
+                + (f"needs ≥ {need} seeds, has {r.get('seeds')})" if need else "no seed count can: print rounding)"))
     if w is None:
         return "not checked"
     tol = r.get("tolerance_pct")
@@ -58,7 +64,7 @@ def _ok(r):
     return f"{'✓' if w else '✗'} ({tol})"
 
 
-def write_report(results, out_dir):
+def write_report(results: dict, out_dir: str) -> str:
     """Write ``out_dir/report.md`` (atomically) from ``results``; returns its path."""
     path = os.path.join(out_dir, "report.md")
     write_files_atomically({path: report_text(results, out_dir)})
@@ -69,7 +75,7 @@ def write_report(results, out_dir):
 _STAGE_SECTIONS = ("modes", "static_loads", "beaming", "ride", "design", "rls", "controllers", "mpc")
 
 
-def partial_line(results):
+def partial_line(results: dict) -> str | None:
     """The line at the top of the report of an interrupted run (``results["partial"]``), else None."""
     if not results.get("partial"):
         return None
@@ -81,7 +87,7 @@ def partial_line(results):
             + ("--quick " if (results.get("meta") or {}).get("quick") else "") + "--resume` (the same flags).")
 
 
-def report_text(results, out_dir):
+def report_text(results: dict, out_dir: str) -> str:
     """The text of report.md for ``results`` (the figures listed are those in ``out_dir/figures``)."""
     lines = ["# ride_opt: reproduction of the thesis (J. Roy, Clemson 2015)", ""]
     partial = partial_line(results)
@@ -99,6 +105,10 @@ def report_text(results, out_dir):
               "(✓: |difference| <= tolerance); each table states where its tolerance comes from. "
               f"Sign of every '% vs baseline': {CHANGE_CONVENTION}; the thesis prints '% improvement' (+ = better), "
               "shown here with its sign turned.", ""]
+    from ride_opt.study.report_thesis import METRICS_USED, sensitivity_lines
+
+    lines += ["## How each compared quantity is computed", "", "| quantity | our metric | why it is the thesis' method |",
+              "|---|---|---|"] + [f"| {q} | {m} | {w} |" for q, m, w in METRICS_USED] + [""]
     deviations = []
     lines += _modes(results.get("modes"), deviations)
     lines += _static(results.get("static_loads"), deviations)
@@ -108,6 +118,9 @@ def report_text(results, out_dir):
     lines += _rls(results.get("rls"))
     lines += controllers_section(results.get("controllers"), deviations, _ok, _stage_ok)
     lines += mpc_section(results.get("mpc"), _stage_ok)
+    sens = sensitivity_lines(results)
+    if sens:
+        lines += ["## Sensitivity of the misses to their blamed causes", ""] + sens
     lines += _figure_index(out_dir)
     lines += _figures(out_dir)
     lines += ["## Deviations beyond tolerance", ""]
@@ -343,7 +356,7 @@ def _figures(out_dir):
     return out
 
 
-def summary_table(results):
+def summary_table(results: dict) -> str:
     """A compact markdown table of the headline numbers against the thesis (for the README)."""
     rows = [f"Change %: {CHANGE_CONVENTION} (the thesis' '% improvement' with its sign turned).", "",
             "| quantity | ours | thesis | diff |", "|---|---|---|---|"]
@@ -354,6 +367,8 @@ def summary_table(results):
         if pp:
             d = r.get("diff_pp")
             diff = "–" if d is None else f"{d:+.1f} pp"
+            if r.get("check") == NOT_CHECKED:
+                diff += f" ({NOT_CHECKED})"
         else:
             diff = _pct(r.get("diff_pct"))
         th = r.get("thesis")
@@ -393,7 +408,7 @@ def summary_table(results):
     return "\n".join(rows)
 
 
-def update_readme(results_path, readme_path):
+def update_readme(results_path: str, readme_path: str) -> None:
     """Replace the block between ``<!-- results:start -->`` and ``<!-- results:end -->`` in the README."""
     import json
 

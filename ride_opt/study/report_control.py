@@ -5,6 +5,10 @@ Every explanation of a deviation is computed from the run's own numbers (or stat
 condition on them), never fixed prose that a run could contradict.
 """
 
+
+from __future__ import annotations
+
+from collections.abc import Callable
 from ride_opt.control.diagnostics import problem_text
 from ride_opt.study.common import CHANGE_CONVENTION
 
@@ -26,7 +30,7 @@ def _row(table, name):
     return None if r.get("status") == "failed" or not r else r
 
 
-def controllers_section(st, dev, ok, stage_ok):
+def controllers_section(st: object, dev: list, ok: Callable[[dict], str], stage_ok: Callable[[object], bool]) -> list[str]:
     """Markdown lines of the controller stage; appends ``(key, explanation)`` to ``dev`` for every ✗."""
     if not stage_ok(st):
         return ["## Seat controllers (Tables 5.4, 5.5)", "", f"not available: {st}", ""]
@@ -80,14 +84,17 @@ def controllers_section(st, dev, ok, stage_ok):
             if q.get("within_tolerance") is False:
                 dev.append((f"{r['table']} {r['road']} {r['controller']} {key} ({dtxt or q['value']})",
                             explain_controller_row(r, key, st)))
-    out += ["", f"Tolerance: {st.get('tolerance_rule', '')}.", ""]
+    metrics = sorted({r.get("metric") for r in st.get("thesis_comparison", []) if r.get("metric")})
+    out += ["", f"Tolerance: {st.get('tolerance_rule', '')}. A change row whose tolerance is as wide as the thesis "
+                "effect is 'not checked at this sample size' (with the seeds it would need).", ""]
+    out += [f"Metric of the compared rows: {m}." for m in metrics] + ([""] if metrics else [])
     out += crosscheck_section(st.get("solver_crosscheck"))
     out += _bump_stops(st.get("bump_stop_sensitivity"))
     out += _ensemble(st.get("gravel_seed_ensemble"))
     return out + [""]
 
 
-def crosscheck_section(cc):
+def crosscheck_section(cc: dict | None) -> list[str]:
     """The IPOPT-vs-twin table (:func:`ride_opt.study.crosscheck.solver_crosscheck`), its tolerance and verdict."""
     if not cc:
         return []
@@ -111,7 +118,7 @@ def crosscheck_section(cc):
     return out + [""]
 
 
-def explain_controller_row(r, key, st):
+def explain_controller_row(r: dict, key: str, st: dict) -> str:
     """Why a controller row misses the thesis, from this run's numbers (conditional where it is an inference)."""
     road, name = r["road"], r["controller"]
     table = st["by_road"][road]
@@ -232,7 +239,7 @@ MPC_COUNTER_DEFINITIONS = (
     "(soft or safe law); failures: steps with no usable solution. A non-converged iterate is never applied.")
 
 
-def mpc_section(st, stage_ok):
+def mpc_section(st: object, stage_ok: Callable[[object], bool]) -> list[str]:
     if not stage_ok(st):
         return ["## MPC benchmarks", "", f"not available: {st}", ""]
     rows = st.get("results") or []

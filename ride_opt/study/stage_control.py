@@ -1,5 +1,8 @@
 """Study stages on seat control: RLS (Table 5.2), controllers (Tables 5.4, 5.5, §5.6), MPC benchmarks, timing."""
 
+
+from __future__ import annotations
+import math
 import os
 
 import numpy as np
@@ -32,7 +35,7 @@ from ride_opt.units import mph
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
 
-def rls_stage(truck, duration_s=30.0, seed=0, progress=None):
+def rls_stage(truck: object, duration_s: float = 30.0, seed: int = 0, progress: object = None) -> dict:
     """RLS estimate of m_s and k_s on the full truck, smooth highway 60 mph, damper at c_min, 200 Hz (§5.5).
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (units of :func:`ride_opt.study.costs.rls_units`).
@@ -106,6 +109,12 @@ def _summary(runs, name, road):
            "duration_s": rs[0]["duration_s"], **acct,
            "per_seed": {"vertical_g": {r["seed"]: r["weighted_rms_vertical_g"] for r in rs},
                         "total_g": {r["seed"]: r["weighted_rms_total_g"] for r in rs}}}
+    if all(r.get("weighted_rms_bands_vertical_g") is not None and r.get("weighted_rms_bands_total_g") is not None
+           for r in rs):   # the thesis' band method (§3.3, eq. 3.17), beside the filtered values
+        out["vertical_bands_g"] = mean_ci(pick("weighted_rms_bands_vertical_g"))
+        out["total_bands_g"] = mean_ci(pick("weighted_rms_bands_total_g"))
+        out["per_seed"]["vertical_bands_g"] = {r["seed"]: r["weighted_rms_bands_vertical_g"] for r in rs}
+        out["per_seed"]["total_bands_g"] = {r["seed"]: r["weighted_rms_bands_total_g"] for r in rs}
     out["diagnostics"] = diagnostics.combine(r.get("diagnostics") or {} for r in rs)
     out["diagnostics_per_seed"] = [dict(r.get("diagnostics") or {}, seed=r["seed"]) for r in rs]
     return out
@@ -116,7 +125,7 @@ def _name(row):
     return row["controller"] if row["design"] == "baseline" else row["design"]
 
 
-def shared_metrics():
+def shared_metrics() -> tuple[str, ...]:
     """The metrics of every run the controller stage and the gravel ensemble share (both stages' metrics)."""
     from ride_opt.sweep.runner import gravel_comparison_spec
 
@@ -128,9 +137,11 @@ def shared_metrics():
 CROSSCHECK_ROAD = "gravel"
 
 
-def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, duration_s=120.0,
-                      mpc_duration_s=None, extra_configs=None, workers=None, progress=None,
-                      truck_file="baseline_rear_cab", controllers=None, cache=None, crosscheck_seeds=(0,)):
+def controllers_stage(fig_dir: str | None, seeds_smooth: int = 3, seeds_gravel: int = 5, seeds_mpc: int | None = None,
+                      duration_s: float = 120.0, mpc_duration_s: float | None = None, extra_configs: dict | None = None,
+                      workers: int | None = None, progress: object = None, truck_file: str = "baseline_rear_cab",
+                      controllers: list[str] | None = None, cache: object = None,
+                      crosscheck_seeds: tuple[int, ...] = (0,)) -> dict:
     """Full-truck controller comparison (Tables 5.4, 5.5; §5.6) and FSO1/FSO2 configurations.
 
     ``controllers``: registry names to compare (default: every registered controller).
@@ -192,7 +203,9 @@ def controllers_stage(fig_dir, seeds_smooth=3, seeds_gravel=5, seeds_mpc=None, d
             if row.get("status") == "failed" or n == "passive" or base.get("status") == "failed":
                 continue
             same_duration = row["duration_s"] == base["duration_s"]
-            for key in ("vertical", "total"):
+            for key in ("vertical", "total", "vertical_bands", "total_bands"):
+                if f"{key}_g" not in base["per_seed"] or f"{key}_g" not in row["per_seed"]:
+                    continue
                 pc = paired_change(base["per_seed"][f"{key}_g"], row["per_seed"][f"{key}_g"]) if same_duration \
                     else {"change_pct": None, "se_pp": None, "seeds": []}
                 row[f"{key}_change_pct"] = pc["change_pct"]
@@ -238,6 +251,19 @@ def _pp_tolerance(thesis_pct, row, key):
     return print_rounding_pp(thesis_pct) + 2.0 * se
 
 
+def _pp_ref(ours: dict, thesis_pct: float | None, key: str) -> dict:
+    """:func:`~ride_opt.study.common.ref_pp` of a controller's paired change, with its per-seed scatter.
+
+    The scatter (standard deviation of the per-seed change, ``se sqrt(n)``) gives the seeds a
+    row whose tolerance covers the thesis effect would need.
+    """
+    n = len(ours.get("paired_seeds") or [])
+    se = ours.get(f"{key}_change_se_pp")
+    scatter = None if se is None or n < 2 else float(se) * math.sqrt(n)
+    return ref_pp(ours.get(f"{key}_change_pct"), thesis_pct,
+                  None if thesis_pct is None else _pp_tolerance(-thesis_pct, ours, key), scatter_pp=scatter, seeds=n)
+
+
 def _ours(by_road, road, thesis_name):
     for name, label in OURS_FOR_THESIS.get(thesis_name, ((thesis_name, ""),)):
         row = by_road[road].get(name, {})
@@ -245,11 +271,25 @@ def _ours(by_road, road, thesis_name):
             yield name, label, row
 
 
+#: what each compared quantity is computed by: the thesis' method (§3.3: "The Matlab function pwelch was used to
+#: obtain the frequency domain response from the time history results", eq. 3.15-3.16 1/3-octave band RMS,
+#: eq. 3.17 weighted at the band centres, eq. 3.18 total) -- our ``weighted_rms_bands_g``; the ISO 2631-1 §6.1
+#: filter method (``weighted_rms_g``) only where a run has no band values
+THESIS_METRIC = ("weighted_rms_bands_g: Welch PSD, 1/3-octave bands (eq. 3.15-3.16), weights at the band centres "
+                 "(eq. 3.17), total by eq. 3.18 -- the method of thesis §3.3 ('pwelch ... 1/3 octave band')")
+FILTER_METRIC = "weighted_rms_g: ISO 2631-1 §6.1 Wk/Wd filters in time (not the thesis' method; no band values in the run)"
+
+
+def _metric_key(ours, key):
+    """``key + "_bands"`` (the thesis' band method) if the row has it, else ``key`` (the filter method)."""
+    return f"{key}_bands" if f"{key}_bands_g" in ours else key
+
+
 TOLERANCE_RULE = ("tolerance = half a unit of the thesis' last printed digit + two standard errors of our seed "
                   "mean (for % rows: of the per-seed paired change vs passive); one seed: print rounding only")
 
 
-def thesis_comparison(by_road):
+def thesis_comparison(by_road: dict) -> list[dict]:
     """Each thesis number next to ours: Table 5.4 (vertical), Table 5.5 (total), §5.6 text.
 
     The thesis prints improvements (+ = better); they are compared here as changes
@@ -261,10 +301,11 @@ def thesis_comparison(by_road):
     for road, table in reference.TABLE_5_4.items():
         for name, (vert, imp, stroke, t120) in table.items():
             for ours_name, label, ours in _ours(by_road, road, name):
+                v = _metric_key(ours, "vertical")
                 rows.append({"table": "5.4", "road": road, "controller": ours_name, "variant": label,
-                             "vertical_g": ref(ours["vertical_g"]["mean"], vert, "g", _g_tolerance(vert, ours["vertical_g"])),
-                             "vertical_change": ref_pp(ours.get("vertical_change_pct"), None if imp is None else -imp,
-                                                       None if imp is None else _pp_tolerance(imp, ours, "vertical")),
+                             "metric": THESIS_METRIC if v.endswith("_bands") else FILTER_METRIC,
+                             "vertical_g": ref(ours[f"{v}_g"]["mean"], vert, "g", _g_tolerance(vert, ours[f"{v}_g"])),
+                             "vertical_change": _pp_ref(ours, None if imp is None else -imp, v),
                              "max_stroke_m": ref(ours["max_stroke_m"]["mean"], stroke, "m",
                                                  _g_tolerance(stroke, ours["max_stroke_m"])),
                              "wall_s_120s": ref(ours["wall_s_per_run"] * 120.0 / ours["duration_s"], t120, "s")})
@@ -274,19 +315,21 @@ def thesis_comparison(by_road):
     for road, table in reference.TABLE_5_5.items():
         for name, (tot, imp, cls) in table.items():
             for ours_name, label, ours in _ours(by_road, road, name):
-                c = comfort_class(ours["total_g"]["mean"] * G).label
+                t = _metric_key(ours, "total")
+                c = comfort_class(ours[f"{t}_g"]["mean"] * G).label
                 rows.append({"table": "5.5", "road": road, "controller": ours_name, "variant": label,
-                             "total_g": ref(ours["total_g"]["mean"], tot, "g", _g_tolerance(tot, ours["total_g"])),
-                             "total_change": ref_pp(ours.get("total_change_pct"), None if imp is None else -imp,
-                                                    None if imp is None else _pp_tolerance(imp, ours, "total")),
+                             "metric": THESIS_METRIC if t.endswith("_bands") else FILTER_METRIC,
+                             "total_g": ref(ours[f"{t}_g"]["mean"], tot, "g", _g_tolerance(tot, ours[f"{t}_g"])),
+                             "total_change": _pp_ref(ours, None if imp is None else -imp, t),
                              "comfort_class": {"value": c, "thesis": cls, "within_tolerance": c == cls,
                                                "tolerance": "same ISO 2631-1 class"}})
     for road, table in reference.SECTION_5_6_VERTICAL.items():
         for name, imp in table.items():
             for ours_name, label, ours in _ours(by_road, road, name):
+                v = _metric_key(ours, "vertical")
                 rows.append({"table": "§5.6", "road": road, "controller": ours_name, "variant": label,
-                             "vertical_change": ref_pp(ours.get("vertical_change_pct"), -imp,
-                                                       _pp_tolerance(imp, ours, "vertical"))})
+                             "metric": THESIS_METRIC if v.endswith("_bands") else FILTER_METRIC,
+                             "vertical_change": _pp_ref(ours, -imp, v)})
     return rows
 
 
@@ -295,7 +338,8 @@ def _ensemble_id(point):
     return (point.road, point.speed_mph, point.controller, point.horizon, point.seed, point.truck)
 
 
-def gravel_ensemble_stage(seeds=20, duration_s=120.0, workers=None, progress=None, cache=None):
+def gravel_ensemble_stage(seeds: int = 20, duration_s: float = 120.0, workers: int | None = None,
+                          progress: object = None, cache: object = None) -> object:
     """The gravel seed ensemble (:func:`ride_opt.sweep.runner.gravel_controller_comparison`'s sweep and
     statistics) with the study's shared runs.
 
@@ -339,7 +383,8 @@ BUMP_STOPS = {"soft (5e4 N/m, 5 mm)": {"k_stop_N_per_m": 5e4, "transition_m": 0.
               "stiff (5e5 N/m, 2 mm)": {"k_stop_N_per_m": 5e5, "transition_m": 0.002}}
 
 
-def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None, truck_file="baseline_rear_cab"):
+def bump_stop_sensitivity(seeds: int = 3, duration_s: float = 120.0, workers: int | None = None, progress: object = None,
+                          truck_file: str = "baseline_rear_cab") -> dict:
     """How the gravel controller results move with the (unpublished) bump-stop curve (not published in the thesis)."""
     names = ("passive", "skyhook", "fuzzy", "quadrant")
     specs = [{"truck": str(truck_file), "road": "gravel", "speed_mph": 40.0, "duration_s": duration_s,
@@ -375,7 +420,8 @@ def bump_stop_sensitivity(seeds=3, duration_s=120.0, workers=None, progress=None
             "change_convention": CHANGE_CONVENTION}
 
 
-def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs=None, by_road=None, notes=None):
+def controller_figures(fig_dir: str, duration_s: float, truck_file: str = "baseline_rear_cab", runs: list | None = None,
+                       by_road: dict | None = None, notes: dict | None = None) -> list[str]:
     """Fig. 5.19 / 5.21 (controller comparison per road) and Fig. 5.9 / 5.40 (gravel strokes).
 
     ``runs`` (the controller stage's runs; seed 0 rows carry their 1/3-octave spectra in ``details``) give one spectrum per
@@ -411,12 +457,12 @@ def controller_figures(fig_dir, duration_s, truck_file="baseline_rear_cab", runs
     return paths
 
 
-def mpc_stage(quick=False, progress=None):
+def mpc_stage(quick: bool = False, progress: object = None) -> dict:
     """The MPC benchmark suite (problems/mpc) with every variant: :func:`run_mpc_suite` as a dict."""
     return run_mpc_suite(quick=quick, progress=progress).to_dict()
 
 
-def run_mpc_suite(paths=None, quick=False, truck=None, progress=None):
+def run_mpc_suite(paths: list | None = None, quick: bool = False, truck: object = None, progress: object = None) -> dict:
     """:func:`ride_opt.bench.mpc_suite.run_suite`, problem by problem, so that ``progress`` (a
     :class:`~ride_opt.runtime.progress.Progress`) advances per problem, weighted by
     :func:`ride_opt.study.costs.mpc_units`.  Same problems (default: the suite without the

@@ -1,5 +1,7 @@
 """Study stage: design studies of ch. 4 (Table 4.3, mount optimisation, cab damping, frame) via :mod:`ride_opt.design`."""
 
+
+from __future__ import annotations
 import os
 
 from ride_opt.params import PARAMETER_NAMES
@@ -10,12 +12,13 @@ TABLE_4_3_TOLERANCE = ("half a unit of the thesis' printed % (0.5 pp for '14', 0
                        "frequency domain, no scatter)")
 
 
-def overrides_between(base, other):
+def overrides_between(base: object, other: object) -> dict:
     """The parameter changes that turn ``base`` into ``other`` (for picklable run specs)."""
     return {k: getattr(other, k) for k in PARAMETER_NAMES if getattr(other, k) != getattr(base, k)}
 
 
-def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_cab"):
+def design_stage(fig_dir: str | None, quick: bool = False, progress: object = None,
+                 truck_file: str = "baseline_rear_cab") -> tuple[dict, dict]:
     """Table 4.3, the mount optimisations (with grid maps), cab damping and frame studies.
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (the units of
@@ -57,14 +60,15 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
     rows = out["table_4_3"]["rows"]
     for row in rows:
         th = row.get("thesis_change_pct")
-        se = 0.0
+        se, n = 0.0, 1
         base = next(r for r in rows if r["road"] == row["road"] and r["configuration"] == "baseline")
         if row.get("total_g_per_seed") and base.get("total_g_per_seed") and len(row["total_g_per_seed"]) > 1:
-            seeds = range(len(row["total_g_per_seed"]))
-            se = paired_change(dict(zip(seeds, base["total_g_per_seed"])),
-                               dict(zip(seeds, row["total_g_per_seed"])))["se_pp"]
+            n = len(row["total_g_per_seed"])
+            se = paired_change(dict(zip(range(n), base["total_g_per_seed"])),
+                               dict(zip(range(n), row["total_g_per_seed"])))["se_pp"]
         row["total"] = ref(row["total_g"], row.get("thesis_total_g"), "g")
-        row["change"] = ref_pp(row.get("change_pct"), th, None if th is None else print_rounding_pp(th) + 2.0 * se)
+        row["change"] = ref_pp(row.get("change_pct"), th, None if th is None else print_rounding_pp(th) + 2.0 * se,
+                               scatter_pp=se * n ** 0.5 if n > 1 else None, seeds=n)
     dam_smooth = damping.damping_study(road="smooth_highway", n=9 if quick else 15)
     out["cab_damping_smooth"] = dam_smooth.to_dict()
     work.done("cab damping, smooth highway")
@@ -75,6 +79,11 @@ def design_stage(fig_dir, quick=False, progress=None, truck_file="baseline_rear_
         work.done("cab damping, gravel")
     out["full_cab_vs_baseline"] = damping.full_cab_comparison()
     work.done("full cab vs baseline")
+    from ride_opt.study.sensitivity import design_report
+
+    # the blamed parameters of every design miss over their plausible ranges (frequency domain)
+    out["thesis_sensitivity"] = design_report()
+    work.done("thesis sensitivity")
     fr = frame.frame_study()
     out["frame_study"] = fr.to_dict()
     work.done("frame study")
