@@ -10,6 +10,7 @@ fails the check: ``status = "failed"``, listed among the run's failures (``repro
 
 
 from __future__ import annotations
+
 from dataclasses import replace
 
 from ride_opt.control.registry import controller_entry, controller_names, solver_twin

@@ -2,6 +2,7 @@
 
 
 from __future__ import annotations
+
 import fnmatch
 import os
 import re

@@ -15,6 +15,7 @@ SIGTERM ended is finished by ``reproduce(..., resume=...)`` (:mod:`ride_opt.stud
 
 
 from __future__ import annotations
+
 import json
 import os
 import platform

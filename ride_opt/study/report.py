@@ -2,6 +2,7 @@
 
 
 from __future__ import annotations
+
 import os
 
 from ride_opt.study.common import CHANGE_CONVENTION, NOT_CHECKED, write_files_atomically

@@ -9,6 +9,7 @@ condition on them), never fixed prose that a run could contradict.
 from __future__ import annotations
 
 from collections.abc import Callable
+
 from ride_opt.control.diagnostics import problem_text
 from ride_opt.study.common import CHANGE_CONVENTION
 

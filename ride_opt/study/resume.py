@@ -11,6 +11,7 @@ a resumed run's, so a run is only ever finished with the parameters it began wit
 
 
 from __future__ import annotations
+
 import json
 import os
 from dataclasses import dataclass

@@ -16,6 +16,7 @@ against them.
 
 
 from __future__ import annotations
+
 from dataclasses import dataclass, field, replace
 
 from ride_opt.control.registry import solver_twin

@@ -2,6 +2,7 @@
 
 
 from __future__ import annotations
+
 import os
 
 from ride_opt.params import PARAMETER_NAMES
