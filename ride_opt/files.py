@@ -38,7 +38,7 @@ def _size(n):
     return f"{n} bytes" + (f" ({n / 2**20:g} MiB)" if n >= 2**20 else "")
 
 
-def read_input_bytes(path: Path | str, what: str = "input file", max_bytes: int | None = None) -> bytes:
+def read_input_bytes(path: str | os.PathLike[str], what: str = "input file", max_bytes: int | None = None) -> bytes:
     """The bytes of the regular file ``path``, at most ``max_bytes`` of them.
 
     Parameters
@@ -88,7 +88,7 @@ def read_input_bytes(path: Path | str, what: str = "input file", max_bytes: int 
         os.close(fd)
 
 
-def read_input_text(path: Path | str, what: str = "input file", max_bytes: int | None = None) -> str:
+def read_input_text(path: str | os.PathLike[str], what: str = "input file", max_bytes: int | None = None) -> str:
     """The text of the regular UTF-8 file ``path`` (bounded as :func:`read_input_bytes`).
 
     Raises

@@ -29,7 +29,7 @@ import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
@@ -252,7 +252,7 @@ class TruckParameters:
             raise ParameterError("p", f"vector of length {p.size}", f"length {len(PARAMETER_NAMES)}")
         return dataclasses.replace(self, **dict(zip(PARAMETER_NAMES, p.tolist())))
 
-    def replace(self, **changes: object) -> "TruckParameters":
+    def replace(self, **changes: Any) -> "TruckParameters":
         """Copy with some fields changed (validated again)."""
         unknown = sorted(set(changes) - set(PARAMETER_NAMES) - {"payload", "tractor_inertia", "name"})
         if unknown:

@@ -30,7 +30,7 @@ import numpy.typing as npt
 from ride_opt import comfort
 from ride_opt import validation as val
 from ride_opt.excitation.psd import RoadPSD, road_psd
-from ride_opt.excitation.road_files import check_road_for_run
+from ride_opt.excitation.road_files import MeasuredRoad, check_road_for_run
 from ride_opt.models.truck import OUT, TruckModel
 from ride_opt.units import G
 
@@ -139,7 +139,7 @@ class FrequencyRide:
         return out
 
 
-def ride_frequency_domain(truck: TruckParameters, road: str = "smooth_highway", speed_m_s: float = 26.8224,
+def ride_frequency_domain(truck: TruckParameters, road: str | RoadPSD | MeasuredRoad = "smooth_highway", speed_m_s: float = 26.8224,
                           f_hz: npt.ArrayLike | None = None,
                           weighting_method: str = "bands", bands: Any | None = None) -> FrequencyRide:
     """Seat ride of the linear model on a random road, exactly, in the frequency domain.

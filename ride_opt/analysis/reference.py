@@ -5,6 +5,8 @@ from them except the comparison reports.  The calibration targets (Table 4.1, A.
 in ``problems/targets/thesis_baseline.toml`` and are re-exported here under their table names.
 """
 
+from typing import Any
+
 from ride_opt.analysis.targets import DEFAULT_TARGETS, load_targets
 
 # Table 4.1 (baseline) with the Table A.7 mode-shape magnitudes and Table 3.5, read from the default
@@ -27,7 +29,7 @@ TABLE_3_5_TRUCKSIM = _BASELINE.loads("trucksim_N")
 TABLE_3_5_MATLAB = _BASELINE.loads("matlab_N")
 
 # Table 4.2: baseline ride, weighted RMS in g and max seat stroke in m
-TABLE_4_2 = {
+TABLE_4_2: dict[str, dict[str, Any]] = {   # per road: numbers and the comfort class (a str)
     "smooth_highway": {"speed_mph": 60.0, "vertical_g": 0.031, "longitudinal_g": 0.042, "total_g": 0.052,
                        "max_seat_stroke_m": 0.035, "comfort_class": "fairly uncomfortable"},
     "gravel": {"speed_mph": 40.0, "vertical_g": 0.074, "longitudinal_g": 0.099, "total_g": 0.12,

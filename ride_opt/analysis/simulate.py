@@ -287,8 +287,8 @@ def _make_road(road, speed, duration, seed, wheelbase, method="fft"):
     raise ParameterError("road", type(road).__name__, "a road name, a road file, a RoadProfile or a HalfSineBump")
 
 
-def simulate(truck: TruckParameters, road: HalfSineBump | str = "smooth_highway", speed_m_s: float = 26.8224,
-             duration_s: float = 120.0, seed: int = 0, controller: Any = None,
+def simulate(truck: TruckParameters, road: str | RoadProfile | MeasuredRoad | HalfSineBump = "smooth_highway",
+             speed_m_s: float = 26.8224, duration_s: float = 120.0, seed: int = 0, controller: Any = None,
              dt: float = 0.01, substeps: int = 4, bump_stop: BumpStop | None = None, settle_s: float = 2.0,
              x_front0_m: float | None = None, preview_accel: npt.ArrayLike | None = None,
              road_method: str = "fft") -> SimulationResult:

@@ -11,6 +11,7 @@ uses no threaded BLAS, and the limit has nothing to act on).
 
 import contextlib
 import sys
+from collections.abc import Iterator
 from typing import Any
 
 from threadpoolctl import ThreadpoolController, threadpool_info
@@ -18,7 +19,7 @@ from threadpoolctl import ThreadpoolController, threadpool_info
 _CONTROLLER: dict[Any, Any] = {}
 
 
-def _controller():
+def _controller() -> Any:
     """One :class:`threadpoolctl.ThreadpoolController` (finding the libraries reads the process's memory
     map, ~6 ms: far more than a small objective evaluation), made again when modules were imported
     since (an import may have loaded another BLAS)."""
@@ -29,12 +30,12 @@ def _controller():
 
 
 @contextlib.contextmanager
-def single_threaded_blas() -> "contextlib.AbstractContextManager":
+def single_threaded_blas() -> Iterator[None]:
     """Run the block with the BLAS libraries limited to one thread (restored on exit)."""
     with _controller().limit(limits=1, user_api="blas"):
         yield
 
 
-def blas_info() -> list:
+def blas_info() -> list[dict[str, Any]]:
     """The BLAS thread pools threadpoolctl finds: ``[{"internal_api", "num_threads", "filepath", ...}]``."""
     return [d for d in threadpool_info() if d.get("user_api") == "blas"]

@@ -14,6 +14,7 @@ sequential result and from the baseline.  The joint optimum can only be as good 
 """
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -21,7 +22,7 @@ import numpy as np
 
 from ride_opt.design.mounts import MountBounds, check_bounds, default_bounds, optimize_mounts
 from ride_opt.design.objective import SpectralObjective
-from ride_opt.design.space import DesignSpace, build_space, minimise
+from ride_opt.design.space import DesignSpace, RideConstraint, build_space, minimise
 from ride_opt.params import TruckParameters, load_truck
 
 C_CR_RANGE = (1000.0, 40000.0)
@@ -29,7 +30,7 @@ C_S_RANGE = (200.0, 3000.0)
 
 
 def codesign_space(truck: TruckParameters, bounds: "MountBounds | None" = None,
-                   fix_mounts: "tuple | None" = None) -> DesignSpace:
+                   fix_mounts: "Sequence[float] | None" = None) -> DesignSpace:
     """Design space ``(front, rear, c_cr, c_s)``; ``fix_mounts=(front, rear)`` pins the mounts (sequential step 2)."""
     bounds = check_bounds(truck, bounds or default_bounds(truck))
     z = ca.SX.sym("z", 4)
@@ -87,7 +88,7 @@ def codesign(truck: "TruckParameters | None" = None, road: str = "smooth_highway
     obj = SpectralObjective(road)
     b = obj.evaluate(truck)
     limit = b.rms_seat_stroke_m
-    stroke = [("rms_seat_stroke_m", lambda z, ms: ca.sqrt(ms[2]), 0.0, limit)]
+    stroke: list[RideConstraint] = [("rms_seat_stroke_m", lambda z, ms: ca.sqrt(ms[2]), 0.0, limit)]
     z_base = np.array([truck.u, -truck.i, truck.c_cr, truck.c_s])
     mounts = optimize_mounts("rear", truck, objective=obj, n_starts=n_starts)
     zm = [mounts.optimum["front_mount_m"], mounts.optimum["rear_mount_m"]]

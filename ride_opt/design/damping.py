@@ -16,7 +16,9 @@ Thesis optimum (gravel): 13500 N s/m front, 10800 N s/m rear.
 """
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -27,11 +29,14 @@ from ride_opt.design.timedomain import time_domain_ride
 from ride_opt.errors import ParameterError
 from ride_opt.params import TruckParameters, load_truck
 
+if TYPE_CHECKING:
+    from ride_opt.runtime.progress import Progress
+
 THESIS_OPTIMUM_N_S_PER_M = {"c_cf": 13500.0, "c_cr": 10800.0}
 DEFAULT_RANGE_N_S_PER_M = (2000.0, 30000.0)
 
 
-def cab_damping_space(truck: TruckParameters, c_range: tuple = DEFAULT_RANGE_N_S_PER_M) -> DesignSpace:
+def cab_damping_space(truck: TruckParameters, c_range: Sequence[float] = DEFAULT_RANGE_N_S_PER_M) -> DesignSpace:
     """Design space ``z = (c_cf, c_cr)`` in N s/m (scaled by 1e4 inside IPOPT)."""
     lo, hi = float(c_range[0]), float(c_range[1])
     if not (0 <= lo < hi):
@@ -67,7 +72,7 @@ class DampingStudy:
     optimum: dict
     nominal: dict
     thesis_optimum: dict
-    contacts: np.ndarray = None  # type: ignore[assignment]
+    contacts: "np.ndarray | None" = None
     parameters: dict = field(default_factory=dict)
     wall_s: float = 0.0
 
@@ -104,9 +109,9 @@ def _quadratic_refine(x, y, Z, a, b):
 
 
 def damping_study(truck: "TruckParameters | None" = None, road: str = "smooth_highway", method: "str | None" = None,
-                  n: int = 9, c_range: tuple = DEFAULT_RANGE_N_S_PER_M, seeds: tuple = (0, 1, 2),
+                  n: int = 9, c_range: Sequence[float] = DEFAULT_RANGE_N_S_PER_M, seeds: Sequence[int] = (0, 1, 2),
                   duration_s: float = 60.0, speed_m_s: "float | None" = None, starts: "list | None" = None,
-                  workers: "int | None" = None, progress: object = None) -> "DampingStudy":
+                  workers: "int | None" = None, progress: "Progress | None" = None) -> "DampingStudy":
     """Map the total weighted RMS over the cab dampers of the fully suspended cab (Fig. 4.15/4.16).
 
     Parameters

@@ -37,8 +37,10 @@ whose Jacobian is a second callback, so ``ca.nlpsol(..., "ipopt", ...)`` gets ex
 first derivatives through any CasADi expression mapping design variables to ``p``.
 """
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -266,7 +268,7 @@ class SpectralObjective:
         out = {}
         for k, (o, _) in enumerate(self.channels):
             tot = float(contrib[k].sum())
-            entry = {"total_g2": tot}
+            entry: dict[str, float | dict[str, float]] = {"total_g2": tot}
             covered = np.zeros(self.f_hz.size, dtype=bool)
             for name, (lo, hi) in bands.items():
                 m = (self.f_hz >= lo) & (self.f_hz < hi)
@@ -305,7 +307,7 @@ class _MeanSquareCallback(ca.Callback):
         ca.Callback.__init__(self)
         self.objective = objective
         self.n_ch = len(objective.channels)
-        self._jac_cb = None
+        self._jac_cb: _MeanSquareJacobian | None = None
         self.construct(name, {"enable_fd": False})
 
     def get_n_in(self) -> int:
@@ -320,13 +322,14 @@ class _MeanSquareCallback(ca.Callback):
     def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(self.n_ch, 1)
 
-    def eval(self, arg: list) -> list:
+    def eval(self, arg: Sequence[ca.DM]) -> list[ca.DM]:
         return [ca.DM(self.objective.mean_squares(np.array(arg[0]).ravel()))]
 
     def has_jacobian(self) -> bool:
         return True
 
-    def get_jacobian(self, name: str, inames: list, onames: list, opts: dict) -> ca.Callback:
+    def get_jacobian(self, name: str, inames: Sequence[str], onames: Sequence[str],
+                     opts: Mapping[str, Any]) -> ca.Callback:
         self._jac_cb = _MeanSquareJacobian(name, self.objective, self.n_ch, opts)
         return self._jac_cb
 
@@ -334,7 +337,7 @@ class _MeanSquareCallback(ca.Callback):
 class _MeanSquareJacobian(ca.Callback):
     """``(p, ms_nominal) -> d ms / dp`` by the adjoint (see the module notes)."""
 
-    def __init__(self, name: str, objective: SpectralObjective, n_ch: int, opts: dict) -> None:
+    def __init__(self, name: str, objective: SpectralObjective, n_ch: int, opts: Mapping[str, Any]) -> None:
         ca.Callback.__init__(self)
         self.objective = objective
         self.n_ch = n_ch
@@ -352,7 +355,7 @@ class _MeanSquareJacobian(ca.Callback):
     def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(self.n_ch, N_P)
 
-    def eval(self, arg: list) -> list:
+    def eval(self, arg: Sequence[ca.DM]) -> list[ca.DM]:
         _, g = self.objective.mean_squares_and_gradient(np.array(arg[0]).ravel())
         return [ca.DM(g)]
 

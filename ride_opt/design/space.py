@@ -9,17 +9,26 @@ a tensor grid (thesis Fig. 4.15/4.16/4.19/4.23), so both answer the same questio
 """
 
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt.errors import ParameterError
 from ride_opt.models.truck import parameter_vector
-from ride_opt.params import PARAMETER_NAMES
+from ride_opt.params import PARAMETER_NAMES, TruckParameters
 from ride_opt.units import G
 
-IPOPT_OPTIONS = {
+if TYPE_CHECKING:
+    from ride_opt.design.objective import SpectralObjective
+
+#: ``(name, f(z, ms) -> expression, lower, upper)``: a constraint on the ride channels (see :func:`minimise`)
+RideConstraint = tuple[str, Callable[[Any, Any], Any], float, float]
+
+IPOPT_OPTIONS: dict[str, Any] = {
     "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
     "ipopt.hessian_approximation": "limited-memory",   # the adjoint gives exact first derivatives only
     "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-7, "ipopt.max_iter": 200,
@@ -46,16 +55,16 @@ class DesignSpace:
     g_names : tuple of str
     """
 
-    names: tuple
+    names: tuple[str, ...]
     lower: np.ndarray
     upper: np.ndarray
-    base: object
+    base: TruckParameters
     p_of_z: ca.Function
-    g_of_z: ca.Function = None  # type: ignore[assignment]
-    g_lower: np.ndarray = None  # type: ignore[assignment]
-    g_upper: np.ndarray = None  # type: ignore[assignment]
-    g_names: tuple = ()
-    units: tuple = ()
+    g_of_z: ca.Function | None = None
+    g_lower: np.ndarray | None = None
+    g_upper: np.ndarray | None = None
+    g_names: tuple[str, ...] = ()
+    units: tuple[str, ...] = ()
     description: str = ""
     scale: np.ndarray = None  # type: ignore[assignment]
 
@@ -73,22 +82,25 @@ class DesignSpace:
     def n(self) -> int:
         return len(self.names)
 
-    def p(self, z: np.ndarray) -> np.ndarray:
+    def p(self, z: npt.ArrayLike) -> np.ndarray:
         """Numeric parameter vector for ``z``."""
         return np.array(self.p_of_z(np.asarray(z, dtype=float))).ravel()
 
-    def g(self, z: np.ndarray) -> np.ndarray:
+    def g(self, z: npt.ArrayLike) -> np.ndarray:
         return np.array(self.g_of_z(np.asarray(z, dtype=float))).ravel() if self.g_of_z is not None else np.zeros(0)
 
-    def feasible(self, z: np.ndarray, tol: float = 1e-9) -> bool:
+    def feasible(self, z: npt.ArrayLike, tol: float = 1e-9) -> bool:
         """Whether ``z`` satisfies the bounds and general constraints."""
         z = np.asarray(z, dtype=float)
         if np.any(z < self.lower - tol) or np.any(z > self.upper + tol):
             return False
         g = self.g(z)
-        return bool(np.all(g >= self.g_lower - tol) and np.all(g <= self.g_upper + tol)) if g.size else True
+        if not g.size:
+            return True
+        assert self.g_lower is not None and self.g_upper is not None   # set with g_of_z (build_space)
+        return bool(np.all(g >= self.g_lower - tol) and np.all(g <= self.g_upper + tol))
 
-    def truck(self, z: np.ndarray) -> object:
+    def truck(self, z: npt.ArrayLike) -> TruckParameters:
         """:class:`TruckParameters` at ``z`` (validated again by the dataclass)."""
         p = self.p(z)
         return self.base.with_vector(p[:len(PARAMETER_NAMES)])
@@ -102,9 +114,10 @@ class DesignSpace:
                 "truck": self.base.name, "description": self.description}
 
 
-def build_space(base: object, names: tuple, lower: list, upper: list, expressions: dict, z: ca.SX,
-                constraints: tuple = (), units: tuple = (), description: str = "",
-                scale: "list | None" = None) -> "DesignSpace":
+def build_space(base: TruckParameters, names: Sequence[str], lower: npt.ArrayLike, upper: npt.ArrayLike,
+                expressions: "dict[str, ca.SX]", z: ca.SX,
+                constraints: "Sequence[tuple[str, ca.SX, float, float]]" = (), units: Sequence[str] = (),
+                description: str = "", scale: "npt.ArrayLike | None" = None) -> "DesignSpace":
     """Create a :class:`DesignSpace` from symbolic expressions of ``z`` (an SX vector).
 
     Parameters
@@ -121,14 +134,15 @@ def build_space(base: object, names: tuple, lower: list, upper: list, expression
     p_fn = ca.Function("p_of_z", [z], [p_expr], ["z"], ["p"])
     g_fn = None
     gl = gu = None
-    gn = ()
+    gn: tuple[str, ...] = ()
     if constraints:
         gn = tuple(c[0] for c in constraints)
         g_fn = ca.Function("g_of_z", [z], [ca.vertcat(*[c[1] for c in constraints])], ["z"], ["g"])
         gl = np.array([c[2] for c in constraints], dtype=float)
         gu = np.array([c[3] for c in constraints], dtype=float)
+    sc = np.ones(len(names)) if scale is None else np.asarray(scale, dtype=float)   # as DesignSpace.__post_init__
     return DesignSpace(tuple(names), np.asarray(lower, float), np.asarray(upper, float), base, p_fn, g_fn, gl, gu, gn,
-                       tuple(units), description, scale)
+                       tuple(units), description, sc)
 
 
 @dataclass
@@ -195,7 +209,7 @@ class OptimisationResult:
 
     def starts_status(self) -> dict:
         """IPOPT return statuses of the starts, counted: ``{"Solve_Succeeded": 2, ...}``."""
-        out = {}
+        out: dict[str, int] = {}
         for s in self.starts:
             out[s.status] = out.get(s.status, 0) + 1
         return out
@@ -209,14 +223,16 @@ class OptimisationResult:
                 "space": self.space.to_dict()}
 
 
-def objective_expression(space: "DesignSpace", objective: object, z: ca.MX) -> "tuple[ca.MX, ca.MX]":
+def objective_expression(space: "DesignSpace", objective: "SpectralObjective", z: ca.MX) -> "tuple[ca.MX, ca.MX]":
     """Total weighted RMS (eq. 3.18) in g as a CasADi expression of ``z`` (through the adjoint callback)."""
     ms = objective.casadi_function()(space.p_of_z(z))
     return ca.sqrt(ms[0] + ms[1]) / G, ms
 
 
-def minimise(space: "DesignSpace", objective: object, starts: list, extra_objective: object = None,
-             extra_constraints: tuple = (), options: "dict | None" = None) -> "OptimisationResult":
+def minimise(space: "DesignSpace", objective: "SpectralObjective", starts: Sequence[npt.ArrayLike],
+             extra_objective: "Callable[[ca.MX, ca.MX], ca.MX] | None" = None,
+             extra_constraints: Sequence[RideConstraint] = (), options: "dict[str, Any] | None" = None
+             ) -> "OptimisationResult":
     """Minimise the total weighted RMS over ``space`` with IPOPT from each start.
 
     Parameters
@@ -244,8 +260,11 @@ def minimise(space: "DesignSpace", objective: object, starts: list, extra_object
     z = zs * ca.DM(space.scale)
     total, ms = objective_expression(space, objective, z)
     f = total if extra_objective is None else extra_objective(z, ms)
-    g_parts, gl, gu = [], [], []
+    g_parts: list[ca.MX] = []
+    gl: list[float] = []
+    gu: list[float] = []
     if space.g_of_z is not None:
+        assert space.g_lower is not None and space.g_upper is not None   # set with g_of_z (build_space)
         g_parts.append(space.g_of_z(z))
         gl.extend(space.g_lower)
         gu.extend(space.g_upper)
@@ -253,7 +272,7 @@ def minimise(space: "DesignSpace", objective: object, starts: list, extra_object
         g_parts.append(fun(z, ms))
         gl.append(lo)
         gu.append(hi)
-    nlp = {"x": zs, "f": f}
+    nlp: dict[str, ca.MX] = {"x": zs, "f": f}
     if g_parts:
         nlp["g"] = ca.vertcat(*g_parts)
     opts = dict(IPOPT_OPTIONS)
@@ -326,11 +345,12 @@ class GridMap:
         out = {"names": list(self.names), "x": self.x.tolist(), "y": self.y.tolist(), "best": self.best,
                "spacing": list(self.spacing), "wall_s": self.wall_s, "parameters": self.parameters}
         if values:
-            out["total_g"] = np.where(np.isnan(self.total_g), None, self.total_g).tolist()
+            # None where nan (JSON null): an object array, which numpy's where() overloads do not describe
+            out["total_g"] = np.where(np.isnan(self.total_g), None, self.total_g).tolist()  # type: ignore[call-overload]
         return out
 
 
-def grid_map(space: "DesignSpace", objective: object, n: int = 21, x: "np.ndarray | None" = None,
+def grid_map(space: "DesignSpace", objective: "SpectralObjective", n: int = 21, x: "np.ndarray | None" = None,
              y: "np.ndarray | None" = None) -> "GridMap":
     """Evaluate the objective on an ``n x n`` grid over the bounds of a 2-variable space.
 

@@ -7,12 +7,14 @@ fixed seeds (common random numbers), so differences between designs are not mask
 road-sample noise.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ride_opt.analysis.simulate import simulate
 from ride_opt.design.objective import default_speed
+from ride_opt.params import TruckParameters
 
 
 @dataclass
@@ -45,7 +47,8 @@ class TimeDomainRide:
                 "max_seat_stroke_m": self.max_seat_stroke_m, "parameters": self.parameters}
 
 
-def time_domain_ride(truck: object, road: str = "gravel", speed_m_s: "float | None" = None, seeds: tuple = (0, 1, 2),
+def time_domain_ride(truck: TruckParameters, road: str = "gravel", speed_m_s: "float | None" = None,
+                     seeds: Sequence[int] = (0, 1, 2),
                      duration_s: float = 120.0, dt: float = 0.01) -> "TimeDomainRide":
     """Simulate ``truck`` on each seed of ``road`` (nonlinear seat) and average the ride metrics.
 

@@ -35,8 +35,12 @@ from ride_opt import validation as val
 from ride_opt.errors import ParameterError
 
 if TYPE_CHECKING:  # numpy only when used: the command line reads the road names
+    import os
+
     import numpy as np
     import numpy.typing as npt
+
+    from ride_opt.excitation.road_files import MeasuredRoad
 
 
 #: Wong's road PSDs (thesis Table 3.2): name -> (C_sp in m³ for n in cycles/m, N).
@@ -236,7 +240,7 @@ def road_names() -> tuple[str, ...]:
     return tuple(_ROADS)
 
 
-def road_psd(name: str, field: str = "road") -> "RoadPSD":
+def road_psd(name: str | os.PathLike[str] | MeasuredRoad, field: str = "road") -> RoadPSD:
     """Look up a road PSD by name, or the PSD of a measured road file.
 
     Parameters
