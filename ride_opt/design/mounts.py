@@ -32,14 +32,16 @@ Bounds (documented defaults, overridable in ``problems/design/*.toml``)
 """
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
 import scipy.optimize
 
 from ride_opt.design.objective import SpectralObjective, default_speed
-from ride_opt.design.space import DesignSpace, build_space, grid_map, minimise
+from ride_opt.design.space import DesignSpace, GridMap, OptimisationResult, build_space, grid_map, minimise
 from ride_opt.errors import ParameterError
 from ride_opt.models import beam
 from ride_opt.params import TruckParameters, load_truck
@@ -120,7 +122,7 @@ def _geometry(truck, z):
     return u, i, u - off_f, i + off_r
 
 
-def full_cab_rates(q: object, r: object, q0: float, r0: float, front0: float, rear0: float) -> tuple:
+def full_cab_rates(q: Any, r: Any, q0: float, r0: float, front0: float, rear0: float) -> tuple[Any, Any]:
     """Front and rear rates of eq. 4.6-4.7 (stiffness or damping) for cab-side positions ``q``, ``r``.
 
     Works on floats, arrays and CasADi expressions; singular at ``q = r``.
@@ -255,8 +257,8 @@ class MountStudy:
     optimum: dict
     change_pct: dict
     beaming_nodes_m: list
-    optimisation: object
-    grid: object = None
+    optimisation: OptimisationResult
+    grid: GridMap | None = None
     band_energy: dict = field(default_factory=dict)
     time_domain: dict = field(default_factory=dict)
     parameters: dict = field(default_factory=dict)
@@ -305,7 +307,7 @@ def _pct(new, old):
 def optimize_mounts(cab: str = "rear", truck: "TruckParameters | None" = None, road: str = "smooth_highway",
                     speed_m_s: "float | None" = None, bounds: "MountBounds | None" = None, grid: "int | None" = None,
                     starts: "list | None" = None, n_starts: int = 5, objective: "SpectralObjective | None" = None,
-                    time_domain_seeds: tuple = (), time_domain_duration_s: float = 120.0,
+                    time_domain_seeds: Sequence[int] = (), time_domain_duration_s: float = 120.0,
                     rates: str = "eq_4_4") -> "MountStudy":
     """Optimise the cab mount positions (thesis §4.4) by IPOPT with exact gradients, optionally with a grid map.
 

@@ -108,7 +108,7 @@ def _lib(x):
     return ca if isinstance(x, (ca.SX, ca.MX, ca.DM)) else np
 
 
-def free_pinned_shape(x: ca.SX, l_pin: ca.SX, derivative: int = 0) -> ca.SX:
+def free_pinned_shape(x: Any, l_pin: Any, derivative: int = 0) -> Any:   # float, ndarray or CasADi, as x
     """Tractor frame shape X_t (eq. 3.10 corrected) or its 2nd derivative.
 
     Parameters
@@ -132,7 +132,7 @@ def free_pinned_shape(x: ca.SX, l_pin: ca.SX, derivative: int = 0) -> ca.SX:
     raise ValueError("derivative must be 0 or 2")
 
 
-def pinned_free_shape(x: ca.SX, length: ca.SX, derivative: int = 0) -> ca.SX:
+def pinned_free_shape(x: Any, length: Any, derivative: int = 0) -> Any:   # float, ndarray or CasADi, as x
     """Trailer frame shape X_tr (eq. 3.11) or its 2nd derivative; ``x`` from the pinned end (fifth wheel)."""
     lib = _lib(x) if not isinstance(length, (ca.SX, ca.MX)) else ca
     beta = BETA_L / length
