@@ -32,7 +32,9 @@ Variants
 """
 
 import time
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -98,12 +100,12 @@ def model_beaming(truck: TruckParameters) -> BeamingModes:
                         float(abs(lam[second]) / (2 * np.pi)), float(s_second), dof(second))
 
 
-def model_beaming_hz(truck: TruckParameters) -> tuple:
+def model_beaming_hz(truck: TruckParameters) -> float:
     """Tractor-beaming frequency of the coupled model: the mode with the largest ``q_t`` share."""
     return model_beaming(truck).frequency_hz
 
 
-def veering_note(previous: BeamingModes, current: BeamingModes) -> str:
+def veering_note(previous: BeamingModes, current: BeamingModes) -> "str | None":
     """One line when the beaming pick jumped across its partner mode since the previous frame frequency, else None.
 
     Near the engine-heave (``z_e``, Table 4.1: 14 Hz) and drive-axle modes the frame bending veers:
@@ -120,7 +122,7 @@ def veering_note(previous: BeamingModes, current: BeamingModes) -> str:
             f"across the partner mode")
 
 
-def nominal_beaming_hz(truck: TruckParameters) -> tuple:
+def nominal_beaming_hz(truck: TruckParameters) -> float:
     """``f0``: the model's nominal tractor-beaming mode (Table 4.1 row 10)."""
     return float(modal_analysis(truck).matched()[9].frequency_hz)
 
@@ -132,8 +134,9 @@ def _add_frame_mass(truck, dm):
     return {"m_t": truck.m_t + dm, "I_t": truck.I_t + dm * (L**2 / 12.0 + d**2)}
 
 
-def frame_variant(truck: TruckParameters, variant: str, frequency_hz: "float | None" = None, channel: object = None,
-                  f0_hz: "float | None" = None) -> TruckParameters:
+def frame_variant(truck: TruckParameters, variant: str, frequency_hz: "float | None" = None,
+                  channel: "channels.StandardChannel | None" = None,
+                  f0_hz: "float | None" = None) -> "tuple[TruckParameters, dict[str, Any]]":
     """The truck with a stiffer frame and the mass it costs.
 
     Parameters
@@ -154,13 +157,17 @@ def frame_variant(truck: TruckParameters, variant: str, frequency_hz: "float | N
     """
     if variant not in VARIANTS:
         raise ParameterError("variant", variant, "one of " + ", ".join(VARIANTS))
+    if variant in ("stiffness", "plates") and frequency_hz is None:
+        raise ParameterError("frequency_hz", None, f"a frame beaming frequency in Hz for variant {variant!r}")
     f0 = nominal_beaming_hz(truck) if f0_hz is None else float(f0_hz)
-    info = {"variant": variant}
+    info: dict[str, Any] = {"variant": variant}
     if variant == "stiffness":
+        assert frequency_hz is not None   # checked above
         ratio = (float(frequency_hz) / f0) ** 2
         new = truck.replace(EI_t=truck.EI_t * ratio)
         info.update(EI_ratio=ratio, added_mass_kg=0.0)
     elif variant == "plates":
+        assert frequency_hz is not None   # checked above
         iso_nom = fs.frame_beaming().frequency_hz
         if float(frequency_hz) <= f0 * (1 + 1e-9):
             new, ratio, dm, t_mm = truck, 1.0, 0.0, 0.0
@@ -209,7 +216,7 @@ class FrameStudy:
         return {"rows": self.rows, "baseline": self.baseline, "f0_hz": self.f0_hz, "parameters": self.parameters,
                 "wall_s": self.wall_s}
 
-    def curve(self, variant: str, road: str = "smooth_highway", key: str = "total_g") -> tuple:
+    def curve(self, variant: str, road: str = "smooth_highway", key: str = "total_g") -> "tuple[np.ndarray, np.ndarray]":
         r = [x for x in self.rows if x["variant"] == variant]
         return np.array([x["frame_frequency_hz"] for x in r]), np.array([x["ride"][road][key] for x in r])
 
@@ -239,8 +246,8 @@ def _annotate_veering(rows):
 
 
 def frame_study(truck: "TruckParameters | None" = None, frequencies_hz: "np.ndarray | None" = None,
-                variants: tuple = ("stiffness", "plates", "channels"),
-                roads: tuple = ("smooth_highway", "gravel")) -> "FrameStudy":
+                variants: Sequence[str] = ("stiffness", "plates", "channels"),
+                roads: Sequence[str] = ("smooth_highway", "gravel")) -> "FrameStudy":
     """Ride (frequency domain, continuous weighting) against frame beaming frequency (Fig. 4.13/4.14).
 
     Parameters
@@ -263,11 +270,11 @@ def frame_study(truck: "TruckParameters | None" = None, frequencies_hz: "np.ndar
     objectives = {r: SpectralObjective(r) for r in roads}
     f0 = nominal_beaming_hz(truck)
     base = _ride(objectives, truck)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for variant in variants:
-        items = channels.STANDARD_CHANNELS if variant == "channels" else freqs
+        items: Iterable[Any] = channels.STANDARD_CHANNELS if variant == "channels" else freqs   # channels or Hz
         for item in items:
-            kw = {"channel": item} if variant == "channels" else {"frequency_hz": float(item)}
+            kw: dict[str, Any] = {"channel": item} if variant == "channels" else {"frequency_hz": float(item)}
             if variant == "plates" and kw["frequency_hz"] < f0:
                 continue   # plates cannot lower the frequency
             tr, info = frame_variant(truck, variant, f0_hz=f0, **kw)

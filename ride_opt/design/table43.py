@@ -19,7 +19,9 @@ thesis, which optimised on the smooth highway and reported both roads).
 """
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from ride_opt import comfort
 from ride_opt.analysis.frequency import ride_frequency_domain
@@ -81,7 +83,7 @@ class Table43:
         return "\n".join(lines)
 
 
-def table_4_3(quick: bool = False, seeds: "tuple | None" = None, duration_s: "float | None" = None,
+def table_4_3(quick: bool = False, seeds: "Sequence[int] | None" = None, duration_s: "float | None" = None,
               n_starts: "int | None" = None, progress: object = True) -> "Table43":
     """Reproduce Table 4.3.
 
@@ -124,9 +126,10 @@ def table_4_3(quick: bool = False, seeds: "tuple | None" = None, duration_s: "fl
     trucks = {"baseline": base, "frame_10_5_hz": frame, "rear_cab_optimal_mounts": rear_opt.optimum_truck,
               "full_cab": full, "full_cab_optimal_mounts": full_opt.optimum_truck}
     thesis = {road: {c: (g, imp) for c, g, imp in TABLE_4_3[road]} for road in ROADS}
-    rows, ordering = [], {}
+    rows: list[dict[str, Any]] = []
+    ordering: dict[str, dict[str, Any]] = {}
     for road in ROADS:
-        values = {}
+        values: dict[str, dict[str, Any]] = {}
         for name in CONFIGURATIONS:
             tr = trucks[name]
             if road == "smooth_highway":
@@ -156,7 +159,7 @@ def table_4_3(quick: bool = False, seeds: "tuple | None" = None, duration_s: "fl
                          **{k: val for k, val in v.items() if k != "total_g"}})
         ours = sorted(CONFIGURATIONS[1:], key=lambda c: next(r["change_pct"] for r in rows
                                                             if r["road"] == road and r["configuration"] == c))
-        theirs = sorted(CONFIGURATIONS[1:], key=lambda c: -thesis[road][c][1])
+        theirs = sorted(CONFIGURATIONS[1:], key=lambda c: -_improvement(thesis[road][c][1]))
         ordering[road] = {"ours": ours, "thesis": theirs, "same": ours == theirs}
     designs = {"rear_cab_optimal_mounts": {k: rear_opt.optimum[k] for k in ("front_mount_m", "rear_mount_m", "k_cr", "c_cr")},
                "full_cab_optimal_mounts": {k: full_opt.optimum[k] for k in ("front_mount_m", "rear_mount_m", "k_cf", "k_cr",
@@ -171,6 +174,12 @@ def table_4_3(quick: bool = False, seeds: "tuple | None" = None, duration_s: "fl
         own.done("table 4.3")
         own.finish(f"table_4_3: done in {wall:.1f} s ({len(rows)} rows)")
     return Table43(rows, ordering, designs, params, wall)
+
+
+def _improvement(pct: "float | None") -> float:
+    """A thesis improvement of Table 4.3 that is printed (every configuration but the baseline has one)."""
+    assert pct is not None
+    return pct
 
 
 # ---------------------------------------------------------------- expected costs of the units (progress ETA)
@@ -202,8 +211,8 @@ def mount_cost(cab: str, n_starts: int = 5, grid: "int | None" = None) -> float:
     return MOUNT_SETUP_S + branches * n_starts * IPOPT_START_S + cells * GRID_CELL_S + 6 * FREQ_EVAL_S
 
 
-def table43_units(quick: bool = False, seeds: "tuple | None" = None, duration_s: "float | None" = None,
-                  n_starts: "int | None" = None) -> object:
+def table43_units(quick: bool = False, seeds: "Sequence[int] | None" = None, duration_s: "float | None" = None,
+                  n_starts: "int | None" = None) -> "list[tuple[str, float]]":
     """The units of :func:`ride_opt.design.table43.table_4_3`: ``[(label, cost)]``."""
     seeds = tuple(seeds) if seeds is not None else ((0,) if quick else (0, 1, 2))
     duration = float(duration_s) if duration_s is not None else (60.0 if quick else 120.0)
