@@ -39,14 +39,21 @@ naming the field, the value and what is allowed.
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.excitation.road_files import check_road_for_run, road_reference
 from ride_opt.files import resolve_relative
-from ride_opt.params import PROBLEMS_DIR, load_truck, read_toml
+from ride_opt.params import PROBLEMS_DIR, TruckParameters, load_truck, read_toml
 from ride_opt.units import MPH
+
+if TYPE_CHECKING:
+    from ride_opt.design.damping import DampingStudy
+    from ride_opt.design.frame import FrameStudy
+    from ride_opt.design.mounts import MountStudy
+    from ride_opt.runtime.progress import Progress
 
 DESIGN_DIR = PROBLEMS_DIR / "design"
 STUDIES = ("mounts", "damping", "frame", "duty_cycle")
@@ -65,10 +72,10 @@ class DesignProblem:
 
     name: str
     study: str
-    truck: object
+    truck: TruckParameters
     road: str
-    speed_m_s: float = None  # type: ignore[assignment]
-    settings: dict = field(default_factory=dict)
+    speed_m_s: float | None = None   # None: the thesis speed of the road
+    settings: dict[str, Any] = field(default_factory=dict)
     description: str = ""
     source: str = ""
 
@@ -98,7 +105,7 @@ def _bounded_int(field_name, value, lo, hi):
 
 
 
-def parse_design_problem(data: dict, source: str = "<mapping>", base_dir: "Path | None" = None) -> "DesignProblem":
+def parse_design_problem(data: "dict[str, Any]", source: str = "<mapping>", base_dir: "Path | None" = None) -> "DesignProblem":
     """Validate a parsed design-problem mapping and return a :class:`DesignProblem`.
 
     A relative ``truck = "../trucks/x.toml"`` is a path relative to ``base_dir`` (the folder of the
@@ -112,6 +119,7 @@ def parse_design_problem(data: dict, source: str = "<mapping>", base_dir: "Path 
                              dc.cases[0].road, None, {"duty_cycle": dc}, dc.description, source)
     val.check_table(source, "", data, TOP_KEYS)
     study = val.one_of("study", data.get("study"), STUDIES)
+    assert study is not None   # one of STUDIES
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise ParameterError(key, data[key], "a string")
@@ -134,7 +142,7 @@ def parse_design_problem(data: dict, source: str = "<mapping>", base_dir: "Path 
 
     check_road_for_run(road, default_speed(road) if speed is None else speed, field="objective.road")
     sec = data.get(study, {})
-    settings = {}
+    settings: dict[str, Any] = {}
     if study == "mounts":
         from ride_opt.design.mounts import MountBounds, check_bounds, default_bounds, mount_spaces
 
@@ -217,7 +225,8 @@ def load_design_problem(name_or_path: "str | Path") -> "DesignProblem":
         raise ParameterError(f"{path.name}: {exc.field}", exc.value, exc.allowed) from None
 
 
-def run_design_problem(problem: "DesignProblem", workers: "int | None" = None, progress: object = None) -> object:
+def run_design_problem(problem: "DesignProblem", workers: "int | None" = None, progress: "Progress | None" = None
+                       ) -> "MountStudy | DampingStudy | FrameStudy":
     """Run the study a :class:`DesignProblem` describes and return its result object.
 
     ``workers`` and ``progress`` go to the time-method damping map (the other studies run in this process).
@@ -243,4 +252,5 @@ def run_design_problem(problem: "DesignProblem", workers: "int | None" = None, p
     from ride_opt.design.frame import frame_study
 
     s = problem.settings
-    return frame_study(problem.truck, np.linspace(*s["frequencies_hz"], s["n"]), s["variants"], (problem.road,))
+    f_lo, f_hi = s["frequencies_hz"]
+    return frame_study(problem.truck, np.linspace(f_lo, f_hi, s["n"]), s["variants"], (problem.road,))
