@@ -11,12 +11,22 @@
 Style and saving: :mod:`ride_opt.plotting.style`.
 """
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.errors import ParameterError
 from ride_opt.plotting import F_MIN_HZ, plot_third_octave_vs_iso1974
 from ride_opt.plotting.style import figure_path, save_figure, subplots
+
+if TYPE_CHECKING:
+    from ride_opt.design.damping import DampingStudy
+    from ride_opt.design.frame import FrameStudy
+    from ride_opt.design.mounts import MountStudy
+    from ride_opt.excitation.psd import RoadPSD
+    from ride_opt.params import TruckParameters
 
 
 def _map(ax, x, y, Z, xlabel, ylabel, levels=None):
@@ -31,7 +41,7 @@ def _map(ax, x, y, Z, xlabel, ylabel, levels=None):
     return cf
 
 
-def plot_mount_map(study: object, path: str, title: "str | None" = None) -> str:
+def plot_mount_map(study: "MountStudy", path: str, title: "str | None" = None) -> str:
     """Normalised total weighted RMS over (front, rear) mount positions (Fig. 4.19/4.23) with markers.
 
     Parameters
@@ -66,9 +76,10 @@ def plot_mount_map(study: object, path: str, title: "str | None" = None) -> str:
     return save_figure(fig, path)
 
 
-def plot_before_after(before: object, after: object, path: str, labels: tuple = ("baseline", "optimum"),
-                      road: str = "smooth_highway", speed_m_s: float = 26.8224, title: "str | None" = None,
-                      values: "tuple | None" = None) -> str:
+def plot_before_after(before: "TruckParameters", after: "TruckParameters", path: str,
+                      labels: Sequence[str] = ("baseline", "optimum"), road: "str | RoadPSD" = "smooth_highway",
+                      speed_m_s: float = 26.8224, title: "str | None" = None,
+                      values: "dict[str, dict[str, float]] | None" = None) -> str:
     """1/3-octave seat RMS of two trucks against the ISO 2631:1974 boundaries (Fig. 4.22/4.26).
 
     Each panel's legend carries that panel's weighted RMS (vertical Wk in the vertical panel,
@@ -108,7 +119,8 @@ def plot_before_after(before: object, after: object, path: str, labels: tuple = 
               f"{va['total_g']:.4f} g")
 
 
-def plot_mount_before_after(study: object, path: str, labels: tuple = ("baseline mounts", "optimal mounts"),
+def plot_mount_before_after(study: "MountStudy", path: str,
+                            labels: Sequence[str] = ("baseline mounts", "optimal mounts"),
                             title: "str | None" = None) -> str:
     """:func:`plot_before_after` of a :class:`ride_opt.design.mounts.MountStudy` (Fig. 4.22/4.26).
 
@@ -123,7 +135,7 @@ def plot_mount_before_after(study: object, path: str, labels: tuple = ("baseline
                              title=title or f"{cab} suspended cab: {labels[0]} vs {labels[1]}", values=values)
 
 
-def plot_damping_map(study: object, path: str, title: "str | None" = None) -> str:
+def plot_damping_map(study: "DampingStudy", path: str, title: "str | None" = None) -> str:
     """Normalised total weighted RMS over the front/rear cab dampers (Fig. 4.15/4.16)."""
     path = figure_path(path)
     g = study.grid
@@ -146,7 +158,7 @@ def plot_damping_map(study: object, path: str, title: "str | None" = None) -> st
     return save_figure(fig, path)
 
 
-def plot_frame_study(study: object, path: str, road: str = "smooth_highway", title: "str | None" = None) -> str:
+def plot_frame_study(study: "FrameStudy", path: str, road: str = "smooth_highway", title: "str | None" = None) -> str:
     """Total/longitudinal weighted RMS against frame beaming frequency per variant (Fig. 4.14)."""
     path = figure_path(path)
     fig, axes = subplots(1, 2, figsize=(12.0, 4.8))
