@@ -50,3 +50,15 @@ def test_frame_study_cli_prints_the_veering_line(capsys):
     k = next(i for i, ln in enumerate(lines) if ln.startswith("plates") and "12.5 Hz" in ln)
     assert lines[k + 1].strip().startswith("note: beaming veers with z_e")
     assert not lines[k - 1].strip().startswith("note:")
+
+
+@pytest.mark.parametrize("variant", ["stiffness", "plates"])
+def test_frame_variant_without_a_frequency_names_frequency_hz(truck, variant):
+    # a stiffness or plates variant needs the frame frequency wanted: one ParameterError naming it
+    # (the channels variant takes a channel instead), raised before the modal analysis of f0
+    from ride_opt.design.frame import frame_variant
+    from ride_opt.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="frequency_hz") as exc:
+        frame_variant(truck, variant)
+    assert exc.value.field == "frequency_hz"
