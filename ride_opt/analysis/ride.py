@@ -9,7 +9,7 @@ from ride_opt.analysis.simulate import simulate
 
 
 def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", duration_s=120.0, seed=0,
-             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None):
+             controller="passive", dt=0.01, plots_dir=None, preview=None, horizon=None, details=False):
     """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
 
     ``preview`` (a :class:`ride_opt.control.preview.sources.PreviewSpec` or a source name)
@@ -19,10 +19,16 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
     Keys: ``weighted_rms_g`` (vertical, longitudinal, total), ``max_seat_stroke_m``,
     ``bump_stop_contacts``, ``comfort_class``, ``parameters``, and ``thesis`` (Table 4.2,
     for the two thesis roads).
+
+    ``controller`` is a registry name or a controller object (``step``/``reset``); with
+    ``details=True`` the return value is ``(summary, spectra, simulation)`` (the 1/3-octave
+    spectra and the :class:`~ride_opt.analysis.simulate.SimulationResult`, None in the
+    frequency domain) for :func:`ride_opt.api.ride` / :func:`ride_opt.api.simulate`.
     """
     val.one_of("method", method, ("frequency", "time"))
     v = mph(val.positive("speed_mph", speed_mph, "mph"))
     duration_s = val.positive("duration_s", duration_s, "s")
+    by_name = controller is None or isinstance(controller, str)
     if method == "frequency":
         if controller not in (None, "passive"):
             raise val.ParameterError("controller", controller, "'passive' with --method frequency "
@@ -40,7 +46,8 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
         spectra = (fr.bands_vertical, fr.bands_longitudinal)
         sim = None
     else:
-        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))
+        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {})) \
+            if by_name else controller
         if preview is not None:
             from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
             if not hasattr(ctrl, "horizon"):
@@ -62,6 +69,7 @@ def run_ride(truck, road="smooth_highway", speed_mph=60.0, method="time", durati
         from ride_opt.plotting import figures
 
         out["figures"] = figures.ride_figures(plots_dir, spectra, sim, road=road, speed_mph=speed_mph,
-                                              controller=controller or "passive",
+                                              controller=(controller or "passive") if by_name
+                                              else out["controller"].get("name", "controller"),
                                               seed=seed if method == "time" else None, method=method)
-    return out
+    return (out, spectra, sim) if details else out

@@ -26,12 +26,13 @@ import numpy as np
 from ride_opt.analysis.reference import TABLE_3_5_MATLAB
 from ride_opt import validation as val
 from ride_opt.params import TruckParameters
+from ride_opt.results import ResultMixin
 
 GRAVITY = 9.81  # m/s^2; Table 3.5's loads sum to the weights with g = 9.81
 
 
-@dataclass(frozen=True)
-class StaticLoads:
+@dataclass(frozen=True, repr=False)
+class StaticLoads(ResultMixin):
     """Static loads and frame deflections.
 
     Attributes
@@ -57,6 +58,15 @@ class StaticLoads:
     def to_dict(self):
         return {"axle_loads_N": list(self.axle_loads_N), "fifth_wheel_N": self.fifth_wheel_N,
                 "frame_deflection": dict(self.frame_deflection)}
+
+    _headline = ("axle_loads_N", "fifth_wheel_N")
+
+    def text(self):
+        """The table of ``ride-opt static-loads``: ours against Table 3.5 (Matlab column)."""
+        lines = [f"{'location':12s} {'Table 3.5 Matlab N':>18s} {'ours N':>10s} {'diff %':>7s}"]
+        for r in self.comparison():
+            lines.append(f"{r['location']:12s} {r['thesis_N']:18.1f} {r['value_N']:10.1f} {r['diff_pct']:7.3f}")
+        return "\n".join(lines)
 
 
 def static_loads(params: TruckParameters, payload_behind_hitch_m=2.29, gravity=GRAVITY):

@@ -13,6 +13,9 @@ Examples
 >>> print(run.summary.text())                                                 # doctest: +SKIP
 """
 
+import sys as _sys
+import types as _types
+
 from ride_opt.sweep.evaluate import evaluate_point
 from ride_opt.runtime.executors import DaskExecutor, LocalPoolExecutor, SerialExecutor, make_executor
 from ride_opt.sweep.results import MetricStats, SweepSummary, summarize, t_interval
@@ -30,3 +33,20 @@ __all__ = ["load_sweep", "sweep_from_mapping", "SweepSpec", "PointSpec", "METRIC
            "evaluate_point", "LocalPoolExecutor", "DaskExecutor", "SerialExecutor", "make_executor", "ResultStore",
            "summarize", "t_interval", "MetricStats", "SweepSummary", "gravel_controller_comparison",
            "ControllerComparison", "machine_info"]
+
+
+class _SweepPackage(_types.ModuleType):
+    """``ride_opt.sweep`` is this package and, called, the API function :func:`ride_opt.api.sweep`.
+
+    ``import ride_opt as ro; ro.sweep("quick_demo", "out")`` runs a sweep, while
+    ``ride_opt.sweep.run_sweep`` and ``import ride_opt.sweep.runner`` keep working (a package
+    attribute of ``ride_opt`` cannot also be a plain function).
+    """
+
+    def __call__(self, *args, **kwargs):
+        from ride_opt.api import sweep
+
+        return sweep(*args, **kwargs)
+
+
+_sys.modules[__name__].__class__ = _SweepPackage
