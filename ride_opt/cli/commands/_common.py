@@ -226,3 +226,21 @@ def counted_messages(progress, units, echo=True):
                   + (f", ETA {hms(eta)}]" if eta is not None else "]"), file=progress.stream, flush=True)
 
     return callback
+
+
+#: the --truck flag of the API's ``truck`` argument (for :func:`ride_opt.cli.checks.fields_as_flags`)
+TRUCK_FLAG = {"truck": "--truck"}
+
+
+def print_result(result, as_json=False, stream=None):
+    """Print an API result object (:mod:`ride_opt.results`): its ``to_dict()`` as JSON or its ``text()``.
+
+    Returns 0, the exit status of a command whose work succeeded.
+    """
+    if as_json:
+        print_json(result.to_dict(), stream=stream)
+    else:
+        text = result.text()
+        if text:
+            print(text, file=stream or sys.stdout)
+    return 0

@@ -3,10 +3,10 @@
 import argparse
 
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import add_command_group, print_json
+from ride_opt.cli.commands._common import add_command_group, print_result
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "bench", help="controller benchmarks (bench controllers: per-step time and 120 s full-truck wall time)",
         description="Benchmarks of the semi-active seat controllers.",
@@ -34,30 +34,18 @@ def register(subparsers):
     c.set_defaults(func=run_controllers)
 
 
-def run_controllers(args):
-    from ride_opt.control.registry import controller_names
+#: argument of ride_opt.api.bench_controllers -> the flag that sets it
+FLAGS = {"controllers": "--controller", "passes": "--passes", "loop_duration_s": "--loop-duration"}
 
-    for name in args.controller or ():
-        if name not in controller_names():
-            raise checks.ParameterError("--controller", name, "a registry name: " + ", ".join(controller_names()))
-    if args.passes is not None:
-        checks.number("--passes", args.passes, 1, 100)
-    if args.loop_duration is not None:
-        checks.number("--loop-duration", args.loop_duration, 3, 3600, "s")
-    from ride_opt.bench.controller_timing import controller_rows, format_timing, time_controllers
-    from ride_opt.cli.commands._common import counted_messages, progress_for
-    from ride_opt.study.costs import bench_controller_units
+
+def run_controllers(args: argparse.Namespace) -> int:
+    """``ride-opt bench controllers``: :func:`ride_opt.api.bench_controllers`, printed."""
+    from ride_opt import api
+    from ride_opt.cli.commands._common import progress_for
 
     progress, finish = progress_for(args, "bench controllers", min_s=3.0)
-    progress.min_s = float("inf")   # the per-controller messages carry the count and the ETA
-    progress.start("bench controllers")
-    units = bench_controller_units(controller_rows(args.controller), quick=args.quick, passes=args.passes,
-                                   loop_duration_s=args.loop_duration)
-    res = time_controllers(names=args.controller, quick=args.quick, passes=args.passes,
-                           loop_duration_s=args.loop_duration, progress=counted_messages(progress, units))
-    finish(f"{len(res.rows)} controller rows")
-    if args.json:
-        print_json(res.to_dict())
-    else:
-        print(format_timing(res))
-    return 0
+    with checks.fields_as_flags(FLAGS):
+        result = api.bench_controllers(args.controller, quick=args.quick, passes=args.passes,
+                                       loop_duration_s=args.loop_duration, progress=progress)
+    finish(f"{len(result.rows)} controller rows")
+    return print_result(result, args.json)

@@ -1,25 +1,19 @@
 """``ride-opt export-controller``: write a fast MPC as self-contained C with a replay harness."""
 
 import argparse
-import json
-from pathlib import Path
-
 import sys
 
 from ride_opt import limits
+from ride_opt.api import EXPORT_MANIFEST as MANIFEST, export_variants
 from ride_opt.bench.c_export import EXPORT_HORIZON_MAX, NOTE_ABOVE_S, build_note, check_export_horizon
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import add_json_argument, print_json, problem_file
-
-from ride_opt.control.mpc.presets import PRESETS
+from ride_opt.cli.commands._common import add_json_argument, print_result, problem_file
 
 #: the presets that export: every MPC preset not solved by IPOPT (ride_opt.control.mpc.export.exportable)
-VARIANTS = tuple(name for name, opts in PRESETS.items() if opts.get("solver") in ("sqp", "qp"))
-#: written into --out with the names of the files the export wrote; a later export may replace only those
-MANIFEST = ".ride_opt_export.json"
+VARIANTS = export_variants()
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "export-controller",
         help="export a fast (SQP) seat MPC as self-contained C with a step() API and a replay benchmark",
@@ -48,72 +42,27 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def owned_files(out):
-    """The files an earlier export wrote into ``out`` (its manifest), or None if ``out`` has no manifest."""
-    from ride_opt.files import read_input_text
-
-    path = Path(out) / MANIFEST
-    if not path.exists():
-        return None
-    try:
-        data = json.loads(read_input_text(path, f"--out manifest {MANIFEST}"))
-        files = data["files"]
-        if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
-            raise TypeError
-    except (ValueError, KeyError, TypeError):
-        raise checks.ParameterError("--out", str(out), f"a folder whose {MANIFEST} lists the files of an earlier "
-                                    "export (this one is damaged: remove it or choose another folder)") from None
-    return set(files)
+#: argument of ride_opt.api.export_controller -> the flag that sets it
+FLAGS = {"variant": "--variant", "horizon": "--horizon", "out_dir": "--out", "problem": "--problem",
+         "duration_s": "--duration"}
 
 
-def check_out(out):
-    """Refuse, before any work, an --out folder holding files this command did not write."""
-    checks.output_dir("--out", out)
-    p = Path(out)
-    if not p.is_dir():
-        return
-    present = {f.name for f in p.iterdir()} - {MANIFEST}
-    owned = owned_files(p) or set()
-    foreign = sorted(present - owned)
-    if foreign:
-        shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
-        raise checks.ParameterError("--out", str(out), f"a new or empty folder, or an earlier export's; this one "
-                                    f"holds files export-controller did not write ({shown})")
+def run(args: argparse.Namespace) -> int:
+    """``ride-opt export-controller``: :func:`ride_opt.api.export_controller`, printed; exit 1 if the build failed."""
+    from ride_opt import api
 
-
-def _write_manifest(out, res):
-    files = sorted(set(res.files) | ({"bench"} if res.built else set()) - {MANIFEST})
-    (Path(out) / MANIFEST).write_text(json.dumps({"written_by": "ride-opt export-controller", "variant": res.variant,
-                                                  "horizon": res.horizon, "files": files}, indent=2) + "\n")
-
-
-def run(args):
-    check_export_horizon(args.horizon, "--horizon")
-    check_out(args.out)
-    if args.duration is not None:
-        checks.number("--duration", args.duration, 0.0, limits.TIME_DURATION_S[1], "s", lo_open=True)
-    problem = None
-    if args.problem is not None:
-        from ride_opt.bench.mpc_suite import load_problem
-
-        problem = str(problem_file("mpc", args.problem))
-        load_problem(problem)
-    from ride_opt.bench.c_export import export_controller
-
-    note = build_note(args.variant, args.horizon, build=not args.no_build)
-    if note:
-        print(f"export-controller: {note}", file=sys.stderr, flush=True)
-    res = export_controller(args.variant, args.horizon, args.out, problem=problem, build=not args.no_build,
-                            duration_s=args.duration)
-    _write_manifest(args.out, res)
-    if args.json:
-        print_json(res.to_dict())
-    else:
-        print(f"{res.variant} N = {res.horizon}: {len(res.files)} files in {res.out_dir} ({', '.join(res.files)}); "
-              f"{res.replay_steps} recorded steps")
-        print(f"  {res.build_note}")
-        if res.built:
-            print(f"  run: {Path(res.out_dir) / 'bench'} --json")
-    if not args.no_build and not res.built and "no C compiler" not in res.build_note:
+    with checks.fields_as_flags(FLAGS):
+        check_export_horizon(args.horizon, "--horizon")
+        api.check_export_dir(args.out, "--out")
+        if args.duration is not None:
+            checks.number("--duration", args.duration, 0.0, limits.TIME_DURATION_S[1], "s", lo_open=True)
+        problem = None if args.problem is None else str(problem_file("mpc", args.problem))
+        note = build_note(args.variant, args.horizon, build=not args.no_build)
+        if note:
+            print(f"export-controller: {note}", file=sys.stderr, flush=True)
+        result = api.export_controller(args.variant, args.horizon, args.out, problem=problem,
+                                       duration_s=args.duration, build=not args.no_build)
+    print_result(result, args.json)
+    if not args.no_build and not result.built and "no C compiler" not in result.build_note:
         return 1          # the build itself failed
     return 0

@@ -1,13 +1,15 @@
 """``ride-opt frame-study``: ride against tractor frame beaming frequency (thesis §4.2, Fig. 4.13/4.14)."""
 
+import argparse
+
 from ride_opt import limits
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_json
+from ride_opt.cli.commands._common import add_json_argument, add_truck_argument, command_parser, print_result
 
 F_MAX_HZ = 100.0
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = command_parser(
         subparsers, "frame-study",
         "ride against tractor frame beaming frequency: stiffness, flange plates, Table C.1 channels (§4.2)",
@@ -26,45 +28,18 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def run(args):
-    checks.input_path("--truck", args.truck)
-    checks.number("--fmin", args.fmin, 0.0, F_MAX_HZ, "Hz", lo_open=True)
-    checks.number("--fmax", args.fmax, args.fmin, F_MAX_HZ, "Hz (above --fmin)", lo_open=True)
-    checks.integer("--n", args.n, 2, limits.FRAME_FREQUENCIES)
-    checks.output_dir("--plots", args.plots)
-    import numpy as np
+#: argument of ride_opt.api.frame_study -> the flag that sets it
+FLAGS = {"truck": "--truck", "fmin_hz": "--fmin", "fmax_hz": "--fmax", "n": "--n", "plots_dir": "--plots"}
 
+
+def run(args: argparse.Namespace) -> int:
+    """``ride-opt frame-study``: :func:`ride_opt.api.frame_study`, printed."""
+    from ride_opt import api
     from ride_opt.cli.commands._common import progress_for
-    from ride_opt.design.frame import frame_study
-    from ride_opt.params import load_truck
-    from ride_opt.study.costs import frame_study_cost
 
     progress, finish = progress_for(args, "frame-study", min_s=3.0)
-    with progress.ticker(f"frame-study: {args.n} frequencies", frame_study_cost(args.n)):
-        study = frame_study(load_truck(args.truck), np.linspace(args.fmin, args.fmax, args.n))
-    finish(f"{len(study.rows)} frame variants")
-    plots = []
-    if args.plots:
-        import os
-
-        from ride_opt.design.plots import plot_frame_study
-
-        for road in ("smooth_highway", "gravel"):
-            plots.append(plot_frame_study(study, os.path.join(args.plots, f"frame_study_{road}.png"), road))
-    if args.json:
-        out = study.to_dict()
-        out["plots"] = plots
-        print_json(out)
-        return 0
-    print(f"Frame beaming study (nominal model beaming mode {study.f0_hz:.2f} Hz)")
-    print(f"{'variant':10s} {'item':10s} {'f_frame':>7s} {'f_model':>7s} {'+mass kg':>8s} {'smooth %':>8s} {'gravel %':>8s}  (change % vs nominal, negative = better)")
-    for r in study.rows:
-        item = r.get("channel", f"{r['frame_frequency_hz']:.1f} Hz")
-        print(f"{r['variant']:10s} {item:10s} {r['frame_frequency_hz']:7.2f} {r['model_beaming_hz']:7.2f} "
-              f"{r['added_mass_kg']:8.0f} {r['ride']['smooth_highway']['change_pct']:8.1f} "
-              f"{r['ride']['gravel']['change_pct']:8.1f}")
-        if r["model_beaming_note"]:
-            print(f"{'':21s}note: {r['model_beaming_note']}")
-    for pth in plots:
-        print(f"wrote {pth}")
-    return 0
+    with checks.fields_as_flags(FLAGS):
+        result = api.frame_study(args.truck, fmin_hz=args.fmin, fmax_hz=args.fmax, n=args.n, plots_dir=args.plots,
+                                 progress=progress)
+    finish(f"{len(result.rows)} frame variants")
+    return print_result(result, args.json)

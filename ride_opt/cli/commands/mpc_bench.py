@@ -1,12 +1,13 @@
 """``ride-opt mpc-bench``: closed-loop MPC benchmark suite (thesis §5.9, Table 5.4), horizon sweep, optimality check."""
 
+import argparse
 import sys
 
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import command_parser, print_json, problem_file
+from ride_opt.cli.commands._common import command_parser, print_result, problem_file
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = command_parser(
         subparsers, "mpc-bench",
         "run the MPC benchmark problems, the horizon sweep, or the global-optimality check",
@@ -37,91 +38,34 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def _progress(message):
+def _progress(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def validate(args):
-    """The checks that need no problem file, before anything is imported or read."""
+#: argument of ride_opt.api.mpc_bench / mpc_optimality -> the flag that sets it
+FLAGS = {"problems": "--problem", "truck": "--truck", "figure": "--figure"}
+
+
+def run(args: argparse.Namespace) -> int:
+    """``ride-opt mpc-bench``: :func:`ride_opt.api.mpc_bench` or :func:`ride_opt.api.mpc_optimality`, printed."""
+    from ride_opt import api
+
     if args.optimality:
         if args.problem or args.figure:
             raise checks.ParameterError("--optimality", True, "without --problem and --figure")
-        checks.number("--problems", args.problems, 1, 5000)
-        return
+        with checks.fields_as_flags({"problems": "--problems"}):
+            result = api.mpc_optimality(args.problems, quick=args.quick, progress=None if args.json else _progress)
+        return print_result(result, args.json)
+    from ride_opt.cli.commands._common import progress_for
+
+    # flag checks that need no problem file come first, then the names are resolved naming --problem
     checks.output_file("--figure", args.figure, suffix=".png")
     if args.truck is not None:
         checks.input_path("--truck", args.truck)
-
-
-def run(args):
-    validate(args)
-    if args.optimality:
-        from ride_opt.bench.optimality import format_optimality, run_optimality
-
-        res = run_optimality(n_problems=int(args.problems), quick=args.quick,
-                             progress=None if args.json else _progress)
-        if args.json:
-            print_json(res.to_dict())
-        else:
-            print(format_optimality(res))
-        return 0
-
-    from ride_opt.bench.accounting import DEFINITIONS
-    from ride_opt.bench.horizon import (format_summary, is_horizon_sweep, load_horizon_sweep, plot_horizon_sweep,
-                                        run_horizon_sweep, summarize_horizons)
-    from ride_opt.bench.mpc_suite import BenchResult, format_table, load_problem
-
-    paths = [problem_file("mpc", name) for name in args.problem] if args.problem else None
-    sweeps = [p for p in paths or [] if is_horizon_sweep(p)]
-    plain = [p for p in paths or [] if not is_horizon_sweep(p)]
-    for path in plain:
-        load_problem(path)  # every problem validated before any run
-    sweep_specs = [load_horizon_sweep(sp) for sp in sweeps]
-    if args.figure and not sweeps:
-        raise checks.ParameterError("--figure", args.figure, "only with a horizon-sweep --problem")
-    truck = None
-    if args.truck is not None:
-        from ride_opt.params import load_truck
-
-        truck = load_truck(args.truck)
-    from ride_opt.cli.commands._common import counted_messages, progress_for
-    from ride_opt.study.costs import horizon_sweep_units
-    from ride_opt.study.stage_control import run_mpc_suite
-
+    paths = [str(problem_file("mpc", name)) for name in args.problem] if args.problem else None
     # per problem (suite) or per road x seed x horizon (sweep): a line with the ETA weighted by the expected cost
     progress, finish = progress_for(args, "mpc-bench", min_s=3.0)
-    rows, notes, summary = [], [], []
-    if paths is None or plain:
-        progress.start("MPC suite")
-        res = run_mpc_suite(plain or None, quick=args.quick, truck=truck, progress=progress)
-        progress.done("MPC suite")
-        rows += res.rows
-        notes += res.notes
-    for spec in sweep_specs:
-        progress.start(f"horizon sweep {spec.name}")
-        quiet_bar, progress.min_s = progress.min_s, float("inf")   # the sweep's own lines carry count and ETA
-        hs = run_horizon_sweep(spec, quick=args.quick,
-                               progress=counted_messages(progress, horizon_sweep_units(spec, args.quick)))
-        progress.min_s = quiet_bar
-        progress.done(f"horizon sweep {spec.name}")
-        rows += hs.rows
-        notes += hs.notes
-        summary += summarize_horizons(hs.rows)
-    finish(f"{len(rows)} rows")
-    if args.figure and summary:
-        notes.append(f"figure: {plot_horizon_sweep(summary, args.figure)}")
-    result = BenchResult(rows=rows, notes=notes)
-    if args.json:
-        out = result.to_dict()
-        for row in out["results"]:
-            row.pop("diagnostics", None)
-        if summary:
-            out["horizon_summary"] = summary
-        out["accounting_definitions"] = DEFINITIONS
-        print_json(out)
-    else:
-        print(format_table(result))
-        if summary:
-            print("\nhorizon sweep, mean over seeds:")
-            print(format_summary(summary))
-    return 0
+    with checks.fields_as_flags(FLAGS):
+        result = api.mpc_bench(paths, truck=args.truck, quick=args.quick, figure=args.figure, progress=progress)
+    finish(f"{len(result.rows)} rows")
+    return print_result(result, args.json)

@@ -1,16 +1,17 @@
 """``ride-opt optimize-damping``: front/rear cab damping of the fully suspended cab (thesis §4.3)."""
 
-import contextlib
+import argparse
 
 from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_seeds_argument, add_truck_argument,
-                                           add_workers_argument, command_parser, print_json, progress_for)
+                                           add_workers_argument, command_parser, print_result, problem_file,
+                                           progress_for)
 
 GRID_FLAGS = ("road", "speed_mph", "truck", "method", "grid", "seeds", "duration")
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = command_parser(
         subparsers, "optimize-damping",
         "map and optimise the cab dampers of the fully suspended cab (thesis §4.3, Fig. 4.15/4.16)",
@@ -42,96 +43,29 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def _given(args, parser_defaults):
-    return [f for f in GRID_FLAGS if getattr(args, f) != parser_defaults[f]]
-
-
 DEFAULTS = {"road": "smooth_highway", "speed_mph": None, "truck": "full_cab", "method": None, "grid": None,
             "seeds": [0, 1, 2], "duration": 60.0}
+#: argument of ride_opt.api.optimize_damping -> the flag that sets it
+FLAGS = {"road": "--road", "speed_mph": "--speed-mph", "truck": "--truck", "method": "--method", "grid": "--grid",
+         "seeds": "--seeds", "duration_s": "--duration", "workers": "--workers", "problem": "--problem",
+         "plots_dir": "--plots"}
 
 
-def validate(args):
-    """Check every flag before any work; returns the settings of the map."""
-    checks.workers("--workers", args.workers)
-    checks.output_dir("--plots", args.plots)
-    if args.problem:
-        given = _given(args, DEFAULTS)
-        if given:
-            flag = "--" + given[0].replace("_", "-")
-            raise checks.ParameterError(flag, getattr(args, given[0]), "no value with --problem (the problem file "
-                                        "sets the road, speed, truck, method, grid, seeds and duration)")
-        checks.input_path("--problem", args.problem)
-        return None
-    checks.input_path("--truck", args.truck)
-    method = args.method or ("time" if args.road == "gravel" else "frequency")
-    n = args.grid if args.grid is not None else (9 if method == "time" else 21)
-    checks.integer("--grid", n, 2, limits.GRID)
-    if args.speed_mph is not None:
-        checks.speed_mph("--speed-mph", args.speed_mph)
-    if method == "time":
-        checks.seeds("--seeds", args.seeds)
-        checks.number("--duration", args.duration, 5.0, limits.TIME_DURATION_S[1], "s", lo_open=True)
-        total = n * n * len(args.seeds) * args.duration
-        if total > limits.DAMPING_SIMULATED_S:
-            raise checks.ParameterError("--grid", n, f"a map of at most {limits.DAMPING_SIMULATED_S:g} s of simulated "
-                                        f"time: {n}x{n} points x {len(args.seeds)} seeds x {args.duration:g} s = "
-                                        f"{total:.3g} s (about {total / 120 * 0.5 / 60:.0f} min of one core)")
-    return {"method": method, "n": n}
-
-
-def run(args):
-    settings = validate(args)
-    from ride_opt.design.damping import damping_study
-    from ride_opt.params import load_truck
+def run(args: argparse.Namespace) -> int:
+    """``ride-opt optimize-damping``: :func:`ride_opt.api.optimize_damping`, printed."""
+    from ride_opt import api
 
     progress, finish = progress_for(args, "optimize-damping")
-    if args.problem:
-        from ride_opt.cli.commands._common import problem_file
-        from ride_opt.design.problem import load_design_problem, run_design_problem
-
-        prob = load_design_problem(problem_file("design", args.problem))
-        if prob.study != "damping":
-            raise checks.ParameterError("--problem", args.problem, f"a damping problem (study = 'damping'); this one "
-                                        f"has study = {prob.study!r}: use 'ride-opt optimize-mounts' or frame-study")
-        study = run_design_problem(prob, workers=args.workers, progress=progress)
-    else:
-        from ride_opt.units import mph
-
-        from ride_opt.study.costs import DAMPING_CELL_S, DAMPING_MAP_S
-
-        speed = None if args.speed_mph is None else mph(args.speed_mph)
-        # the time-domain map reports per grid point; the frequency-domain one is one piece of work
-        ticker = progress.ticker(f"optimize-damping: {settings['n']}x{settings['n']} frequency-domain map",
-                                 DAMPING_MAP_S + settings["n"] ** 2 * DAMPING_CELL_S) \
-            if settings["method"] == "frequency" else contextlib.nullcontext()
-        with ticker:
-            study = damping_study(load_truck(args.truck), args.road, settings["method"], settings["n"],
-                                  seeds=tuple(args.seeds), duration_s=args.duration, speed_m_s=speed,
-                                  workers=args.workers, progress=progress)
+    with checks.fields_as_flags(FLAGS):
+        problem = args.problem
+        if problem and all(getattr(args, k) == v for k, v in DEFAULTS.items()):
+            checks.workers("--workers", args.workers)
+            checks.output_dir("--plots", args.plots)
+            checks.input_path("--problem", args.problem)
+            problem = str(problem_file("design", args.problem))
+        result = api.optimize_damping(args.truck, road=args.road, speed_mph=args.speed_mph, method=args.method,
+                                      grid=args.grid, seeds=args.seeds, duration_s=args.duration,
+                                      workers=args.workers, problem=problem, plots_dir=args.plots, progress=progress)
+    study = result.study
     finish(f"{study.grid.x.size}x{study.grid.y.size} map, {study.method} domain, {study.wall_s:.1f} s")
-    plots = []
-    if args.plots:
-        import os
-
-        from ride_opt.design.plots import plot_damping_map
-
-        plots.append(plot_damping_map(study, os.path.join(args.plots, f"damping_map_{study.road}.png")))
-    if args.json:
-        out = study.to_dict()
-        out["plots"] = plots
-        print_json(out)
-        return 0
-    o, nom = study.optimum, study.nominal
-    print(f"Cab damping, fully suspended cab, {study.road} ({study.method} domain, {study.grid.x.size}x{study.grid.y.size}); "
-          "c_cf, c_cr in N s/m, total weighted RMS in g")
-    print(f"  nominal  c_cf {nom['c_cf']:.0f}  c_cr {nom['c_cr']:.0f}  total {nom['total_g']:.4f} g")
-    label = "optimum " if o.get("is_optimum", True) else "best pt "
-    print(f"  {label} c_cf {o['c_cf']:.0f}  c_cr {o['c_cr']:.0f}  total {o['total_g']:.4f} g  ({o['source']}; "
-          f"{o.get('status')}, change vs nominal {o.get('change_vs_nominal_pct', float('nan')):+.1f} %, negative = better"
-          + (f"; IPOPT {o['ipopt_status']}" if o.get("ipopt_status") else "") + ")")
-    if not o.get("is_optimum", True):
-        print(f"  NOT AN OPTIMUM: {o.get('status')}")
-    print(f"  thesis optimum (gravel): c_cf 13500, c_cr 10800 N s/m;  {study.wall_s:.1f} s")
-    for pth in plots:
-        print(f"  wrote {pth}")
-    return 0
+    return print_result(result, args.json)

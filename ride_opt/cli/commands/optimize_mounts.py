@@ -1,17 +1,17 @@
 """``ride-opt optimize-mounts``: cab mount location by IPOPT with exact gradients (thesis §4.4)."""
 
-import time
+import argparse
 
 from ride_opt import limits
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, command_parser, print_json,
+from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, command_parser, print_result,
                                            problem_file)
 
 #: flags that describe the problem; a --problem file sets them all
 PROBLEM_FLAGS = {"cab": "rear", "road": "smooth_highway", "speed_mph": None, "truck": None, "grid": 0, "starts": 5}
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = command_parser(
         subparsers, "optimize-mounts",
         "optimise the cab mount positions (thesis §4.4, Fig. 4.19-4.26)",
@@ -40,103 +40,25 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def validate(args):
-    """Check every flag before any work (conflicts with --problem included)."""
-    checks.output_dir("--plots", args.plots)
-    if args.problem:
-        for key, default in PROBLEM_FLAGS.items():
-            if getattr(args, key) != default:
-                raise checks.ParameterError("--" + key.replace("_", "-"), getattr(args, key),
-                                            "no value with --problem (the problem file sets the cab, road, speed, "
-                                            "truck, grid and starts)")
-        checks.input_path("--problem", args.problem)
-        return
-    checks.input_path("--truck", args.truck)
-    if args.grid != 0:
-        checks.integer("--grid", args.grid, 2, limits.GRID)
-    checks.integer("--starts", args.starts, 1, limits.STARTS)
-    if args.speed_mph is not None:
-        checks.speed_mph("--speed-mph", args.speed_mph)
+#: argument of ride_opt.api.optimize_mounts -> the flag that sets it
+FLAGS = {"cab": "--cab", "road": "--road", "speed_mph": "--speed-mph", "truck": "--truck", "grid": "--grid",
+         "starts": "--starts", "problem": "--problem", "plots_dir": "--plots"}
 
 
-def run(args):
-    validate(args)
+def run(args: argparse.Namespace) -> int:
+    """``ride-opt optimize-mounts``: :func:`ride_opt.api.optimize_mounts`, printed."""
+    from ride_opt import api
     from ride_opt.cli.commands._common import progress_for
-    from ride_opt.study.costs import mount_cost
 
     progress, finish = progress_for(args, "optimize-mounts", min_s=3.0)
-    t0 = time.perf_counter()
-    with progress.ticker(f"optimize-mounts: {args.cab} cab", mount_cost(args.cab, args.starts, args.grid or None)):
-        study = _study(args)
-    finish(f"{study.cab} cab, IPOPT {study.optimisation.status}")
-    return _report(args, study, t0)
-
-
-def _study(args):
-    from ride_opt.design.mounts import optimize_mounts
-
-    if args.problem:
-        from ride_opt.design.problem import load_design_problem, run_design_problem
-
-        prob = load_design_problem(problem_file("design", args.problem))
-        if prob.study != "mounts":
-            raise checks.ParameterError("--problem", args.problem, f"a mounts problem (study = 'mounts'); this one "
-                                        f"has study = {prob.study!r}: use 'ride-opt optimize-damping' or frame-study")
-        study = run_design_problem(prob)
-    else:
-        from ride_opt.params import load_truck
-        from ride_opt.units import mph
-
-        truck = load_truck(args.truck) if args.truck else None
-        speed = None if args.speed_mph is None else mph(args.speed_mph)
-        study = optimize_mounts(args.cab, truck, args.road, speed_m_s=speed, grid=args.grid or None,
-                                n_starts=args.starts)
-    return study
-
-
-def _report(args, study, t0):
-    plots = []
-    if args.plots:
-        import os
-
-        from ride_opt.design import plots as dp
-
-        if study.grid is not None:
-            plots.append(dp.plot_mount_map(study, os.path.join(args.plots, f"mount_map_{study.cab}_cab.png")))
-        plots.append(dp.plot_mount_before_after(study, os.path.join(args.plots, f"third_octave_{study.cab}_cab_mounts.png"),
-                                                labels=("nominal mounts", "optimal mounts")))
-    keys = ("front_mount_m", "rear_mount_m", "total_g", "longitudinal_g")
-    out = {"baseline": {k: study.baseline[k] for k in keys}, "optimum": {k: study.optimum[k] for k in keys},
-           "change_pct": {k: study.change_pct[k] for k in ("total", "longitudinal")},
-           "change_sign": "change % = 100 (optimum - baseline) / baseline, negative = better",
-           "optimisation_status": study.optimisation.status, "converged_starts": study.optimisation.n_converged,
-           "starts_run": len(study.optimisation.starts),
-           "beaming_nodes_m": study.beaming_nodes_m, "wall_s": time.perf_counter() - t0}
-    if args.json:
-        full = study.to_dict()
-        out.update({"cab": study.cab, "position_convention": full["position_convention"],
-                    "details": {k: full[k] for k in ("baseline", "optimum", "change_pct", "band_energy",
-                                                     "parameters") if k in full},
-                    "starts": full["optimisation"]["starts"], "grid_check": full.get("grid_check"), "plots": plots})
-        print_json(out)
-        return 0
-    b, o = study.baseline, study.optimum
-    cab = "rear-suspended" if study.cab == "rear" else "fully suspended"
-    print(f"Cab mount optimisation, {cab} cab, {study.parameters['road']['name']} "
-          f"({study.parameters['speed_m_s']:.2f} m/s); positions m from the tractor CG, + ahead")
-    print("  beaming nodes: " + ", ".join(f"{x:+.3f}" for x in study.beaming_nodes_m))
-    for name, d in (("baseline", b), ("optimum", o)):
-        print(f"  {name:8s} front {d['front_mount_m']:+.3f}  rear {d['rear_mount_m']:+.3f}  total {d['total_g']:.4f} g  "
-              f"vertical {d['vertical_g']:.4f} g  longitudinal {d['longitudinal_g']:.4f} g")
-    print(f"  change % vs baseline (negative = better): total {study.change_pct['total']:+.1f} %, "
-          f"longitudinal {study.change_pct['longitudinal']:+.1f} %  (IPOPT {study.optimisation.status_text()}, "
-          f"{out['wall_s']:.1f} s)")
-    if not study.optimisation.converged:
-        print("  NOT AN OPTIMUM: no IPOPT start converged; the point shown is the best failed start")
-    if study.grid is not None:
-        g = study.grid.best
-        print(f"  best grid point ({study.grid.x.size}x{study.grid.y.size}): front {g['z'][0]:+.3f} rear {g['z'][1]:+.3f} "
-              f"total {g['total_g']:.4f} g")
-    for pth in plots:
-        print(f"  wrote {pth}")
-    return 0
+    with checks.fields_as_flags(FLAGS):
+        problem = None
+        if args.problem and all(getattr(args, k) == v for k, v in PROBLEM_FLAGS.items()):
+            checks.output_dir("--plots", args.plots)
+            checks.input_path("--problem", args.problem)
+            problem = str(problem_file("design", args.problem))
+        result = api.optimize_mounts(args.cab, truck=args.truck, road=args.road, speed_mph=args.speed_mph,
+                                     grid=args.grid, starts=args.starts, problem=problem or args.problem,
+                                     plots_dir=args.plots, progress=progress)
+    finish(f"{result.cab} cab, IPOPT {result.study.optimisation.status}")
+    return print_result(result, args.json)

@@ -1,13 +1,15 @@
 """``ride-opt ride``: seat ride on a road (Table 4.2), frequency or time domain, with a seat controller."""
 
+import argparse
+
 from ride_opt import limits
 from ride_opt.cli import checks
 from ride_opt.cli.commands._common import (add_json_argument, add_road_argument, add_truck_argument, command_parser,
-                                           print_json, truck_from_args)
+                                           print_result)
 from ride_opt.control.registry import controller_names
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = command_parser(subparsers, "ride", "seat ride (ISO 2631 weighted RMS, strokes, bump stops) on a road",
                        "ride-opt ride --road gravel --speed-mph 40 --controller fuzzy --seed 3 --json")
     add_truck_argument(p)
@@ -52,93 +54,48 @@ SENSOR_FLAGS = {
 }
 
 
-def _dest(flag):
+def _dest(flag: str) -> str:
     return flag[2:].replace("-", "_")
 
 
-def validate(args):
-    """Check every flag before any work (errors name the flag)."""
-    checks.input_path("--truck", args.truck)
-    checks.speed_mph("--speed-mph", args.speed_mph)
-    checks.duration("--duration", args.duration, args.method)
-    checks.seed("--seed", args.seed)
-    if args.method == "frequency":
-        if args.controller != "passive":
-            raise checks.ParameterError("--controller", args.controller, "'passive' with --method frequency (a "
-                                        "semi-active damper is nonlinear: use --method time)")
-    else:
-        checks.number("--dt", args.dt, *limits.DT_S, "s")
-        checks.steps("--duration", args.duration, args.dt)
-    checks.output_dir("--plots", args.plots)
-    if args.preview or args.horizon is not None:
-        from ride_opt.control.registry import controller_entry
-
-        if args.method != "time" or not controller_entry(args.controller).predictive:
-            flag = "--preview" if args.preview else "--horizon"
-            raise checks.ParameterError(flag, args.preview or args.horizon,
-                                        "only with --method time and a predictive (MPC) --controller")
-    if args.horizon is not None:
-        checks.number("--horizon", args.horizon, 1, limits.MPC_HORIZON, "steps")
-    for flag, (_, _, unit, (lo, hi), _) in SENSOR_FLAGS.items():
-        value = getattr(args, _dest(flag))
-        if value is None:
-            continue
-        if args.preview != "road_sensor":
-            raise checks.ParameterError(flag, value, "only with --preview road_sensor (it sets the road sensor)")
-        checks.number(flag, value, lo, hi, unit, lo_open=flag == "--lookahead-m")
+#: argument of ride_opt.api.ride/simulate -> the flag that sets it
+FLAGS = {"truck": "--truck", "road": "--road", "speed_mph": "--speed-mph", "duration_s": "--duration",
+         "seed": "--seed", "controller": "--controller", "dt": "--dt", "plots_dir": "--plots", "preview": "--preview",
+         "horizon": "--horizon", **{field: flag for flag, (field, *_) in SENSOR_FLAGS.items()}}
 
 
-def _preview_spec(args):
-    if not args.preview:
-        return None
-    from ride_opt.control.preview.road import RoadSensorSpec
-    from ride_opt.control.preview.sources import PreviewSpec
-
-    given = {field: getattr(args, _dest(flag)) for flag, (field, *_) in SENSOR_FLAGS.items()
-             if getattr(args, _dest(flag)) is not None}
-    with checks.fields_as_flags({field: flag for flag, (field, *_) in SENSOR_FLAGS.items()}):
-        return PreviewSpec(args.preview, RoadSensorSpec(**given))
-
-
-def run(args):
-    validate(args)
-    from ride_opt.analysis.ride import run_ride
+def run(args: argparse.Namespace) -> int:
+    """``ride-opt ride``: :func:`ride_opt.api.ride` (frequency domain) or :func:`ride_opt.api.simulate` (time)."""
+    from ride_opt import api
     from ride_opt.cli.commands._common import progress_for
-    from ride_opt.study.costs import ride_command_cost
 
-    progress, finish = progress_for(args, "ride", min_s=3.0)
-    preview = _preview_spec(args)
-    truck = truck_from_args(args)
-    with progress.ticker(f"ride: {args.method} domain, {args.controller}",
-                         ride_command_cost(args.method, args.controller, args.duration, args.dt, bool(args.plots))):
-        out = run_ride(truck, road=args.road, speed_mph=args.speed_mph, method=args.method,
-                       duration_s=args.duration, seed=args.seed, controller=args.controller, dt=args.dt,
-                       plots_dir=args.plots, preview=preview, horizon=args.horizon)
+    sensor = {field: getattr(args, _dest(flag)) for flag, (field, *_) in SENSOR_FLAGS.items()
+              if getattr(args, _dest(flag)) is not None}
+    with checks.fields_as_flags(FLAGS):
+        if args.method == "frequency":
+            checks.input_path("--truck", args.truck)
+            checks.speed_mph("--speed-mph", args.speed_mph)
+            checks.duration("--duration", args.duration, args.method)
+            checks.seed("--seed", args.seed)
+            if args.controller != "passive":
+                raise checks.ParameterError("--controller", args.controller, "'passive' with --method frequency (a "
+                                            "semi-active damper is nonlinear: use --method time)")
+            if args.preview or args.horizon is not None:
+                flag = "--preview" if args.preview else "--horizon"
+                raise checks.ParameterError(flag, args.preview or args.horizon,
+                                            "only with --method time and a predictive (MPC) --controller")
+            for flag, value in ((SENSOR_FLAGS_BY_FIELD[k], v) for k, v in sensor.items()):
+                raise checks.ParameterError(flag, value, "only with --preview road_sensor (it sets the road sensor)")
+        progress, finish = progress_for(args, "ride", min_s=3.0)
+        if args.method == "frequency":
+            result = api.ride(args.truck, road=args.road, speed_mph=args.speed_mph, duration_s=args.duration,
+                              plots_dir=args.plots, progress=progress)
+        else:
+            result = api.simulate(args.truck, road=args.road, speed_mph=args.speed_mph, duration_s=args.duration,
+                                  seed=args.seed, controller=args.controller, dt=args.dt, preview=args.preview,
+                                  horizon=args.horizon, sensor=sensor, plots_dir=args.plots, progress=progress)
     finish(f"{args.duration:g} s of {args.road} at {args.speed_mph:g} mph, {args.method} domain")
-    if args.json:
-        print_json(out)
-        return 0
-    w = out["weighted_rms_g"]
-    print(f"{out['parameters']['truck']} on {args.road} at {args.speed_mph:g} mph, {args.method} domain, "
-          f"controller {args.controller}")
-    print(f"  weighted RMS vertical     {w['vertical']:.4f} g")
-    print(f"  weighted RMS longitudinal {w['longitudinal']:.4f} g")
-    print(f"  weighted RMS total        {w['total']:.4f} g   ({out['comfort_class']})")
-    print(f"  max seat stroke           {100 * out['max_seat_stroke_m']:.2f} cm"
-          + ("  (expected maximum of the Gaussian response)" if args.method == "frequency" else ""))
-    if args.method == "frequency":
-        print(f"  bump-stop contacts        {out['bump_stop_contacts']:.3g} expected in {args.duration:g} s "
-              "(Rice level crossings of the Gaussian response)")
-    else:
-        print(f"  bump-stop contacts        {out['bump_stop_contacts']}")
-    acc = (out.get("controller") or {}).get("diagnostics", {}).get("prediction_accuracy")
-    if acc:
-        print(f"  preview {out['controller']['diagnostics']['preview_label']}: RMS prediction error "
-              f"{acc['rms_m_s2']:.3f} m/s^2 over the horizon ({100 * acc['rms_relative']:.1f} % of the signal)")
-    if out.get("thesis"):
-        t = out["thesis"]
-        print(f"  thesis Table 4.2 (passive): vertical {t['vertical_g']}, longitudinal {t['longitudinal_g']}, "
-              f"total {t['total_g']} g, max stroke {100 * t['max_seat_stroke_m']:.1f} cm")
-    for path in out.get("figures", []):
-        print(f"  figure: {path}")
-    return 0
+    return print_result(result, args.json)
+
+
+SENSOR_FLAGS_BY_FIELD = {field: flag for flag, (field, *_) in SENSOR_FLAGS.items()}

@@ -1,13 +1,13 @@
 """``ride-opt sweep``: run a sweep file (ensembles over seeds, grids over designs/controllers/roads) in parallel."""
 
+import argparse
 import sys
-from pathlib import Path
 
 from ride_opt.cli import checks
-from ride_opt.cli.commands._common import add_json_argument, command_parser, print_json
+from ride_opt.cli.commands._common import add_json_argument, command_parser, print_result
 
 
-def register(subparsers):
+def register(subparsers: argparse._SubParsersAction) -> None:
     p = command_parser(
         subparsers, "sweep", "run a sweep file over seeds, speeds, roads, controllers and designs, in parallel",
         ["ride-opt sweep quick_demo --out sweep_demo --workers 2",
@@ -36,27 +36,19 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def run(args):
-    checks.input_path("FILE", args.file)
-    checks.output_dir("--out", args.out)
-    checks.workers("--workers", args.workers)
-    if args.truck is not None:
-        checks.input_path("--truck", args.truck)
-    from ride_opt.runtime import interrupts
+#: argument of ride_opt.api.sweep -> the flag that sets it
+FLAGS = {"file": "FILE", "out_dir": "--out", "workers": "--workers", "truck": "--truck"}
+
+
+def run(args: argparse.Namespace) -> int:
+    """``ride-opt sweep``: :func:`ride_opt.api.sweep`, printed; exit 1 when a point failed or is missing."""
+    from ride_opt import api
 
     try:
-        # latched from here: an interrupt while the spec's trucks are built (CasADi) is not lost; the spec is
-        # read (and bad input refused) before the sweep machinery is imported
-        with interrupts.latched():
-            spec = _load(args)
-            from ride_opt.sweep import run_sweep
-            from ride_opt.sweep.runner import INTERRUPTS
-
-            with interrupts.latched(INTERRUPTS):
-                interrupts.check()
-                result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
-                                   progress=not args.json, retry_failed=not args.keep_failed, plots=not args.no_plots,
-                                   wait=args.wait)
+        with checks.fields_as_flags(FLAGS):
+            result = api.sweep(args.file, args.out, truck=args.truck, workers=args.workers, scheduler=args.scheduler,
+                               retry_failed=not args.keep_failed, plots=not args.no_plots, wait=args.wait,
+                               progress=not args.json)
     except KeyboardInterrupt as exc:  # Ctrl-C (130) or SIGTERM (143): the finished rows and the tables are saved
         from ride_opt.sweep.runner import SweepTerminated
 
@@ -65,48 +57,9 @@ def run(args):
         print(f"ride-opt sweep: {what}; the finished points are in {args.out}/results.jsonl and the tables; "
               f"rerun the same command to resume (exit {status})", file=sys.stderr)
         return status
-    if args.json:
-        print_json(result.to_dict())
-        return _exit_status(result)
-    print(f"sweep {spec.name}: {result.n_points} points, {len(result.rows)} rows ({result.n_evaluated} evaluated, "
-          f"{result.n_skipped} skipped), {result.n_failed} failed, {result.n_missing} missing, "
-          f"{result.wall_s:.1f} s on {result.executor.get('executor')} ({result.executor.get('workers')} workers)")
-    if result.worker_losses:
-        print(f"  {result.worker_losses} worker process{'es' if result.worker_losses != 1 else ''} lost; "
-              f"{result.points_retried} point evaluations retried")
-    print()
-    print(result.summary.text())
-    print()
-    print("n ok: successful points / points of the group; 95 % Student-t CI half-widths after ±; (%) is the change vs "
-          + spec.baseline + ", paired by seed; for counts (+n) is the paired difference")
-    for name in ("results_csv", "summary_csv", "sweep_parameters"):
-        print(f"  {name.replace('_', ' ')}: {result.files[name]}")
-    for path in result.files.get("figures", []):
-        print(f"  figure: {path}")
-    status = _exit_status(result)
-    if status:
+    print_result(result, args.json)
+    status = 0 if result.ok else 1
+    if status and not args.json:
         print(f"ride-opt sweep: {result.n_failed} failed and {result.n_missing} missing of {result.n_points} points "
               f"(exit {status}; rerun into {args.out} to retry them)", file=sys.stderr)
     return status
-
-
-def _exit_status(result):
-    """0 when every point has an ok row; 1 when a point failed or has no row (the work did not all succeed)."""
-    return 0 if result.ok else 1
-
-
-def _load(args):
-    """The sweep spec, with ``--truck`` replacing the file's truck axis."""
-    from ride_opt.files import read_input_text
-    from ride_opt.params import parse_toml
-    from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
-
-    if args.truck is None:
-        return load_sweep(args.file)
-    path = sweep_file(args.file)
-    text = read_input_text(path, "sweep file")
-    data = parse_toml(text, path)
-    if isinstance(data.get("axes"), dict):   # a path typed on the command line is relative to the working directory
-        data["axes"]["truck"] = [str(Path(args.truck).absolute()) if args.truck.endswith(".toml") else str(args.truck)]
-    return sweep_from_mapping(data, source=str(path), base_dir=path.parent, text=text
-                              + f"\n# ride-opt sweep --truck {args.truck}: axes.truck = [{str(args.truck)!r}]\n")
