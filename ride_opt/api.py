@@ -277,14 +277,14 @@ def ride(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", speed
     -------
     RideResult
     """
-    from ride_opt.analysis.ride import run_ride
-    from ride_opt.study.costs import ride_command_cost
-
     _check_truck(truck)
     checks.speed_mph("speed_mph", speed_mph)
     checks.duration("duration_s", duration_s, "frequency")
     checks.output_dir("plots_dir", plots_dir)
     _road_name(road)
+    from ride_opt.analysis.ride import run_ride
+    from ride_opt.study.costs import ride_command_cost
+
     params = _truck(truck)
     with _ticker(progress, "ride: frequency domain, passive",
                  ride_command_cost("frequency", "passive", duration_s, 0.01, bool(plots_dir))):
@@ -330,9 +330,7 @@ def simulate(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", s
     RideResult
         With ``simulation`` (the time histories).
     """
-    from ride_opt.analysis.ride import run_ride
     from ride_opt.control.registry import controller_entry
-    from ride_opt.study.costs import ride_command_cost
 
     _check_truck(truck)
     checks.speed_mph("speed_mph", speed_mph)
@@ -379,6 +377,9 @@ def simulate(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", s
         from ride_opt.control.preview.sources import PreviewSpec
 
         spec = PreviewSpec(preview, RoadSensorSpec(**{k: v for k, v in (sensor or {}).items() if v is not None}))
+    from ride_opt.analysis.ride import run_ride
+    from ride_opt.study.costs import ride_command_cost
+
     params = _truck(truck)
     with _ticker(progress, f"ride: time domain, {name}",
                  ride_command_cost("time", name if by_name else "passive", duration_s, dt, bool(plots_dir))):
@@ -425,7 +426,6 @@ def optimize_mounts(cab: str = "rear", truck: Truck | None = None, road: str = "
     """
     from ride_opt import validation as val
     from ride_opt.results import MountsResult
-    from ride_opt.study.costs import mount_cost
 
     checks.output_dir("plots_dir", plots_dir)
     if problem:
@@ -445,6 +445,8 @@ def optimize_mounts(cab: str = "rear", truck: Truck | None = None, road: str = "
         if speed_mph is not None:
             checks.speed_mph("speed_mph", speed_mph)
         _road_name(road)
+    from ride_opt.study.costs import mount_cost
+
     t0 = time.perf_counter()
     if problem:
         from ride_opt.design.problem import load_design_problem, run_design_problem
@@ -595,11 +597,7 @@ def frame_study(truck: Truck = "baseline_rear_cab", fmin_hz: float = 6.0, fmax_h
     -------
     FrameResult
     """
-    import numpy as np
-
-    from ride_opt.design.frame import frame_study as _frame_study
     from ride_opt.results import FrameResult
-    from ride_opt.study.costs import frame_study_cost
 
     f_max = 100.0
     _check_truck(truck)
@@ -607,6 +605,11 @@ def frame_study(truck: Truck = "baseline_rear_cab", fmin_hz: float = 6.0, fmax_h
     checks.number("fmax_hz", fmax_hz, fmin_hz, f_max, "Hz (above --fmin)", lo_open=True)
     checks.integer("n", n, 2, limits.FRAME_FREQUENCIES)
     checks.output_dir("plots_dir", plots_dir)
+    import numpy as np
+
+    from ride_opt.design.frame import frame_study as _frame_study
+    from ride_opt.study.costs import frame_study_cost
+
     params = _truck(truck)
     with _ticker(progress, f"frame-study: {n} frequencies", frame_study_cost(n)):
         study = _frame_study(params, np.linspace(fmin_hz, fmax_hz, n))
@@ -718,14 +721,15 @@ def validate_bump(truck: Truck = "baseline_rear_cab", speed_mph: float = 60.0, s
     -------
     BumpResult
     """
-    from ride_opt.analysis.validation_bump import bump_reference, bump_run
     from ride_opt.results import BumpResult
-    from ride_opt.study.costs import BUMP_REFERENCE_S, BUMP_RUN_S
-    from ride_opt.units import mph
 
     _check_truck(truck)
     checks.speed_mph("speed_mph", speed_mph)
     checks.output_dir("plots_dir", plots_dir)
+    from ride_opt.analysis.validation_bump import bump_reference, bump_run
+    from ride_opt.study.costs import BUMP_REFERENCE_S, BUMP_RUN_S
+    from ride_opt.units import mph
+
     params = _truck(truck)
     with _ticker(progress, "validate-bump: bump traverse" + (" and its reference" if plots_dir else ""),
                  BUMP_RUN_S + (BUMP_REFERENCE_S if plots_dir else 0.0)):
@@ -1011,10 +1015,11 @@ def mpc_optimality(problems: int = 264, quick: bool = False,
     -------
     OptimalityCheckResult
     """
-    from ride_opt.bench.optimality import run_optimality
     from ride_opt.results import OptimalityCheckResult
 
     checks.number("problems", problems, 1, 5000)
+    from ride_opt.bench.optimality import run_optimality
+
     res = run_optimality(n_problems=int(problems), quick=quick, progress=progress)
     return OptimalityCheckResult(problems=res.problems, gap_pct=res.gap_pct,
                                  share_within_0_1_pct=res.share_within_0_1_pct, check=res)

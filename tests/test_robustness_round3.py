@@ -143,6 +143,10 @@ WRITERS = [  # (argv before the output flag, output flag, argv after it)
 ]
 
 
+#: the ride_opt.api argument each output flag sets
+API_ARGUMENT = {"--plots": "plots_dir", "--out": "out_dir"}
+
+
 @pytest.mark.parametrize("before, flag, after", WRITERS, ids=[w[0][0] for w in WRITERS])
 def test_outputs_that_cannot_be_written_are_refused_before_work(before, flag, after, tmp_path, monkeypatch):
     import ride_opt.cli.checks as checks
@@ -155,7 +159,8 @@ def test_outputs_that_cannot_be_written_are_refused_before_work(before, flag, af
         calls.clear()
         code, out, err = run_cli(before + [flag, target] + after)
         assert_one_line_error(code, err, flag)
-        assert flag in calls
+        # the check runs in the API (ride_opt.api) on its argument, the CLI names the flag in the error
+        assert flag in calls or API_ARGUMENT[flag] in calls
     assert not any(p.name.startswith(".ride-opt-probe") for p in tmp_path.rglob("*"))
 
 

@@ -45,7 +45,6 @@ def run(args: argparse.Namespace) -> int:
     """``ride-opt reproduce``: :func:`ride_opt.api.reproduce`, printed; exit 1 when a stage failed."""
     from ride_opt import api
     from ride_opt.runtime.progress import Progress
-    from ride_opt.study.pipeline import ReproduceInterrupted, ReproduceTerminated
 
     # a live line on a terminal, a line per quarter of a stage (or 30 s) on a log file, with --json only
     # the final summary line (printed by reproduce itself, in every mode)
@@ -54,13 +53,18 @@ def run(args: argparse.Namespace) -> int:
         with checks.fields_as_flags(FLAGS):
             result = api.reproduce(args.out, quick=args.quick, truck=args.truck, workers=args.workers,
                                    stages=args.stages, resume=args.resume, progress=progress, notify=_notify)
-    except ReproduceInterrupted as exc:   # Ctrl-C (130) or SIGTERM (143): the finished stages are in results.json
-        print(f"ride-opt reproduce: {exc}; the {len(exc.stages_done)} finished stage(s) are in {exc.results_path} "
-              f"(partial): rerun with --resume to finish (exit {exc.exit_status})", file=sys.stderr)
-        return exc.exit_status
-    except ReproduceTerminated as exc:    # before the run began: nothing written
-        print(f"ride-opt reproduce: {exc} before the run began (exit {exc.exit_status})", file=sys.stderr)
-        return exc.exit_status
+    except KeyboardInterrupt as exc:
+        from ride_opt.study.pipeline import ReproduceInterrupted, ReproduceTerminated
+
+        if isinstance(exc, ReproduceInterrupted):   # Ctrl-C (130) or SIGTERM (143): the finished stages are saved
+            print(f"ride-opt reproduce: {exc}; the {len(exc.stages_done)} finished stage(s) are in "
+                  f"{exc.results_path} (partial): rerun with --resume to finish (exit {exc.exit_status})",
+                  file=sys.stderr)
+            return exc.exit_status
+        if isinstance(exc, ReproduceTerminated):    # before the run began: nothing written
+            print(f"ride-opt reproduce: {exc} before the run began (exit {exc.exit_status})", file=sys.stderr)
+            return exc.exit_status
+        raise
     if result.note:
         print(result.note)
         return 0
