@@ -293,6 +293,7 @@ class RideResult(ResultMixin):
         """1/3-octave RMS seat acceleration, vertical and longitudinal (thesis Fig. 4.5/4.6 style)."""
         import numpy as np
 
+        from ride_opt.plotting import frequency_ticks
         from ride_opt.plotting.figures import _spectra_arrays, band_selection
 
         fc, vert, lon = _spectra_arrays(self.spectra)
@@ -300,6 +301,7 @@ class RideResult(ResultMixin):
         fig, axes = _figure(1, 2, figsize=(10.0, 4.2), sharey=True)
         for ax, rms, what in ((axes[0], vert, "vertical"), (axes[1], lon, "longitudinal")):
             ax.loglog(fc[keep], np.asarray(rms)[keep], "o-", ms=3)
+            frequency_ticks(ax)
             ax.set_xlabel("1/3-octave band centre, Hz")
             ax.set_title(f"seat {what}")
         axes[0].set_ylabel("RMS acceleration, m/s²")
