@@ -6,11 +6,10 @@ seat's damping limits and rides it on the gravel road against the passive seat.
 
 import math
 
-from ride_opt.control.base import SeatController
-from ride_opt.control.registry import controller_for_truck, controller_names, register_controller
+import ride_opt as ro
 
 
-class MidRangeController(SeatController):
+class MidRangeController(ro.SeatController):
     """Constant damping ``sqrt(c_min c_max)`` (a toy law: no feedback)."""
 
     name = "mid_range"
@@ -20,22 +19,18 @@ class MidRangeController(SeatController):
 
 
 def register():
-    """Add ``mid_range`` to the controller registry (idempotent)."""
-    if "mid_range" not in controller_names():
-        register_controller("mid_range", MidRangeController, seat_args=("limits",), relative_cost=1.5)
+    """Add ``mid_range`` to the controller registry (idempotent): then ``ride-opt``, sweeps and benchmarks know it."""
+    if "mid_range" not in ro.names("controllers").names:
+        ro.register_controller("mid_range", MidRangeController, seat_args=("limits",), relative_cost=1.5)
 
 
 def main(duration_s=8.0):
-    from ride_opt.analysis.simulate import simulate
-    from ride_opt.params import load_truck
-    from ride_opt.units import mph
-
     register()
-    truck = load_truck()
+    truck = ro.load_truck()
     out = {}
     for name in ("passive", "mid_range"):
-        sim = simulate(truck, "gravel", mph(40), duration_s, seed=1, controller=controller_for_truck(name, truck))
-        out[name] = sim.metrics["weighted_rms_g"]["vertical"]
+        res = ro.simulate(truck, "gravel", speed_mph=40, duration_s=duration_s, seed=1, controller=name)
+        out[name] = res.weighted_rms_g["vertical"]
         print(f"{name:10s} vertical weighted RMS {out[name]:.4f} g")
     return out
 

@@ -8,8 +8,7 @@ uses one IPOPT start instead of five.
 
 import argparse
 
-from ride_opt.design.mounts import optimize_mounts
-from ride_opt.params import load_truck
+import ride_opt as ro
 
 
 def main(argv=None):
@@ -17,17 +16,12 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="one IPOPT start")
     ap.add_argument("--cab", default="rear", choices=("rear", "full"))
     args = ap.parse_args(argv)
-
-    truck = load_truck("baseline_rear_cab" if args.cab == "rear" else "full_cab")
-    study = optimize_mounts(args.cab, truck, n_starts=1 if args.quick else 5)
-    b, o = study.baseline, study.optimum
-    print(f"{args.cab} cab, beaming nodes {', '.join(f'{x:+.3f}' for x in study.beaming_nodes_m)} m")
-    for label, r in (("baseline", b), ("optimum", o)):
-        print(f"  {label:8s} front {r['front_mount_m']:+.3f} m  rear {r['rear_mount_m']:+.3f} m  "
-              f"total {r['total_g']:.4f} g  longitudinal {r['longitudinal_g']:.4f} g")
-    print(f"  change % vs baseline (negative = better): total {study.change_pct['total']:+.1f} %, "
-          f"longitudinal {study.change_pct['longitudinal']:+.1f} %")
-    return study
+    result = ro.optimize_mounts(args.cab, starts=1 if args.quick else 5)
+    print(result)                      # the report of 'ride-opt optimize-mounts'
+    o = result.optimum
+    print(f"optimum: front {o['front_mount_m']:+.3f} m, rear {o['rear_mount_m']:+.3f} m; "
+          f"total {result.change_pct['total']:+.1f} % vs baseline")
+    return result
 
 
 if __name__ == "__main__":

@@ -1,18 +1,25 @@
 """A sweep: controllers x roads x seeds on a process pool, resumable, with per-group statistics.
 
-``python examples/sweep_demo.py [--quick] [--out DIR] [--workers N]``: runs
-``problems/sweeps/quick_demo.toml`` (``--quick``: 1 road, 2 controllers, 2 seeds of 5 s) and prints
-the mean and 95 % Student-t interval of each group and its change against passive, paired by seed.
-Without ``--out`` the sweep goes into a new temporary folder (printed), never into the working
-directory.  Run it twice with the same ``--out``: the second run finds every point done and evaluates nothing.
+``python examples/sweep_demo.py [--quick] [--out DIR] [--workers N]``: runs the sweep of
+``problems/sweeps/quick_demo.toml``, given here as a mapping (``--quick``: 1 road, 2 controllers,
+2 seeds of 5 s), and prints the mean and 95 % Student-t interval of each group and its change against
+passive, paired by seed.  Without ``--out`` the sweep goes into a new temporary folder (printed),
+never into the working directory.  Run it twice with the same ``--out``: the second run finds every
+point done and evaluates nothing.
 """
 
 import argparse
 import tempfile
 
-from ride_opt.params import read_toml
-from ride_opt.sweep import run_sweep, sweep_from_mapping
-from ride_opt.sweep.spec import sweep_file
+import ride_opt as ro
+
+#: problems/sweeps/quick_demo.toml as a mapping (a sweep file's keys)
+QUICK_DEMO = {
+    "name": "quick_demo", "method": "time", "duration_s": 10.0, "dt": 0.01,
+    "metrics": ["weighted_rms_vertical_g", "weighted_rms_total_g", "max_seat_stroke_m", "bump_stop_contacts"],
+    "axes": {"road": ["smooth_highway", "gravel"], "speed_mph": [40.0], "seeds": {"start": 0, "count": 2},
+             "controller": ["passive", "skyhook", "lqg"]},
+}
 
 
 def main(argv=None):
@@ -23,13 +30,12 @@ def main(argv=None):
     args = ap.parse_args(argv)
     out = args.out or tempfile.mkdtemp(prefix="ride_opt_sweep_demo_")
     print(f"sweep folder: {out}")
-
-    path = sweep_file("quick_demo")
-    data = read_toml(path)
+    sweep = dict(QUICK_DEMO)
     if args.quick:
-        data.update(duration_s=5.0, name="quick_demo_quick")
-        data["axes"].update(road=["gravel"], controller=["passive", "skyhook"])
-    run = run_sweep(sweep_from_mapping(data, source=str(path)), out, workers=args.workers, plots=False)
+        sweep.update(duration_s=5.0, name="quick_demo_quick",
+                     axes=dict(QUICK_DEMO["axes"], road=["gravel"], controller=["passive", "skyhook"]))
+    result = ro.sweep(sweep, out, workers=args.workers, plots=False, progress=False)
+    run = result.run
     print(f"{run.n_points} points, {run.n_evaluated} evaluated, {run.n_skipped} found done, {run.n_failed} failed")
     for g in run.summary.groups:
         s = g.metrics["weighted_rms_vertical_g"]
@@ -37,7 +43,7 @@ def main(argv=None):
         change = g.vs_baseline.get("weighted_rms_vertical_g")
         vs = "" if change is None or change.pct_mean is None else f"  (change {change.pct_mean:+.1f} % vs passive, negative = better)"
         print(f"  {g.group['road']:15s} {g.group['controller']:8s} vertical {s.mean:.4f}{ci} g (n = {s.n}){vs}")
-    return run
+    return result
 
 
 if __name__ == "__main__":

@@ -28,6 +28,8 @@ _LAZY: dict[str, str] = {
         "ReproduceResult", "MPCBenchResult", "OptimalityCheckResult", "ControllerBenchResult",
         "CalibrationReport", "BumpResult", "ExportReport", "NamesResult")},
     "StaticLoads": "ride_opt.analysis.static",
+    "SeatController": "ride_opt.control.base",
+    "register_controller": "ride_opt.control.registry",
     "SimulationResult": "ride_opt.analysis.simulate",
     "TruckParameters": "ride_opt.params",
 }

@@ -755,7 +755,7 @@ def validate_bump(truck: Truck = "baseline_rear_cab", speed_mph: float = 60.0, s
 # ------------------------------------------------------------------------------------ sweeps, studies
 
 
-def sweep(file: str | os.PathLike[str], out_dir: str | os.PathLike[str], truck: str | None = None,
+def sweep(file: str | os.PathLike[str] | Mapping[str, Any], out_dir: str | os.PathLike[str], truck: str | None = None,
           workers: int | None = None, scheduler: str | None = None, retry_failed: bool = True, plots: bool = True,
           wait: bool = False, progress: bool = True) -> SweepResult:
     """Run a sweep file (ensembles over seeds, grids over designs, controllers, roads) in parallel.
@@ -766,8 +766,9 @@ def sweep(file: str | os.PathLike[str], out_dir: str | os.PathLike[str], truck: 
 
     Parameters
     ----------
-    file : str or path
-        A name in ``problems/sweeps`` or a ``.toml`` file.
+    file : str, path or mapping
+        A name in ``problems/sweeps``, a ``.toml`` file, or the sweep itself as a mapping (the keys of a
+        sweep file: ``name``, ``duration_s``, ``metrics``, ``axes``...).
     out_dir : str or path
     truck : str, optional
         Run on this truck (name or ``.toml``) instead of the file's ``axes.truck``.
@@ -792,7 +793,8 @@ def sweep(file: str | os.PathLike[str], out_dir: str | os.PathLike[str], truck: 
     from ride_opt.results import SweepResult
     from ride_opt.runtime import interrupts
 
-    checks.input_path("file", os.fspath(file))
+    if not isinstance(file, Mapping):
+        checks.input_path("file", os.fspath(file))
     checks.output_dir("out_dir", out_dir)
     checks.workers("workers", workers)
     if truck is not None:
@@ -800,7 +802,7 @@ def sweep(file: str | os.PathLike[str], out_dir: str | os.PathLike[str], truck: 
     # latched from here: an interrupt while the spec's trucks are built (CasADi) is not lost; the spec is
     # read (and bad input refused) before the sweep machinery is imported
     with interrupts.latched():
-        spec = _sweep_spec(os.fspath(file), truck)
+        spec = _sweep_spec(file if isinstance(file, Mapping) else os.fspath(file), truck)
         from ride_opt.sweep import run_sweep
         from ride_opt.sweep.runner import INTERRUPTS
 
@@ -812,12 +814,19 @@ def sweep(file: str | os.PathLike[str], out_dir: str | os.PathLike[str], truck: 
                        n_missing=run.n_missing, ok=bool(run.ok), files=run.files, run=run)
 
 
-def _sweep_spec(file: str, truck: str | None) -> Any:
+def _sweep_spec(file: str | Mapping[str, Any], truck: str | None) -> Any:
     """The sweep spec, with ``truck`` replacing the file's truck axis."""
+    import copy
+
     from ride_opt.files import read_input_text
     from ride_opt.params import parse_toml
     from ride_opt.sweep.spec import load_sweep, sweep_file, sweep_from_mapping
 
+    if isinstance(file, Mapping):
+        data = copy.deepcopy(dict(file))
+        if truck is not None and isinstance(data.get("axes"), dict):
+            data["axes"]["truck"] = [str(Path(truck).absolute()) if truck.endswith(".toml") else str(truck)]
+        return sweep_from_mapping(data, source="<mapping>")
     if truck is None:
         return load_sweep(file)
     path = sweep_file(file)
