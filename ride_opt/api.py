@@ -18,7 +18,7 @@ import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from ride_opt import limits
 from ride_opt.cli import checks
@@ -806,7 +806,7 @@ def sweep(file: str | os.PathLike[str] | Mapping[str, Any], out_dir: str | os.Pa
         from ride_opt.sweep import run_sweep
         from ride_opt.sweep.runner import INTERRUPTS
 
-        with interrupts.latched(INTERRUPTS):
+        with interrupts.latched(cast("dict[int, Callable[[int], BaseException]]", INTERRUPTS)):
             interrupts.check()
             run = run_sweep(spec, out_dir, workers=workers, scheduler=scheduler, progress=progress,
                             retry_failed=retry_failed, plots=plots, wait=wait)
@@ -916,11 +916,10 @@ def reproduce(out_dir: str | os.PathLike[str], quick: bool = False, truck: str =
     from ride_opt.study.resume import check_out_dir
 
     truck_path = str(truck_file(truck))
-    with interrupts.latched(INTERRUPTS):   # SIGTERM as Ctrl-C from here, the run's own latch nested inside
+    with interrupts.latched(cast("dict[int, Callable[[int], BaseException]]", INTERRUPTS)):  # SIGTERM as Ctrl-C from here, the run's own latch nested inside
         previous = check_out_dir(out_dir, resume, quick, stage_list, truck_path, params)
-        if resume and not previous.partial:
-            return ReproduceResult(out_dir=out_dir, results=previous.results if hasattr(previous, "results") else {},
-                                   failures=[], figures=0,
+        if resume and previous is not None and not previous.partial:
+            return ReproduceResult(out_dir=out_dir, results=previous.results, failures=[], figures=0,
                                    note=f"ride-opt reproduce: {previous.path} is a finished run; nothing to resume")
         if previous is not None and previous.partial and not resume:
             notify(f"ride-opt reproduce: {out_dir} holds an interrupted run ({len(previous.stages_done)} stage(s) "

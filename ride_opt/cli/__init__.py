@@ -6,18 +6,21 @@ means adding one file.  Every command ends bad input with a one-line error and e
 code 2, never a traceback.
 """
 
+from __future__ import annotations
+
 import argparse
 import importlib
 import os
 import pkgutil
 import sys
+from collections.abc import Sequence
 
 import ride_opt
 from ride_opt.cli import commands as _commands_pkg
 from ride_opt.errors import RideOptError
 
 
-def build_parser():
+def build_parser() -> argparse.ArgumentParser:
     """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
     from ride_opt.cli.commands._common import HelpFormatter, OneLineErrorParser, add_command_group
 
@@ -40,7 +43,7 @@ def build_parser():
     return parser
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ride-opt`` console script."""
     try:
         parser = build_parser()

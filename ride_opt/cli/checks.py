@@ -6,31 +6,36 @@ user typed (``--duration``, ``--plots``), so the command line prints one line su
 The numeric bounds are those of :mod:`ride_opt.limits`.
 """
 
+from __future__ import annotations
+
 import contextlib
 import math
 import os
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
+from typing import Any
 
 from ride_opt import limits
 from ride_opt.errors import ParameterError
 
 
-def _show(value):
+def _show(value: Any) -> Any:
     return f"{value:g}" if isinstance(value, float) else value
 
 
 class _Shown(str):
     """A value shown without quotes in the error message (``1e+09`` rather than ``'1e+09'``)."""
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return str(self)
 
 
-def _err(flag, value, allowed):
+def _err(flag: str, value: Any, allowed: str) -> ParameterError:
     return ParameterError(flag, _Shown(_show(value)) if isinstance(value, (int, float)) else value, allowed)
 
 
-def number(flag, value, lo, hi, unit="", lo_open=False, hi_open=False):
+def number(flag: str, value: Any, lo: float, hi: float, unit: str = "", lo_open: bool = False,
+           hi_open: bool = False) -> float:
     """Return ``value`` (a float) if it is finite and within ``[lo, hi]`` (open ends as asked)."""
     u = f" {unit}" if unit else ""
     allowed = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}{u}"
@@ -41,14 +46,14 @@ def number(flag, value, lo, hi, unit="", lo_open=False, hi_open=False):
     return float(value)
 
 
-def integer(flag, value, lo, hi):
+def integer(flag: str, value: Any, lo: int, hi: int) -> int:
     """Return ``value`` if it is an integer in ``[lo, hi]``."""
     if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
         raise _err(flag, value, f"an integer in [{lo}, {hi}]")
     return value
 
 
-def seeds(flag, values):
+def seeds(flag: str, values: Iterable[Any]) -> list[int]:
     """Return a list of distinct integer seeds >= 0 (at most :data:`ride_opt.limits.SEEDS`)."""
     values = list(values)
     if not values or len(values) > limits.SEEDS:
@@ -60,18 +65,18 @@ def seeds(flag, values):
     return values
 
 
-def seed(flag, value):
+def seed(flag: str, value: Any) -> int:
     """A road seed: an integer >= 0 (below 2**63)."""
     if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
         raise _err(flag, value, "an integer >= 0 (below 2**63)")
     return value
 
 
-def speed_mph(flag, value):
+def speed_mph(flag: str, value: Any) -> float:
     return number(flag, value, *limits.SPEED_MPH, "mph")
 
 
-def duration(flag, value, method="time"):
+def duration(flag: str, value: Any, method: str = "time") -> float:
     """Simulated time (time domain) or the window of the expected maxima (frequency domain)."""
     if method == "frequency":
         return number(flag, value, *limits.FREQUENCY_DURATION_S, "s (frequency domain: the window of the expected "
@@ -80,7 +85,7 @@ def duration(flag, value, method="time"):
                   f"least the {limits.MTVV_WINDOW_S:g} s window of the MTVV)")
 
 
-def steps(flag, duration_s, dt_s):
+def steps(flag: str, duration_s: float, dt_s: float) -> int:
     """Refuse a run of more than :data:`ride_opt.limits.STEPS` control steps."""
     n = duration_s / dt_s
     if n > limits.STEPS:
@@ -89,17 +94,17 @@ def steps(flag, duration_s, dt_s):
     return int(round(n))
 
 
-def workers(flag, value):
+def workers(flag: str, value: Any) -> int | None:
     """``None`` (all cores) or an integer in [1, 256]."""
     return None if value is None else integer(flag, value, 1, 256)
 
 
-def _short(path):
+def _short(path: Any) -> str:
     text = str(path)
     return text if len(text) <= 80 else text[:40] + f"... ({len(text)} characters)"
 
 
-def output_dir(flag, path):
+def output_dir(flag: str, path: str | os.PathLike[str] | None) -> Path | None:
     """Check, before any work, that ``path`` is or can become a writable directory.
 
     The check writes: a probe file is created (and removed) in the directory, and a missing
@@ -115,7 +120,7 @@ def output_dir(flag, path):
         raise _err(flag, _short(path), f"a usable directory path ({exc.strerror or exc})") from None
 
 
-def output_file(flag, path, suffix=None):
+def output_file(flag: str, path: str | os.PathLike[str] | None, suffix: str | None = None) -> Path | None:
     """Check, before any work, that the file ``path`` can be written (its folder as :func:`output_dir`).
 
     An existing file is opened for appending and closed, nothing written; ``suffix`` (e.g. ``".png"``) is the required file name ending.
@@ -147,7 +152,7 @@ def output_file(flag, path, suffix=None):
     return p
 
 
-def _output_dir(flag, path):
+def _output_dir(flag: str, path: str | os.PathLike[str]) -> Path:
     import tempfile
 
     p = Path(path)
@@ -189,7 +194,7 @@ def _output_dir(flag, path):
 
 
 @contextlib.contextmanager
-def fields_as_flags(flags):
+def fields_as_flags(flags: Mapping[str, str]) -> Iterator[None]:
     """Within the block, a :class:`ParameterError` of a library field is re-raised with the user's flag.
 
     ``flags`` maps field names (``"latency_ms"``) to the flags that set them (``"--sensor-latency-ms"``),
@@ -203,7 +208,7 @@ def fields_as_flags(flags):
         raise
 
 
-def input_path(flag, path):
+def input_path(flag: str, path: Any) -> Any:
     """An input given as a path must not be a directory (names are resolved by the library)."""
     if path is None:
         return path

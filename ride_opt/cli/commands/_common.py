@@ -1,13 +1,21 @@
 """Helpers shared by the CLI commands: one vocabulary of flags, strict JSON, name-or-path files."""
 
+from __future__ import annotations
+
 import argparse
 import json
 import math
 import sys
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from ride_opt.errors import ProblemFileError
 from ride_opt.params import DEFAULT_TRUCK
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ride_opt.params import TruckParameters
+    from ride_opt.runtime.progress import Progress
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
@@ -17,20 +25,20 @@ class OneLineErrorParser(argparse.ArgumentParser):
     Sub-command parsers (``add_parser``) are of this class too.
     """
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
-def add_command_group(parser, dest, metavar):
+def add_command_group(parser: argparse.ArgumentParser, dest: str, metavar: str) -> argparse._SubParsersAction:
     """Sub-commands of ``parser`` (``ride-opt COMMAND``, ``ride-opt bench BENCH``); without one, the usage
     and a one-line error naming the choices are printed on stderr and the exit code is 2."""
     sub = parser.add_subparsers(dest=dest, metavar=metavar, parser_class=OneLineErrorParser)
 
-    def missing(args):
+    def missing(args: argparse.Namespace) -> None:
         parser.print_usage(sys.stderr)
         parser.error(f"a {metavar} is required: one of {', '.join(sub.choices)}")
 
@@ -42,24 +50,24 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
     """Descriptions as written (wrapped at words by :func:`command_parser`); option help wrapped at
     spaces only, never inside a word or at a hyphen ("rear-|suspended")."""
 
-    def _split_lines(self, text, width):
+    def _split_lines(self, text: str, width: int) -> list[str]:
         import textwrap
 
         text = self._whitespace_matcher.sub(" ", text).strip()
         return textwrap.wrap(text, width, break_long_words=False, break_on_hyphens=False)
 
 
-def add_truck_argument(parser, default=DEFAULT_TRUCK, help_extra=""):
+def add_truck_argument(parser: argparse.ArgumentParser, default: str | None = DEFAULT_TRUCK, help_extra: str = "") -> None:
     parser.add_argument("--truck", default=default, metavar="NAME|FILE",
                         help="truck: a name in problems/trucks ('ride-opt list trucks') or a .toml file"
                         + (f" (default: {default})" if default else "") + help_extra)
 
 
-def add_json_argument(parser):
+def add_json_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
-def add_road_argument(parser, default="smooth_highway", help_extra=""):
+def add_road_argument(parser: argparse.ArgumentParser, default: str = "smooth_highway", help_extra: str = "") -> None:
     from ride_opt.excitation.psd import road_names
 
     parser.add_argument("--road", choices=list(road_names()), default=default, metavar="NAME",
@@ -67,21 +75,22 @@ def add_road_argument(parser, default="smooth_highway", help_extra=""):
                         + ", ".join(road_names()) + f" (default: {default}){help_extra}")
 
 
-def add_seeds_argument(parser, default=(0, 1, 2), what="road seeds of the time-domain runs"):
+def add_seeds_argument(parser: argparse.ArgumentParser, default: Sequence[int] = (0, 1, 2),
+                       what: str = "road seeds of the time-domain runs") -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=list(default), metavar="SEED",
                         help=f"{what} (integers >= 0; default: {' '.join(map(str, default))})")
 
 
-def add_workers_argument(parser, what="simulations"):
+def add_workers_argument(parser: argparse.ArgumentParser, what: str = "simulations") -> None:
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help=f"processes for the {what} (default: all cores)")
 
 
-def add_plots_argument(parser, what="PNG figures"):
+def add_plots_argument(parser: argparse.ArgumentParser, what: str = "PNG figures") -> None:
     parser.add_argument("--plots", default=None, metavar="DIR", help=f"write the {what} into DIR (created)")
 
 
-def truck_from_args(args):
+def truck_from_args(args: argparse.Namespace) -> TruckParameters:
     from ride_opt.cli.checks import input_path
     from ride_opt.params import load_truck
 
@@ -89,7 +98,7 @@ def truck_from_args(args):
     return load_truck(args.truck)
 
 
-def problem_file(kind, name_or_path, flag="--problem"):
+def problem_file(kind: str, name_or_path: str, flag: str = "--problem") -> Path:
     """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file.
 
     The file is checked by the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
@@ -116,7 +125,8 @@ def problem_file(kind, name_or_path, flag="--problem"):
                            f"({', '.join(known)})")
 
 
-def command_parser(subparsers, name, help_text, example, description=None):
+def command_parser(subparsers: argparse._SubParsersAction, name: str, help_text: str, example: str | Sequence[str],
+                   description: str | None = None) -> argparse.ArgumentParser:
     """Create a sub-command parser whose help ends with an example (``example`` may be a list)."""
     examples = [example] if isinstance(example, str) else list(example)
     return subparsers.add_parser(
@@ -125,7 +135,7 @@ def command_parser(subparsers, name, help_text, example, description=None):
         formatter_class=HelpFormatter)
 
 
-def _wrap(text, width=88):
+def _wrap(text: str, width: int = 88) -> str:
     """Wrap a description at word boundaries (RawDescriptionHelpFormatter keeps it as given)."""
     import textwrap
 
@@ -133,7 +143,7 @@ def _wrap(text, width=88):
                      for par in text.split("\n"))
 
 
-def strict_json(obj):
+def strict_json(obj: Any) -> tuple[Any, dict[str, str]]:
     """``obj`` as JSON-ready data: numpy converted, every NaN/infinity replaced by null.
 
     Returns ``(data, undefined)`` where ``undefined`` maps the JSON path of each replaced
@@ -141,7 +151,7 @@ def strict_json(obj):
     """
     undefined = {}
 
-    def conv(x, path):
+    def conv(x: Any, path: str) -> Any:
         if hasattr(x, "to_dict") and not isinstance(x, dict):
             x = x.to_dict()
         try:
@@ -167,7 +177,7 @@ def strict_json(obj):
     return conv(obj, ""), undefined
 
 
-def print_json(obj, stream=None):
+def print_json(obj: Any, stream: TextIO | None = None) -> None:
     """Print ``obj`` as indented, strict JSON (``allow_nan=False``).
 
     Values that are not finite numbers become ``null``; their paths and the reason are
@@ -179,7 +189,7 @@ def print_json(obj, stream=None):
     print(json.dumps(data, indent=2, allow_nan=False), file=stream or sys.stdout)
 
 
-def progress_for(args, command, min_s=0.0):
+def progress_for(args: argparse.Namespace, command: str, min_s: float = 0.0) -> tuple[Progress, Callable[..., None]]:
     """Progress with ETA for long work: a live line on a terminal, a line per quarter or 30 s off a terminal
     (a log, CI), nothing with --json.
 
@@ -194,7 +204,7 @@ def progress_for(args, command, min_s=0.0):
     progress = Progress(stream=sys.stderr, enabled=not bool(getattr(args, "json", False)))
     t0 = time.perf_counter()
 
-    def finish(text=""):
+    def finish(text: str = "") -> None:
         dt = time.perf_counter() - t0
         if dt >= min_s:
             progress.finish(f"{command}: done in {dt:.1f} s" + (f" ({text})" if text else ""))
@@ -202,7 +212,7 @@ def progress_for(args, command, min_s=0.0):
     return progress, finish
 
 
-def counted_messages(progress, units, echo=True):
+def counted_messages(progress: Progress, units: Sequence[tuple[str, float]], echo: bool = True) -> Callable[[str], None]:
     """A ``progress(message)`` callback for library code that reports one message per unit of work.
 
     ``units`` are ``[(label, expected cost)]`` in the order the messages come; each message
@@ -215,7 +225,7 @@ def counted_messages(progress, units, echo=True):
     labels = [u[0] for u in units]
     seen = [0]
 
-    def callback(message):
+    def callback(message: str) -> None:
         k = seen[0]
         if k < len(labels):
             work.done(labels[k])
@@ -232,7 +242,7 @@ def counted_messages(progress, units, echo=True):
 TRUCK_FLAG = {"truck": "--truck"}
 
 
-def print_result(result, as_json=False, stream=None):
+def print_result(result: Any, as_json: bool = False, stream: TextIO | None = None) -> int:
     """Print an API result object (:mod:`ride_opt.results`): its ``to_dict()`` as JSON or its ``text()``.
 
     Returns 0, the exit status of a command whose work succeeded.

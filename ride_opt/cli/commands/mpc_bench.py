@@ -54,8 +54,8 @@ def run(args: argparse.Namespace) -> int:
         if args.problem or args.figure:
             raise checks.ParameterError("--optimality", True, "without --problem and --figure")
         with checks.fields_as_flags({"problems": "--problems"}):
-            result = api.mpc_optimality(args.problems, quick=args.quick, progress=None if args.json else _progress)
-        return print_result(result, args.json)
+            check = api.mpc_optimality(args.problems, quick=args.quick, progress=None if args.json else _progress)
+        return print_result(check, args.json)
     from ride_opt.cli.commands._common import progress_for
 
     # flag checks that need no problem file come first, then the names are resolved naming --problem
