@@ -415,7 +415,9 @@ def test_sweep_demo_writes_into_a_temporary_folder_not_the_working_directory(tmp
         seen["out"] = Path(out)
         raise Stop
 
-    monkeypatch.setattr(mod, "run_sweep", fake_run)
+    import ride_opt.api
+
+    monkeypatch.setattr(ride_opt.api, "sweep", fake_run)   # the example runs ro.sweep (ride_opt.api.sweep)
     monkeypatch.chdir(tmp_path)
     with contextlib.redirect_stdout(io.StringIO()), pytest.raises(Stop):
         mod.main(["--quick"])
