@@ -89,3 +89,19 @@ def test_no_convergence_is_an_error():
     Phi = np.array([[1.0]])
     with pytest.raises(SolverError):
         riccati_gain(Phi, np.array([[1.0]]), np.array([[1.0]]), np.array([[1.0]]), tol=1e-30, max_iter=5)
+
+
+@pytest.mark.parametrize("spec,mph,road", CASES, ids=["road_sensor_1mm", "road_sensor_0mm", "wheelbase"])
+def test_are_gain_the_preview_uses_solves_the_riccati_equation(pm, spec, mph, road):
+    """The production gain (scipy's ARE solver) satisfies the predictor Riccati equation, written here with
+    an explicit inverse (independent of the solver's and of _gain's forms); a backward-stable solver leaves
+    a residual of a few n eps (measured 1.4e-14 and 2.1e-14), so 1e-12."""
+    from ride_opt.control.preview import sources
+
+    assert sources.are_gain is are_gain
+    Phi, H, Q, R = filter_model(pm, spec, mph * 0.44704, pm.sensor_noise, road_psd(road))
+    g = are_gain(Phi, H, Q, R)
+    P = g.P_pred
+    rhs = Phi @ (P - P @ H.T @ np.linalg.inv(H @ P @ H.T + R) @ H @ P) @ Phi.T + Q
+    assert np.max(np.abs(rhs - P)) / np.max(np.abs(P)) < 1e-12
+    assert g.to_dict()["method"] == "solve_discrete_are" and g.residual < 1e-12

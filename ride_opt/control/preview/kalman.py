@@ -13,10 +13,11 @@ to a road error held over the step and ``S_road`` its covariance at the five axl
 is the sensor noise plus the road error seen directly by the axle accelerometers
 (``Du S_road Du'``; its correlation with ``w_k`` is neglected).
 
-The gain is the steady-state (predictor-form Riccati) gain, found by iterating the
-Riccati recursion to convergence (:func:`riccati_gain`); ``scipy.linalg.solve_discrete_are``
-gives the same solution directly (:func:`are_gain`, tested in
-``tests/test_preview_kalman.py``).  With a constant gain a filter step is two mat-vecs.
+The gain is the steady-state (predictor-form Riccati) gain, the solution of the filter's discrete
+algebraic Riccati equation by ``scipy.linalg.solve_discrete_are`` (:func:`are_gain`, used by the
+preview sources); iterating the Riccati recursion to convergence (:func:`riccati_gain`) gives the
+same gain (tested in ``tests/test_preview_kalman.py``), 8x slower on the gravel wheelbase model
+(2095 iterations).  With a constant gain a filter step is two mat-vecs.
 """
 
 from dataclasses import dataclass
@@ -45,6 +46,11 @@ class KalmanGain:
         ``max |P_{i+1} - P_i| / max |P_i|`` of the last iteration.
     rate : float
         Estimated linear convergence rate of the iteration (ratio of the last two changes).
+    method : str
+        ``"riccati_iteration"`` or ``"solve_discrete_are"``.
+    residual : float
+        ``max |Phi P_filt Phi' + Q - P_pred| / max |P_pred|``: how well the returned covariances solve
+        the Riccati equation (the ARE solution's check).
     """
 
     K: np.ndarray
@@ -53,10 +59,14 @@ class KalmanGain:
     iterations: int = 0
     last_change: float = 0.0
     rate: float = 0.0
+    method: str = "riccati_iteration"
+    residual: float = 0.0
 
     def to_dict(self):
-        return {"iterations": self.iterations, "last_change": self.last_change, "rate": self.rate,
-                "trace_P_pred": float(np.trace(self.P_pred))}
+        if self.method == "solve_discrete_are":
+            return {"method": self.method, "residual": self.residual, "trace_P_pred": float(np.trace(self.P_pred))}
+        return {"method": self.method, "iterations": self.iterations, "last_change": self.last_change,
+                "rate": self.rate, "trace_P_pred": float(np.trace(self.P_pred))}
 
 
 def _gain(P, H, R):
@@ -97,10 +107,30 @@ def riccati_gain(Phi, H, Q, R, tol=1e-13, max_iter=200000):
 
 
 def are_gain(Phi, H, Q, R):
-    """Steady-state Kalman gain from ``scipy.linalg.solve_discrete_are`` (the filter's dual ARE)."""
-    P = scipy.linalg.solve_discrete_are(Phi.T, H.T, Q, R)
+    """Steady-state Kalman gain from ``scipy.linalg.solve_discrete_are`` (the filter's dual ARE).
+
+    ``P = Phi (P - P H' (H P H' + R)^-1 H P) Phi' + Q`` solved directly (the fixed point of
+    :func:`riccati_gain`'s recursion).
+
+    Raises
+    ------
+    SolverError
+        The equation has no stabilising solution (scipy's error named), or the solution returned does
+        not satisfy it to 1e-8 relative.
+    """
+    try:
+        P = scipy.linalg.solve_discrete_are(Phi.T, H.T, Q, R)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise SolverError(f"the Kalman filter's Riccati equation has no stabilising solution: {exc}") from None
+    P = 0.5 * (P + P.T)
     K = _gain(P, H, R)
-    return KalmanGain(K=K, P_pred=P, P_filt=P - K @ H @ P)
+    Pf = P - K @ H @ P
+    Pf = 0.5 * (Pf + Pf.T)
+    residual = float(np.max(np.abs(Phi @ Pf @ Phi.T + Q - P)) / max(np.max(np.abs(P)), 1e-300))
+    if not residual < 1e-8:
+        raise SolverError(f"scipy.linalg.solve_discrete_are returned a covariance with relative residual "
+                          f"{residual:.3g} (at most 1e-8 expected)")
+    return KalmanGain(K=K, P_pred=P, P_filt=Pf, method="solve_discrete_are", residual=residual)
 
 
 class SteadyKalmanFilter:

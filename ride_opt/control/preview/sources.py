@@ -43,7 +43,7 @@ import numpy as np
 
 from ride_opt import validation as val
 from ride_opt.control.base import SeatController, SeatMeasurement, StepTimer
-from ride_opt.control.preview.kalman import SteadyKalmanFilter, riccati_gain
+from ride_opt.control.preview.kalman import SteadyKalmanFilter, are_gain
 from ride_opt.control.preview.model import preview_model
 from ride_opt.control.preview.road import RoadKnowledge, RoadSensorSpec, random_walk_intensity
 from ride_opt.errors import ParameterError
@@ -231,7 +231,7 @@ class PreviewMPCController(SeatController):
         self.n_aug = Phi.shape[0] - 30
         key = (id(pm), repr(self.spec.to_dict()), self.v, getattr(psd, "name", None))
         if key not in _GAINS:
-            _GAINS[key] = riccati_gain(Phi, H, Q, R)
+            _GAINS[key] = are_gain(Phi, H, Q, R)
         self.kf = SteadyKalmanFilter(Phi, H, _GAINS[key])
 
     def observe_truck(self, k, x, c_prev):
