@@ -665,14 +665,52 @@ class MPCBenchResult(ResultMixin):
         out["accounting_definitions"] = DEFINITIONS
         return jsonable(out)
 
-    def text(self) -> str:
+    def text(self, wide: bool = False) -> str:
+        """The table of ``ride-opt mpc-bench``: rows grouped by problem, at most 120 columns; ``wide=True``
+        the table with every column (``--wide``: unweighted RMS, change vs skyhook, p99 and each status)."""
         from ride_opt.bench.horizon import format_summary
         from ride_opt.bench.mpc_suite import BenchResult, format_table
 
-        text = format_table(BenchResult(rows=self.rows, notes=self.notes))
+        if wide:
+            text = format_table(BenchResult(rows=self.rows, notes=self.notes))
+        else:
+            text = self._narrow_table()
         if self.horizon_summary:
             text += "\n\nhorizon sweep, mean over seeds:\n" + format_summary(self.horizon_summary)
         return text
+
+    def _narrow_table(self) -> str:
+        from ride_opt.bench.accounting import definition_text
+
+        def f(x: Any, fmt: str) -> str:
+            # None (not computed) and negative counts (a solver that reports none) show as '-'
+            return "-" if x is None or (isinstance(x, (int, float)) and x < 0) else format(x, fmt)
+
+        wv = max([len("variant")] + [len(r.variant) for r in self.rows])
+        wp = max([len("preview")] + [len(r.preview_source or "-") for r in self.rows])
+        head = (f"{'variant':{wv}s} {'preview':{wp}s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
+                f"{'stops':>5s} {'chg%pa':>6s} {'med ms':>7s} {'iter':>5s} {'ok/solves':>11s} {'soft':>4s} "
+                f"{'safe':>4s} {'wall s':>7s}")
+        lines = [head, "-" * len(head)]
+        for problem in dict.fromkeys(r.problem for r in self.rows):
+            lines.append(f"{problem}:")
+            for r in (x for x in self.rows if x.problem == problem):
+                a = r.accounting
+                ok = f"{a['solved'] + a['acceptable']}/{a['solves']}" if a else "-"
+                lines.append(
+                    f"{r.variant:{wv}s} {r.preview_source or '-':{wp}s} {r.horizon:3d} {r.vertical_g:7.4f} "
+                    f"{r.total_g:7.4f} {100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} "
+                    f"{f(r.change_vs_passive_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} "
+                    f"{f(r.iterations_mean, '5.1f'):>5s} {ok:>11s} {f(a['soft'] if a else None, '4d'):>4s} "
+                    f"{f(a['safe_law'] if a else None, '4d'):>4s} {r.wall_s:7.2f}")
+        import textwrap
+
+        notes = ["note: " + n for n in self.notes]
+        notes.append("note: ok/solves: solver calls that ended solved or acceptable / all calls; 'ride-opt mpc-bench "
+                     "--wide' shows every status, the unweighted RMS, chg%sk and p99 ms; --json every field")
+        for n in notes + definition_text():
+            lines += textwrap.wrap(n, 120, subsequent_indent="    ", break_on_hyphens=False)
+        return "\n".join(lines)
 
     def plot(self) -> Figure:
         """Total weighted RMS of every variant, one group of bars per problem."""

@@ -265,3 +265,31 @@ def test_readme_example_prints_what_its_comments_say(tmp_path):
         checked += 1
     assert checked >= 3
     assert (tmp_path / "ride.png").stat().st_size > 10_000
+
+
+# ------------------------------------------------------------------------------------- mpc-bench table
+
+
+def _bench_row(**kw):
+    from ride_opt.bench.mpc_suite import BenchRow
+
+    base = dict(problem="smooth_highway_60mph_weighted", variant="weighted_nmpc_sqp", horizon=50, vertical_g=0.05,
+                total_g=0.05, max_stroke_m=0.07, bump_stop_contacts=3, median_solve_ms=1.5, p99_solve_ms=4.0,
+                wall_s=12.0, fallbacks=0, iterations_mean=-1.0, preview_source="road_sensor",
+                accounting={"solves": 12000, "solved": 11990, "acceptable": 5, "max_iter": 5, "infeasible": 0,
+                            "inaccurate": 0, "other": 0, "soft": 1200, "safe_law": 3})
+    base.update(kw)
+    return BenchRow(**base)
+
+
+def test_mpc_bench_table_fits_120_columns_without_sentinels():
+    rows = [_bench_row(), _bench_row(variant="passive", horizon=0, iterations_mean=None, accounting=None,
+                                     median_solve_ms=None, preview_source="")]
+    res = R.MPCBenchResult(rows=rows, notes=["a note " * 40], horizon_summary=[])
+    narrow = res.text()
+    assert max(len(line) for line in narrow.splitlines()) <= 120
+    table = narrow.split("note:")[0]
+    assert "-1.0" not in table                              # a solver without an iteration count shows '-'
+    assert "11995/12000" in table                           # solved + acceptable of all solver calls
+    wide = res.text(wide=True)
+    assert "rms m/s2" in wide and max(len(line) for line in wide.splitlines()) > 120

@@ -70,9 +70,23 @@ class SimulationResult:
     t_control, damping : ndarray
         Control times and the damping applied, N s/m.
     metrics : dict
-        Weighted RMS (m/s^2 and g; band method of eq. 3.17 from a Welch PSD, and by
-        time filtering), VDV, MTVV, crest factor, max seat stroke, bump-stop contacts,
-        comfort class.
+        From :func:`ride_metrics_time` (the first ``settle_s`` = 2 s excluded from each):
+
+        * ``weighted_rms_g``, ``weighted_rms_m_s2``: ``vertical`` (Wk), ``longitudinal`` (Wd) and
+          ``total`` weighted RMS seat acceleration by time filtering with the digital weighting
+          filters (ISO 2631-1 §6.1, the standard's basic method; ``total`` by §6.5).  Not the
+          thesis' method.
+        * ``weighted_rms_bands_g``: the same three by the thesis' band method, eq. 3.17 on a Welch
+          PSD (Matlab's ``pwelch``): **the one to compare with the thesis' Tables 4.2 and 5.x.**
+          The two methods differ by tens of per cent on rough roads (gravel at 40 mph, skyhook, 10 s:
+          bands 57 % above filtering vertically, 26 % longitudinally, 43 % in total).
+        * ``vdv_vertical_m_s1_75`` (ISO 2631-1 §6.3.2), ``mtvv_vertical_m_s2`` (1 s running RMS,
+          §6.3.1), ``crest_factor_vertical`` (§6.2.1): of the Wk-weighted vertical signal.
+        * ``max_seat_stroke_m``, ``rms_seat_stroke_m``: seat suspension stroke, m (thesis Table 4.2
+          compares the maximum).
+        * ``bump_stop_contacts``: entries of the stroke beyond the linear range ``z_linear`` (7.5 cm).
+        * ``comfort_class``: ISO 2631-1 Annex C reading of the filtered ``total``.
+        * ``third_octave``: 1/3-octave band RMS, vertical and longitudinal (thesis Fig. 4.5/4.6).
     parameters : dict
         Everything needed to reproduce the run (truck, road, speed, seed, dt, ...).
     controller : dict

@@ -471,8 +471,12 @@ def run_suite(paths=None, quick=False, truck=None):
                      "their unweighted_rms_m_s2 is not computed (null, '-' in the table).")
     if rows:
         notes.append(f"The W_k weighting comes from {rows[0].weighting_source}.")
-        used = sorted({r.preview_source_used for r in rows})
-        notes.append("The preview (seat-mount acceleration) source is " + " and ".join(used) + ".")
+        by_source = {}
+        for r in rows:
+            if r.preview_source_used:
+                by_source.setdefault(r.preview_source_used, []).append(r.problem)
+        notes.append("Seat-mount acceleration (the excitation and the MPC preview): " + "; ".join(
+            f"{src} in {', '.join(dict.fromkeys(probs))}" for src, probs in sorted(by_source.items())) + ".")
     return BenchResult(rows=rows, notes=notes)
 
 

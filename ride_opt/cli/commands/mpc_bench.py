@@ -29,6 +29,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "problems/trucks or a .toml file; default baseline_rear_cab)")
     p.add_argument("--quick", action="store_true", help="short runs (each problem's quick_duration_s, 5 s)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--wide", action="store_true",
+                   help="the table with every column (about 200 characters wide; default: at most 120)")
     p.add_argument("--figure", metavar="PNG", help="horizon sweep: write comfort and time against N here")
     p.add_argument("--optimality", action="store_true",
                    help="global-optimality check of the IPOPT solutions (>= 200 sampled MPC problems)")
@@ -68,4 +70,7 @@ def run(args: argparse.Namespace) -> int:
     with checks.fields_as_flags(FLAGS):
         result = api.mpc_bench(paths, truck=args.truck, quick=args.quick, figure=args.figure, progress=progress)
     finish(f"{len(result.rows)} rows")
-    return print_result(result, args.json)
+    if args.json:
+        return print_result(result, True)
+    print(result.text(wide=args.wide))
+    return 0
