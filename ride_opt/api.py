@@ -195,9 +195,10 @@ def static_loads(truck: Truck = "baseline_rear_cab") -> StaticLoads:
     StaticLoads
         ``comparison()`` gives the rows against Table 3.5 (Matlab column).
     """
+    params = _truck(truck)
     from ride_opt.analysis.static import static_loads as _static_loads
 
-    return _static_loads(_truck(truck))
+    return _static_loads(params)
 
 
 def controller(name: str, truck: Truck = "baseline_rear_cab", dt: float = 0.01, **options: Any) -> Any:
@@ -641,16 +642,17 @@ def calibrate(truck: str | os.PathLike[str] = "baseline_rear_cab", targets: str 
     -------
     CalibrationReport
     """
-    from ride_opt.analysis.calibration import calibrate as _calibrate, user_truck_file, write_calibration
     from ride_opt.params import load_truck as _load, truck_file
     from ride_opt.results import CalibrationReport
-    from ride_opt.study.costs import CALIBRATE_S
 
     if not isinstance(truck, (str, os.PathLike)):
         raise ParameterError("truck", truck, "a truck name or a .toml path")
     truck = os.fspath(truck)
     checks.input_path("truck", truck)
     _load(truck)  # validate before the fit
+    from ride_opt.analysis.calibration import calibrate as _calibrate, user_truck_file, write_calibration
+    from ride_opt.study.costs import CALIBRATE_S
+
     if write:
         checks.output_file("write", user_truck_file(truck, "truck"))
     if targets is not None:
