@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 from ride_opt import limits
-from ride_opt.cli import checks
+from ride_opt import checks
 from ride_opt.errors import ParameterError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -96,9 +96,74 @@ def _road_name(road: str, field: str = "road") -> str:
 
 
 def _problem(kind: str, name_or_path: str | os.PathLike[str], field: str) -> Path:
-    from ride_opt.cli.commands._common import problem_file
+    return problem_path(kind, os.fspath(name_or_path), field)
 
-    return problem_file(kind, os.fspath(name_or_path), flag=field)
+
+def problem_path(kind: str, name_or_path: str, flag: str = "problem") -> Path:
+    """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file.
+
+    Parameters
+    ----------
+    kind : str
+        ``mpc``, ``design``, ``trucks``...: the folder of ``problems/``.
+    name_or_path : str
+    flag : str
+        The argument (or flag) named in the error.
+
+    Returns
+    -------
+    Path
+
+    The file is checked by the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
+    UTF-8 file of at most 10 MiB) before the library that parses it opens it.
+    """
+    from ride_opt.errors import ProblemFileError
+    from ride_opt.files import read_input_text
+    from ride_opt.params import PROBLEMS_DIR
+
+    checks.input_path(flag, name_or_path)
+    p = Path(name_or_path)
+    if p.is_dir():
+        raise ProblemFileError(f"{flag} {name_or_path}: is a directory, expected a problem file (.toml) or a name")
+    if p.exists() or p.is_symlink():
+        read_input_text(p, f"{flag} file")
+        return p
+    cand = PROBLEMS_DIR / kind / f"{name_or_path}.toml"
+    if p.suffix != ".toml" and cand.is_file():
+        return cand
+    known = sorted(x.stem for x in (PROBLEMS_DIR / kind).glob("*.toml"))
+    if p.suffix == ".toml":
+        raise ProblemFileError(f"{flag} {name_or_path}: file does not exist (or give a name: {', '.join(known)})")
+    raise ProblemFileError(f"{flag} {name_or_path}: neither a .toml file nor a name in problems/{kind} "
+                           f"({', '.join(known)})")
+
+
+def counted_messages(progress: Progress, units: Sequence[tuple[str, float]], echo: bool = True) -> Callable[[str], None]:
+    """A ``progress(message)`` callback for library code that reports one message per unit of work.
+
+    ``units`` are ``[(label, expected cost)]`` in the order the messages come; each message
+    advances the next unit of a stage of ``progress`` (begun here) and, unless ``progress``
+    is quiet, is printed with the count, the elapsed time and the cost-weighted ETA.
+    """
+    from ride_opt.runtime.progress import StageWork, hms
+
+    work = StageWork(progress, units)
+    labels = [u[0] for u in units]
+    seen = [0]
+
+    def callback(message: str) -> None:
+        k = seen[0]
+        if k < len(labels):
+            work.done(labels[k])
+        seen[0] += 1
+        if echo and progress.enabled:
+            eta = progress.stage_eta()
+            print(f"{message}  [{min(k + 1, len(labels))}/{len(labels)}, elapsed {hms(progress.clock() - progress.stage_t0)}"
+                  + (f", ETA {hms(eta)}]" if eta is not None else "]"), file=progress.stream, flush=True)
+
+    return callback
+
+
 
 
 # --------------------------------------------------------------------------------------------- model
@@ -992,8 +1057,6 @@ def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: T
     for spec in sweep_specs:
         message: Callable[[str], None] | None = None
         if progress is not None:
-            from ride_opt.cli.commands._common import counted_messages
-
             progress.start(f"horizon sweep {spec.name}")
             quiet_bar, progress.min_s = progress.min_s, float("inf")   # the sweep's own lines carry count and ETA
             message = counted_messages(progress, horizon_sweep_units(spec, quick))
@@ -1073,8 +1136,6 @@ def bench_controllers(controllers: Sequence[str] | None = None, quick: bool = Fa
     names_ = list(controllers) if controllers else None
     message: Callable[[str], None] | None = None
     if progress is not None:
-        from ride_opt.cli.commands._common import counted_messages
-
         progress.min_s = float("inf")   # the per-controller messages carry the count and the ETA
         progress.start("bench controllers")
         units = bench_controller_units(controller_rows(names_), quick=quick, passes=passes,

@@ -11,7 +11,8 @@ PKG = Path(__file__).resolve().parent.parent / "ride_opt"
 #: README "Architecture", bottom to top
 LAYERS = (
     ("errors",),
-    ("__init__", "params", "units", "validation", "machine", "limits", "runtime", "files"),   # the package root re-exports the errors
+    ("__init__", "params", "units", "validation", "machine", "limits", "runtime", "files", "checks",
+     "result_base"),   # the package root re-exports the errors (and the API's names, lazily: PEP 562)
     ("models",),
     ("excitation", "comfort", "plotting"),
     ("control",),
@@ -20,6 +21,7 @@ LAYERS = (
     ("bench",),
     ("sweep",),
     ("study",),
+    ("api", "results"),   # the Python API (import ride_opt as ro) and its result objects
     ("cli",),
 )
 LAYER = {name: k for k, names in enumerate(LAYERS) for name in names}
@@ -27,7 +29,9 @@ LAYER = {name: k for k, names in enumerate(LAYERS) for name in names}
 #: of the seat model's parameters, imported when the property is used)
 #: and load_truck validates a truck's physical consistency once, at load (positive-definite M, positive
 #: static axle loads: ride_opt.analysis.consistency), imported inside load_truck
-ALLOWED = {("params", "models.seat"), ("params", "analysis.consistency")}
+#: and the package ride_opt.sweep, called (ro.sweep(...): the package is also the API's name), runs
+#: ride_opt.api.sweep, imported when it is called
+ALLOWED = {("params", "models.seat"), ("params", "analysis.consistency"), ("sweep", "api")}
 
 
 def _edges():

@@ -149,7 +149,7 @@ API_ARGUMENT = {"--plots": "plots_dir", "--out": "out_dir"}
 
 @pytest.mark.parametrize("before, flag, after", WRITERS, ids=[w[0][0] for w in WRITERS])
 def test_outputs_that_cannot_be_written_are_refused_before_work(before, flag, after, tmp_path, monkeypatch):
-    import ride_opt.cli.checks as checks
+    import ride_opt.checks as checks   # the one output check (the API's and, re-exported, the CLI's)
 
     # the refusal must come from the one output check, before anything is computed
     calls = []

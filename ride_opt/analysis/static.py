@@ -26,7 +26,7 @@ import numpy as np
 from ride_opt.analysis.reference import TABLE_3_5_MATLAB
 from ride_opt import validation as val
 from ride_opt.params import TruckParameters
-from ride_opt.results import ResultMixin
+from ride_opt.result_base import ResultMixin
 
 GRAVITY = 9.81  # m/s^2; Table 3.5's loads sum to the weights with g = 9.81
 

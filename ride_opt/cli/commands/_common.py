@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from ride_opt.errors import ProblemFileError
+from ride_opt.result_base import strict_json
 from ride_opt.params import DEFAULT_TRUCK
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -91,7 +92,7 @@ def add_plots_argument(parser: argparse.ArgumentParser, what: str = "PNG figures
 
 
 def truck_from_args(args: argparse.Namespace) -> TruckParameters:
-    from ride_opt.cli.checks import input_path
+    from ride_opt.checks import input_path
     from ride_opt.params import load_truck
 
     input_path("--truck", args.truck)
@@ -99,30 +100,11 @@ def truck_from_args(args: argparse.Namespace) -> TruckParameters:
 
 
 def problem_file(kind: str, name_or_path: str, flag: str = "--problem") -> Path:
-    """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file.
+    """Resolve a problem name in ``problems/<kind>`` or a path to a ``.toml`` file (:func:`ride_opt.api.problem_path`),
+    the error naming ``flag``."""
+    from ride_opt.api import problem_path
 
-    The file is checked by the bounded reader (:func:`ride_opt.files.read_input_text`: a regular
-    UTF-8 file of at most 10 MiB) before the library that parses it opens it.
-    """
-    from ride_opt.cli.checks import input_path
-    from ride_opt.files import read_input_text
-    from ride_opt.params import PROBLEMS_DIR
-
-    input_path(flag, name_or_path)
-    p = Path(name_or_path)
-    if p.is_dir():
-        raise ProblemFileError(f"{flag} {name_or_path}: is a directory, expected a problem file (.toml) or a name")
-    if p.exists() or p.is_symlink():
-        read_input_text(p, f"{flag} file")
-        return p
-    cand = PROBLEMS_DIR / kind / f"{name_or_path}.toml"
-    if p.suffix != ".toml" and cand.is_file():
-        return cand
-    known = sorted(x.stem for x in (PROBLEMS_DIR / kind).glob("*.toml"))
-    if p.suffix == ".toml":
-        raise ProblemFileError(f"{flag} {name_or_path}: file does not exist (or give a name: {', '.join(known)})")
-    raise ProblemFileError(f"{flag} {name_or_path}: neither a .toml file nor a name in problems/{kind} "
-                           f"({', '.join(known)})")
+    return problem_path(kind, name_or_path, flag)
 
 
 def command_parser(subparsers: argparse._SubParsersAction, name: str, help_text: str, example: str | Sequence[str],
@@ -141,40 +123,6 @@ def _wrap(text: str, width: int = 88) -> str:
 
     return "\n".join(textwrap.fill(par, width=width, break_long_words=False, break_on_hyphens=False)
                      for par in text.split("\n"))
-
-
-def strict_json(obj: Any) -> tuple[Any, dict[str, str]]:
-    """``obj`` as JSON-ready data: numpy converted, every NaN/infinity replaced by null.
-
-    Returns ``(data, undefined)`` where ``undefined`` maps the JSON path of each replaced
-    value to the reason it is null.
-    """
-    undefined = {}
-
-    def conv(x: Any, path: str) -> Any:
-        if hasattr(x, "to_dict") and not isinstance(x, dict):
-            x = x.to_dict()
-        try:
-            import numpy as np
-
-            if isinstance(x, np.ndarray):
-                x = x.tolist()
-            elif isinstance(x, np.generic):
-                x = x.item()
-        except ImportError:  # pragma: no cover
-            pass
-        if isinstance(x, float) and not math.isfinite(x):
-            undefined[path or "$"] = f"not a finite number ({x!r}): undefined for this input"
-            return None
-        if isinstance(x, dict):
-            return {str(k): conv(v, f"{path}.{k}" if path else str(k)) for k, v in x.items()}
-        if isinstance(x, (list, tuple)):
-            return [conv(v, f"{path}[{i}]") for i, v in enumerate(x)]
-        if isinstance(x, Path):
-            return str(x)
-        return x
-
-    return conv(obj, ""), undefined
 
 
 def print_json(obj: Any, stream: TextIO | None = None) -> None:
@@ -213,29 +161,10 @@ def progress_for(args: argparse.Namespace, command: str, min_s: float = 0.0) -> 
 
 
 def counted_messages(progress: Progress, units: Sequence[tuple[str, float]], echo: bool = True) -> Callable[[str], None]:
-    """A ``progress(message)`` callback for library code that reports one message per unit of work.
+    """A ``progress(message)`` callback with count and ETA (:func:`ride_opt.api.counted_messages`)."""
+    from ride_opt.api import counted_messages as _counted
 
-    ``units`` are ``[(label, expected cost)]`` in the order the messages come; each message
-    advances the next unit of a stage of ``progress`` (begun here) and, unless ``progress``
-    is quiet, is printed with the count, the elapsed time and the cost-weighted ETA.
-    """
-    from ride_opt.runtime.progress import StageWork, hms
-
-    work = StageWork(progress, units)
-    labels = [u[0] for u in units]
-    seen = [0]
-
-    def callback(message: str) -> None:
-        k = seen[0]
-        if k < len(labels):
-            work.done(labels[k])
-        seen[0] += 1
-        if echo and progress.enabled:
-            eta = progress.stage_eta()
-            print(f"{message}  [{min(k + 1, len(labels))}/{len(labels)}, elapsed {hms(progress.clock() - progress.stage_t0)}"
-                  + (f", ETA {hms(eta)}]" if eta is not None else "]"), file=progress.stream, flush=True)
-
-    return callback
+    return _counted(progress, units, echo)
 
 
 #: the --truck flag of the API's ``truck`` argument (for :func:`ride_opt.cli.checks.fields_as_flags`)
