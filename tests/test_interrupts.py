@@ -61,9 +61,11 @@ def test_ctrl_c_while_the_commands_load_ends_with_one_line_and_exit_130(monkeypa
 
     import ride_opt.cli as cli
 
-    module_imports = {alias.name for node in ast.parse(inspect.getsource(cli)).body
-                      if isinstance(node, (ast.Import, ast.ImportFrom)) for alias in node.names}
-    assert module_imports <= {"os", "sys"}  # the rest loads inside main's guard
+    tree = ast.parse(inspect.getsource(cli))
+    module_imports = {alias.name for node in tree.body if isinstance(node, ast.Import) for alias in node.names}
+    module_imports |= {node.module for node in tree.body if isinstance(node, ast.ImportFrom)}
+    # the rest (argparse, the commands, the numerical stack) loads inside main's guard
+    assert module_imports <= {"os", "sys", "__future__", "collections.abc", "typing"}
 
     def interrupted_import():
         raise KeyboardInterrupt

@@ -143,9 +143,13 @@ WRITERS = [  # (argv before the output flag, output flag, argv after it)
 ]
 
 
+#: the ride_opt.api argument each output flag sets
+API_ARGUMENT = {"--plots": "plots_dir", "--out": "out_dir"}
+
+
 @pytest.mark.parametrize("before, flag, after", WRITERS, ids=[w[0][0] for w in WRITERS])
 def test_outputs_that_cannot_be_written_are_refused_before_work(before, flag, after, tmp_path, monkeypatch):
-    import ride_opt.cli.checks as checks
+    import ride_opt.checks as checks  # the one output check (the API's and, re-exported, the CLI's)
 
     # the refusal must come from the one output check, before anything is computed
     calls = []
@@ -155,7 +159,8 @@ def test_outputs_that_cannot_be_written_are_refused_before_work(before, flag, af
         calls.clear()
         code, out, err = run_cli(before + [flag, target] + after)
         assert_one_line_error(code, err, flag)
-        assert flag in calls
+        # the check runs in the API (ride_opt.api) on its argument, the CLI names the flag in the error
+        assert flag in calls or API_ARGUMENT[flag] in calls
     assert not any(p.name.startswith(".ride-opt-probe") for p in tmp_path.rglob("*"))
 
 
@@ -410,7 +415,9 @@ def test_sweep_demo_writes_into_a_temporary_folder_not_the_working_directory(tmp
         seen["out"] = Path(out)
         raise Stop
 
-    monkeypatch.setattr(mod, "run_sweep", fake_run)
+    import ride_opt.api
+
+    monkeypatch.setattr(ride_opt.api, "sweep", fake_run)   # the example runs ro.sweep (ride_opt.api.sweep)
     monkeypatch.chdir(tmp_path)
     with contextlib.redirect_stdout(io.StringIO()), pytest.raises(Stop):
         mod.main(["--quick"])

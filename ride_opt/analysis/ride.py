@@ -20,9 +20,9 @@ if TYPE_CHECKING:
 
 def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: float = 60.0, method: str = "time",
              duration_s: float = 120.0, seed: int = 0,
-             controller: str | None = "passive", dt: float = 0.01, plots_dir: str | None = None,
+             controller: Any = "passive", dt: float = 0.01, plots_dir: str | None = None,
              preview: PreviewSpec | str | None = None,
-             horizon: int | None = None, road_field: str = "road") -> dict[str, Any]:
+             horizon: int | None = None, road_field: str = "road", details: bool = False) -> Any:
     """Evaluate the seat ride and return the summary dict of ``ride-opt ride --json``.
 
     ``preview`` (a :class:`ride_opt.control.preview.sources.PreviewSpec` or a source name)
@@ -34,12 +34,18 @@ def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: fl
     for the two thesis roads); with a measured road file (:mod:`ride_opt.excitation.road_files`)
     also ``road_file``: the file, its length and spacing and its ISO 8608 class estimated from its PSD.
     The road is checked before any work (``road_field`` names it in the errors, e.g. ``"--road"``).
+
+    ``controller`` is a registry name or a controller object (``step``/``reset``); with
+    ``details=True`` the return value is ``(summary, spectra, simulation)`` (the 1/3-octave
+    spectra and the :class:`~ride_opt.analysis.simulate.SimulationResult`, None in the
+    frequency domain) for :func:`ride_opt.api.ride` / :func:`ride_opt.api.simulate`.
     """
     val.one_of("method", method, ("frequency", "time"))
     v = mph(val.positive("speed_mph", speed_mph, "mph"))
     duration_s = val.positive("duration_s", duration_s, "s")
     wheelbase = float(getattr(truck, "params", truck).axle_positions[-1])
     road_obj = check_road_for_run(road, v, duration_s if method == "time" else None, wheelbase, field=road_field)
+    by_name = controller is None or isinstance(controller, str)
     if method == "frequency":
         if controller not in (None, "passive"):
             raise ParameterError("controller", controller, "'passive' with --method frequency "
@@ -57,7 +63,8 @@ def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: fl
         spectra = (fr.bands_vertical, fr.bands_longitudinal)
         sim = None
     else:
-        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {}))
+        ctrl = controller_for_truck(controller, truck, dt=dt, **({"horizon": horizon} if horizon else {})) \
+            if by_name else controller
         if preview is not None:
             from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
             if not hasattr(ctrl, "horizon"):
@@ -82,6 +89,7 @@ def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: fl
         from ride_opt.plotting import figures
 
         out["figures"] = figures.ride_figures(plots_dir, spectra, sim, road=road_label(road), speed_mph=speed_mph,
-                                              controller=controller or "passive",
+                                              controller=(controller or "passive") if by_name
+                                              else out["controller"].get("name", "controller"),
                                               seed=seed if method == "time" else None, method=method)
-    return out
+    return (out, spectra, sim) if details else out

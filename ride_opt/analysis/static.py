@@ -37,12 +37,13 @@ from ride_opt.params import (
     block_payload,
     with_payload,
 )
+from ride_opt.result_base import ResultMixin
 
 GRAVITY = 9.81  # m/s^2; Table 3.5's loads sum to the weights with g = 9.81
 
 
-@dataclass(frozen=True)
-class StaticLoads:
+@dataclass(frozen=True, repr=False)
+class StaticLoads(ResultMixin):
     """Static loads and frame deflections.
 
     Attributes
@@ -68,6 +69,15 @@ class StaticLoads:
     def to_dict(self) -> dict[str, Any]:
         return {"axle_loads_N": list(self.axle_loads_N), "fifth_wheel_N": self.fifth_wheel_N,
                 "frame_deflection": dict(self.frame_deflection)}
+
+    _headline = ("axle_loads_N", "fifth_wheel_N")
+
+    def text(self):
+        """The table of ``ride-opt static-loads``: ours against Table 3.5 (Matlab column)."""
+        lines = [f"{'location':12s} {'Table 3.5 Matlab N':>18s} {'ours N':>10s} {'diff %':>7s}"]
+        for r in self.comparison():
+            lines.append(f"{r['location']:12s} {r['thesis_N']:18.1f} {r['value_N']:10.1f} {r['diff_pct']:7.3f}")
+        return "\n".join(lines)
 
 
 def static_loads(params: TruckParameters, payload_behind_hitch_m: float = 2.29,

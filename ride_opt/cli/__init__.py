@@ -6,14 +6,21 @@ means adding one file.  Every command ends bad input with a one-line error and e
 code 2, never a traceback.
 """
 
+from __future__ import annotations
+
 import os
 import sys
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import argparse
 
 # Only ``os`` and ``sys`` at module level: the console script imports this module before ``main`` runs, so
 # everything else is imported inside ``main``'s guard and a Ctrl-C while it loads ends without a traceback.
 
 
-def build_parser():
+def build_parser() -> argparse.ArgumentParser:
     """Return the top-level :class:`argparse.ArgumentParser` with every sub-command."""
     import importlib
     import pkgutil
@@ -41,7 +48,7 @@ def build_parser():
     return parser
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ride-opt`` console script."""
     try:
         from ride_opt.errors import RideOptError
