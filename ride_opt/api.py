@@ -28,6 +28,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from ride_opt.analysis.static import StaticLoads
     from ride_opt.excitation.psd import RoadPSD
+    from ride_opt.excitation.road_files import MeasuredRoad
     from ride_opt.params import TruckParameters
     from ride_opt.results import (
         BumpResult,
@@ -102,11 +103,19 @@ def _truck_label(truck: Any) -> str:
 
 
 def _road_name(road: str, field: str = "road") -> str:
+    """A registered road name, or a measured road file (a name in ``problems/roads``, a ``.csv`` or ``.crg``
+    path) read and checked by :func:`ride_opt.excitation.road_files.resolve_road`."""
     from ride_opt.excitation.psd import road_names
 
-    if not isinstance(road, str) or road not in road_names():
-        raise ParameterError(field, road, "a road name ('ride-opt list roads'): " + ", ".join(road_names()))
-    return road
+    if isinstance(road, str) and road in road_names():   # no numerical library for a registry name
+        return road
+    if not isinstance(road, (str, os.PathLike)):
+        raise ParameterError(field, road, "a road name ('ride-opt list roads') or a road file (.csv, .crg): "
+                             + ", ".join(road_names()))
+    from ride_opt.excitation.road_files import resolve_road
+
+    resolve_road(os.fspath(road), field=field)
+    return os.fspath(road)
 
 
 def _problem(kind: str, name_or_path: str | os.PathLike[str], field: str) -> Path:
@@ -306,21 +315,25 @@ def controller(name: str, truck: Truck = "baseline_rear_cab", dt: float = 0.01, 
     return controller_for_truck(name, _truck(truck), dt=dt, **options)
 
 
-def road(name: str) -> RoadPSD:
-    """A road of the registry (Wong, thesis Table 3.2; ISO 8608 classes): its displacement PSD.
+def road(name: str) -> RoadPSD | MeasuredRoad:
+    """A road of the registry (Wong, thesis Table 3.2; ISO 8608 classes) or a measured road file.
 
     Parameters
     ----------
     name : str
-        ``smooth_highway``, ``gravel``, ``smooth_runway``, ``rough_runway``, ``iso_A`` ... ``iso_H``.
+        ``smooth_highway``, ``gravel``, ``smooth_runway``, ``rough_runway``, ``iso_A`` ... ``iso_H``; or a
+        road file: a name in ``problems/roads`` (``sample_gravel``, ``sample_highway``) or a ``.csv`` /
+        ASAM OpenCRG ``.crg`` path (:mod:`ride_opt.excitation.road_files`).
 
     Returns
     -------
-    RoadPSD
+    RoadPSD or MeasuredRoad
+        The displacement PSD of a registered road; the profile, its PSD and its ISO 8608 class (clause 5)
+        of a road file.
     """
-    from ride_opt.excitation.psd import road_psd
+    from ride_opt.excitation.road_files import resolve_road
 
-    return road_psd(_road_name(name, "name"))
+    return resolve_road(_road_name(name, "name"), field="name")
 
 
 # ---------------------------------------------------------------------------------------------- ride

@@ -202,11 +202,17 @@ def fields_as_flags(flags: Mapping[str, str]) -> Iterator[None]:
     ``flags`` maps field names (``"latency_ms"``) to the flags that set them (``"--sensor-latency-ms"``),
     so the error names what the user typed, never an internal field.
     """
+    from ride_opt.errors import RoadFileError
+
     try:
         yield
     except ParameterError as exc:
         if exc.field in flags:
             raise ParameterError(flags[exc.field], exc.value, exc.allowed) from None
+        raise
+    except RoadFileError as exc:
+        if exc.field in flags:
+            raise exc.for_field(flags[exc.field]) from None
         raise
 
 

@@ -41,4 +41,19 @@ class SolverError(RideOptError, RuntimeError):
 
 class RoadFileError(ProblemFileError):
     """A road profile file (``.csv``, ``.crg``) cannot be used: the message names the file, the line or
-    key and what is allowed (:mod:`ride_opt.excitation.road_files`)."""
+    key and what is allowed (:mod:`ride_opt.excitation.road_files`).
+
+    ``field`` is the argument that named the road (``"road"``, ``"cases[2].road"``) when the message starts
+    with it, so a caller can name its own flag instead (:meth:`for_field`).
+    """
+
+    def __init__(self, message: str, field: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
+
+    def for_field(self, name: str) -> "RoadFileError":
+        """The same error with its leading field replaced by ``name`` (e.g. the flag ``--road``)."""
+        text = str(self)
+        if self.field is not None and text.startswith(self.field + " "):
+            text = name + text[len(self.field):]
+        return RoadFileError(text, name)

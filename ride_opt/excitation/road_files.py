@@ -457,11 +457,11 @@ def resolve_road(road: str | os.PathLike | RoadPSD | MeasuredRoad, field: str = 
                              "problems/roads (" + (", ".join(shipped_road_files()) or "none") + ") or a path to a "
                              ".csv or .crg road profile")
     if not path.exists():
-        raise RoadFileError(f"{field} {s}: road file does not exist")
+        raise RoadFileError(f"{field} {s}: road file does not exist", field)
     try:
         return read_road_file(path, name=s)
     except RoadFileError as exc:
-        raise RoadFileError(f"{field} {exc}") from None
+        raise RoadFileError(f"{field} {exc}", field) from None
 
 
 def road_reference(road: str | os.PathLike, field: str = "road", base_dir: str | os.PathLike | None = None) -> str:
@@ -546,13 +546,13 @@ def check_road_for_run(road: str | os.PathLike | RoadPSD | MeasuredRoad, speed_m
     if spacing > limit * (1 + 1e-9):
         raise RoadFileError(f"{field} {where}: spacing {spacing:.4g} m is too coarse for {v:.4g} m/s "
                             f"({v / 0.44704:.4g} mph): at most V/(2 x {F_MAX_HZ:g} Hz) = {limit:.4g} m, the Nyquist "
-                            f"limit of the {F_MAX_HZ:g} Hz the ride metrics weight (a faster speed or a finer file)")
+                            f"limit of the {F_MAX_HZ:g} Hz the ride metrics weight (a faster speed or a finer file)", field)
     if duration_s is not None and isinstance(r, MeasuredRoad):
         need = v * float(duration_s) + float(wheelbase_m)
         if r.length_m < need * (1 - 1e-12):
             raise RoadFileError(f"{field} {where}: the profile is {r.length_m:.4g} m long, shorter than the run: "
                                 f"{float(duration_s):g} s at {v:.4g} m/s plus the {float(wheelbase_m):.4g} m wheelbase "
-                                f"= {need:.4g} m (at most {max(r.length_m - wheelbase_m, 0) / v:.4g} s at this speed)")
+                                f"= {need:.4g} m (at most {max(r.length_m - wheelbase_m, 0) / v:.4g} s at this speed)", field)
     return r
 
 

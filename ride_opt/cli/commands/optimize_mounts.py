@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
         if args.starts is not None:
             checks.integer("--starts", args.starts, 1, limits.STARTS)
         return run_duty(args, "codesign" if args.codesign else "mounts", args.cab,
-                        "baseline_rear_cab" if args.cab == "rear" else "full_cab", args.starts or 2)
+                        "baseline_rear_cab" if args.cab == "rear" else "full_cab", 2 if args.starts is None else args.starts)
     progress, finish = progress_for(args, "optimize-mounts", min_s=3.0)
     with checks.fields_as_flags(FLAGS):
         problem = None
@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
             checks.input_path("--problem", args.problem)
             problem = str(problem_file("design", args.problem))
         result = api.optimize_mounts(args.cab, truck=args.truck, road=args.road, speed_mph=args.speed_mph,
-                                     grid=args.grid, starts=args.starts or 5, problem=problem or args.problem,
+                                     grid=args.grid, starts=5 if args.starts is None else args.starts, problem=problem or args.problem,
                                      plots_dir=args.plots, progress=progress)
     finish(f"{result.cab} cab, IPOPT {result.study.optimisation.status}")
     return print_result(result, args.json)
