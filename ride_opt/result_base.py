@@ -10,10 +10,11 @@ from __future__ import annotations
 import html
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
-__all__ = ["ResultMixin", "jsonable", "strict_json"]
+__all__ = ["ResultMixin", "jsonable", "jsonable_dict", "strict_json"]
 
 
 def strict_json(obj: Any) -> tuple[Any, dict[str, str]]:
@@ -22,7 +23,7 @@ def strict_json(obj: Any) -> tuple[Any, dict[str, str]]:
     Returns ``(data, undefined)`` where ``undefined`` maps the JSON path of each replaced
     value to the reason it is null.
     """
-    undefined = {}
+    undefined: dict[str, str] = {}
 
     def conv(x: Any, path: str) -> Any:
         if hasattr(x, "to_dict") and not isinstance(x, dict):
@@ -60,6 +61,11 @@ def jsonable(obj: Any) -> Any:
     if undefined and isinstance(data, dict):
         data["undefined"] = undefined
     return data
+
+
+def jsonable_dict(obj: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`jsonable` of a mapping (what every ``to_dict()`` returns): the same data, typed as a dict."""
+    return cast("dict[str, Any]", jsonable(obj))
 
 
 def _fmt(value: Any) -> str:

@@ -16,10 +16,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ride_opt.result_base import ResultMixin, jsonable
+from ride_opt.result_base import ResultMixin, jsonable, jsonable_dict
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
+
+    from ride_opt.bench.controller_timing import ControllerTiming
+    from ride_opt.bench.mpc_suite import BenchRow
 
 __all__ = ["ResultMixin", "ModesResult", "RideResult", "MountsResult", "DampingResult", "SweepResult",
            "ReproduceResult", "MPCBenchResult", "OptimalityCheckResult", "ControllerBenchResult",
@@ -64,8 +67,8 @@ class ModesResult(ResultMixin):
 
     truck: str
     seat_reading: str
-    comparison: list
-    readings: list
+    comparison: list[dict[str, Any]]
+    readings: list[dict[str, Any]]
     modal: Any = field(repr=False)
     shapes: bool = False
     _headline = ("truck", "seat_reading", "frequencies_hz")
@@ -79,7 +82,7 @@ class ModesResult(ResultMixin):
         out = self.modal.to_dict(shapes=self.shapes)
         out["thesis_comparison"] = self.comparison
         out["readings"] = self.readings
-        return jsonable(out)
+        return jsonable_dict(out)
 
     def text(self) -> str:
         lines = [f"Modes of {self.truck} (thesis Table 4.1; seat reading {self.seat_reading}); "
@@ -147,18 +150,18 @@ class RideResult(ResultMixin):
     method: str
     controller: str
     duration_s: float
-    weighted_rms_g: dict
+    weighted_rms_g: dict[str, float]
     max_seat_stroke_m: float
     bump_stop_contacts: float
     comfort_class: str
-    summary: dict = field(repr=False)
+    summary: dict[str, Any] = field(repr=False)
     simulation: Any = field(default=None, repr=False)
     spectra: Any = field(default=None, repr=False)
     _headline = ("road", "speed_mph", "method", "controller", "weighted_rms_g", "max_seat_stroke_m",
                  "bump_stop_contacts")
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.summary)
+        return jsonable_dict(self.summary)
 
     def text(self) -> str:
         out = self.summary
@@ -181,9 +184,11 @@ class RideResult(ResultMixin):
                          f"{acc['rms_m_s2']:.3f} m/s^2 over the horizon ({100 * acc['rms_relative']:.1f} % of the "
                          "signal)")
         if out.get("road_file"):
-            from ride_opt.excitation.road_files import resolve_road
+            from ride_opt.excitation.road_files import MeasuredRoad, resolve_road
 
-            lines.append(f"  road file: {resolve_road(self.road).describe()}")
+            road = resolve_road(self.road)
+            assert isinstance(road, MeasuredRoad)  # the summary has a road_file only for a measured road
+            lines.append(f"  road file: {road.describe()}")
         if out.get("thesis"):
             t = out["thesis"]
             lines.append(f"  thesis Table 4.2 (passive): vertical {t['vertical_g']}, longitudinal {t['longitudinal_g']}, "
@@ -238,11 +243,11 @@ class MountsResult(ResultMixin):
     """
 
     cab: str
-    baseline: dict
-    optimum: dict
-    change_pct: dict
+    baseline: dict[str, Any]
+    optimum: dict[str, Any]
+    change_pct: dict[str, float]
     converged: bool
-    plots: list
+    plots: list[str]
     wall_s: float
     study: Any = field(repr=False)
     _headline = ("cab", "optimum", "change_pct", "converged")
@@ -261,7 +266,7 @@ class MountsResult(ResultMixin):
                "details": {k: full[k] for k in ("baseline", "optimum", "change_pct", "band_energy", "parameters")
                            if k in full},
                "starts": full["optimisation"]["starts"], "grid_check": full.get("grid_check"), "plots": self.plots}
-        return jsonable(out)
+        return jsonable_dict(out)
 
     def text(self) -> str:
         study = self.study
@@ -333,7 +338,7 @@ class DutyCycleResult(ResultMixin):
     """
 
     study: Any = field(repr=False)
-    plots: list = field(default_factory=list)
+    plots: list[str] = field(default_factory=list)
     _headline = ("design", "expected_change_pct", "worst_case_change_pct", "converged")
 
     @property
@@ -362,7 +367,7 @@ class DutyCycleResult(ResultMixin):
     def to_dict(self) -> dict[str, Any]:
         out = self.study.to_dict()
         out["plots"] = list(self.plots)
-        return jsonable(out)
+        return jsonable_dict(out)
 
     def text(self) -> str:
         study = self.study
@@ -412,9 +417,9 @@ class DampingResult(ResultMixin):
 
     road: str
     method: str
-    nominal: dict
-    optimum: dict
-    plots: list
+    nominal: dict[str, Any]
+    optimum: dict[str, Any]
+    plots: list[str]
     wall_s: float
     study: Any = field(repr=False)
     _headline = ("road", "method", "optimum")
@@ -422,7 +427,7 @@ class DampingResult(ResultMixin):
     def to_dict(self) -> dict[str, Any]:
         out = self.study.to_dict()
         out["plots"] = self.plots
-        return jsonable(out)
+        return jsonable_dict(out)
 
     def text(self) -> str:
         study = self.study
@@ -479,15 +484,15 @@ class FrameResult(ResultMixin):
     """
 
     f0_hz: float
-    rows: list
-    plots: list
+    rows: list[dict[str, Any]]
+    plots: list[str]
     study: Any = field(repr=False)
     _headline = ("f0_hz", "rows")
 
     def to_dict(self) -> dict[str, Any]:
         out = self.study.to_dict()
         out["plots"] = self.plots
-        return jsonable(out)
+        return jsonable_dict(out)
 
     def text(self) -> str:
         lines = [f"Frame beaming study (nominal model beaming mode {self.f0_hz:.2f} Hz)",
@@ -546,12 +551,12 @@ class SweepResult(ResultMixin):
     n_failed: int
     n_missing: int
     ok: bool
-    files: dict
+    files: dict[str, Any]
     run: Any = field(repr=False)
     _headline = ("name", "n_points", "n_failed", "n_missing", "ok")
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.run.to_dict())
+        return jsonable_dict(self.run.to_dict())
 
     def text(self) -> str:
         result = self.run
@@ -590,8 +595,8 @@ class ReproduceResult(ResultMixin):
     """
 
     out_dir: str
-    results: dict = field(repr=False)
-    failures: list
+    results: dict[str, Any] = field(repr=False)
+    failures: list[dict[str, Any]]
     figures: int
     note: str = ""
     _headline = ("out_dir", "figures", "failures")
@@ -602,7 +607,7 @@ class ReproduceResult(ResultMixin):
         return not self.failures
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.results)
+        return jsonable_dict(self.results)
 
     def text(self) -> str:
         if self.note:
@@ -627,9 +632,9 @@ class MPCBenchResult(ResultMixin):
         Horizon sweeps: mean over the seeds per variant and horizon.
     """
 
-    rows: list
-    notes: list
-    horizon_summary: list
+    rows: list[BenchRow]
+    notes: list[str]
+    horizon_summary: list[dict[str, Any]]
     _headline = ("rows", "notes")
 
     def to_dict(self) -> dict[str, Any]:
@@ -642,7 +647,7 @@ class MPCBenchResult(ResultMixin):
         if self.horizon_summary:
             out["horizon_summary"] = self.horizon_summary
         out["accounting_definitions"] = DEFINITIONS
-        return jsonable(out)
+        return jsonable_dict(out)
 
     def text(self, wide: bool = False) -> str:
         """The table of ``ride-opt mpc-bench``: rows grouped by problem, at most 120 columns; ``wide=True``
@@ -728,13 +733,13 @@ class OptimalityCheckResult(ResultMixin):
     """
 
     problems: int
-    gap_pct: dict
+    gap_pct: dict[str, float]
     share_within_0_1_pct: float
     check: Any = field(repr=False)
     _headline = ("problems", "gap_pct", "share_within_0_1_pct")
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.check.to_dict())
+        return jsonable_dict(self.check.to_dict())
 
     def text(self) -> str:
         from ride_opt.bench.optimality import format_optimality
@@ -754,15 +759,15 @@ class ControllerBenchResult(ResultMixin):
     timing : ride_opt.bench.controller_timing.TimingResult
     """
 
-    rows: list
-    machine: dict
-    settings: dict
-    notes: list
+    rows: list[ControllerTiming]
+    machine: dict[str, Any]
+    settings: dict[str, Any]
+    notes: list[str]
     timing: Any = field(repr=False)
     _headline = ("rows", "machine")
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.timing.to_dict())
+        return jsonable_dict(self.timing.to_dict())
 
     def text(self) -> str:
         from ride_opt.bench.controller_timing import format_timing
@@ -806,7 +811,7 @@ class CalibrationReport(ResultMixin):
     """
 
     truck: str
-    values: dict
+    values: dict[str, float]
     status: str
     cost: float
     written: str
@@ -814,7 +819,7 @@ class CalibrationReport(ResultMixin):
     _headline = ("truck", "status", "cost", "values")
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.calibration.to_dict())
+        return jsonable_dict(self.calibration.to_dict())
 
     def text(self) -> str:
         from ride_opt.params import PARAMETER_INFO
@@ -865,15 +870,15 @@ class BumpResult(ResultMixin):
 
     speed_mph: float
     stiffen: bool
-    peak: dict
-    units: dict
-    reference: dict
-    summary: dict = field(repr=False)
+    peak: dict[str, float]
+    units: dict[str, str]
+    reference: dict[str, Any]
+    summary: dict[str, Any] = field(repr=False)
     simulation: Any = field(repr=False)
     _headline = ("speed_mph", "stiffen", "peak")
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.summary)
+        return jsonable_dict(self.summary)
 
     def text(self) -> str:
         ref, sim = self.reference, self.simulation
@@ -934,14 +939,14 @@ class ExportReport(ResultMixin):
     out_dir: str
     variant: str
     horizon: int
-    files: list
+    files: list[str]
     built: bool
     build_note: str
     export: Any = field(repr=False)
     _headline = ("variant", "horizon", "out_dir", "built")
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable(self.export.to_dict())
+        return jsonable_dict(self.export.to_dict())
 
     def text(self) -> str:
         res = self.export
@@ -967,8 +972,8 @@ class NamesResult(ResultMixin):
     """
 
     kind: str
-    entries: list
-    files: list = field(default_factory=list)
+    entries: list[dict[str, Any]]
+    files: list[dict[str, Any]] = field(default_factory=list)
     _headline = ("kind", "names")
 
     @property
@@ -977,7 +982,7 @@ class NamesResult(ResultMixin):
         return [r["name"] for r in self.entries]
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable({"kind": self.kind, "names": self.entries,
+        return jsonable_dict({"kind": self.kind, "names": self.entries,
                          **({"files": self.files} if self.kind == "roads" else {})})
 
     def text(self) -> str:

@@ -223,7 +223,7 @@ class MPCProblem:
         return d
 
 
-def load_problem(path):
+def load_problem(path: str | Path) -> MPCProblem:
     """Read and validate an MPC benchmark problem file (TOML).
 
     The file is read through the bounded reader (:func:`ride_opt.params.read_toml`, a regular UTF-8
@@ -242,7 +242,7 @@ def load_problem(path):
 
     path = Path(path)
     if path.suffix == "" and len(path.parts) == 1 and not path.exists():
-        candidate = PROBLEMS_DIR / "mpc" / f"{path.name}.toml"     # a problem name: problems/mpc/<name>.toml
+        candidate: Path = PROBLEMS_DIR / "mpc" / f"{path.name}.toml"     # a problem name: problems/mpc/<name>.toml
         if candidate.is_file():
             path = candidate
     if not path.exists():
@@ -386,7 +386,7 @@ class BenchResult:
     rows: list
     notes: list = field(default_factory=list)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"results": [r.to_dict() for r in self.rows], "notes": list(self.notes)}
 
 
@@ -492,7 +492,7 @@ def run_suite(paths=None, quick=False, truck=None):
     return BenchResult(rows=rows, notes=notes)
 
 
-def format_table(result):
+def format_table(result: BenchResult) -> str:
     """Plain-text table of a :class:`BenchResult` with the solver accounting of every MPC row.
 
     ``rms m/s2`` is the unweighted RMS seat acceleration, ``-`` where it is not computed (the

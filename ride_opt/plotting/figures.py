@@ -21,7 +21,9 @@ if TYPE_CHECKING:
     from ride_opt.comfort.bands import BandSpectrum
 
 
-def _spectra_arrays(spectra):
+def _spectra_arrays(spectra: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Band centres, vertical and longitudinal RMS of a spectra dict (``centre_hz``...) or a
+    ``(vertical, longitudinal)`` pair of :class:`~ride_opt.comfort.bands.BandSpectrum`."""
     if isinstance(spectra, dict):
         return (np.asarray(spectra["centre_hz"]), np.asarray(spectra["vertical_rms_m_s2"]),
                 np.asarray(spectra["longitudinal_rms_m_s2"]))
