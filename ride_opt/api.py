@@ -99,7 +99,11 @@ def _check_truck(truck: Any, field: str = "truck") -> None:
 
 
 def _truck_label(truck: Any) -> str:
-    return truck.name if hasattr(truck, "name") else os.fspath(truck)
+    if hasattr(truck, "name"):
+        name: str = truck.name
+        return name
+    path: str = os.fspath(truck)
+    return path
 
 
 def _road_name(road: str, field: str = "road") -> str:
@@ -151,7 +155,7 @@ def problem_path(kind: str, name_or_path: str, flag: str = "problem") -> Path:
     if p.exists() or p.is_symlink():
         read_input_text(p, f"{flag} file")
         return p
-    cand = PROBLEMS_DIR / kind / f"{name_or_path}.toml"
+    cand: Path = PROBLEMS_DIR / kind / f"{name_or_path}.toml"
     if p.suffix != ".toml" and cand.is_file():
         return cand
     known = sorted(x.stem for x in (PROBLEMS_DIR / kind).glob("*.toml"))
@@ -380,7 +384,8 @@ def ride(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", speed
 
     params = _truck(truck)
     with _ticker(progress, "ride: frequency domain, passive",
-                 ride_command_cost("frequency", "passive", duration_s, 0.01, bool(plots_dir))):
+                 ride_command_cost("frequency", "passive", duration_s, 0.01,  # type: ignore[no-untyped-call, unused-ignore]
+                                   bool(plots_dir))):
         out, spectra, _ = run_ride(params, road=road, speed_mph=speed_mph, method="frequency", duration_s=duration_s,
                                    plots_dir=plots_dir, details=True)
     return _ride_result(out, road, speed_mph, "frequency", "passive", duration_s, spectra, None)
@@ -475,7 +480,8 @@ def simulate(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", s
 
     params = _truck(truck)
     with _ticker(progress, f"ride: time domain, {name}",
-                 ride_command_cost("time", name if by_name else "passive", duration_s, dt, bool(plots_dir))):
+                 ride_command_cost("time", name if by_name else "passive",  # type: ignore[no-untyped-call, unused-ignore]
+                                   duration_s, dt, bool(plots_dir))):
         out, spectra, sim = run_ride(params, road=road, speed_mph=speed_mph, method="time", duration_s=duration_s,
                                      seed=seed, controller=controller, dt=dt, plots_dir=plots_dir, preview=spec,
                                      horizon=horizon, details=True)
@@ -542,6 +548,7 @@ def optimize_mounts(cab: str = "rear", truck: Truck | None = None, road: str = "
 
     t0 = time.perf_counter()
     if problem:
+        from ride_opt.design.mounts import MountStudy
         from ride_opt.design.problem import load_design_problem, run_design_problem
 
         prob = load_design_problem(_problem("design", problem, "problem"))
@@ -553,6 +560,7 @@ def optimize_mounts(cab: str = "rear", truck: Truck | None = None, road: str = "
                                  f"{prob.study!r}: use 'ride-opt optimize-damping' or frame-study")
         with _ticker(progress, f"optimize-mounts: {cab} cab", mount_cost(cab, starts, grid or None)):
             study = run_design_problem(prob)
+        assert isinstance(study, MountStudy)  # study = 'mounts' (checked above) runs optimize_mounts
     else:
         from ride_opt.design.mounts import optimize_mounts as _optimize
         from ride_opt.units import mph
@@ -709,6 +717,7 @@ def optimize_damping(truck: Truck = "full_cab", road: str = "smooth_highway", sp
                                      f"time: {grid}x{grid} points x {len(seeds)} seeds x {duration_s:g} s = "
                                      f"{total:.3g} s (about {total / 120 * 0.5 / 60:.0f} min of one core)")
     if problem:
+        from ride_opt.design.damping import DampingStudy
         from ride_opt.design.problem import load_design_problem, run_design_problem
 
         prob = load_design_problem(_problem("design", problem, "problem"))
@@ -719,6 +728,7 @@ def optimize_damping(truck: Truck = "full_cab", road: str = "smooth_highway", sp
             raise ParameterError("problem", problem, f"a damping problem (study = 'damping'); this one has study = "
                                  f"{prob.study!r}: use 'ride-opt optimize-mounts' or frame-study")
         study = run_design_problem(prob, workers=workers, progress=progress)
+        assert isinstance(study, DampingStudy)  # study = 'damping' (checked above) runs damping_study
     else:
         from ride_opt.design.damping import damping_study
         from ride_opt.study.costs import DAMPING_CELL_S, DAMPING_MAP_S
@@ -779,7 +789,8 @@ def frame_study(truck: Truck = "baseline_rear_cab", fmin_hz: float = 6.0, fmax_h
     from ride_opt.study.costs import frame_study_cost
 
     params = _truck(truck)
-    with _ticker(progress, f"frame-study: {n} frequencies", frame_study_cost(n)):
+    with _ticker(progress, f"frame-study: {n} frequencies",
+                 frame_study_cost(n)):  # type: ignore[no-untyped-call, unused-ignore]
         study = _frame_study(params, np.linspace(fmin_hz, fmax_hz, n))
     plots = []
     if plots_dir:
@@ -979,7 +990,7 @@ def sweep(file: str | os.PathLike[str] | Mapping[str, Any], out_dir: str | os.Pa
 
         with interrupts.latched(cast("dict[int, Callable[[int], BaseException]]", INTERRUPTS)):
             interrupts.check()
-            run = run_sweep(spec, out_dir, workers=workers, scheduler=scheduler, progress=progress,
+            run = run_sweep(spec, os.fspath(out_dir), workers=workers, scheduler=scheduler, progress=progress,
                             retry_failed=retry_failed, plots=plots, wait=wait)
     return SweepResult(name=spec.name, baseline=spec.baseline, n_points=run.n_points, n_failed=run.n_failed,
                        n_missing=run.n_missing, ok=bool(run.ok), files=run.files, run=run)
@@ -1162,14 +1173,15 @@ def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: T
         res = run_mpc_suite(plain or None, quick=quick, truck=params, progress=progress)
         if progress is not None:
             progress.done("MPC suite")
-        rows += res.rows
-        notes += res.notes
+        rows += res.rows  # type: ignore[attr-defined, unused-ignore]
+        notes += res.notes  # type: ignore[attr-defined, unused-ignore]
     for spec in sweep_specs:
         message: Callable[[str], None] | None = None
         if progress is not None:
             progress.start(f"horizon sweep {spec.name}")
             quiet_bar, progress.min_s = progress.min_s, float("inf")   # the sweep's own lines carry count and ETA
-            message = counted_messages(progress, horizon_sweep_units(spec, quick))
+            message = counted_messages(progress,
+                                       horizon_sweep_units(spec, quick))  # type: ignore[no-untyped-call, unused-ignore]
         hs = run_horizon_sweep(spec, quick=quick, progress=message)
         if progress is not None:
             progress.min_s = quiet_bar
@@ -1178,7 +1190,7 @@ def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: T
         notes += hs.notes
         summary += summarize_horizons(hs.rows)
     if figure and summary:
-        notes.append(f"figure: {plot_horizon_sweep(summary, figure)}")
+        notes.append(f"figure: {plot_horizon_sweep(summary, Path(figure))}")
     return MPCBenchResult(rows=rows, notes=notes, horizon_summary=summary)
 
 
@@ -1248,7 +1260,8 @@ def bench_controllers(controllers: Sequence[str] | None = None, quick: bool = Fa
     if progress is not None:
         progress.min_s = float("inf")   # the per-controller messages carry the count and the ETA
         progress.start("bench controllers")
-        units = bench_controller_units(controller_rows(names_), quick=quick, passes=passes,
+        units = bench_controller_units(controller_rows(names_),  # type: ignore[no-untyped-call, unused-ignore]
+                                       quick=quick, passes=passes,
                                        loop_duration_s=loop_duration_s)
         message = counted_messages(progress, units)
     res = time_controllers(names=names_, quick=quick, passes=passes, loop_duration_s=loop_duration_s,
@@ -1396,11 +1409,12 @@ def names(kind: str) -> NamesResult:
 
 def _road_file_entries() -> list[dict[str, Any]]:
     """The measured road files of ``problems/roads`` (``road`` accepts their stems too)."""
-    from ride_opt.excitation.road_files import resolve_road, shipped_road_files
+    from ride_opt.excitation.road_files import MeasuredRoad, resolve_road, shipped_road_files
 
     out = []
     for name in shipped_road_files():
         r = resolve_road(name)
+        assert isinstance(r, MeasuredRoad)  # a name of problems/roads resolves to its file
         out.append({"name": name, "description": r.describe(), "path": r.path, "iso_class": r.iso.iso_class})
     return out
 

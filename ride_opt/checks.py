@@ -211,7 +211,7 @@ def fields_as_flags(flags: Mapping[str, str]) -> Iterator[None]:
             raise ParameterError(flags[exc.field], exc.value, exc.allowed) from None
         raise
     except RoadFileError as exc:
-        if exc.field in flags:
+        if exc.field is not None and exc.field in flags:
             raise exc.for_field(flags[exc.field]) from None
         raise
 

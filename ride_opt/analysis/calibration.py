@@ -26,6 +26,7 @@ were produced by ``ride-opt calibrate --write``; the shipped files are never wri
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -176,7 +177,7 @@ def calibrate(truck: str | None = None, names: Sequence[str] = CALIBRATED, dampi
                              ties=dict(ties), nfev=int(sol.nfev))
 
 
-def user_truck_file(name_or_path: Path, field: str = "truck") -> Path:
+def user_truck_file(name_or_path: str | os.PathLike[str], field: str = "truck") -> Path:
     """The truck file a calibration may be written into: a ``.toml`` path the user named, outside the package's
     own problem files (:data:`ride_opt.params.PROBLEMS_DIR`).
 

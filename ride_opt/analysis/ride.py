@@ -51,7 +51,7 @@ def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: fl
             raise ParameterError("controller", controller, "'passive' with --method frequency "
                                      "(a semi-active damper is nonlinear: use --method time)")
         fr = ride_frequency_domain(truck, road_obj, v)
-        out = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
+        out: dict[str, Any] = {"weighted_rms_g": fr.weighted_rms_g, "max_seat_stroke_m": fr.expected_max_seat_stroke_m(duration_s),
                # Rice's expected count of the Gaussian linear response: known to about 1e-3 contacts,
                # so smaller values (e.g. 2e-11) are reported as 0
                "bump_stop_contacts": round(max(fr.expected_bump_stop_contacts(duration_s), 0.0), 3),

@@ -97,8 +97,8 @@ def record_replay(ctl: Any, base_accel: Any, dt: float, seat: SeatParameters) ->
     return np.array(rows)
 
 
-def export_controller(variant: str, horizon: int, out_dir: Path, problem: Path | None = None, build: bool = True,
-                      duration_s: float | None = None) -> Any:
+def export_controller(variant: str, horizon: int, out_dir: Path | str, problem: Path | str | None = None,
+                      build: bool = True, duration_s: float | None = None) -> Any:
     """Write (and build) the C export of preset ``variant`` at ``horizon`` into ``out_dir``.
 
     Parameters
