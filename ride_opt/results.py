@@ -655,8 +655,9 @@ class MPCBenchResult(ResultMixin):
         from ride_opt.bench.horizon import format_summary
         from ride_opt.bench.mpc_suite import BenchResult, format_table
 
+        text: str
         if wide:
-            text = format_table(BenchResult(rows=self.rows, notes=self.notes))
+            text = format_table(BenchResult(rows=self.rows, notes=self.notes))  # type: ignore[no-untyped-call, unused-ignore]
         else:
             text = self._narrow_table()
         if self.horizon_summary:

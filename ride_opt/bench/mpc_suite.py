@@ -387,6 +387,12 @@ class BenchResult:
     notes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
+        """Rows and notes as plain values.
+
+        Returns
+        -------
+        dict
+        """
         return {"results": [r.to_dict() for r in self.rows], "notes": list(self.notes)}
 
 
@@ -492,7 +498,7 @@ def run_suite(paths=None, quick=False, truck=None):
     return BenchResult(rows=rows, notes=notes)
 
 
-def format_table(result: BenchResult) -> str:
+def format_table(result):
     """Plain-text table of a :class:`BenchResult` with the solver accounting of every MPC row.
 
     ``rms m/s2`` is the unweighted RMS seat acceleration, ``-`` where it is not computed (the
