@@ -18,7 +18,7 @@ Thesis optimum (gravel): 13500 N s/m front, 10800 N s/m rear.
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -28,9 +28,6 @@ from ride_opt.design.space import DesignSpace, GridMap, build_space, grid_map, m
 from ride_opt.design.timedomain import time_domain_ride
 from ride_opt.errors import ParameterError
 from ride_opt.params import TruckParameters, load_truck
-
-if TYPE_CHECKING:
-    from ride_opt.runtime.progress import Progress
 
 THESIS_OPTIMUM_N_S_PER_M = {"c_cf": 13500.0, "c_cr": 10800.0}
 DEFAULT_RANGE_N_S_PER_M = (2000.0, 30000.0)
@@ -111,7 +108,7 @@ def _quadratic_refine(x, y, Z, a, b):
 def damping_study(truck: "TruckParameters | None" = None, road: str = "smooth_highway", method: "str | None" = None,
                   n: int = 9, c_range: Sequence[float] = DEFAULT_RANGE_N_S_PER_M, seeds: Sequence[int] = (0, 1, 2),
                   duration_s: float = 60.0, speed_m_s: "float | None" = None, starts: "list | None" = None,
-                  workers: "int | None" = None, progress: "Progress | None" = None) -> "DampingStudy":
+                  workers: "int | None" = None, progress: Any | None = None) -> "DampingStudy":
     """Map the total weighted RMS over the cab dampers of the fully suspended cab (Fig. 4.15/4.16).
 
     Parameters
@@ -127,8 +124,8 @@ def damping_study(truck: "TruckParameters | None" = None, road: str = "smooth_hi
         Road seeds (same for every grid point) and run length.
     workers : int, optional
         Processes for the time-method grid (default: all cores; 1 runs in this process).
-    progress : ride_opt.runtime.progress.Progress, optional
-        Progress bar with ETA for the time-method grid.
+    progress : ride_opt.runtime.progress.Progress or a StageWork part reporter, optional
+        Progress bar with ETA for the time-method grid (anything with ``start`` and ``bar``).
 
     Returns
     -------

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 F_MIN_HZ = 0.5
 
 
-def plot_road_psd(profiles: Any, speed_m_s: float, path: str, labels: Sequence[str] | None = None, dt_s: float = 0.005,
+def plot_road_psd(profiles: Any, speed_m_s: float | Sequence[float], path: str, labels: Sequence[str] | None = None, dt_s: float = 0.005,
                   nperseg: int | None = None,
                   f_range_hz: Any = (0.25, 50.0), title: Any | None = None) -> str:
     """Welch PSD of generated road profiles against their target PSDs (thesis Fig. 3.2).

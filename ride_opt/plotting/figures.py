@@ -34,15 +34,16 @@ def band_selection(fc: npt.NDArray[np.float64]) -> npt.NDArray[np.bool_]:
     return (fc >= 0.99 * plotting.F_MIN_HZ) & (fc <= 81.0)
 
 
-def third_octave_figure(path: str, spectra: Mapping[str, list[float]] | tuple[BandSpectrum, BandSpectrum], labels: str,
-                        title: str | None = None) -> str:
+def third_octave_figure(path: str, spectra: Mapping[str, list[float]] | tuple[BandSpectrum, BandSpectrum]
+                        | list[Mapping[str, list[float]] | tuple[BandSpectrum, BandSpectrum]],
+                        labels: str | Sequence[str], title: str | None = None) -> str:
     """1/3-octave seat RMS of one or several runs against the ISO 2631:1974 boundaries (Fig. 4.5/4.6).
 
     The bands start at 0.5 Hz (the seat heave mode is at 0.77-0.79 Hz); the 1974 boundaries are
     drawn where they are defined, 1 to 80 Hz.
     """
     if not isinstance(spectra, list):
-        spectra, labels = [spectra], [labels]  # type: ignore[assignment]
+        spectra, labels = [spectra], [labels]  # type: ignore[assignment, list-item]
     arrays = [_spectra_arrays(s) for s in spectra]
     fc = arrays[0][0]
     keep = band_selection(fc)

@@ -6,17 +6,22 @@ from __future__ import annotations
 import math
 import os
 import signal
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from ride_opt.runtime.progress import Progress, StageWork  # noqa: F401  (the study's progress lines and units)
 from ride_opt.sweep.results import t_interval
 
+if TYPE_CHECKING:
+    from ride_opt.sweep.spec import PointSpec
 
-def ref(value: float | None, thesis: object, unit: str, tolerance_pct: float | None = None) -> dict:
+
+def ref(value: float | None, thesis: object, unit: str, tolerance_pct: float | None = None) -> dict[str, Any]:
     """A reproduced number: ``{"value", "thesis", "diff_pct", "unit"}`` (diff relative to the thesis)."""
     value = None if value is None else float(value)
-    out = {"value": value, "thesis": thesis, "diff_pct": None, "unit": unit}
+    out: dict[str, Any] = {"value": value, "thesis": thesis, "diff_pct": None, "unit": unit}
     if value is not None and isinstance(thesis, (int, float)) and thesis not in (0, None):
         out["diff_pct"] = 100.0 * (value / float(thesis) - 1.0)
     if tolerance_pct is not None and out["diff_pct"] is not None:
@@ -59,7 +64,7 @@ def seeds_needed(scatter_pp: float | None, effect_pp: float, rounding_pp: float)
 
 
 def ref_pp(value_pct: float | None, thesis_pct: float | None, tolerance_pp: float | None = None,
-           scatter_pp: float | None = None, seeds: int | None = None) -> dict:
+           scatter_pp: float | None = None, seeds: int | None = None) -> dict[str, Any]:
     """A reproduced percentage: the difference is in percentage points (``diff_pp``).
 
     Parameters
@@ -83,11 +88,12 @@ def ref_pp(value_pct: float | None, thesis_pct: float | None, tolerance_pp: floa
         ``within_tolerance`` (True / False / None) and ``check`` (``"pass"``, ``"fail"`` or
         :data:`NOT_CHECKED`).
     """
-    out = {"value": None if value_pct is None else float(value_pct), "thesis": thesis_pct, "unit": "%",
+    out: dict[str, Any] = {"value": None if value_pct is None else float(value_pct), "thesis": thesis_pct, "unit": "%",
            "diff_pct": None, "diff_pp": None}
     if value_pct is not None and thesis_pct is not None:
         out["diff_pp"] = float(value_pct) - float(thesis_pct)
     if tolerance_pp is not None and out["diff_pp"] is not None:
+        assert thesis_pct is not None  # diff_pp is only set with a thesis value
         out["tolerance_pp"] = tolerance_pp
         if tolerance_pp >= abs(float(thesis_pct)):
             out["within_tolerance"] = None
@@ -101,7 +107,7 @@ def ref_pp(value_pct: float | None, thesis_pct: float | None, tolerance_pp: floa
     return out
 
 
-def seed_accounting(runs: list[dict]) -> dict:
+def seed_accounting(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """How many of a group's runs (seeds) succeeded: ``{"seeds_requested", "seeds_ok", "seeds_failed", "failed"}``.
 
     ``failed`` lists ``{"seed", "error"}`` of every failed run, so an average over the
@@ -131,7 +137,7 @@ def print_rounding_pp(printed: float) -> float:
     return 0.5 * 10.0 ** (-decimals)
 
 
-def rounding_tolerance_pct(thesis_value: float, stats: dict | None = None) -> float:
+def rounding_tolerance_pct(thesis_value: float, stats: dict[str, Any] | None = None) -> float:
     """Tolerance (%) of our number against a printed thesis value.
 
     Half a unit of the thesis' last printed digit, relative to the value, plus -- for a
@@ -143,7 +149,7 @@ def rounding_tolerance_pct(thesis_value: float, stats: dict | None = None) -> fl
     return tol
 
 
-def paired_change(base: dict, ours: dict) -> dict:
+def paired_change(base: dict[Any, float], ours: dict[Any, float]) -> dict[str, Any]:
     """Change % of ``ours`` against ``base`` on the seeds both ran (paired), with its seed scatter.
 
     Parameters
@@ -167,7 +173,7 @@ def paired_change(base: dict, ours: dict) -> dict:
     return {"change_pct": float(100.0 * (x.mean() / b.mean() - 1.0)), "se_pp": se, "seeds": seeds}
 
 
-def mean_ci(values: list[float], confidence: float = 0.95) -> dict:
+def mean_ci(values: Sequence[float], confidence: float = 0.95) -> dict[str, Any]:
     """Mean, standard deviation and half-width of the Student-t confidence interval.
 
     The interval is :func:`ride_opt.sweep.results.t_interval` (the one Student-t interval of
@@ -185,7 +191,7 @@ STUDY_METRICS = ("weighted_rms_vertical_g", "weighted_rms_longitudinal_g", "weig
                  "max_seat_stroke_m", "bump_stop_contacts")
 
 
-def time_points(specs: list[dict]) -> list:
+def time_points(specs: Sequence[dict[str, Any]]) -> list[PointSpec]:
     """Sweep points (:class:`~ride_opt.sweep.spec.PointSpec`) of the study's time-domain runs.
 
     Parameters
@@ -224,7 +230,7 @@ def time_points(specs: list[dict]) -> list:
     return out
 
 
-def item_axes(item: dict) -> dict:
+def item_axes(item: dict[str, Any]) -> dict[str, Any]:
     """The axis columns of a point sent to a worker (its ``to_dict()`` form), with None for its metrics."""
     from ride_opt.sweep.spec import PointSpec
 
@@ -232,7 +238,8 @@ def item_axes(item: dict) -> dict:
     return dict(p.axes(), **{m: None for m in p.metrics})
 
 
-def run_points(points: list, workers: int | None = None, progress: object = None, label: str = "runs") -> list[dict]:
+def run_points(points: Sequence[PointSpec], workers: int | None = None, progress: Any = None,
+               label: str = "runs") -> list[dict[str, Any]]:
     """Evaluate sweep points with :func:`ride_opt.sweep.evaluate.evaluate_point`, keeping their order.
 
     A local process pool (:func:`~ride_opt.runtime.executors.local_pool`: the job's shared pool if one
@@ -251,7 +258,7 @@ def run_points(points: list, workers: int | None = None, progress: object = None
 
     points = list(points)
     workers = workers or min(default_workers(), len(points)) or 1
-    rows = [None] * len(points)
+    rows: list[dict[str, Any] | None] = [None] * len(points)
     where = {p.index: k for k, p in enumerate(points)}
     if len(where) != len(points):
         raise ValueError("run_points: two points with the same index")
@@ -280,7 +287,7 @@ def run_points(points: list, workers: int | None = None, progress: object = None
                 progress.to((start + share * batch.total / w) / total, f"{label} {done}/{len(points)}")
             elif progress:
                 progress.bar(label, done, len(points))
-    return rows
+    return cast("list[dict[str, Any]]", rows)  # every point's row is set: the executor yields each item once
 
 
 

@@ -11,19 +11,26 @@ fails the check: ``status = "failed"``, listed among the run's failures (``repro
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
+from typing import TYPE_CHECKING, Any
 
 from ride_opt.control.registry import controller_entry, controller_names, solver_twin
+
+if TYPE_CHECKING:
+    from ride_opt.models.seat import SeatParameters
+    from ride_opt.study.runs import RunCache
+    from ride_opt.sweep.spec import PointSpec
 
 __all__ = ["crosscheck_tolerance", "solver_crosscheck", "twinned_controllers"]
 
 
-def twinned_controllers(names: list[str] | None = None) -> list[str]:
+def twinned_controllers(names: Sequence[str] | None = None) -> list[str]:
     """The registry controllers (of ``names``, default all) that have a solver twin."""
     return [n for n in (controller_names() if names is None else names) if solver_twin(n) is not None]
 
 
-def crosscheck_tolerance(seat: object) -> tuple[float, str]:
+def crosscheck_tolerance(seat: SeatParameters) -> tuple[float, str]:
     """Relative tolerance of the per-seed vertical weighted RMS, IPOPT vs twin, and its derivation.
 
     Each step both solvers stop at a KKT point to their acceptance level on the normalised
@@ -61,8 +68,8 @@ def _status(row):
     return f"{d.get('solves', '?')} solves" + (f", {txt}" if txt else "")
 
 
-def solver_crosscheck(twin_points: list, seat: object, cache: object = None, workers: int | None = None,
-                      progress: object = None) -> dict:
+def solver_crosscheck(twin_points: Sequence[PointSpec], seat: SeatParameters, cache: RunCache | None = None,
+                      workers: int | None = None, progress: Any = None) -> dict[str, Any]:
     """Run the IPOPT presets of ``twin_points`` themselves and compare each seed with its twin's row.
 
     Parameters

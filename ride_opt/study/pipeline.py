@@ -22,6 +22,7 @@ import platform
 import signal
 import time
 import traceback
+from collections.abc import Callable
 
 import numpy as np
 
@@ -73,13 +74,13 @@ class ReproduceTerminated(KeyboardInterrupt):
     exit_status = 128 + signal.SIGTERM
 
 
-def _terminated(signum):
+def _terminated(signum: int) -> ReproduceTerminated:
     """The exception for SIGTERM (see :func:`ride_opt.runtime.interrupts.latched`)."""
     return ReproduceTerminated(f"terminated by {signal.Signals(signum).name}")
 
 
 #: the interrupts a run latches (SIGINT -> KeyboardInterrupt is always latched)
-INTERRUPTS = {signal.SIGTERM: _terminated}
+INTERRUPTS: dict[int, Callable[[int], BaseException]] = {signal.SIGTERM: _terminated}
 
 
 class ReproduceInterrupted(KeyboardInterrupt):

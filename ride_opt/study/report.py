@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import os
+from typing import Any, TypeGuard
 
 from ride_opt.study.common import CHANGE_CONVENTION, NOT_CHECKED, write_files_atomically
 from ride_opt.study.report_control import _fmt, controllers_section, mpc_section
@@ -65,7 +66,7 @@ def _ok(r):
     return f"{'✓' if w else '✗'} ({tol})"
 
 
-def write_report(results: dict, out_dir: str) -> str:
+def write_report(results: dict[str, Any], out_dir: str) -> str:
     """Write ``out_dir/report.md`` (atomically) from ``results``; returns its path."""
     path = os.path.join(out_dir, "report.md")
     write_files_atomically({path: report_text(results, out_dir)})
@@ -76,7 +77,7 @@ def write_report(results: dict, out_dir: str) -> str:
 _STAGE_SECTIONS = ("modes", "static_loads", "beaming", "ride", "design", "rls", "controllers", "mpc")
 
 
-def partial_line(results: dict) -> str | None:
+def partial_line(results: dict[str, Any]) -> str | None:
     """The line at the top of the report of an interrupted run (``results["partial"]``), else None."""
     if not results.get("partial"):
         return None
@@ -88,7 +89,7 @@ def partial_line(results: dict) -> str | None:
             + ("--quick " if (results.get("meta") or {}).get("quick") else "") + "--resume` (the same flags).")
 
 
-def report_text(results: dict, out_dir: str) -> str:
+def report_text(results: dict[str, Any], out_dir: str) -> str:
     """The text of report.md for ``results`` (the figures listed are those in ``out_dir/figures``)."""
     lines = ["# ride_opt: reproduction of the thesis (J. Roy, Clemson 2015)", ""]
     partial = partial_line(results)
@@ -110,7 +111,7 @@ def report_text(results: dict, out_dir: str) -> str:
 
     lines += ["## How each compared quantity is computed", "", "| quantity | our metric | why it is the thesis' method |",
               "|---|---|---|"] + [f"| {q} | {m} | {w} |" for q, m, w in METRICS_USED] + [""]
-    deviations = []
+    deviations: list[tuple[str, str]] = []
     lines += _modes(results.get("modes"), deviations)
     lines += _static(results.get("static_loads"), deviations)
     lines += _beaming(results.get("beaming"), deviations)
@@ -147,7 +148,7 @@ def report_text(results: dict, out_dir: str) -> str:
     return "\n".join(lines)
 
 
-def _stage_ok(stage):
+def _stage_ok(stage: object) -> TypeGuard[dict[str, Any]]:
     return isinstance(stage, dict) and stage.get("status") not in ("failed", "skipped")
 
 
@@ -357,12 +358,12 @@ def _figures(out_dir):
     return out
 
 
-def summary_table(results: dict) -> str:
+def summary_table(results: dict[str, Any]) -> str:
     """A compact markdown table of the headline numbers against the thesis (for the README)."""
     rows = [f"Change %: {CHANGE_CONVENTION} (the thesis' '% improvement' with its sign turned).", "",
             "| quantity | ours | thesis | diff |", "|---|---|---|---|"]
 
-    def add(label, r, unit_scale=1.0, nd=3, pp=False):
+    def add(label: str, r: object, unit_scale: float = 1.0, nd: int = 3, pp: bool = False) -> None:
         if not isinstance(r, dict) or r.get("value") is None:
             return
         if pp:

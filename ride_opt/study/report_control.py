@@ -9,6 +9,7 @@ condition on them), never fixed prose that a run could contradict.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any, TypeGuard
 
 from ride_opt.control.diagnostics import problem_text
 from ride_opt.study.common import CHANGE_CONVENTION
@@ -31,7 +32,8 @@ def _row(table, name):
     return None if r.get("status") == "failed" or not r else r
 
 
-def controllers_section(st: object, dev: list, ok: Callable[[dict], str], stage_ok: Callable[[object], bool]) -> list[str]:
+def controllers_section(st: object, dev: list[tuple[str, str]], ok: Callable[[dict[str, Any]], str],
+                        stage_ok: Callable[[object], TypeGuard[dict[str, Any]]]) -> list[str]:
     """Markdown lines of the controller stage; appends ``(key, explanation)`` to ``dev`` for every ✗."""
     if not stage_ok(st):
         return ["## Seat controllers (Tables 5.4, 5.5)", "", f"not available: {st}", ""]
@@ -53,7 +55,7 @@ def controllers_section(st: object, dev: list, ok: Callable[[dict], str], stage_
             v, t = row["vertical_g"], row["total_g"]
             ci = lambda s: f"{s['ci95']:.4f}" if s["n"] > 1 else "–"  # noqa: E731
 
-            def chg(key):
+            def chg(key: str) -> str:
                 c, se = row.get(f"{key}_change_pct"), row.get(f"{key}_change_se_pp")
                 if c is None:
                     return "–"
@@ -95,7 +97,7 @@ def controllers_section(st: object, dev: list, ok: Callable[[dict], str], stage_
     return out + [""]
 
 
-def crosscheck_section(cc: dict | None) -> list[str]:
+def crosscheck_section(cc: dict[str, Any] | None) -> list[str]:
     """The IPOPT-vs-twin table (:func:`ride_opt.study.crosscheck.solver_crosscheck`), its tolerance and verdict."""
     if not cc:
         return []
@@ -119,7 +121,7 @@ def crosscheck_section(cc: dict | None) -> list[str]:
     return out + [""]
 
 
-def explain_controller_row(r: dict, key: str, st: dict) -> str:
+def explain_controller_row(r: dict[str, Any], key: str, st: dict[str, Any]) -> str:
     """Why a controller row misses the thesis, from this run's numbers (conditional where it is an inference)."""
     road, name = r["road"], r["controller"]
     table = st["by_road"][road]
@@ -211,12 +213,12 @@ def _ensemble(ens):
                        f"{(c.get('errors') or ['?'])[0]} | | | | | |")
             continue
 
-        def ms(m):
+        def ms(m: str) -> str:
             s = c.get(m) or {}
             h = s.get("ci95_half_width")
             return f"{s.get('mean', float('nan')):.4f}" + (f" ± {h:.4f}" if h is not None else "")
 
-        def chg(m):
+        def chg(m: str) -> str:
             x = (c.get("change_pct_vs_passive") or {}).get(m)
             if not x or x.get("change_pct") is None:
                 return "–"
@@ -240,7 +242,7 @@ MPC_COUNTER_DEFINITIONS = (
     "(soft or safe law); failures: steps with no usable solution. A non-converged iterate is never applied.")
 
 
-def mpc_section(st: object, stage_ok: Callable[[object], bool]) -> list[str]:
+def mpc_section(st: object, stage_ok: Callable[[object], TypeGuard[dict[str, Any]]]) -> list[str]:
     if not stage_ok(st):
         return ["## MPC benchmarks", "", f"not available: {st}", ""]
     rows = st.get("results") or []

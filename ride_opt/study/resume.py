@@ -15,10 +15,13 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence
+from typing import TYPE_CHECKING, Dict, List, Optional, Sequence
 
 from ride_opt.errors import ParameterError, ProblemFileError
 from ride_opt.files import read_input_text
+
+if TYPE_CHECKING:
+    from ride_opt.params import TruckParameters
 
 #: the stages of a run in the order they run; the two ``controllers: ...`` parts are stored inside
 #: ``results["controllers"]`` under the key given by :data:`PART_KEYS`
@@ -162,7 +165,7 @@ def previous_run(out_dir: str, flag: str = "--out") -> Optional[PreviousRun]:
 
 
 def check_out_dir(out_dir: str, resume: bool, quick: bool, stages: Optional[Sequence[str]], truck_file: str,
-                  truck: object = None) -> Optional[PreviousRun]:
+                  truck: Optional[TruckParameters] = None) -> Optional[PreviousRun]:
     """Check ``out_dir`` before any work; return the run to resume (or the finished run found with ``resume``).
 
     Without ``resume`` a folder holding an earlier run's results is written over (a new

@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from ride_opt.excitation.profiles import RoadProfile
     from ride_opt.params import TruckParameters
 
 #: thesis chapter 4 targets, change % (``-`` = better; the thesis prints "% reduction")
@@ -557,7 +558,7 @@ def _improvements(opts: dict, seeds: range, controllers: tuple[str, ...], road_n
     filt: dict[str, list[float]] = {c: [] for c in controllers if c != "passive"}
     band: dict[str, list[float]] = {c: [] for c in controllers if c != "passive"}
     for s in seeds:
-        road = road_name
+        road: str | RoadProfile = road_name
         if "roughness" in opts:
             # the profile simulate() would draw for this seed (a 40 m margin covers the 20 m wheelbase
             # and the lead-in), its amplitudes scaled

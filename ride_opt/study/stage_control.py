@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,10 +35,16 @@ from ride_opt.study.common import (
 )
 from ride_opt.units import mph
 
+if TYPE_CHECKING:
+    from ride_opt.bench.mpc_suite import BenchResult
+    from ride_opt.params import TruckParameters
+    from ride_opt.study.runs import RunCache
+    from ride_opt.sweep.runner import ControllerComparison
+
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
 
-def rls_stage(truck: object, duration_s: float = 30.0, seed: int = 0, progress: object = None) -> dict:
+def rls_stage(truck: TruckParameters, duration_s: float = 30.0, seed: int = 0, progress: Any = None) -> dict[str, Any]:
     """RLS estimate of m_s and k_s on the full truck, smooth highway 60 mph, damper at c_min, 200 Hz (§5.5).
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (units of :func:`ride_opt.study.costs.rls_units`).
@@ -139,10 +147,11 @@ CROSSCHECK_ROAD = "gravel"
 
 
 def controllers_stage(fig_dir: str | None, seeds_smooth: int = 3, seeds_gravel: int = 5, seeds_mpc: int | None = None,
-                      duration_s: float = 120.0, mpc_duration_s: float | None = None, extra_configs: dict | None = None,
-                      workers: int | None = None, progress: object = None, truck_file: str = "baseline_rear_cab",
-                      controllers: list[str] | None = None, cache: object = None,
-                      crosscheck_seeds: tuple[int, ...] = (0,)) -> dict:
+                      duration_s: float = 120.0, mpc_duration_s: float | None = None,
+                      extra_configs: dict[str, dict[str, Any]] | None = None, workers: int | None = None,
+                      progress: Any = None, truck_file: str = "baseline_rear_cab",
+                      controllers: Sequence[str] | None = None, cache: RunCache | None = None,
+                      crosscheck_seeds: Sequence[int] = (0,)) -> dict[str, Any]:
     """Full-truck controller comparison (Tables 5.4, 5.5; §5.6) and FSO1/FSO2 configurations.
 
     ``controllers``: registry names to compare (default: every registered controller).
@@ -173,18 +182,18 @@ def controllers_stage(fig_dir: str | None, seeds_smooth: int = 3, seeds_gravel: 
         mpc.append(EQ_5_29_NAME)
     specs = []
     for road, speed in ROADS:
-        n = seeds_smooth if road == "smooth_highway" else seeds_gravel
+        n_seeds = seeds_smooth if road == "smooth_highway" else seeds_gravel
         for name in basic:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed, "duration_s": duration_s,
-                       "seed": s, "controller": name, "dt": 0.01, "metrics": metrics} for s in range(n)]
+                       "seed": s, "controller": name, "dt": 0.01, "metrics": metrics} for s in range(n_seeds)]
         for name in mpc:
             specs += [{"truck": str(truck_file), "road": road, "speed_mph": speed,
                        "duration_s": duration_s if mpc_duration_s is None else mpc_duration_s,
                        "seed": s, "controller": name, "dt": 0.01, "metrics": metrics}
-                      for s in range(n if seeds_mpc is None else seeds_mpc)]
+                      for s in range(n_seeds if seeds_mpc is None else seeds_mpc)]
         for label, cfg in (extra_configs or {}).items():
             specs += [dict(cfg, road=road, speed_mph=speed, duration_s=duration_s, seed=s, dt=0.01, label=label,
-                           metrics=metrics) for s in range(n)]
+                           metrics=metrics) for s in range(n_seeds)]
     points = time_points(specs)
     check = [p for p in points if p.road == CROSSCHECK_ROAD and p.seed in tuple(crosscheck_seeds)
              and p.design == "baseline" and p.controller in twinned_controllers(mpc)]
@@ -195,7 +204,7 @@ def controllers_stage(fig_dir: str | None, seeds_smooth: int = 3, seeds_gravel: 
                                                        w, duration_s, costs.crosscheck_costs(check)))
     runs = run_shared(points, cache, workers, work.part("controller runs"), "controller runs")
     work.done("controller runs")
-    out = {"by_road": {}, "figures": []}
+    out: dict[str, Any] = {"by_road": {}, "figures": []}
     for road, _ in ROADS:
         names = basic + mpc + list((extra_configs or {}).keys())
         table = {n: _summary(runs, n, road) for n in names}
@@ -252,7 +261,7 @@ def _pp_tolerance(thesis_pct, row, key):
     return print_rounding_pp(thesis_pct) + 2.0 * se
 
 
-def _pp_ref(ours: dict, thesis_pct: float | None, key: str) -> dict:
+def _pp_ref(ours: dict[str, Any], thesis_pct: float | None, key: str) -> dict[str, Any]:
     """:func:`~ride_opt.study.common.ref_pp` of a controller's paired change, with its per-seed scatter.
 
     The scatter (standard deviation of the per-seed change, ``se sqrt(n)``) gives the seeds a
@@ -290,7 +299,7 @@ TOLERANCE_RULE = ("tolerance = half a unit of the thesis' last printed digit + t
                   "mean (for % rows: of the per-seed paired change vs passive); one seed: print rounding only")
 
 
-def thesis_comparison(by_road: dict) -> list[dict]:
+def thesis_comparison(by_road: dict[str, dict[str, dict[str, Any]]]) -> list[dict[str, Any]]:
     """Each thesis number next to ours: Table 5.4 (vertical), Table 5.5 (total), §5.6 text.
 
     The thesis prints improvements (+ = better); they are compared here as changes
@@ -313,8 +322,8 @@ def thesis_comparison(by_road: dict) -> list[dict]:
     from ride_opt.comfort import comfort_class
     from ride_opt.units import G
 
-    for road, table in reference.TABLE_5_5.items():
-        for name, (tot, imp, cls) in table.items():
+    for road, table55 in reference.TABLE_5_5.items():
+        for name, (tot, imp, cls) in table55.items():
             for ours_name, label, ours in _ours(by_road, road, name):
                 t = _metric_key(ours, "total")
                 c = comfort_class(ours[f"{t}_g"]["mean"] * G).label
@@ -324,13 +333,13 @@ def thesis_comparison(by_road: dict) -> list[dict]:
                              "total_change": _pp_ref(ours, None if imp is None else -imp, t),
                              "comfort_class": {"value": c, "thesis": cls, "within_tolerance": c == cls,
                                                "tolerance": "same ISO 2631-1 class"}})
-    for road, table in reference.SECTION_5_6_VERTICAL.items():
-        for name, imp in table.items():
+    for road, table56 in reference.SECTION_5_6_VERTICAL.items():
+        for name, imp56 in table56.items():
             for ours_name, label, ours in _ours(by_road, road, name):
                 v = _metric_key(ours, "vertical")
                 rows.append({"table": "§5.6", "road": road, "controller": ours_name, "variant": label,
                              "metric": THESIS_METRIC if v.endswith("_bands") else FILTER_METRIC,
-                             "vertical_change": _pp_ref(ours, -imp, v)})
+                             "vertical_change": _pp_ref(ours, -imp56, v)})
     return rows
 
 
@@ -340,7 +349,7 @@ def _ensemble_id(point):
 
 
 def gravel_ensemble_stage(seeds: int = 20, duration_s: float = 120.0, workers: int | None = None,
-                          progress: object = None, cache: object = None) -> object:
+                          progress: Any = None, cache: RunCache | None = None) -> ControllerComparison:
     """The gravel seed ensemble (:func:`ride_opt.sweep.runner.gravel_controller_comparison`'s sweep and
     statistics) with the study's shared runs.
 
@@ -384,8 +393,8 @@ BUMP_STOPS = {"soft (5e4 N/m, 5 mm)": {"k_stop_N_per_m": 5e4, "transition_m": 0.
               "stiff (5e5 N/m, 2 mm)": {"k_stop_N_per_m": 5e5, "transition_m": 0.002}}
 
 
-def bump_stop_sensitivity(seeds: int = 3, duration_s: float = 120.0, workers: int | None = None, progress: object = None,
-                          truck_file: str = "baseline_rear_cab") -> dict:
+def bump_stop_sensitivity(seeds: int = 3, duration_s: float = 120.0, workers: int | None = None, progress: Any = None,
+                          truck_file: str = "baseline_rear_cab") -> dict[str, Any]:
     """How the gravel controller results move with the (unpublished) bump-stop curve (not published in the thesis)."""
     names = ("passive", "skyhook", "fuzzy", "quadrant")
     specs = [{"truck": str(truck_file), "road": "gravel", "speed_mph": 40.0, "duration_s": duration_s,
@@ -421,8 +430,9 @@ def bump_stop_sensitivity(seeds: int = 3, duration_s: float = 120.0, workers: in
             "change_convention": CHANGE_CONVENTION}
 
 
-def controller_figures(fig_dir: str, duration_s: float, truck_file: str = "baseline_rear_cab", runs: list | None = None,
-                       by_road: dict | None = None, notes: dict | None = None) -> list[str]:
+def controller_figures(fig_dir: str, duration_s: float, truck_file: str = "baseline_rear_cab", runs: list[dict[str, Any]] | None = None,
+                       by_road: dict[str, dict[str, dict[str, Any]]] | None = None,
+                       notes: dict[str, str] | None = None) -> list[str]:
     """Fig. 5.19 / 5.21 (controller comparison per road) and Fig. 5.9 / 5.40 (gravel strokes).
 
     ``runs`` (the controller stage's runs; seed 0 rows carry their 1/3-octave spectra in ``details``) give one spectrum per
@@ -458,12 +468,13 @@ def controller_figures(fig_dir: str, duration_s: float, truck_file: str = "basel
     return paths
 
 
-def mpc_stage(quick: bool = False, progress: object = None) -> dict:
+def mpc_stage(quick: bool = False, progress: Any = None) -> dict[str, Any]:
     """The MPC benchmark suite (problems/mpc) with every variant: :func:`run_mpc_suite` as a dict."""
     return run_mpc_suite(quick=quick, progress=progress).to_dict()
 
 
-def run_mpc_suite(paths: list | None = None, quick: bool = False, truck: object = None, progress: object = None) -> dict:
+def run_mpc_suite(paths: Sequence[str | os.PathLike[str]] | None = None, quick: bool = False,
+                  truck: TruckParameters | str | os.PathLike[str] | None = None, progress: Any = None) -> BenchResult:
     """:func:`ride_opt.bench.mpc_suite.run_suite`, problem by problem, so that ``progress`` (a
     :class:`~ride_opt.runtime.progress.Progress`) advances per problem, weighted by
     :func:`ride_opt.study.costs.mpc_units`.  Same problems (default: the suite without the

@@ -4,8 +4,12 @@
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING, Any
 
 from ride_opt.params import PARAMETER_NAMES
+
+if TYPE_CHECKING:
+    from ride_opt.params import TruckParameters
 
 #: tolerance of a Table 4.3 change % against the thesis' printed % improvement
 TABLE_4_3_TOLERANCE = ("half a unit of the thesis' printed % (0.5 pp for '14', 0.05 pp for '8.3') + two standard "
@@ -13,13 +17,13 @@ TABLE_4_3_TOLERANCE = ("half a unit of the thesis' printed % (0.5 pp for '14', 0
                        "frequency domain, no scatter)")
 
 
-def overrides_between(base: object, other: object) -> dict:
+def overrides_between(base: TruckParameters, other: TruckParameters) -> dict[str, Any]:
     """The parameter changes that turn ``base`` into ``other`` (for picklable run specs)."""
     return {k: getattr(other, k) for k in PARAMETER_NAMES if getattr(other, k) != getattr(base, k)}
 
 
-def design_stage(fig_dir: str | None, quick: bool = False, progress: object = None,
-                 truck_file: str = "baseline_rear_cab") -> tuple[dict, dict]:
+def design_stage(fig_dir: str | None, quick: bool = False, progress: Any = None,
+                 truck_file: str = "baseline_rear_cab") -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     """Table 4.3, the mount optimisations (with grid maps), cab damping and frame studies.
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (the units of
@@ -37,7 +41,7 @@ def design_stage(fig_dir: str | None, quick: bool = False, progress: object = No
 
     work = StageWork(progress, design_units(quick))
     grid = 21 if quick else 41
-    out = {"figures": []}
+    out: dict[str, Any] = {"figures": []}
     rear = mounts.optimize_mounts(cab="rear", truck=load_truck(truck_file), grid=grid)
     work.done("rear-cab mounts (map)")
     full = mounts.optimize_mounts(cab="full", grid=grid)

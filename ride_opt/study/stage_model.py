@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from ride_opt.analysis import reference
 from ride_opt.analysis.modal import modal_analysis
 from ride_opt.analysis.static import static_loads
@@ -10,8 +12,11 @@ from ride_opt.models import channels, frame_section
 from ride_opt.params import load_truck
 from ride_opt.study.common import ref
 
+if TYPE_CHECKING:
+    from ride_opt.params import TruckParameters
 
-def modes_stage(truck: object) -> dict:
+
+def modes_stage(truck: TruckParameters) -> dict[str, Any]:
     res = modal_analysis(truck)
     rows = []
     for r in res.comparison():
@@ -25,7 +30,7 @@ def modes_stage(truck: object) -> dict:
             "all_modes": res.to_dict()["modes"]}
 
 
-def static_stage(truck: object) -> dict:
+def static_stage(truck: TruckParameters) -> dict[str, Any]:
     s = static_loads(truck)
     ours = list(s.axle_loads_N) + [s.fifth_wheel_N]
     names = ["axle_1", "axle_2", "axle_3", "axle_4", "axle_5", "fifth_wheel"]
@@ -35,7 +40,7 @@ def static_stage(truck: object) -> dict:
             "axle_loads_N": list(s.axle_loads_N), "fifth_wheel_N": s.fifth_wheel_N}
 
 
-def beaming_stage() -> dict:
+def beaming_stage() -> dict[str, Any]:
     nominal = frame_section.frame_beaming()
     plates = frame_section.frame_beaming(frame_section.FrameSection(plate_thickness_mm=50.0))
     rows = []
@@ -52,5 +57,5 @@ def beaming_stage() -> dict:
             "plates_for_10_5_hz": need}
 
 
-def load_default_trucks() -> tuple:
+def load_default_trucks() -> tuple[TruckParameters, TruckParameters]:
     return load_truck("baseline_rear_cab"), load_truck("full_cab")

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING, Any
 
 from ride_opt import plotting
 from ride_opt.analysis import reference
@@ -24,11 +25,14 @@ from ride_opt.study.common import (
 from ride_opt.study.costs import ride_units
 from ride_opt.units import mph
 
+if TYPE_CHECKING:
+    from ride_opt.params import TruckParameters
+
 ROADS = (("smooth_highway", 60.0), ("gravel", 40.0))
 
 
-def ride_stage(truck: object, fig_dir: str | None, seeds: int = 5, duration_s: float = 120.0, workers: int | None = None,
-               progress: object = None, truck_file: str = "baseline_rear_cab") -> dict:
+def ride_stage(truck: TruckParameters, fig_dir: str | None, seeds: int = 5, duration_s: float = 120.0,
+               workers: int | None = None, progress: Any = None, truck_file: str = "baseline_rear_cab") -> dict[str, Any]:
     """Table 4.2 in the frequency and time domains, the seat-height sensitivity and the ride figures.
 
     ``progress``: a :class:`~ride_opt.runtime.progress.Progress` (this stage's units of
@@ -37,7 +41,7 @@ def ride_stage(truck: object, fig_dir: str | None, seeds: int = 5, duration_s: f
     from ride_opt.runtime.executors import default_workers
 
     work = StageWork(progress, ride_units(seeds, duration_s, workers or default_workers()))
-    out = {"frequency_domain": {}, "time_domain": {}, "figures": []}
+    out: dict[str, Any] = {"frequency_domain": {}, "time_domain": {}, "figures": []}
     for road, speed in ROADS:
         t = reference.TABLE_4_2[road]
         fr = ride_frequency_domain(truck, road, mph(speed))
@@ -97,7 +101,7 @@ def ride_stage(truck: object, fig_dir: str | None, seeds: int = 5, duration_s: f
     return out
 
 
-def ride_figures(truck: object, fig_dir: str, duration_s: float = 120.0, progress: object = None) -> list[str]:
+def ride_figures(truck: TruckParameters, fig_dir: str, duration_s: float = 120.0, progress: Any = None) -> list[str]:
     """Fig. 3.2 (road PSDs), 4.5-4.7 (spectra, strokes) and 3.4/3.5 (bump, with its stiffened-model reference).
 
     ``progress``: a ``to(fraction)`` reporter (a :class:`~ride_opt.runtime.progress.StageWork` part) or None.

@@ -375,7 +375,7 @@ def _short(metric):
 
 
 def summarize(rows: Sequence[Any], metrics: Sequence[str] | tuple[Any, ...], group_by: Sequence[str] | tuple[Any, ...],
-              baseline: str = "passive", expected: tuple[Any, ...] | None = None) -> SweepSummary:
+              baseline: str = "passive", expected: Sequence[Any] | None = None) -> SweepSummary:
     """Group result rows and compute the statistics of each metric.
 
     Parameters

@@ -509,7 +509,7 @@ def gravel_comparison_spec(seeds: int = 20, duration_s: float = 120.0, quick: bo
 
 
 def comparison_from_summary(spec: SweepSpec, summary: SweepSummary, quick: bool = False, wall_s: float | None = None,
-                            executor: Mapping[str, Any] | None = None, out_dir: Path | str | None = None,
+                            executor: Mapping[str, Any] | str | None = None, out_dir: Path | str | None = None,
                             run: SweepRun | None = None) -> ControllerComparison:
     """The :class:`ControllerComparison` of a :func:`gravel_comparison_spec` sweep's summary
     (:func:`ride_opt.sweep.results.summarize` of its rows, however they were evaluated)."""

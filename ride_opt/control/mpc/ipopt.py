@@ -26,10 +26,10 @@ __all__ = ["IpoptSolver", "IPOPT_OPTIONS", "IPOPT_WARM_OPTIONS", "BUDGET_STATUSE
 BUDGET_STATUSES = ("Maximum_Iterations_Exceeded", "Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded")
 
 #: Default IPOPT options (chosen by the measurements in benchmarks/bench_mpc.py)
-IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 5,
+IPOPT_OPTIONS: dict[str, float | str] = {"print_level": 0, "sb": "yes", "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 5,
                  "max_iter": 50, "hessian_approximation": "exact", "mu_strategy": "adaptive"}
 #: Options added when warm starting (primal + dual) from the shifted previous solution
-IPOPT_WARM_OPTIONS = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6,
+IPOPT_WARM_OPTIONS: dict[str, float | str] = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-6, "warm_start_bound_frac": 1e-6,
                       "warm_start_slack_bound_push": 1e-6, "warm_start_slack_bound_frac": 1e-6,
                       "warm_start_mult_bound_push": 1e-6, "mu_init": 1e-4}
 
