@@ -121,6 +121,7 @@ def export_controller(variant: str, horizon: int, out_dir: Path, problem: Path |
     ExportResult
     """
     from ride_opt.bench.mpc_suite import base_acceleration, default_problem_paths, load_problem
+    from ride_opt.control.mpc.controller import SeatMPC
     from ride_opt.control.mpc.export import export_options, write_export
     from ride_opt.control.registry import build_controller
     from ride_opt.models.seat import SeatParameters
@@ -134,6 +135,7 @@ def export_controller(variant: str, horizon: int, out_dir: Path, problem: Path |
     seat = SeatParameters(c_min=prob.c_min, c_max=prob.c_max, c_passive=prob.c_passive)
     ctl = build_controller(variant, horizon=horizon, dt=prob.dt, z_lim=prob.z_lim_m, seat=seat, limits=prob.limits,
                            **overrides)
+    assert isinstance(ctl, SeatMPC)  # export_options admits the MPC presets only
     w, source = base_acceleration(prob, duration_s or prob.quick_duration_s)
     replay = record_replay(ctl, w, prob.dt, seat)
     return write_export(ctl, replay, out_dir, variant, build=build, problem=str(problem), preview_source=source)

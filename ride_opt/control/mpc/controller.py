@@ -17,8 +17,9 @@ import time
 from dataclasses import dataclass, fields
 
 import numpy as np
+import numpy.typing as npt
 
-from ride_opt.control.base import PreviewSeatController, StepTimer
+from ride_opt.control.base import PreviewSeatController, SeatMeasurement, StepTimer
 from ride_opt.control.mpc.fallback import MPCCounters
 from ride_opt.control.mpc.problem import SeatMPCProblem, default_blocks
 from ride_opt.control.mpc.seat_step import seat_acceleration, wk_discrete
@@ -181,7 +182,7 @@ class SeatMPC(PreviewSeatController):
         """The plan of the last step or solve (None before the first)."""
         return None if self._last_out is None else self._solution(self._last_out)
 
-    def step(self, meas) -> float:
+    def step(self, meas: SeatMeasurement) -> float:
         """Return the first damping of the plan for this measurement (N s/m)."""
         t0 = time.perf_counter()
         out = self._solve((meas.stroke, meas.stroke_rate), meas.preview, self._c_last)
@@ -193,7 +194,8 @@ class SeatMPC(PreviewSeatController):
         self.timer.add(time.perf_counter() - t0)
         return c0
 
-    def solve(self, x0, preview, c_prev=None, xa0=None) -> MPCSolution:
+    def solve(self, x0: npt.ArrayLike, preview: npt.ArrayLike | None, c_prev: float | None = None,
+              xa0: npt.ArrayLike | None = None) -> MPCSolution:
         """Solve once from ``x0 = (stroke, stroke_rate)`` (warm start kept) and return the plan.
 
         ``xa0`` sets the ``W_k`` filter state (weighted cost; zeros by default for a new controller).

@@ -34,7 +34,15 @@ soft problem returned zero slacks, ``elastic``) and ``failures`` (solver calls w
 other than converged, max_iter or infeasible) keep their meaning for every variant.
 """
 
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from ride_opt.control.mpc.solvers import StepOutcome
 
 __all__ = ["SLACK_TOL", "CONVERGED", "MPCCounters", "DAQP_STATUS", "daqp_status"]
 
@@ -48,9 +56,9 @@ CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "solved", "solved 
 DAQP_STATUS = {1: "solved", 2: "solved", -1: "primal infeasible", -4: "maximum iterations reached"}
 
 
-def daqp_status(stats):
+def daqp_status(stats: Mapping[str, Any]) -> str:
     """Status name of a CasADi ``conic`` DAQP solve from its ``stats()`` (``"daqp exit <flag>"`` if unknown)."""
-    flag = stats.get("return_status")
+    flag: Any = stats.get("return_status")  # an int, a numeric string, or missing
     try:
         flag = int(flag)
     except (TypeError, ValueError):
@@ -110,7 +118,7 @@ class MPCCounters:
             self.failures += 1
         return False
 
-    def count_step(self, outcome) -> None:
+    def count_step(self, outcome: StepOutcome) -> None:
         """Count one control step's :class:`~ride_opt.control.mpc.solvers.StepOutcome`."""
         self.solves += 1
         for status in outcome.statuses:

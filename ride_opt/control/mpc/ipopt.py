@@ -10,9 +10,11 @@ set, ``max_wall_time`` (s): a hard solve stopped by it at a feasible iterate app
 """
 
 import dataclasses
+from typing import Any
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt.control.mpc.fallback import CONVERGED, SLACK_TOL
 from ride_opt.control.mpc.problem import SeatMPCProblem, transcribe
@@ -45,13 +47,14 @@ class _IpoptNLP:
         self.sim = ca.Function(name + "_sim", [tr.y, tr.p], [tr.y_sim])
         self.plan = ca.Function(name + "_plan", [tr.y, tr.p], [tr.z_pred, tr.v_pred])
 
-    def guess(self, u, p) -> np.ndarray:
+    def guess(self, u: npt.ArrayLike, p: npt.ArrayLike) -> np.ndarray:
         """The decision vector holding the damping ``u`` with its simulated states and smallest slacks."""
         y = np.zeros(self.tr.n_y)
         y[self.tr.u_index] = u
         return np.array(self.sim(y, p)).ravel()
 
-    def solve(self, x0, p, lam_x0=None, lam_g0=None) -> tuple:
+    def solve(self, x0: npt.ArrayLike, p: npt.ArrayLike, lam_x0: npt.ArrayLike | None = None,
+              lam_g0: npt.ArrayLike | None = None) -> tuple[dict[str, Any], str, int]:
         a = self.args
         a["x0"], a["p"] = x0, p
         a["lam_x0"] = lam_x0 if lam_x0 is not None else 0.0 * a["lam_x0"]
@@ -143,7 +146,8 @@ class IpoptSolver:
         return StepOutcome(lim.c_min + (lim.c_max - lim.c_min) * u[nlp.tr.owner], statuses,
                            iterations=iterations, cost=float(res["f"]), z_pred=z, v_pred=v, **flags)
 
-    def solve(self, x0, w, c_prev, xa0) -> StepOutcome:
+    def solve(self, x0: npt.NDArray[np.float64], w: npt.NDArray[np.float64], c_prev: float,
+              xa0: npt.NDArray[np.float64]) -> StepOutcome:
         """One control step from state ``x0`` with preview ``w`` (module notes)."""
         pr = self.problem
         u_prev = u_prev_of(pr, c_prev)

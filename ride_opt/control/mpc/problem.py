@@ -34,6 +34,7 @@ from dataclasses import dataclass, fields
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt import validation as val
 from ride_opt.control.base import DamperLimits
@@ -61,7 +62,7 @@ def default_blocks(N: int) -> tuple:
     return tuple(out)
 
 
-def free_response_energy(A, C, doublings: int = 40) -> np.ndarray:
+def free_response_energy(A: npt.ArrayLike, C: npt.ArrayLike, doublings: int = 40) -> np.ndarray:
     """``P = sum_{k>=1} (A^k)' C' C A^k``: energy of the output's free response from a state.
 
     The terminal cost of the weighted MPC: the ``W_k``-weighted acceleration that the filter state
@@ -301,7 +302,8 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
         raise ParameterError("form", form, "'condensed' with move blocking (the stage-wise form has one "
                              "damping decision per step)")
     seat, lim = pr.seat, pr.limits
-    c_min, span = lim.c_min, lim.c_max - lim.c_min  # type: ignore[union-attr]
+    assert lim is not None  # SeatMPCProblem.__post_init__ sets the limits
+    c_min, span = lim.c_min, lim.c_max - lim.c_min
     slack_scale = float(pr.slack_scale) if soft else 1.0
     if pr.weighted:
         Aw, Bw, Cw, _ = (ca.DM(M) for M in wk_discrete(pr.dt))
@@ -318,7 +320,7 @@ def transcribe(problem: SeatMPCProblem, form: str = "condensed", soft: bool = Fa
     ns = 2 + nw if form == "stagewise" else 2     # states among the decisions
     X = [ca.SX.sym(f"X{i + 1}", ns) for i in range(N)] if stagewise else []
 
-    def advance(xs, c, w):
+    def advance(xs: ca.SX, c: ca.SX, w: ca.SX) -> tuple[ca.SX, ca.SX]:
         """One prediction step: (next state [z, v, x_a], stage residual)."""
         a = seat_acceleration(seat, xs[0], xs[1], c)
         nxt = [seat_zoh_step_expr(xs[:2], c, w, seat, pr.dt, lim.c_max)]

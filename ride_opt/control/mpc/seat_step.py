@@ -2,16 +2,23 @@
 (eq. E.8) and the discrete ISO 2631-1 ``W_k`` filter appended for the weighted MPC (eq. 5.30, E.32-E.33).
 """
 
+from typing import Any
+
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from ride_opt.comfort import weighting_state_space, weighting_tf
+from ride_opt.models.seat import SeatParameters
+
+#: a state-space matrix of the W_k filter
+Matrix = npt.NDArray[np.float64]
 
 __all__ = ["wk_state_space", "wk_discrete", "seat_acceleration", "seat_zoh_step_expr", "seat_zoh_step_function"]
 
 
-def wk_state_space(band_limit=False):
+def wk_state_space(band_limit: bool = False) -> tuple[Matrix, ...]:
     """Continuous ISO 2631-1 ``W_k`` state space ``(A, B, C, D)`` (eq. 5.30, E.32).
 
     ``band_limit=False`` (the prediction model's filter) drops the 100 Hz low pass, which the
@@ -26,14 +33,14 @@ def wk_state_space(band_limit=False):
     return scipy.signal.tf2ss(num, den)
 
 
-def wk_discrete(dt, method="zoh"):
+def wk_discrete(dt: float, method: str = "zoh") -> tuple[Matrix, Matrix, Matrix, Matrix]:
     """Discrete ``W_k`` (no 100 Hz low-pass) at step ``dt``: ``(Ad, Bd, Cd, Dd)`` (eq. E.33)."""
     A, B, C, D = wk_state_space(band_limit=False)
     Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, C, D), dt, method=method)
     return Ad, Bd, Cd, Dd
 
 
-def seat_acceleration(seat, z, v, c) -> object:
+def seat_acceleration(seat: SeatParameters, z: Any, v: Any, c: Any) -> Any:
     """Absolute seat acceleration ``a_s = -(k z + c v) / m`` (eq. E.5-E.6) for stroke ``z``, rate ``v``, damping ``c``.
 
     The one expression of it in the MPC (numbers or CasADi expressions alike).
@@ -50,7 +57,7 @@ def _series_terms(x_max):
     return n + 1
 
 
-def seat_zoh_step_expr(x, c, w, seat, dt, c_max=None):
+def seat_zoh_step_expr(x: Any, c: Any, w: Any, seat: SeatParameters, dt: float, c_max: float | None = None) -> Any:
     """Exact ZOH step ``x_next = Phi(c) x + Gamma(c) w`` as a CasADi expression (eq. E.8).
 
     Same map as :func:`ride_opt.models.seat.seat_discrete_function` (tested to 1e-13),
@@ -64,7 +71,8 @@ def seat_zoh_step_expr(x, c, w, seat, dt, c_max=None):
 
     (entire in ``q``, so no case split at critical damping), and
     ``Gamma = A^{-1} (exp(A h) - I) [0, -1]'`` with ``exp(A h) - I`` formed with
-    ``expm1`` to keep full precision.
+    ``expm1`` to keep full precision.  ``x``, ``c``, ``w``: CasADi SX or MX expressions (or numbers);
+    the result is of their kind.
     """
     m, k, h = seat.mass_kg, seat.k_N_per_m, float(dt)
     c_hi = max(float(c_max) if c_max is not None else 0.0, seat.c_max, 2 * np.sqrt(k * m))
@@ -74,9 +82,9 @@ def seat_zoh_step_expr(x, c, w, seat, dt, c_max=None):
     q = alpha * alpha - k / m
     qh2 = q * h * h
     from math import factorial
-    Cm1 = 0      # C - 1
-    S = 0
-    term = 1
+    Cm1: Any = 0      # C - 1 (a number, or a CasADi expression of c)
+    S: Any = 0
+    term: Any = 1
     for n in range(n_terms):
         if n > 0:
             term = term * qh2
@@ -99,7 +107,7 @@ def seat_zoh_step_expr(x, c, w, seat, dt, c_max=None):
     return ca.vertcat(z_next, v_next)
 
 
-def seat_zoh_step_function(seat, dt, c_max=None):
+def seat_zoh_step_function(seat: SeatParameters, dt: float, c_max: float | None = None) -> ca.Function:
     """:func:`seat_zoh_step_expr` wrapped as ``F(x[2], c, w) -> x_next`` (SX)."""
     x = ca.SX.sym("x", 2)
     c = ca.SX.sym("c")

@@ -21,10 +21,11 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from ride_opt.control.base import safe_law_damping
 from ride_opt.control.mpc.fallback import CONVERGED, SLACK_TOL, daqp_status
-from ride_opt.control.mpc.problem import SeatMPCProblem, transcribe
+from ride_opt.control.mpc.problem import SeatMPCProblem, Transcription, transcribe
 from ride_opt.control.mpc.sqp_step import STATUS_NAMES, SQPSettings, build_step_function
 from ride_opt.errors import ParameterError
 from ride_opt.runtime.casadi_compile import compile_function
@@ -89,14 +90,18 @@ class StepOutcome:
     v_pred: np.ndarray | None = None
 
 
-def u_prev_of(problem, c_prev) -> float:
+def u_prev_of(problem: SeatMPCProblem, c_prev: float) -> float:
     """The normalised damping ``u = (c - c_min)/(c_max - c_min)`` of ``c_prev``, in [0, 1]."""
-    span = problem.limits.c_max - problem.limits.c_min
-    return float(np.clip((c_prev - problem.limits.c_min) / span, 0.0, 1.0)) if span > 0 else 0.0
+    lim = problem.limits
+    assert lim is not None  # SeatMPCProblem.__post_init__ sets the limits
+    span = lim.c_max - lim.c_min
+    return float(np.clip((c_prev - lim.c_min) / span, 0.0, 1.0)) if span > 0 else 0.0
 
 
-def safe_outcome(problem, x0, statuses, iterations) -> StepOutcome:
+def safe_outcome(problem: SeatMPCProblem, x0: npt.NDArray[np.float64], statuses: list[str],
+                 iterations: int) -> StepOutcome:
     """The safe law's step (:func:`ride_opt.control.base.safe_law_damping`), counted as such."""
+    assert problem.limits is not None  # SeatMPCProblem.__post_init__ sets the limits
     c = safe_law_damping(problem.limits, x0[0], problem.z_lim)
     return StepOutcome(np.full(problem.horizon, c), statuses, safe_law=True, iterations=iterations)
 
@@ -151,14 +156,15 @@ class CompiledStepSolver:
         """Forget the warm start and the ``W_k`` state (the Function's memory)."""
         self._mem[:] = 0.0
 
-    def set_filter_state(self, xa0) -> None:
+    def set_filter_state(self, xa0: npt.ArrayLike) -> None:
         """Overwrite the ``W_k`` state held in the Function's memory."""
         xa0 = np.asarray(xa0, dtype=float).ravel()
         if xa0.size != self.layout.nw:
             raise ParameterError("xa0", f"{xa0.size} values", f"{self.layout.nw} W_k filter states")
         self._mem[self.layout.n_mem - self.layout.nw:] = xa0
 
-    def solve(self, x0, w, c_prev, xa0=None) -> StepOutcome:
+    def solve(self, x0: npt.NDArray[np.float64], w: npt.NDArray[np.float64], c_prev: float,
+              xa0: npt.NDArray[np.float64] | None = None) -> StepOutcome:
         """One control step (``xa0`` is ignored: the ``W_k`` state lives in the Function's memory)."""
         self._x0[:] = x0
         self._w[:] = w
@@ -177,7 +183,8 @@ class CompiledStepSolver:
                            v_pred=self._traj[2 * N:].copy())
 
 
-def penalty_qp_data(problem: SeatMPCProblem, hessian_reg: float, name: str, tr=None) -> ca.Function:
+def penalty_qp_data(problem: SeatMPCProblem, hessian_reg: float, name: str,
+                    tr: Transcription | None = None) -> ca.Function:
     """``(u_bar, p) -> (H, g, A, lba, uba, lbx, ubx)`` of the Gauss-Newton penalty QP in the step ``(du, s)``."""
     tr = transcribe(problem, "condensed") if tr is None else tr
     nu, N = tr.n_u, problem.horizon
@@ -307,7 +314,8 @@ class QPIterationSolver:
         st = self._conic.stats()
         return np.array(sol["x"]).ravel(), daqp_status(st), int(st.get("iter_count", 0) or 0)
 
-    def solve(self, x0, w, c_prev, xa0) -> StepOutcome:
+    def solve(self, x0: npt.NDArray[np.float64], w: npt.NDArray[np.float64], c_prev: float,
+              xa0: npt.NDArray[np.float64]) -> StepOutcome:
         """``max_iter`` Gauss-Newton QPs from the shifted plan (module notes)."""
         pr, nu = self.problem, self.n_u
         p = np.concatenate([x0, w, [u_prev_of(pr, c_prev)], xa0])
@@ -337,7 +345,7 @@ class QPIterationSolver:
         self._ubar = np.concatenate([self._ubar[1:], self._ubar[-1:]])
         N = self.problem.horizon
         if self._y_warm is not None and self.n_u == N and self.n_s == N:
-            def shift(v):
+            def shift(v: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
                 return np.concatenate([b for j in range(v.size // N)
                                        for b in (v[j * N + 1:(j + 1) * N], v[(j + 1) * N - 1:(j + 1) * N])])
             self._x_warm = shift(self._x_warm)

@@ -10,8 +10,16 @@ rate.  A tiny multiple of the identity is added to ``H`` (``hessian_reg``): it m
 convex in the slack and terminal-state directions and changes the step, never the fixed point.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from ride_opt.control.mpc.problem import Transcription
 
 __all__ = ["sqp_iteration_function", "QP_OPTIONS"]
 
@@ -36,7 +44,7 @@ def _viol(val, lo, hi):
     return out
 
 
-def lin_merit_fn(prob, name):
+def lin_merit_fn(prob: Transcription, name: str) -> ca.Function:
     """``(y, p, mu) -> J(y) + mu * viol(y)`` (exact-penalty merit)."""
     mu = ca.SX.sym("mu")
     viol = ca.fmax(_viol(prob.g, prob.lbg, prob.ubg), _viol(prob.y, prob.lby, prob.uby))
@@ -79,7 +87,7 @@ def _qp_with_retries(prob, qp, H_sp, Jg_sp, qp_check_tol, qp_dual_check_tol, nam
     lbd = ca.DM(np.where(np.isfinite(prob.lby), prob.lby, -big)) - Ys
     ubd = ca.DM(np.where(np.isfinite(prob.uby), prob.uby, big)) - Ys
 
-    def qp_call(scale_rows, var_scale=None, tag=""):
+    def qp_call(scale_rows: bool, var_scale: npt.NDArray[np.float64] | None = None, tag: str = "") -> ca.Function:
         # scale_rows: constraint rows normalised to unit Euclidean norm (qrqp can mis-solve degenerate
         # QPs whose stroke rows are ~1e-3 while the bounds are ~1); multipliers scaled back.
         # var_scale: the QP solved in d = S e (S = diag(var_scale)), solution and multipliers mapped back
@@ -150,7 +158,8 @@ def _qp_with_retries(prob, qp, H_sp, Jg_sp, qp_check_tol, qp_dual_check_tol, nam
             pass_fn))
 
 
-    def solve(Hm, gm, Am, gv, Y, LY, LG):
+    def solve(Hm: ca.MX, gm: ca.MX, Am: ca.MX, gv: ca.MX, Y: ca.MX, LY: ca.MX, LG: ca.MX
+              ) -> tuple[ca.MX, ca.MX, ca.MX, ca.MX]:
         d, lam_x, lam_a, fail = qp_fn(Hm, gm, Am, gv, Y, LY, LG)
         for fn in retry_fns:
             d, lam_x, lam_a, fail = fn(fail, Hm, gm, Am, gv, Y, LY, LG, d, lam_x, lam_a)
@@ -158,9 +167,11 @@ def _qp_with_retries(prob, qp, H_sp, Jg_sp, qp_check_tol, qp_dual_check_tol, nam
     return solve
 
 
-def sqp_iteration_function(prob, hessian_reg=1e-10, qpsol="qrqp", qp_options=None, name="sqp_iter",
-                           slack_reg=1e-6, qp_check_tol=1e-7, line_search=8, armijo=1e-4, full_step_below=1e-8,
-                           project=True, qp_dual_check_tol=1e-6):
+def sqp_iteration_function(prob: Transcription, hessian_reg: float = 1e-10, qpsol: str = "qrqp",
+                           qp_options: dict[str, Any] | None = None, name: str = "sqp_iter", slack_reg: float = 1e-6,
+                           qp_check_tol: float = 1e-7, line_search: int = 8, armijo: float = 1e-4,
+                           full_step_below: float = 1e-8, project: bool = True,
+                           qp_dual_check_tol: float = 1e-6) -> ca.Function:
     """One Gauss-Newton SQP iteration with a full step, as a CasADi Function.
 
     ``(y, lam_y, lam_g, p) -> (y_next, lam_y_next, lam_g_next, step_inf, viol, cost, qp_fail)``:

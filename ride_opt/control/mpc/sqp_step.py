@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ride_opt.control.mpc.problem import transcribe
+from ride_opt.control.mpc.problem import SeatMPCProblem, transcribe
 from ride_opt.control.mpc.seat_step import seat_acceleration, seat_zoh_step_expr, wk_discrete
 from ride_opt.control.mpc.sqp_ocp import sqp_iteration_function
 
@@ -90,7 +90,7 @@ class SQPSettings:
     rti: bool = False
     budget_accept: bool = True
 
-    def qp_options(self):
+    def qp_options(self) -> dict[str, float]:
         return {"dual_inf_tol": self.qp_dual_tol, "constr_viol_tol": self.qp_primal_tol}
 
 
@@ -231,7 +231,8 @@ def _soft_chain(softs, loops, hard, lim, steps, done, u_first, p, name):
     return u_s, slack_max, traj_s, cost_s, st_s, it_s, done
 
 
-def build_step_function(problem, form="condensed", settings=SQPSettings(), name="mpc_step", warm_duals=True):
+def build_step_function(problem: SeatMPCProblem, form: str = "condensed", settings: SQPSettings = SQPSettings(),
+                        name: str = "mpc_step", warm_duals: bool = True) -> tuple[ca.Function, StepLayout]:
     """Build the control-step Function of the module notes for ``problem`` (a :class:`SeatMPCProblem`).
 
     Returns
@@ -251,6 +252,7 @@ def build_step_function(problem, form="condensed", settings=SQPSettings(), name=
                                                     name=f"{name}_soft{j}_it"), settings, f"{name}_soft{j}")
                for j, sp in enumerate(softs)]
     lim, seat, z_lim = pr.limits, pr.seat, pr.z_lim
+    assert lim is not None  # SeatMPCProblem.__post_init__ sets the limits
     c_min, c_max, c_pas = lim.c_min, lim.c_max, lim.c_passive
     span = c_max - c_min
     nw = hard.nw

@@ -29,12 +29,16 @@ import os
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ride_opt.errors import ParameterError
 from ride_opt.runtime.casadi_compile import find_c_compiler, patch_qp_flags
+
+if TYPE_CHECKING:
+    from ride_opt.control.mpc.controller import SeatMPC
 
 __all__ = ["write_export", "ExportResult", "exportable", "export_options", "TEMPLATES"]
 
@@ -94,7 +98,7 @@ def _template(name: str, **fields) -> str:
     return text.format(**fields) if fields else text
 
 
-def write_export(ctl, replay: np.ndarray, out_dir, variant: str, build: bool = True, problem: str = "",
+def write_export(ctl: "SeatMPC", replay: np.ndarray, out_dir: str | os.PathLike[str], variant: str, build: bool = True, problem: str = "",
                  preview_source: str = "") -> ExportResult:
     """Write (and build) the C export of controller ``ctl`` (a compiled-step :class:`SeatMPC`) into ``out_dir``.
 
