@@ -13,6 +13,12 @@ gravel road at 10 s and 30 s; a controller not listed takes the registry's
 ``relative_cost``).  A batch on ``w`` workers costs :data:`POOL_START_S` plus its runs / ``w``.
 """
 
+from __future__ import annotations
+
+import os
+from collections.abc import Collection, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
 from ride_opt.control.registry import controller_entry
 from ride_opt.design.table43 import (  # noqa: F401
     FREQ_EVAL_S,
@@ -26,6 +32,14 @@ from ride_opt.design.table43 import (  # noqa: F401
     table43_units,
     td_ride_cost,
 )
+
+if TYPE_CHECKING:
+    from ride_opt.bench.horizon import HorizonSweep
+    from ride_opt.bench.mpc_suite import MPCProblem
+    from ride_opt.sweep.spec import PointSpec
+
+#: a stage's units of work: ``[(label, expected wall s)]``
+Units = list[tuple[str, float]]
 
 #: wall s per simulated s of a passive run, dt = 0.01, details on (metrics, 1/3-octave spectra)
 SIM_S_PER_S = 0.0125
@@ -55,7 +69,7 @@ BUMP_RUNS_S = BUMP_RUN_S + BUMP_REFERENCE_S
 
 
 
-def controller_cost(name):
+def controller_cost(name: str) -> tuple[float, float]:
     """``(factor, build_s)`` of a controller (:data:`CONTROLLER_COST`, else its registry ``relative_cost``)."""
     if name in CONTROLLER_COST:
         return CONTROLLER_COST[name]
@@ -65,13 +79,13 @@ def controller_cost(name):
         return 5.0, 0.5
 
 
-def run_cost(controller="passive", duration_s=120.0, dt=0.01):
+def run_cost(controller: str = "passive", duration_s: float = 120.0, dt: float = 0.01) -> float:
     """Expected wall s of one full-truck time-domain run."""
     factor, build = controller_cost(controller)
     return RUN_OVERHEAD_S + build + SIM_S_PER_S * factor * float(duration_s) * 0.01 / float(dt)
 
 
-def point_cost(point):
+def point_cost(point: PointSpec) -> float:
     """Expected wall s of a sweep point (:class:`ride_opt.sweep.spec.PointSpec`)."""
     if point.method == "frequency":
         return FREQ_EVAL_S
@@ -81,7 +95,7 @@ def point_cost(point):
     return c
 
 
-def batch_cost(costs, workers):
+def batch_cost(costs: Iterable[float], workers: int) -> float:
     """Expected wall s of a batch of runs of ``costs`` on ``workers`` processes."""
     costs = list(costs)
     if not costs:
@@ -92,7 +106,7 @@ def batch_cost(costs, workers):
     return POOL_START_S + sum(costs) / w
 
 
-def ride_units(seeds, duration_s, workers, n_roads=2):
+def ride_units(seeds: int, duration_s: float, workers: int, n_roads: int = 2) -> Units:
     """The ride stage: frequency domain, the baseline runs (one batch), figures."""
     runs = [run_cost("passive", duration_s)] * (n_roads * seeds)
     fig_dur = min(duration_s, 120.0)
@@ -100,7 +114,7 @@ def ride_units(seeds, duration_s, workers, n_roads=2):
             ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig_dur) + BUMP_RUNS_S + 6 * FIGURE_S)]  # = ride_figures' units
 
 
-def design_units(quick=False):
+def design_units(quick: bool = False) -> Units:
     """The design stage: mount maps, Table 4.3, cab damping, frame study, figures."""
     grid = 21 if quick else 41
     units = [("rear-cab mounts (map)", mount_cost("rear", 5, grid)),
@@ -118,19 +132,20 @@ def design_units(quick=False):
     return units
 
 
-def rls_units(duration_s=30.0):
+def rls_units(duration_s: float = 30.0) -> Units:
     """The RLS stage: the identification run, the estimate, and four 120 s rides with the gains."""
     return [("identification run", 0.1 + PLAIN_SIM_S_PER_S * duration_s * 2), ("RLS estimate", 0.3)] + \
         [(f"ride {k + 1}/4", 0.1 + PLAIN_SIM_S_PER_S * 1.2 * 120.0) for k in range(4)]
 
 
-def seat_variant_cost(variant, duration_s, dt=0.01, horizon=None):
+def seat_variant_cost(variant: str, duration_s: float, dt: float = 0.01, horizon: int | None = None) -> float:
     """Expected wall s of one variant in the 1-d.o.f. seat loop of the MPC suite."""
     h = max(1.0, (horizon or 10) / 10.0) ** 0.5
     return MPC_SEAT_BUILD_S + MPC_SEAT_S_PER_S * controller_cost(variant)[0] * duration_s * 0.01 / dt * h
 
 
-def mpc_units(quick=False, paths=None):
+def mpc_units(quick: bool = False,
+              paths: Sequence[str | os.PathLike[str]] | None = None) -> list[tuple[MPCProblem, float]]:
     """The MPC benchmark: one unit per problem of the suite (``paths``, default the suite's problems
     without the full-truck ones) with its variants' expected cost: ``[(problem, cost)]``."""
     from ride_opt.bench.mpc_suite import default_problem_paths, load_problem
@@ -149,7 +164,7 @@ def mpc_units(quick=False, paths=None):
     return units
 
 
-def horizon_sweep_units(sweep, quick=False):
+def horizon_sweep_units(sweep: HorizonSweep, quick: bool = False) -> Units:
     """The units of :func:`ride_opt.bench.horizon.run_horizon_sweep`, one per road x seed x horizon
     (the baselines with the first horizon), in the order it reports them."""
     first = sweep.problem(sweep.roads[0][0], sweep.roads[0][1], sweep.seeds[0], sweep.horizons[0], sweep.mpc_variants)
@@ -165,7 +180,8 @@ def horizon_sweep_units(sweep, quick=False):
     return units
 
 
-def bench_controller_units(rows, quick=False, passes=None, loop_duration_s=None, step_duration_s=None):
+def bench_controller_units(rows: Iterable[tuple[str, int | None]], quick: bool = False, passes: int | None = None,
+                           loop_duration_s: float | None = None, step_duration_s: float | None = None) -> Units:
     """The units of :func:`ride_opt.bench.controller_timing.time_controllers`, one per ``(name, horizon)`` row:
     ``passes`` timed 1-d.o.f. seat loops and one full-truck closed loop."""
     passes = passes if passes is not None else (1 if quick else 3)
@@ -187,14 +203,15 @@ MPC_SEAT_BUILD_S = 0.07
 MPC_BASE_S = 0.4
 
 
-def model_units():
+def model_units() -> dict[str, Units]:
     """The three model stages (each one unit): modes (two modal analyses), static loads, beaming."""
     return {"modes": [("modal analyses", 0.05)], "static_loads": [("static loads", 0.02)],
             "beaming": [("beaming", 0.05)]}
 
 
-def controller_spec_costs(seeds_smooth, seeds_gravel, seeds_mpc, duration_s, mpc_duration_s, n_extra=2,
-                          controllers=None):
+def controller_spec_costs(seeds_smooth: int, seeds_gravel: int, seeds_mpc: int | None, duration_s: float,
+                          mpc_duration_s: float | None, n_extra: int = 2,
+                          controllers: Sequence[str] | None = None) -> list[float]:
     """Expected wall s of each simulation of the controller stage (the specs of
     :func:`ride_opt.study.stage_control.controllers_stage`; ``n_extra`` fuzzy configurations, FSO1/FSO2).
 
@@ -209,7 +226,7 @@ def controller_spec_costs(seeds_smooth, seeds_gravel, seeds_mpc, duration_s, mpc
     mpc = [c for c in names if controller_entry(c).predictive]
     if "weighted_nmpc" in mpc and "weighted_nmpc_thesis" not in mpc:
         mpc.append("weighted_nmpc_thesis")
-    runs = {}
+    runs: dict[tuple[str, tuple[tuple[str, Any], ...]], str] = {}
     for c in mpc:
         how = run_as(c)
         runs.setdefault((how.run_controller, tuple(sorted(how.options.items()))), how.run_controller)
@@ -222,14 +239,15 @@ def controller_spec_costs(seeds_smooth, seeds_gravel, seeds_mpc, duration_s, mpc
     return costs
 
 
-def crosscheck_plan_costs(duration_s, n_seeds=1, controllers=None):
+def crosscheck_plan_costs(duration_s: float, n_seeds: int = 1, controllers: Sequence[str] | None = None) -> list[float]:
     """Expected wall s of the cross-check's IPOPT runs (each twinned preset on ``n_seeds`` seeds)."""
     from ride_opt.study.crosscheck import twinned_controllers
 
     return [run_cost(c, duration_s) for c in twinned_controllers(controllers) for _ in range(n_seeds)]
 
 
-def controllers_units(run_costs, workers, duration_s, crosscheck=()):
+def controllers_units(run_costs: Iterable[float], workers: int, duration_s: float,
+                      crosscheck: Iterable[float] = ()) -> Units:
     """The controller stage: the runs (one batch), the IPOPT cross-check runs (``crosscheck``: their
     costs, one batch), the figures (two gravel stroke runs and the plots)."""
     fig = min(duration_s, 120.0)
@@ -238,18 +256,18 @@ def controllers_units(run_costs, workers, duration_s, crosscheck=()):
             ("figures", 2 * (0.1 + PLAIN_SIM_S_PER_S * fig) + 4 * FIGURE_S)]
 
 
-def crosscheck_costs(points):
+def crosscheck_costs(points: Iterable[PointSpec]) -> list[float]:
     """Expected wall s of the IPOPT runs of the solver cross-check (the twins' rows are already run)."""
     return [point_cost(p) for p in points]
 
 
-def bump_stop_costs(seeds, duration_s, n_curves=3):
+def bump_stop_costs(seeds: int, duration_s: float, n_curves: int = 3) -> list[float]:
     """Expected wall s of each run of the bump-stop sensitivity (passive, skyhook, fuzzy, quadrant per curve)."""
     return [run_cost(c, duration_s) for _ in range(n_curves) for c in ("passive", "skyhook", "fuzzy", "quadrant")
             for _ in range(seeds)]
 
 
-def gravel_ensemble_points(seeds, duration_s):
+def gravel_ensemble_points(seeds: int, duration_s: float) -> tuple[PointSpec, ...]:
     """The points of the gravel seed ensemble (``problems/sweeps/gravel_controllers.toml`` with ``seeds`` x
     ``duration_s``: :func:`ride_opt.sweep.runner.gravel_comparison_spec`)."""
     from ride_opt.sweep.runner import gravel_comparison_spec
@@ -257,7 +275,7 @@ def gravel_ensemble_points(seeds, duration_s):
     return gravel_comparison_spec(int(seeds), float(duration_s)).points
 
 
-def reproduce_plan(cfg, quick, wanted, workers):
+def reproduce_plan(cfg: Mapping[str, Any], quick: bool, wanted: Collection[str], workers: int) -> dict[str, float]:
     """Expected wall s of every stage ``ride-opt reproduce`` will run, in order: ``{stage: cost}``.
 
     ``cfg`` is the run size (``ride_opt.study.pipeline.SETTINGS``), ``wanted`` the stages asked for.
@@ -281,6 +299,7 @@ def reproduce_plan(cfg, quick, wanted, workers):
         seen, pc = set(), []
         for p in pts:
             how = run_as(p.controller)
+            assert p.seed is not None  # every point of the seed ensemble has its seed
             key = (how.run_controller, tuple(sorted(how.options.items())), p.seed)
             if key not in seen and p.seed >= shared:
                 seen.add(key)
@@ -297,12 +316,12 @@ def reproduce_plan(cfg, quick, wanted, workers):
 CALIBRATE_S = 3.0
 
 
-def frame_study_cost(n_frequencies=17):
+def frame_study_cost(n_frequencies: int = 17) -> float:
     """Expected wall s of :func:`ride_opt.design.frame.frame_study` (about 4.5 s for the default 17 frequencies)."""
     return 0.5 + 4.0 * n_frequencies / 17.0
 
 
-def ride_command_cost(method, controller, duration_s, dt=0.01, plots=False):
+def ride_command_cost(method: str, controller: str, duration_s: float, dt: float = 0.01, plots: bool = False) -> float:
     """Expected wall s of ``ride-opt ride`` (one run; figures if ``plots``)."""
     c = RIDE_FD_S if method == "frequency" else run_cost(controller, duration_s, dt)
     return c + (4 * FIGURE_S if plots else 0.0)

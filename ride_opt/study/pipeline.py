@@ -22,7 +22,8 @@ import platform
 import signal
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -221,7 +222,7 @@ def _reproduce(out_dir, quick, workers, progress, stages, truck_file, cpu_second
                            "note": "stages taken over from the interrupted run in this folder (their times are "
                                    "that run's); totals add both runs"}
 
-    def snapshot(partial, interrupted_by=None):
+    def snapshot(partial: bool, interrupted_by: str | None = None) -> dict[str, Any]:
         """The results as written now (``partial``: with what a resumed run needs)."""
         res = dict(results)
         res["timing"] = {"stage_wall_s": wall,
@@ -239,14 +240,15 @@ def _reproduce(out_dir, quick, workers, progress, stages, truck_file, cpu_second
                         "interrupted_by": interrupted_by, "resume": {"extra_configs": _jsonable(extra)}})
         return res
 
-    def save(res):
+    def save(res: dict[str, Any]) -> None:
         from ride_opt.study.report_thesis import comparison_page, page_inputs
 
         write_files_atomically({os.path.join(out_dir, "results.json"): json.dumps(res, indent=1, allow_nan=False),
                                 os.path.join(out_dir, "report.md"): report_text(res, out_dir),
                                 os.path.join(out_dir, "thesis_comparison.md"): comparison_page(page_inputs(res))})
 
-    def run(name, fn, units=None, part=False):
+    def run(name: str, fn: Callable[[], Any], units: Sequence[tuple[str, float]] | None = None,
+            part: bool = False) -> None:
         """Run stage ``name`` (``part``: a part of the controller stage, stored inside it) and save the results."""
         if name in reused:
             return
@@ -278,11 +280,11 @@ def _reproduce(out_dir, quick, workers, progress, stages, truck_file, cpu_second
         current[0] = None
         save(snapshot(partial=True))
 
-    def controllers_ran():
+    def controllers_ran() -> bool:
         return "controllers" in wanted and isinstance(results["controllers"], dict) \
             and "by_road" in results["controllers"]
 
-    def design():
+    def design() -> dict[str, Any]:
         res, ex = stage_design.design_stage(fig_dir, quick=quick, progress=prog, truck_file=truck_file)
         extra.update(ex)
         return res
@@ -354,7 +356,7 @@ def collect_failures(results: dict) -> list[dict]:
     """
     out = []
 
-    def walk(obj, path):
+    def walk(obj: object, path: str) -> None:
         if isinstance(obj, dict):
             if obj.get("status") == "failed":
                 out.append({"where": path, "what": str(obj.get("error") or "; ".join(map(str, obj.get("errors") or []))

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 if TYPE_CHECKING:
     from ride_opt.excitation.profiles import RoadProfile
@@ -193,7 +194,7 @@ def design_quantities(rear: TruckParameters, full: TruckParameters, method: str 
     from ride_opt.design.mounts import mounts_truck, optimize_mounts
     from ride_opt.units import mph
 
-    def ev(t):
+    def ev(t: TruckParameters) -> tuple[float, float]:
         if method == "continuous":
             r = ride_frequency_domain(t, "smooth_highway", mph(60.0), weighting_method="continuous").weighted_rms_g
         else:
@@ -348,7 +349,7 @@ def band_decomposition(baseline: TruckParameters, variant: TruckParameters) -> B
     from ride_opt.analysis.frequency import ride_frequency_domain
     from ride_opt.units import mph
 
-    def ms(t):
+    def ms(t: TruckParameters) -> dict[str, list[float]]:
         r = ride_frequency_domain(t, "smooth_highway", mph(60.0), weighting_method="continuous")
         f, out = r.f_hz, {}
         for ch, S, w in (("vertical", r.psd_vertical, "Wk"), ("longitudinal", r.psd_longitudinal, "Wd")):
@@ -406,7 +407,7 @@ def fig_4_18_joint_fit() -> JointFit:
     th = {"total": DESIGN_TARGETS["full_vs_baseline_total"][0],
           "longitudinal": DESIGN_TARGETS["full_vs_baseline_longitudinal"][0]}
 
-    def ours(x):
+    def ours(x: npt.NDArray[np.float64]) -> dict[str, float]:
         ds, k = float(x[0]), float(x[1])
         b = obj.evaluate(replace(rear, ds=ds))
         f = obj.evaluate(replace(full, ds=ds, k_cf=full.k_cf * k, k_cr=full.k_cr * k, c_cf=full.c_cf * k,
