@@ -665,6 +665,10 @@ class MPCBenchResult(ResultMixin):
             # None (not computed) and negative counts (a solver that reports none) show as '-'
             return "-" if x is None or (isinstance(x, (int, float)) and x < 0) else format(x, fmt)
 
+        def signed(x: Any, fmt: str) -> str:
+            # a change % has either sign: only None (no passive row to compare with) shows as '-'
+            return "-" if x is None else format(x, fmt)
+
         wv = max([len("variant")] + [len(r.variant) for r in self.rows])
         wp = max([len("preview")] + [len(r.preview_source or "-") for r in self.rows])
         head = (f"{'variant':{wv}s} {'preview':{wp}s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
@@ -679,7 +683,7 @@ class MPCBenchResult(ResultMixin):
                 lines.append(
                     f"{r.variant:{wv}s} {r.preview_source or '-':{wp}s} {r.horizon:3d} {r.vertical_g:7.4f} "
                     f"{r.total_g:7.4f} {100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} "
-                    f"{f(r.change_vs_passive_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} "
+                    f"{signed(r.change_vs_passive_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} "
                     f"{f(r.iterations_mean, '5.1f'):>5s} {ok:>11s} {f(a['soft'] if a else None, '4d'):>4s} "
                     f"{f(a['safe_law'] if a else None, '4d'):>4s} {r.wall_s:7.2f}")
         import textwrap

@@ -283,13 +283,15 @@ def _bench_row(**kw):
 
 
 def test_mpc_bench_table_fits_120_columns_without_sentinels():
-    rows = [_bench_row(), _bench_row(variant="passive", horizon=0, iterations_mean=None, accounting=None,
-                                     median_solve_ms=None, preview_source="")]
+    rows = [_bench_row(change_vs_passive_pct=-47.6),
+            _bench_row(variant="passive", horizon=0, iterations_mean=None, accounting=None,
+                       median_solve_ms=None, preview_source="", change_vs_passive_pct=0.0)]
     res = R.MPCBenchResult(rows=rows, notes=["a note " * 40], horizon_summary=[])
     narrow = res.text()
     assert max(len(line) for line in narrow.splitlines()) <= 120
     table = narrow.split("note:")[0]
     assert "-1.0" not in table                              # a solver without an iteration count shows '-'
     assert "11995/12000" in table                           # solved + acceptable of all solver calls
+    assert "-47.6" in table                                 # a change % is signed: negative (better) is shown
     wide = res.text(wide=True)
     assert "rms m/s2" in wide and max(len(line) for line in wide.splitlines()) > 120
