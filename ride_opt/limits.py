@@ -35,6 +35,10 @@ road-sensor look-ahead     (0, 200] m         the sensed profile is stored ahead
 road-sensor noise          0 .. 50 mm         [1 mm]
 road-sensor latency        0 .. 1000 ms       [10 ms]
 road-sensor rate           10 .. 20000 Hz     readings per second [1000 Hz]
+sensor errors              SENSOR_ERRORS      the errors of a road sensor on the truck
+                                              (ride_opt.control.preview.sensors): mount,
+                                              IMU, odometry, dropouts; one table for the
+                                              Python API, problem files and sweep files
 input file (TOML)          <= 10 MiB          the shipped problem files are below 10 kB
 =========================  =================  =============================================
 """
@@ -59,3 +63,19 @@ SENSOR_NOISE_MM = (0.0, 50.0)
 SENSOR_LATENCY_MS = (0.0, 1000.0)
 SENSOR_RATE_HZ = (10.0, 20000.0)
 INPUT_FILE_BYTES = 10 * 2**20
+
+#: errors of a road sensor mounted on the truck (ride_opt.control.preview.sensors.SensorErrors field ->
+#: (unit, (lo, hi))); the defaults and their sources are in that module.  Closed ranges.
+SENSOR_ERRORS = {
+    "mount_ahead_m": ("m", (0.0, 3.0)),              # sensor ahead of the front axle (bumper overhang) [1.2 m]
+    "mount_height_m": ("m", (0.2, 4.0)),             # above the road: bumper .. cab roof [0.8 m]
+    "gyro_noise_dps_rthz": ("deg/s/sqrt(Hz)", (0.0, 1.0)),      # [0.014]
+    "gyro_bias_dps": ("deg/s", (-10.0, 10.0)),                  # [1]
+    "accel_noise_ug_rthz": ("ug/sqrt(Hz)", (0.0, 10000.0)),     # [175]
+    "accel_bias_mg": ("mg", (-200.0, 200.0)),                   # [20]
+    "imu_filter_tau_s": ("s", (0.1, 60.0)),          # high-pass time constant of the compensation [3 s]
+    "odometry_error_pct": ("%", (-10.0, 10.0)),      # wheel-speed scale error [1 %]
+    "dropout_pct": ("%", (0.0, 50.0)),               # randomly missed readings [1 %]
+    "burst_rate_hz": ("1/s", (0.0, 10.0)),           # dropout bursts per second [0.2]
+    "burst_ms": ("ms", (0.0, 1000.0)),               # mean burst length [50 ms]
+}

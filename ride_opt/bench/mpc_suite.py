@@ -97,6 +97,11 @@ _FIELDS = {
     "sensor_noise_mm": "road_sensor: noise per reading, mm, in [0, 50] (default 1)",
     "sensor_latency_ms": "road_sensor: latency, ms, in [0, 1000] (default 10)",
     "sensor_rate_hz": "road_sensor: readings per second, in [10, 20000] (default 1000)",
+    "sensor_errors": "road_sensor: list of sensor-error cases, one row each (ride_opt.control.preview.sensors."
+                     "SENSOR_ERROR_CASES: ideal, realistic, uncompensated, <error>_1x / _3x); default: the ideal "
+                     "sensor of the other keys",
+    "sensor_error": "road_sensor: table of SensorErrors settings replacing the stated defaults (ranges "
+                    "ride_opt.limits.SENSOR_ERRORS), with sensor_errors",
     "truck": "truck file for the truck loop (default baseline_rear_cab)",
 }
 
@@ -127,6 +132,8 @@ class MPCProblem:
     sensor_latency_ms: float = 10.0
     sensor_rate_hz: float = 1000.0
     truck: str = "baseline_rear_cab"
+    sensor_errors: tuple = ()
+    sensor_error: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for key in ("name", "description"):
@@ -190,6 +197,10 @@ class MPCProblem:
         if len(set(variants)) != len(variants):
             raise ParameterError("variants", list(variants), "a list without repetitions")
         object.__setattr__(self, "variants", tuple(variants))
+        from ride_opt.control.preview.sensors import check_error_settings
+
+        cases, _ = check_error_settings(self.sensor_errors, self.sensor_error)
+        object.__setattr__(self, "sensor_errors", cases)
 
     @property
     def limits(self):
@@ -208,6 +219,7 @@ class MPCProblem:
     def to_dict(self):
         d = asdict(self)
         d["variants"] = list(self.variants)
+        d["sensor_errors"] = list(self.sensor_errors)
         if not isinstance(self.preview_source, str):
             d["preview_source"] = list(self.preview_source)
         return d
@@ -244,7 +256,7 @@ def load_problem(path):
         problem = MPCProblem(path=str(path), **data)
     except ParameterError as exc:
         raise ParameterError(f"{path.name}: {exc.field}", exc.value, exc.allowed) from None
-    given = [k for k in SENSOR_KEYS if k in data]
+    given = [k for k in (*SENSOR_KEYS, "sensor_errors", "sensor_error") if k in data]
     if given and "road_sensor" not in problem.preview_sources:
         raise ParameterError(f"{path.name}: {given[0]}", data[given[0]], "a road-sensor setting only with "
                              f"'road_sensor' in preview_source (given: {', '.join(problem.preview_sources)})")
@@ -360,6 +372,10 @@ class BenchRow:
     preview_source: str = ""
     preview: dict = field(default_factory=dict)
     prediction_rms_m_s2: float | None = None
+    #: sensor-error case of a road_sensor row (ride_opt.control.preview.sensors), "" elsewhere
+    sensor_errors: str = ""
+    #: (passive - row) / (passive - oracle) of vertical_g, same variant with the oracle preview (truck-loop rows)
+    oracle_gain_share: float | None = None
     diagnostics: dict = field(default_factory=dict)
     accounting: dict | None = None
 

@@ -20,7 +20,8 @@ from ride_opt import limits
 from ride_opt import validation as val
 from ride_opt.errors import ParameterError
 
-__all__ = ["RoadSensorSpec", "RoadKnowledge", "random_walk_intensity", "SENSOR_BOUNDS", "check_sensor_value"]
+__all__ = ["RoadSensorSpec", "RoadKnowledge", "random_walk_intensity", "SENSOR_BOUNDS", "DEFAULT_SMOOTHING_M",
+           "check_bounded", "check_sensor_value"]
 
 #: RoadSensorSpec field -> (unit, (lo, hi) of :mod:`ride_opt.limits`, lower end open); the one description of the
 #: sensor's bounds, shared by the ride flags, the sweep axes and the MPC problem files
@@ -32,6 +33,10 @@ SENSOR_BOUNDS = {
 }
 
 
+#: Savitzky-Golay smoothing window of the sensed road, m (whatever the noise; see :class:`RoadSensorSpec`)
+DEFAULT_SMOOTHING_M = 0.25
+
+
 class _Shown(str):
     """A number shown as typed-like text in the error (``1e+12`` rather than ``1000000000000.0``)."""
 
@@ -39,7 +44,46 @@ class _Shown(str):
         return str(self)
 
 
-def check_sensor_value(field: str, value, name: str | None = None) -> float:
+def check_bounded(field: str, value: object, unit: str, bounds: tuple[float, float], lo_open: bool = False,
+                  name: str | None = None) -> float:
+    """Return ``value`` as a float if it is a finite number within ``bounds`` (the one bounds check of the sensor).
+
+    Parameters
+    ----------
+    field : str
+        The setting's name (used when ``name`` is not given).
+    value : object
+        The value given.
+    unit : str
+        Unit shown in the error.
+    bounds : tuple of float
+        ``(lo, hi)`` of :mod:`ride_opt.limits`, closed unless ``lo_open``.
+    lo_open : bool
+        The lower end is excluded.
+    name : str, optional
+        The name the user gave it (a flag, or a problem-file key), for the error.
+
+    Returns
+    -------
+    float
+        The checked value.
+
+    Raises
+    ------
+    ParameterError
+        Not a finite number, or outside the bounds.
+    """
+    lo, hi = bounds
+    allowed = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}] {unit} (ride_opt.limits)"
+    name = field if name is None else name
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(name, value, allowed)
+    if value > hi or value < lo or (lo_open and value == lo):
+        raise ParameterError(name, _Shown(f"{value:g}"), allowed)
+    return float(value)
+
+
+def check_sensor_value(field: str, value: object, name: str | None = None) -> float:
     """Return the road-sensor setting ``value`` of ``field`` (a :data:`SENSOR_BOUNDS` key) as a float.
 
     Parameters
@@ -52,19 +96,18 @@ def check_sensor_value(field: str, value, name: str | None = None) -> float:
         The name the user gave it (a problem-file key such as ``"sensor_rate_hz"``), for the error;
         default ``field``.
 
+    Returns
+    -------
+    float
+        The checked value.
+
     Raises
     ------
     ParameterError
         Not a finite number, or outside the bounds of :mod:`ride_opt.limits` (lower end open for the look-ahead).
     """
-    unit, (lo, hi), lo_open = SENSOR_BOUNDS[field]
-    allowed = f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}] {unit} (ride_opt.limits)"
-    name = field if name is None else name
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ParameterError(name, value, allowed)
-    if value > hi or value < lo or (lo_open and value == lo):
-        raise ParameterError(name, _Shown(f"{value:g}"), allowed)
-    return float(value)
+    unit, bounds, lo_open = SENSOR_BOUNDS[field]
+    return check_bounded(field, value, unit, bounds, lo_open, name)
 
 
 @dataclass(frozen=True)
@@ -86,8 +129,9 @@ class RoadSensorSpec:
     The bounds are those of :mod:`ride_opt.limits` (:data:`SENSOR_BOUNDS`).
     smoothing_m : float or None
         Length of the Savitzky-Golay (quadratic) smoothing window along the road, m;
-        None: 0 for a noise-free sensor, else 0.25 m (wavelengths below ~0.5 m hardly
-        reach the cab: 0.5 m at 60 mph is 54 Hz).
+        None: :data:`DEFAULT_SMOOTHING_M` (wavelengths below ~0.5 m hardly reach the cab:
+        0.5 m at 60 mph is 54 Hz).  The smoothing does not depend on ``noise_mm``: a
+        noise-free sensor is processed as a noisy one, so a noise sweep changes only the noise.
     """
 
     lookahead_m: float = 10.0
@@ -103,12 +147,12 @@ class RoadSensorSpec:
             object.__setattr__(self, "smoothing_m", val.non_negative("smoothing_m", self.smoothing_m, "m"))
 
     @property
-    def window_m(self):
-        if self.smoothing_m is not None:
-            return self.smoothing_m
-        return 0.0 if self.noise_mm == 0 else 0.25
+    def window_m(self) -> float:
+        """The smoothing window used, m (``smoothing_m``, default :data:`DEFAULT_SMOOTHING_M`; independent of noise)."""
+        return DEFAULT_SMOOTHING_M if self.smoothing_m is None else self.smoothing_m
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """The settings and the smoothing window used (JSON-ready)."""
         d = asdict(self)
         d["window_m"] = self.window_m
         return d

@@ -46,6 +46,7 @@ from ride_opt.control.base import SeatController, SeatMeasurement, StepTimer
 from ride_opt.control.preview.kalman import SteadyKalmanFilter, riccati_gain
 from ride_opt.control.preview.model import preview_model
 from ride_opt.control.preview.road import RoadKnowledge, RoadSensorSpec, random_walk_intensity
+from ride_opt.control.preview.sensors import MountedSensor, ReadingResampler, SensorErrors, mount_row
 from ride_opt.errors import ParameterError
 from ride_opt.excitation.profiles import RoadProfile, axle_inputs
 
@@ -82,6 +83,10 @@ class PreviewSpec:
     none_model : {"hold", "zero"}
         ``none``: the measured seat-mount acceleration held over the horizon, or only the
         current value (zero afterwards: the disturbance's mean).
+    errors : SensorErrors or None
+        ``road_sensor``: the sensor on the moving tractor frame with these errors
+        (:mod:`~ride_opt.control.preview.sensors`: mount, IMU compensation, odometry,
+        dropouts); None: the ideal sensor that knows where each reading lies.
     """
 
     source: str = "road_sensor"
@@ -90,16 +95,20 @@ class PreviewSpec:
     error_budget: bool = True
     road_state_tau_s: float = 1.0
     none_model: str = "hold"
+    errors: SensorErrors | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         val.one_of("preview_source", self.source, PREVIEW_SOURCES)
         if not isinstance(self.sensor, RoadSensorSpec):
             raise ParameterError("sensor", self.sensor, "a RoadSensorSpec")
         val.non_negative("sensor_noise_scale", self.sensor_noise_scale)
         val.positive("road_state_tau_s", self.road_state_tau_s, "s")
         val.one_of("none_model", self.none_model, ("hold", "zero"))
+        if self.errors is not None and not isinstance(self.errors, SensorErrors):
+            raise ParameterError("errors", self.errors, "a SensorErrors or None")
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """The source and its settings (JSON-ready)."""
         d = {"source": self.source, "sensor_noise_scale": self.sensor_noise_scale}
         if self.source == "wheelbase":
             d["road_state_tau_s"] = self.road_state_tau_s
@@ -107,21 +116,26 @@ class PreviewSpec:
             d["none_model"] = self.none_model
         if self.source == "road_sensor":
             d["sensor"] = self.sensor.to_dict()
+            if self.errors is not None:
+                d["sensor_errors"] = self.errors.to_dict()
         return d
 
-    def label(self):
+    def label(self) -> str:
+        """A short human-readable name of the source and its settings."""
         if self.source == "none":
             return f"none({self.none_model})"
         if self.source == "road_sensor":
             s = self.sensor
-            return f"road_sensor(L={s.lookahead_m:g} m, {s.noise_mm:g} mm, {s.latency_ms:g} ms, {s.rate_hz:g} Hz)"
+            extra = "" if self.errors is None else f", mounted, compensation {self.errors.compensation}"
+            return (f"road_sensor(L={s.lookahead_m:g} m, {s.noise_mm:g} mm, {s.latency_ms:g} ms, {s.rate_hz:g} Hz"
+                    f"{extra})")
         return self.source
 
 
 class _Plant:
     """Sensor models of one run (they read the true state and road; the estimator does not)."""
 
-    def __init__(self, pm, spec, road, x_front0, v, dt, n_ctrl, horizon, seed):
+    def __init__(self, pm, spec, road, x_front0, v, dt, n_ctrl, horizon, seed, mount_g=None, pitch_index=5):
         self.pm, self.v, self.dt = pm, v, dt
         ns = pm.substeps
         offs = pm.axle_offsets_m
@@ -134,15 +148,23 @@ class _Plant:
         self.rng = np.random.default_rng([int(seed), 170017])
         self.noise = pm.sensor_noise * spec.sensor_noise_scale
         self.readings = None
+        self.mounted = None
         if spec.source == "road_sensor":
             s = spec.sensor
             wheelbase = float(offs[-1])
             t0 = -(wheelbase + s.lookahead_m) / v - 1.0                # the sensor ran before t = 0
             t_s = t0 + np.arange(int(np.ceil((n_ctrl * dt - t0) * s.rate_hz)) + 1) / s.rate_hz
             pos = x_front0 + v * t_s + s.lookahead_m
-            rng = np.random.default_rng([int(seed), 270017])
-            z = road.elevation(pos) + 1e-3 * s.noise_mm * rng.standard_normal(pos.size)
-            self.readings = (t_s + 1e-3 * s.latency_ms, pos, z)
+            self.mounted = None
+            if spec.errors is not None:
+                self.mounted = MountedSensor(spec.errors, s.lookahead_m, s.noise_mm, s.latency_ms, s.rate_hz,
+                                             mount_g, pitch_index, road, x_front0, v, dt, t_s, seed)
+                odo = self.mounted.odo
+                self.readings = (t_s + 1e-3 * s.latency_ms, x_front0 + odo * v * t_s + s.lookahead_m, None)
+            else:
+                rng = np.random.default_rng([int(seed), 270017])
+                z = road.elevation(pos) + 1e-3 * s.noise_mm * rng.standard_normal(pos.size)
+                self.readings = (t_s + 1e-3 * s.latency_ms, pos, z)
             self.delivered = 0
         self.y = None
 
@@ -151,7 +173,9 @@ class _Plant:
         dF = pm.seat_force_deviation(pm.gz @ x, pm.gv @ x, c_prev)
         self.y = pm.sensors(x, self.u_ctrl[:, k], dF) + self.noise * self.rng.standard_normal(self.noise.size)
         new = None
-        if self.readings is not None:
+        if self.readings is not None and self.mounted is not None:
+            new = self.mounted.step(k, x)
+        elif self.readings is not None:
             t_avail, pos, z = self.readings
             n = int(np.searchsorted(t_avail, k * self.dt + 1e-12, side="right"))
             new = (pos[self.delivered:n], z[self.delivered:n])
@@ -205,9 +229,14 @@ class PreviewMPCController(SeatController):
             raise ParameterError("dt", dt, f"the MPC's control step {self.dt}")
         pm = preview_model(model, dt=dt, substeps=substeps, c_ref=c_ref, bump_stop=bump_stop)
         N = self.horizon
-        self.pm, self.v, self.x0f, self.n_ctrl = pm, float(speed_m_s), float(x_front0_m), int(n_ctrl)
-        self.plant = _Plant(pm, self.spec, road, x_front0_m, speed_m_s, dt, n_ctrl, N, seed)
         src = self.spec.source
+        self.pm, self.v, self.x0f, self.n_ctrl = pm, float(speed_m_s), float(x_front0_m), int(n_ctrl)
+        mg = None
+        if src == "road_sensor" and self.spec.errors is not None:
+            mg = mount_row(model, self.spec.errors.mount_ahead_m)
+        self.plant = _Plant(pm, self.spec, road, x_front0_m, speed_m_s, dt, n_ctrl, N, seed, mount_g=mg)
+        #: the truck's own speed (odometer) for the positions of readings and axles in the road buffer
+        self.v_odo = self.v * (self.plant.mounted.odo if getattr(self.plant, "mounted", None) else 1.0)
         self.pred = np.full((n_ctrl, N), np.nan)
         self.budget = {k: np.full((n_ctrl, N), np.nan) for k in ("seat_assumption", "exact_state", "exact_road")}
         m = np.arange(2 * N * pm.substeps + 1)
@@ -223,7 +252,11 @@ class PreviewMPCController(SeatController):
         if self.spec.source == "road_sensor":
             s = self.spec.sensor
             pos = self.plant.readings[1]
-            self.road = RoadKnowledge(pos[0], v / s.rate_hz, pos.size + 1, s.window_m)
+            if self.plant.mounted is not None:
+                self.road = RoadKnowledge(pos[0], self.v_odo / s.rate_hz, int(1.2 * pos.size) + 100, s.window_m)
+                self.resampler = ReadingResampler(self.road)
+            else:
+                self.road = RoadKnowledge(pos[0], v / s.rate_hz, pos.size + 1, s.window_m)
         else:
             self.road = RoadKnowledge(self.x0f, v * dt, self.n_ctrl + 1, 0.0)
         psd = getattr(road, "psd", None)
@@ -257,7 +290,7 @@ class PreviewMPCController(SeatController):
 
     def _axle_positions(self, k):
         t = k * self.dt + self._half_offsets
-        return self.x0f + self.v * t[None, :] - self.pm.axle_offsets_m[:, None]
+        return self.x0f + self.v_odo * t[None, :] - self.pm.axle_offsets_m[:, None]
 
     def _road_inputs(self, k):
         z, s = self.road.query(self._axle_positions(k))
@@ -292,7 +325,9 @@ class PreviewMPCController(SeatController):
         dF = pm.seat_force_deviation(stroke, rate, self._c_prev)
         if self.spec.source == "road_sensor":
             pos, z = self._new_readings
-            if pos.size:
+            if self.plant.mounted is not None:
+                self.resampler.add(pos, z)
+            elif pos.size:
                 self.road.append(z)
             Us, Um = self._road_inputs(k)
             x = self.kf.update(y, pm.Du @ Us[:, 0] + pm.Hf * dF)
@@ -339,6 +374,9 @@ class PreviewMPCController(SeatController):
         d["preview_step_timing"] = self.timer.summary() if hasattr(self, "timer") else None
         if hasattr(self, "kf"):
             d["kalman"] = self.kf.gain.to_dict()
+        mounted = getattr(getattr(self, "plant", None), "mounted", None)
+        if mounted is not None:
+            d["sensor_readings"] = mounted.diagnostics()
         return d
 
 
