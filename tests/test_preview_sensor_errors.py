@@ -132,7 +132,7 @@ def test_each_error_changes_the_readings():
         s = _sensor(c.errors, road, n_ctrl=200, noise_mm=c.noise_mm, latency_ms=c.latency_ms)
         return _run(s, X), s
 
-    (x0, z0), s0 = delivered("ideal")
+    (x0, z0), _ = delivered("ideal")
     rk0 = RoadKnowledge(x0.min(), 0.02, 5000, 0.0)
     ReadingResampler(rk0).add(x0, z0)
     for case in ("noise_1x", "imu_1x", "odometry_1x", "dropouts_1x", "latency_1x", "uncompensated"):
@@ -183,7 +183,7 @@ def test_cases_and_presets():
 
 @pytest.mark.parametrize("field", sorted(limits.SENSOR_ERRORS))
 def test_every_error_parameter_has_a_checked_range(field):
-    unit, (lo, hi) = limits.SENSOR_ERRORS[field]
+    _, (lo, hi) = limits.SENSOR_ERRORS[field]
     SensorErrors(**{field: lo})
     SensorErrors(**{field: hi})
     for bad in (hi + 1.0, lo - 1.0, float("nan"), 1e12, "3"):
@@ -219,7 +219,7 @@ def test_ride_flag_and_sweep_axis_use_the_same_bounds(tmp_path):
     hi = limits.SENSOR_LATENCY_MS[1]
     r = subprocess.run([sys.executable, "-m", "ride_opt.cli", "ride", "--road", "gravel", "--controller", "preview_mpc",
                         "--preview", "road_sensor", "--sensor-latency-ms", "1e9", "--duration", "5"],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, check=False)
     assert r.returncode == 2 and "--sensor-latency-ms" in r.stderr and "Traceback" not in r.stderr
     assert f"{hi:g}" in r.stderr
     from ride_opt.sweep.preview import SENSOR_AXES

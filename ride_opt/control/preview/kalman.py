@@ -22,6 +22,7 @@ gives the same solution directly (:func:`are_gain`, tested in
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 import scipy.linalg
 
 from ride_opt.errors import SolverError
@@ -54,7 +55,7 @@ class KalmanGain:
     last_change: float = 0.0
     rate: float = 0.0
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"iterations": self.iterations, "last_change": self.last_change, "rate": self.rate,
                 "trace_P_pred": float(np.trace(self.P_pred))}
 
@@ -64,7 +65,8 @@ def _gain(P, H, R):
     return np.linalg.solve(S, H @ P).T
 
 
-def riccati_gain(Phi, H, Q, R, tol=1e-13, max_iter=200000):
+def riccati_gain(Phi: NDArray, H: NDArray, Q: NDArray, R: NDArray, tol: float = 1e-13,
+                 max_iter: int = 200000) -> "KalmanGain":
     """Steady-state Kalman gain by iterating the Riccati recursion from ``P = Q``.
 
     ``P <- Phi (P - P H' (H P H' + R)^-1 H P) Phi' + Q`` until the relative change is below ``tol``.
@@ -96,7 +98,7 @@ def riccati_gain(Phi, H, Q, R, tol=1e-13, max_iter=200000):
     raise SolverError(f"Riccati iteration did not converge in {max_iter} iterations (last change {prev:.3g})")
 
 
-def are_gain(Phi, H, Q, R):
+def are_gain(Phi: NDArray, H: NDArray, Q: NDArray, R: NDArray) -> "KalmanGain":
     """Steady-state Kalman gain from ``scipy.linalg.solve_discrete_are`` (the filter's dual ARE)."""
     P = scipy.linalg.solve_discrete_are(Phi.T, H.T, Q, R)
     K = _gain(P, H, R)
@@ -115,7 +117,7 @@ class SteadyKalmanFilter:
         Initial prior estimate (default zero: the simulated truck starts at rest).
     """
 
-    def __init__(self, Phi, H, gain, x0=None):
+    def __init__(self, Phi: NDArray, H: NDArray, gain: "KalmanGain", x0: NDArray | None = None) -> None:
         self.Phi = np.asarray(Phi, dtype=float)
         self.H = np.asarray(H, dtype=float)
         self.K = np.asarray(gain.K, dtype=float)
@@ -124,19 +126,19 @@ class SteadyKalmanFilter:
         self.x0 = np.zeros(self.n) if x0 is None else np.asarray(x0, dtype=float)
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         self.x_pred = self.x0.copy()
         self.x_filt = self.x0.copy()
         self.innovations = 0
 
-    def update(self, y, y_known):
+    def update(self, y: NDArray, y_known: NDArray) -> NDArray:
         """Measurement update with ``y`` (sensors) and ``y_known`` (the known-input part ``Du u + Hf dF``)."""
         r = np.asarray(y, dtype=float) - self.H @ self.x_pred - y_known
         self.x_filt = self.x_pred + self.K @ r
         self.innovations += 1
         return self.x_filt
 
-    def predict(self, known_input):
+    def predict(self, known_input: NDArray) -> NDArray:
         """Time update: ``x_{k+1|k} = Phi x_k|k + known_input``."""
         self.x_pred = self.Phi @ self.x_filt + known_input
         return self.x_pred

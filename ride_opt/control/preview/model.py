@@ -46,6 +46,7 @@ from functools import lru_cache
 
 import casadi as ca
 import numpy as np
+from numpy.typing import NDArray
 import scipy.linalg
 
 from ride_opt.models.seat import BumpStop, bump_stop_force
@@ -71,7 +72,7 @@ SENSOR_NOISE = {"accel": 0.02, "disp": 5e-4, "vel": 2e-3}
 SENSOR_NOISE_OVERRIDE = {"seat_stroke": 2e-4}
 
 
-def exact_zoh(A, B, h):
+def exact_zoh(A: NDArray, B: NDArray, h: float) -> tuple[NDArray, NDArray]:
     """Exact ZOH ``(Ad, Bd)`` of ``xdot = A x + B u`` over ``h`` (expm of the augmented matrix)."""
     n, m = A.shape[0], B.shape[1]
     blk = np.zeros((n + m, n + m))
@@ -144,15 +145,16 @@ class PreviewModel:
     axle_offsets_m: np.ndarray
     _predictors: dict = field(default_factory=dict, repr=False)
 
-    def seat_force_deviation(self, stroke, stroke_rate, c):
+    def seat_force_deviation(self, stroke: float | NDArray, stroke_rate: float | NDArray,
+                             c: float | NDArray) -> float | NDArray:
         """``dF = F_bump(stroke) + (c - c_ref) stroke_rate`` (N), floats or arrays."""
         return bump_stop_force(stroke, self.bump_stop) + (c - self.c_ref) * stroke_rate
 
-    def sensors(self, x, u, dF):
+    def sensors(self, x: NDArray, u: NDArray, dF: float) -> NDArray:
         """Noise-free :data:`SENSORS` outputs for state ``x``, road ``u`` (10) and ``dF``."""
         return self.H @ x + self.Du @ u + self.Hf * dF
 
-    def predictor(self, horizon):
+    def predictor(self, horizon: int) -> ca.Function:
         """CasADi Function ``(x0, U_start, U_mid, c) -> a`` (built once per horizon).
 
         ``U_start``/``U_mid``: road (10 rows) at the start/midpoint of each of the
@@ -183,7 +185,7 @@ class PreviewModel:
                                                     ["x0", "U_start", "U_mid", "c"], ["a_mount"])
         return self._predictors[horizon]
 
-    def predict(self, x0, U_start, U_mid, c, horizon):
+    def predict(self, x0: NDArray, U_start: NDArray, U_mid: NDArray, c: float, horizon: int) -> NDArray:
         """Predicted seat-mount acceleration (m/s^2) over ``horizon`` control steps (see :meth:`predictor`)."""
         return np.array(self.predictor(horizon)(x0, U_start, U_mid, c)).ravel()
 
@@ -234,7 +236,8 @@ def _build(model, dt, substeps, c_ref, bump_stop):
 _CACHE = {}
 
 
-def preview_model(truck, dt=0.01, substeps=4, c_ref=None, bump_stop=None):
+def preview_model(truck: object, dt: float = 0.01, substeps: int = 4, c_ref: float | None = None,
+                  bump_stop: BumpStop | None = None) -> PreviewModel:
     """The :class:`PreviewModel` of a truck, built once per (truck parameters, dt, substeps, c_ref, bump stop).
 
     Parameters

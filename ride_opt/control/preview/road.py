@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 import scipy.signal
 
 from ride_opt import limits
@@ -158,7 +159,7 @@ class RoadSensorSpec:
         return d
 
 
-def random_walk_intensity(road_psd, speed_m_s):
+def random_walk_intensity(road_psd: object, speed_m_s: float) -> float:
     """Variance growth (m^2/s) of a road taken as a random walk in space at speed ``V``.
 
     A random walk with increment variance ``q dx`` has the one-sided PSD
@@ -181,7 +182,7 @@ class RoadKnowledge:
         Savitzky-Golay window length (0: linear interpolation, slope by central differences).
     """
 
-    def __init__(self, start_m, spacing_m, capacity, window_m=0.0):
+    def __init__(self, start_m: float, spacing_m: float, capacity: int, window_m: float = 0.0) -> None:
         self.start = float(start_m)
         self.dx = val.positive("spacing_m", spacing_m, "m")
         self.values = np.zeros(val.positive_int("capacity", capacity))
@@ -198,17 +199,17 @@ class RoadKnowledge:
                                  for p in range(w)])
             self._c0, self._c1 = self._C0[w // 2], self._C1[w // 2]
 
-    def noise_gains(self):
+    def noise_gains(self) -> tuple[float, float]:
         """``(sum c0^2, sum c1^2)``: variance gains of white reading noise into the value and the slope."""
         if self.window == 1:
             return 1.0, 1.0 / (2 * self.dx**2)      # interpolation <= 1; central difference 2 sigma^2 / (2 dx)^2
         return float(np.sum(self._c0**2)), float(np.sum(self._c1**2))
 
     @property
-    def newest_m(self):
+    def newest_m(self) -> float:
         return self.start + (self.count - 1) * self.dx if self.count else -np.inf
 
-    def append(self, values):
+    def append(self, values: float | NDArray) -> None:
         """Append the next estimates (positions continue the grid)."""
         v = np.atleast_1d(np.asarray(values, dtype=float))
         n = v.size
@@ -218,7 +219,7 @@ class RoadKnowledge:
         self.count += n
         self._smooth_tail()
 
-    def set_last(self, value):
+    def set_last(self, value: float) -> None:
         """Replace the newest estimate (the filter's refined value)."""
         self.values[self.count - 1] = float(value)
         self._smooth_tail()
@@ -249,7 +250,7 @@ class RoadKnowledge:
         self.sl[f:n] = np.einsum("ij,ij->i", win, self._C1[pos])
         self._final = n - half                  # samples below have their full window: final
 
-    def query(self, positions):
+    def query(self, positions: float | NDArray) -> tuple[NDArray, NDArray]:
         """Road elevation (m) and slope (-) at ``positions`` (any shape); held beyond the ends."""
         pos = np.asarray(positions, dtype=float)
         n = self.count

@@ -395,7 +395,7 @@ class MountedSensor:
         self.t = np.asarray(t_readings, dtype=float)
         n = self.t.size
         self.latency = 1e-3 * float(latency_ms)
-        rng = lambda stream: np.random.default_rng([int(seed), 370017, stream])  # noqa: E731
+        rng = lambda stream: np.random.default_rng([int(seed), 370017, stream])
         self.range_noise = 1e-3 * float(noise_mm) / math.sin(self.alpha) * rng(1).standard_normal(n)
         drop = rng(2).random(n) < e.dropout_pct / 100.0
         if e.burst_rate_hz > 0 and e.burst_ms > 0 and n:
@@ -442,12 +442,14 @@ class MountedSensor:
 
     def _solve_range(self, xs: npt.NDArray[np.float64], H: npt.NDArray[np.float64],
                      beta: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
-        """Range along the beam to the true road (Newton, 8 steps); and whether it converged (1 um)."""
+        """Range along the beam to the true road (Newton, at most 10 steps); and whether it converged (1 um)."""
         sb, cb = np.sin(beta), np.cos(beta)
         r = (H - self.road.elevation(xs + self.D)) / sb
-        for _ in range(8):
+        for _ in range(10):
             x = xs + r * cb
             f = H - r * sb - self.road.elevation(x)
+            if np.all(np.abs(f) < 1e-7):
+                break
             df = -sb - self.road.slope_at(x) * cb
             r = r - f / np.where(np.abs(df) > 1e-3, df, -1e-3)
         f = H - r * sb - self.road.elevation(xs + r * cb)

@@ -40,11 +40,12 @@ import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ride_opt import validation as val
 from ride_opt.control.base import SeatController, SeatMeasurement, StepTimer
 from ride_opt.control.preview.kalman import SteadyKalmanFilter, riccati_gain
-from ride_opt.control.preview.model import preview_model
+from ride_opt.control.preview.model import PreviewModel, preview_model
 from ride_opt.control.preview.road import RoadKnowledge, RoadSensorSpec, random_walk_intensity
 from ride_opt.control.preview.sensors import MountedSensor, ReadingResampler, SensorErrors, mount_row
 from ride_opt.errors import ParameterError
@@ -168,7 +169,7 @@ class _Plant:
             self.delivered = 0
         self.y = None
 
-    def observe(self, k, x, c_prev):
+    def observe(self, k: int, x: NDArray, c_prev: float) -> tuple[NDArray, tuple | None]:
         pm = self.pm
         dF = pm.seat_force_deviation(pm.gz @ x, pm.gv @ x, c_prev)
         self.y = pm.sensors(x, self.u_ctrl[:, k], dF) + self.noise * self.rng.standard_normal(self.noise.size)
@@ -183,7 +184,7 @@ class _Plant:
         return self.y, new
 
 
-def prediction_errors(pred, actual, k0, horizon):
+def prediction_errors(pred: NDArray, actual: NDArray, k0: int, horizon: int) -> dict | None:
     """RMS error of predictions ``pred[k, i]`` (of ``actual[k + i]``) for ``k >= k0``; per horizon step too."""
     n = min(pred.shape[0], actual.size - horizon + 1)
     if n <= k0:
@@ -212,7 +213,7 @@ class PreviewMPCController(SeatController):
         from the simulated road profile.
     """
 
-    def __init__(self, mpc, spec=None):
+    def __init__(self, mpc: SeatController, spec: PreviewSpec | None = None) -> None:
         if not hasattr(mpc, "horizon"):
             raise ParameterError("mpc", type(mpc).__name__, "an MPC controller with a preview horizon")
         super().__init__(limits=mpc.limits, dt=mpc.dt)
@@ -224,7 +225,8 @@ class PreviewMPCController(SeatController):
         self._run = None
 
     # ---------------------------------------------------------------- simulator hooks
-    def start_truck_run(self, model, road, x_front0_m, speed_m_s, dt, substeps, n_ctrl, bump_stop, c_ref, seed):
+    def start_truck_run(self, model: object, road: object, x_front0_m: float, speed_m_s: float, dt: float,
+                        substeps: int, n_ctrl: int, bump_stop: object, c_ref: float, seed: int) -> None:
         if abs(dt - self.dt) > 1e-12:
             raise ParameterError("dt", dt, f"the MPC's control step {self.dt}")
         pm = preview_model(model, dt=dt, substeps=substeps, c_ref=c_ref, bump_stop=bump_stop)
@@ -267,12 +269,12 @@ class PreviewMPCController(SeatController):
             _GAINS[key] = riccati_gain(Phi, H, Q, R)
         self.kf = SteadyKalmanFilter(Phi, H, _GAINS[key])
 
-    def observe_truck(self, k, x, c_prev):
+    def observe_truck(self, k: int, x: NDArray, c_prev: float) -> None:
         self._y, self._new_readings = self.plant.observe(k, x, c_prev)
         self._x_true = np.array(x, dtype=float)
         self._k = k
 
-    def end_truck_run(self, a_mount, settle_s):
+    def end_truck_run(self, a_mount: NDArray, settle_s: float) -> None:
         k0 = int(np.ceil(settle_s / self.dt))
         self.accuracy = prediction_errors(self.pred, np.asarray(a_mount, dtype=float), k0, self.horizon)
         self.error_budget = {}
@@ -281,7 +283,7 @@ class PreviewMPCController(SeatController):
                 self.error_budget[name] = prediction_errors(arr, a_mount, k0, self.horizon)
 
     # ---------------------------------------------------------------- controller
-    def reset(self):
+    def reset(self) -> None:
         self.mpc.reset()
         if hasattr(self, "kf"):
             self.kf.reset()
@@ -297,7 +299,7 @@ class PreviewMPCController(SeatController):
         U = np.vstack([z, self.v * s])
         return U[:, 0:-1:2], U[:, 1::2]
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         t0 = time.perf_counter()
         src, N, pm, k = self.spec.source, self.horizon, self.pm, self._k
         if src == "oracle":
@@ -365,7 +367,7 @@ class PreviewMPCController(SeatController):
             known = np.concatenate([known, [0.0]])
         self.kf.predict(known)
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict:
         d = dict(self.mpc.diagnostics())
         d["preview"] = self.spec.to_dict()
         d["preview_label"] = self.spec.label()
@@ -383,7 +385,8 @@ class PreviewMPCController(SeatController):
 _GAINS = {}
 
 
-def filter_model(pm, spec, speed_m_s, sensor_noise, road_psd=None):
+def filter_model(pm: PreviewModel, spec: PreviewSpec, speed_m_s: float, sensor_noise: NDArray,
+                 road_psd: object = None) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """``(Phi, H, Q, R)`` of the Kalman filter of a preview source (see :mod:`~ride_opt.control.preview.kalman`).
 
     ``road_sensor``: the 30 truck states, the sensed road a known input whose error
