@@ -226,3 +226,17 @@ def test_ride_flag_and_sweep_axis_use_the_same_bounds(tmp_path):
 
     assert SENSOR_AXES["sensor_latency_ms"][1:3] == limits.SENSOR_LATENCY_MS
     assert math.isfinite(hi)
+
+
+@pytest.mark.parametrize("extra, flag", [
+    (["--sensor-errors", "perfect"], "--sensor-errors"),
+    (["--sensor-errors", "realistic", "--sensor-error", "dropout_pct=1e12"], "--sensor-error dropout_pct"),
+    (["--sensor-errors", "realistic", "--sensor-error", "odometry_error_pct=-11"], "--sensor-error odometry_error_pct"),
+    (["--sensor-errors", "realistic", "--sensor-error", "wheel_slip=1"], "--sensor-error wheel_slip"),
+    (["--sensor-error", "dropout_pct=1"], "--sensor-error"),
+])
+def test_ride_sensor_error_flags_are_checked_before_work(extra, flag):
+    r = subprocess.run([sys.executable, "-m", "ride_opt.cli", "ride", "--road", "gravel", "--controller", "preview_mpc",
+                        "--preview", "road_sensor", "--duration", "5", *extra],
+                       capture_output=True, text=True, check=False, timeout=120)
+    assert r.returncode == 2 and flag in r.stderr and "Traceback" not in r.stderr, r.stderr

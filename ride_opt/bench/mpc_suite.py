@@ -485,6 +485,10 @@ def run_suite(paths=None, quick=False, truck=None):
         notes.append("Preview-source problems run the 15-d.o.f. truck in the loop (ride_opt.control.preview); "
                      "prediction_rms_m_s2 is the RMS error of the previewed seat-mount acceleration over the horizon; "
                      "their unweighted_rms_m_s2 is not computed (null, '-' in the table).")
+    if any(r.sensor_errors for r in rows):
+        notes.append("sensor_errors rows: the road sensor mounted on the tractor frame with that error case "
+                     "(ride_opt.control.preview.sensors; the preview column shows the case); oracle_gain_share = "
+                     "(passive - row) / (passive - oracle) of vertical_g (JSON).")
     if rows:
         notes.append(f"The W_k weighting comes from {rows[0].weighting_source}.")
         used = sorted({r.preview_source_used for r in rows})
@@ -516,7 +520,7 @@ def format_table(result):
         a = r.accounting
         acc = " ".join(f"{a[k]:>{w}d}" if a else " " * w for k, w in keys)
         lines.append(
-            f"{r.problem:{wp}s} {r.variant:{wv}s} {r.preview_source or '-':12s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
+            f"{r.problem:{wp}s} {r.variant:{wv}s} {r.sensor_errors or r.preview_source or '-':12s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
             f"{f(r.unweighted_rms_m_s2, '8.4f') or '-':>8s} {100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.change_vs_passive_pct, '+6.1f'):>6s} "
             f"{f(r.change_vs_skyhook_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
             f"{f(r.iterations_mean, '6.1f'):>6s} {acc} {r.wall_s:7.2f}")

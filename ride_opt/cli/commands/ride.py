@@ -40,6 +40,13 @@ def register(subparsers):
         p.add_argument(flag, type=float, default=None,
                        help=f"with --preview road_sensor only: {what}, {'above ' if flag == '--lookahead-m' else ''}"
                             f"{lo:g} to {hi:g} {unit} (default {default:g})")
+    p.add_argument("--sensor-errors", metavar="CASE", default=None,
+                   help="with --preview road_sensor only: mount the sensor on the tractor frame with a sensor-error "
+                        "case (ride_opt.control.preview.sensors: ideal, realistic, uncompensated, "
+                        "noise|latency|imu|odometry|dropouts_1x|_3x)")
+    p.add_argument("--sensor-error", metavar="KEY=VALUE", action="append", default=[],
+                   help="with --sensor-errors: replace a stated default of the sensor errors (keys and ranges: "
+                        "ride_opt.limits.SENSOR_ERRORS, or compensation=imu|none|exact); repeatable")
     p.set_defaults(func=run)
 
 
@@ -86,6 +93,36 @@ def validate(args):
         if args.preview != "road_sensor":
             raise checks.ParameterError(flag, value, "only with --preview road_sensor (it sets the road sensor)")
         checks.number(flag, value, lo, hi, unit, lo_open=flag == "--lookahead-m")
+    _sensor_errors(args)
+
+
+def _sensor_errors(args):
+    """The checked ``(case, SensorErrors defaults)`` of --sensor-errors / --sensor-error, or None."""
+    from ride_opt.control.preview.sensors import SENSOR_ERROR_CASES, check_error_settings
+
+    if args.sensor_errors is None:
+        if args.sensor_error:
+            raise checks.ParameterError("--sensor-error", args.sensor_error[0], "only with --sensor-errors CASE")
+        return None
+    if args.preview != "road_sensor":
+        raise checks.ParameterError("--sensor-errors", args.sensor_errors, "only with --preview road_sensor")
+    if args.sensor_errors not in SENSOR_ERROR_CASES:
+        raise checks.ParameterError("--sensor-errors", args.sensor_errors, "one of " + ", ".join(SENSOR_ERROR_CASES))
+    over = {}
+    for item in args.sensor_error:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise checks.ParameterError("--sensor-error", item, "KEY=VALUE")
+        try:
+            over[key] = value if key == "compensation" else float(value)
+        except ValueError:
+            raise checks.ParameterError(f"--sensor-error {key}", value, "a number") from None
+    try:
+        _, defaults = check_error_settings([args.sensor_errors], over)
+    except checks.ParameterError as exc:
+        raise checks.ParameterError(exc.field.replace("sensor_error.", "--sensor-error "), exc.value,
+                                    exc.allowed) from None
+    return args.sensor_errors, defaults
 
 
 def _preview_spec(args):
@@ -97,7 +134,16 @@ def _preview_spec(args):
     given = {field: getattr(args, _dest(flag)) for flag, (field, *_) in SENSOR_FLAGS.items()
              if getattr(args, _dest(flag)) is not None}
     with checks.fields_as_flags({field: flag for flag, (field, *_) in SENSOR_FLAGS.items()}):
-        return PreviewSpec(args.preview, RoadSensorSpec(**given))
+        sensor = RoadSensorSpec(**given)
+    chosen = _sensor_errors(args)
+    if chosen is None:
+        return PreviewSpec(args.preview, sensor)
+    from dataclasses import replace
+
+    from ride_opt.control.preview.sensors import sensor_error_case
+
+    c = sensor_error_case(chosen[0], chosen[1], noise_mm=sensor.noise_mm, latency_ms=sensor.latency_ms)
+    return PreviewSpec(args.preview, replace(sensor, noise_mm=c.noise_mm, latency_ms=c.latency_ms), errors=c.errors)
 
 
 def run(args):

@@ -15,7 +15,10 @@ it needs at every control step from a *source* (``preview_source``):
     known input at every axle (wheelbase delays), and the seat-mount acceleration over
     the horizon is predicted through the linear 15-d.o.f. model
     (:class:`~ride_opt.control.preview.model.PreviewModel`).  Road beyond the newest
-    reading (``L / V - latency`` shorter than the horizon) is held.
+    reading (``L / V - latency`` shorter than the horizon) is held.  With ``PreviewSpec.errors``
+    the sensor rides on the tractor frame (:mod:`~ride_opt.control.preview.sensors`: body
+    motion, IMU compensation, odometry, dropouts); its readings are resampled onto the road
+    grid and the axles' positions come from the same odometer.
 ``wheelbase``
     No forward sensor: the filter carries the road under the front axle as a state
     (a random walk, :func:`~ride_opt.control.preview.road.random_walk_intensity`),
