@@ -9,7 +9,8 @@ vertical RMS seat acceleration (thesis eq. 3.17) over the seeds.
 
 Run: ``python -m ride_opt.bench.sensor_error_study --out results/sensor_errors --seeds 4 --duration 60``.
 Writes ``runs.jsonl`` (one line per run, resumable), ``summary.json`` (with the parameters used) and
-prints a Markdown table.  Exits 1 if a run failed (MPC failures are counted in the rows).
+prints a Markdown table.  A run that raises stops the study (non-zero exit); the MPC's solver failures
+and safe-law steps of completed runs are counted per row and printed.
 """
 
 import argparse

@@ -56,6 +56,7 @@ gyro bias                         1 deg/s     BMI088 zero-rate offset (uncalibra
 accelerometer noise density       175 ug/rtHz BMI088 accelerometer noise density
 accelerometer bias                20 mg       BMI088 zero-g offset
 compensation high-pass tau        3 s         chosen: body modes 1-3 Hz pass with < 2 deg phase per stage
+                                              (10 s keeps more of the gain on gravel: README)
 odometry scale error              1 %         wheel-speed odometry: rolling radius varies 0.5-2 % with
                                               tread wear, load and pressure
 random dropouts                   1 %         assumed (no datasheet gives it)
