@@ -159,14 +159,13 @@ def _ride(case, duration=4.0):
 
 @pytest.mark.slow
 def test_each_error_changes_the_closed_loop_prediction():
-    """In the truck loop every error group changes the prediction error of the seat-mount acceleration;
-    latency does not while L / V - latency exceeds the horizon (the readings still arrive in time), and
-    does once it is shorter (10 m at 40 mph is 0.56 s; horizon 0.1 s)."""
+    """In the truck loop every error group changes the prediction error of the seat-mount acceleration
+    by more than 1 % of the ideal sensor's (runs are deterministic: same seed, same streams)."""
     ideal = _ride("ideal")["prediction_rms_m_s2"]
-    for case in ("noise_3x", "imu_1x", "odometry_1x", "dropouts_3x", "uncompensated"):
+    assert _ride("ideal")["prediction_rms_m_s2"] == ideal
+    for case in ("noise_3x", "latency_1x", "imu_1x", "odometry_1x", "dropouts_3x", "uncompensated"):
         p = _ride(case)["prediction_rms_m_s2"]
         assert abs(p - ideal) > 0.01 * ideal, case
-    assert _ride("latency_1x")["prediction_rms_m_s2"] == ideal
 
 
 def test_cases_and_presets():
