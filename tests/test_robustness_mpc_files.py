@@ -109,8 +109,9 @@ def test_shipped_problems_still_load():
     plain = [p for p in sorted(MPC.glob("*.toml")) if not is_horizon_sweep(p)]
     assert len(plain) >= 9
     road_sensor = [load_problem(p) for p in plain if "road_sensor" in load_problem(p).preview_sources]
+    assert len(road_sensor) == 4          # preview_road_sensor_* and preview_sensor_errors_* (gravel, smooth)
     assert [(p.lookahead_m, p.sensor_noise_mm, p.sensor_latency_ms, p.sensor_rate_hz) for p in road_sensor] == \
-        [(10.0, 1.0, 10.0, 1000.0)] * 2
+        [(10.0, 1.0, 10.0, 1000.0)] * 4
 
 
 def test_problem_loader_reads_through_the_bounded_reader(tmp_path, monkeypatch):
