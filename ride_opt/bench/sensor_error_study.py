@@ -143,7 +143,7 @@ def summarise(rows: list[dict]) -> list[StudyEntry]:
     out = []
     for road in dict.fromkeys(r["road"] for r in rows):
         rr = [r for r in rows if r["road"] == road]
-        by = {}
+        by: dict[str, dict[int, dict]] = {}
         for r in rr:
             by.setdefault(r["config"], {})[r["seed"]] = r
         base, orc = by.get("passive", {}), by.get("oracle", {})

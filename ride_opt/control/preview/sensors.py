@@ -73,6 +73,7 @@ every parameter are :data:`ride_opt.limits.SENSOR_ERRORS` (:func:`check_error_va
 
 import math
 from dataclasses import asdict, dataclass, replace
+from typing import Protocol
 
 import casadi as ca
 import numpy as np
@@ -244,21 +245,22 @@ def sensor_error_case(name: str, defaults: SensorErrors | None = None, noise_mm:
         return SensorErrorCase(name, noise_mm, latency_ms, replace(d, compensation="imu"))
     if name == "uncompensated":
         return SensorErrorCase(name, noise_mm, latency_ms, replace(d, compensation="none"))
-    ideal = replace(IDEAL_ERRORS, **{k: v for k, v in keep.items() if k != "burst_ms"})
+    ideal = replace(IDEAL_ERRORS, mount_ahead_m=keep["mount_ahead_m"], mount_height_m=keep["mount_height_m"],
+                    imu_filter_tau_s=keep["imu_filter_tau_s"])
     if name == "ideal":
         return SensorErrorCase(name, 0.0, 0.0, ideal)
-    group, k = name.rsplit("_", 1)
-    k = float(k[:-1])
+    group, times = name.rsplit("_", 1)
+    k = float(times[:-1])
     if group == "noise":
         return SensorErrorCase(name, check_sensor_value("noise_mm", k * noise_mm, name), 0.0, ideal)
     if group == "latency":
         return SensorErrorCase(name, 0.0, check_sensor_value("latency_ms", k * latency_ms, name), ideal)
-    changes = {f: check_error_value(f, k * getattr(d, f), name) for f in ERROR_GROUPS[group]}
+    changes: dict[str, object] = {f: check_error_value(f, k * getattr(d, f), name) for f in ERROR_GROUPS[group]}
     if group == "imu":
         changes["compensation"] = "imu"
     if group == "dropouts":
         changes["burst_ms"] = d.burst_ms
-    return SensorErrorCase(name, 0.0, 0.0, replace(ideal, **changes))
+    return SensorErrorCase(name, 0.0, 0.0, replace(ideal, **changes))  # type: ignore[arg-type]
 
 
 def check_error_settings(cases: object, overrides: object) -> tuple[tuple[str, ...], SensorErrors]:
@@ -325,7 +327,15 @@ def mount_row(model: object, ahead_of_front_axle_m: float) -> npt.NDArray[np.flo
     p = ca.SX.sym("p", N_P)
     P = _symbols(p)
     f = ca.Function("mount_row", [p], [tractor_point(P, P.a + float(ahead_of_front_axle_m))])
-    return np.array(f(model.p), dtype=float).ravel()
+    return np.asarray(f(model.p), dtype=np.float64).ravel()  # type: ignore[attr-defined]
+
+
+class RoadLike(Protocol):
+    """A road profile: elevation and slope at positions (:class:`ride_opt.excitation.profiles.RoadProfile`)."""
+
+    def elevation(self, x_m: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+
+    def slope_at(self, x_m: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
 
 
 class _HighPass:
@@ -334,7 +344,7 @@ class _HighPass:
     def __init__(self, tau: float, dt: float) -> None:
         self.a = tau / (tau + dt)
         self.y = 0.0
-        self.u = None
+        self.u: float | None = None
 
     def __call__(self, u: float) -> float:
         self.y = 0.0 if self.u is None else self.a * (self.y + u - self.u)
@@ -348,7 +358,7 @@ class _LeakyIntegrator:
     def __init__(self, tau: float, dt: float) -> None:
         self.a, self.dt = tau / (tau + dt), dt
         self.y = 0.0
-        self.u = None
+        self.u: float | None = None
 
     def __call__(self, u: float) -> float:
         mean = u if self.u is None else 0.5 * (u + self.u)
@@ -380,7 +390,7 @@ class MountedSensor:
     """
 
     def __init__(self, errors: SensorErrors, lookahead_m: float, noise_mm: float, latency_ms: float,
-                 rate_hz: float, mount_g: npt.NDArray[np.float64], pitch_index: int, road: object,
+                 rate_hz: float, mount_g: npt.NDArray[np.float64], pitch_index: int, road: RoadLike,
                  x_front0_m: float, speed_m_s: float, dt: float, t_readings: npt.NDArray[np.float64],
                  seed: int) -> None:
         e = errors
@@ -424,7 +434,7 @@ class MountedSensor:
         self.made = 0
         self.delivered = 0
         self.unsolved = 0
-        self._prev = None
+        self._prev: tuple[float, float, float, float, float] | None = None
 
     def _imu(self, k: int, z: float, zd: float, th: float, thd: float) -> tuple[float, float]:
         """One IMU sample and the compensation filter; returns ``(z_hat, theta_hat)`` at step ``k``."""
