@@ -389,6 +389,7 @@ def ride(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", speed
 def simulate(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", speed_mph: float = 60.0,
              duration_s: float = 120.0, seed: int = 0, controller: Any = "passive", dt: float = 0.01,
              preview: str | None = None, horizon: int | None = None, sensor: Mapping[str, float] | None = None,
+             sensor_errors: str | None = None, sensor_error: Mapping[str, float | str] | None = None,
              plots_dir: str | None = None, progress: Progress | None = None) -> RideResult:
     """Seat ride in the time domain: the 15-d.o.f. truck with the nonlinear seat (bump stops) and a controller.
 
@@ -414,6 +415,13 @@ def simulate(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", s
         MPC horizon, steps (default: the controller's).
     sensor : dict, optional
         With ``preview="road_sensor"``: ``lookahead_m``, ``noise_mm``, ``latency_ms``, ``rate_hz``.
+    sensor_errors : str, optional
+        With ``preview="road_sensor"``: mount the sensor on the tractor frame with this error case of
+        :data:`ride_opt.control.preview.sensors.SENSOR_ERROR_CASES` (``ideal``, ``realistic``,
+        ``uncompensated``, one error at 1x or 3x its default).
+    sensor_error : dict, optional
+        With ``sensor_errors``: replace stated defaults of the sensor errors (keys and ranges of
+        :data:`ride_opt.limits.SENSOR_ERRORS`).
     plots_dir : str, optional
         Write the 1/3-octave and stroke figures into this folder.
     progress : Progress, optional
@@ -464,12 +472,35 @@ def simulate(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", s
             raise ParameterError(key, value, "only with --preview road_sensor (it sets the road sensor)")
         lo, hi = SENSOR_SETTINGS[key][2]
         checks.number(key, value, lo, hi, SENSOR_SETTINGS[key][1], lo_open=key == "lookahead_m")
+    errors = None
+    if sensor_errors is None and sensor_error:
+        raise ParameterError("sensor_error", next(iter(sensor_error)), "only with sensor_errors CASE")
+    if sensor_errors is not None:
+        from ride_opt.control.preview.sensors import SENSOR_ERROR_CASES, check_error_settings
+
+        if preview != "road_sensor":
+            raise ParameterError("sensor_errors", sensor_errors, "only with --preview road_sensor")
+        if sensor_errors not in SENSOR_ERROR_CASES:
+            raise ParameterError("sensor_errors", sensor_errors, "one of " + ", ".join(SENSOR_ERROR_CASES))
+        _, defaults = check_error_settings([sensor_errors], dict(sensor_error or {}))
+        errors = (sensor_errors, defaults)
     spec = None
     if preview is not None:
         from ride_opt.control.preview.road import RoadSensorSpec
         from ride_opt.control.preview.sources import PreviewSpec
 
-        spec = PreviewSpec(preview, RoadSensorSpec(**{k: v for k, v in (sensor or {}).items() if v is not None}))
+        road_sensor = RoadSensorSpec(**{k: v for k, v in (sensor or {}).items() if v is not None})
+        if errors is None:
+            spec = PreviewSpec(preview, road_sensor)
+        else:
+            from dataclasses import replace
+
+            from ride_opt.control.preview.sensors import sensor_error_case
+
+            case = sensor_error_case(errors[0], errors[1], noise_mm=road_sensor.noise_mm,
+                                     latency_ms=road_sensor.latency_ms)
+            spec = PreviewSpec(preview, replace(road_sensor, noise_mm=case.noise_mm, latency_ms=case.latency_ms),
+                               errors=case.errors)
     from ride_opt.analysis.ride import run_ride
     from ride_opt.study.costs import ride_command_cost
 

@@ -15,7 +15,10 @@ it needs at every control step from a *source* (``preview_source``):
     known input at every axle (wheelbase delays), and the seat-mount acceleration over
     the horizon is predicted through the linear 15-d.o.f. model
     (:class:`~ride_opt.control.preview.model.PreviewModel`).  Road beyond the newest
-    reading (``L / V - latency`` shorter than the horizon) is held.
+    reading (``L / V - latency`` shorter than the horizon) is held.  With ``PreviewSpec.errors``
+    the sensor rides on the tractor frame (:mod:`~ride_opt.control.preview.sensors`: body
+    motion, IMU compensation, odometry, dropouts); its readings are resampled onto the road
+    grid and the axles' positions come from the same odometer.
 ``wheelbase``
     No forward sensor: the filter carries the road under the front axle as a state
     (a random walk, :func:`~ride_opt.control.preview.road.random_walk_intensity`),
@@ -41,12 +44,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ride_opt import validation as val
 from ride_opt.control.base import SeatController, SeatMeasurement, StepTimer
 from ride_opt.control.preview.kalman import SteadyKalmanFilter, are_gain
-from ride_opt.control.preview.model import preview_model
+from ride_opt.control.preview.model import PreviewModel, preview_model
 from ride_opt.control.preview.road import RoadKnowledge, RoadSensorSpec, random_walk_intensity
+from ride_opt.control.preview.sensors import MountedSensor, ReadingResampler, SensorErrors, mount_row
 from ride_opt.errors import ParameterError
 from ride_opt.excitation.profiles import axle_inputs
 
@@ -83,6 +88,10 @@ class PreviewSpec:
     none_model : {"hold", "zero"}
         ``none``: the measured seat-mount acceleration held over the horizon, or only the
         current value (zero afterwards: the disturbance's mean).
+    errors : SensorErrors or None
+        ``road_sensor``: the sensor on the moving tractor frame with these errors
+        (:mod:`~ride_opt.control.preview.sensors`: mount, IMU compensation, odometry,
+        dropouts); None: the ideal sensor that knows where each reading lies.
     """
 
     source: str = "road_sensor"
@@ -91,16 +100,20 @@ class PreviewSpec:
     error_budget: bool = True
     road_state_tau_s: float = 1.0
     none_model: str = "hold"
+    errors: SensorErrors | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         val.one_of("preview_source", self.source, PREVIEW_SOURCES)
         if not isinstance(self.sensor, RoadSensorSpec):
             raise ParameterError("sensor", self.sensor, "a RoadSensorSpec")
         val.non_negative("sensor_noise_scale", self.sensor_noise_scale)
         val.positive("road_state_tau_s", self.road_state_tau_s, "s")
         val.one_of("none_model", self.none_model, ("hold", "zero"))
+        if self.errors is not None and not isinstance(self.errors, SensorErrors):
+            raise ParameterError("errors", self.errors, "a SensorErrors or None")
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """The source and its settings (JSON-ready)."""
         d = {"source": self.source, "sensor_noise_scale": self.sensor_noise_scale}
         if self.source == "wheelbase":
             d["road_state_tau_s"] = self.road_state_tau_s
@@ -108,21 +121,26 @@ class PreviewSpec:
             d["none_model"] = self.none_model
         if self.source == "road_sensor":
             d["sensor"] = self.sensor.to_dict()
+            if self.errors is not None:
+                d["sensor_errors"] = self.errors.to_dict()
         return d
 
-    def label(self):
+    def label(self) -> str:
+        """A short human-readable name of the source and its settings."""
         if self.source == "none":
             return f"none({self.none_model})"
         if self.source == "road_sensor":
             s = self.sensor
-            return f"road_sensor(L={s.lookahead_m:g} m, {s.noise_mm:g} mm, {s.latency_ms:g} ms, {s.rate_hz:g} Hz)"
+            extra = "" if self.errors is None else f", mounted, compensation {self.errors.compensation}"
+            return (f"road_sensor(L={s.lookahead_m:g} m, {s.noise_mm:g} mm, {s.latency_ms:g} ms, {s.rate_hz:g} Hz"
+                    f"{extra})")
         return self.source
 
 
 class _Plant:
     """Sensor models of one run (they read the true state and road; the estimator does not)."""
 
-    def __init__(self, pm, spec, road, x_front0, v, dt, n_ctrl, horizon, seed):
+    def __init__(self, pm, spec, road, x_front0, v, dt, n_ctrl, horizon, seed, mount_g=None, pitch_index=5):
         self.pm, self.v, self.dt = pm, v, dt
         ns = pm.substeps
         offs = pm.axle_offsets_m
@@ -135,24 +153,34 @@ class _Plant:
         self.rng = np.random.default_rng([int(seed), 170017])
         self.noise = pm.sensor_noise * spec.sensor_noise_scale
         self.readings = None
+        self.mounted = None
         if spec.source == "road_sensor":
             s = spec.sensor
             wheelbase = float(offs[-1])
             t0 = -(wheelbase + s.lookahead_m) / v - 1.0                # the sensor ran before t = 0
             t_s = t0 + np.arange(int(np.ceil((n_ctrl * dt - t0) * s.rate_hz)) + 1) / s.rate_hz
             pos = x_front0 + v * t_s + s.lookahead_m
-            rng = np.random.default_rng([int(seed), 270017])
-            z = road.elevation(pos) + 1e-3 * s.noise_mm * rng.standard_normal(pos.size)
-            self.readings = (t_s + 1e-3 * s.latency_ms, pos, z)
+            self.mounted = None
+            if spec.errors is not None:
+                self.mounted = MountedSensor(spec.errors, s.lookahead_m, s.noise_mm, s.latency_ms, s.rate_hz,
+                                             mount_g, pitch_index, road, x_front0, v, dt, t_s, seed)
+                odo = self.mounted.odo
+                self.readings = (t_s + 1e-3 * s.latency_ms, x_front0 + odo * v * t_s + s.lookahead_m, None)
+            else:
+                rng = np.random.default_rng([int(seed), 270017])
+                z = road.elevation(pos) + 1e-3 * s.noise_mm * rng.standard_normal(pos.size)
+                self.readings = (t_s + 1e-3 * s.latency_ms, pos, z)
             self.delivered = 0
         self.y = None
 
-    def observe(self, k, x, c_prev):
+    def observe(self, k: int, x: NDArray, c_prev: float) -> tuple[NDArray, tuple | None]:
         pm = self.pm
         dF = pm.seat_force_deviation(pm.gz @ x, pm.gv @ x, c_prev)
         self.y = pm.sensors(x, self.u_ctrl[:, k], dF) + self.noise * self.rng.standard_normal(self.noise.size)
         new = None
-        if self.readings is not None:
+        if self.readings is not None and self.mounted is not None:
+            new = self.mounted.step(k, x)
+        elif self.readings is not None:
             t_avail, pos, z = self.readings
             n = int(np.searchsorted(t_avail, k * self.dt + 1e-12, side="right"))
             new = (pos[self.delivered:n], z[self.delivered:n])
@@ -160,7 +188,7 @@ class _Plant:
         return self.y, new
 
 
-def prediction_errors(pred, actual, k0, horizon):
+def prediction_errors(pred: NDArray, actual: NDArray, k0: int, horizon: int) -> dict | None:
     """RMS error of predictions ``pred[k, i]`` (of ``actual[k + i]``) for ``k >= k0``; per horizon step too."""
     n = min(pred.shape[0], actual.size - horizon + 1)
     if n <= k0:
@@ -189,7 +217,7 @@ class PreviewMPCController(SeatController):
         from the simulated road profile.
     """
 
-    def __init__(self, mpc, spec=None):
+    def __init__(self, mpc: SeatController, spec: PreviewSpec | None = None) -> None:
         if not hasattr(mpc, "horizon"):
             raise ParameterError("mpc", type(mpc).__name__, "an MPC controller with a preview horizon")
         super().__init__(limits=mpc.limits, dt=mpc.dt)
@@ -201,14 +229,20 @@ class PreviewMPCController(SeatController):
         self._run = None
 
     # ---------------------------------------------------------------- simulator hooks
-    def start_truck_run(self, model, road, x_front0_m, speed_m_s, dt, substeps, n_ctrl, bump_stop, c_ref, seed):
+    def start_truck_run(self, model: object, road: object, x_front0_m: float, speed_m_s: float, dt: float,
+                        substeps: int, n_ctrl: int, bump_stop: object, c_ref: float, seed: int) -> None:
         if abs(dt - self.dt) > 1e-12:
             raise ParameterError("dt", dt, f"the MPC's control step {self.dt}")
         pm = preview_model(model, dt=dt, substeps=substeps, c_ref=c_ref, bump_stop=bump_stop)
         N = self.horizon
-        self.pm, self.v, self.x0f, self.n_ctrl = pm, float(speed_m_s), float(x_front0_m), int(n_ctrl)
-        self.plant = _Plant(pm, self.spec, road, x_front0_m, speed_m_s, dt, n_ctrl, N, seed)
         src = self.spec.source
+        self.pm, self.v, self.x0f, self.n_ctrl = pm, float(speed_m_s), float(x_front0_m), int(n_ctrl)
+        mg = None
+        if src == "road_sensor" and self.spec.errors is not None:
+            mg = mount_row(model, self.spec.errors.mount_ahead_m)
+        self.plant = _Plant(pm, self.spec, road, x_front0_m, speed_m_s, dt, n_ctrl, N, seed, mount_g=mg)
+        #: the truck's own speed (odometer) for the positions of readings and axles in the road buffer
+        self.v_odo = self.v * (self.plant.mounted.odo if getattr(self.plant, "mounted", None) else 1.0)
         self.pred = np.full((n_ctrl, N), np.nan)
         self.budget = {k: np.full((n_ctrl, N), np.nan) for k in ("seat_assumption", "exact_state", "exact_road")}
         m = np.arange(2 * N * pm.substeps + 1)
@@ -224,7 +258,11 @@ class PreviewMPCController(SeatController):
         if self.spec.source == "road_sensor":
             s = self.spec.sensor
             pos = self.plant.readings[1]
-            self.road = RoadKnowledge(pos[0], v / s.rate_hz, pos.size + 1, s.window_m)
+            if self.plant.mounted is not None:
+                self.road = RoadKnowledge(pos[0], self.v_odo / s.rate_hz, int(1.2 * pos.size) + 100, s.window_m)
+                self.resampler = ReadingResampler(self.road)
+            else:
+                self.road = RoadKnowledge(pos[0], v / s.rate_hz, pos.size + 1, s.window_m)
         else:
             self.road = RoadKnowledge(self.x0f, v * dt, self.n_ctrl + 1, 0.0)
         psd = getattr(road, "psd", None)
@@ -235,12 +273,12 @@ class PreviewMPCController(SeatController):
             _GAINS[key] = are_gain(Phi, H, Q, R)
         self.kf = SteadyKalmanFilter(Phi, H, _GAINS[key])
 
-    def observe_truck(self, k, x, c_prev):
+    def observe_truck(self, k: int, x: NDArray, c_prev: float) -> None:
         self._y, self._new_readings = self.plant.observe(k, x, c_prev)
         self._x_true = np.array(x, dtype=float)
         self._k = k
 
-    def end_truck_run(self, a_mount, settle_s):
+    def end_truck_run(self, a_mount: NDArray, settle_s: float) -> None:
         k0 = int(np.ceil(settle_s / self.dt))
         self.accuracy = prediction_errors(self.pred, np.asarray(a_mount, dtype=float), k0, self.horizon)
         self.error_budget = {}
@@ -249,7 +287,7 @@ class PreviewMPCController(SeatController):
                 self.error_budget[name] = prediction_errors(arr, a_mount, k0, self.horizon)
 
     # ---------------------------------------------------------------- controller
-    def reset(self):
+    def reset(self) -> None:
         self.mpc.reset()
         if hasattr(self, "kf"):
             self.kf.reset()
@@ -258,14 +296,14 @@ class PreviewMPCController(SeatController):
 
     def _axle_positions(self, k):
         t = k * self.dt + self._half_offsets
-        return self.x0f + self.v * t[None, :] - self.pm.axle_offsets_m[:, None]
+        return self.x0f + self.v_odo * t[None, :] - self.pm.axle_offsets_m[:, None]
 
     def _road_inputs(self, k):
         z, s = self.road.query(self._axle_positions(k))
         U = np.vstack([z, self.v * s])
         return U[:, 0:-1:2], U[:, 1::2]
 
-    def step(self, meas):
+    def step(self, meas: SeatMeasurement) -> float:
         t0 = time.perf_counter()
         src, N, k = self.spec.source, self.horizon, self._k
         if src == "oracle":
@@ -293,7 +331,9 @@ class PreviewMPCController(SeatController):
         dF = pm.seat_force_deviation(stroke, rate, self._c_prev)
         if self.spec.source == "road_sensor":
             pos, z = self._new_readings
-            if pos.size:
+            if self.plant.mounted is not None:
+                self.resampler.add(pos, z)
+            elif pos.size:
                 self.road.append(z)
             Us, Um = self._road_inputs(k)
             x = self.kf.update(y, pm.Du @ Us[:, 0] + pm.Hf * dF)
@@ -331,7 +371,7 @@ class PreviewMPCController(SeatController):
             known = np.concatenate([known, [0.0]])
         self.kf.predict(known)
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict:
         d = dict(self.mpc.diagnostics())
         d["preview"] = self.spec.to_dict()
         d["preview_label"] = self.spec.label()
@@ -340,13 +380,17 @@ class PreviewMPCController(SeatController):
         d["preview_step_timing"] = self.timer.summary() if hasattr(self, "timer") else None
         if hasattr(self, "kf"):
             d["kalman"] = self.kf.gain.to_dict()
+        mounted = getattr(getattr(self, "plant", None), "mounted", None)
+        if mounted is not None:
+            d["sensor_readings"] = mounted.diagnostics()
         return d
 
 
 _GAINS: dict[Any, Any] = {}
 
 
-def filter_model(pm, spec, speed_m_s, sensor_noise, road_psd=None):
+def filter_model(pm: PreviewModel, spec: PreviewSpec, speed_m_s: float, sensor_noise: NDArray,
+                 road_psd: object = None) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """``(Phi, H, Q, R)`` of the Kalman filter of a preview source (see :mod:`~ride_opt.control.preview.kalman`).
 
     ``road_sensor``: the 30 truck states, the sensed road a known input whose error
