@@ -1,6 +1,8 @@
 """``ride-opt ride``: seat ride on a road (Table 4.2), frequency or time domain, with a seat controller."""
 
 import argparse
+import contextlib
+from collections.abc import Iterator
 
 from ride_opt import limits
 from ride_opt.cli import checks
@@ -47,6 +49,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         p.add_argument(flag, type=float, default=None,
                        help=f"with --preview road_sensor only: {what}, {'above ' if flag == '--lookahead-m' else ''}"
                             f"{lo:g} to {hi:g} {unit} (default {default:g})")
+    p.add_argument("--sensor-errors", metavar="CASE", default=None,
+                   help="with --preview road_sensor only: mount the sensor on the tractor frame with a sensor-error "
+                        "case (ride_opt.control.preview.sensors: ideal, realistic, uncompensated, "
+                        "noise|latency|imu|odometry|dropouts_1x|_3x)")
+    p.add_argument("--sensor-error", metavar="KEY=VALUE", action="append", default=[],
+                   help="with --sensor-errors: replace a stated default of the sensor errors (keys and ranges: "
+                        "ride_opt.limits.SENSOR_ERRORS, or compensation=imu|none|exact); repeatable")
     p.set_defaults(func=run)
 
 
@@ -76,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
 
     sensor = {field: getattr(args, _dest(flag)) for flag, (field, *_) in SENSOR_FLAGS.items()
               if getattr(args, _dest(flag)) is not None}
-    with checks.fields_as_flags(FLAGS):
+    overrides = _sensor_error_overrides(args.sensor_error)
+    with checks.fields_as_flags(FLAGS), _sensor_error_flags():
         if args.method == "frequency":
             checks.input_path("--truck", args.truck)
             checks.speed_mph("--speed-mph", args.speed_mph)
@@ -89,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
                 flag = "--preview" if args.preview else "--horizon"
                 raise checks.ParameterError(flag, args.preview or args.horizon,
                                             "only with --method time and a predictive (MPC) --controller")
+            if args.sensor_errors is not None:
+                raise checks.ParameterError("--sensor-errors", args.sensor_errors, "only with --preview road_sensor")
             for flag, value in ((SENSOR_FLAGS_BY_FIELD[k], v) for k, v in sensor.items()):
                 raise checks.ParameterError(flag, value, "only with --preview road_sensor (it sets the road sensor)")
         progress, finish = progress_for(args, "ride", min_s=3.0)
@@ -98,9 +110,38 @@ def run(args: argparse.Namespace) -> int:
         else:
             result = api.simulate(args.truck, road=args.road, speed_mph=args.speed_mph, duration_s=args.duration,
                                   seed=args.seed, controller=args.controller, dt=args.dt, preview=args.preview,
-                                  horizon=args.horizon, sensor=sensor, plots_dir=args.plots, progress=progress)
+                                  horizon=args.horizon, sensor=sensor, sensor_errors=args.sensor_errors,
+                                  sensor_error=overrides, plots_dir=args.plots, progress=progress)
     finish(f"{args.duration:g} s of {args.road} at {args.speed_mph:g} mph, {args.method} domain")
     return print_result(result, args.json)
 
 
 SENSOR_FLAGS_BY_FIELD = {field: flag for flag, (field, *_) in SENSOR_FLAGS.items()}
+
+
+def _sensor_error_overrides(items: list[str]) -> dict[str, float | str]:
+    """``--sensor-error KEY=VALUE`` (repeatable) as the ``sensor_error`` mapping of :func:`ride_opt.api.simulate`."""
+    over: dict[str, float | str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise checks.ParameterError("--sensor-error", item, "KEY=VALUE")
+        try:
+            over[key] = value if key == "compensation" else float(value)
+        except ValueError:
+            raise checks.ParameterError(f"--sensor-error {key}", value, "a number") from None
+    return over
+
+
+@contextlib.contextmanager
+def _sensor_error_flags() -> Iterator[None]:
+    """An error of the API's ``sensor_errors`` / ``sensor_error.KEY`` names the flag that set it."""
+    try:
+        yield
+    except checks.ParameterError as exc:
+        if exc.field == "sensor_errors":
+            raise checks.ParameterError("--sensor-errors", exc.value, exc.allowed) from None
+        if exc.field == "sensor_error" or exc.field.startswith("sensor_error."):
+            raise checks.ParameterError(exc.field.replace("sensor_error.", "--sensor-error ").replace(
+                "sensor_error", "--sensor-error"), exc.value, exc.allowed) from None
+        raise
