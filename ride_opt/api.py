@@ -384,8 +384,7 @@ def ride(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", speed
 
     params = _truck(truck)
     with _ticker(progress, "ride: frequency domain, passive",
-                 ride_command_cost("frequency", "passive", duration_s, 0.01,  # type: ignore[no-untyped-call, unused-ignore]
-                                   bool(plots_dir))):
+                 ride_command_cost("frequency", "passive", duration_s, 0.01, bool(plots_dir))):
         out, spectra, _ = run_ride(params, road=road, speed_mph=speed_mph, method="frequency", duration_s=duration_s,
                                    plots_dir=plots_dir, details=True)
     return _ride_result(out, road, speed_mph, "frequency", "passive", duration_s, spectra, None)
@@ -511,8 +510,7 @@ def simulate(truck: Truck = "baseline_rear_cab", road: str = "smooth_highway", s
 
     params = _truck(truck)
     with _ticker(progress, f"ride: time domain, {name}",
-                 ride_command_cost("time", name if by_name else "passive",  # type: ignore[no-untyped-call, unused-ignore]
-                                   duration_s, dt, bool(plots_dir))):
+                 ride_command_cost("time", name if by_name else "passive", duration_s, dt, bool(plots_dir))):
         out, spectra, sim = run_ride(params, road=road, speed_mph=speed_mph, method="time", duration_s=duration_s,
                                      seed=seed, controller=controller, dt=dt, plots_dir=plots_dir, preview=spec,
                                      horizon=horizon, details=True)
@@ -820,8 +818,7 @@ def frame_study(truck: Truck = "baseline_rear_cab", fmin_hz: float = 6.0, fmax_h
     from ride_opt.study.costs import frame_study_cost
 
     params = _truck(truck)
-    with _ticker(progress, f"frame-study: {n} frequencies",
-                 frame_study_cost(n)):  # type: ignore[no-untyped-call, unused-ignore]
+    with _ticker(progress, f"frame-study: {n} frequencies", frame_study_cost(n)):
         study = _frame_study(params, np.linspace(fmin_hz, fmax_hz, n))
     plots = []
     if plots_dir:
@@ -1130,7 +1127,7 @@ def reproduce(out_dir: str | os.PathLike[str], quick: bool = False, truck: str =
     from ride_opt.study.resume import check_out_dir
 
     truck_path = str(truck_file(truck))
-    with interrupts.latched(cast("dict[int, Callable[[int], BaseException]]", INTERRUPTS)):  # SIGTERM as Ctrl-C from here, the run's own latch nested inside
+    with interrupts.latched(INTERRUPTS):  # SIGTERM as Ctrl-C from here, the run's own latch nested inside
         previous = check_out_dir(out_dir, resume, quick, stage_list, truck_path, params)
         if resume and previous is not None and not previous.partial:
             return ReproduceResult(out_dir=out_dir, results=previous.results, failures=[], figures=0,
@@ -1190,7 +1187,7 @@ def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: T
     sweeps = [p for p in paths or [] if is_horizon_sweep(p)]
     plain = [p for p in paths or [] if not is_horizon_sweep(p)]
     for path in plain:
-        load_problem(path)  # every problem validated before any run
+        load_problem(path)  # type: ignore[no-untyped-call, unused-ignore]  # every problem validated before any run
     sweep_specs = [load_horizon_sweep(sp) for sp in sweeps]
     if figure and not sweeps:
         raise ParameterError("figure", figure, "only with a horizon-sweep --problem")
@@ -1204,15 +1201,14 @@ def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: T
         res = run_mpc_suite(plain or None, quick=quick, truck=params, progress=progress)
         if progress is not None:
             progress.done("MPC suite")
-        rows += res.rows  # type: ignore[attr-defined, unused-ignore]
-        notes += res.notes  # type: ignore[attr-defined, unused-ignore]
+        rows += res.rows
+        notes += res.notes
     for spec in sweep_specs:
         message: Callable[[str], None] | None = None
         if progress is not None:
             progress.start(f"horizon sweep {spec.name}")
             quiet_bar, progress.min_s = progress.min_s, float("inf")   # the sweep's own lines carry count and ETA
-            message = counted_messages(progress,
-                                       horizon_sweep_units(spec, quick))  # type: ignore[no-untyped-call, unused-ignore]
+            message = counted_messages(progress, horizon_sweep_units(spec, quick))
         hs = run_horizon_sweep(spec, quick=quick, progress=message)
         if progress is not None:
             progress.min_s = quiet_bar
@@ -1291,8 +1287,7 @@ def bench_controllers(controllers: Sequence[str] | None = None, quick: bool = Fa
     if progress is not None:
         progress.min_s = float("inf")   # the per-controller messages carry the count and the ETA
         progress.start("bench controllers")
-        units = bench_controller_units(controller_rows(names_),  # type: ignore[no-untyped-call, unused-ignore]
-                                       quick=quick, passes=passes,
+        units = bench_controller_units(controller_rows(names_), quick=quick, passes=passes,
                                        loop_duration_s=loop_duration_s)
         message = counted_messages(progress, units)
     res = time_controllers(names=names_, quick=quick, passes=passes, loop_duration_s=loop_duration_s,
@@ -1339,7 +1334,7 @@ def export_controller(variant: str, horizon: int, out_dir: str | os.PathLike[str
         from ride_opt.bench.mpc_suite import load_problem
 
         path = str(_problem("mpc", problem, "problem"))
-        load_problem(path)
+        load_problem(path)  # type: ignore[no-untyped-call, unused-ignore]
     res = _export(variant, horizon, os.fspath(out_dir), problem=path, build=build, duration_s=duration_s)
     _write_manifest(out_dir, res)
     return ExportReport(out_dir=res.out_dir, variant=res.variant, horizon=res.horizon, files=list(res.files),

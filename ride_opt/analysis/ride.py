@@ -67,7 +67,7 @@ def run_ride(truck: TruckParameters, road: str = "smooth_highway", speed_mph: fl
             if by_name else controller
         if preview is not None:
             from ride_opt.control.preview.sources import PreviewMPCController, PreviewSpec
-            if not hasattr(ctrl, "horizon"):
+            if ctrl is None or not hasattr(ctrl, "horizon"):
                 raise ParameterError("preview", getattr(preview, "source", preview),
                                          "only with an MPC controller (nmpc, weighted_nmpc, qp_mpc)")
             ctrl = PreviewMPCController(ctrl, preview if isinstance(preview, PreviewSpec) else PreviewSpec(preview))

@@ -235,7 +235,7 @@ class MPCProblem:
         return d
 
 
-def load_problem(path: str | Path) -> MPCProblem:
+def load_problem(path):
     """Read and validate an MPC benchmark problem file (TOML).
 
     The file is read through the bounded reader (:func:`ride_opt.params.read_toml`, a regular UTF-8
@@ -254,7 +254,7 @@ def load_problem(path: str | Path) -> MPCProblem:
 
     path = Path(path)
     if path.suffix == "" and len(path.parts) == 1 and not path.exists():
-        candidate: Path = PROBLEMS_DIR / "mpc" / f"{path.name}.toml"     # a problem name: problems/mpc/<name>.toml
+        candidate = PROBLEMS_DIR / "mpc" / f"{path.name}.toml"     # a problem name: problems/mpc/<name>.toml
         if candidate.is_file():
             path = candidate
     if not path.exists():
