@@ -100,8 +100,7 @@ def test_owned_package_is_annotated(group: str) -> None:
     assert s >= 0.95, f"ride_opt/{group}: {100 * s:.1f} % of public parameters and returns annotated"
 
 
-@pytest.mark.xfail(strict=True, reason="whole package at 55.2 % (1300 of 2355 slots) on the typing branch (design/, study/, cli/, "
-                   "control/mpc, control/preview, params.py are annotated on other branches); target 90 %")
 def test_package_is_annotated() -> None:
+    """The whole package: >= 90 % of public parameters and returns annotated (every public module's functions)."""
     s = share(_files())
     assert s >= 0.90, f"ride_opt: {100 * s:.1f} % of public parameters and returns annotated"

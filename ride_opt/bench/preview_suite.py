@@ -11,6 +11,7 @@ fore-aft value (eq. 3.18).
 """
 
 import time
+from typing import Any
 
 from ride_opt.control.preview.road import RoadSensorSpec
 from ride_opt.control.preview.sensors import check_error_settings, sensor_error_case
@@ -27,7 +28,7 @@ TRUCK_VARIANTS = ("passive", "skyhook", "fuzzy", "lqg", "quadrant")
 MPC_VARIANTS = ("nmpc", "weighted_nmpc", "qp_mpc", "nmpc_sqp", "preview_mpc")
 
 
-def preview_controller(variant: str, truck: object, spec: PreviewSpec, horizon: int = 25, dt: float = 0.01,
+def preview_controller(variant: str, truck: Any, spec: PreviewSpec, horizon: int = 25, dt: float = 0.01,
                        weighted: bool = True, z_lim: float = 0.07) -> PreviewMPCController:
     """An MPC ``variant`` for ``truck``'s seat fed by the preview source ``spec`` (:class:`PreviewSpec`).
 
@@ -52,20 +53,21 @@ def preview_controller(variant: str, truck: object, spec: PreviewSpec, horizon: 
     """
     from ride_opt.control.registry import controller_for_truck
 
-    kw = {"horizon": horizon, "z_lim": z_lim}
+    kw: dict[str, Any] = {"horizon": horizon, "z_lim": z_lim}
     if controller_entry(variant).cost_follows_problem:
         kw["cost"] = "wk" if weighted else "accel"
     mpc = controller_for_truck(variant, truck, dt=dt, **kw)
+    assert mpc is not None  # an MPC variant (the registry returns None for passive only)
     return PreviewMPCController(mpc, spec)
 
 
-def _row_metrics(sim: object) -> dict:
+def _row_metrics(sim: Any) -> dict:
     m = sim.metrics
     return {"vertical_g": m["weighted_rms_g"]["vertical"], "total_g": m["weighted_rms_g"]["total"],
             "max_stroke_m": m["max_seat_stroke_m"], "bump_stop_contacts": m["bump_stop_contacts"]}
 
 
-def run_preview_ride(truck: object, variant: str, spec: PreviewSpec | None, road: str, speed_mph: float,
+def run_preview_ride(truck: Any, variant: str, spec: PreviewSpec | None, road: str, speed_mph: float,
                      duration_s: float, seed: int, horizon: int = 25, dt: float = 0.01, weighted: bool = True,
                      z_lim: float = 0.07) -> dict:
     """One full-truck run; returns a flat dict (metrics, prediction accuracy, solver counts, wall time).
@@ -120,7 +122,7 @@ def run_preview_ride(truck: object, variant: str, spec: PreviewSpec | None, road
     return out
 
 
-def _spec_of(problem: object, source: str, case: str | None = None) -> PreviewSpec:
+def _spec_of(problem: Any, source: str, case: str | None = None) -> PreviewSpec:
     """The :class:`PreviewSpec` of ``source`` in ``problem``; ``case``: a sensor-error case (road_sensor only)."""
     if case is None:
         sensor = RoadSensorSpec(lookahead_m=problem.lookahead_m, noise_mm=problem.sensor_noise_mm,
@@ -151,7 +153,7 @@ def oracle_gain_share(passive_g: float | None, oracle_g: float | None, x_g: floa
     return (passive_g - x_g) / (passive_g - oracle_g)
 
 
-def run_truck_problem(problem: object, quick: bool = False, row_class: type | None = None) -> list:
+def run_truck_problem(problem: Any, quick: bool = False, row_class: type | None = None) -> list:
     """Run a truck-loop MPC problem (see module notes); returns ``row_class`` rows (``BenchRow``).
 
     With ``sensor_errors`` the ``road_sensor`` source gives one row per case
@@ -174,6 +176,8 @@ def run_truck_problem(problem: object, quick: bool = False, row_class: type | No
     """
     from ride_opt.params import load_truck
 
+    if row_class is None:
+        raise TypeError("run_truck_problem needs row_class (ride_opt.bench.mpc_suite.BenchRow)")
     truck = load_truck(problem.truck)
     duration = problem.quick_duration_s if quick else problem.duration_s
     sources = problem.preview_sources
@@ -181,7 +185,7 @@ def run_truck_problem(problem: object, quick: bool = False, row_class: type | No
     rows = []
     for variant in problem.variants:
         if variant in MPC_VARIANTS:
-            runs = []
+            runs: list[tuple[str, PreviewSpec | None, str]] = []
             for s in sources:
                 if s == "road_sensor" and cases:
                     runs += [(variant, _spec_of(problem, s, c), c) for c in cases]

@@ -147,9 +147,9 @@ class PreviewModel:
     _predictors: dict = field(default_factory=dict, repr=False)
 
     def seat_force_deviation(self, stroke: float | NDArray, stroke_rate: float | NDArray,
-                             c: float | NDArray) -> float | NDArray:
-        """``dF = F_bump(stroke) + (c - c_ref) stroke_rate`` (N), floats or arrays."""
-        return bump_stop_force(stroke, self.bump_stop) + (c - self.c_ref) * stroke_rate
+                             c: float | NDArray) -> Any:
+        """``dF = F_bump(stroke) + (c - c_ref) stroke_rate`` (N), floats or arrays (or CasADi expressions)."""
+        return bump_stop_force(stroke, self.bump_stop) + (c - self.c_ref) * stroke_rate  # type: ignore[arg-type]
 
     def sensors(self, x: NDArray, u: NDArray, dF: float) -> NDArray:
         """Noise-free :data:`SENSORS` outputs for state ``x``, road ``u`` (10) and ``dF``."""
@@ -178,7 +178,7 @@ class PreviewModel:
             for i in range(horizon):
                 for j in range(ns):
                     col = i * ns + j
-                    dF = bump_stop_force(gz @ x, self.bump_stop) + (c - self.c_ref) * (gv @ x)
+                    dF = bump_stop_force(gz @ x, self.bump_stop) + (c - self.c_ref) * (gv @ x)  # type: ignore[operator]
                     if j == 0:
                         out.append(Cm @ x + DmUs[col] + self.G_mount * dF)
                     x = Ad @ x + BuUm[:, col] + Bf * dF
@@ -237,7 +237,7 @@ def _build(model, dt, substeps, c_ref, bump_stop):
 _CACHE: dict[Any, Any] = {}
 
 
-def preview_model(truck: object, dt: float = 0.01, substeps: int = 4, c_ref: float | None = None,
+def preview_model(truck: Any, dt: float = 0.01, substeps: int = 4, c_ref: float | None = None,
                   bump_stop: BumpStop | None = None) -> PreviewModel:
     """The :class:`PreviewModel` of a truck, built once per (truck parameters, dt, substeps, c_ref, bump stop).
 

@@ -11,6 +11,7 @@ walk, which the Wong roads (``S = C n^-2.1``, Table 3.2) nearly are.
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 import scipy.signal
@@ -158,7 +159,7 @@ class RoadSensorSpec:
         return d
 
 
-def random_walk_intensity(road_psd: object, speed_m_s: float) -> float:
+def random_walk_intensity(road_psd: Any, speed_m_s: float) -> float:
     """Variance growth (m^2/s) of a road taken as a random walk in space at speed ``V``.
 
     A random walk with increment variance ``q dx`` has the one-sided PSD

@@ -73,7 +73,7 @@ every parameter are :data:`ride_opt.limits.SENSOR_ERRORS` (:func:`check_error_va
 
 import math
 from dataclasses import asdict, dataclass, replace
-from typing import Protocol
+from typing import Any, Protocol
 
 import casadi as ca
 import numpy as np
@@ -263,7 +263,7 @@ def sensor_error_case(name: str, defaults: SensorErrors | None = None, noise_mm:
     return SensorErrorCase(name, 0.0, 0.0, replace(ideal, **changes))  # type: ignore[arg-type]
 
 
-def check_error_settings(cases: object, overrides: object) -> tuple[tuple[str, ...], SensorErrors]:
+def check_error_settings(cases: Any, overrides: Any) -> tuple[tuple[str, ...], SensorErrors]:
     """Check a problem's ``sensor_errors`` (case names) and ``sensor_error`` (settings replacing the defaults).
 
     Parameters
@@ -303,10 +303,10 @@ def check_error_settings(cases: object, overrides: object) -> tuple[tuple[str, .
                 raise ParameterError(f"sensor_error.{key}", value, "a setting among compensation, "
                                      + ", ".join(limits.SENSOR_ERRORS))
             kw[key] = check_error_value(key, value, f"sensor_error.{key}")
-    return tuple(cases), SensorErrors(**kw)
+    return tuple(cases), SensorErrors(**kw)  # type: ignore[arg-type]  # compensation is a str, the rest float
 
 
-def mount_row(model: object, ahead_of_front_axle_m: float) -> npt.NDArray[np.float64]:
+def mount_row(model: Any, ahead_of_front_axle_m: float) -> npt.NDArray[np.float64]:
     """Gradient row (15) of the vertical displacement of the tractor-frame point ``ahead_of_front_axle_m``
     ahead of the front axle (:func:`ride_opt.models.truck.tractor_point`, thesis eq. B.9).
 

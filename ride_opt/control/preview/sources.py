@@ -229,8 +229,8 @@ class PreviewMPCController(SeatController):
         self._run = None
 
     # ---------------------------------------------------------------- simulator hooks
-    def start_truck_run(self, model: object, road: object, x_front0_m: float, speed_m_s: float, dt: float,
-                        substeps: int, n_ctrl: int, bump_stop: object, c_ref: float, seed: int) -> None:
+    def start_truck_run(self, model: Any, road: Any, x_front0_m: float, speed_m_s: float, dt: float,
+                        substeps: int, n_ctrl: int, bump_stop: Any, c_ref: float, seed: int) -> None:
         if abs(dt - self.dt) > 1e-12:
             raise ParameterError("dt", dt, f"the MPC's control step {self.dt}")
         pm = preview_model(model, dt=dt, substeps=substeps, c_ref=c_ref, bump_stop=bump_stop)
@@ -251,7 +251,7 @@ class PreviewMPCController(SeatController):
             self._setup_estimator(road)
         self.timer = StepTimer()
         self._c_prev = c_ref
-        self._x_true = None
+        self._x_true: NDArray | None = None
 
     def _setup_estimator(self, road):
         pm, v, dt = self.pm, self.v, self.dt
@@ -390,7 +390,7 @@ _GAINS: dict[Any, Any] = {}
 
 
 def filter_model(pm: PreviewModel, spec: PreviewSpec, speed_m_s: float, sensor_noise: NDArray,
-                 road_psd: object = None) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+                 road_psd: Any = None) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """``(Phi, H, Q, R)`` of the Kalman filter of a preview source (see :mod:`~ride_opt.control.preview.kalman`).
 
     ``road_sensor``: the 30 truck states, the sensed road a known input whose error
