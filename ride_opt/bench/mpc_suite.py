@@ -53,7 +53,8 @@ from ride_opt.excitation.psd import road_names
 
 __all__ = ["MPCProblem", "BenchRow", "BenchResult", "load_problem", "default_problem_paths",
            "base_acceleration", "synthetic_seat_mount_acceleration", "weighted_rms", "run_problem",
-           "run_suite", "format_table", "ROADS", "PREVIEW_SOURCES"]
+           "run_suite", "format_table", "ROADS", "PREVIEW_SOURCES", "BOUND_MODES", "BOUND_AUTO_STEPS",
+           "bound_rows", "add_gain_shares"]
 
 G = 9.81
 
@@ -362,8 +363,17 @@ class BenchRow:
     prediction_rms_m_s2: float | None = None
     diagnostics: dict = field(default_factory=dict)
     accounting: dict | None = None
+    #: share of the achievable gain over passive, % = 100 (passive - row) / (passive - clairvoyant)
+    #: (:func:`ride_opt.bench.clairvoyant.gain_share`); None without a solved bound row
+    gain_share_pct: float | None = None
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """The row as plain values.
+
+        Returns
+        -------
+        dict
+        """
         return asdict(self)
 
 
@@ -374,7 +384,13 @@ class BenchResult:
     rows: list
     notes: list = field(default_factory=list)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """Rows and notes as plain values.
+
+        Returns
+        -------
+        dict
+        """
         return {"results": [r.to_dict() for r in self.rows], "notes": list(self.notes)}
 
 
@@ -394,23 +410,57 @@ def _pct(ref, x):
     return 100.0 * (x - ref) / ref
 
 
-def run_problem(problem, quick=False, variants=None, truck=None, base=None, cache=None):
+#: ``bound``: the clairvoyant row always, never, or where the record has at most BOUND_AUTO_STEPS steps
+BOUND_MODES = ("auto", "on", "off")
+#: ``bound = "auto"`` solves the clairvoyant optimum for records of at most this many control steps
+#: (60 s at dt = 0.01 s: every shipped problem, full and --quick)
+BOUND_AUTO_STEPS = 6000
+
+
+def _bound_wanted(bound: str, n_steps: int) -> bool:
+    """True if the clairvoyant row is run for a record of ``n_steps`` under ``bound`` (:data:`BOUND_MODES`)."""
+    val.one_of("bound", bound, BOUND_MODES)
+    return bound == "on" or (bound == "auto" and n_steps <= BOUND_AUTO_STEPS)
+
+
+def run_problem(problem: MPCProblem, quick: bool = False, variants: tuple | None = None, truck=None,
+                base: tuple | None = None, cache: dict | None = None, bound: str = "off") -> list:
     """Run every variant of ``problem`` in closed loop; return a list of :class:`BenchRow`.
 
-    ``quick`` uses ``quick_duration_s`` instead of ``duration_s``; ``truck`` is the truck whose
-    seat-mount acceleration the ``"truck"`` preview source records (default the baseline);
-    ``base`` is an already recorded ``(acceleration, source)`` of :func:`base_acceleration` to
-    reuse; ``cache`` (a dict) keeps the built controllers and reuses them (reset before each run)
-    for problems with the same controller settings, so ``wall_s`` of a reused one excludes its build.
+    Parameters
+    ----------
+    problem : MPCProblem
+    quick : bool
+        Use ``quick_duration_s`` instead of ``duration_s``.
+    variants : tuple of str, optional
+        Variants to run (default the problem's).
+    truck : TruckParameters or str, optional
+        The truck whose seat-mount acceleration the ``"truck"`` preview source records (default the baseline).
+    base : (ndarray, str), optional
+        An already recorded ``(acceleration, source)`` of :func:`base_acceleration` to reuse.
+    cache : dict, optional
+        Keeps the built controllers and reuses them (reset before each run) for problems with the same
+        controller settings, so ``wall_s`` of a reused one excludes its build.
+    bound : {"off", "on", "auto"}
+        Add the clairvoyant offline optimum's row (:func:`bound_rows`) and every row's
+        ``gain_share_pct``: never, always, or for records of at most :data:`BOUND_AUTO_STEPS` steps.
+
+    Returns
+    -------
+    list of BenchRow
     """
+    duration = problem.quick_duration_s if quick else problem.duration_s
+    want_bound = _bound_wanted(bound, int(round(duration / problem.dt)))
     if problem.truck_loop:
         from ride_opt.bench.preview_suite import run_truck_problem
         rows = run_truck_problem(problem, quick=quick, row_class=BenchRow)
+        if want_bound:
+            rows += bound_rows(problem, duration, rows, truck=truck)
         _add_relative(rows)
+        add_gain_shares(rows)
         return rows
-    duration = problem.quick_duration_s if quick else problem.duration_s
     w, source = base if base is not None else base_acceleration(problem, duration, truck=truck)
-    rows = []
+    rows, dampings = [], {}
     for variant in variants or problem.variants:
         t0 = time.perf_counter()
         key = (variant, problem.horizon, problem.dt, problem.z_lim_m, problem.c_min, problem.c_max,
@@ -423,6 +473,7 @@ def run_problem(problem, quick=False, variants=None, truck=None, base=None, cach
         res = simulate_seat(ctl, w, problem.dt, seat=SeatParameters(c_min=problem.c_min, c_max=problem.c_max,
                                                                     c_passive=problem.c_passive))
         wall = time.perf_counter() - t0
+        dampings[variant] = res.damping
         wrms, wsrc = weighted_rms(res.seat_accel, problem.dt)
         d = res.diagnostics or {}
         rows.append(BenchRow(
@@ -439,8 +490,96 @@ def run_problem(problem, quick=False, variants=None, truck=None, base=None, cach
             duration_s=duration, preview_source_used=source, weighting_source=wsrc, diagnostics=d,
             accounting=solver_accounting(d),
         ))
+    if want_bound:
+        rows += bound_rows(problem, duration, rows, base=(w, source), dampings=dampings)
     _add_relative(rows)
+    add_gain_shares(rows)
     return rows
+
+
+def bound_rows(problem: MPCProblem, duration: float, rows: list, base: tuple | None = None,
+               dampings: dict | None = None, truck=None) -> list:
+    """The clairvoyant offline optimum's row of a problem (:mod:`ride_opt.bench.clairvoyant`).
+
+    1-d.o.f. problems: the NLP on the problem's own base acceleration ``base``, exact for this setting
+    (its metric is checked against the benchmark's replay of its damping, ``diagnostics["replay_g"]``).
+    If a controller row is below the bound by more than the solve's tolerance (IPOPT's optimum is
+    local), the NLP is solved again from that controller's damping (``dampings``) and the better
+    optimum kept; the restarts are in ``diagnostics["starts"]``.  Truck-loop problems: the NLP on the
+    passive truck's seat-mount acceleration, replayed in the 15-d.o.f. truck; the row's
+    ``vertical_g`` is the truck replay's, the NLP's value and the difference are in the diagnostics.
+
+    Parameters
+    ----------
+    problem : MPCProblem
+    duration : float
+        Record length, s.
+    rows : list of BenchRow
+        The controller rows (to check the bound against).
+    base : (ndarray, str), optional
+        1-d.o.f. problems: the base acceleration and its source.
+    dampings : dict of str -> ndarray, optional
+        1-d.o.f. problems: each variant's applied damping (restarts).
+    truck : TruckParameters or str, optional
+        Truck-loop problems: the truck (default the problem's).
+
+    Returns
+    -------
+    list of BenchRow
+        One row, variant ``"clairvoyant"``; ``failures`` = 1 if IPOPT did not solve it.
+    """
+    from ride_opt.bench import clairvoyant as cv
+
+    if problem.truck_loop:
+        from ride_opt.params import load_truck
+
+        # the truck-loop controllers use the truck's seat and damper limits (controller_for_truck): so does the bound
+        P = truck if truck is not None and not isinstance(truck, str) else load_truck(truck or problem.truck)
+        tb = cv.cached_truck_bound(P, problem.road, problem.speed_mph, duration, problem.seed, problem.dt)
+        b = tb.nlp
+        diag = {**tb.to_dict(), "setting": "NLP on the passive truck's seat-mount acceleration, replayed in the "
+                                           "15-d.o.f. truck (row = replay)"}
+        vg, tg, stroke, contacts = tb.truck_g, tb.truck_total_g, tb.truck_max_stroke_m, tb.truck_bump_stop_contacts
+        used, wsrc = "15-dof truck replay of the 1-dof NLP", "ride_opt.comfort (time filtering)"
+    else:
+        w, used = base
+        seat = SeatParameters(c_min=problem.c_min, c_max=problem.c_max, c_passive=problem.c_passive)
+        b = cv.cached_bound(w, problem.dt, seat)
+        ref = [r for r in rows if not r.preview_source and r.vertical_g < b.vertical_g * (1 - cv.BOUND_RTOL)]
+        if ref and dampings:
+            best = min(ref, key=lambda r: r.vertical_g)
+            b = cv.cached_bound(w, problem.dt, seat, starts={best.variant: dampings[best.variant]})
+        diag = b.to_dict()
+        vg = tg = b.vertical_g
+        stroke, contacts = b.max_stroke_m, b.bump_stop_contacts
+        wsrc = _wk_digital(1.0 / problem.dt)[2]
+    return [BenchRow(
+        problem=problem.name, variant="clairvoyant", horizon=0, vertical_g=vg, total_g=tg, max_stroke_m=stroke,
+        bump_stop_contacts=int(contacts),
+        median_solve_ms=None, p99_solve_ms=None, wall_s=b.build_s + b.solve_wall_s, fallbacks=0,
+        iterations_mean=float(b.iterations), failures=0 if b.solved else 1, duration_s=duration,
+        unweighted_rms_m_s2=None if problem.truck_loop else b.rms_accel_m_s2,
+        preview_source_used=used, weighting_source=wsrc, diagnostics=diag)]
+
+
+def add_gain_shares(rows: list) -> None:
+    """Set every row's ``gain_share_pct`` from the passive and ``"clairvoyant"`` rows (in place).
+
+    Parameters
+    ----------
+    rows : list of BenchRow
+        One problem's rows; without a passive row or a solved clairvoyant row nothing is set.
+
+    Returns
+    -------
+    None
+    """
+    from ride_opt.bench.clairvoyant import gain_share
+
+    passive = next((r.vertical_g for r in rows if r.variant == "passive" and not r.preview_source), None)
+    bound = next((r.vertical_g for r in rows if r.variant == "clairvoyant" and not r.failures), None)
+    for r in rows:
+        r.gain_share_pct = gain_share(passive, r.vertical_g, bound)
 
 
 def _add_relative(rows):
@@ -450,16 +589,32 @@ def _add_relative(rows):
         r.change_vs_skyhook_pct = _pct(ref.get("skyhook"), r.vertical_g)
 
 
-def run_suite(paths=None, quick=False, truck=None):
-    """Load and run problem files (default: :func:`default_problem_paths` without the full-truck
-    preview-source problems ``preview_*``, which take minutes: name them with ``--problem``);
-    ``truck`` as in :func:`run_problem`."""
+def run_suite(paths: list | None = None, quick: bool = False, truck=None, bound: str = "auto") -> BenchResult:
+    """Load and run problem files.
+
+    Parameters
+    ----------
+    paths : list of path, optional
+        Problem files (default: :func:`default_problem_paths` without the full-truck preview-source
+        problems ``preview_*``, which take minutes: name them with ``--problem``).
+    quick : bool
+        Each problem's ``quick_duration_s``.
+    truck : TruckParameters or str, optional
+        As in :func:`run_problem`.
+    bound : {"auto", "on", "off"}
+        The clairvoyant row (:func:`run_problem`); "auto" (default): for records of at most
+        :data:`BOUND_AUTO_STEPS` control steps, i.e. every shipped problem.
+
+    Returns
+    -------
+    BenchResult
+    """
     problems = [load_problem(p) for p in (paths or default_problem_paths())]
     if not paths:
         problems = [p for p in problems if not p.truck_loop]
     rows = []
     for prob in problems:
-        rows += run_problem(prob, quick=quick, truck=truck)
+        rows += run_problem(prob, quick=quick, truck=truck, bound=bound)
     notes = ["chg%pa / chg%sk: change % of vertical_g vs passive / skyhook = 100 (variant - ref) / ref, "
              "negative = better"]
     if any(not p.truck_loop for p in problems):
@@ -469,6 +624,18 @@ def run_suite(paths=None, quick=False, truck=None):
         notes.append("Preview-source problems run the 15-d.o.f. truck in the loop (ride_opt.control.preview); "
                      "prediction_rms_m_s2 is the RMS error of the previewed seat-mount acceleration over the horizon; "
                      "their unweighted_rms_m_s2 is not computed (null, '-' in the table).")
+    if any(r.variant == "clairvoyant" for r in rows):
+        notes.append("clairvoyant: the offline optimum of the whole record's damping sequence (one IPOPT NLP, "
+                     "true base motion, the controllers' damping bounds and dt; ride_opt.bench.clairvoyant), the "
+                     "bound no causal controller can beat; share% = 100 (passive - row) / (passive - clairvoyant), "
+                     "the share of the achievable gain over passive.")
+        unsolved = [r.problem for r in rows if r.variant == "clairvoyant" and r.failures]
+        if unsolved:
+            notes.append("clairvoyant NOT solved (no share computed): " + ", ".join(unsolved))
+        beaten = [f"{r.problem}/{r.variant}" for r in rows if r.variant != "clairvoyant" and
+                  r.gain_share_pct is not None and r.gain_share_pct > 100.0 + _share_tol(r, rows)]
+        if beaten:
+            notes.append("rows below the clairvoyant bound beyond its tolerance: " + ", ".join(beaten))
     if rows:
         notes.append(f"The W_k weighting comes from {rows[0].weighting_source}.")
         used = sorted({r.preview_source_used for r in rows})
@@ -476,13 +643,38 @@ def run_suite(paths=None, quick=False, truck=None):
     return BenchResult(rows=rows, notes=notes)
 
 
-def format_table(result):
+def _share_tol(row: BenchRow, rows: list) -> float:
+    """Tolerance of a share above 100 %: the bound's solve (1-d.o.f.) or its truck-replay discrepancy, %."""
+    from ride_opt.bench.clairvoyant import BOUND_RTOL
+
+    b = next((r for r in rows if r.problem == row.problem and r.variant == "clairvoyant"), None)
+    if b is None:
+        return 0.0
+    pas = next((r.vertical_g for r in rows if r.problem == row.problem and r.variant == "passive"), None)
+    if not pas or pas <= b.vertical_g:
+        return 0.0
+    rel = abs(b.diagnostics.get("discrepancy_pct", 0.0)) / 100.0 + BOUND_RTOL
+    return 100.0 * rel * b.vertical_g / (pas - b.vertical_g)
+
+
+def format_table(result: BenchResult) -> str:
     """Plain-text table of a :class:`BenchResult` with the solver accounting of every MPC row.
+
+    ``share%`` is each row's share of the achievable gain over passive (``gain_share_pct``, the
+    clairvoyant row's 100 %), blank without a solved clairvoyant row.
 
     ``rms m/s2`` is the unweighted RMS seat acceleration, ``-`` where it is not computed (the
     truck-loop rows).  The accounting columns (:mod:`ride_opt.bench.accounting`, same definitions for every
     variant, printed below the table): solver calls, solved, acceptable, max-iter, infeasible,
     inaccurate, other statuses, soft-constraint steps and safe-law steps.
+
+    Parameters
+    ----------
+    result : BenchResult
+
+    Returns
+    -------
+    str
     """
     def f(x, fmt):
         return "" if x is None else format(x, fmt)
@@ -493,7 +685,7 @@ def format_table(result):
     labels = ("solves", "ok", "acc", "maxit", "infs", "inacc", "other", "soft", "safe")
     head = (f"{'problem':{wp}s} {'variant':{wv}s} {'preview':12s} {'N':>3s} {'vert g':>7s} {'total g':>7s} "
             f"{'rms m/s2':>8s} {'max z cm':>8s} "
-            f"{'stops':>5s} {'chg%pa':>6s} {'chg%sk':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
+            f"{'stops':>5s} {'chg%pa':>6s} {'chg%sk':>6s} {'share%':>6s} {'med ms':>7s} {'p99 ms':>7s} {'iter':>6s} "
             + " ".join(f"{lab:>{w}s}" for lab, (_, w) in zip(labels, keys)) + f" {'wall s':>7s}")
     lines = [head, "-" * len(head)]
     for r in result.rows:
@@ -502,7 +694,7 @@ def format_table(result):
         lines.append(
             f"{r.problem:{wp}s} {r.variant:{wv}s} {r.preview_source or '-':12s} {r.horizon:3d} {r.vertical_g:7.4f} {r.total_g:7.4f} "
             f"{f(r.unweighted_rms_m_s2, '8.4f') or '-':>8s} {100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} {f(r.change_vs_passive_pct, '+6.1f'):>6s} "
-            f"{f(r.change_vs_skyhook_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
+            f"{f(r.change_vs_skyhook_pct, '+6.1f'):>6s} {f(r.gain_share_pct, '6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} {f(r.p99_solve_ms, '7.3f'):>7s} "
             f"{f(r.iterations_mean, '6.1f'):>6s} {acc} {r.wall_s:7.2f}")
     lines += ["note: " + n for n in result.notes]
     lines += definition_text()

@@ -404,11 +404,11 @@ def mpc_stage(quick=False, progress=None):
     return run_mpc_suite(quick=quick, progress=progress).to_dict()
 
 
-def run_mpc_suite(paths=None, quick=False, truck=None, progress=None):
+def run_mpc_suite(paths=None, quick=False, truck=None, progress=None, bound="auto"):
     """:func:`ride_opt.bench.mpc_suite.run_suite`, problem by problem, so that ``progress`` (a
     :class:`~ride_opt.runtime.progress.Progress`) advances per problem, weighted by
     :func:`ride_opt.study.costs.mpc_units`.  Same problems (default: the suite without the
-    full-truck preview problems), rows and notes as ``run_suite(paths, quick, truck)``.
+    full-truck preview problems), rows and notes as ``run_suite(paths, quick, truck, bound)``.
     """
     from ride_opt.bench.mpc_suite import BenchResult, run_suite
 
@@ -416,7 +416,7 @@ def run_mpc_suite(paths=None, quick=False, truck=None, progress=None):
     work = StageWork(progress, [(u[0].name, u[1]) for u in units])
     rows, notes = [], []
     for prob, _ in units:
-        part = run_suite(paths=[prob.path], quick=quick, truck=truck)
+        part = run_suite(paths=[prob.path], quick=quick, truck=truck, bound=bound)
         rows += part.rows
         notes += [n for n in part.notes if n not in notes]
         work.done(prob.name)

@@ -28,6 +28,10 @@ def register(subparsers):
                         "problems/trucks or a .toml file; default baseline_rear_cab)")
     p.add_argument("--quick", action="store_true", help="short runs (each problem's quick_duration_s, 5 s)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--bound", choices=("auto", "on", "off"), default="auto",
+                   help="the clairvoyant row (offline optimum of the whole record, the bound no controller can "
+                        "beat) and every row's share%% of its gain over passive: auto (default) = for records of "
+                        "at most 6000 control steps (every shipped problem, full and --quick), on, off")
     p.add_argument("--figure", metavar="PNG", help="horizon sweep: write comfort and time against N here")
     p.add_argument("--optimality", action="store_true",
                    help="global-optimality check of the IPOPT solutions (>= 200 sampled MPC problems)")
@@ -93,7 +97,7 @@ def run(args):
     rows, notes, summary = [], [], []
     if paths is None or plain:
         progress.start("MPC suite")
-        res = run_mpc_suite(plain or None, quick=args.quick, truck=truck, progress=progress)
+        res = run_mpc_suite(plain or None, quick=args.quick, truck=truck, progress=progress, bound=args.bound)
         progress.done("MPC suite")
         rows += res.rows
         notes += res.notes
