@@ -438,7 +438,7 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
     results = []
     wall0, cpu0 = time.perf_counter(), _cpu()
     for name, seq in inits.items():
-        u0 = (seq - c_min) / span
+        u0 = (seq - c_min) / span if span > 0 else np.zeros(n)
         Xs, _ = Facc(X0, ca.DM(u0).T, ca.DM(w).T, ca.DM(on).T)
         v0 = np.vstack([u0[None, :], np.array(Xs)]).ravel(order="F")
         sol = solver(x0=v0, lbx=lbx.ravel(order="F"), ubx=ubx.ravel(order="F"), lbg=0.0, ubg=0.0)

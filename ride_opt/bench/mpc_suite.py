@@ -31,6 +31,13 @@ Metrics
 the digital filter of :func:`ride_opt.comfort.digital_weighting` (``weighting_source``).
 ``total_g`` equals ``vertical_g``: the 1-d.o.f.
 seat setting has only the vertical axis (the fore-aft share needs the truck model).
+
+The bound
+---------
+The ``clairvoyant`` row (``bound``, :func:`bound_rows`) is the offline optimum of the whole
+record's damping sequence, one IPOPT NLP with the true base motion and the controllers' damping
+bounds and control step (:mod:`ride_opt.bench.clairvoyant`); ``gain_share_pct`` (``share%``) of
+every row is ``100 (passive - row) / (passive - clairvoyant)``.
 """
 
 import time
@@ -38,6 +45,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
 from ride_opt import limits
@@ -129,7 +137,7 @@ class MPCProblem:
     sensor_rate_hz: float = 1000.0
     truck: str = "baseline_rear_cab"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for key in ("name", "description"):
             if not isinstance(getattr(self, key), str):
                 raise ParameterError(key, getattr(self, key), "a string")
@@ -193,20 +201,42 @@ class MPCProblem:
         object.__setattr__(self, "variants", tuple(variants))
 
     @property
-    def limits(self):
+    def limits(self) -> DamperLimits:
+        """The damper limits ``c_min``, ``c_max``, ``c_passive`` (eq. 5.17-5.19).
+
+        Returns
+        -------
+        DamperLimits
+        """
         return DamperLimits(c_min=self.c_min, c_max=self.c_max, c_passive=self.c_passive)
 
     @property
-    def preview_sources(self):
-        """The preview source(s) as a tuple."""
+    def preview_sources(self) -> tuple:
+        """The preview source(s) as a tuple.
+
+        Returns
+        -------
+        tuple of str
+        """
         return (self.preview_source,) if isinstance(self.preview_source, str) else tuple(self.preview_source)
 
     @property
-    def truck_loop(self):
-        """True when the problem runs the full truck in the loop (a preview a truck can have)."""
+    def truck_loop(self) -> bool:
+        """True when the problem runs the full truck in the loop (a preview a truck can have).
+
+        Returns
+        -------
+        bool
+        """
         return any(src in TRUCK_LOOP_SOURCES for src in self.preview_sources)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
+        """The problem's fields as plain values (lists for the variants and a list of sources).
+
+        Returns
+        -------
+        dict
+        """
         d = asdict(self)
         d["variants"] = list(self.variants)
         if not isinstance(self.preview_source, str):
@@ -214,13 +244,22 @@ class MPCProblem:
         return d
 
 
-def load_problem(path):
+def load_problem(path: str | Path) -> MPCProblem:
     """Read and validate an MPC benchmark problem file (TOML).
 
     The file is read through the bounded reader (:func:`ride_opt.params.read_toml`, a regular UTF-8
     file of at most :data:`ride_opt.limits.INPUT_FILE_BYTES`).  The road-sensor keys are checked
     against the bounds of :mod:`ride_opt.limits` (as the ``ride`` flags and the sweep axes) and are
     accepted only with ``"road_sensor"`` among the preview sources (elsewhere they would be ignored).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.toml`` file, or a problem name in ``problems/mpc``.
+
+    Returns
+    -------
+    MPCProblem
 
     Raises
     ------
@@ -252,8 +291,13 @@ def load_problem(path):
     return problem
 
 
-def default_problem_paths():
-    """The problem files shipped in ``problems/mpc/`` of the source tree."""
+def default_problem_paths() -> list:
+    """The problem files shipped in ``problems/mpc/`` of the source tree (without horizon sweeps).
+
+    Returns
+    -------
+    list of Path
+    """
     from ride_opt.params import PROBLEMS_DIR
 
     root = PROBLEMS_DIR / "mpc"
@@ -269,8 +313,28 @@ def default_problem_paths():
 # Excitation
 # ---------------------------------------------------------------------------
 
-def synthetic_seat_mount_acceleration(road, speed_mph, duration_s, seed, dt):
-    """Synthetic seat-mount acceleration, m/s^2 (see module notes for the spectrum)."""
+def synthetic_seat_mount_acceleration(road: str, speed_mph: float, duration_s: float, seed: int,
+                                      dt: float) -> np.ndarray:
+    """Synthetic seat-mount acceleration, m/s^2 (see module notes for the spectrum).
+
+    Parameters
+    ----------
+    road : {"smooth_highway", "gravel"}
+        A road of :data:`ROADS`.
+    speed_mph : float
+        Speed, mph.
+    duration_s : float
+        Length, s.
+    seed : int
+        Seed of the Gaussian noise.
+    dt : float
+        Sample step, s.
+
+    Returns
+    -------
+    ndarray
+        ``round(duration_s / dt)`` samples, m/s^2.
+    """
     val.one_of("road", road, tuple(ROADS))
     speed = val.positive("speed_mph", speed_mph, "mph")
     n = int(round(val.positive("duration_s", duration_s, "s") / dt))
@@ -291,11 +355,21 @@ def synthetic_seat_mount_acceleration(road, speed_mph, duration_s, seed, dt):
     return y * rms / np.std(y)
 
 
-def base_acceleration(problem, duration_s=None, truck=None):
+def base_acceleration(problem: MPCProblem, duration_s: float | None = None, truck=None) -> tuple:
     """Seat-mount acceleration for ``problem`` and the name of the source actually used.
 
-    ``truck`` (TruckParameters or a name/path, default the baseline) is the truck the
-    ``"truck"`` preview source records the seat-mount acceleration of.
+    Parameters
+    ----------
+    problem : MPCProblem
+    duration_s : float, optional
+        Length, s (default the problem's ``duration_s``).
+    truck : TruckParameters or str, optional
+        The truck the ``"truck"`` preview source records the seat-mount acceleration of (default the baseline).
+
+    Returns
+    -------
+    (ndarray, str)
+        The acceleration at the control steps, m/s^2, and ``"truck"`` or ``"synthetic"``.
     """
     duration = problem.duration_s if duration_s is None else duration_s
     if problem.preview_source == "truck":
@@ -322,8 +396,21 @@ def _wk_digital(fs):
     return np.asarray(b, float), np.asarray(a, float), "ride_opt.comfort"
 
 
-def weighted_rms(accel, dt):
-    """RMS of the ``W_k``-weighted acceleration (m/s^2) and the weighting source name."""
+def weighted_rms(accel: npt.ArrayLike, dt: float) -> tuple:
+    """RMS of the ``W_k``-weighted acceleration (ISO 2631-1 §6.1) and the weighting source name.
+
+    Parameters
+    ----------
+    accel : array_like
+        Acceleration at the steps ``dt``, m/s^2 (filtered from rest).
+    dt : float
+        Sample step, s.
+
+    Returns
+    -------
+    (float, str)
+        The weighted RMS, m/s^2, and the filter's source.
+    """
     b, a, source = _wk_digital(1.0 / dt)
     y = scipy.signal.lfilter(b, a, np.asarray(accel, dtype=float))
     return float(np.sqrt(np.mean(y**2))), source
