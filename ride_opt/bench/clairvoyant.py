@@ -57,7 +57,7 @@ from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters, seat_spring_force
 
 __all__ = ["ClairvoyantBound", "TruckBound", "DampingSequenceController", "solve_clairvoyant",
-           "replay_seat_metric", "full_truck_bound", "cached_bound", "cached_truck_bound", "gain_share",
+           "replay_seat_metric", "replay_substeps", "full_truck_bound", "cached_bound", "cached_truck_bound", "gain_share",
            "wk_sections", "BOUND_RTOL", "SOLVED_STATUSES"]
 
 #: IPOPT status strings accepted as a solved bound
@@ -107,6 +107,8 @@ class ClairvoyantBound:
         Control step and excluded start-up window, s.
     z_lim_m : float or None
         The hard stroke bound imposed (None: only the bump stops of the model).
+    metric : str
+        ``"control"`` or ``"substep"`` (:func:`solve_clairvoyant`).
     """
 
     vertical_g: float
@@ -129,6 +131,7 @@ class ClairvoyantBound:
     dt: float
     settle_s: float
     z_lim_m: float | None
+    metric: str = "control"
 
     def to_dict(self) -> dict:
         """Plain values (the damping sequence summarised by its mean, min and max).
@@ -145,7 +148,7 @@ class ClairvoyantBound:
                 "n_steps": self.n_steps, "n_variables": self.n_variables, "n_constraints": self.n_constraints,
                 "build_s": self.build_s, "solve_wall_s": self.solve_wall_s, "solve_cpu_s": self.solve_cpu_s,
                 "starts": [list(s) for s in self.starts], "dt": self.dt, "settle_s": self.settle_s,
-                "z_lim_m": self.z_lim_m}
+                "z_lim_m": self.z_lim_m, "metric": self.metric}
 
 
 @dataclass(frozen=True)
@@ -271,33 +274,103 @@ def _filter_step(sos, s, a):
     return x, ca.vertcat(*nxt)
 
 
-def _stage_function(seat: SeatParameters, dt: float, substeps: int, sos: np.ndarray, c_min: float, span: float):
-    """CasADi stage map ``F(X[2+ns], u, w, on) -> (X_next, a_w)`` of the NLP (module notes)."""
+def _stage_function(seat: SeatParameters, dt: float, substeps: int, sos: np.ndarray, c_min: float, span: float,
+                    metric: str = "control"):
+    """CasADi stage map ``F(X[2+ns], u, w, on) -> (X_next, a_w)`` of the NLP (module notes).
+
+    ``metric="control"``: ``w`` is the base acceleration of the step (held over it), ``a_w`` the weighted
+    acceleration at the step's start.  ``metric="substep"``: ``w`` holds one base acceleration per sub-step
+    (each held over its sub-step) and ``a_w`` the weighted acceleration at every sub-step's start (the
+    filter ``sos`` at the sub-step rate).
+    """
     import casadi as ca
 
     ns = 2 * sos.shape[0]
     X = ca.SX.sym("X", 2 + ns)
-    u, w, on = ca.SX.sym("u"), ca.SX.sym("w"), ca.SX.sym("on")
+    per_sub = metric == "substep"
+    u, w, on = ca.SX.sym("u"), ca.SX.sym("w", substeps if per_sub else 1), ca.SX.sym("on")
     m, k, stop = seat.mass_kg, seat.k_N_per_m, seat.bump_stop
     c = c_min + span * u
-    z, v = X[0], X[1]
-    a_s = -(seat_spring_force(z, k, stop) + c * v) / m
-    yw, s_next = _filter_step(sos, X[2:], a_s)
+    z, v, s_f = X[0], X[1], X[2:]
     h = dt / substeps
+    outs = []
 
-    def vdot(zz, vv):
-        return -(seat_spring_force(zz, k, stop) + c * vv) / m - w
+    def vdot(zz, vv, wj):
+        return -(seat_spring_force(zz, k, stop) + c * vv) / m - wj
 
-    for _ in range(substeps):          # the RK4 of simulate_seat, term by term
-        k1z, k1v = v, vdot(z, v)
-        k2z, k2v = v + 0.5 * h * k1v, vdot(z + 0.5 * h * k1z, v + 0.5 * h * k1v)
-        k3z, k3v = v + 0.5 * h * k2v, vdot(z + 0.5 * h * k2z, v + 0.5 * h * k2v)
-        k4z, k4v = v + h * k3v, vdot(z + h * k3z, v + h * k3v)
+    for j in range(substeps):          # the RK4 of simulate_seat, term by term
+        if j == 0 or per_sub:
+            a_s = -(seat_spring_force(z, k, stop) + c * v) / m
+            yw, s_f = _filter_step(sos, s_f, a_s)
+            outs.append(on * yw)
+        wj = w[j] if per_sub else w[0]
+        k1z, k1v = v, vdot(z, v, wj)
+        k2z, k2v = v + 0.5 * h * k1v, vdot(z + 0.5 * h * k1z, v + 0.5 * h * k1v, wj)
+        k3z, k3v = v + 0.5 * h * k2v, vdot(z + 0.5 * h * k2z, v + 0.5 * h * k2v, wj)
+        k4z, k4v = v + h * k3v, vdot(z + h * k3z, v + h * k3v, wj)
         z = z + h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z)
         v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-    X_next = ca.vertcat(z, v, on * s_next)
-    return ca.Function("clairvoyant_stage", [X, u, w, on], [X_next, on * yw], ["X", "u", "w", "on"],
+    X_next = ca.vertcat(z, v, on * s_f)
+    return ca.Function("clairvoyant_stage", [X, u, w, on], [X_next, ca.vertcat(*outs)], ["X", "u", "w", "on"],
                        ["X_next", "a_w"])
+
+
+def replay_substeps(base_sub: npt.ArrayLike, damping: npt.ArrayLike, dt: float, seat: SeatParameters | None = None,
+                    settle_s: float = 0.0, substeps: int = 4) -> tuple:
+    """Numpy replay of a damping sequence with the base acceleration and the metric at the sub-step rate.
+
+    The seat of :func:`ride_opt.analysis.seat_loop.simulate_seat` (RK4, ``c`` held over the control step),
+    the base held over each sub-step, the seat acceleration sampled at every sub-step's start (as the truck
+    simulator records it) and weighted by ``scipy.signal.sosfilt`` with the ``W_k`` filter at
+    ``substeps / dt`` (:func:`ride_opt.comfort.weight_signal`).
+
+    Parameters
+    ----------
+    base_sub : array_like
+        Base acceleration at the sub-steps, m/s^2 (``substeps`` per control step).
+    damping : array_like
+        Damping at the control steps, N s/m.
+    dt : float
+        Control step, s.
+    seat : SeatParameters, optional
+    settle_s : float
+        Excluded start-up window, s.
+    substeps : int
+
+    Returns
+    -------
+    (float, ndarray, ndarray)
+        ``W_k`` RMS (in the benchmark's g), the seat acceleration and the stroke at the sub-steps.
+    """
+    from ride_opt.bench.mpc_suite import G
+    from ride_opt.comfort import weight_signal
+
+    seat = seat if seat is not None else SeatParameters()
+    wsub = np.asarray(base_sub, dtype=float).ravel()
+    c_all = np.repeat(np.clip(np.asarray(damping, dtype=float).ravel(), seat.c_min, seat.c_max), substeps)
+    if c_all.size != wsub.size:
+        raise ParameterError("base_sub", f"{wsub.size} samples", f"{c_all.size} ({substeps} per control step)")
+    m, k, stop = seat.mass_kg, seat.k_N_per_m, seat.bump_stop
+    h = dt / substeps
+    z = v = 0.0
+    a = np.zeros(wsub.size)
+    zz = np.zeros(wsub.size)
+
+    def acc(zq, vq, c):
+        return -(float(seat_spring_force(zq, k, stop)) + c * vq) / m
+
+    for i in range(wsub.size):
+        c, wj = c_all[i], wsub[i]
+        a[i], zz[i] = acc(z, v, c), z
+        k1z, k1v = v, acc(z, v, c) - wj
+        k2z, k2v = v + 0.5 * h * k1v, acc(z + 0.5 * h * k1z, v + 0.5 * h * k1v, c) - wj
+        k3z, k3v = v + 0.5 * h * k2v, acc(z + 0.5 * h * k2z, v + 0.5 * h * k2v, c) - wj
+        k4z, k4v = v + h * k3v, acc(z + h * k3z, v + h * k3v, c) - wj
+        z += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z)
+        v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    n0 = int(round(settle_s / dt)) * substeps
+    aw = weight_signal(a[n0:], substeps / dt, "Wk")
+    return float(np.sqrt(np.mean(aw**2))) / G, a, zz
 
 
 def replay_seat_metric(base_accel: npt.ArrayLike, damping: npt.ArrayLike, dt: float,
@@ -346,13 +419,14 @@ def _cpu() -> float:
 def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatParameters | None = None,
                       settle_s: float = 0.0, z_lim_m: float | None = None, substeps: int = 4,
                       starts: dict | None = None, tol: float = 1e-9, max_iter: int = 500,
-                      print_level: int = 0) -> ClairvoyantBound:
+                      print_level: int = 0, metric: str = "control") -> ClairvoyantBound:
     """Solve the clairvoyant offline optimum of one record (module notes) with IPOPT.
 
     Parameters
     ----------
     base_accel : array_like
-        True seat-mount acceleration at the control steps, m/s^2 (the whole record).
+        True seat-mount acceleration at the control steps, m/s^2 (the whole record); with
+        ``metric="substep"`` at the sub-steps (``substeps`` samples per control step).
     dt : float
         Control step = stage of the NLP, s (below 0.036 s for the ``W_k`` filter).
     seat : SeatParameters, optional
@@ -371,6 +445,10 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
         IPOPT iteration limit per start.
     print_level : int
         IPOPT print level.
+    metric : {"control", "substep"}
+        The metric's samples: at the control steps (``mpc-bench``'s 1-d.o.f. rows, exact for them), or at
+        every sub-step with the base acceleration per sub-step (the truck simulator's metric,
+        :func:`full_truck_bound`); ``replay_g`` is then :func:`replay_substeps`'s.
 
     Returns
     -------
@@ -382,17 +460,21 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
 
     seat = seat if seat is not None else SeatParameters()
     dt = val.positive("dt", dt, "s")
+    val.one_of("metric", metric, ("control", "substep"))
+    substeps = val.positive_int("substeps", substeps)
+    per_sub = metric == "substep"
     w = np.asarray(base_accel, dtype=float).ravel()
-    if w.size < 2 or not np.all(np.isfinite(w)):
-        raise ParameterError("base_accel", f"array of {w.size} samples", "at least 2 finite samples")
-    n = w.size
+    if w.size < 2 or not np.all(np.isfinite(w)) or (per_sub and w.size % substeps):
+        raise ParameterError("base_accel", f"array of {w.size} samples", "at least 2 finite samples"
+                             + (f", {substeps} per control step" if per_sub else ""))
+    n = w.size // substeps if per_sub else w.size
+    W = w.reshape(n, substeps).T if per_sub else w[None, :]     # the stage inputs, one column a step
     n0 = int(round(val.non_negative("settle_s", settle_s, "s") / dt))
     if n0 >= n - 1:
         raise ParameterError("settle_s", settle_s, f"less than the record ({n * dt:g} s)")
-    substeps = val.positive_int("substeps", substeps)
     if z_lim_m is not None:
         z_lim_m = val.positive("z_lim_m", z_lim_m, "m")
-    sos = wk_sections(dt)
+    sos = wk_sections(dt / substeps if per_sub else dt)
     ns = 2 * sos.shape[0]
     nx = 2 + ns
     c_min, c_max = seat.c_min, seat.c_max
@@ -401,7 +483,7 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
     on = (np.arange(n) >= n0).astype(float)
 
     t_build = time.perf_counter()
-    F = _stage_function(seat, dt, substeps, sos, c_min, span)
+    F = _stage_function(seat, dt, substeps, sos, c_min, span, metric)
     V = ca.MX.sym("V", (1 + nx) * n)
     Vm = ca.reshape(V, 1 + nx, n)
     U = Vm[0, :]
@@ -409,10 +491,20 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
     X0 = ca.DM.zeros(nx, 1)
     Xprev = ca.horzcat(X0, Xn[:, :n - 1])
     # MX over a serial map: the NLP's symbolic size (and build time) does not grow with the record
-    Xnext, Y = F.map(n, "serial")(Xprev, U, ca.DM(w).T, ca.DM(on).T)
-    n_eff = n - n0
+    Xnext, Y = F.map(n, "serial")(Xprev, U, ca.DM(W), ca.DM(on).T)
+    n_eff = (n - n0) * (substeps if per_sub else 1)
+
+    def replay(seq):
+        if per_sub:
+            g_r, a_r, z_r = replay_substeps(w, seq, dt, seat, settle_s, substeps)
+            from ride_opt.models.seat import count_contacts
+            return g_r, (float(np.max(np.abs(z_r))), count_contacts(z_r, seat.bump_stop.z_linear_m),
+                         float(np.sqrt(np.mean(a_r**2))))
+        g_r, run_r = replay_seat_metric(w, seq, dt, seat, settle_s, substeps)
+        return g_r, (run_r.max_stroke, run_r.bump_stop_contacts, run_r.rms_accel)
+
     # scale: the objective is the mean square of the weighted acceleration over the passive one
-    passive_g, passive_run = replay_seat_metric(w, np.full(n, seat.c_passive), dt, seat, settle_s, substeps)
+    passive_g, _ = replay(np.full(n, seat.c_passive))
     J_ref = max((passive_g * G) ** 2, 1e-12)
     J = ca.sumsqr(Y) / (n_eff * J_ref)
     g = ca.reshape(Xnext - Xn, -1, 1)
@@ -439,7 +531,7 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
     wall0, cpu0 = time.perf_counter(), _cpu()
     for name, seq in inits.items():
         u0 = (seq - c_min) / span if span > 0 else np.zeros(n)
-        Xs, _ = Facc(X0, ca.DM(u0).T, ca.DM(w).T, ca.DM(on).T)
+        Xs, _ = Facc(X0, ca.DM(u0).T, ca.DM(W), ca.DM(on).T)
         v0 = np.vstack([u0[None, :], np.array(Xs)]).ravel(order="F")
         sol = solver(x0=v0, lbx=lbx.ravel(order="F"), ubx=ubx.ravel(order="F"), lbg=0.0, ubg=0.0)
         st = solver.stats()
@@ -450,15 +542,15 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
     best = min(solved or results, key=lambda r: r[0])
     f_best, _, status, iters, Vopt = best
     damping = c_min + span * np.clip(Vopt[0], 0.0, 1.0)
-    replay_g, run = replay_seat_metric(w, damping, dt, seat, settle_s, substeps)
+    replay_g, (max_stroke, contacts, rms_a) = replay(damping)
     return ClairvoyantBound(
         vertical_g=float(np.sqrt(f_best * J_ref) / G), replay_g=replay_g, passive_g=passive_g, damping=damping,
-        max_stroke_m=run.max_stroke, bump_stop_contacts=run.bump_stop_contacts,
-        rms_accel_m_s2=run.rms_accel, status=status, solved=status in SOLVED_STATUSES, iterations=iters,
+        max_stroke_m=max_stroke, bump_stop_contacts=int(contacts),
+        rms_accel_m_s2=rms_a, status=status, solved=status in SOLVED_STATUSES, iterations=iters,
         n_steps=n, n_variables=int(V.numel()), n_constraints=int(g.numel()), build_s=build_s,
         solve_wall_s=solve_wall, solve_cpu_s=solve_cpu,
         starts=tuple((r[1], float(np.sqrt(r[0] * J_ref) / G), r[2]) for r in results),
-        dt=dt, settle_s=float(settle_s), z_lim_m=z_lim_m)
+        dt=dt, settle_s=float(settle_s), z_lim_m=z_lim_m, metric=metric)
 
 
 def _remember(key, make):
@@ -505,7 +597,7 @@ def cached_bound(base_accel: npt.ArrayLike, dt: float, seat: SeatParameters, set
 
 
 def cached_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed: int,
-                       dt: float = 0.01) -> "TruckBound":
+                       dt: float = 0.01, metric: str = "substep") -> "TruckBound":
     """:func:`full_truck_bound` remembered per truck, road, speed, duration, seed and step.
 
     Parameters
@@ -515,21 +607,25 @@ def cached_truck_bound(truck, road: str, speed_mph: float, duration_s: float, se
     speed_mph, duration_s : float
     seed : int
     dt : float
+    metric : {"substep", "control"}
 
     Returns
     -------
     TruckBound
     """
-    key = ("truck", repr(truck), road, float(speed_mph), float(duration_s), int(seed), float(dt))
-    return _remember(key, lambda: full_truck_bound(truck, road, speed_mph, duration_s, seed, dt))
+    key = ("truck", repr(truck), road, float(speed_mph), float(duration_s), int(seed), float(dt), metric)
+    return _remember(key, lambda: full_truck_bound(truck, road, speed_mph, duration_s, seed, dt, metric=metric))
 
 
 def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed: int, dt: float = 0.01,
-                     settle_s: float = 2.0, starts: dict | None = None, **solve_kw) -> TruckBound:
+                     settle_s: float = 2.0, starts: dict | None = None, metric: str = "substep",
+                     **solve_kw) -> TruckBound:
     """Clairvoyant optimum of a full-truck record, replayed in the full 15-d.o.f. truck.
 
     The seat is driven in the NLP by the seat-mount acceleration of the passive truck run of the same
-    road and seed (:func:`ride_opt.analysis.simulate.record_seat_mount_acceleration`); the optimal
+    road and seed (the base motion of :func:`ride_opt.analysis.simulate.record_seat_mount_acceleration`,
+    at every sub-step with ``metric="substep"``, the default: the NLP's metric is then sampled as the
+    truck's, at the sub-steps); the optimal
     sequence is then played back by :class:`DampingSequenceController` in
     :func:`ride_opt.analysis.simulate.simulate`, whose metric (``weighted_rms_g["vertical"]``, the
     truck runs' ranking metric) is the bound reported.
@@ -552,6 +648,8 @@ def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed
         Start-up window excluded (the truck metric's, :func:`ride_opt.analysis.simulate.simulate`).
     starts : dict, optional
         Further initial damping sequences (:func:`solve_clairvoyant`).
+    metric : {"substep", "control"}
+        The NLP's base motion and metric samples (:func:`solve_clairvoyant`).
     **solve_kw
         Passed to :func:`solve_clairvoyant`.
 
@@ -559,18 +657,23 @@ def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed
     -------
     TruckBound
     """
-    from ride_opt.analysis.simulate import record_seat_mount_acceleration, simulate
+    from ride_opt.analysis.simulate import simulate
     from ride_opt.params import TruckParameters, load_truck
     from ride_opt.units import MPH
 
+    val.one_of("metric", metric, ("control", "substep"))
     P = truck if isinstance(truck, TruckParameters) else load_truck(truck)
-    w = record_seat_mount_acceleration(road, speed_mph, duration_s, seed, dt, truck=P)
-    nlp = solve_clairvoyant(w, dt, P.seat, settle_s=settle_s, starts=starts, **solve_kw)
+    substeps = 4
+    pas = simulate(P, road, speed_mph * MPH, duration_s, seed=seed, dt=dt, substeps=substeps, settle_s=settle_s)
+    w_sub = pas.outputs["seat_mount_accel"]        # the passive truck's seat-mount acceleration, every sub-step
+    w = w_sub if metric == "substep" else w_sub[::substeps].copy()
+    nlp = solve_clairvoyant(w, dt, P.seat, settle_s=settle_s, starts=starts, substeps=substeps, metric=metric,
+                            **solve_kw)
     seat = P.seat
     ctl = DampingSequenceController(nlp.damping, DamperLimits(c_min=seat.c_min, c_max=seat.c_max,
                                                               c_passive=seat.c_passive), dt)
-    sim = simulate(P, road, speed_mph * MPH, duration_s, seed=seed, controller=ctl, dt=dt, settle_s=settle_s)
-    pas = simulate(P, road, speed_mph * MPH, duration_s, seed=seed, dt=dt, settle_s=settle_s)
+    sim = simulate(P, road, speed_mph * MPH, duration_s, seed=seed, controller=ctl, dt=dt, substeps=substeps,
+                   settle_s=settle_s)
     from ride_opt.bench.mpc_suite import G as bench_g     # nlp values are in the benchmark's g
 
     tg = sim.metrics["weighted_rms_g"]["vertical"]
