@@ -167,3 +167,29 @@ def test_bad_inputs_are_parameter_errors(gravel_2s):
     with pytest.raises(ParameterError, match="bound"):
         run_problem(MPCProblem(name="p", road="gravel", speed_mph=40.0, duration_s=1.0, preview_source="synthetic",
                                variants=("passive",)), bound="maybe")
+
+
+def test_substep_metric_equals_its_replay_and_the_truck_replay_is_close():
+    """metric='substep' (the truck's sampling): the NLP's value = replay_substeps of its damping (BOUND_RTOL);
+    replayed in the full truck the seat's reaction on the cab moves it by a few percent (2.5-3.3 % measured on
+    8-10 s gravel and smooth records; asserted < 10 %), while the passive run -- whose base motion the NLP is
+    given -- agrees to 0.1 % (the truck's own record, sampled the same way)."""
+    from ride_opt.params import load_truck
+
+    tb = cv.full_truck_bound(load_truck("baseline_rear_cab"), "gravel", 40.0, 4.0, 1, settle_s=1.0)
+    b = tb.nlp
+    assert b.solved, b.status
+    assert b.metric == "substep"
+    assert b.vertical_g == pytest.approx(b.replay_g, rel=cv.BOUND_RTOL)
+    assert abs(tb.passive_discrepancy_pct) < 0.1
+    assert abs(tb.discrepancy_pct) < 10.0
+    assert tb.truck_g < tb.truck_passive_g
+
+
+@pytest.mark.slow   # ~1-3 min under load: 6 s bound plus three full-truck controllers
+def test_no_controller_beats_the_truck_replayed_bound():
+    """Full truck, 6 s of gravel: skyhook, LQG and preview_mpc (exact preview) all stay above the bound's truck
+    replay; shares below 100 %."""
+    res = cv.ensemble_shares("gravel", 40.0, (0,), 6.0, controllers=("skyhook", "lqg", "preview_mpc"))
+    for name, share in res.share_pct.items():
+        assert share < 100.0, (name, share)

@@ -58,7 +58,7 @@ from ride_opt.models.seat import SeatParameters, seat_spring_force
 
 __all__ = ["ClairvoyantBound", "TruckBound", "DampingSequenceController", "solve_clairvoyant",
            "replay_seat_metric", "replay_substeps", "full_truck_bound", "cached_bound", "cached_truck_bound", "gain_share",
-           "wk_sections", "BOUND_RTOL", "SOLVED_STATUSES"]
+           "wk_sections", "BOUND_RTOL", "SOLVED_STATUSES", "EnsembleShares", "ensemble_shares"]
 
 #: IPOPT status strings accepted as a solved bound
 SOLVED_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -708,3 +708,144 @@ def gain_share(passive: float | None, controller: float | None, bound: float | N
     if not gain > 0:
         return None
     return 100.0 * (passive - controller) / gain
+
+
+@dataclass(frozen=True)
+class EnsembleShares:
+    """A controller ensemble on the full truck with the clairvoyant bound of every seed (:func:`ensemble_shares`).
+
+    Attributes
+    ----------
+    road : str
+    speed_mph, duration_s, dt : float
+    seeds : tuple of int
+    truck : str
+        Truck name.
+    passive_g, bound_g, bound_nlp_g : tuple of float
+        Per seed: the passive truck run, the bound's truck replay (reported) and the NLP's own value, g.
+    controller_g : dict of str -> tuple of float
+        Per controller and seed: the closed-loop truck metric, g.
+    share_pct : dict of str -> float
+        Per controller: ``100 sum_s (p_s - x_s) / sum_s (p_s - b_s)``, paired by seed.
+    seed_share_pct : dict of str -> tuple of float
+        Per controller and seed: ``100 (p_s - x_s) / (p_s - b_s)``.
+    discrepancy_pct : tuple of float
+        Per seed: the truck replay vs the NLP (:attr:`TruckBound.discrepancy_pct`).
+    bound_solve_cpu_s : tuple of float
+        Per seed: CPU time of the NLP solve, s.
+    bound_status : tuple of str
+        Per seed: IPOPT status.
+    """
+
+    road: str
+    speed_mph: float
+    duration_s: float
+    dt: float
+    seeds: tuple
+    truck: str
+    passive_g: tuple
+    bound_g: tuple
+    bound_nlp_g: tuple
+    controller_g: dict
+    share_pct: dict
+    seed_share_pct: dict
+    discrepancy_pct: tuple
+    bound_solve_cpu_s: tuple
+    bound_status: tuple
+
+    def to_dict(self) -> dict:
+        """Plain values.
+
+        Returns
+        -------
+        dict
+        """
+        from dataclasses import asdict
+
+        return asdict(self)
+
+    def markdown(self) -> list:
+        """Markdown lines: one row per controller (best first) and the bound's row.
+
+        Returns
+        -------
+        list of str
+        """
+        n = len(self.seeds)
+        mean = {k: float(np.mean(v)) for k, v in self.controller_g.items()}
+        lines = ["| controller | weighted vertical RMS, g (mean) | share of the clairvoyant gain over passive "
+                 "(paired, mean of seeds) | per-seed share min / max |", "|---|---|---|---|"]
+        for name in sorted(mean, key=mean.get):
+            s = self.seed_share_pct[name]
+            lines.append(f"| {name} | {mean[name]:.4f} | {self.share_pct[name]:.1f} % | "
+                         f"{min(s):.1f} / {max(s):.1f} % |")
+        lines.append(f"| **clairvoyant** (truck replay; NLP {np.mean(self.bound_nlp_g):.4f}) | "
+                     f"{np.mean(self.bound_g):.4f} | 100 % | |")
+        lines.append(f"| passive | {np.mean(self.passive_g):.4f} | 0 % | |")
+        lines.append(f"\n{self.road} {self.speed_mph:g} mph, {n} seeds x {self.duration_s:g} s, truck {self.truck}; "
+                     f"replay vs NLP {min(self.discrepancy_pct):+.2f} .. {max(self.discrepancy_pct):+.2f} %; "
+                     f"NLP solve CPU {np.mean(self.bound_solve_cpu_s):.0f} s per record (mean); "
+                     f"IPOPT: {', '.join(sorted(set(self.bound_status)))}")
+        return lines
+
+
+def ensemble_shares(road: str, speed_mph: float, seeds: tuple, duration_s: float,
+                    controllers: tuple = ("skyhook", "fuzzy", "lqg", "preview_mpc"), truck: str = "baseline_rear_cab",
+                    dt: float = 0.01, progress=None) -> EnsembleShares:
+    """Run a controller ensemble in the full truck and the clairvoyant bound of each seed; shares paired by seed.
+
+    Each controller runs as in the controller ensembles (``problems/sweeps/gravel_controllers.toml``:
+    :func:`ride_opt.analysis.simulate.simulate` with the registry controller for the truck, MPCs with the
+    exact preview of the passive run); the bound is :func:`full_truck_bound` (its truck replay).
+
+    Parameters
+    ----------
+    road : str
+    speed_mph : float
+    seeds : tuple of int
+    duration_s : float
+        Record length per seed, s.
+    controllers : tuple of str
+        Registry controllers (passive is always run, by the bound).
+    truck : str
+        Truck file name.
+    dt : float
+        Control step, s.
+    progress : callable, optional
+        Called with a one-line message after each run.
+
+    Returns
+    -------
+    EnsembleShares
+    """
+    from ride_opt.analysis.simulate import simulate
+    from ride_opt.control.registry import controller_for_truck
+    from ride_opt.params import load_truck
+    from ride_opt.units import MPH
+
+    P = load_truck(truck)
+    seeds = tuple(int(s) for s in seeds)
+    bounds = []
+    cg = {c: [] for c in controllers}
+    for s in seeds:
+        tb = full_truck_bound(P, road, speed_mph, duration_s, s, dt)
+        bounds.append(tb)
+        if progress:
+            progress(f"{road} seed {s}: bound {tb.truck_g:.4f} g (NLP {tb.nlp.vertical_g:.4f}, "
+                     f"{tb.nlp.solve_cpu_s:.0f} s CPU, {tb.nlp.status}), passive {tb.truck_passive_g:.4f}")
+        for c in controllers:
+            sim = simulate(P, road, speed_mph * MPH, duration_s, seed=s, controller=controller_for_truck(c, P, dt=dt),
+                           dt=dt)
+            cg[c].append(float(sim.metrics["weighted_rms_g"]["vertical"]))
+            if progress:
+                progress(f"{road} seed {s}: {c} {cg[c][-1]:.4f}")
+    p = np.array([b.truck_passive_g for b in bounds])
+    b = np.array([x.truck_g for x in bounds])
+    share = {c: float(100.0 * np.sum(p - np.array(v)) / np.sum(p - b)) for c, v in cg.items()}
+    seed_share = {c: tuple(float(x) for x in 100.0 * (p - np.array(v)) / (p - b)) for c, v in cg.items()}
+    return EnsembleShares(
+        road=road, speed_mph=float(speed_mph), duration_s=float(duration_s), dt=float(dt), seeds=seeds, truck=truck,
+        passive_g=tuple(p.tolist()), bound_g=tuple(b.tolist()), bound_nlp_g=tuple(x.nlp.vertical_g for x in bounds),
+        controller_g={c: tuple(v) for c, v in cg.items()}, share_pct=share, seed_share_pct=seed_share,
+        discrepancy_pct=tuple(x.discrepancy_pct for x in bounds),
+        bound_solve_cpu_s=tuple(x.nlp.solve_cpu_s for x in bounds), bound_status=tuple(x.nlp.status for x in bounds))
