@@ -27,7 +27,7 @@ from ride_opt.machine import machine_line
 
 
 def _load():
-    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+    return subprocess.run(["uptime"], capture_output=True, text=True, check=False).stdout.strip()
 
 
 def timing(lengths, repeat):

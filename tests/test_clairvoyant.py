@@ -5,8 +5,15 @@ import numpy as np
 import pytest
 
 from ride_opt.bench import clairvoyant as cv
-from ride_opt.bench.mpc_suite import (G, MPCProblem, add_gain_shares, base_acceleration, run_problem,
-                                      synthetic_seat_mount_acceleration, weighted_rms)
+from ride_opt.bench.mpc_suite import (
+    G,
+    MPCProblem,
+    add_gain_shares,
+    base_acceleration,
+    run_problem,
+    synthetic_seat_mount_acceleration,
+    weighted_rms,
+)
 from ride_opt.models.seat import SeatParameters
 
 DT = 0.01
@@ -29,8 +36,8 @@ def _numpy_replay(w, c, seat, dt=DT, substeps=4):
     for i in range(w.size):
         a[i] = -(seat_spring_force(z, k, stop) + c[i] * v) / m
 
-        def f(zz, vv):
-            return vv, -(seat_spring_force(zz, k, stop) + c[i] * vv) / m - w[i]
+        def f(zz, vv, ci=c[i], wi=w[i]):
+            return vv, -(seat_spring_force(zz, k, stop) + ci * vv) / m - wi
         for _ in range(substeps):
             k1 = f(z, v)
             k2 = f(z + h / 2 * k1[0], v + h / 2 * k1[1])
@@ -112,7 +119,7 @@ def test_no_causal_controller_beats_the_bound_on_a_short_record():
         assert by[name].vertical_g >= b.vertical_g * (1 - cv.BOUND_RTOL), name
         assert by[name].gain_share_pct <= 100.0 + 1e-3, name
     assert by["clairvoyant"].vertical_g == pytest.approx(b.vertical_g, rel=cv.BOUND_RTOL)
-    assert len(by["clairvoyant"].diagnostics["starts"]) == 1      # the passive start only
+    assert len(by["clairvoyant"].bound["starts"]) == 1      # the passive start only
     assert by["passive"].gain_share_pct == pytest.approx(0.0, abs=1e-12)
     assert by["clairvoyant"].gain_share_pct == pytest.approx(100.0)
 

@@ -241,10 +241,14 @@ def test_cli_mpc_bench_quick_json(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     keys = {"problem", "variant", "horizon", "vertical_g", "total_g", "max_stroke_m", "bump_stop_contacts",
             "median_solve_ms", "p99_solve_ms", "wall_s", "fallbacks"}
-    assert [r["variant"] for r in out["results"]] == ["passive", "nmpc", "qp_mpc"]
+    # the clairvoyant bound's row follows the controllers (--bound auto: 100 steps), every row has its share
+    assert [r["variant"] for r in out["results"]] == ["passive", "nmpc", "qp_mpc", "clairvoyant"]
     for r in out["results"]:
         assert keys <= set(r)
     assert out["results"][1]["median_solve_ms"] > 0
+    shares = {r["variant"]: r["gain_share_pct"] for r in out["results"]}
+    assert shares["passive"] == 0.0 and shares["clairvoyant"] == pytest.approx(100.0)
+    assert all(s <= 100.0 + 1e-3 for s in shares.values())
 
 
 def test_cli_mpc_bench_bad_file_is_one_line_error(tmp_path, capsys):

@@ -56,9 +56,23 @@ from ride_opt.control.base import DamperLimits, SeatController, SeatMeasurement
 from ride_opt.errors import ParameterError
 from ride_opt.models.seat import SeatParameters, seat_spring_force
 
-__all__ = ["ClairvoyantBound", "TruckBound", "DampingSequenceController", "solve_clairvoyant",
-           "replay_seat_metric", "replay_substeps", "full_truck_bound", "cached_bound", "cached_truck_bound", "gain_share",
-           "wk_sections", "BOUND_RTOL", "SOLVED_STATUSES", "EnsembleShares", "ensemble_shares"]
+__all__ = [
+    "BOUND_RTOL",
+    "SOLVED_STATUSES",
+    "ClairvoyantBound",
+    "DampingSequenceController",
+    "EnsembleShares",
+    "TruckBound",
+    "cached_bound",
+    "cached_truck_bound",
+    "ensemble_shares",
+    "full_truck_bound",
+    "gain_share",
+    "replay_seat_metric",
+    "replay_substeps",
+    "solve_clairvoyant",
+    "wk_sections",
+]
 
 #: IPOPT status strings accepted as a solved bound
 SOLVED_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -368,7 +382,7 @@ def replay_substeps(base_sub: npt.ArrayLike, damping: npt.ArrayLike, dt: float, 
         k4z, k4v = v + h * k3v, acc(z + h * k3z, v + h * k3v, c) - wj
         z += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z)
         v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-    n0 = int(round(settle_s / dt)) * substeps
+    n0 = round(settle_s / dt) * substeps
     aw = weight_signal(a[n0:], substeps / dt, "Wk")
     return float(np.sqrt(np.mean(aw**2))) / G, a, zz
 
@@ -406,7 +420,7 @@ def replay_seat_metric(base_accel: npt.ArrayLike, damping: npt.ArrayLike, dt: fl
     seat = seat if seat is not None else SeatParameters()
     lim = DamperLimits(c_min=seat.c_min, c_max=seat.c_max, c_passive=seat.c_passive)
     res = simulate_seat(DampingSequenceController(damping, lim, dt), base_accel, dt, seat=seat, substeps=substeps)
-    n0 = int(round(settle_s / dt))
+    n0 = round(settle_s / dt)
     wrms, _ = weighted_rms(res.seat_accel[n0:], dt)
     return wrms / G, res
 
@@ -456,7 +470,7 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
     """
     import casadi as ca
 
-    from ride_opt.bench.mpc_suite import G     # the benchmark's g (its vertical_g)
+    from ride_opt.bench.mpc_suite import G  # the benchmark's g (its vertical_g)
 
     seat = seat if seat is not None else SeatParameters()
     dt = val.positive("dt", dt, "s")
@@ -469,7 +483,7 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
                              + (f", {substeps} per control step" if per_sub else ""))
     n = w.size // substeps if per_sub else w.size
     W = w.reshape(n, substeps).T if per_sub else w[None, :]     # the stage inputs, one column a step
-    n0 = int(round(val.non_negative("settle_s", settle_s, "s") / dt))
+    n0 = round(val.non_negative("settle_s", settle_s, "s") / dt)
     if n0 >= n - 1:
         raise ParameterError("settle_s", settle_s, f"less than the record ({n * dt:g} s)")
     if z_lim_m is not None:
@@ -674,7 +688,9 @@ def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed
                                                               c_passive=seat.c_passive), dt)
     sim = simulate(P, road, speed_mph * MPH, duration_s, seed=seed, controller=ctl, dt=dt, substeps=substeps,
                    settle_s=settle_s)
-    from ride_opt.bench.mpc_suite import G as bench_g     # nlp values are in the benchmark's g
+    from ride_opt.bench.mpc_suite import (
+        G as bench_g,  # nlp values are in the benchmark's g
+    )
 
     tg = sim.metrics["weighted_rms_g"]["vertical"]
     pg = pas.metrics["weighted_rms_g"]["vertical"]
@@ -773,8 +789,8 @@ class EnsembleShares:
         """
         n = len(self.seeds)
         mean = {k: float(np.mean(v)) for k, v in self.controller_g.items()}
-        lines = ["| controller | weighted vertical RMS, g (mean) | share of the clairvoyant gain over passive "
-                 "(paired, mean of seeds) | per-seed share min / max |", "|---|---|---|---|"]
+        lines = [("| controller | weighted vertical RMS, g (mean) | share of the clairvoyant gain over passive "
+                 "(paired, mean of seeds) | per-seed share min / max |"), "|---|---|---|---|"]
         for name in sorted(mean, key=mean.get):
             s = self.seed_share_pct[name]
             lines.append(f"| {name} | {mean[name]:.4f} | {self.share_pct[name]:.1f} % | "

@@ -453,6 +453,8 @@ class BenchRow:
     #: share of the achievable gain over passive, % = 100 (passive - row) / (passive - clairvoyant)
     #: (:func:`ride_opt.bench.clairvoyant.gain_share`); None without a solved bound row
     gain_share_pct: float | None = None
+    #: the clairvoyant row's solve (ClairvoyantBound / TruckBound ``to_dict``: NLP value, replay, status, times)
+    bound: dict | None = None
 
     def to_dict(self) -> dict:
         """The row as plain values.
@@ -589,12 +591,13 @@ def bound_rows(problem: MPCProblem, duration: float, rows: list, base: tuple | N
     """The clairvoyant offline optimum's row of a problem (:mod:`ride_opt.bench.clairvoyant`).
 
     1-d.o.f. problems: the NLP on the problem's own base acceleration ``base``, exact for this setting
-    (its metric is checked against the benchmark's replay of its damping, ``diagnostics["replay_g"]``).
+    (its metric is checked against the benchmark's replay of its damping, ``bound["replay_g"]``).
     If a controller row is below the bound by more than the solve's tolerance (IPOPT's optimum is
     local), the NLP is solved again from that controller's damping (``dampings``) and the better
-    optimum kept; the restarts are in ``diagnostics["starts"]``.  Truck-loop problems: the NLP on the
-    passive truck's seat-mount acceleration, replayed in the 15-d.o.f. truck; the row's
-    ``vertical_g`` is the truck replay's, the NLP's value and the difference are in the diagnostics.
+    optimum kept; the restarts are in ``bound["starts"]``.  Truck-loop problems: the NLP on the
+    passive truck's seat-mount acceleration (at the sub-steps, the truck metric's sampling), replayed in
+    the 15-d.o.f. truck; the row's ``vertical_g`` is the truck replay's, the NLP's value and the
+    difference (``bound["nlp"]``, ``bound["discrepancy_pct"]``) are in ``bound``.
 
     Parameters
     ----------
@@ -646,7 +649,7 @@ def bound_rows(problem: MPCProblem, duration: float, rows: list, base: tuple | N
         median_solve_ms=None, p99_solve_ms=None, wall_s=b.build_s + b.solve_wall_s, fallbacks=0,
         iterations_mean=float(b.iterations), failures=0 if b.solved else 1, duration_s=duration,
         unweighted_rms_m_s2=None if problem.truck_loop else b.rms_accel_m_s2,
-        preview_source_used=used, weighting_source=wsrc, diagnostics=diag)]
+        preview_source_used=used, weighting_source=wsrc, bound=diag)]
 
 
 def add_gain_shares(rows: list) -> None:
@@ -740,7 +743,7 @@ def _share_tol(row: BenchRow, rows: list) -> float:
     pas = next((r.vertical_g for r in rows if r.problem == row.problem and r.variant == "passive"), None)
     if not pas or pas <= b.vertical_g:
         return 0.0
-    rel = abs(b.diagnostics.get("discrepancy_pct", 0.0)) / 100.0 + BOUND_RTOL
+    rel = abs((b.bound or {}).get("discrepancy_pct", 0.0)) / 100.0 + BOUND_RTOL
     return 100.0 * rel * b.vertical_g / (pas - b.vertical_g)
 
 
