@@ -174,8 +174,9 @@ class TruckBound:
     nlp : ClairvoyantBound
         The optimum on the recorded seat-mount acceleration of the passive truck run.
     truck_g : float
-        ``W_k`` RMS of the seat when the optimal sequence is replayed in the full 15-d.o.f. truck
-        (:func:`ride_opt.analysis.simulate.simulate`, its metric), g: the value reported as the bound.
+        ``W_k`` RMS of the seat when the best sequence (``nlp``'s, or a re-solve's, ``base_iterations``) is
+        replayed in the full 15-d.o.f. truck (:func:`ride_opt.analysis.simulate.simulate`, its metric), g:
+        the value reported as the bound.
     truck_passive_g : float
         The passive truck run's metric, g.
     truck_total_g : float
@@ -185,11 +186,14 @@ class TruckBound:
     truck_bump_stop_contacts : int
         Bump-stop entries of the replay.
     discrepancy_pct : float
-        ``100 (truck_g - nlp.vertical_g) / nlp.vertical_g``: the seat's reaction on the cab, the
-        sub-step base motion and the sub-step metric the 1-d.o.f. NLP does not see.
+        ``100 (replay - nlp.vertical_g) / nlp.vertical_g`` for the truck replay of ``nlp``'s own sequence:
+        the seat's reaction on the cab (and, with ``metric="control"``, the sub-step base motion and metric)
+        that the 1-d.o.f. NLP does not see.
     passive_discrepancy_pct : float
         The same for the passive run (the part due to the sub-step base motion and metric alone,
         as the passive record is the truck's own).
+    base_iterations : tuple of (float, float)
+        ``(NLP g, truck replay g)`` of the first solve and of each re-solve on the replay's base motion.
     """
 
     nlp: ClairvoyantBound
@@ -200,6 +204,7 @@ class TruckBound:
     truck_bump_stop_contacts: int
     discrepancy_pct: float
     passive_discrepancy_pct: float
+    base_iterations: tuple = ()
 
     def to_dict(self) -> dict:
         """Plain values, the NLP's under ``"nlp"``.
@@ -211,7 +216,8 @@ class TruckBound:
         return {"nlp": self.nlp.to_dict(), "truck_g": self.truck_g, "truck_passive_g": self.truck_passive_g,
                 "truck_total_g": self.truck_total_g, "truck_max_stroke_m": self.truck_max_stroke_m,
                 "truck_bump_stop_contacts": self.truck_bump_stop_contacts,
-                "discrepancy_pct": self.discrepancy_pct, "passive_discrepancy_pct": self.passive_discrepancy_pct}
+                "discrepancy_pct": self.discrepancy_pct, "passive_discrepancy_pct": self.passive_discrepancy_pct,
+                "base_iterations": [list(h) for h in self.base_iterations]}
 
 
 class DampingSequenceController(SeatController):
@@ -433,7 +439,7 @@ def _cpu() -> float:
 def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatParameters | None = None,
                       settle_s: float = 0.0, z_lim_m: float | None = None, substeps: int = 4,
                       starts: dict | None = None, tol: float = 1e-9, max_iter: int = 500,
-                      print_level: int = 0, metric: str = "control") -> ClairvoyantBound:
+                      print_level: int = 0, metric: str = "control", passive_start: bool = True) -> ClairvoyantBound:
     """Solve the clairvoyant offline optimum of one record (module notes) with IPOPT.
 
     Parameters
@@ -463,6 +469,8 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
         The metric's samples: at the control steps (``mpc-bench``'s 1-d.o.f. rows, exact for them), or at
         every sub-step with the base acceleration per sub-step (the truck simulator's metric,
         :func:`full_truck_bound`); ``replay_g`` is then :func:`replay_substeps`'s.
+    passive_start : bool
+        Also start from the passive sequence (default; ``False`` needs ``starts``).
 
     Returns
     -------
@@ -535,7 +543,7 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
 
     # initial guesses: the state trajectory of each start's damping through the stage map itself
     Facc = F.mapaccum(n)
-    inits = {"passive": np.full(n, seat.c_passive)}
+    inits = {"passive": np.full(n, seat.c_passive)} if passive_start or not starts else {}
     for name, seq in (starts or {}).items():
         seq = np.clip(np.asarray(seq, dtype=float).ravel(), c_min, c_max)
         if seq.size != n:
@@ -633,7 +641,7 @@ def cached_truck_bound(truck, road: str, speed_mph: float, duration_s: float, se
 
 def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed: int, dt: float = 0.01,
                      settle_s: float = 2.0, starts: dict | None = None, metric: str = "substep",
-                     **solve_kw) -> TruckBound:
+                     base_iterations: int = 1, **solve_kw) -> TruckBound:
     """Clairvoyant optimum of a full-truck record, replayed in the full 15-d.o.f. truck.
 
     The seat is driven in the NLP by the seat-mount acceleration of the passive truck run of the same
@@ -664,6 +672,9 @@ def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed
         Further initial damping sequences (:func:`solve_clairvoyant`).
     metric : {"substep", "control"}
         The NLP's base motion and metric samples (:func:`solve_clairvoyant`).
+    base_iterations : int
+        Re-solves on the seat-mount motion of the truck replay of the previous optimum (the seat's
+        reaction on the cab), each from the previous optimum, kept while the truck replay improves.
     **solve_kw
         Passed to :func:`solve_clairvoyant`.
 
@@ -684,22 +695,41 @@ def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed
     nlp = solve_clairvoyant(w, dt, P.seat, settle_s=settle_s, starts=starts, substeps=substeps, metric=metric,
                             **solve_kw)
     seat = P.seat
-    ctl = DampingSequenceController(nlp.damping, DamperLimits(c_min=seat.c_min, c_max=seat.c_max,
-                                                              c_passive=seat.c_passive), dt)
-    sim = simulate(P, road, speed_mph * MPH, duration_s, seed=seed, controller=ctl, dt=dt, substeps=substeps,
-                   settle_s=settle_s)
+    lim = DamperLimits(c_min=seat.c_min, c_max=seat.c_max, c_passive=seat.c_passive)
+
+    def replay(seq):
+        return simulate(P, road, speed_mph * MPH, duration_s, seed=seed, controller=DampingSequenceController(
+            seq, lim, dt), dt=dt, substeps=substeps, settle_s=settle_s)
+
+    sim = first_sim = replay(nlp.damping)
+    history = [(nlp.vertical_g, sim.metrics["weighted_rms_g"]["vertical"])]
+    seq = nlp.damping
+    for _ in range(int(base_iterations)):
+        # the seat's reaction on the cab: solve again on the base motion the best sequence so far produces in
+        # the truck, from that sequence; a re-solve is kept only if its truck replay is better
+        w_it = sim.outputs["seat_mount_accel"]
+        w_it = w_it if metric == "substep" else w_it[::substeps].copy()
+        nxt = solve_clairvoyant(w_it, dt, P.seat, settle_s=settle_s, starts={"previous": seq},
+                                substeps=substeps, metric=metric, passive_start=False, **solve_kw)
+        sim_n = replay(nxt.damping)
+        history.append((nxt.vertical_g, sim_n.metrics["weighted_rms_g"]["vertical"]))
+        if not nxt.solved or history[-1][1] >= min(h[1] for h in history[:-1]):
+            break
+        seq, sim = nxt.damping, sim_n
     from ride_opt.bench.mpc_suite import (
         G as bench_g,  # nlp values are in the benchmark's g
     )
 
     tg = sim.metrics["weighted_rms_g"]["vertical"]
     pg = pas.metrics["weighted_rms_g"]["vertical"]
-    t_ms2, p_ms2 = sim.metrics["weighted_rms_m_s2"]["vertical"], pas.metrics["weighted_rms_m_s2"]["vertical"]
+    t_ms2 = first_sim.metrics["weighted_rms_m_s2"]["vertical"]
+    p_ms2 = pas.metrics["weighted_rms_m_s2"]["vertical"]
     return TruckBound(nlp=nlp, truck_g=tg, truck_passive_g=pg, truck_total_g=sim.metrics["weighted_rms_g"]["total"],
                       truck_max_stroke_m=sim.metrics["max_seat_stroke_m"],
                       truck_bump_stop_contacts=int(sim.metrics["bump_stop_contacts"]),
                       discrepancy_pct=100.0 * (t_ms2 / (nlp.vertical_g * bench_g) - 1.0),
-                      passive_discrepancy_pct=100.0 * (p_ms2 / (nlp.passive_g * bench_g) - 1.0))
+                      passive_discrepancy_pct=100.0 * (p_ms2 / (nlp.passive_g * bench_g) - 1.0),
+                      base_iterations=tuple(history))
 
 
 def gain_share(passive: float | None, controller: float | None, bound: float | None) -> float | None:
