@@ -195,8 +195,11 @@ def test_substep_metric_equals_its_replay_and_the_truck_replay_is_close():
 
 @pytest.mark.slow   # ~1-3 min under load: 6 s bound plus three full-truck controllers
 def test_no_controller_beats_the_truck_replayed_bound():
-    """Full truck, 6 s of gravel: skyhook, LQG and preview_mpc (exact preview) all stay above the bound's truck
-    replay; shares below 100 %."""
+    """Full truck, 6 s of gravel (4 s after the 2 s settle): skyhook, LQG and preview_mpc (exact preview) all stay
+    above the bound's truck replay; shares below 100 %.  A physical check of the 1-d.o.f. NLP against the truck,
+    with no tolerance: the first solve's replay alone let skyhook reach 101.6 % on this record (the seat's
+    reaction on the cab); with the re-solve on the replay's own base motion (default base_iterations = 1)
+    skyhook reaches 96.7 %, preview_mpc 94.4 % (measured)."""
     res = cv.ensemble_shares("gravel", 40.0, (0,), 6.0, controllers=("skyhook", "lqg", "preview_mpc"))
     for name, share in res.share_pct.items():
         assert share < 100.0, (name, share)
