@@ -1147,7 +1147,8 @@ def reproduce(out_dir: str | os.PathLike[str], quick: bool = False, truck: str =
 
 
 def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: Truck | None = None,
-              quick: bool = False, figure: str | None = None, progress: Progress | None = None) -> MPCBenchResult:
+              quick: bool = False, figure: str | None = None, progress: Progress | None = None,
+              bound: str = "auto") -> MPCBenchResult:
     """Closed-loop MPC benchmark problems and horizon sweeps (thesis §5.9, Table 5.4).
 
     Parameters
@@ -1162,11 +1163,17 @@ def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: T
     figure : str, optional
         Horizon sweep: write comfort and time against N into this PNG.
     progress : Progress, optional
+    bound : {"auto", "on", "off"}
+        The clairvoyant row (:mod:`ride_opt.bench.clairvoyant`: the whole record's damping sequence
+        solved offline with the true road, the bound no causal controller can beat) and every row's
+        share of the achievable gain over passive; ``auto``: for records of at most 6000 control steps.
 
     Returns
     -------
     MPCBenchResult
     """
+    if bound not in ("auto", "on", "off"):
+        raise ParameterError("bound", bound, "one of auto, on, off")
     from ride_opt.bench.horizon import (
         is_horizon_sweep,
         load_horizon_sweep,
@@ -1198,7 +1205,7 @@ def mpc_bench(problems: Sequence[str | os.PathLike[str]] | None = None, truck: T
     if paths is None or plain:
         if progress is not None:
             progress.start("MPC suite")
-        res = run_mpc_suite(plain or None, quick=quick, truck=params, progress=progress)
+        res = run_mpc_suite(plain or None, quick=quick, truck=params, progress=progress, bound=bound)
         if progress is not None:
             progress.done("MPC suite")
         rows += res.rows

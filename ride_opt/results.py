@@ -678,8 +678,8 @@ class MPCBenchResult(ResultMixin):
         wv = max([len("variant")] + [len(r.variant) for r in self.rows])
         wp = max([len("preview")] + [len(r.preview_source or "-") for r in self.rows])
         head = (f"{'variant':{wv}s} {'preview':{wp}s} {'N':>3s} {'vert g':>7s} {'total g':>7s} {'max z cm':>8s} "
-                f"{'stops':>5s} {'chg%pa':>6s} {'med ms':>7s} {'iter':>5s} {'ok/solves':>11s} {'soft':>4s} "
-                f"{'safe':>4s} {'wall s':>7s}")
+                f"{'stops':>5s} {'chg%pa':>6s} {'share%':>6s} {'med ms':>7s} {'iter':>5s} {'ok/solves':>11s} "
+                f"{'soft':>4s} {'safe':>4s}")
         lines = [head, "-" * len(head)]
         for problem in dict.fromkeys(r.problem for r in self.rows):
             lines.append(f"{problem}:")
@@ -689,14 +689,15 @@ class MPCBenchResult(ResultMixin):
                 lines.append(
                     f"{r.variant:{wv}s} {r.preview_source or '-':{wp}s} {r.horizon:3d} {r.vertical_g:7.4f} "
                     f"{r.total_g:7.4f} {100 * r.max_stroke_m:8.2f} {r.bump_stop_contacts:5d} "
-                    f"{signed(r.change_vs_passive_pct, '+6.1f'):>6s} {f(r.median_solve_ms, '7.3f'):>7s} "
+                    f"{signed(r.change_vs_passive_pct, '+6.1f'):>6s} {signed(r.gain_share_pct, '6.1f'):>6s} "
+                    f"{f(r.median_solve_ms, '7.3f'):>7s} "
                     f"{f(r.iterations_mean, '5.1f'):>5s} {ok:>11s} {f(a['soft'] if a else None, '4d'):>4s} "
-                    f"{f(a['safe_law'] if a else None, '4d'):>4s} {r.wall_s:7.2f}")
+                    f"{f(a['safe_law'] if a else None, '4d'):>4s}")
         import textwrap
 
         notes = ["note: " + n for n in self.notes]
         notes.append("note: ok/solves: solver calls that ended solved or acceptable / all calls; 'ride-opt mpc-bench "
-                     "--wide' shows every status, the unweighted RMS, chg%sk and p99 ms; --json every field")
+                     "--wide' shows every status, the unweighted RMS, chg%sk, p99 ms and wall s; --json every field")
         for n in notes + definition_text():
             lines += textwrap.wrap(n, 120, subsequent_indent="    ", break_on_hyphens=False)
         return "\n".join(lines)

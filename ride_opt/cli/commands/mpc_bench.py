@@ -31,6 +31,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--wide", action="store_true",
                    help="the table with every column (about 200 characters wide; default: at most 120)")
+    p.add_argument("--bound", choices=("auto", "on", "off"), default="auto",
+                   help="the clairvoyant row (offline optimum of the whole record, the bound no controller can "
+                        "beat) and every row's share%% of its gain over passive: auto (default) = for records of "
+                        "at most 6000 control steps (every shipped problem, full and --quick), on, off")
     p.add_argument("--figure", metavar="PNG", help="horizon sweep: write comfort and time against N here")
     p.add_argument("--optimality", action="store_true",
                    help="global-optimality check of the IPOPT solutions (>= 200 sampled MPC problems)")
@@ -68,7 +72,8 @@ def run(args: argparse.Namespace) -> int:
     # per problem (suite) or per road x seed x horizon (sweep): a line with the ETA weighted by the expected cost
     progress, finish = progress_for(args, "mpc-bench", min_s=3.0)
     with checks.fields_as_flags(FLAGS):
-        result = api.mpc_bench(paths, truck=args.truck, quick=args.quick, figure=args.figure, progress=progress)
+        result = api.mpc_bench(paths, truck=args.truck, quick=args.quick, figure=args.figure,
+                                progress=progress, bound=args.bound)
     finish(f"{len(result.rows)} rows")
     if args.json:
         return print_result(result, True)
