@@ -133,15 +133,42 @@ def test_controller_comparison_has_road_every_configuration_and_band_change(tmp_
     (_, fig), = saved
     assert "gravel 40 mph" in _suptitle(fig)
     axes = _visible_axes(fig)
-    assert len(axes) == 3
-    assert not any("fore-aft" in ax.get_title().lower() and "does not" not in ax.get_title() for ax in axes)
-    assert {"passive", "skyhook", "FSO1"} <= set(_legend_texts(axes[0]))
-    lines = {ln.get_label(): ln for ln in axes[1].get_lines()}
+    # two families (semi-active laws: skyhook; LQG/FSO: FSO1), a spectrum and a dB panel each, and the bars
+    assert len(axes) == 5
+    assert not any("fore-aft" in ax.get_title().lower() for ax in axes)
+    spec_sky, db_sky, spec_fso, db_fso, bars = axes
+    assert {"passive", "skyhook"} == {ln.get_label() for ln in spec_sky.get_lines()} - {
+        ln.get_label() for ln in spec_sky.get_lines() if ln.get_label().startswith("ISO")}
+    assert "FSO1" in _legend_texts(db_fso) and "passive" in _legend_texts(db_fso)
+    assert "skyhook" not in _legend_texts(db_fso)
     # doubling a band is +20 log10(2) = +6.02 dB; halving it -6.02 dB
-    assert np.allclose(lines["skyhook"].get_ydata(), 20 * np.log10(2.0))
-    assert np.allclose(lines["FSO1"].get_ydata(), -20 * np.log10(2.0))
-    heights = sorted(round(b.get_height(), 6) for b in axes[2].patches)
+    assert np.allclose({ln.get_label(): ln for ln in db_sky.get_lines()}["skyhook"].get_ydata(), 20 * np.log10(2.0))
+    assert np.allclose({ln.get_label(): ln for ln in db_fso.get_lines()}["FSO1"].get_ydata(), -20 * np.log10(2.0))
+    assert spec_fso.get_shared_x_axes().joined(spec_fso, spec_sky) and db_fso.get_shared_y_axes().joined(db_fso, db_sky)
+    heights = sorted(round(b.get_height(), 6) for b in bars.patches)
     assert heights == sorted([-20.0, 40.0, -40.0, 0.0])   # (0.04/0.05 - 1), (0.07/0.05 - 1), ... in %
+
+
+def test_controller_comparison_of_seventeen_curves_has_a_row_per_family(tmp_path, saved):
+    from ride_opt.comfort import third_octave_bands
+    from ride_opt.sweep.runner import gravel_comparison_spec
+
+    fc = third_octave_bands(0.5, 80.0).nominal_hz
+    names = list(gravel_comparison_spec(1, 120.0).axes["controller"]) + ["FSO1", "FSO2", "nmpc_N20"]
+    spectra = {n: _spectrum(0.1 + 0.01 * k, fc) for k, n in enumerate(names)}
+    figures.controller_comparison_figure(str(tmp_path / "c.png"), "gravel 40 mph", spectra)
+    (_, fig), = saved
+    families = figures.controller_families(names)
+    assert [f[0] for f in families] == ["semi-active laws", "LQG, FSO", "thesis MPCs", "our MPCs"]
+    assert sum(len(f[2]) for f in families) == len(names) - 1    # every configuration but passive, once
+    assert "nmpc_N20" in families[2][2]                          # a horizon variant stays in its family
+    axes = _visible_axes(fig)
+    assert len(axes) == 2 * len(families)                         # no summary: no bar panel
+    for (_, _, members), db in zip(families, axes[1::2]):
+        shown = [t for t in _legend_texts(db) if not t.startswith("ISO")]
+        assert shown == members + ["passive"]                     # each curve labelled, passive in every row
+        colors = [ln.get_color() for ln in db.get_lines() if ln.get_label() in members]
+        assert len(set(colors)) == len(colors)                    # distinct colours inside a panel
 
 
 def test_controller_comparison_needs_passive(tmp_path):
@@ -203,3 +230,76 @@ def test_figure_index_one_line_per_figure(tmp_path):
     assert len(rows) == 2
     assert "Fig. 5.19" in rows[1] or "Fig. 5.19" in rows[0]
     assert any("mystery.png" in r and "(not indexed)" in r for r in rows)
+
+
+def _ensemble_rows(factors, seeds=8, failed=()):
+    """Rows of a synthetic gravel ensemble: controller c on seed s gives base_s * factor_c * (1 + noise)."""
+    rng = np.random.default_rng(7)
+    base = 0.1 * (1.0 + 0.3 * rng.standard_normal(seeds))
+    rows = []
+    for c, fac in factors.items():
+        for s in range(seeds):
+            bad = (c, s) in failed
+            rows.append({"key": f"{c}-{s}", "road": "gravel", "speed_mph": 40.0, "controller": c, "horizon": None,
+                         "seed": s, "status": "failed" if bad else "ok", "error": "boom" if bad else None,
+                         "wall_s": 1.0, "weighted_rms_vertical_g": base[s] * fac * (1 + 0.05 * rng.standard_normal())})
+    return rows
+
+
+def test_ensemble_figure_shows_every_seed_and_the_summary_intervals(tmp_path, saved):
+    from scipy import stats
+
+    from ride_opt.sweep.plots import plot_ensemble_distribution
+    from ride_opt.sweep.results import summarize
+
+    rows = _ensemble_rows({"passive": 1.0, "skyhook": 1.15, "quadrant": 5.0, "lqg": 0.7}, failed={("lqg", 2)})
+    summary = summarize(rows, ["weighted_rms_vertical_g"], ["road", "speed_mph", "controller", "horizon"])
+    path = plot_ensemble_distribution(rows, summary, tmp_path / "gravel_seed_ensemble.png", title="gravel 40 mph")
+    assert os.path.getsize(path) > 10_000
+    (_, fig), = saved
+    left, right = _visible_axes(fig)
+    assert [t.get_text() for t in left.get_yticklabels()] == ["passive (8/8)", "skyhook (8/8)", "quadrant (8/8)",
+                                                              "lqg (7/8)"]
+    assert left.get_shared_y_axes().joined(left, right)
+    # the mean ± CI drawn is the Student-t interval of the mean: t_{0.975, n-1} s / sqrt(n), computed here again
+    sky = np.array([r["weighted_rms_vertical_g"] for r in rows if r["controller"] == "skyhook"])
+    half = stats.t.ppf(0.975, sky.size - 1) * sky.std(ddof=1) / np.sqrt(sky.size)
+    bars = [c for c in left.containers if hasattr(c, "has_xerr") and c.has_xerr]
+    xs = {round(float(b.lines[0].get_ydata()[0]) + 0.3): b for b in bars}
+    seg = xs[1].lines[2][0].get_segments()[0]
+    assert seg[0][0] == pytest.approx(sky.mean() - half, rel=1e-12)
+    assert seg[1][0] == pytest.approx(sky.mean() + half, rel=1e-12)
+    # right panel: the per-seed change dots average to the summary's paired change % (lqg: 7 pairs, seed 2 failed)
+    c = summary.find(controller="lqg").vs_baseline["weighted_rms_vertical_g"]
+    dots = [ln for ln in right.get_lines() if ln.get_marker() == "o" and len(ln.get_xdata()) == c.n_pairs]
+    assert c.n_pairs == 7 and dots
+    assert np.mean(dots[0].get_xdata()) == pytest.approx(c.pct_mean, rel=1e-12)
+    # quadrant (5 x passive, about +400 %) is off the clipped axis: an arrow with the summary's change and CI written
+    q = summary.find(controller="quadrant").vs_baseline["weighted_rms_vertical_g"]
+    assert 250.0 < q.pct_mean < 550.0 and right.get_xlim()[1] < q.pct_ci95_low
+    assert f"{q.pct_mean:+.0f} [{q.pct_ci95_low:+.0f}, {q.pct_ci95_high:+.0f}]" in [t.get_text() for t in right.texts]
+    assert "change vs passive" in right.get_xlabel()
+
+
+def test_ensemble_figure_refuses_a_summary_of_several_roads(tmp_path):
+    from ride_opt.sweep.plots import plot_ensemble_distribution
+    from ride_opt.sweep.results import summarize
+
+    rows = _ensemble_rows({"passive": 1.0, "skyhook": 1.1})
+    rows += [dict(r, road="smooth_highway", key=r["key"] + "s") for r in rows]
+    summary = summarize(rows, ["weighted_rms_vertical_g"], ["road", "speed_mph", "controller", "horizon"])
+    with pytest.raises(ParameterError, match="summary"):
+        plot_ensemble_distribution(rows, summary, tmp_path / "e.png")
+    with pytest.raises(ParameterError, match="metric"):
+        plot_ensemble_distribution(rows, summary, tmp_path / "e.png", metric="comfort_class")
+
+
+def test_design_figures_give_speeds_in_mph(tmp_path, saved):
+    from ride_opt.design.plots import plot_before_after
+
+    plot_before_after(load_truck(), load_truck(), str(tmp_path / "ba.png"), speed_m_s=mph(60.0))
+    plot_before_after(load_truck(), load_truck(), str(tmp_path / "bb.png"), road="gravel", speed_m_s=mph(40.0))
+    titles = [_suptitle(fig) for _, fig in saved]
+    assert "smooth_highway at 60 mph" in titles[0] and "gravel at 40 mph" in titles[1]
+    assert not any("m/s" in t for t in titles)
+    assert style.speed_text(26.8224) == "60 mph" and style.speed_text(mph(40.0)) == "40 mph"

@@ -19,7 +19,7 @@ import numpy as np
 from ride_opt.analysis.frequency import ride_frequency_domain
 from ride_opt.errors import ParameterError
 from ride_opt.plotting import F_MIN_HZ, plot_third_octave_vs_iso1974
-from ride_opt.plotting.style import figure_path, save_figure, subplots
+from ride_opt.plotting.style import figure_path, save_figure, speed_text, subplots
 
 if TYPE_CHECKING:
     from ride_opt.design.damping import DampingStudy
@@ -71,7 +71,7 @@ def plot_mount_map(study: "MountStudy", path: str, title: "str | None" = None) -
             label=f"IPOPT optimum ({study.optimum['total_g']:.4f} g)")
     ax.legend(fontsize=8, loc="upper right", framealpha=0.9)
     ax.set_title(title or f"{'Rear' if study.cab == 'rear' else 'Fully'} suspended cab: total weighted RMS\n"
-                          f"({study.parameters['road']['name']}, {study.parameters['speed_m_s']:.1f} m/s), "
+                          f"({study.parameters['road']['name']}, {speed_text(study.parameters['speed_m_s'])}), "
                           f"normalised to its minimum; blank = infeasible", fontsize=10)
     return save_figure(fig, path)
 
@@ -92,7 +92,7 @@ def plot_before_after(before: "TruckParameters", after: "TruckParameters", path:
         Output PNG.
     labels : (str, str)
     road, speed_m_s :
-        Road PSD and speed of the spectra.
+        Road PSD and speed of the spectra, m/s (the title writes it in mph, :func:`speed_text`).
     values : dict, optional
         ``{"before": {...}, "after": {...}}`` with ``vertical_g``, ``longitudinal_g``,
         ``total_g`` to quote instead of the frequency-domain values of the plotted spectra (a
@@ -115,7 +115,7 @@ def plot_before_after(before: "TruckParameters", after: "TruckParameters", path:
         labels_fore_aft=[f"{labels[0]}: fore-aft {vb['longitudinal_g']:.4f} g",
                          f"{labels[1]}: fore-aft {va['longitudinal_g']:.4f} g"],
         styles=[{"color": "k"}, {"color": "#d62728", "ls": "--"}],
-        title=f"{head}, {road_name} at {speed_m_s:.1f} m/s; total weighted RMS {vb['total_g']:.4f} g -> "
+        title=f"{head}, {road_name} at {speed_text(speed_m_s)}; total weighted RMS {vb['total_g']:.4f} g -> "
               f"{va['total_g']:.4f} g")
 
 
@@ -153,7 +153,9 @@ def plot_damping_map(study: "DampingStudy", path: str, title: "str | None" = Non
         ax.scatter(X[m], Y[m], s=12 + 6 * study.contacts[m], facecolors="none", edgecolors="r", lw=0.8,
                    label="seat bump-stop contacts (size = mean count)")
     ax.legend(fontsize=8, loc="upper right", framealpha=0.9)
-    ax.set_title(title or f"Fully suspended cab, {study.road} ({study.method} domain):\n"
+    speed = study.parameters.get("speed_m_s")
+    at = f" at {speed_text(speed)}" if speed is not None else ""
+    ax.set_title(title or f"Fully suspended cab, {study.road}{at} ({study.method} domain):\n"
                           "total weighted RMS normalised to its minimum", fontsize=10)
     return save_figure(fig, path)
 
@@ -177,5 +179,7 @@ def plot_frame_study(study: "FrameStudy", path: str, road: str = "smooth_highway
         ax.set_ylabel(f"{name} weighted RMS (g)")
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle(title or f"Effect of tractor frame beaming frequency on the seat ride, {road}")
+    speed = ((study.parameters.get("roads") or {}).get(road) or {}).get("speed_m_s")
+    at = f" at {speed_text(speed)}" if speed is not None else ""
+    fig.suptitle(title or f"Effect of tractor frame beaming frequency on the seat ride, {road}{at}")
     return save_figure(fig, path)

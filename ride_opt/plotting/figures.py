@@ -94,17 +94,95 @@ def ride_figures(plots_dir: str | Path, spectra: Mapping[str, list[float]] | tup
     return paths
 
 
+#: the controller families of the comparison figure, one row of panels each: (short name, title, names); a name
+#: matches with an ``_N<h>`` or `` N=<h>`` horizon suffix; names of no family go to a last "other" row
+CONTROLLER_FAMILIES: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("semi-active laws", "semi-active laws: skyhook §5.2, fuzzy §5.4, quadrant §5.10", ("skyhook", "fuzzy", "quadrant")),
+    ("LQG, FSO", "LQG §5.1; fuzzy with optimal cab mounts: FSO1 §5.7, FSO2 §5.8", ("lqg", "FSO1", "FSO2")),
+    ("thesis MPCs", "thesis MPC formulations §5.9 (cost E.9, eq. 5.29): IPOPT, our SQP and RTI",
+     ("nmpc", "weighted_nmpc_thesis", "nmpc_sqp", "nmpc_rti")),
+    ("our MPCs", "our MPCs: W_k cost with terminal cost, one QP per step, preview",
+     ("weighted_nmpc", "weighted_nmpc_sqp", "weighted_nmpc_rti", "qp_mpc", "preview_mpc")),
+)
+
+
+def _base_name(name: str) -> str:
+    """A configuration name without its horizon suffix (``nmpc_N20``, ``nmpc N=20`` -> ``nmpc``)."""
+    import re
+
+    return re.sub(r"(_N\d+| N=\d+)$", "", str(name).split(" (")[0])
+
+
+def controller_families(names: Sequence[str]) -> list[tuple[str, str, list[str]]]:
+    """Split configuration names into :data:`CONTROLLER_FAMILIES` (in their order), dropping ``passive``.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Controller or configuration names (``passive`` is the reference of every family).
+
+    Returns
+    -------
+    list of (str, str, list of str)
+        ``(short name, title, names in it)`` of the families that have a name, then
+        ``("other", ...)`` for names of no family.
+    """
+    out: list[tuple[str, str, list[str]]] = []
+    taken: set[str] = set()
+    for short, title, members in CONTROLLER_FAMILIES:
+        mine = [n for m in members for n in names if _base_name(n) == m and n not in taken]
+        taken.update(mine)
+        if mine:
+            out.append((short, title, mine))
+    rest = [n for n in names if n not in taken and n != "passive"]
+    if rest:
+        out.append(("other", "other configurations", rest))
+    return out
+
+
+def _panel_styles(names: Sequence[str]) -> dict[str, dict[str, str]]:
+    """:func:`controller_style` of each name of one panel; a name without a fixed colour, or whose colour is
+    already used in the panel, gets the first free colour of the tab10 cycle (strong colours, not the pale extras).
+
+    Parameters
+    ----------
+    names : sequence of str
+
+    Returns
+    -------
+    dict
+        ``{name: {"color", "ls"}}``.
+    """
+    from ride_opt.plotting.style import CONTROLLER_COLORS
+
+    palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22",
+               "#7f7f7f")
+    fixed = {n: CONTROLLER_COLORS.get(_base_name(n)) for n in names}
+    used = {"k"} | {c for c in fixed.values() if c}
+    out = {}
+    for i, n in enumerate(names):
+        st = dict(controller_style(n, i))
+        if fixed[n] is None or list(fixed.values()).index(fixed[n]) != i:
+            st["color"] = next((c for c in palette if c not in used), st["color"])
+        used.add(st["color"])
+        out[n] = st
+    return out
+
+
 def controller_comparison_figure(path: str, road_label: str, spectra: Mapping[Any, Any],
                                  summary: Mapping[str, dict[str, float]] | None = None,
                                  names: Sequence[str] | None = None, notes: dict[str, Any] | None = None) -> str:
-    """Controller comparison on one road (thesis Fig. 5.19 / 5.21).
+    """Controller comparison on one road (thesis Fig. 5.19 / 5.21), one row of panels per controller family.
 
-    Three panels: the seat's vertical 1/3-octave RMS of every controller against the ISO
-    2631:1974 FDP boundaries; the change of each band against the passive seat, %; and the
-    weighted vertical RMS and maximum seat stroke of each controller (mean over the study's
-    seeds) against the passive seat.  The fore-aft spectrum is not shown: the seat damper
-    acts along the seat's vertical axis and leaves the cab's fore-aft motion, hence the seat's
-    fore-aft acceleration (``ds`` times the cab pitch acceleration), unchanged.
+    Every family of :func:`controller_families` (semi-active laws; LQG and FSO1/FSO2; the
+    thesis' MPC formulations; ours) gets a row of two panels, each with the passive seat as
+    the reference: left, the seat's vertical 1/3-octave RMS against the ISO 2631:1974 FDP
+    boundaries; right, the change of each band against the passive seat, dB.  The panels of
+    a column share their axes, so the rows compare directly.  A last panel gives the weighted
+    vertical RMS and maximum seat stroke of each controller (mean over the study's seeds)
+    against the passive seat, %, grouped by family.  The fore-aft spectrum is not shown: the
+    seat damper acts along the seat's vertical axis and leaves the cab's fore-aft motion, hence
+    the seat's fore-aft acceleration (``ds`` times the cab pitch acceleration), unchanged.
 
     Parameters
     ----------
@@ -118,9 +196,19 @@ def controller_comparison_figure(path: str, road_label: str, spectra: Mapping[An
     summary : dict, optional
         ``{name: {"vertical_g": float, "max_stroke_m": float}}`` means over the seeds.
     names : sequence of str, optional
-        Plotting order (default: the keys of ``spectra``).
+        Plotting order inside a family (default: the keys of ``spectra``).
     notes : dict, optional
         ``{name: str}`` appended to the legend label (e.g. the simulated duration).
+
+    Returns
+    -------
+    str
+        The PNG path.
+
+    Raises
+    ------
+    ParameterError
+        If ``spectra`` has no ``passive`` run.
     """
     names = list(names or spectra)
     if "passive" not in spectra:
@@ -132,55 +220,110 @@ def controller_comparison_figure(path: str, road_label: str, spectra: Mapping[An
     keep = band_selection(fc)
     f = fc[keep]
     vert = {n: _spectra_arrays(spectra[n])[1][keep] for n in names}
-    styles = [controller_style(n, i) for i, n in enumerate(names)]
-    labels = [n + (f" ({notes[n]})" if notes and notes.get(n) else "") for n in names]
-    fig = _figure_with_rows((10.5, 12.0), (3.0, 2.4, 2.2))
-    ax0, ax1, ax2 = fig.axes
-    plotting.draw_iso1974_panel(ax0, "vertical", f, np.array([vert[n] for n in names]), labels, styles=styles)
-    ax0.set_xlabel("1/3-octave centre frequency (Hz)")
-    ax0.set_title("Vertical seat acceleration, 1/3-octave bands (the fore-aft one does not depend on the seat damper)")
-    p = vert["passive"]
+    families = controller_families(names)
+    order = [n for _, _, members in families for n in members]
+    styles = {"passive": {"color": "k", "ls": "-"}}
+    for _, _, members in families:
+        styles.update(_panel_styles(members))
+    label = {n: n + (f" ({notes[n]})" if notes and notes.get(n) else "") for n in names}
+    fig = _figure_with_grid((15.0, 3.3 * len(families) + (3.6 if summary else 0.6)),
+                            [3.0] * len(families) + ([3.0] if summary else []), len(families))
     band = f <= 20.5   # the weighted RMS comes from below ~20 Hz (Wk); above, the ratios of tiny values say little
-    for n, st in zip(names, styles):
-        if n == "passive":
-            continue
-        with np.errstate(divide="ignore", invalid="ignore"):
-            db = 20.0 * np.log10(vert[n][band] / p[band])
-        ax1.semilogx(f[band], db, marker="o", ms=3.0, label=n, **st)
-    ax1.axhline(0.0, color="k", lw=1.0)
+    p = vert["passive"]
+    spec_axes, db_axes = fig.axes[0:2 * len(families):2], fig.axes[1:2 * len(families):2]
+    for k, ((_, title, members), ax0, ax1) in enumerate(zip(families, spec_axes, db_axes)):
+        shown = ["passive"] + members
+        plotting.draw_iso1974_panel(ax0, "vertical", f, np.array([vert[n] for n in shown]),
+                                    [label[n] for n in shown], styles=[styles[n] for n in shown])
+        ax0.get_legend().remove()
+        ax0.set_title(title, fontsize=9.5, fontweight="bold")
+        ax0.set_ylabel("vertical RMS (m/s$^2$)")
+        for n in members:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                db = 20.0 * np.log10(vert[n][band] / p[band])
+            ax1.semilogx(f[band], db, marker="o", ms=3.0, label=label[n], **styles[n])
+        ax1.axhline(0.0, color="k", lw=1.0, label="passive (0 dB)")
+        ax1.set_ylabel("band vs passive, dB")
+        ax1.set_title("change of each band vs passive, dB (+6 dB = x2; < 0: better)", fontsize=9)
+        # one legend per row, beside its dB panel: the family's curves, passive, the ISO boundaries
+        h1, l1 = ax1.get_legend_handles_labels()
+        h0, l0 = ax0.get_legend_handles_labels()
+        iso = [(h, lab) for h, lab in zip(h0, l0) if lab.startswith("ISO")]
+        passive = [(h, lab) for h, lab in zip(h0, l0) if lab == label["passive"]]
+        pairs = list(zip(h1, l1))[:len(members)] + passive + iso
+        ax1.legend([h for h, _ in pairs], [lab for _, lab in pairs], loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                   fontsize=7.5)
+        if k == len(families) - 1:
+            ax0.set_xlabel("1/3-octave centre frequency (Hz)")
+            ax1.set_xlabel("1/3-octave centre frequency (Hz)")
+    ax1 = db_axes[0]
     ax1.set_xlim(0.9 * f[0], 1.12 * f[band][-1])
-    plotting.frequency_ticks(ax1, (0.5, 1, 2, 5, 10, 20))
+    for ax in db_axes:
+        plotting.frequency_ticks(ax, (0.5, 1, 2, 5, 10, 20))
     lo, hi = ax1.get_ylim()
     ax1.set_ylim(max(lo, -20.0), min(hi, 30.0))
-    ax1.set_xlabel("1/3-octave centre frequency (Hz)")
-    ax1.set_ylabel("band RMS vs passive, dB")
-    ax1.set_title("Change of each vertical band against the passive seat, dB (+6 dB = x2; < 0: better isolation)")
-    ax1.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     if summary:
-        _summary_bars(ax2, names, summary, styles)
-    else:
-        ax2.set_visible(False)
-    fig.suptitle(f"Seat controllers on {road_label}", fontsize=12)
-    return save_figure(fig, path, rect=(0, 0, 1, 0.98))
+        _summary_bars(fig.axes[-1], ["passive"] + order, summary, [styles[n] for n in ["passive"] + order],
+                      families=families)
+    fig.suptitle(f"Seat controllers on {road_label}: one row per controller family, passive (black) in every panel",
+                 fontsize=12)
+    return save_figure(fig, path, rect=(0, 0, 1, 0.985))
 
 
-def _figure_with_rows(figsize, heights):
+def _figure_with_grid(figsize: tuple[float, float], heights: Sequence[float], n_pairs: int) -> Any:
+    """A figure of ``n_pairs`` rows of two panels (spectrum, dB change; each column's axes shared) and, if
+    ``heights`` has one more row, a full-width panel below them.
+
+    Parameters
+    ----------
+    figsize : (float, float)
+        Inches.
+    heights : sequence of float
+        Height ratios of the rows.
+    n_pairs : int
+        Rows of two panels.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Axes in the order row 0 left, row 0 right, row 1 left, ..., then the full-width panel.
+    """
     import matplotlib.pyplot as plt
 
     from ride_opt.plotting.style import use_style
 
     use_style()
     fig = plt.figure(figsize=figsize)
-    gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
-    for k in range(len(heights)):
-        fig.add_subplot(gs[k])
+    gs = fig.add_gridspec(len(heights), 2, height_ratios=heights, width_ratios=(1.0, 1.0))
+    first = [None, None]
+    for k in range(n_pairs):
+        for j in range(2):
+            ax = fig.add_subplot(gs[k, j], sharex=first[j], sharey=first[j])
+            first[j] = first[j] or ax
+    for k in range(n_pairs, len(heights)):
+        fig.add_subplot(gs[k, :])
     return fig
 
 
-def _summary_bars(ax, names, summary, styles, factor=2.5):
+def _summary_bars(ax: Any, names: Sequence[str], summary: Mapping[str, dict[str, float]],
+                  styles: Sequence[dict[str, str]], factor: float = 2.5,
+                  families: Sequence[tuple[str, str, list[str]]] | None = None) -> None:
     """Weighted vertical RMS and max seat stroke of each controller relative to passive, % (grouped bars).
 
     A bar more than ``factor`` times the largest other bar is cut at the axis top with its value written.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    names : sequence of str
+        Bar order (``passive`` is the reference, not drawn).
+    summary : dict
+        ``{name: {"vertical_g", "max_stroke_m"}}``.
+    styles : sequence of dict
+        One :func:`controller_style` per name (the bar colours).
+    factor : float
+    families : sequence of (short name, title, names), optional
+        :func:`controller_families`: drawn as separated, named groups of bars.
     """
     base = summary.get("passive") or {}
     rows = [(n, st) for n, st in zip(names, styles) if n != "passive" and summary.get(n)]
@@ -206,10 +349,22 @@ def _summary_bars(ax, names, summary, styles, factor=2.5):
                             ha="center", va="bottom" if v >= 0 else "top", fontsize=7)
     ax.axhline(0.0, color="k", lw=1.0)
     ax.margins(y=0.12)   # room for the value labels
+    if families:
+        shown = [n for n, _ in rows]
+        k0 = 0
+        for short, _, members in families:
+            k1 = k0 + sum(1 for n in members if n in shown)
+            if k1 > k0:
+                if k0:
+                    ax.axvline(k0 - 0.5, color="0.5", lw=0.8, ls=":")
+                ax.text(0.5 * (k0 + k1 - 1), 1.0, short, transform=ax.get_xaxis_transform(), ha="center", va="bottom",
+                        fontsize=8, color="0.25")
+            k0 = k1
     ax.set_xticks(x)
     ax.set_xticklabels([n for n, _ in rows], rotation=25, ha="right")
     ax.set_ylabel("change vs passive, %")
-    ax.set_title("Weighted vertical RMS (solid) and max seat stroke (hatched) vs passive, % (mean over the seeds)")
+    ax.set_title("Weighted vertical RMS (solid) and max seat stroke (hatched) vs passive, % (mean over the seeds)",
+                 pad=16 if families else 6)
     ax.grid(True, axis="y")
     ax.grid(False, axis="x")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -11,6 +11,7 @@ resolution, controller colours and the checks on the output path are the same ev
 * :func:`save_figure` - grid, tight layout, write the PNG, close; returns the path.
 * :func:`controller_style` - one colour/line style per controller name across figures.
 * :func:`slug` - a file-name-safe form of a label (road, controller, seed).
+* :func:`speed_text` - a speed as every figure writes it, in mph (the thesis' unit).
 """
 
 from __future__ import annotations
@@ -141,3 +142,21 @@ def slug(*parts) -> str:
     """File-name-safe join of labels, spaces dropped: ``slug("gravel", "40 mph", "seed 3") == "gravel_40mph_seed3"``."""
     text = "_".join(str(p).replace(" ", "") for p in parts if p is not None and str(p) != "")
     return re.sub(r"[^A-Za-z0-9_.=-]+", "-", text).strip("-_")
+
+
+def speed_text(speed_m_s: float) -> str:
+    """A speed as every figure title and label writes it: mph, the thesis' unit (§4.1), ``"60 mph"``.
+
+    Parameters
+    ----------
+    speed_m_s : float
+        Speed, m/s (``ride_opt.units.mph(60.0)`` = 26.8224 m/s gives ``"60 mph"``).
+
+    Returns
+    -------
+    str
+        The speed in mph to 0.1 mph, trailing zeros dropped.
+    """
+    from ride_opt.units import MPH
+
+    return f"{round(float(speed_m_s) / MPH, 1):g} mph"

@@ -48,6 +48,9 @@ FIGURE_QUESTIONS = (
      "and at what stroke?"),
     ("fig5_40_strokes_quadrant_gravel.png", "Fig. 5.40",
      "Does the quadrant seat hit its bump stops on gravel at 40 mph?"),
+    ("gravel_seed_ensemble.png", "Fig. 5.21 over seeds",
+     "How much does each controller's gravel result (weighted vertical RMS, change vs passive) vary over the "
+     "road seeds, and is its mean change significant (95 % Student-t CI, paired by seed)?"),
 )
 
 

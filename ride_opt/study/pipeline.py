@@ -301,7 +301,7 @@ def _reproduce(out_dir, quick, workers, progress, stages, truck_file, cpu_second
             cache=cache, crosscheck_seeds=cfg["crosscheck_seeds"]))
         if cfg["gravel_sweep_seeds"] and controllers_ran():
             run("controllers: gravel seed ensemble", lambda: _jsonable(stage_control.gravel_ensemble_stage(
-                cfg["gravel_sweep_seeds"], 120.0, workers, prog, cache)), part=True)
+                cfg["gravel_sweep_seeds"], 120.0, workers, prog, cache, fig_dir=fig_dir)), part=True)
         if controllers_ran():
             run("controllers: bump-stop sensitivity", lambda: stage_control.bump_stop_sensitivity(
                 seeds=1 if quick else 3, duration_s=30.0 if quick else 120.0, workers=workers, progress=prog,

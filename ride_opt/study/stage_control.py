@@ -340,7 +340,7 @@ def _ensemble_id(point):
 
 
 def gravel_ensemble_stage(seeds: int = 20, duration_s: float = 120.0, workers: int | None = None,
-                          progress: object = None, cache: object = None) -> object:
+                          progress: object = None, cache: object = None, fig_dir: str | None = None) -> object:
     """The gravel seed ensemble (:func:`ride_opt.sweep.runner.gravel_controller_comparison`'s sweep and
     statistics) with the study's shared runs.
 
@@ -349,7 +349,10 @@ def gravel_ensemble_stage(seeds: int = 20, duration_s: float = 120.0, workers: i
     stage already ran are not run again, and an IPOPT preset is simulated by its converged SQP
     twin (each controller's ``solver`` says which).  ``progress``: a
     :class:`~ride_opt.runtime.progress.Progress` in its stage, advanced per point by its
-    expected cost (:func:`ride_opt.study.costs.point_cost`).
+    expected cost (:func:`ride_opt.study.costs.point_cost`).  ``fig_dir``: where the ensemble's
+    figure goes (:data:`ENSEMBLE_FIGURE`, :func:`ride_opt.sweep.plots.plot_ensemble_distribution` of the
+    weighted vertical RMS); None: no figure.  Returns the
+    :class:`~ride_opt.sweep.runner.ControllerComparison` (its ``figures``: the PNG written).
     """
     import time
     from dataclasses import replace
@@ -376,7 +379,18 @@ def gravel_ensemble_stage(seeds: int = 20, duration_s: float = 120.0, workers: i
         entry["solver"] = solver.get(name, "own")
     comp.parameters["simulations"] = len(todo)
     comp.parameters["rows_shared_with_the_controller_stage"] = len(pts) - len(todo)
+    if fig_dir is not None:
+        from ride_opt.sweep.plots import plot_ensemble_distribution
+
+        p = comp.parameters
+        comp.figures = [plot_ensemble_distribution(
+            rows, summary, os.path.join(fig_dir, ENSEMBLE_FIGURE),
+            title=f"gravel {p['speed_mph']:g} mph, {p['seeds']} seeds x {p['duration_s']:g} s")]
     return comp
+
+
+#: file of the gravel ensemble's figure in the study's figures folder
+ENSEMBLE_FIGURE = "gravel_seed_ensemble.png"
 
 
 BUMP_STOPS = {"soft (5e4 N/m, 5 mm)": {"k_stop_N_per_m": 5e4, "transition_m": 0.005},

@@ -5,6 +5,8 @@
   its 95 % confidence interval.
 * :func:`plot_vs_baseline` -- the change of the main metrics against the passive seat,
   % with the 95 % CI of the paired per-seed differences, one row per controller.
+* :func:`plot_ensemble_distribution` -- one metric of a controller ensemble: every seed, its box
+  and the mean with its 95 % t CI, and the change vs the baseline paired by seed with its CI.
 """
 
 from __future__ import annotations
@@ -315,3 +317,162 @@ def plot_vs_baseline(summary: SweepSummary, out_dir: Path, title: str = "") -> l
     fig.suptitle((f"{title}: " if title else "") + f"change vs {summary.baseline} (mean, 95 % CI of paired "
                  "per-seed differences; < 0 is better; arrows: off the axis, value written)", fontsize=10)
     return [save_figure(fig, Path(out_dir) / f"vs_{summary.baseline}.png")]
+
+
+def _group_label(group: dict[str, Any]) -> str:
+    """``controller`` or ``controller N=h`` of a summary group."""
+    h = group.get("horizon")
+    return str(group.get("controller", "?")) + (f" N={h}" if h is not None else "")
+
+
+def plot_ensemble_distribution(rows: Sequence[dict[str, Any]], summary: SweepSummary, path: str | Path,
+                               metric: str = "weighted_rms_vertical_g", title: str = "") -> str:
+    """Per-controller distribution of a metric over the seeds of an ensemble, with the 95 % t intervals.
+
+    Two panels, one row per controller (the summary's group order), sharing the controller
+    axis.  Left: the metric of every seed (dots), its box (quartiles) and the mean with the
+    95 % Student-t interval of :attr:`GroupSummary.metrics` (:func:`ride_opt.sweep.results.t_interval`),
+    the baseline's mean as a dashed line.  Right: the change against the baseline paired by
+    seed, ``100 (x_i - b_i) / mean(b)`` per seed (so the dots average to the summary's
+    ``change_pct``), with the interval of :class:`~ride_opt.sweep.results.BaselineComparison`.
+    Both statistics are the summary's own (no second computation); a mean beyond the right
+    panel's clipped axis (:func:`clip_limits`) is an arrow with its value written, seeds beyond
+    it are counted.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        The ensemble's result rows (``controller``, ``horizon``, ``seed``, ``status`` and
+        ``metric``); failed rows are counted in the labels (``n ok/n``), not drawn.
+    summary : SweepSummary
+        :func:`ride_opt.sweep.results.summarize` of ``rows`` grouped by controller (and horizon);
+        one road/speed/truck/design.
+    path : str or Path
+        Output PNG.
+    metric : str
+        A numeric metric of ``summary.metrics``.
+    title : str
+        Figure title (e.g. ``"gravel 40 mph, 20 seeds x 120 s"``).
+
+    Returns
+    -------
+    str
+        The PNG path.
+
+    Raises
+    ------
+    ParameterError
+        If ``metric`` is not a numeric metric of the summary, the summary is not grouped by
+        controller or holds several roads/speeds/designs.
+    """
+    from ride_opt.errors import ParameterError
+    from ride_opt.sweep.spec import GROUP_KEYS
+
+    if metric not in summary.metrics or not METRICS[metric][2]:
+        raise ParameterError("metric", metric, f"a numeric metric of the summary {list(summary.metrics)}")
+    if "controller" not in summary.group_by:
+        raise ParameterError("summary", list(summary.group_by), "a summary grouped by controller")
+    facet = [k for k in summary.group_by if k not in ("controller", "horizon")]
+    if len({tuple(g.group.get(k) for k in facet) for g in summary.groups}) > 1:
+        raise ParameterError("summary", "several roads/speeds/designs", "the groups of one road, speed and design")
+    base = summary.baseline
+    pair_cols = ("seed",) + tuple(k for k in GROUP_KEYS if k not in summary.group_by
+                                  and k not in ("controller", "horizon"))
+
+    def key(r: dict[str, Any]) -> tuple[Any, ...]:
+        return tuple(r.get(c) for c in pair_cols)
+
+    ok = [r for r in rows if r.get("status") == "ok" and r.get(metric) is not None]
+    base_rows = {key(r): float(r[metric]) for r in ok if r.get("controller") == base}
+    groups = list(summary.groups)
+    labels = [f"{_group_label(g.group)} ({g.n_ok}/{g.n_expected})" for g in groups]
+    values, changes = [], []
+    for g in groups:
+        mine = [r for r in ok if r.get("controller") == g.group.get("controller")
+                and r.get("horizon") == g.group.get("horizon")]
+        values.append(np.array([float(r[metric]) for r in mine]))
+        c = g.vs_baseline.get(metric)
+        if c is None or not c.baseline_mean:
+            changes.append(np.array([]))
+            continue
+        changes.append(np.array([100.0 * (float(r[metric]) - base_rows[key(r)]) / c.baseline_mean for r in mine
+                                 if key(r) in base_rows]))
+    y = np.arange(len(groups))
+    name, unit = UNITS.get(metric, (metric, ""))
+    fig, (ax0, ax1) = subplots(1, 2, figsize=(13.0, 0.42 * len(groups) + 2.2), sharey=True,
+                               gridspec_kw={"width_ratios": (1.0, 1.15)})
+    rng = np.random.default_rng(0)   # vertical jitter of the dots only
+    box = {"orientation": "horizontal", "widths": 0.5, "showfliers": False, "patch_artist": True, "manage_ticks": False,
+           "boxprops": {"facecolor": "#dbe7f3", "edgecolor": "#4a6f96"}, "medianprops": {"color": "#1f3f66"},
+           "whiskerprops": {"color": "#4a6f96"}, "capprops": {"color": "#4a6f96"}}
+    has = [len(v) >= 3 for v in values]
+    if any(has):
+        ax0.boxplot([v for v, h in zip(values, has) if h], positions=y[np.array(has)], **box)
+    for k, (g, v) in enumerate(zip(groups, values)):
+        if len(v):
+            ax0.plot(v, k + rng.uniform(-0.18, 0.18, len(v)), "o", ms=3, color="0.35", alpha=0.6, zorder=3)
+        st = g.metrics.get(metric)
+        if st is not None and st.mean is not None:
+            lo = st.mean if st.ci95_low is None else st.ci95_low
+            hi = st.mean if st.ci95_high is None else st.ci95_high
+            ax0.errorbar([st.mean], [k - 0.3], xerr=[[st.mean - lo], [hi - st.mean]], fmt="D", ms=5, color="#c0392b",
+                         capsize=3, zorder=4, label="mean ± 95 % t CI" if k == 0 else None)
+    bg = summary.find(controller=base)
+    if bg is not None and bg.metrics.get(metric) is not None and bg.metrics[metric].mean is not None:
+        ax0.axvline(bg.metrics[metric].mean, color="0.4", ls="--", lw=0.9, zorder=1, label=f"{base} mean")
+    allv = np.concatenate([v for v in values if len(v)]) if any(len(v) for v in values) else np.array([])
+    if allv.size and allv.min() > 0 and allv.max() / allv.min() > 3.0:
+        ax0.set_xscale("log")   # one controller far off must not flatten the others
+        ax0.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 3.0, 5.0)))
+        ax0.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.3g"))
+        ax0.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax0.set_yticks(y)
+    ax0.set_yticklabels(labels)
+    ax0.set_ylim(len(groups) - 0.4, -0.6)
+    ax0.set_xlabel(f"{name}, {unit} (one dot per seed)")
+    ax0.set_title(f"{name} per seed\nbox = quartiles, diamond = mean ± 95 % Student-t CI", fontsize=9)
+    ax0.legend(loc="lower right", fontsize=7)
+    ax0.grid(axis="x", alpha=0.3)
+    pts = []
+    for k, g in enumerate(groups):
+        c = g.vs_baseline.get(metric)
+        if c is not None and c.pct_mean is not None:
+            pts.append((k - 0.3, c.pct_mean, c.pct_mean if c.pct_ci95_low is None else c.pct_ci95_low,
+                        c.pct_mean if c.pct_ci95_high is None else c.pct_ci95_high))
+    means = {round(p[0] + 0.3): p[1] for p in pts}
+    # the axis holds every seed of every controller but the outliers (their mean far beyond the others' seeds)
+    lim = clip_limits([(p[0], p[1], min(p[2], float(np.min(changes[round(p[0] + 0.3)]))),
+                        max(p[3], float(np.max(changes[round(p[0] + 0.3)])))) if len(changes[round(p[0] + 0.3)])
+                       else p for p in pts])
+    # a box whose mean is off the clipped axis is not drawn (its arrow carries the mean and CI)
+    has = [len(v) >= 3 and (lim is None or lim[0] <= means.get(k, 0.0) <= lim[1]) for k, v in enumerate(changes)]
+    if any(has):
+        ax1.boxplot([v for v, h in zip(changes, has) if h], positions=y[np.array(has)], **box)
+    for k, v in enumerate(changes):
+        if not len(v):
+            continue
+        inside = v if lim is None else v[(v >= lim[0]) & (v <= lim[1])]
+        ax1.plot(inside, k + rng.uniform(-0.18, 0.18, len(inside)), "o", ms=3, color="0.35", alpha=0.6, zorder=3)
+        if lim is not None and len(inside) < len(v) and has[k]:
+            side = "left" if np.any(v < lim[0]) and not np.any(v > lim[1]) else "right"
+            ax1.annotate(f"{len(v) - len(inside)} of {len(v)} seeds off the axis", (lim[0 if side == "left" else 1], k),
+                         xytext=(3 if side == "left" else -3, -6), textcoords="offset points", ha=side, va="top",
+                         fontsize=7, color="0.3")
+    _interval_points(ax1, pts, lim, "#c0392b", "mean ± 95 % t CI (paired)")
+    if lim is not None:
+        ax1.set_xlim(*lim)
+    ax1.axvline(0.0, color="0.3", lw=0.9)
+    for k, g in enumerate(groups):
+        if g.group.get("controller") == base:
+            ax1.text(0.0, k, f"  baseline ({base})", va="center", ha="left", fontsize=7, color="0.3")
+    ax1.set_yticks(y)   # the boxes of this panel must not replace the controller labels
+    ax1.set_ylim(len(groups) - 0.4, -0.6)
+    ax1.set_xlabel(f"{name} change vs {base}, % (< 0 is better; arrow: off the axis, value written)")
+    ax1.set_title(f"change vs {base}, paired by seed\ndot = 100 (x_i - b_i) / mean b, circle = mean change ± 95 % t CI",
+                  fontsize=9)
+    ax1.legend(loc="lower right", fontsize=7)
+    ax1.grid(axis="x", alpha=0.3)
+    n_seeds = len({r.get("seed") for r in rows})
+    fig.suptitle((f"{title}: " if title else "") + f"{name} over {n_seeds} road seeds per controller "
+                 "(every controller on the same seeds; labels: seeds ok / seeds run)", fontsize=10)
+    return save_figure(fig, Path(path), rect=(0, 0, 1, 0.97))

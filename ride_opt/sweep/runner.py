@@ -402,15 +402,19 @@ class ControllerComparison:
     parameters : dict
         Road, speed, seeds, duration, dt, quick flag, wall time, machine.
     run : SweepRun
+    figures : list of str
+        PNGs of the comparison (e.g. ``ride-opt reproduce``'s ensemble figure); empty if none.
     """
 
     controllers: dict
     unavailable: list
     parameters: dict
     run: object = field(repr=False, default=None)
+    figures: list = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"controllers": self.controllers, "unavailable": self.unavailable, "parameters": self.parameters}
+        return {"controllers": self.controllers, "unavailable": self.unavailable, "parameters": self.parameters,
+                **({"figures": list(self.figures)} if self.figures else {})}
 
     def text(self) -> str:
         """The comparison as a plain-text table."""
