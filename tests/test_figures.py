@@ -303,3 +303,30 @@ def test_design_figures_give_speeds_in_mph(tmp_path, saved):
     assert "smooth_highway at 60 mph" in titles[0] and "gravel at 40 mph" in titles[1]
     assert not any("m/s" in t for t in titles)
     assert style.speed_text(26.8224) == "60 mph" and style.speed_text(mph(40.0)) == "40 mph"
+
+
+def test_gravel_ensemble_stage_writes_its_figure_and_the_index_names_it(tmp_path, monkeypatch, saved):
+    # the stage of `ride-opt reproduce` on a small ensemble (2 controllers x 3 seeds x 3 s; the full one is 14 x 20
+    # x 120 s): the figure is written into the figures folder, listed in the comparison and in the report's index
+    import ride_opt.sweep.runner as runner
+    from ride_opt.study import stage_control
+    from ride_opt.study.figure_index import figure_index_lines
+
+    full = runner.gravel_comparison_spec
+    monkeypatch.setattr(runner, "gravel_comparison_spec",
+                        lambda seeds, duration_s, quick=False, controllers=None: full(seeds, duration_s, quick,
+                                                                                      ("passive", "skyhook")))
+    comp = stage_control.gravel_ensemble_stage(seeds=3, duration_s=3.0, workers=1, fig_dir=str(tmp_path))
+    assert [os.path.basename(p) for p in comp.figures] == [stage_control.ENSEMBLE_FIGURE]
+    assert comp.to_dict()["figures"] == comp.figures and os.path.getsize(comp.figures[0]) > 10_000
+    (_, fig), = saved
+    left, right = _visible_axes(fig)
+    assert [t.get_text() for t in left.get_yticklabels()] == ["passive (3/3)", "skyhook (3/3)"]
+    sky = comp.controllers["skyhook"]
+    # the CI drawn in the right panel is the comparison's (the report's table) paired change CI
+    lo, hi = sky["change_pct_vs_passive"]["weighted_rms_vertical_g"]["change_pct_ci95"]
+    (bar,) = [c for c in right.containers if getattr(c, "has_xerr", False)]
+    seg = bar.lines[2][0].get_segments()[0]
+    assert (seg[0][0], seg[1][0]) == pytest.approx((lo, hi), rel=1e-12)
+    row = [ln for ln in figure_index_lines(str(tmp_path)) if stage_control.ENSEMBLE_FIGURE in ln]
+    assert len(row) == 1 and "(not indexed)" not in row[0]

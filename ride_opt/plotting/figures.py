@@ -295,7 +295,7 @@ def _figure_with_grid(figsize: tuple[float, float], heights: Sequence[float], n_
     use_style()
     fig = plt.figure(figsize=figsize)
     gs = fig.add_gridspec(len(heights), 2, height_ratios=heights, width_ratios=(1.0, 1.0))
-    first = [None, None]
+    first: list[Any] = [None, None]   # the first axes of each column: the others share its x and y
     for k in range(n_pairs):
         for j in range(2):
             ax = fig.add_subplot(gs[k, j], sharex=first[j], sharey=first[j])
