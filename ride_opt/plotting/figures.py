@@ -238,10 +238,12 @@ def controller_comparison_figure(path: str, road_label: str, spectra: Mapping[An
         ax0.get_legend().remove()
         ax0.set_title(title, fontsize=9.5, fontweight="bold")
         ax0.set_ylabel("vertical RMS (m/s$^2$)")
-        for n in members:
+        for j, n in enumerate(members):
             with np.errstate(divide="ignore", invalid="ignore"):
                 db = 20.0 * np.log10(vert[n][band] / p[band])
-            ax1.semilogx(f[band], db, marker="o", ms=3.0, label=label[n], **styles[n])
+            # a marker and size per curve: curves that coincide (an IPOPT preset and its SQP twin) stay visible
+            ax1.semilogx(f[band], db, marker="osD^v*"[j % 6], ms=6.5 - 0.9 * (j % 6), mfc="none" if j else None,
+                         label=label[n], **styles[n])
         ax1.axhline(0.0, color="k", lw=1.0, label="passive (0 dB)")
         ax1.set_ylabel("band vs passive, dB")
         ax1.set_title("change of each band vs passive, dB (+6 dB = x2; < 0: better)", fontsize=9)
