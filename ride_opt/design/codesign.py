@@ -16,14 +16,18 @@ sequential result and from the baseline.  The joint optimum can only be as good 
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ride_opt.design.mounts import MountBounds, check_bounds, default_bounds, optimize_mounts
 from ride_opt.design.objective import SpectralObjective
-from ride_opt.design.space import DesignSpace, RideConstraint, build_space, minimise
+from ride_opt.design.space import DesignSpace, build_space, minimise
 from ride_opt.params import TruckParameters, load_truck
+
+if TYPE_CHECKING:
+    from ride_opt.design.space import RideConstraint
 
 C_CR_RANGE = (1000.0, 40000.0)
 C_S_RANGE = (200.0, 3000.0)
@@ -88,7 +92,7 @@ def codesign(truck: "TruckParameters | None" = None, road: str = "smooth_highway
     obj = SpectralObjective(road)
     b = obj.evaluate(truck)
     limit = b.rms_seat_stroke_m
-    stroke: list[RideConstraint] = [("rms_seat_stroke_m", lambda z, ms: ca.sqrt(ms[2]), 0.0, limit)]
+    stroke: "list[RideConstraint]" = [("rms_seat_stroke_m", lambda z, ms: ca.sqrt(ms[2]), 0.0, limit)]
     z_base = np.array([truck.u, -truck.i, truck.c_cr, truck.c_s])
     mounts = optimize_mounts("rear", truck, objective=obj, n_starts=n_starts)
     zm = [mounts.optimum["front_mount_m"], mounts.optimum["rear_mount_m"]]

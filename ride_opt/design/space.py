@@ -23,10 +23,12 @@ from ride_opt.params import PARAMETER_NAMES, TruckParameters
 from ride_opt.units import G
 
 if TYPE_CHECKING:
+    from typing import TypeAlias
+
     from ride_opt.design.objective import SpectralObjective
 
-#: ``(name, f(z, ms) -> expression, lower, upper)``: a constraint on the ride channels (see :func:`minimise`)
-RideConstraint = tuple[str, Callable[[Any, Any], Any], float, float]
+    #: ``(name, f(z, ms) -> expression, lower, upper)``: a constraint on the ride channels (see :func:`minimise`)
+    RideConstraint: TypeAlias = tuple[str, Callable[[Any, Any], Any], float, float]
 
 IPOPT_OPTIONS: dict[str, Any] = {
     "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
@@ -231,7 +233,7 @@ def objective_expression(space: "DesignSpace", objective: "SpectralObjective", z
 
 def minimise(space: "DesignSpace", objective: "SpectralObjective", starts: Sequence[npt.ArrayLike],
              extra_objective: "Callable[[ca.MX, ca.MX], ca.MX] | None" = None,
-             extra_constraints: Sequence[RideConstraint] = (), options: "dict[str, Any] | None" = None
+             extra_constraints: "Sequence[RideConstraint]" = (), options: "dict[str, Any] | None" = None
              ) -> "OptimisationResult":
     """Minimise the total weighted RMS over ``space`` with IPOPT from each start.
 

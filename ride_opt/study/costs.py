@@ -38,8 +38,8 @@ if TYPE_CHECKING:
     from ride_opt.bench.mpc_suite import MPCProblem
     from ride_opt.sweep.spec import PointSpec
 
-#: a stage's units of work: ``[(label, expected wall s)]``
-Units = list[tuple[str, float]]
+    #: a stage's units of work: ``[(label, expected wall s)]``
+    Units = list[tuple[str, float]]
 
 #: wall s per simulated s of a passive run, dt = 0.01, details on (metrics, 1/3-octave spectra)
 SIM_S_PER_S = 0.0125
