@@ -488,3 +488,10 @@ def test_unknown_flag_is_reported_by_the_subcommand_that_got_it(argv, prog):
     assert code == 2
     assert err.strip().splitlines() == [
         f"{prog}: error: unrecognized arguments: {' '.join(argv[len(prog.split()) - 1:])} (see '{prog} --help')"]
+
+
+def test_sensor_error_without_a_case_names_the_flag_that_sets_the_case():
+    code, _, err = run_cli(["ride", "--sensor-error", "odometry_error_pct=2", "--duration", "3"])
+    assert code == 2
+    assert err.strip().splitlines() == ["ride-opt ride: error: --sensor-error = 'odometry_error_pct=2' is invalid: "
+                                        "expected only with --sensor-errors CASE"]

@@ -85,6 +85,8 @@ def run(args: argparse.Namespace) -> int:
 
     sensor = {field: getattr(args, _dest(flag)) for flag, (field, *_) in SENSOR_FLAGS.items()
               if getattr(args, _dest(flag)) is not None}
+    if args.sensor_error and args.sensor_errors is None:
+        raise checks.ParameterError("--sensor-error", args.sensor_error[0], "only with --sensor-errors CASE")
     overrides = _sensor_error_overrides(args.sensor_error)
     with checks.fields_as_flags(FLAGS), _sensor_error_flags():
         if args.method == "frequency":
