@@ -316,7 +316,7 @@ def _stage_function(seat: SeatParameters, dt: float, substeps: int, sos: np.ndar
     h = dt / substeps
     outs = []
 
-    def vdot(zz, vv, wj):
+    def vdot(zz: Any, vv: Any, wj: Any) -> Any:
         return -(seat_spring_force(zz, k, stop) + c * vv) / m - wj
 
     for j in range(substeps):          # the RK4 of simulate_seat, term by term
@@ -377,7 +377,7 @@ def replay_substeps(base_sub: npt.ArrayLike, damping: npt.ArrayLike, dt: float, 
     a = np.zeros(wsub.size)
     zz = np.zeros(wsub.size)
 
-    def acc(zq, vq, c):
+    def acc(zq: Any, vq: Any, c: Any) -> Any:
         return -(float(seat_spring_force(zq, k, stop)) + c * vq) / m
 
     for i in range(wsub.size):
@@ -517,7 +517,7 @@ def solve_clairvoyant(base_accel: npt.ArrayLike, dt: float = 0.01, seat: SeatPar
     Xnext, Y = F.map(n, "serial")(Xprev, U, ca.DM(W), ca.DM(on).T)
     n_eff = (n - n0) * (substeps if per_sub else 1)
 
-    def replay(seq):
+    def replay(seq: Any) -> Any:
         if per_sub:
             g_r, a_r, z_r = replay_substeps(w, seq, dt, seat, settle_s, substeps)
             from ride_opt.models.seat import count_contacts
@@ -619,7 +619,7 @@ def cached_bound(base_accel: npt.ArrayLike, dt: float, seat: SeatParameters, set
     return _remember(key, lambda: solve_clairvoyant(w, dt, seat, settle_s=settle_s, starts=starts))
 
 
-def cached_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed: int,
+def cached_truck_bound(truck: Any, road: str, speed_mph: float, duration_s: float, seed: int,
                        dt: float = 0.01, metric: str = "substep") -> "TruckBound":
     """:func:`full_truck_bound` remembered per truck, road, speed, duration, seed and step.
 
@@ -640,7 +640,7 @@ def cached_truck_bound(truck, road: str, speed_mph: float, duration_s: float, se
     return _remember(key, lambda: full_truck_bound(truck, road, speed_mph, duration_s, seed, dt, metric=metric))
 
 
-def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed: int, dt: float = 0.01,
+def full_truck_bound(truck: Any, road: str, speed_mph: float, duration_s: float, seed: int, dt: float = 0.01,
                      settle_s: float = 2.0, starts: dict | None = None, metric: str = "substep",
                      base_iterations: int = 1, **solve_kw) -> TruckBound:
     """Clairvoyant optimum of a full-truck record, replayed in the full 15-d.o.f. truck.
@@ -698,7 +698,7 @@ def full_truck_bound(truck, road: str, speed_mph: float, duration_s: float, seed
     seat = P.seat
     lim = DamperLimits(c_min=seat.c_min, c_max=seat.c_max, c_passive=seat.c_passive)
 
-    def replay(seq):
+    def replay(seq: Any) -> Any:
         return simulate(P, road, speed_mph * MPH, duration_s, seed=seed, controller=DampingSequenceController(
             seq, lim, dt), dt=dt, substeps=substeps, settle_s=settle_s)
 
@@ -838,7 +838,7 @@ class EnsembleShares:
 
 def ensemble_shares(road: str, speed_mph: float, seeds: tuple, duration_s: float,
                     controllers: tuple = ("skyhook", "fuzzy", "lqg", "preview_mpc"), truck: str = "baseline_rear_cab",
-                    dt: float = 0.01, progress=None) -> EnsembleShares:
+                    dt: float = 0.01, progress: Any = None) -> EnsembleShares:
     """Run a controller ensemble in the full truck and the clairvoyant bound of each seed; shares paired by seed.
 
     Each controller runs as in the controller ensembles (``problems/sweeps/gravel_controllers.toml``:

@@ -44,6 +44,7 @@ import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -381,7 +382,7 @@ def synthetic_seat_mount_acceleration(road: str, speed_mph: float, duration_s: f
     return y * rms / np.std(y)
 
 
-def base_acceleration(problem: MPCProblem, duration_s: float | None = None, truck=None) -> tuple:
+def base_acceleration(problem: MPCProblem, duration_s: float | None = None, truck: Any = None) -> tuple:
     """Seat-mount acceleration for ``problem`` and the name of the source actually used.
 
     Parameters
@@ -542,7 +543,7 @@ def _bound_wanted(bound: str, n_steps: int) -> bool:
     return bound == "on" or (bound == "auto" and n_steps <= BOUND_AUTO_STEPS)
 
 
-def run_problem(problem: MPCProblem, quick: bool = False, variants: tuple | None = None, truck=None,
+def run_problem(problem: MPCProblem, quick: bool = False, variants: tuple | None = None, truck: Any = None,
                 base: tuple | None = None, cache: dict | None = None, bound: str = "off") -> list:
     """Run every variant of ``problem`` in closed loop; return a list of :class:`BenchRow`.
 
@@ -617,7 +618,7 @@ def run_problem(problem: MPCProblem, quick: bool = False, variants: tuple | None
 
 
 def bound_rows(problem: MPCProblem, duration: float, rows: list, base: tuple | None = None,
-               dampings: dict | None = None, truck=None) -> list:
+               dampings: dict | None = None, truck: Any = None) -> list:
     """The clairvoyant offline optimum's row of a problem (:mod:`ride_opt.bench.clairvoyant`).
 
     1-d.o.f. problems: the NLP on the problem's own base acceleration ``base``, exact for this setting
@@ -710,7 +711,7 @@ def _add_relative(rows):
         r.change_vs_skyhook_pct = _pct(ref.get("skyhook"), r.vertical_g)
 
 
-def run_suite(paths: list | None = None, quick: bool = False, truck=None, bound: str = "auto") -> BenchResult:
+def run_suite(paths: list | None = None, quick: bool = False, truck: Any = None, bound: str = "auto") -> BenchResult:
     """Load and run problem files.
 
     Parameters
@@ -805,7 +806,7 @@ def format_table(result: BenchResult) -> str:
     -------
     str
     """
-    def f(x, fmt):
+    def f(x: Any, fmt: str) -> str:
         return "" if x is None else format(x, fmt)
     wp = max([len("problem")] + [len(r.problem) for r in result.rows])
     wv = max([len("variant")] + [len(r.variant) for r in result.rows])
